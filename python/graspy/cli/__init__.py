@@ -1,0 +1,71 @@
+"""The ``graspy`` command line: a thin click + rich layer over the :mod:`graspy` API.
+
+Data goes to stdout (JSON with ``--json``, a rich table otherwise); warnings, progress and
+errors go to stderr. Every error is one line, ``graspy: error: ...``, with the exit status of
+:class:`graspy.ExitCode`.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+
+import click
+
+from graspy.cli.app import app
+from graspy.errors import GraspyError
+from graspy.exit_codes import ExitCode
+
+__all__ = ["app", "main", "run"]
+
+
+def _error(message: str) -> None:
+    text = " ".join(str(message).split())
+    try:
+        sys.stderr.write(f"graspy: error: {text}\n")
+        sys.stderr.flush()
+    except (OSError, ValueError):
+        pass
+
+
+def run(argv: list[str] | None = None) -> int:
+    """Run the command line with `argv` and return the exit status (never raises)."""
+    try:
+        result = app.main(args=argv, prog_name="graspy", standalone_mode=False)
+    except click.exceptions.Exit as exc:
+        return int(exc.exit_code)
+    except click.exceptions.Abort:
+        _error("interrupted")
+        return ExitCode.INTERRUPTED
+    except KeyboardInterrupt:
+        _error("interrupted")
+        return ExitCode.INTERRUPTED
+    except click.UsageError as exc:
+        hint = f" (see '{exc.ctx.command_path} --help')" if exc.ctx is not None else ""
+        _error(f"{exc.format_message()}{hint}")
+        return ExitCode.INPUT_ERROR
+    except click.ClickException as exc:
+        _error(exc.format_message())
+        return exc.exit_code
+    except GraspyError as exc:
+        _error(str(exc))
+        return ExitCode.INPUT_ERROR
+    except BrokenPipeError:
+        # The reader went away (`graspy ... | head`); nothing more can be written.
+        try:
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+        except (OSError, ValueError):
+            pass
+        return ExitCode.CHECK_FAILED
+    except MemoryError:
+        _error("out of memory")
+        return ExitCode.INPUT_ERROR
+    if isinstance(result, int):
+        return result
+    return ExitCode.OK
+
+
+def main() -> None:
+    """Console-script entry point."""
+    sys.exit(run())

@@ -1,0 +1,80 @@
+"""Rich tables for humans; the JSON records are the machine interface."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from rich.console import Console
+from rich.table import Table
+
+from graspy.analysis import Analysis
+from graspy.hands import Hand
+
+
+def _vec(v: Sequence[float] | np.ndarray, digits: int = 4) -> str:
+    return "[" + ", ".join(f"{x:.{digits}g}" for x in np.asarray(v).ravel()) + "]"
+
+
+def _m(x: float) -> str:
+    return f"{x:.4g} m"
+
+
+def print_analysis(console: Console, a: Analysis) -> None:
+    table = Table(title=f"graspy analyze: {a.source}", show_header=True, header_style="bold")
+    table.add_column("property")
+    table.add_column("value", overflow="fold")
+
+    def section(name: str) -> None:
+        table.add_row(f"[bold cyan]{name}[/]", "")
+
+    section("mass properties" + ("" if a.mass_source == "mesh" else " (convex hull: mesh is open)"))
+    table.add_row("volume", f"{a.volume:.6g} m^3")
+    table.add_row("mass", f"{a.mass:.6g} kg (density {a.density:g} kg/m^3)")
+    table.add_row("center of mass", _vec(a.center_of_mass) + " m")
+    table.add_row("inertia about COM", "\n".join(_vec(row) for row in a.inertia) + " kg m^2")
+    section("principal frame")
+    for name, axis, extent in zip(("a", "b", "c"), a.principal_axes, a.extents):
+        table.add_row(f"axis {name}", f"{_vec(axis, 3)}  extent {extent:.4g} m")
+    table.add_row("watertight", "yes" if a.watertight else "no")
+    section("CIP (seed 000)")
+    table.add_row("SOS / AOS", f"{a.sos:.4f} / {a.aos:.4f}  (H = {a.cip.hand_size:g} m, k_s = {a.cip.sos_ks:g})")
+    table.add_row("shape class", a.shape_class)
+    g = a.grip
+    grip = f"{g.kind}: {g.rule}; width {g.width:.4g} m" + ("" if g.fits_hand else " (wider than the hand)")
+    if g.kind == "tripod":
+        grip += f"; opening angle {g.opening_angle:.3f} rad (D = {g.diameter:.4g} m)"
+    table.add_row("grip", grip)
+    table.add_row("approach", f"from {g.approach_from} {_vec(g.approach, 3)}")
+    table.add_row("via-posture", f"{g.via_posture.distance:.4g} m back, palm at {_vec(g.via_posture.position)} m")
+    s = a.support
+    section("support (seed 004)")
+    table.add_row("height / spread", f"{s.height:.4g} m / {s.spread:.4g} m")
+    table.add_row(
+        "flat / 2-D",
+        f"{'yes' if s.flat else 'no'} / {'yes' if s.two_dimensional else 'no'}  (eps1 {s.eps1:g}, eps2 {s.eps2:g} m)",
+    )
+    table.add_row("directly graspable", f"{'yes' if s.directly_graspable else 'no'} (hand spread {s.hand_spread:g} m)")
+    table.add_row("non-convex with surface", f"{'yes' if s.non_convex_with_surface else 'no'} ({s.non_convexity:.3f})")
+    table.add_row("strategy", f"[bold]{s.strategy}[/] ({s.reason})")
+    m = a.mesh
+    section("mesh")
+    table.add_row("vertices / faces", f"{m.vertices} / {m.faces} (read {m.input_vertices} / {m.input_faces})")
+    table.add_row("bodies", str(m.bodies))
+    console.print(table)
+
+
+def print_hands(console: Console, hands: list[Hand]) -> None:
+    table = Table(title="graspy hands", header_style="bold")
+    for column in ("name", "kind", "max opening", "finger length", "eps1 / eps2", "description"):
+        table.add_column(column)
+    for h in hands:
+        table.add_row(
+            h.name,
+            h.kind,
+            _m(h.max_opening),
+            _m(h.finger_length),
+            f"{h.flat_height_min:g} / {h.flat_height_max:g} m",
+            h.description,
+        )
+    console.print(table)

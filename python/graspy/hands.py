@@ -1,0 +1,98 @@
+"""Hands: a named preset or a TOML/JSON hand file, one schema for every command.
+
+The schema and its validation live in the Rust core (``rust/graspy-core/src/hand.rs``); the
+presets are ``rust/graspy-core/hands/*.toml``. See ``docs/hands.md``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+from graspy import _core
+
+HandKind = Literal["parallel_jaw", "three_finger", "tripod"]
+
+#: The hand used when none is named.
+DEFAULT_HAND = "generic"
+
+
+@dataclass(frozen=True)
+class Palm:
+    """The palm as a box (approach, closing, third axis), metres."""
+
+    size: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Hand:
+    """A gripper. Lengths in metres."""
+
+    name: str
+    kind: HandKind
+    description: str
+    max_opening: float
+    min_opening: float
+    finger_length: float
+    finger_width: float
+    finger_thickness: float
+    hand_size: float
+    inter_finger_distance: float
+    flat_height_min: float
+    flat_height_max: float
+    safety_margin: float
+    palm: Palm | None = None
+    _json: str = field(default="", repr=False, compare=False)
+
+    @classmethod
+    def _from_canonical(cls, text: str) -> Hand:
+        data: dict[str, Any] = json.loads(text)
+        palm = data.pop("palm", None)
+        return cls(
+            **data,
+            palm=Palm(tuple(palm["size"])) if palm else None,  # type: ignore[arg-type]
+            _json=text,
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """The hand as the JSON object a hand file holds."""
+        data: dict[str, Any] = json.loads(self._json)
+        return data
+
+    def to_json(self) -> str:
+        """Canonical JSON, as the core reads it."""
+        return self._json
+
+
+def hand_presets() -> list[str]:
+    """Names of the built-in hands."""
+    return list(_core.hand_presets())
+
+
+def load_hand(spec: str | os.PathLike[str] | None = None) -> Hand:
+    """A hand from a preset name, or a ``.toml`` / ``.json`` hand file.
+
+    Raises
+    ------
+    HandError : unknown preset, unreadable or invalid file.
+    """
+    if spec is None:
+        return Hand._from_canonical(_core.hand_json(DEFAULT_HAND))
+    name = os.fspath(spec)
+    if name in _core.hand_presets():
+        return Hand._from_canonical(_core.hand_json(name))
+    path = Path(name)
+    if not path.exists():
+        presets = ", ".join(_core.hand_presets())
+        raise _core.HandError(f"{name}: no such hand preset or file (presets: {presets})")
+    suffix = path.suffix.lower()
+    if suffix not in (".toml", ".json"):
+        raise _core.HandError(f"{name}: hand files are .toml or .json, not '{suffix or '(none)'}'")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise _core.HandError(f"{name}: cannot read hand file: {exc}") from None
+    return Hand._from_canonical(_core.hand_json(name, text, suffix[1:]))

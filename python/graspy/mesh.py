@@ -1,0 +1,128 @@
+"""Loading meshes: OBJ, STL and PLY, cleaned and consistently oriented, in metres."""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+import numpy.typing as npt
+
+from graspy import _core
+
+Units = Literal["m", "cm", "mm"]
+
+
+@dataclass(frozen=True)
+class MeshWarning:
+    """A non-fatal finding about an input, e.g. ``open_mesh`` or ``probably_not_metres``."""
+
+    code: str
+    message: str
+
+
+@dataclass(frozen=True)
+class MeshReport:
+    """What cleaning found and did (see ``docs/mesh.md``)."""
+
+    input_vertices: int
+    input_faces: int
+    vertices: int
+    faces: int
+    polygons_triangulated: int
+    merged_vertices: int
+    unreferenced_vertices: int
+    degenerate_faces: int
+    duplicate_faces: int
+    cancelled_face_pairs: int
+    boundary_edges: int
+    non_manifold_edges: int
+    bodies: int
+    watertight: bool
+    closed: bool
+    overlapping_bodies: bool
+    input_winding_consistent: bool
+    flipped_faces: int
+    orientation_conflicts: int
+    weld_tolerance: float
+
+
+class Mesh:
+    """A cleaned triangle mesh in metres.
+
+    Build one with :func:`load_mesh` or :meth:`Mesh.from_arrays`. Vertices are ``(n, 3)``
+    float64 in metres; faces are ``(m, 3)`` uint32, wound counter-clockwise seen from outside.
+    """
+
+    def __init__(self, core: _core.Mesh, units: Units | None) -> None:
+        self._core = core
+        self.units: Units | None = units
+        self.report = MeshReport(**json.loads(core.report_json()))
+        self.warnings: list[MeshWarning] = [
+            MeshWarning(**w) for w in json.loads(core.warnings_json())
+        ]
+
+    @classmethod
+    def from_arrays(
+        cls,
+        vertices: npt.ArrayLike,
+        faces: npt.ArrayLike,
+        *,
+        name: str = "<arrays>",
+        units: Units | None = None,
+        weld_tolerance: float | None = None,
+    ) -> Mesh:
+        """Clean a mesh given as vertex ``(n, 3)`` and face ``(m, 3)`` arrays."""
+        v = np.ascontiguousarray(vertices, dtype=np.float64)
+        f = np.ascontiguousarray(faces, dtype=np.int64)
+        if v.ndim != 2 or f.ndim != 2:
+            raise _core.InputError("vertices and faces must be 2-D arrays of shape (n, 3) and (m, 3)")
+        return cls(_core.Mesh.from_arrays(v, f, name, units, weld_tolerance), units)
+
+    @property
+    def vertices(self) -> npt.NDArray[np.float64]:
+        """Vertex positions, ``(n, 3)`` float64, metres."""
+        return self._core.vertices
+
+    @property
+    def faces(self) -> npt.NDArray[np.uint32]:
+        """Triangles, ``(m, 3)`` uint32 vertex indices."""
+        return self._core.faces
+
+    @property
+    def source(self) -> str:
+        """The file (or name) the mesh came from."""
+        return self._core.source
+
+    @property
+    def watertight(self) -> bool:
+        """Every edge has exactly two faces, consistently oriented."""
+        return self.report.watertight
+
+    def __repr__(self) -> str:
+        return f"<graspy.Mesh {self.report.vertices} vertices, {self.report.faces} faces from {self.source}>"
+
+
+def load_mesh(
+    path: str | os.PathLike[str],
+    *,
+    units: Units | None = None,
+    weld_tolerance: float | None = None,
+) -> Mesh:
+    """Read an OBJ, STL or PLY file.
+
+    Parameters
+    ----------
+    path : path of the mesh file.
+    units : units the file is written in; ``None`` reads metres and warns
+        (``probably_not_metres``) when the largest extent exceeds 5.
+    weld_tolerance : vertices closer than this fraction of the bounding-box diagonal are
+        welded (default 1e-6).
+
+    Raises
+    ------
+    MeshError : missing, empty, malformed or unusable file.
+    """
+    return Mesh(_core.Mesh.load(os.fspath(path), units, weld_tolerance), units)

@@ -1,0 +1,90 @@
+//! The one error type of the core.
+//!
+//! Every variant maps to one Python exception class in the binding crate
+//! (`GraspyError` > `MeshError` | `HandError` | `InputError`), and the CLI maps those
+//! classes to exit status 2. Messages are written to be shown to a user as they are: one line,
+//! naming the file (when there is one) and the problem.
+
+use std::path::PathBuf;
+
+/// Convenience alias used throughout the core.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Everything that can go wrong in the core.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// The file could not be opened or read (missing, a directory, no permission, ...).
+    #[error("{}: cannot read file: {reason}", path.display())]
+    Io { path: PathBuf, reason: String },
+
+    /// The file's extension names no mesh format graspy reads.
+    #[error("{}: unknown mesh format '{ext}' (graspy reads .obj, .stl and .ply)", path.display())]
+    UnknownFormat { path: PathBuf, ext: String },
+
+    /// The file is not a valid file of its format (garbage, truncated, malformed).
+    #[error("{}: not a valid {format} file: {reason}", path.display())]
+    Parse {
+        path: PathBuf,
+        format: &'static str,
+        reason: String,
+    },
+
+    /// The file parsed, but holds no usable triangles.
+    #[error("{}: the mesh is empty: {reason}", path.display())]
+    Empty { path: PathBuf, reason: String },
+
+    /// Some coordinates are NaN or infinite.
+    #[error("{}: {count} vertex coordinate(s) are NaN or infinite (first at vertex {first})", path.display())]
+    NonFinite {
+        path: PathBuf,
+        count: usize,
+        first: usize,
+    },
+
+    /// The mesh encloses no volume (flat, a single sheet, or collapsed), so no mass properties exist.
+    #[error("{}: the mesh has zero volume ({reason})", path.display())]
+    ZeroVolume { path: PathBuf, reason: String },
+
+    /// A hand description (preset name, TOML or JSON file) is invalid.
+    #[error("{source_name}: invalid hand description: {reason}")]
+    Hand { source_name: String, reason: String },
+
+    /// A numeric argument is out of range or malformed (NaN density, negative size, ...).
+    #[error("{0}")]
+    InvalidArgument(String),
+}
+
+impl Error {
+    /// Which Python exception family this error belongs to; the binding crate switches on it.
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            Error::Io { .. }
+            | Error::UnknownFormat { .. }
+            | Error::Parse { .. }
+            | Error::Empty { .. }
+            | Error::NonFinite { .. }
+            | Error::ZeroVolume { .. } => ErrorKind::Mesh,
+            Error::Hand { .. } => ErrorKind::Hand,
+            Error::InvalidArgument(_) => ErrorKind::Input,
+        }
+    }
+}
+
+/// Error families, one per Python exception class.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ErrorKind {
+    Mesh,
+    Hand,
+    Input,
+}
+
+/// Rejects NaN, infinite and non-positive values of a named parameter.
+pub fn require_positive(name: &str, value: f64) -> Result<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(Error::InvalidArgument(format!(
+            "{name} must be a positive finite number, got {value}"
+        )))
+    }
+}

@@ -1,0 +1,190 @@
+//! Hand descriptions: one schema for every command, read from a preset name, a TOML file or a
+//! JSON file. Validation lives here only; Python passes the text through.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+
+/// Built-in hands, embedded from `rust/graspy-core/hands/*.toml`.
+pub const PRESETS: &[(&str, &str)] = &[
+    ("generic", include_str!("../hands/generic.toml")),
+    ("panda", include_str!("../hands/panda.toml")),
+    ("barrett", include_str!("../hands/barrett.toml")),
+    ("ramcip", include_str!("../hands/ramcip.toml")),
+];
+
+/// The hand used when none is named.
+pub const DEFAULT_HAND: &str = "generic";
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HandKind {
+    /// Two opposing parallel fingers.
+    ParallelJaw,
+    /// A thumb opposing two fingers that can spread (Barrett-like, RAMCIP v1).
+    ThreeFinger,
+    /// Three fingers spread around the object.
+    Tripod,
+}
+
+/// Palm as a box in the gripper frame (x: approach, y: closing, z: the third axis), m.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Palm {
+    pub size: [f64; 3],
+}
+
+/// A gripper, in metres.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Hand {
+    pub name: String,
+    pub kind: HandKind,
+    #[serde(default)]
+    pub description: String,
+    /// Largest distance between two opposing fingers: the stroke, and seed 004's s_hand.
+    pub max_opening: f64,
+    #[serde(default)]
+    pub min_opening: f64,
+    pub finger_length: f64,
+    pub finger_width: f64,
+    pub finger_thickness: f64,
+    /// Seed 000's comfortable hand opening H (eqs. 6.3, 6.8).
+    #[serde(default = "default_hand_size")]
+    pub hand_size: f64,
+    /// Distance i between the two parallel fingers (seed 000 eqs. 6.11-6.12); 0 for a jaw.
+    #[serde(default)]
+    pub inter_finger_distance: f64,
+    /// Seed 004 eps1: below this height an object is two-dimensional for this hand.
+    pub flat_height_min: f64,
+    /// Seed 004 eps2: below this height an object is flat for this hand.
+    pub flat_height_max: f64,
+    /// Seed 000 section 6.2.4.1: margin added to the object's size for the via-posture.
+    #[serde(default = "default_safety_margin")]
+    pub safety_margin: f64,
+    #[serde(default)]
+    pub palm: Option<Palm>,
+}
+
+fn default_hand_size() -> f64 {
+    crate::cip::DEFAULT_HAND_SIZE_M
+}
+
+fn default_safety_margin() -> f64 {
+    0.02
+}
+
+impl Hand {
+    /// A built-in hand by name.
+    pub fn preset(name: &str) -> Result<Hand> {
+        let text = PRESETS
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, t)| *t)
+            .ok_or_else(|| Error::Hand {
+                source_name: name.to_string(),
+                reason: format!(
+                    "no such preset (presets: {})",
+                    PRESETS.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
+                ),
+            })?;
+        Hand::from_toml(name, text)
+    }
+
+    pub fn from_toml(source_name: &str, text: &str) -> Result<Hand> {
+        let hand: Hand = toml::from_str(text).map_err(|e| Error::Hand {
+            source_name: source_name.to_string(),
+            reason: one_line(&e.to_string()),
+        })?;
+        hand.validated(source_name)
+    }
+
+    pub fn from_json(source_name: &str, text: &str) -> Result<Hand> {
+        let hand: Hand = serde_json::from_str(text).map_err(|e| Error::Hand {
+            source_name: source_name.to_string(),
+            reason: one_line(&e.to_string()),
+        })?;
+        hand.validated(source_name)
+    }
+
+    fn validated(self, source_name: &str) -> Result<Hand> {
+        let bad = |reason: String| Error::Hand {
+            source_name: source_name.to_string(),
+            reason,
+        };
+        let positive = [
+            ("max_opening", self.max_opening),
+            ("finger_length", self.finger_length),
+            ("finger_width", self.finger_width),
+            ("finger_thickness", self.finger_thickness),
+            ("hand_size", self.hand_size),
+            ("flat_height_max", self.flat_height_max),
+        ];
+        for (key, value) in positive {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(bad(format!("'{key}' must be a positive length in metres, got {value}")));
+            }
+        }
+        let non_negative = [
+            ("min_opening", self.min_opening),
+            ("inter_finger_distance", self.inter_finger_distance),
+            ("flat_height_min", self.flat_height_min),
+            ("safety_margin", self.safety_margin),
+        ];
+        for (key, value) in non_negative {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(bad(format!("'{key}' must be a length >= 0 in metres, got {value}")));
+            }
+        }
+        if self.min_opening >= self.max_opening {
+            return Err(bad("'min_opening' must be smaller than 'max_opening'".into()));
+        }
+        if self.flat_height_min >= self.flat_height_max {
+            return Err(bad("'flat_height_min' (eps1) must be smaller than 'flat_height_max' (eps2)".into()));
+        }
+        let largest = [self.max_opening, self.finger_length, self.hand_size]
+            .into_iter()
+            .fold(0.0, f64::max);
+        if largest > 5.0 {
+            return Err(bad(format!(
+                "a length of {largest} m is not plausible for a hand; hand files are in metres"
+            )));
+        }
+        if let Some(palm) = &self.palm {
+            if palm.size.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
+                return Err(bad("'palm.size' must be three positive lengths".into()));
+            }
+        }
+        Ok(self)
+    }
+}
+
+fn one_line(s: &str) -> String {
+    s.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_preset_parses() {
+        for (name, _) in PRESETS {
+            let hand = Hand::preset(name).unwrap();
+            assert_eq!(&hand.name, name);
+        }
+    }
+
+    #[test]
+    fn unknown_keys_are_rejected() {
+        let text = include_str!("../hands/generic.toml").replace("max_opening", "max_openin");
+        assert!(Hand::from_toml("x.toml", &text).is_err());
+    }
+
+    #[test]
+    fn millimetre_hands_are_rejected() {
+        let text = include_str!("../hands/generic.toml").replace("max_opening = 0.10", "max_opening = 100");
+        let err = Hand::from_toml("x.toml", &text).unwrap_err().to_string();
+        assert!(err.contains("metres"), "{err}");
+    }
+}

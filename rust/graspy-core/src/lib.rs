@@ -1,0 +1,21 @@
+//! graspy's core: mesh loading and cleaning, mass properties, the seeds' shape and grasp
+//! models. Pure Rust with no Python in it; the `graspy-py` crate exposes it to Python.
+//!
+//! Models and their sources (the seed documents in `shared/seeds/`):
+//! - [`cip`]: SOS/AOS responses, seed 000 eqs. (6.1)-(6.10).
+//! - [`grip`]: grip recommendation, seed 000 section 6.2.3, eq. (6.11), via-posture 6.2.4.1.
+//! - [`support`]: flat-object properties and strategy taxonomy, seed 004 sections 4.1 and 4.3.
+
+pub mod analyze;
+pub mod cip;
+pub mod error;
+pub mod grip;
+pub mod hand;
+pub mod hull;
+pub mod mass;
+pub mod mesh;
+pub mod principal;
+pub mod support;
+
+pub use error::{Error, ErrorKind, Result};
+pub use mesh::{LoadOptions, Mesh, Units, Warning};

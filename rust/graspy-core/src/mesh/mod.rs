@@ -1,0 +1,318 @@
+//! Meshes: reading, cleaning, and the surface every later computation uses.
+
+pub mod clean;
+pub mod io;
+
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use parry3d_f64::shape::TriMesh;
+
+use crate::error::{Error, Result};
+pub use clean::TopologyReport;
+pub use parry3d_f64::math::Vector;
+pub use io::MeshFormat;
+
+/// A largest extent above this many units, loaded without explicit units, is probably not metres.
+pub const NOT_METRES_EXTENT: f64 = 5.0;
+
+/// A non-fatal finding about an input, shown to the user on stderr and kept in JSON output.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Warning {
+    /// Stable machine-readable identifier (snake_case).
+    pub code: &'static str,
+    /// One sentence for a human.
+    pub message: String,
+}
+
+impl Warning {
+    pub fn new(code: &'static str, message: impl Into<String>) -> Self {
+        Warning {
+            code,
+            message: message.into(),
+        }
+    }
+}
+
+/// Length units a mesh file may be written in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Units {
+    M,
+    Cm,
+    Mm,
+}
+
+impl Units {
+    pub fn parse(name: &str) -> Result<Units> {
+        match name {
+            "m" => Ok(Units::M),
+            "cm" => Ok(Units::Cm),
+            "mm" => Ok(Units::Mm),
+            other => Err(Error::InvalidArgument(format!(
+                "unknown units '{other}' (expected m, cm or mm)"
+            ))),
+        }
+    }
+
+    /// Metres per unit.
+    pub fn scale(self) -> f64 {
+        match self {
+            Units::M => 1.0,
+            Units::Cm => 0.01,
+            Units::Mm => 0.001,
+        }
+    }
+}
+
+/// How to read a mesh.
+#[derive(Debug, Clone)]
+pub struct LoadOptions {
+    /// Units of the file; `None` means metres, with a warning if the mesh looks too big for that.
+    pub units: Option<Units>,
+    /// Weld tolerance as a fraction of the bounding-box diagonal.
+    pub relative_weld_tolerance: f64,
+}
+
+impl Default for LoadOptions {
+    fn default() -> Self {
+        LoadOptions {
+            units: None,
+            relative_weld_tolerance: clean::DEFAULT_RELATIVE_WELD_TOLERANCE,
+        }
+    }
+}
+
+/// A cleaned, consistently oriented triangle surface in metres.
+pub struct Mesh {
+    /// Where it came from, for messages.
+    pub source: PathBuf,
+    vertices: Vec<Vector>,
+    triangles: Vec<[u32; 3]>,
+    pub report: TopologyReport,
+    pub warnings: Vec<Warning>,
+    trimesh: OnceLock<Option<TriMesh>>,
+}
+
+impl std::fmt::Debug for Mesh {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Mesh")
+            .field("source", &self.source)
+            .field("vertices", &self.vertices.len())
+            .field("triangles", &self.triangles.len())
+            .finish()
+    }
+}
+
+impl Mesh {
+    /// Reads and cleans a mesh file.
+    pub fn load(path: &Path, options: &LoadOptions) -> Result<Mesh> {
+        let raw = io::read_mesh_file(path)?;
+        Mesh::from_raw(path, raw, options)
+    }
+
+    /// Cleans vertex and index arrays given directly (e.g. from numpy).
+    pub fn from_arrays(
+        name: &str,
+        positions: Vec<Vector>,
+        triangles: Vec<[u32; 3]>,
+        options: &LoadOptions,
+    ) -> Result<Mesh> {
+        let path = io::memory_path(name);
+        let n = positions.len();
+        if let Some(bad) = triangles.iter().flatten().find(|&&i| i as usize >= n) {
+            return Err(Error::Parse {
+                path,
+                format: "array",
+                reason: format!("a face refers to vertex {bad}, but there are only {n} vertices"),
+            });
+        }
+        if triangles.is_empty() {
+            return Err(Error::Empty {
+                path,
+                reason: "no faces given".into(),
+            });
+        }
+        let raw = io::RawMesh {
+            positions,
+            triangles,
+            ..Default::default()
+        };
+        Mesh::from_raw(&path, raw, options)
+    }
+
+    fn from_raw(path: &Path, mut raw: io::RawMesh, options: &LoadOptions) -> Result<Mesh> {
+        let mut non_finite = 0;
+        let mut first = usize::MAX;
+        for (i, p) in raw.positions.iter().enumerate() {
+            if !p.is_finite() {
+                non_finite += 1;
+                first = first.min(i);
+            }
+        }
+        if non_finite > 0 {
+            return Err(Error::NonFinite {
+                path: path.to_path_buf(),
+                count: non_finite,
+                first,
+            });
+        }
+        let scale = options.units.map(Units::scale).unwrap_or(1.0);
+        if scale != 1.0 {
+            for p in raw.positions.iter_mut() {
+                *p *= scale;
+            }
+        }
+        let cleaned = clean::clean(&raw.positions, &raw.triangles, options.relative_weld_tolerance);
+        let mut report = cleaned.report;
+        report.polygons_triangulated = raw.polygons_triangulated;
+        if cleaned.triangles.is_empty() {
+            return Err(Error::ZeroVolume {
+                path: path.to_path_buf(),
+                reason: format!(
+                    "all {} faces are degenerate (zero area)",
+                    report.input_faces
+                ),
+            });
+        }
+        let mut warnings = raw.warnings;
+        let extent = bounding_extent(&cleaned.vertices);
+        let largest = extent.max_element();
+        if options.units.is_none() && largest > NOT_METRES_EXTENT {
+            warnings.push(Warning::new(
+                "probably_not_metres",
+                format!(
+                    "the largest extent is {largest:.4} units; read as metres that is over {NOT_METRES_EXTENT} m, so the file is probably in mm or cm (pass --units mm or --units cm)"
+                ),
+            ));
+        }
+        warnings.extend(topology_warnings(&report));
+        Ok(Mesh {
+            source: path.to_path_buf(),
+            vertices: cleaned.vertices,
+            triangles: cleaned.triangles,
+            report,
+            warnings,
+            trimesh: OnceLock::new(),
+        })
+    }
+
+    pub fn vertices(&self) -> &[Vector] {
+        &self.vertices
+    }
+
+    pub fn triangles(&self) -> &[[u32; 3]] {
+        &self.triangles
+    }
+
+    /// Axis-aligned bounds (min, max).
+    pub fn bounds(&self) -> (Vector, Vector) {
+        bounds(&self.vertices)
+    }
+
+    /// parry's mesh with its BVH, built on first use (queries only; analysis does not need it).
+    pub fn trimesh(&self) -> Option<&TriMesh> {
+        self.trimesh
+            .get_or_init(|| TriMesh::new(self.vertices.clone(), self.triangles.clone()).ok())
+            .as_ref()
+    }
+}
+
+pub(crate) fn bounds(points: &[Vector]) -> (Vector, Vector) {
+    points.iter().fold(
+        (Vector::splat(f64::INFINITY), Vector::splat(f64::NEG_INFINITY)),
+        |(lo, hi), &p| (lo.min(p), hi.max(p)),
+    )
+}
+
+fn bounding_extent(points: &[Vector]) -> Vector {
+    let (lo, hi) = bounds(points);
+    hi - lo
+}
+
+fn topology_warnings(r: &TopologyReport) -> Vec<Warning> {
+    let mut w = Vec::new();
+    if r.degenerate_faces > 0 {
+        w.push(Warning::new(
+            "degenerate_faces",
+            format!("dropped {} degenerate (zero-area) faces", r.degenerate_faces),
+        ));
+    }
+    if r.duplicate_faces > 0 {
+        w.push(Warning::new(
+            "duplicate_faces",
+            if r.cancelled_face_pairs > 0 {
+                format!(
+                    "dropped {} duplicate faces ({} coincident pairs of opposite orientation cancelled)",
+                    r.duplicate_faces, r.cancelled_face_pairs
+                )
+            } else {
+                format!("dropped {} duplicate faces", r.duplicate_faces)
+            },
+        ));
+    }
+    if r.boundary_edges > 0 {
+        w.push(Warning::new(
+            "open_mesh",
+            format!(
+                "the mesh is open: {} edges belong to a single face (not watertight)",
+                r.boundary_edges
+            ),
+        ));
+    }
+    if r.non_manifold_edges > 0 {
+        w.push(Warning::new(
+            "non_manifold",
+            format!(
+                "{} edges are shared by more than two faces (non-manifold)",
+                r.non_manifold_edges
+            ),
+        ));
+    }
+    if !r.input_winding_consistent {
+        w.push(Warning::new(
+            "inconsistent_orientation",
+            format!(
+                "face winding was inconsistent; {} faces were flipped to orient the surface consistently",
+                r.flipped_faces
+            ),
+        ));
+    } else if r.flipped_faces > 0 && r.flipped_faces == r.faces {
+        w.push(Warning::new(
+            "inverted",
+            "the surface was inside out (normals pointing inward); it was flipped",
+        ));
+    } else if r.flipped_faces > 0 {
+        w.push(Warning::new(
+            "reoriented",
+            format!("{} faces were flipped so that every piece faces outward", r.flipped_faces),
+        ));
+    }
+    if r.orientation_conflicts > 0 {
+        w.push(Warning::new(
+            "non_orientable",
+            format!(
+                "{} edges could not be oriented consistently (non-orientable surface)",
+                r.orientation_conflicts
+            ),
+        ));
+    }
+    if r.overlapping_bodies {
+        w.push(Warning::new(
+            "overlapping_bodies",
+            format!(
+                "the mesh's {} bodies overlap each other, so volume, mass and inertia count the overlap twice (a convex decomposition or a scene, not one solid?)",
+                r.bodies
+            ),
+        ));
+    } else if r.bodies > 1 {
+        w.push(Warning::new(
+            "multiple_bodies",
+            format!(
+                "the mesh has {} separate bodies; mass properties treat them as one rigid object",
+                r.bodies
+            ),
+        ));
+    }
+    w
+}

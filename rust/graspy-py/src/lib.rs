@@ -1,0 +1,273 @@
+//! `graspy._core`: the Python face of `graspy-core`.
+//!
+//! This crate holds no logic. Each function converts its arguments (numpy arrays in, numpy
+//! arrays or JSON text out), releases the GIL around the core call, and maps core errors and
+//! panics to the exception hierarchy `GraspyError` > `MeshError` | `HandError` | `InputError`.
+
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::Path;
+use std::sync::Arc;
+
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2};
+use pyo3::create_exception;
+use pyo3::exceptions::PyException;
+use pyo3::prelude::*;
+
+use graspy_core::analyze::{analyze as core_analyze, AnalyzeOptions};
+use graspy_core::hand::Hand;
+use graspy_core::mesh::{LoadOptions, Mesh, Units};
+use graspy_core::{Error, ErrorKind};
+
+create_exception!(graspy._core, GraspyError, PyException, "Base class of every graspy error.");
+create_exception!(graspy._core, MeshError, GraspyError, "A mesh file is missing, unreadable, malformed or unusable.");
+create_exception!(graspy._core, HandError, GraspyError, "A hand preset name or hand file is invalid.");
+create_exception!(graspy._core, InputError, GraspyError, "An argument is out of range or malformed.");
+
+fn to_py_err(e: Error) -> PyErr {
+    let message = e.to_string();
+    match e.kind() {
+        ErrorKind::Mesh => MeshError::new_err(message),
+        ErrorKind::Hand => HandError::new_err(message),
+        ErrorKind::Input => InputError::new_err(message),
+    }
+}
+
+/// Runs a core call without the GIL, turning errors and panics into Python exceptions.
+fn detached<T: Send>(py: Python<'_>, f: impl FnOnce() -> graspy_core::Result<T> + Send) -> PyResult<T> {
+    let outcome = py.detach(|| catch_unwind(AssertUnwindSafe(f)));
+    match outcome {
+        Ok(result) => result.map_err(to_py_err),
+        Err(panic) => {
+            let what = panic
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_else(|| "unknown".into());
+            Err(GraspyError::new_err(format!("internal error in graspy's core: {what}")))
+        }
+    }
+}
+
+fn parse_units(units: Option<&str>) -> PyResult<Option<Units>> {
+    units.map(Units::parse).transpose().map_err(to_py_err)
+}
+
+fn json_err(e: serde_json::Error) -> PyErr {
+    GraspyError::new_err(format!("internal error serialising a result: {e}"))
+}
+
+/// A cleaned, consistently oriented triangle mesh in metres.
+#[pyclass(name = "Mesh", module = "graspy._core", frozen)]
+struct PyMesh {
+    inner: Arc<Mesh>,
+    units: Option<Units>,
+}
+
+#[pymethods]
+impl PyMesh {
+    /// Reads and cleans a mesh file (.obj, .stl, .ply).
+    #[staticmethod]
+    #[pyo3(signature = (path, units=None, weld_tolerance=None))]
+    fn load(py: Python<'_>, path: &str, units: Option<&str>, weld_tolerance: Option<f64>) -> PyResult<Self> {
+        let units = parse_units(units)?;
+        let mut options = LoadOptions { units, ..Default::default() };
+        if let Some(t) = weld_tolerance {
+            options.relative_weld_tolerance = t;
+        }
+        let path = path.to_string();
+        let mesh = detached(py, move || Mesh::load(Path::new(&path), &options))?;
+        Ok(PyMesh { inner: Arc::new(mesh), units })
+    }
+
+    /// Cleans vertex (n, 3) and face (m, 3) arrays.
+    #[staticmethod]
+    #[pyo3(signature = (vertices, faces, name="<arrays>", units=None, weld_tolerance=None))]
+    fn from_arrays(
+        py: Python<'_>,
+        vertices: PyReadonlyArray2<'_, f64>,
+        faces: PyReadonlyArray2<'_, i64>,
+        name: &str,
+        units: Option<&str>,
+        weld_tolerance: Option<f64>,
+    ) -> PyResult<Self> {
+        let units = parse_units(units)?;
+        let v = vertices.as_array();
+        let f = faces.as_array();
+        if v.ncols() != 3 || f.ncols() != 3 {
+            return Err(InputError::new_err(format!(
+                "vertices must be (n, 3) and faces (m, 3); got {:?} and {:?}",
+                v.shape(),
+                f.shape()
+            )));
+        }
+        if let Some(bad) = f.iter().find(|&&i| i < 0 || i > u32::MAX as i64) {
+            return Err(MeshError::new_err(format!("{name}: face index {bad} is out of range")));
+        }
+        let positions = v.rows().into_iter().map(|r| parry_vector(r[0], r[1], r[2])).collect();
+        let triangles = f.rows().into_iter().map(|r| [r[0] as u32, r[1] as u32, r[2] as u32]).collect();
+        let mut options = LoadOptions { units, ..Default::default() };
+        if let Some(t) = weld_tolerance {
+            options.relative_weld_tolerance = t;
+        }
+        let name = name.to_string();
+        let mesh = detached(py, move || Mesh::from_arrays(&name, positions, triangles, &options))?;
+        Ok(PyMesh { inner: Arc::new(mesh), units })
+    }
+
+    /// Vertex positions, (n, 3) float64, metres.
+    #[getter]
+    fn vertices<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let flat: Vec<f64> = self.inner.vertices().iter().flat_map(|p| p.to_array()).collect();
+        Array2::from_shape_vec((flat.len() / 3, 3), flat).expect("shape").into_pyarray(py)
+    }
+
+    /// Triangles as vertex indices, (m, 3) uint32, wound counter-clockwise seen from outside.
+    #[getter]
+    fn faces<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<u32>> {
+        let flat: Vec<u32> = self.inner.triangles().iter().flatten().copied().collect();
+        Array2::from_shape_vec((flat.len() / 3, 3), flat).expect("shape").into_pyarray(py)
+    }
+
+    /// Where the mesh came from.
+    #[getter]
+    fn source(&self) -> String {
+        self.inner.source.display().to_string()
+    }
+
+    /// The cleaning report as JSON text.
+    fn report_json(&self) -> PyResult<String> {
+        serde_json::to_string(&self.inner.report).map_err(json_err)
+    }
+
+    /// Warnings as JSON text (a list of {code, message}).
+    fn warnings_json(&self) -> PyResult<String> {
+        serde_json::to_string(&self.inner.warnings).map_err(json_err)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "<graspy._core.Mesh {} vertices, {} faces from {}>",
+            self.inner.vertices().len(),
+            self.inner.triangles().len(),
+            self.inner.source.display()
+        )
+    }
+}
+
+fn parry_vector(x: f64, y: f64, z: f64) -> graspy_core::mesh::Vector {
+    graspy_core::mesh::Vector::new(x, y, z)
+}
+
+/// Names of the built-in hands.
+#[pyfunction]
+fn hand_presets() -> Vec<&'static str> {
+    graspy_core::hand::PRESETS.iter().map(|(n, _)| *n).collect()
+}
+
+/// Validates a hand and returns it as canonical JSON. `text` is the file's content (None for a
+/// preset name) and `format` is "toml" or "json".
+#[pyfunction]
+#[pyo3(signature = (source, text=None, format="toml"))]
+fn hand_json(source: &str, text: Option<&str>, format: &str) -> PyResult<String> {
+    let hand = match (text, format) {
+        (None, _) => Hand::preset(source),
+        (Some(t), "toml") => Hand::from_toml(source, t),
+        (Some(t), "json") => Hand::from_json(source, t),
+        (Some(_), other) => return Err(InputError::new_err(format!("unknown hand file format '{other}'"))),
+    }
+    .map_err(to_py_err)?;
+    serde_json::to_string(&hand).map_err(json_err)
+}
+
+fn hand_from_canonical_json(text: &str) -> PyResult<Hand> {
+    Hand::from_json("hand", text).map_err(to_py_err)
+}
+
+/// Mass properties as JSON text.
+#[pyfunction]
+fn mass_properties_json(py: Python<'_>, mesh: &PyMesh, density: f64) -> PyResult<String> {
+    let inner = mesh.inner.clone();
+    let (props, warnings) = detached(py, move || graspy_core::mass::mass_properties(&inner, density))?;
+    serde_json::to_string(&serde_json::json!({ "mass_properties": props, "warnings": warnings })).map_err(json_err)
+}
+
+/// The full analysis of a mesh as JSON text (schema `graspy.analysis`).
+#[pyfunction]
+#[pyo3(signature = (mesh, hand_json, density, hand_size=None, hand_spread=None, sos_ks=1.0,
+                    support_normal=[0.0, 0.0, 1.0], top_reachable=true, deformable=false,
+                    deformation_allowed=false, non_convexity_threshold=0.1))]
+#[allow(clippy::too_many_arguments)]
+fn analyze_json(
+    py: Python<'_>,
+    mesh: &PyMesh,
+    hand_json: &str,
+    density: f64,
+    hand_size: Option<f64>,
+    hand_spread: Option<f64>,
+    sos_ks: f64,
+    support_normal: [f64; 3],
+    top_reachable: bool,
+    deformable: bool,
+    deformation_allowed: bool,
+    non_convexity_threshold: f64,
+) -> PyResult<String> {
+    let mut options = AnalyzeOptions::new(hand_from_canonical_json(hand_json)?);
+    options.density = density;
+    options.hand_size = hand_size;
+    options.hand_spread = hand_spread;
+    options.sos_ks = sos_ks;
+    options.support_normal = support_normal;
+    options.top_reachable = top_reachable;
+    options.deformable = deformable;
+    options.deformation_allowed = deformation_allowed;
+    options.non_convexity_threshold = non_convexity_threshold;
+    let inner = mesh.inner.clone();
+    let units = mesh.units;
+    let analysis = detached(py, move || core_analyze(&inner, units, &options))?;
+    serde_json::to_string(&analysis).map_err(json_err)
+}
+
+/// SOS and AOS responses (seed 000 eqs. 6.5 and 6.10) for rows of descending extents in metres:
+/// (n, 3) in, (n, 2) out.
+#[pyfunction]
+#[pyo3(signature = (extents, hand_size=0.15, sos_ks=1.0))]
+fn cip_responses<'py>(
+    py: Python<'py>,
+    extents: PyReadonlyArray2<'py, f64>,
+    hand_size: f64,
+    sos_ks: f64,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let e = extents.as_array();
+    if e.ncols() != 3 {
+        return Err(InputError::new_err(format!("extents must be (n, 3), got {:?}", e.shape())));
+    }
+    let rows: Vec<[f64; 3]> = e.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect();
+    let out = detached(py, move || {
+        Ok(rows
+            .iter()
+            .flat_map(|&r| {
+                let c = graspy_core::cip::cip_responses(r, hand_size, sos_ks);
+                [c.sos, c.aos]
+            })
+            .collect::<Vec<f64>>())
+    })?;
+    Ok(Array2::from_shape_vec((out.len() / 2, 2), out).expect("shape").into_pyarray(py))
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("GraspyError", py.get_type::<GraspyError>())?;
+    m.add("MeshError", py.get_type::<MeshError>())?;
+    m.add("HandError", py.get_type::<HandError>())?;
+    m.add("InputError", py.get_type::<InputError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_class::<PyMesh>()?;
+    m.add_function(wrap_pyfunction!(hand_presets, m)?)?;
+    m.add_function(wrap_pyfunction!(hand_json, m)?)?;
+    m.add_function(wrap_pyfunction!(mass_properties_json, m)?)?;
+    m.add_function(wrap_pyfunction!(analyze_json, m)?)?;
+    m.add_function(wrap_pyfunction!(cip_responses, m)?)?;
+    Ok(())
+}
