@@ -1,5 +1,7 @@
 # Type stubs for the compiled extension graspy._core (rust/graspy-py). Checked against the
 # compiled module by tests/test_stubs.py (mypy.stubtest).
+from typing import final
+
 import numpy as np
 import numpy.typing as npt
 
@@ -10,6 +12,7 @@ class MeshError(GraspyError): ...
 class HandError(GraspyError): ...
 class InputError(GraspyError): ...
 
+@final
 class Mesh:
     @staticmethod
     def load(path: str, units: str | None = None, weld_tolerance: float | None = None) -> Mesh: ...

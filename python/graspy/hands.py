@@ -53,7 +53,7 @@ class Hand:
         palm = data.pop("palm", None)
         return cls(
             **data,
-            palm=Palm(tuple(palm["size"])) if palm else None,  # type: ignore[arg-type]
+            palm=Palm((palm["size"][0], palm["size"][1], palm["size"][2])) if palm else None,
             _json=text,
         )
 

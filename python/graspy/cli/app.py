@@ -26,7 +26,7 @@ def _vector3(text: str, name: str) -> tuple[float, float, float]:
         raise InputError(f"{name} must be three numbers like 0,0,1, got '{text}'") from None
     if len(values) != 3:
         raise InputError(f"{name} must be three numbers like 0,0,1, got '{text}'")
-    return values  # type: ignore[return-value]
+    return (values[0], values[1], values[2])
 
 
 def _print_warnings(source: str, warnings: list[MeshWarning], quiet: int) -> None:

@@ -1,0 +1,136 @@
+"""The command line: exit status, stdout and stderr checked together."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from conftest import OBJECTS, REAL, requires_real, run_cli
+
+import graspy
+
+
+def test_analyze_json_is_one_object_on_stdout_only() -> None:
+    result = run_cli("analyze", str(OBJECTS / "cup.obj"), "--json")
+    assert result.code == 0, result.stderr
+    assert result.stderr == ""
+    record = json.loads(result.stdout)
+    assert record["schema"] == "graspy.analysis" and record["schema_version"] == 1
+    for key in (
+        "volume", "mass", "center_of_mass", "inertia", "principal_axes", "extents", "watertight",
+        "sos", "aos", "shape_class", "grip", "support",
+    ):
+        assert key in record
+    for key in ("height", "spread", "flat", "two_dimensional", "directly_graspable", "non_convex_with_surface", "strategy"):
+        assert key in record["support"]
+    # What the library returns is what the command prints.
+    api = graspy.analyze(graspy.load_mesh(OBJECTS / "cup.obj")).to_dict()
+    api["source"] = record["source"]
+    assert api == record
+
+
+def test_analyze_table_goes_to_stdout() -> None:
+    result = run_cli("analyze", str(OBJECTS / "pill_box.obj"))
+    assert result.code == 0
+    assert result.stderr == ""
+    assert "strategy" in result.stdout and "alpha" in result.stdout
+    assert "SOS / AOS" in result.stdout
+
+
+def test_warnings_go_to_stderr_and_into_the_json(tmp_path: Path) -> None:
+    mm = tmp_path / "box_mm.obj"
+    mm.write_text(
+        "v 0 0 0\nv 100 0 0\nv 0 100 0\nv 100 100 0\nv 0 0 100\nv 100 0 100\nv 0 100 100\nv 100 100 100\n"
+        "f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n"
+    )
+    result = run_cli("analyze", str(mm), "--json")
+    assert result.code == 0
+    assert "probably in mm or cm" in result.stderr
+    assert result.stderr.startswith("graspy: warning: ")
+    record = json.loads(result.stdout)
+    assert [w["code"] for w in record["warnings"]] == ["probably_not_metres"]
+    quiet = run_cli("analyze", str(mm), "--json", "-qq")
+    assert quiet.stderr == "" and json.loads(quiet.stdout) == record
+    in_mm = run_cli("analyze", str(mm), "--units", "mm", "--json")
+    assert in_mm.stderr == ""
+    assert abs(json.loads(in_mm.stdout)["volume"] - 1e-3) < 1e-15
+
+
+def test_output_file_is_written_atomically(tmp_path: Path) -> None:
+    out = tmp_path / "cup.json"
+    result = run_cli("analyze", str(OBJECTS / "cup.obj"), "-o", str(out))
+    assert result.code == 0 and result.stdout == "" and result.stderr == ""
+    assert json.loads(out.read_text())["schema"] == "graspy.analysis"
+    assert [p.name for p in tmp_path.iterdir()] == ["cup.json"]
+
+
+def test_help_lists_exit_codes() -> None:
+    result = run_cli("--help")
+    assert result.code == 0
+    assert "Exit status: 0 ok; 1 a requested check failed; 2 usage or input error; 130 interrupted." in " ".join(result.stdout.split())
+    sub = run_cli("analyze", "--help")
+    assert "Exit status" in sub.stdout and "--support-normal" in sub.stdout
+
+
+def test_version() -> None:
+    result = run_cli("--version")
+    assert result.code == 0 and graspy.__version__ in result.stdout
+
+
+def test_usage_errors_are_one_line() -> None:
+    result = run_cli("analyze")
+    assert result.code == 2 and result.stdout == ""
+    assert result.stderr.count("\n") == 1 and "Missing argument" in result.stderr
+    unknown = run_cli("frobnicate")
+    assert unknown.code == 2 and unknown.stderr.startswith("graspy: error: ")
+
+
+def test_hands_lists_presets() -> None:
+    result = run_cli("hands", "--json")
+    assert result.code == 0
+    names = [h["name"] for h in json.loads(result.stdout)]
+    assert names == graspy.hand_presets()
+    assert {"generic", "panda", "barrett", "ramcip"} <= set(names)
+
+
+def test_custom_hand_file(tmp_path: Path) -> None:
+    hand = graspy.load_hand("generic").to_dict()
+    hand.update(name="wide", max_opening=0.3)
+    path = tmp_path / "wide.json"
+    path.write_text(json.dumps(hand))
+    result = run_cli("analyze", str(OBJECTS / "box_flat_a.obj"), "--hand", str(path), "--json")
+    assert result.code == 0, result.stderr
+    record = json.loads(result.stdout)
+    assert record["hand"] == "wide"
+    assert record["support"]["directly_graspable"] is True
+    assert record["support"]["strategy"] == "alpha"
+
+
+def test_completion_scripts() -> None:
+    for shell in ("bash", "zsh", "fish"):
+        result = run_cli("completion", shell)
+        assert result.code == 0 and "_GRASPY_COMPLETE" in result.stdout
+
+
+def test_every_shipped_object_analyses_cleanly() -> None:
+    for path in sorted(OBJECTS.glob("*.obj")):
+        result = run_cli("analyze", str(path), "--json")
+        assert result.code == 0, (path, result.stderr)
+        assert result.stderr == "", (path, result.stderr)
+        record = json.loads(result.stdout)
+        assert record["watertight"] and record["mass_source"] == "mesh", path
+
+
+@requires_real
+def test_every_real_mesh_analyses_with_honest_warnings() -> None:
+    for path in sorted(p for p in REAL.iterdir() if p.suffix in (".obj", ".stl", ".ply")):
+        result = run_cli("analyze", str(path), "--json")
+        assert result.code == 0, (path, result.stderr)
+        assert "Traceback" not in result.stderr
+        record = json.loads(result.stdout)
+        stderr_lines = [line for line in result.stderr.splitlines() if line]
+        assert len(stderr_lines) == len(record["warnings"])
+        if not record["watertight"]:
+            assert record["warnings"], path
+        if record["mass_source"] == "convex_hull":
+            assert any(w["code"] == "mass_from_convex_hull" for w in record["warnings"])
