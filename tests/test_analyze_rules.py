@@ -110,8 +110,8 @@ def test_standing_cylinder_is_grasped_from_the_side() -> None:
     g = analyse("cyl_long_k.obj").grip
     assert g.approach_from == "side"
     assert abs(g.approach @ UP) < 1e-9 and abs(g.opposition_axis @ UP) < 1e-9
-    # A 48-gon is between cos(pi/48) d and d wide.
-    assert 0.04 * np.cos(np.pi / 48) - 1e-12 <= g.width <= 0.04 + 1e-12
+    # A 48-gon is between cos(pi/48) d and d wide (vertices are written to 1 micrometre).
+    assert 0.04 * np.cos(np.pi / 48) - 2e-6 <= g.width <= 0.04 + 2e-6
 
 
 def test_flat_object_lying_on_its_thin_side_uses_the_middle_dimension() -> None:
