@@ -13,7 +13,7 @@ from graspy.hands import Hand
 
 
 def _vec(v: Sequence[float] | np.ndarray, digits: int = 4) -> str:
-    return "[" + ", ".join(f"{x:.{digits}g}" for x in np.asarray(v).ravel()) + "]"
+    return "[" + ", ".join(f"{x + 0.0:.{digits}g}" for x in np.asarray(v).ravel()) + "]"
 
 
 def _m(x: float) -> str:

@@ -125,8 +125,8 @@ pub fn recommend_grip(
     Grip {
         kind,
         rule,
-        opposition_axis: opposition.to_array(),
-        approach: approach.to_array(),
+        opposition_axis: without_negative_zero(opposition),
+        approach: without_negative_zero(approach),
         approach_from: from,
         width,
         fits_hand: width <= hand.max_opening,
@@ -135,6 +135,11 @@ pub fn recommend_grip(
         hand_can_execute,
         via_posture,
     }
+}
+
+/// Components as an array, with -0.0 written as 0.0 (negating +z must not print "-0").
+fn without_negative_zero(v: Vector) -> [f64; 3] {
+    v.to_array().map(|x| x + 0.0)
 }
 
 /// Seed 000 eq. (6.11): theta = (D - i) / D, radians. For D <= i the fingers cannot spread, so
