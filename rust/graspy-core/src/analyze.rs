@@ -6,7 +6,7 @@ use crate::cip::{cip_responses, shape_class, CipResponses, ShapeClass, ShapeThre
 use crate::error::{require_positive, Error, Result};
 use crate::grip::{recommend_grip, Grip};
 use crate::hand::Hand;
-use crate::hull::{convex_hull, enclosed_volume};
+use crate::hull::{convex_hull_sampled, enclosed_volume, HULL_SAMPLE_POINTS};
 use crate::mass::{mass_properties, MassSource};
 use crate::mesh::{Mesh, TopologyReport, Units, Warning};
 use crate::principal::principal_frame;
@@ -107,7 +107,7 @@ pub fn analyze(mesh: &Mesh, units: Option<Units>, options: &AnalyzeOptions) -> R
     let frame = principal_frame(points, &mass.inertia);
     let cip = cip_responses(frame.extents, hand_size, options.sos_ks);
     // One hull serves the shape class (curvature proxy) and the support test.
-    let hull = convex_hull(points).ok();
+    let hull = convex_hull_sampled(points, HULL_SAMPLE_POINTS).ok();
     let hull_volume = hull
         .as_ref()
         .map(|h| enclosed_volume(&h.vertices, &h.triangles).abs())

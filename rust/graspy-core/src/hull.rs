@@ -70,39 +70,7 @@ fn akl_toussaint_filter(points: &[Vector]) -> Vec<Vector> {
     if points.len() < 64 {
         return points.to_vec();
     }
-    let directions = [
-        Vector::new(1.0, 0.0, 0.0),
-        Vector::new(0.0, 1.0, 0.0),
-        Vector::new(0.0, 0.0, 1.0),
-        Vector::new(1.0, 1.0, 0.0),
-        Vector::new(1.0, -1.0, 0.0),
-        Vector::new(1.0, 0.0, 1.0),
-        Vector::new(1.0, 0.0, -1.0),
-        Vector::new(0.0, 1.0, 1.0),
-        Vector::new(0.0, 1.0, -1.0),
-        Vector::new(1.0, 1.0, 1.0),
-        Vector::new(1.0, 1.0, -1.0),
-        Vector::new(1.0, -1.0, 1.0),
-        Vector::new(-1.0, 1.0, 1.0),
-    ];
-    let mut extremes = Vec::with_capacity(2 * directions.len());
-    for d in directions {
-        let (mut lo, mut hi) = (points[0], points[0]);
-        let (mut lo_v, mut hi_v) = (d.dot(lo), d.dot(hi));
-        for &p in points {
-            let v = d.dot(p);
-            if v < lo_v {
-                lo_v = v;
-                lo = p;
-            }
-            if v > hi_v {
-                hi_v = v;
-                hi = p;
-            }
-        }
-        extremes.push(lo);
-        extremes.push(hi);
-    }
+    let extremes = extreme_points(points);
     let inner = match std::panic::catch_unwind(|| parry3d_f64::transformation::try_convex_hull(&extremes)) {
         Ok(Ok((v, t))) if t.len() >= 4 => (v, t),
         _ => return points.to_vec(),
@@ -135,6 +103,66 @@ fn akl_toussaint_filter(points: &[Vector]) -> Vec<Vector> {
         .collect();
     kept.extend_from_slice(&extremes);
     kept
+}
+
+/// Points used for approximate hulls of large meshes: exact (all points) up to this many.
+pub const HULL_SAMPLE_POINTS: usize = 20_000;
+
+/// Convex hull of at most `max_points` of `points`: all of them when there are few enough,
+/// else the extreme points along 13 directions plus an even stride through the rest.
+///
+/// Used where a hull only feeds a classification (the shape class's box fill, the support's
+/// non-convexity, box directions), so that analysis stays linear in the mesh size: parry's
+/// quickhull costs O(points x hull vertices), 9 s on a 500,000-vertex scan. The sampled hull
+/// is inside the true one; on a dense surface its volume is low by well under 1 % (0.15 % for
+/// the 1,000,000-triangle benchmark mesh). Mass properties never use it.
+pub fn convex_hull_sampled(points: &[Vector], max_points: usize) -> Result<Hull, HullFailure> {
+    if points.len() <= max_points {
+        return convex_hull(points);
+    }
+    let stride = points.len().div_ceil(max_points);
+    let mut sample: Vec<Vector> = points.iter().step_by(stride).copied().collect();
+    sample.extend(extreme_points(points));
+    convex_hull(&sample)
+}
+
+const FILTER_DIRECTIONS: [[f64; 3]; 13] = [
+    [1.0, 0.0, 0.0],
+    [0.0, 1.0, 0.0],
+    [0.0, 0.0, 1.0],
+    [1.0, 1.0, 0.0],
+    [1.0, -1.0, 0.0],
+    [1.0, 0.0, 1.0],
+    [1.0, 0.0, -1.0],
+    [0.0, 1.0, 1.0],
+    [0.0, 1.0, -1.0],
+    [1.0, 1.0, 1.0],
+    [1.0, 1.0, -1.0],
+    [1.0, -1.0, 1.0],
+    [-1.0, 1.0, 1.0],
+];
+
+/// The points with the smallest and largest projection on each of 13 directions.
+fn extreme_points(points: &[Vector]) -> Vec<Vector> {
+    let mut extremes = Vec::with_capacity(2 * FILTER_DIRECTIONS.len());
+    for d in FILTER_DIRECTIONS.map(Vector::from_array) {
+        let (mut lo, mut hi) = (points[0], points[0]);
+        let (mut lo_v, mut hi_v) = (d.dot(lo), d.dot(hi));
+        for &p in points {
+            let v = d.dot(p);
+            if v < lo_v {
+                lo_v = v;
+                lo = p;
+            }
+            if v > hi_v {
+                hi_v = v;
+                hi = p;
+            }
+        }
+        extremes.push(lo);
+        extremes.push(hi);
+    }
+    extremes
 }
 
 /// Counter-clockwise convex hull of 2-D points (parry2d), without repeated points.

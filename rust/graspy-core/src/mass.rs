@@ -17,6 +17,9 @@ use crate::mesh::{Mesh, Warning};
 /// Default density: water, kg/m^3.
 pub const DEFAULT_DENSITY: f64 = 1000.0;
 
+/// Triangles per partial sum (see `integrate_solid`).
+const SUM_CHUNK: usize = 4096;
+
 /// Volumes below this fraction of the bounding-box diagonal cubed count as zero.
 const RELATIVE_ZERO_VOLUME: f64 = 1e-10;
 
@@ -58,29 +61,39 @@ pub fn integrate_solid(vertices: &[Vector], triangles: &[[u32; 3]]) -> (f64, Vec
         );
         ((a - reference).dot((b - reference).cross(c - reference)) / 6.0, a, b, c)
     };
+    // Fixed-size chunks summed in order: the result does not depend on how rayon splits the
+    // work, so analyses are bit-for-bit reproducible on any number of threads.
     let (volume, moment) = triangles
-        .par_iter()
-        .map(|t| {
-            let (v, a, b, c) = tet(t);
-            (v, (reference + a + b + c) * (v / 4.0))
+        .par_chunks(SUM_CHUNK)
+        .map(|chunk| {
+            chunk.iter().fold((0.0, Vector::ZERO), |(v, m), t| {
+                let (dv, a, b, c) = tet(t);
+                (v + dv, m + (reference + a + b + c) * (dv / 4.0))
+            })
         })
-        .reduce(|| (0.0, Vector::ZERO), |x, y| (x.0 + y.0, x.1 + y.1));
+        .collect::<Vec<_>>()
+        .into_iter()
+        .fold((0.0, Vector::ZERO), |x, y| (x.0 + y.0, x.1 + y.1));
     if volume == 0.0 {
         return (0.0, reference, Matrix::ZERO);
     }
     let com = moment / volume;
     let inertia = triangles
-        .par_iter()
-        .map(|t| {
-            let (a, b, c) = (
-                vertices[t[0] as usize],
-                vertices[t[1] as usize],
-                vertices[t[2] as usize],
-            );
-            let v = (a - com).dot((b - com).cross(c - com)) / 6.0;
-            tetrahedron_unit_inertia_tensor_wrt_point(com, com, a, b, c) * v
+        .par_chunks(SUM_CHUNK)
+        .map(|chunk| {
+            chunk.iter().fold(Matrix::ZERO, |acc, t| {
+                let (a, b, c) = (
+                    vertices[t[0] as usize],
+                    vertices[t[1] as usize],
+                    vertices[t[2] as usize],
+                );
+                let v = (a - com).dot((b - com).cross(c - com)) / 6.0;
+                acc + tetrahedron_unit_inertia_tensor_wrt_point(com, com, a, b, c) * v
+            })
         })
-        .reduce(|| Matrix::ZERO, |x, y| x + y);
+        .collect::<Vec<_>>()
+        .into_iter()
+        .fold(Matrix::ZERO, |x, y| x + y);
     (volume, com, inertia)
 }
 

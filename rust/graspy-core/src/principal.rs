@@ -180,7 +180,7 @@ pub fn min_area_rectangle_angle(hull: &[[f64; 2]]) -> f64 {
 /// completed by the minimum-area rectangle in the orthogonal plane.
 fn smallest_box_axes(points: &[Vector]) -> [Vector; 3] {
     let fallback = [Vector::X, Vector::Y, Vector::Z];
-    let hull = match crate::hull::convex_hull(points) {
+    let hull = match crate::hull::convex_hull_sampled(points, crate::hull::HULL_SAMPLE_POINTS) {
         Ok(h) => h,
         Err(_) => return fallback,
     };

@@ -24,6 +24,7 @@
 
 use rayon::prelude::*;
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 
 use parry3d_f64::math::Vector;
 
@@ -95,33 +96,34 @@ pub fn clean(positions: &[Vector], triangles: &[[u32; 3]], relative_tolerance: f
         .par_iter()
         .map(|t| [remap[t[0] as usize], remap[t[1] as usize], remap[t[2] as usize]])
         .collect();
+    let (mut vertices, mut faces) = drop_repeated_index_faces(vertices, remapped, &mut report);
 
-    let (mut vertices, mut faces) = drop_bad_faces(vertices, remapped, &mut report);
-    let mut topology = Topology::build(&faces);
-
-    if topology.boundary_edges > 0 {
+    let mut edges = EdgeTable::build(&faces, vertices.len());
+    if let Some(kept) = resolve_duplicates(&faces, &edges, &mut report) {
+        faces = kept;
+        edges = EdgeTable::build(&faces, vertices.len());
+    }
+    if edges.boundary_edges > 0 {
         // Close cracks whose sides were quantised into neighbouring cells.
-        let boundary_vertices = topology.boundary_vertices(&faces);
-        if let Some(remap) = merge_close(&vertices, &boundary_vertices, tolerance) {
+        if let Some(rep) = merge_close(&vertices, &edges.boundary_vertices(), tolerance) {
             let before = vertices.len();
-            let (compacted, compact_remap) = compact(&vertices, &faces, &remap);
+            let (compacted, compact_remap) = compact(&vertices, &faces, &rep);
             report.merged_vertices += before - compacted.len();
-            let remapped: Vec<[u32; 3]> = faces
+            let remapped = faces
                 .iter()
-                .map(|t| {
-                    [
-                        compact_remap[t[0] as usize],
-                        compact_remap[t[1] as usize],
-                        compact_remap[t[2] as usize],
-                    ]
-                })
+                .map(|t| t.map(|i| compact_remap[i as usize]))
                 .collect();
-            let cleaned = drop_bad_faces(compacted, remapped, &mut report);
+            let cleaned = drop_repeated_index_faces(compacted, remapped, &mut report);
             vertices = cleaned.0;
             faces = cleaned.1;
-            topology = Topology::build(&faces);
+            edges = EdgeTable::build(&faces, vertices.len());
+            if let Some(kept) = resolve_duplicates(&faces, &edges, &mut report) {
+                faces = kept;
+                edges = EdgeTable::build(&faces, vertices.len());
+            }
         }
     }
+    let topology = Topology::from_edges(&edges, faces.len());
 
     report.input_winding_consistent = topology.inconsistent_manifold_edges == 0;
     report.boundary_edges = topology.boundary_edges;
@@ -131,9 +133,10 @@ pub fn clean(positions: &[Vector], triangles: &[[u32; 3]], relative_tolerance: f
     let orientation = orient(&vertices, &mut faces, &topology);
     report.flipped_faces = orientation.flipped;
     report.orientation_conflicts = orientation.conflicts;
-    report.overlapping_bodies = orientation.overlapping;
+    report.overlapping_bodies = orientation.overlapping
+        || (topology.bodies > 1 && surface_passes_inside_itself(&vertices, &faces, diagonal));
 
-    let balanced = Topology::all_edges_balanced(&faces);
+    let balanced = edges.all_balanced(&orientation.face_flipped);
     report.closed = topology.boundary_edges == 0 && balanced && orientation.conflicts == 0;
     report.watertight = report.closed && topology.non_manifold_edges == 0;
 
@@ -182,33 +185,48 @@ fn weld(
         .filter(|&i| referenced[i as usize])
         .collect();
     let unreferenced = positions.len() - used.len();
+    let lo = used
+        .iter()
+        .fold(Vector::splat(f64::INFINITY), |m, &i| m.min(positions[i as usize]));
     let cell = |p: Vector| -> [i64; 3] {
-        [
-            (p.x / tolerance).floor() as i64,
-            (p.y / tolerance).floor() as i64,
-            (p.z / tolerance).floor() as i64,
-        ]
+        let q = (p - lo) / tolerance;
+        [q.x.floor() as i64, q.y.floor() as i64, q.z.floor() as i64]
     };
-    let mut keyed: Vec<([i64; 3], u32)> = used
+    // With the default tolerance there are at most 1e6 cells per axis, so a cell packs exactly
+    // into 64 bits (21 bits per axis) and the sort moves 12-byte items instead of 28-byte ones.
+    const AXIS_BITS: u32 = 21;
+    let packed: Option<Vec<(u64, u32)>> = used
         .par_iter()
-        .map(|&i| (cell(positions[i as usize]), i))
+        .map(|&i| {
+            let c = cell(positions[i as usize]);
+            c.iter()
+                .all(|&k| (0..1i64 << AXIS_BITS).contains(&k))
+                .then(|| (((c[0] as u64) << (2 * AXIS_BITS)) | ((c[1] as u64) << AXIS_BITS) | c[2] as u64, i))
+        })
         .collect();
-    keyed.par_sort_unstable();
-
-    // Each run of equal keys is one welded vertex, represented by its lowest original index
-    // (the first in the run, since ties sort by index).
+    // Each cell is one welded vertex, represented by its lowest original index.
     let mut representative = vec![u32::MAX; positions.len()];
-    let mut start = 0;
-    while start < keyed.len() {
-        let mut end = start + 1;
-        while end < keyed.len() && keyed[end].0 == keyed[start].0 {
-            end += 1;
+    match packed {
+        Some(keyed) => {
+            // One pass in index order over a hash map: the first vertex seen in a cell is its
+            // lowest index. Faster than sorting the keys (STL files repeat every vertex ~6 times).
+            let mut first: HashMap<u64, u32, BuildHasherDefault<CellHasher>> =
+                HashMap::with_capacity_and_hasher(keyed.len() / 2, Default::default());
+            for &(key, i) in &keyed {
+                representative[i as usize] = *first.entry(key).or_insert(i);
+            }
         }
-        let rep = keyed[start].1;
-        for item in &keyed[start..end] {
-            representative[item.1 as usize] = rep;
+        None => {
+            let mut keyed: Vec<([i64; 3], u32)> = used.par_iter().map(|&i| (cell(positions[i as usize]), i)).collect();
+            keyed.par_sort_unstable();
+            let mut rep = u32::MAX;
+            for (n, (key, i)) in keyed.iter().enumerate() {
+                if n == 0 || keyed[n - 1].0 != *key {
+                    rep = *i;
+                }
+                representative[*i as usize] = rep;
+            }
         }
-        start = end;
     }
     let mut remap = vec![u32::MAX; positions.len()];
     let mut vertices = Vec::new();
@@ -221,6 +239,25 @@ fn weld(
         remap[i as usize] = remap[rep];
     }
     (vertices, remap, unreferenced)
+}
+
+/// A multiplicative hash for packed cell keys (they are already well spread; SipHash's
+/// protection against adversarial keys buys nothing here and costs most of the weld).
+#[derive(Default)]
+struct CellHasher(u64);
+
+impl Hasher for CellHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0.rotate_left(5) ^ b as u64).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+        }
+    }
+    fn write_u64(&mut self, key: u64) {
+        self.0 = (key ^ (key >> 29)).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    }
 }
 
 /// Exact neighbourhood merge of the given vertices (within `tolerance`), by a hash grid over
@@ -238,13 +275,6 @@ fn merge_close(vertices: &[Vector], candidates: &[u32], tolerance: f64) -> Optio
         grid.entry(cell(vertices[v as usize])).or_default().push(v);
     }
     let mut parent: Vec<u32> = (0..vertices.len() as u32).collect();
-    fn find(parent: &mut [u32], mut x: u32) -> u32 {
-        while parent[x as usize] != x {
-            parent[x as usize] = parent[parent[x as usize] as usize];
-            x = parent[x as usize];
-        }
-        x
-    }
     let mut merged = false;
     for &v in candidates {
         let p = vertices[v as usize];
@@ -255,12 +285,7 @@ fn merge_close(vertices: &[Vector], candidates: &[u32], tolerance: f64) -> Optio
                     if let Some(list) = grid.get(&(cx + dx, cy + dy, cz + dz)) {
                         for &w in list {
                             if w != v && (vertices[w as usize] - p).length() <= tolerance {
-                                let (a, b) = (find(&mut parent, v), find(&mut parent, w));
-                                if a != b {
-                                    let (lo, hi) = (a.min(b), a.max(b));
-                                    parent[hi as usize] = lo;
-                                    merged = true;
-                                }
+                                merged |= union(&mut parent, v, w);
                             }
                         }
                     }
@@ -272,6 +297,24 @@ fn merge_close(vertices: &[Vector], candidates: &[u32], tolerance: f64) -> Optio
         return None;
     }
     Some((0..vertices.len() as u32).map(|v| find(&mut parent, v)).collect())
+}
+
+fn find(parent: &mut [u32], mut x: u32) -> u32 {
+    while parent[x as usize] != x {
+        parent[x as usize] = parent[parent[x as usize] as usize];
+        x = parent[x as usize];
+    }
+    x
+}
+
+/// Joins the sets of `a` and `b` (the smaller root wins); true if they were apart.
+fn union(parent: &mut [u32], a: u32, b: u32) -> bool {
+    let (ra, rb) = (find(parent, a), find(parent, b));
+    if ra == rb {
+        return false;
+    }
+    parent[ra.max(rb) as usize] = ra.min(rb);
+    true
 }
 
 /// Applies a representative map and renumbers the surviving, referenced vertices.
@@ -293,73 +336,99 @@ fn compact(vertices: &[Vector], faces: &[[u32; 3]], rep: &[u32]) -> (Vec<Vector>
     (out, full)
 }
 
-/// Removes degenerate and duplicate faces (counting them into `report`) and then any vertex
-/// no surviving face uses.
-fn drop_bad_faces(
+/// Drops faces that repeat a vertex, then any vertex no surviving face uses.
+fn drop_repeated_index_faces(
     vertices: Vec<Vector>,
     faces: Vec<[u32; 3]>,
     report: &mut TopologyReport,
 ) -> (Vec<Vector>, Vec<[u32; 3]>) {
-    let degenerate: Vec<bool> = faces
-        .par_iter()
-        .map(|t| t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
-        .collect();
-    report.degenerate_faces += degenerate.iter().filter(|&&d| d).count();
-
-    // Key: the sorted vertex triple; orientation: +1 if the face is an even permutation of it.
-    let mut keyed: Vec<([u32; 3], u32, i8)> = faces
-        .iter()
-        .enumerate()
-        .filter(|(i, _)| !degenerate[*i])
-        .map(|(i, t)| {
-            let mut k = *t;
-            k.sort_unstable();
-            let first = t.iter().position(|&v| v == k[0]).unwrap_or(0);
-            let even = t[(first + 1) % 3] == k[1];
-            (k, i as u32, if even { 1 } else { -1 })
-        })
-        .collect();
-    keyed.par_sort_unstable();
-    let mut keep = vec![false; faces.len()];
-    let mut start = 0;
-    while start < keyed.len() {
-        let mut end = start + 1;
-        while end < keyed.len() && keyed[end].0 == keyed[start].0 {
-            end += 1;
-        }
-        let group = &keyed[start..end];
-        let net: i64 = group.iter().map(|g| g.2 as i64).sum();
-        if group.len() == 1 {
-            keep[group[0].1 as usize] = true;
-        } else {
-            let sign = net.signum() as i8;
-            if sign != 0 {
-                // The first face (in file order) with the surviving orientation stays.
-                let survivor = group.iter().filter(|g| g.2 == sign).map(|g| g.1).min().unwrap_or(group[0].1);
-                keep[survivor as usize] = true;
-                report.duplicate_faces += group.len() - 1;
-            } else {
-                report.duplicate_faces += group.len();
-                report.cancelled_face_pairs += group.len() / 2;
-            }
-        }
-        start = end;
-    }
     let kept: Vec<[u32; 3]> = faces
-        .iter()
-        .zip(&keep)
-        .filter(|(_, &k)| k)
-        .map(|(t, _)| *t)
+        .par_iter()
+        .copied()
+        .filter(|t| t[0] != t[1] && t[1] != t[2] && t[0] != t[2])
         .collect();
+    report.degenerate_faces += faces.len() - kept.len();
+    compact_faces(vertices, kept, report)
+}
+
+fn compact_faces(
+    vertices: Vec<Vector>,
+    kept: Vec<[u32; 3]>,
+    report: &mut TopologyReport,
+) -> (Vec<Vector>, Vec<[u32; 3]>) {
     let identity: Vec<u32> = (0..vertices.len() as u32).collect();
     let (compacted, remap) = compact(&vertices, &kept, &identity);
-    let dropped_vertices = vertices.len() - compacted.len();
-    report.unreferenced_vertices += dropped_vertices;
-    let kept = kept
-        .iter()
-        .map(|t| [remap[t[0] as usize], remap[t[1] as usize], remap[t[2] as usize]])
-        .collect();
+    report.unreferenced_vertices += vertices.len() - compacted.len();
+    let kept = kept.iter().map(|t| t.map(|i| remap[i as usize])).collect();
     (compacted, kept)
+}
+
+/// Duplicate faces share all three edges, so they meet in the edge table's runs. Applies the
+/// 2-chain rule (module docs) and returns the surviving faces, or None when there were none.
+fn resolve_duplicates(
+    faces: &[[u32; 3]],
+    edges: &EdgeTable,
+    report: &mut TopologyReport,
+) -> Option<Vec<[u32; 3]>> {
+    let sorted = |f: u32| {
+        let mut k = faces[f as usize];
+        k.sort_unstable();
+        k
+    };
+    let mut groups: HashMap<[u32; 3], Vec<u32>> = HashMap::new();
+    edges.for_each_run(|run| {
+        for i in 0..run.len() {
+            for j in i + 1..run.len() {
+                let (f, g) = (run[i].face, run[j].face);
+                if sorted(f) == sorted(g) {
+                    let group = groups.entry(sorted(f)).or_default();
+                    for h in [f, g] {
+                        if !group.contains(&h) {
+                            group.push(h);
+                        }
+                    }
+                }
+            }
+        }
+    });
+    if groups.is_empty() {
+        return None;
+    }
+    let mut drop = vec![false; faces.len()];
+    for (key, members) in groups {
+        // +1 when the face is an even permutation of its sorted vertices.
+        let orientation = |f: u32| {
+            let t = faces[f as usize];
+            let first = t.iter().position(|&v| v == key[0]).unwrap_or(0);
+            if t[(first + 1) % 3] == key[1] {
+                1i64
+            } else {
+                -1
+            }
+        };
+        let net: i64 = members.iter().map(|&f| orientation(f)).sum();
+        let survivor = if net == 0 {
+            report.cancelled_face_pairs += members.len() / 2;
+            None
+        } else {
+            // The first face (in file order) with the surviving orientation stays.
+            members.iter().copied().filter(|&f| orientation(f) == net.signum()).min()
+        };
+        for &f in &members {
+            if Some(f) != survivor {
+                drop[f as usize] = true;
+                report.duplicate_faces += 1;
+            }
+        }
+    }
+    Some(
+        faces
+            .iter()
+            .zip(&drop)
+            .filter(|(_, &d)| !d)
+            .map(|(t, _)| *t)
+            .collect(),
+    )
 }
 
 /// Removes faces whose smallest height is within the weld tolerance (zero-area slivers).
@@ -379,19 +448,136 @@ fn drop_slivers(
         // |cross| is twice the area; over the longest edge it is twice the smallest height.
         (b - a).cross(c - a).length() <= 2.0 * tolerance * longest
     };
-    let kept: Vec<[u32; 3]> = faces.iter().copied().filter(|t| !is_sliver(t)).collect();
-    if kept.len() == faces.len() {
+    let slivers = faces.par_iter().filter(|t| is_sliver(t)).count();
+    if slivers == 0 {
         return (vertices, faces);
     }
-    report.degenerate_faces += faces.len() - kept.len();
-    let identity: Vec<u32> = (0..vertices.len() as u32).collect();
-    let (compacted, remap) = compact(&vertices, &kept, &identity);
-    report.unreferenced_vertices += vertices.len() - compacted.len();
-    let kept = kept
-        .iter()
-        .map(|t| [remap[t[0] as usize], remap[t[1] as usize], remap[t[2] as usize]])
-        .collect();
-    (compacted, kept)
+    let kept: Vec<[u32; 3]> = faces.iter().copied().filter(|t| !is_sliver(t)).collect();
+    report.degenerate_faces += slivers;
+    compact_faces(vertices, kept, report)
+}
+
+/// One face's use of an edge.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+struct HalfEdge {
+    /// The edge's larger vertex (the smaller one is the bucket).
+    high: u32,
+    face: u32,
+    /// The face walks the edge from the smaller vertex to the larger.
+    forward: bool,
+}
+
+/// Every edge's uses, bucketed by the edge's smaller vertex and sorted within buckets: a
+/// counting sort over vertices, which avoids one global sort of 3 x faces items.
+struct EdgeTable {
+    offsets: Vec<u32>,
+    half_edges: Vec<HalfEdge>,
+    boundary_edges: usize,
+}
+
+impl EdgeTable {
+    fn build(faces: &[[u32; 3]], n_vertices: usize) -> EdgeTable {
+        let mut offsets = vec![0u32; n_vertices + 1];
+        for t in faces {
+            for k in 0..3 {
+                offsets[t[k].min(t[(k + 1) % 3]) as usize + 1] += 1;
+            }
+        }
+        for i in 0..n_vertices {
+            offsets[i + 1] += offsets[i];
+        }
+        let mut fill = offsets.clone();
+        let mut half_edges = vec![
+            HalfEdge {
+                high: 0,
+                face: 0,
+                forward: false
+            };
+            faces.len() * 3
+        ];
+        for (f, t) in faces.iter().enumerate() {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                let low = a.min(b) as usize;
+                half_edges[fill[low] as usize] = HalfEdge {
+                    high: a.max(b),
+                    face: f as u32,
+                    forward: a < b,
+                };
+                fill[low] += 1;
+            }
+        }
+        // Sort each bucket; buckets are tiny (a vertex's degree), so this is linear overall.
+        {
+            let mut rest: &mut [HalfEdge] = &mut half_edges;
+            let mut buckets: Vec<&mut [HalfEdge]> = Vec::with_capacity(n_vertices);
+            for v in 0..n_vertices {
+                let len = (offsets[v + 1] - offsets[v]) as usize;
+                let (bucket, tail) = rest.split_at_mut(len);
+                buckets.push(bucket);
+                rest = tail;
+            }
+            buckets.par_iter_mut().with_min_len(4096).for_each(|b| b.sort_unstable());
+        }
+        let mut table = EdgeTable {
+            offsets,
+            half_edges,
+            boundary_edges: 0,
+        };
+        let mut boundary = 0;
+        table.for_each_run(|run| {
+            if run.len() == 1 {
+                boundary += 1;
+            }
+        });
+        table.boundary_edges = boundary;
+        table
+    }
+
+    /// Calls `visit` with the uses of each undirected edge, in a deterministic order.
+    fn for_each_run(&self, mut visit: impl FnMut(&[HalfEdge])) {
+        self.for_each_run_with_low(|_, run| visit(run));
+    }
+
+    fn for_each_run_with_low(&self, mut visit: impl FnMut(u32, &[HalfEdge])) {
+        for v in 0..self.offsets.len() - 1 {
+            let bucket = &self.half_edges[self.offsets[v] as usize..self.offsets[v + 1] as usize];
+            let mut start = 0;
+            while start < bucket.len() {
+                let mut end = start + 1;
+                while end < bucket.len() && bucket[end].high == bucket[start].high {
+                    end += 1;
+                }
+                visit(v as u32, &bucket[start..end]);
+                start = end;
+            }
+        }
+    }
+
+    fn boundary_vertices(&self) -> Vec<u32> {
+        let mut out = Vec::new();
+        self.for_each_run_with_low(|low, run| {
+            if run.len() == 1 {
+                out.push(low);
+                out.push(run[0].high);
+            }
+        });
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
+
+    /// Every edge walked as often one way as the other once the flagged faces are flipped.
+    fn all_balanced(&self, flipped: &[bool]) -> bool {
+        let mut balanced = true;
+        self.for_each_run(|run| {
+            let forward = run.iter().filter(|h| h.forward ^ flipped[h.face as usize]).count();
+            if 2 * forward != run.len() {
+                balanced = false;
+            }
+        });
+        balanced
+    }
 }
 
 /// Edge-based topology of a triangle list.
@@ -409,86 +595,39 @@ struct Topology {
     face_has_boundary: Vec<bool>,
 }
 
-/// An undirected edge key plus which way this face walks it and which face it is.
-type HalfEdge = (u64, bool, u32);
-
-fn half_edges(faces: &[[u32; 3]]) -> Vec<HalfEdge> {
-    let mut edges: Vec<HalfEdge> = faces
-        .par_iter()
-        .enumerate()
-        .flat_map_iter(|(f, t)| {
-            (0..3).map(move |k| {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                let key = ((a.min(b) as u64) << 32) | a.max(b) as u64;
-                (key, a < b, f as u32)
-            })
-        })
-        .collect();
-    edges.par_sort_unstable();
-    edges
-}
-
-/// Calls `visit` with each run of half-edges sharing one undirected edge.
-fn for_each_edge(edges: &[HalfEdge], mut visit: impl FnMut(&[HalfEdge])) {
-    let mut start = 0;
-    while start < edges.len() {
-        let mut end = start + 1;
-        while end < edges.len() && edges[end].0 == edges[start].0 {
-            end += 1;
-        }
-        visit(&edges[start..end]);
-        start = end;
-    }
-}
-
 impl Topology {
-    fn build(faces: &[[u32; 3]]) -> Topology {
-        let edges = half_edges(faces);
-        let mut boundary_edges = 0;
+    fn from_edges(edges: &EdgeTable, n_faces: usize) -> Topology {
         let mut non_manifold_edges = 0;
         let mut inconsistent = 0;
         let mut pairs: Vec<(u32, u32, bool)> = Vec::new();
-        let mut face_has_boundary = vec![false; faces.len()];
-        let mut parent: Vec<u32> = (0..faces.len() as u32).collect();
-        fn find(parent: &mut [u32], mut x: u32) -> u32 {
-            while parent[x as usize] != x {
-                parent[x as usize] = parent[parent[x as usize] as usize];
-                x = parent[x as usize];
-            }
-            x
-        }
-        for_each_edge(&edges, |run| {
+        let mut face_has_boundary = vec![false; n_faces];
+        let mut parent: Vec<u32> = (0..n_faces as u32).collect();
+        edges.for_each_run(|run| {
             match run.len() {
-                1 => {
-                    boundary_edges += 1;
-                    face_has_boundary[run[0].2 as usize] = true;
-                }
+                1 => face_has_boundary[run[0].face as usize] = true,
                 2 => {
-                    let same = run[0].1 == run[1].1;
+                    let same = run[0].forward == run[1].forward;
                     if same {
                         inconsistent += 1;
                     }
-                    pairs.push((run[0].2, run[1].2, same));
+                    pairs.push((run[0].face, run[1].face, same));
                 }
                 _ => non_manifold_edges += 1,
             }
             for w in run.windows(2) {
-                let (a, b) = (find(&mut parent, w[0].2), find(&mut parent, w[1].2));
-                if a != b {
-                    parent[a.max(b) as usize] = a.min(b);
-                }
+                union(&mut parent, w[0].face, w[1].face);
             }
         });
-        let bodies = (0..faces.len() as u32)
+        let bodies = (0..n_faces as u32)
             .filter(|&f| find(&mut parent, f) == f)
             .count();
 
-        let mut degree = vec![0u32; faces.len() + 1];
+        let mut degree = vec![0u32; n_faces + 1];
         for &(a, b, _) in &pairs {
             degree[a as usize + 1] += 1;
             degree[b as usize + 1] += 1;
         }
-        for i in 0..faces.len() {
+        for i in 0..n_faces {
             degree[i + 1] += degree[i];
         }
         let offsets = degree;
@@ -501,7 +640,7 @@ impl Topology {
             fill[b as usize] += 1;
         }
         Topology {
-            boundary_edges,
+            boundary_edges: edges.boundary_edges,
             non_manifold_edges,
             inconsistent_manifold_edges: inconsistent,
             bodies,
@@ -510,36 +649,11 @@ impl Topology {
             face_has_boundary,
         }
     }
-
-    fn boundary_vertices(&self, faces: &[[u32; 3]]) -> Vec<u32> {
-        let edges = half_edges(faces);
-        let mut out = Vec::new();
-        for_each_edge(&edges, |run| {
-            if run.len() == 1 {
-                out.push((run[0].0 >> 32) as u32);
-                out.push((run[0].0 & 0xffff_ffff) as u32);
-            }
-        });
-        out.sort_unstable();
-        out.dedup();
-        out
-    }
-
-    /// Every undirected edge is walked as often one way as the other.
-    fn all_edges_balanced(faces: &[[u32; 3]]) -> bool {
-        let edges = half_edges(faces);
-        let mut balanced = true;
-        for_each_edge(&edges, |run| {
-            let forward = run.iter().filter(|e| e.1).count();
-            if 2 * forward != run.len() {
-                balanced = false;
-            }
-        });
-        balanced
-    }
 }
 
 struct Orientation {
+    /// Per face: whether its winding was reversed (consistency and outward flips combined).
+    face_flipped: Vec<bool>,
     flipped: usize,
     conflicts: usize,
     /// Some closed piece lies partly inside another.
@@ -649,10 +763,12 @@ fn orient(vertices: &[Vector], faces: &mut [[u32; 3]], topology: &Topology) -> O
             }
         }
     }
-    let flipped = (0..n)
-        .filter(|&f| flip[f] ^ flipped_outward[component[f] as usize])
-        .count();
+    let face_flipped: Vec<bool> = (0..n)
+        .map(|f| flip[f] ^ flipped_outward[component[f] as usize])
+        .collect();
+    let flipped = face_flipped.iter().filter(|&&f| f).count();
     Orientation {
+        face_flipped,
         flipped,
         conflicts,
         overlapping,
@@ -679,6 +795,29 @@ fn signed_volume_about_centroid(vertices: &[Vector], faces: &[[u32; 3]], members
         })
         .sum::<f64>()
         / 6.0
+}
+
+/// Whether some part of an outward-oriented surface lies inside the solid it bounds: the sign
+/// of overlapping bodies (a convex decomposition stored as one mesh) or of self-intersection.
+/// A point just outside a face must be outside the solid; probes spread over the faces are
+/// tested by ray parity against the whole surface.
+fn surface_passes_inside_itself(vertices: &[Vector], faces: &[[u32; 3]], diagonal: f64) -> bool {
+    // Probe count adapts so that probes x faces stays near 5e7 ray-triangle tests.
+    let probes = (50_000_000 / faces.len().max(1)).clamp(16, 256).min(faces.len());
+    let offset = 1e-4 * diagonal;
+    let all: Vec<u32> = (0..faces.len() as u32).collect();
+    let step = faces.len() as f64 / probes as f64;
+    (0..probes).into_par_iter().any(|k| {
+        let t = faces[(k as f64 * step) as usize];
+        let (a, b, c) = (vertices[t[0] as usize], vertices[t[1] as usize], vertices[t[2] as usize]);
+        let n = (b - a).cross(c - a);
+        let len = n.length();
+        if len == 0.0 {
+            return false;
+        }
+        let outside = (a + b + c) / 3.0 + n * (offset / len);
+        contains_by_parity(vertices, faces, &all, outside)
+    })
 }
 
 /// Ray-parity containment of `point` in the closed surface made of `members`.
