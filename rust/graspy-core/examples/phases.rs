@@ -1,4 +1,4 @@
-//! Times the phases of `graspy analyze` on one mesh file, for profiling:
+//! Times `graspy analyze`'s two phases on one mesh file, for profiling:
 //! `cargo run --release --example phases -- MESH`.
 
 use std::path::Path;
@@ -6,27 +6,19 @@ use std::time::Instant;
 
 use graspy_core::analyze::{analyze, AnalyzeOptions};
 use graspy_core::hand::Hand;
-use graspy_core::mesh::{io, LoadOptions, Mesh};
+use graspy_core::mesh::{LoadOptions, Mesh};
 
 fn main() {
     let path = std::env::args().nth(1).expect("usage: phases MESH");
     let t = Instant::now();
-    let raw = io::read_mesh_file(Path::new(&path)).expect("read");
-    let read = t.elapsed();
-    let t = Instant::now();
-    let _ = graspy_core::mesh::clean::clean(&raw.positions, &raw.triangles, 1e-6);
-    let clean = t.elapsed();
-    let t = Instant::now();
     let mesh = Mesh::load(Path::new(&path), &LoadOptions::default()).expect("load");
     let load = t.elapsed();
     let t = Instant::now();
-    let options = AnalyzeOptions::new(Hand::preset("generic").unwrap());
+    let options = AnalyzeOptions::new(Hand::preset("generic").expect("preset"));
     let a = analyze(&mesh, None, &options).expect("analyze");
     let analysis = t.elapsed();
     println!(
-        "read {:.3}s  clean {:.3}s  load {:.3}s  analyze {:.3}s  volume {}",
-        read.as_secs_f64(),
-        clean.as_secs_f64(),
+        "load {:.3}s  analyze {:.3}s  volume {}",
         load.as_secs_f64(),
         analysis.as_secs_f64(),
         a.volume

@@ -208,12 +208,39 @@ fn weld(
     let mut representative = vec![u32::MAX; positions.len()];
     match packed {
         Some(keyed) => {
-            // One pass in index order over a hash map: the first vertex seen in a cell is its
-            // lowest index. Faster than sorting the keys (STL files repeat every vertex ~6 times).
-            let mut first: HashMap<u64, u32, BuildHasherDefault<CellHasher>> =
-                HashMap::with_capacity_and_hasher(keyed.len() / 2, Default::default());
+            // Hash the cells instead of sorting them (STL files repeat every vertex about six
+            // times). The keys are split into shards by hash, each shard keeps index order, and
+            // shards are processed in parallel, so the first vertex seen in a cell is its lowest
+            // index whatever the thread count.
+            const SHARDS: usize = 64;
+            let shard_of = |key: u64| ((key ^ (key >> 29)).wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 58) as usize;
+            let mut counts = [0usize; SHARDS + 1];
+            for &(key, _) in &keyed {
+                counts[shard_of(key) + 1] += 1;
+            }
+            for k in 0..SHARDS {
+                counts[k + 1] += counts[k];
+            }
+            let mut fill = counts;
+            let mut sharded = vec![(0u64, 0u32); keyed.len()];
             for &(key, i) in &keyed {
-                representative[i as usize] = *first.entry(key).or_insert(i);
+                let shard = shard_of(key);
+                sharded[fill[shard]] = (key, i);
+                fill[shard] += 1;
+            }
+            let firsts: Vec<Vec<(u32, u32)>> = (0..SHARDS)
+                .into_par_iter()
+                .map(|shard| {
+                    let part = &sharded[counts[shard]..counts[shard + 1]];
+                    let mut first: HashMap<u64, u32, BuildHasherDefault<CellHasher>> =
+                        HashMap::with_capacity_and_hasher(part.len() / 4 + 16, Default::default());
+                    part.iter()
+                        .map(|&(key, i)| (i, *first.entry(key).or_insert(i)))
+                        .collect()
+                })
+                .collect();
+            for (i, rep) in firsts.into_iter().flatten() {
+                representative[i as usize] = rep;
             }
         }
         None => {
