@@ -24,7 +24,9 @@
 
 use rayon::prelude::*;
 use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
+use std::hash::BuildHasherDefault;
+
+use super::hashing::CellHasher;
 
 use parry3d_f64::math::Vector;
 
@@ -128,13 +130,13 @@ pub fn clean(positions: &[Vector], triangles: &[[u32; 3]], relative_tolerance: f
     report.input_winding_consistent = topology.inconsistent_manifold_edges == 0;
     report.boundary_edges = topology.boundary_edges;
     report.non_manifold_edges = topology.non_manifold_edges;
-    report.bodies = topology.bodies;
 
     let orientation = orient(&vertices, &mut faces, &topology);
+    report.bodies = orientation.bodies;
     report.flipped_faces = orientation.flipped;
     report.orientation_conflicts = orientation.conflicts;
     report.overlapping_bodies = orientation.overlapping
-        || (topology.bodies > 1 && surface_passes_inside_itself(&vertices, &faces, diagonal));
+        || (orientation.bodies > 1 && surface_passes_inside_itself(&vertices, &faces, diagonal));
 
     let balanced = edges.all_balanced(&orientation.face_flipped);
     report.closed = topology.boundary_edges == 0 && balanced && orientation.conflicts == 0;
@@ -268,25 +270,6 @@ fn weld(
     (vertices, remap, unreferenced)
 }
 
-/// A multiplicative hash for packed cell keys (they are already well spread; SipHash's
-/// protection against adversarial keys buys nothing here and costs most of the weld).
-#[derive(Default)]
-struct CellHasher(u64);
-
-impl Hasher for CellHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.0 = (self.0.rotate_left(5) ^ b as u64).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
-        }
-    }
-    fn write_u64(&mut self, key: u64) {
-        self.0 = (key ^ (key >> 29)).wrapping_mul(0x9e37_79b9_7f4a_7c15);
-    }
-}
-
 /// Exact neighbourhood merge of the given vertices (within `tolerance`), by a hash grid over
 /// the 27 neighbouring cells. Returns a union map (vertex -> representative) when anything merged.
 fn merge_close(vertices: &[Vector], candidates: &[u32], tolerance: f64) -> Option<Vec<u32>> {
@@ -369,12 +352,14 @@ fn drop_repeated_index_faces(
     faces: Vec<[u32; 3]>,
     report: &mut TopologyReport,
 ) -> (Vec<Vector>, Vec<[u32; 3]>) {
-    let kept: Vec<[u32; 3]> = faces
-        .par_iter()
-        .copied()
-        .filter(|t| t[0] != t[1] && t[1] != t[2] && t[0] != t[2])
-        .collect();
-    report.degenerate_faces += faces.len() - kept.len();
+    let repeats = |t: &[u32; 3]| t[0] == t[1] || t[1] == t[2] || t[0] == t[2];
+    let dropped = faces.par_iter().filter(|t| repeats(t)).count();
+    if dropped == 0 {
+        // The weld numbered vertices by first use, so every vertex is already referenced.
+        return (vertices, faces);
+    }
+    let kept: Vec<[u32; 3]> = faces.into_par_iter().filter(|t| !repeats(t)).collect();
+    report.degenerate_faces += dropped;
     compact_faces(vertices, kept, report)
 }
 
@@ -613,7 +598,8 @@ struct Topology {
     non_manifold_edges: usize,
     /// Manifold edges whose two faces traverse it in the same direction.
     inconsistent_manifold_edges: usize,
-    bodies: usize,
+    /// The faces around each non-manifold edge (they join orientation components into bodies).
+    non_manifold_runs: Vec<Vec<u32>>,
     /// For each face, its neighbours across manifold edges and whether the pair traverses the
     /// edge in the same direction (so one of them must flip). CSR layout.
     offsets: Vec<u32>,
@@ -628,7 +614,7 @@ impl Topology {
         let mut inconsistent = 0;
         let mut pairs: Vec<(u32, u32, bool)> = Vec::new();
         let mut face_has_boundary = vec![false; n_faces];
-        let mut parent: Vec<u32> = (0..n_faces as u32).collect();
+        let mut non_manifold_runs: Vec<Vec<u32>> = Vec::new();
         edges.for_each_run(|run| {
             match run.len() {
                 1 => face_has_boundary[run[0].face as usize] = true,
@@ -641,13 +627,10 @@ impl Topology {
                 }
                 _ => non_manifold_edges += 1,
             }
-            for w in run.windows(2) {
-                union(&mut parent, w[0].face, w[1].face);
+            if run.len() > 2 {
+                non_manifold_runs.push(run.iter().map(|h| h.face).collect());
             }
         });
-        let bodies = (0..n_faces as u32)
-            .filter(|&f| find(&mut parent, f) == f)
-            .count();
 
         let mut degree = vec![0u32; n_faces + 1];
         for &(a, b, _) in &pairs {
@@ -670,7 +653,7 @@ impl Topology {
             boundary_edges: edges.boundary_edges,
             non_manifold_edges,
             inconsistent_manifold_edges: inconsistent,
-            bodies,
+            non_manifold_runs,
             offsets,
             neighbours,
             face_has_boundary,
@@ -679,6 +662,8 @@ impl Topology {
 }
 
 struct Orientation {
+    /// Connected pieces (orientation components joined at non-manifold edges).
+    bodies: usize,
     /// Per face: whether its winding was reversed (consistency and outward flips combined).
     face_flipped: Vec<bool>,
     flipped: usize,
@@ -790,11 +775,22 @@ fn orient(vertices: &[Vector], faces: &mut [[u32; 3]], topology: &Topology) -> O
             }
         }
     }
+    // Bodies: orientation components joined where they meet at non-manifold edges.
+    let mut parent: Vec<u32> = (0..components.len() as u32).collect();
+    for run in &topology.non_manifold_runs {
+        for w in run.windows(2) {
+            union(&mut parent, component[w[0] as usize], component[w[1] as usize]);
+        }
+    }
+    let bodies = (0..components.len() as u32)
+        .filter(|&c| find(&mut parent, c) == c)
+        .count();
     let face_flipped: Vec<bool> = (0..n)
         .map(|f| flip[f] ^ flipped_outward[component[f] as usize])
         .collect();
     let flipped = face_flipped.iter().filter(|&&f| f).count();
     Orientation {
+        bodies,
         face_flipped,
         flipped,
         conflicts,

@@ -305,6 +305,11 @@ fn read_stl(path: &Path) -> Result<RawMesh> {
     let mut cursor = Cursor::new(bytes);
     let reader = stl_io::create_stl_reader(&mut cursor)
         .map_err(|e| parse_error(path, MeshFormat::Stl, e.to_string()))?;
+    if is_binary {
+        let n = announced.unwrap_or(0);
+        raw.positions.reserve_exact(3 * n);
+        raw.triangles.reserve_exact(n);
+    }
     for (index, triangle) in reader.enumerate() {
         let triangle = triangle.map_err(|e| {
             parse_error(path, MeshFormat::Stl, format!("triangle {index}: {e}"))

@@ -1,6 +1,7 @@
 //! Meshes: reading, cleaning, and the surface every later computation uses.
 
 pub mod clean;
+mod hashing;
 pub mod io;
 
 use std::path::{Path, PathBuf};
@@ -166,6 +167,7 @@ impl Mesh {
         let cleaned = clean::clean(&raw.positions, &raw.triangles, options.relative_weld_tolerance);
         let mut report = cleaned.report;
         report.polygons_triangulated = raw.polygons_triangulated;
+
         if cleaned.triangles.is_empty() {
             return Err(Error::ZeroVolume {
                 path: path.to_path_buf(),
