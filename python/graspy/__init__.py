@@ -10,6 +10,7 @@ the ``graspy`` command line (:mod:`graspy.cli`).
 """
 
 from graspy._core import __version__
+from graspy import quality
 from graspy.analysis import Analysis, analyze, cip_responses
 from graspy.errors import GraspyError, HandError, InputError, MeshError
 from graspy.exit_codes import ExitCode
@@ -33,4 +34,5 @@ __all__ = [
     "hand_presets",
     "load_hand",
     "load_mesh",
+    "quality",
 ]

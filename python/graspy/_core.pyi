@@ -1,6 +1,6 @@
 # Type stubs for the compiled extension graspy._core (rust/graspy-py). Checked against the
 # compiled module by tests/test_stubs.py (mypy.stubtest).
-from typing import final
+from typing import Any, final
 
 import numpy as np
 import numpy.typing as npt
@@ -52,3 +52,26 @@ def analyze_json(
 def cip_responses(
     extents: npt.NDArray[np.float64], hand_size: float = 0.15, sos_ks: float = 1.0
 ) -> npt.NDArray[np.float64]: ...
+def quality_batch(
+    points: npt.NDArray[np.float64],
+    normals: npt.NDArray[np.float64],
+    mu: npt.NDArray[np.float64],
+    contacts_per_grasp: int,
+    center: list[float],
+    torque_radius: float,
+    edges: int = 8,
+    torsion: float = 0.0,
+    tangents: npt.NDArray[np.float64] | None = None,
+    linf: bool = False,
+) -> dict[str, npt.NDArray[Any]]: ...
+def primitive_wrenches(
+    points: npt.NDArray[np.float64],
+    normals: npt.NDArray[np.float64],
+    mu: npt.NDArray[np.float64],
+    center: list[float],
+    torque_radius: float,
+    edges: int = 8,
+    torsion: float = 0.0,
+    tangents: npt.NDArray[np.float64] | None = None,
+) -> npt.NDArray[np.float64]: ...
+def torque_radius(mesh: Mesh, center: list[float]) -> float: ...

@@ -15,6 +15,7 @@ pub mod hull;
 pub mod mass;
 pub mod mesh;
 pub mod principal;
+pub mod quality;
 pub mod support;
 
 pub use error::{Error, ErrorKind, Result};

@@ -9,7 +9,8 @@ use std::path::Path;
 use std::sync::Arc;
 
 use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::types::PyDict;
 use pyo3::create_exception;
 use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
@@ -17,6 +18,7 @@ use pyo3::prelude::*;
 use graspy_core::analyze::{analyze as core_analyze, AnalyzeOptions};
 use graspy_core::hand::Hand;
 use graspy_core::mesh::{LoadOptions, Mesh, Units};
+use graspy_core::quality::{self as quality, BatchInput, BatchOptions, WrenchModel};
 use graspy_core::{Error, ErrorKind};
 
 create_exception!(graspy._core, GraspyError, PyException, "Base class of every graspy error.");
@@ -159,6 +161,12 @@ fn parry_vector(x: f64, y: f64, z: f64) -> graspy_core::mesh::Vector {
     graspy_core::mesh::Vector::new(x, y, z)
 }
 
+/// GraspIt!'s default torque radius: the largest distance from `center` to a vertex of `mesh`.
+#[pyfunction]
+fn torque_radius(mesh: &PyMesh, center: [f64; 3]) -> f64 {
+    graspy_core::quality::default_torque_radius(mesh.inner.vertices(), center)
+}
+
 /// Names of the built-in hands.
 #[pyfunction]
 fn hand_presets() -> Vec<&'static str> {
@@ -255,6 +263,96 @@ fn cip_responses<'py>(
     Ok(Array2::from_shape_vec((out.len() / 2, 2), out).expect("shape").into_pyarray(py))
 }
 
+
+fn rows3(name: &str, a: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<[f64; 3]>> {
+    let v = a.as_array();
+    if v.ncols() != 3 {
+        return Err(InputError::new_err(format!("{name} must have 3 columns, got shape {:?}", v.shape())));
+    }
+    Ok(v.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect())
+}
+
+/// Wrench-space quality of many grasps with the same number of contacts. `points`, `normals`
+/// (and `tangents`) are (grasps * contacts, 3); `mu` has 1 or grasps * contacts values.
+/// Returns a dict of numpy arrays: rank, force_closure, epsilon, volume, epsilon_linf.
+#[pyfunction]
+#[pyo3(signature = (points, normals, mu, contacts_per_grasp, center, torque_radius, edges=8, torsion=0.0, tangents=None, linf=false))]
+#[allow(clippy::too_many_arguments)]
+fn quality_batch<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+    normals: PyReadonlyArray2<'py, f64>,
+    mu: PyReadonlyArray1<'py, f64>,
+    contacts_per_grasp: usize,
+    center: [f64; 3],
+    torque_radius: f64,
+    edges: usize,
+    torsion: f64,
+    tangents: Option<PyReadonlyArray2<'py, f64>>,
+    linf: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let points = rows3("contacts", &points)?;
+    let normals = rows3("normals", &normals)?;
+    let tangents = tangents.map(|t| rows3("tangents", &t)).transpose()?;
+    let mu: Vec<f64> = mu.as_array().iter().copied().collect();
+    let options = BatchOptions {
+        model: WrenchModel { center, torque_radius, edges, torsion },
+        linf,
+    };
+    let out = detached(py, move || {
+        let input = BatchInput {
+            points: &points,
+            normals: &normals,
+            tangents: tangents.as_deref(),
+            mu: &mu,
+            contacts_per_grasp,
+        };
+        quality::evaluate_batch(&input, &options)
+    })?;
+    let dict = PyDict::new(py);
+    dict.set_item("rank", out.rank.into_pyarray(py))?;
+    dict.set_item("force_closure", out.force_closure.into_pyarray(py))?;
+    dict.set_item("epsilon", out.epsilon.into_pyarray(py))?;
+    dict.set_item("volume", out.volume.into_pyarray(py))?;
+    dict.set_item("epsilon_linf", out.epsilon_linf.into_pyarray(py))?;
+    Ok(dict)
+}
+
+/// The primitive wrenches of one grasp, (contacts * edges [* 2 with torsion], 6).
+#[pyfunction]
+#[pyo3(signature = (points, normals, mu, center, torque_radius, edges=8, torsion=0.0, tangents=None))]
+#[allow(clippy::too_many_arguments)]
+fn primitive_wrenches<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+    normals: PyReadonlyArray2<'py, f64>,
+    mu: PyReadonlyArray1<'py, f64>,
+    center: [f64; 3],
+    torque_radius: f64,
+    edges: usize,
+    torsion: f64,
+    tangents: Option<PyReadonlyArray2<'py, f64>>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let points = rows3("contacts", &points)?;
+    let normals = rows3("normals", &normals)?;
+    let tangents = tangents.map(|t| rows3("tangents", &t)).transpose()?;
+    let mu: Vec<f64> = mu.as_array().iter().copied().collect();
+    let model = WrenchModel { center, torque_radius, edges, torsion };
+    let flat = detached(py, move || {
+        quality::validate_model(&model)?;
+        let input = BatchInput {
+            contacts_per_grasp: points.len().max(1),
+            points: &points,
+            normals: &normals,
+            tangents: tangents.as_deref(),
+            mu: &mu,
+        };
+        let contacts = quality::batch_contacts(&input)?;
+        Ok(quality::contact::primitive_wrenches(&contacts, &model).concat())
+    })?;
+    Ok(Array2::from_shape_vec((flat.len() / 6, 6), flat).expect("shape").into_pyarray(py))
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -269,5 +367,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(mass_properties_json, m)?)?;
     m.add_function(wrap_pyfunction!(analyze_json, m)?)?;
     m.add_function(wrap_pyfunction!(cip_responses, m)?)?;
+    m.add_function(wrap_pyfunction!(quality_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(torque_radius, m)?)?;
+    m.add_function(wrap_pyfunction!(primitive_wrenches, m)?)?;
     Ok(())
 }

@@ -1,0 +1,208 @@
+//! Wrench-space metrics: force closure, the Ferrari-Canny epsilon in the L1 (sum-magnitude) and
+//! L-infinity (max-magnitude) models, the 6-D hull volume, and the object-wrench-space fit of
+//! seed 004 section 2.1.2.
+//!
+//! Rank-deficient wrench sets (two hard contacts give rank 5) are detected first, by pivoted
+//! Gram-Schmidt, and get force_closure = false, epsilon = 0, volume = 0 without any hull: no
+//! qhull noise, no -1.
+
+use super::contact::Wrench;
+use super::hull::{dot, Degenerate, Hull};
+
+/// Relative tolerance of hull and rank decisions (times the largest wrench magnitude).
+pub const RELATIVE_TOLERANCE: f64 = 1e-12;
+/// The origin must be at least this far (relative) inside the hull for force closure.
+pub const FORCE_CLOSURE_MARGIN: f64 = 1e-10;
+/// Iterations of the expanding-polytope search for the L-infinity epsilon.
+const MAX_EXPANSIONS: usize = 10_000;
+
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct WrenchSpaceQuality {
+    /// Rank of the wrench matrix (6 for a full-dimensional wrench space).
+    pub rank: usize,
+    /// The origin is strictly inside the hull of the primitive wrenches.
+    pub force_closure: bool,
+    /// L1 Ferrari-Canny epsilon: distance from the origin to the hull's boundary (0 without force
+    /// closure).
+    pub epsilon: f64,
+    /// 6-D volume of the hull (0 when rank < 6).
+    pub volume: f64,
+}
+
+/// Scale of a wrench set: its largest magnitude.
+fn scale(wrenches: &[Wrench]) -> f64 {
+    wrenches
+        .iter()
+        .map(|w| dot(w, w).sqrt())
+        .fold(0.0, f64::max)
+}
+
+/// Rank of the 6 x N matrix of `wrenches`, by Gram-Schmidt with pivoting on the largest residual.
+pub fn wrench_rank(wrenches: &[Wrench]) -> usize {
+    let s = scale(wrenches);
+    if !(s > 0.0) {
+        return 0;
+    }
+    let mut residual: Vec<Wrench> = wrenches.to_vec();
+    let mut rank = 0;
+    while rank < 6 {
+        let (best, norm2) = residual
+            .iter()
+            .enumerate()
+            .map(|(i, r)| (i, dot(r, r)))
+            .fold((usize::MAX, 0.0), |acc, x| if x.1 > acc.1 { x } else { acc });
+        if best == usize::MAX || norm2.sqrt() <= 1e-10 * s {
+            break;
+        }
+        let len = norm2.sqrt();
+        let mut q = residual[best];
+        for x in q.iter_mut() {
+            *x /= len;
+        }
+        for r in residual.iter_mut() {
+            let c = dot(r, &q);
+            for k in 0..6 {
+                r[k] -= c * q[k];
+            }
+        }
+        rank += 1;
+    }
+    rank
+}
+
+/// Builds the L1 grasp wrench space; None when it is not full-dimensional.
+pub fn grasp_wrench_space(wrenches: &[Wrench]) -> Option<Hull<6>> {
+    let s = scale(wrenches);
+    if !(s > 0.0) || wrench_rank(wrenches) < 6 {
+        return None;
+    }
+    match Hull::<6>::build(wrenches, RELATIVE_TOLERANCE * s) {
+        Ok(hull) => Some(hull),
+        Err(Degenerate::Flat) | Err(Degenerate::TooFewPoints) => None,
+    }
+}
+
+/// Force closure, epsilon and volume of the L1 grasp wrench space conv(wrenches).
+pub fn wrench_space_quality(wrenches: &[Wrench]) -> WrenchSpaceQuality {
+    let rank = wrench_rank(wrenches);
+    let zero = WrenchSpaceQuality {
+        rank,
+        force_closure: false,
+        epsilon: 0.0,
+        volume: 0.0,
+    };
+    if rank < 6 {
+        return zero;
+    }
+    let Some(hull) = grasp_wrench_space(wrenches) else {
+        return zero;
+    };
+    let s = scale(wrenches);
+    let distance = hull.distance_to_boundary(&[0.0; 6]);
+    let force_closure = distance > FORCE_CLOSURE_MARGIN * s;
+    WrenchSpaceQuality {
+        rank,
+        force_closure,
+        epsilon: if force_closure { distance } else { 0.0 },
+        volume: hull.volume(),
+    }
+}
+
+/// L-infinity epsilon: the distance from the origin to the boundary of the Minkowski sum of the
+/// contacts' wrench sets conv({0} u W_c) (each contact's normal force between 0 and 1; the
+/// origin is included as in GraspIt!'s L-infinity GWS with its prod(m_i + 1) points). Computed exactly by an
+/// expanding polytope inside the sum, refined where it is closest to the origin with the sum's
+/// support point, h(u) = sum over contacts of max_j u . w_cj, until the closest facet supports
+/// the sum: no enumeration of the k^C vertex sums.
+pub fn epsilon_linf(per_contact: &[Vec<Wrench>]) -> f64 {
+    if per_contact.is_empty() || per_contact.iter().any(|w| w.is_empty()) {
+        return 0.0;
+    }
+    let all: Vec<Wrench> = per_contact.iter().flatten().copied().collect();
+    if wrench_rank(&all) < 6 {
+        return 0.0;
+    }
+    let support = |u: &[f64; 6]| -> Wrench {
+        let mut sum = [0.0; 6];
+        for w in per_contact {
+            let best = w
+                .iter()
+                .max_by(|a, b| dot(a, u).total_cmp(&dot(b, u)))
+                .expect("non-empty");
+            // A contact may also push with zero force (GraspIt's prod(m_i + 1) sum points).
+            if dot(best, u) > 0.0 {
+                for k in 0..6 {
+                    sum[k] += best[k];
+                }
+            }
+        }
+        sum
+    };
+    // Seed polytope: support points along the 12 coordinate directions and 64 sign patterns.
+    let mut points: Vec<Wrench> = Vec::new();
+    for i in 0..6 {
+        for sign in [1.0, -1.0] {
+            let mut u = [0.0; 6];
+            u[i] = sign;
+            points.push(support(&u));
+        }
+    }
+    for pattern in 0..64u32 {
+        let mut u = [0.0; 6];
+        for (i, x) in u.iter_mut().enumerate() {
+            *x = if pattern >> i & 1 == 1 { 1.0 } else { -1.0 };
+        }
+        points.push(support(&u));
+    }
+    points.sort_by(|a, b| a.iter().zip(b).map(|(x, y)| x.total_cmp(y)).find(|o| o.is_ne()).unwrap_or(std::cmp::Ordering::Equal));
+    points.dedup();
+    let s = scale(&points).max(f64::MIN_POSITIVE);
+    let tolerance = RELATIVE_TOLERANCE * s * 100.0;
+    let Ok(mut hull) = Hull::<6>::build(&points, RELATIVE_TOLERANCE * s) else {
+        return 0.0;
+    };
+    for _ in 0..MAX_EXPANSIONS {
+        let Some(closest) = hull.closest_facet(&[0.0; 6]) else {
+            return 0.0;
+        };
+        let (normal, offset) = (closest.normal, closest.offset);
+        let candidate = support(&normal);
+        let gap = dot(&normal, &candidate) - offset;
+        if gap <= tolerance {
+            // The closest facet's hyperplane supports the sum: its distance is exact.
+            return if offset > FORCE_CLOSURE_MARGIN * s { offset } else { 0.0 };
+        }
+        points.push(candidate);
+        let index = points.len() as u32 - 1;
+        if !hull.insert(&points, index) {
+            // Numerically stuck: the current facet distance is a lower bound within tolerance.
+            return if offset > FORCE_CLOSURE_MARGIN * s { offset } else { 0.0 };
+        }
+    }
+    hull.distance_to_boundary(&[0.0; 6]).max(0.0)
+}
+
+/// Seed 004 section 2.1.2: the largest factor q such that q times the object wrench space fits
+/// inside the grasp wrench space. For facets n . x <= d of the GWS (origin inside), q x OWS is
+/// inside iff q h_OWS(n) <= d for every facet, so q = min over facets with h_OWS(n) > 0 of
+/// d / h_OWS(n), h_OWS the support function of the OWS points. 0 without force closure.
+pub fn ows_fit(gws: &Hull<6>, ows: &[Wrench]) -> f64 {
+    if ows.is_empty() {
+        return 0.0;
+    }
+    let mut q = f64::INFINITY;
+    for f in gws.facets() {
+        if f.offset <= 0.0 {
+            return 0.0;
+        }
+        let h = ows.iter().map(|w| dot(&f.normal, w)).fold(f64::NEG_INFINITY, f64::max);
+        if h > 0.0 {
+            q = q.min(f.offset / h);
+        }
+    }
+    if q.is_finite() {
+        q
+    } else {
+        0.0
+    }
+}
