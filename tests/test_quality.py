@@ -46,6 +46,11 @@ def test_matches_scipy_on_random_grasps(contacts: int) -> None:
         assert got.epsilon[i] == pytest.approx(eps, rel=1e-9, abs=0), i
         compared += 1
     assert compared > 100
+    # Without the volume, epsilon comes from the expanding polytope: the same numbers.
+    fast = evaluate(p, n, center=center, torque_radius=r, mu=mu, volume=False)
+    np.testing.assert_array_equal(fast.force_closure, got.force_closure)
+    np.testing.assert_allclose(fast.epsilon, got.epsilon, rtol=1e-9, atol=0)
+    assert np.isnan(fast.volume).all()
     if contacts >= 3:
         assert got.force_closure.sum() > 10, "the sample must contain force-closure grasps"
 

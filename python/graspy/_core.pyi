@@ -63,6 +63,7 @@ def quality_batch(
     torsion: float = 0.0,
     tangents: npt.NDArray[np.float64] | None = None,
     linf: bool = False,
+    volume: bool = True,
 ) -> dict[str, npt.NDArray[Any]]: ...
 def primitive_wrenches(
     points: npt.NDArray[np.float64],

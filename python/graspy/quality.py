@@ -33,7 +33,7 @@ class QualityArrays:
     force_closure: npt.NDArray[np.bool_]
     #: L1 Ferrari-Canny epsilon (0 without force closure).
     epsilon: npt.NDArray[np.float64]
-    #: 6-D volume of the L1 grasp wrench space (0 when rank < 6).
+    #: 6-D volume of the L1 grasp wrench space (0 when rank < 6; NaN with ``volume=False``).
     volume: npt.NDArray[np.float64]
     #: L-infinity epsilon; NaN unless requested with ``linf=True``.
     epsilon_linf: npt.NDArray[np.float64]
@@ -64,6 +64,7 @@ def evaluate(
     torsion: float = 0.0,
     tangents: npt.ArrayLike | None = None,
     linf: bool = False,
+    volume: bool = True,
 ) -> QualityArrays:
     """Quality of N grasps with C contacts each, in parallel in Rust.
 
@@ -78,6 +79,9 @@ def evaluate(
     torsion : soft-finger torsion gamma in metres (0: hard contacts).
     tangents : (N, C, 3) first pyramid edge directions; graspy's deterministic tangent if None.
     linf : also compute the L-infinity epsilon.
+    volume : compute the 6-D volume (needs the whole hull). With ``volume=False`` epsilon and
+        force closure come from an expanding polytope near the origin, about three times
+        faster, and ``volume`` is NaN.
     """
     points = _as_grasps("contacts", contacts)
     n = _as_grasps("normals", normals)
@@ -107,6 +111,7 @@ def evaluate(
         float(torsion),
         t,
         bool(linf),
+        bool(volume),
     )
     return QualityArrays(
         rank=out["rank"],

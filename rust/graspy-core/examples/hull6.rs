@@ -26,6 +26,16 @@ fn main() {
             .collect();
         grasps.push(primitive_wrenches(&contacts, &model));
     }
+    if std::env::var("EXPANDING_ONLY").is_ok() {
+        let t = Instant::now();
+        for _ in 0..5 {
+            for w in &grasps {
+                std::hint::black_box(graspy_core::quality::metrics::epsilon_l1(w));
+            }
+        }
+        println!("expanding alone: {:.1} us per grasp", t.elapsed().as_secs_f64() * 1e6 / 5.0 / grasps.len() as f64);
+        return;
+    }
     let t = Instant::now();
     let mut fc = 0;
     for w in &grasps {
@@ -34,5 +44,31 @@ fn main() {
         }
     }
     let dt = t.elapsed().as_secs_f64();
-    println!("{:.1} us per 3-contact grasp (one thread), {} in force closure", dt * 1e6 / grasps.len() as f64, fc);
+    println!("hull: {:.1} us per 3-contact grasp (one thread), {} in force closure", dt * 1e6 / grasps.len() as f64, fc);
+    let t = Instant::now();
+    let mut fc2 = 0;
+    let mut worst: f64 = 0.0;
+    for w in &grasps {
+        let (_, eps) = graspy_core::quality::metrics::epsilon_l1(w);
+        if eps > 0.0 {
+            fc2 += 1;
+        }
+        let full = wrench_space_quality(w).epsilon;
+        if full > 0.0 {
+            worst = worst.max((eps - full).abs() / full);
+            if (eps - full).abs() / full > 1e-6 && std::env::var("ONE").is_ok() {
+                eprintln!("mismatch: full {full} expanding {eps}");
+                std::env::set_var("EPA_DEBUG", "1");
+                graspy_core::quality::metrics::epsilon_l1(w);
+                std::process::exit(0);
+            }
+        }
+    }
+    let dt2 = t.elapsed().as_secs_f64();
+    println!("expanding (plus hull again for the check): {:.1} us per grasp, {} in force closure, worst rel diff {:.1e}", dt2 * 1e6 / grasps.len() as f64, fc2, worst);
+    let t = Instant::now();
+    for w in &grasps {
+        std::hint::black_box(graspy_core::quality::metrics::epsilon_l1(w));
+    }
+    println!("expanding alone: {:.1} us per grasp", t.elapsed().as_secs_f64() * 1e6 / grasps.len() as f64);
 }

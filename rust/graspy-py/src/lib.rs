@@ -276,7 +276,7 @@ fn rows3(name: &str, a: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<[f64; 3]>> {
 /// (and `tangents`) are (grasps * contacts, 3); `mu` has 1 or grasps * contacts values.
 /// Returns a dict of numpy arrays: rank, force_closure, epsilon, volume, epsilon_linf.
 #[pyfunction]
-#[pyo3(signature = (points, normals, mu, contacts_per_grasp, center, torque_radius, edges=8, torsion=0.0, tangents=None, linf=false))]
+#[pyo3(signature = (points, normals, mu, contacts_per_grasp, center, torque_radius, edges=8, torsion=0.0, tangents=None, linf=false, volume=true))]
 #[allow(clippy::too_many_arguments)]
 fn quality_batch<'py>(
     py: Python<'py>,
@@ -290,6 +290,7 @@ fn quality_batch<'py>(
     torsion: f64,
     tangents: Option<PyReadonlyArray2<'py, f64>>,
     linf: bool,
+    volume: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let points = rows3("contacts", &points)?;
     let normals = rows3("normals", &normals)?;
@@ -297,6 +298,7 @@ fn quality_batch<'py>(
     let mu: Vec<f64> = mu.as_array().iter().copied().collect();
     let options = BatchOptions {
         model: WrenchModel { center, torque_radius, edges, torsion },
+        volume,
         linf,
     };
     let out = detached(py, move || {

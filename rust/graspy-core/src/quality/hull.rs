@@ -242,11 +242,14 @@ impl<const D: usize> Hull<D> {
     }
 
     /// The new facet over the horizon ridge between visible facet `f` (the ridge is f's vertices
-    /// but `side`) and hidden facet `g`, from their normals in O(D) instead of an elimination.
-    /// The ridge's orthogonal complement is 2-D and spanned by n_f and n_g, so the new normal is
-    /// n = (n_g . d) n_f - (n_f . d) n_g with d = p - (a ridge vertex); its area factor follows
-    /// from f's by the ratio of the distances of p and of f's opposite vertex to the ridge. None
-    /// when f and g are (nearly) coplanar, where this loses precision; the caller then solves.
+    /// but `side`) and hidden facet `g`, from their hyperplanes in O(D) instead of an
+    /// elimination. The ridge's orthogonal complement is 2-D and spanned by n_f and n_g; with
+    /// d_f = n_f . p - o_f > 0 and d_g = n_g . p - o_g <= 0 (p's heights over the two facets), the
+    /// outward normal of the facet through the ridge and p is proportional to d_f n_g - d_g n_f,
+    /// with offset d_f o_g - d_g o_f (every ridge vertex is on both hyperplanes). Its area factor
+    /// is f's times the ratio of the distances of p and of f's opposite vertex q to the ridge:
+    /// sqrt(d_f^2 (1 - c^2) + (d_g - c d_f)^2) / |n_g . q - o_g|, c = n_f . n_g. None when f and g
+    /// are (nearly) coplanar, where this loses precision; the caller then solves.
     fn hyperplane_across_ridge(&self, points: &[[f64; D]], p: u32, f: u32, side: usize, g: u32) -> Option<([f64; D], f64, f64)> {
         let (ff, fg) = (&self.facets[f as usize], &self.facets[g as usize]);
         let (nf, ng) = (&ff.normal, &fg.normal);
@@ -254,43 +257,27 @@ impl<const D: usize> Hull<D> {
         if c.abs() > 1.0 - 1e-6 {
             return None;
         }
-        let ridge_vertex = ff.vertices[if side == 0 { 1 } else { 0 }];
-        let r0 = &points[ridge_vertex as usize];
-        let d = sub(&points[p as usize], r0);
-        let (a, b) = (dot(ng, &d), -dot(nf, &d));
+        let point = &points[p as usize];
+        let df = dot(nf, point) - ff.offset;
+        let dg = dot(ng, point) - fg.offset;
+        let len2 = df * df + dg * dg - 2.0 * df * dg * c;
+        if !(len2 > 0.0 && len2.is_finite()) {
+            return None;
+        }
+        let inv = 1.0 / len2.sqrt();
+        let (a, b) = (df * inv, -dg * inv);
         let mut n = [0.0; D];
         for k in 0..D {
-            n[k] = a * nf[k] + b * ng[k];
+            n[k] = a * ng[k] + b * nf[k];
         }
-        let len = dot(&n, &n).sqrt();
-        if !(len > 0.0 && len.is_finite()) {
+        let offset = a * fg.offset + b * ff.offset;
+        let q_height = (dot(ng, &points[ff.vertices[side] as usize]) - fg.offset).abs();
+        if !(q_height > 1e-12 * self.scale) {
             return None;
         }
-        for x in n.iter_mut() {
-            *x /= len;
-        }
-        let mut offset = dot(&n, r0);
-        if dot(&n, &self.interior) > offset {
-            for x in n.iter_mut() {
-                *x = -*x;
-            }
-            offset = -offset;
-        }
-        // In-plane direction of f orthogonal to the ridge: e = n_g - c n_f, normalised.
-        let mut e = [0.0; D];
-        for k in 0..D {
-            e[k] = ng[k] - c * nf[k];
-        }
-        let e_len = dot(&e, &e).sqrt();
-        let opposite = sub(&points[ff.vertices[side] as usize], r0);
-        let q_dist = (dot(&e, &opposite) / e_len).abs();
-        // p's distance to the ridge's affine span: its component in span(n_f, e).
-        let (dn, de) = (dot(nf, &d), dot(&e, &d) / e_len);
-        let p_dist = (dn * dn + de * de).sqrt();
-        if !(q_dist > 1e-12 * self.scale) {
-            return None;
-        }
-        Some((n, offset, ff.area_factor * p_dist / q_dist))
+        let e_dot_d = dg - c * df;
+        let ratio = (df * df * (1.0 - c * c) + e_dot_d * e_dot_d).sqrt() / q_height;
+        Some((n, offset, ff.area_factor * ratio))
     }
 
     /// Hands each point to the facet (among `facets`) it is farthest above; points above none
@@ -454,7 +441,10 @@ impl<const D: usize> Hull<D> {
                 // The link is mutual: in the other new facet, the side opposite its vertex that is
                 // not in this facet's corners.
                 let other_entry = &horizon[found as usize];
-                let back = (0..D).find(|&t| t != other_entry.p_at && !entry.corners.contains(&other_entry.corners[t]))?;
+                let back = (0..D).find(|&t| {
+                    let x = other_entry.corners[t];
+                    x != p && self.vertex_mark[x as usize] != mark
+                })?;
                 links[found as usize][back] = hi as u32;
             }
         }
@@ -585,7 +575,7 @@ impl<const D: usize> Hull<D> {
 }
 
 /// D + 1 affinely independent points, picked greedily for a large initial simplex.
-fn initial_simplex<const D: usize>(points: &[[f64; D]], scale: f64) -> Option<Vec<u32>> {
+pub fn initial_simplex<const D: usize>(points: &[[f64; D]], scale: f64) -> Option<Vec<u32>> {
     // Start from the two points farthest apart along the first coordinate direction with spread,
     // then repeatedly add the point farthest from the affine span so far (Gram-Schmidt).
     let mut chosen: Vec<u32> = Vec::with_capacity(D + 1);

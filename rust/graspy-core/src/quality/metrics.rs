@@ -108,12 +108,80 @@ pub fn wrench_space_quality(wrenches: &[Wrench]) -> WrenchSpaceQuality {
     }
 }
 
+/// The distance from the origin to the boundary of a convex set given by its support point
+/// function, by an expanding polytope: the hull of `seeds` is refined where it is closest to the
+/// origin with the set's support point in that facet's normal, until that facet supports the set
+/// (its distance is then exact, because the inner polytope's boundary is nowhere farther than
+/// the set's). Returns 0 when the origin is not strictly inside. `scale` bounds the magnitudes.
+fn expanding_distance(mut points: Vec<Wrench>, support: impl Fn(&[f64; 6]) -> Wrench, scale: f64) -> f64 {
+    let tolerance = RELATIVE_TOLERANCE * scale * 100.0;
+    let Ok(mut hull) = Hull::<6>::build(&points, RELATIVE_TOLERANCE * scale) else {
+        return 0.0;
+    };
+    for _ in 0..MAX_EXPANSIONS {
+        let Some(closest) = hull.closest_facet(&[0.0; 6]) else {
+            return 0.0;
+        };
+        let (normal, offset) = (closest.normal, closest.offset);
+        let candidate = support(&normal);
+        let gap = dot(&normal, &candidate) - offset;
+        if gap <= tolerance {
+            return if offset > FORCE_CLOSURE_MARGIN * scale { offset } else { 0.0 };
+        }
+        points.push(candidate);
+        let index = points.len() as u32 - 1;
+        if !hull.insert(&points, index) {
+
+            // Numerically stuck: the current facet distance is a lower bound within tolerance.
+            return if offset > FORCE_CLOSURE_MARGIN * scale { offset } else { 0.0 };
+        }
+    }
+    hull.distance_to_boundary(&[0.0; 6]).max(0.0)
+}
+
+/// L1 epsilon (and so force closure) without the whole hull: [`expanding_distance`] over
+/// conv(wrenches), seeded with an initial simplex. The volume needs the whole hull; this does not.
+pub fn epsilon_l1(wrenches: &[Wrench]) -> (usize, f64) {
+    let rank = wrench_rank(wrenches);
+    if rank < 6 {
+        return (rank, 0.0);
+    }
+    let s = scale(wrenches);
+    let support = |u: &[f64; 6]| -> Wrench {
+        *wrenches
+            .iter()
+            .max_by(|a, b| dot(a, u).total_cmp(&dot(b, u)))
+            .expect("non-empty")
+    };
+    // Seed: the support points along the 12 coordinate directions (deduplicated).
+    let mut seeds: Vec<Wrench> = Vec::with_capacity(12);
+    for i in 0..6 {
+        for sign in [1.0, -1.0] {
+            let mut u = [0.0; 6];
+            u[i] = sign;
+            let w = support(&u);
+            if !seeds.contains(&w) {
+                seeds.push(w);
+            }
+        }
+    }
+    // A greedy simplex makes the seed full-dimensional whatever the directions picked.
+    if let Some(simplex) = super::hull::initial_simplex(wrenches, s) {
+        for i in simplex {
+            let w = wrenches[i as usize];
+            if !seeds.contains(&w) {
+                seeds.push(w);
+            }
+        }
+    }
+    (rank, expanding_distance(seeds, support, s))
+}
+
 /// L-infinity epsilon: the distance from the origin to the boundary of the Minkowski sum of the
 /// contacts' wrench sets conv({0} u W_c) (each contact's normal force between 0 and 1; the
-/// origin is included as in GraspIt!'s L-infinity GWS with its prod(m_i + 1) points). Computed exactly by an
-/// expanding polytope inside the sum, refined where it is closest to the origin with the sum's
-/// support point, h(u) = sum over contacts of max_j u . w_cj, until the closest facet supports
-/// the sum: no enumeration of the k^C vertex sums.
+/// origin is included as in GraspIt!'s L-infinity GWS with its prod(m_i + 1) points), by
+/// [`expanding_distance`] with the sum's support point h(u) = sum over contacts of
+/// max(0, max_j u . w_cj): no enumeration of the k^C vertex sums.
 pub fn epsilon_linf(per_contact: &[Vec<Wrench>]) -> f64 {
     if per_contact.is_empty() || per_contact.iter().any(|w| w.is_empty()) {
         return 0.0;
@@ -129,7 +197,7 @@ pub fn epsilon_linf(per_contact: &[Vec<Wrench>]) -> f64 {
                 .iter()
                 .max_by(|a, b| dot(a, u).total_cmp(&dot(b, u)))
                 .expect("non-empty");
-            // A contact may also push with zero force (GraspIt's prod(m_i + 1) sum points).
+            // A contact may also push with zero force.
             if dot(best, u) > 0.0 {
                 for k in 0..6 {
                     sum[k] += best[k];
@@ -157,29 +225,7 @@ pub fn epsilon_linf(per_contact: &[Vec<Wrench>]) -> f64 {
     points.sort_by(|a, b| a.iter().zip(b).map(|(x, y)| x.total_cmp(y)).find(|o| o.is_ne()).unwrap_or(std::cmp::Ordering::Equal));
     points.dedup();
     let s = scale(&points).max(f64::MIN_POSITIVE);
-    let tolerance = RELATIVE_TOLERANCE * s * 100.0;
-    let Ok(mut hull) = Hull::<6>::build(&points, RELATIVE_TOLERANCE * s) else {
-        return 0.0;
-    };
-    for _ in 0..MAX_EXPANSIONS {
-        let Some(closest) = hull.closest_facet(&[0.0; 6]) else {
-            return 0.0;
-        };
-        let (normal, offset) = (closest.normal, closest.offset);
-        let candidate = support(&normal);
-        let gap = dot(&normal, &candidate) - offset;
-        if gap <= tolerance {
-            // The closest facet's hyperplane supports the sum: its distance is exact.
-            return if offset > FORCE_CLOSURE_MARGIN * s { offset } else { 0.0 };
-        }
-        points.push(candidate);
-        let index = points.len() as u32 - 1;
-        if !hull.insert(&points, index) {
-            // Numerically stuck: the current facet distance is a lower bound within tolerance.
-            return if offset > FORCE_CLOSURE_MARGIN * s { offset } else { 0.0 };
-        }
-    }
-    hull.distance_to_boundary(&[0.0; 6]).max(0.0)
+    expanding_distance(points, support, s)
 }
 
 /// Seed 004 section 2.1.2: the largest factor q such that q times the object wrench space fits

@@ -37,6 +37,10 @@ pub struct BatchInput<'a> {
 #[derive(Debug, Clone, Copy)]
 pub struct BatchOptions {
     pub model: WrenchModel,
+    /// Compute the 6-D volume, which needs the whole hull. Without it, epsilon and force closure
+    /// come from an expanding polytope that only refines the hull near the origin (about three
+    /// times faster); the volume is then NaN.
+    pub volume: bool,
     /// Also compute the L-infinity epsilon (slower).
     pub linf: bool,
 }
@@ -135,7 +139,17 @@ pub fn evaluate_batch(input: &BatchInput<'_>, options: &BatchOptions) -> Result<
         .par_chunks(input.contacts_per_grasp)
         .map(|grasp| {
             let wrenches = contact::primitive_wrenches(grasp, &options.model);
-            let q = wrench_space_quality(&wrenches);
+            let q = if options.volume {
+                wrench_space_quality(&wrenches)
+            } else {
+                let (rank, epsilon) = metrics::epsilon_l1(&wrenches);
+                WrenchSpaceQuality {
+                    rank,
+                    force_closure: epsilon > 0.0,
+                    epsilon,
+                    volume: f64::NAN,
+                }
+            };
             let linf = if options.linf {
                 if q.force_closure {
                     epsilon_linf(&contact::wrenches_per_contact(grasp, &options.model))
