@@ -7,4 +7,9 @@ and ``GraspsFileError`` (a malformed grasps file) derive from it.
 
 from graspy._core import GraspyError, HandError, InputError, MeshError
 
-__all__ = ["GraspyError", "HandError", "InputError", "MeshError"]
+
+class GraspsFileError(GraspyError):
+    """A grasps file is missing, not JSON, or does not follow the grasps schema."""
+
+
+__all__ = ["GraspsFileError", "GraspyError", "HandError", "InputError", "MeshError"]

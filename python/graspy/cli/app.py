@@ -9,11 +9,12 @@ import click
 from graspy import __version__
 from graspy.analysis import DEFAULT_DENSITY, Analysis, analyze
 from graspy.cli import tables
-from graspy.cli.output import emit_json, stderr_console, stdout_console
+from graspy.cli.output import dumps, emit_json, emit_text, stderr_console, stdout_console
 from graspy.errors import InputError
 from graspy.exit_codes import ExitCode, describe
 from graspy.hands import DEFAULT_HAND, hand_presets, load_hand
 from graspy.mesh import MeshWarning, load_mesh
+from graspy.quality import DEFAULT_CONE_EDGES, DEFAULT_MU
 
 CONTEXT_SETTINGS = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
 
@@ -140,6 +141,100 @@ def analyze_command(
 
 
 analyze_command.name = "analyze"
+
+
+@app.command(context_settings=CONTEXT_SETTINGS, epilog=describe())
+@click.argument("grasps_file", metavar="GRASPS")
+@click.option("--object", "object_path", default=None, metavar="MESH",
+              help="The object's mesh [default: object.mesh in the grasps file].")
+@click.option("--units", type=click.Choice(["m", "cm", "mm"]), default=None, help="Units of the mesh file.")
+@click.option("--mu", type=float, default=DEFAULT_MU, show_default=True,
+              help="Friction coefficient (a grasp's own 'mu' wins).")
+@click.option("--cone-edges", type=int, default=DEFAULT_CONE_EDGES, show_default=True, help="Edges k of the friction pyramid.")
+@click.option("--torsion", type=float, default=0.0, show_default=True, metavar="M",
+              help="Soft-finger torsion: largest torsional moment per unit normal force, m (0: hard contacts).")
+@click.option("--torque-radius", type=float, default=None, metavar="M",
+              help="Torque radius r [default: largest distance from the centre of mass to a vertex].")
+@click.option("--linf", is_flag=True, help="Also compute the L-infinity (max-magnitude) epsilon.")
+@click.option("--no-volume", is_flag=True, help="Skip the 6-D hull volume (epsilon is then about 3x faster).")
+@click.option("--hand", "hand_spec", default=None, metavar="NAME|FILE",
+              help="Gripper for grasps given as a pose [default: the file's 'gripper', else generic].")
+@click.option("--min-epsilon", type=float, default=None, metavar="X",
+              help="Exit with status 1 unless some grasp reaches this epsilon.")
+@click.option("--json", "as_json", is_flag=True, help="Print the scored grasps document.")
+@click.option("--jsonl", "as_jsonl", is_flag=True, help="Print one scored grasp per line (streaming).")
+@click.option("--top", type=int, default=20, show_default=True, help="Rows of the table (0: all).")
+@click.option("-o", "--output", default=None, metavar="FILE", help="Write the JSON to FILE (atomically).")
+@quiet_option
+@click.pass_context
+def score(
+    ctx: click.Context,
+    grasps_file: str,
+    object_path: str | None,
+    units: Any,
+    mu: float,
+    cone_edges: int,
+    torsion: float,
+    torque_radius: float | None,
+    linf: bool,
+    no_volume: bool,
+    hand_spec: str | None,
+    min_epsilon: float | None,
+    as_json: bool,
+    as_jsonl: bool,
+    top: int,
+    output: str | None,
+    quiet: int,
+) -> int:
+    """Force closure, epsilon, volume and seed 000 criteria of every grasp in GRASPS.
+
+    GRASPS is a grasps file (JSON document or JSON Lines; '-' reads standard input). A grasp
+    needs 'contacts' (m, object frame) or a gripper 'pose' (4x4 T_object_gripper, closed against
+    the mesh); normals, tangents and mu are optional. Other keys pass through unchanged.
+
+    \b
+    Examples:
+      graspy score grasps.json --object objects/cup.obj
+      graspy plan m.obj --json | graspy score - --object m.obj --jsonl
+      graspy score grasps.json --object m.obj --min-epsilon 0.05 -q
+    """
+    from graspy.grasps import read_grasps
+    from graspy.score import ScoreOptions, score_grasps
+
+    quiet = max(quiet, ctx.obj["quiet"] if ctx.obj else 0)
+    if as_json and as_jsonl:
+        raise click.UsageError("choose one of --json and --jsonl")
+    grasp_set = read_grasps(grasps_file)
+    mesh = None
+    mesh_source = object_path
+    if object_path is None and grasp_set.mesh_path() is not None:
+        mesh_source = str(grasp_set.mesh_path())
+        units = units or grasp_set.document.get("object", {}).get("units")
+    if mesh_source is not None:
+        mesh = load_mesh(mesh_source, units=units)
+        _print_warnings(mesh_source, mesh.warnings, quiet)
+    options = ScoreOptions(
+        mu=mu, cone_edges=cone_edges, torsion=torsion, torque_radius=torque_radius,
+        linf=linf, volume=not no_volume, hand=hand_spec,
+    )
+    scored = score_grasps(grasp_set, mesh, options)
+    inputs = [grasps_file] + ([mesh_source] if mesh_source else [])
+    if as_jsonl:
+        lines = "".join(dumps(g, indent=None) + "\n" for g in scored["grasps"])
+        emit_text(lines, output, inputs)
+    elif as_json or output is not None:
+        emit_json(scored, output, inputs=inputs)
+    else:
+        tables.print_scores(stdout_console(), scored, top)
+    if min_epsilon is not None:
+        best = max((g["scores"]["epsilon"] for g in scored["grasps"]), default=0.0)
+        if best < min_epsilon:
+            if quiet < 2:
+                stderr_console().print(
+                    f"graspy: no grasp reaches epsilon {min_epsilon:g} (best {best:.4g})", markup=False
+                )
+            return ExitCode.CHECK_FAILED
+    return ExitCode.OK
 
 
 @app.command(context_settings=CONTEXT_SETTINGS)

@@ -71,11 +71,15 @@ def write_atomic(path: str | os.PathLike[str], text: str, *, inputs: list[str] =
         raise
 
 
-def emit_json(record: Any, output: str | None, inputs: list[str]) -> None:
-    """A JSON record to stdout, or atomically to `output`."""
-    text = dumps(record) + "\n"
+def emit_text(text: str, output: str | None, inputs: list[str]) -> None:
+    """Text to stdout, or atomically to `output`."""
     if output is None or output == "-":
         sys.stdout.write(text)
         sys.stdout.flush()
     else:
         write_atomic(output, text, inputs=inputs)
+
+
+def emit_json(record: Any, output: str | None, inputs: list[str]) -> None:
+    """A JSON record to stdout, or atomically to `output`."""
+    emit_text(dumps(record) + "\n", output, inputs)

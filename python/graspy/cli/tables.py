@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from rich.console import Console
@@ -76,5 +77,34 @@ def print_hands(console: Console, hands: list[Hand]) -> None:
             _m(h.finger_length),
             f"{h.flat_height_min:g} / {h.flat_height_max:g} m",
             h.description,
+        )
+    console.print(table)
+
+
+def print_scores(console: Console, scored: dict[str, Any], top: int) -> None:
+    grasps = scored["grasps"]
+    order = sorted(range(len(grasps)), key=lambda i: -grasps[i]["scores"].get("epsilon", 0.0))
+    shown = order if top <= 0 else order[:top]
+    fc = sum(1 for g in grasps if g["scores"].get("force_closure"))
+    title = f"graspy score: {len(grasps)} grasps, {fc} in force closure"
+    if len(shown) < len(grasps):
+        title += f" (best {len(shown)} by epsilon)"
+    table = Table(title=title, header_style="bold")
+    for column in ("#", "contacts", "force closure", "epsilon", "volume", "COM distance", "axis alignment"):
+        table.add_column(column, justify="right")
+
+    def fmt(x: Any, digits: int = 4) -> str:
+        return "-" if x is None else f"{x:.{digits}g}"
+
+    for i in shown:
+        s = grasps[i]["scores"]
+        table.add_row(
+            str(i),
+            str(len(grasps[i].get("contacts", []))),
+            "yes" if s.get("force_closure") else ("no contact" if s.get("contacts_found") is False else "no"),
+            fmt(s.get("epsilon")),
+            fmt(s.get("volume")),
+            fmt(s.get("com_distance")) + (" m" if s.get("com_distance") is not None else ""),
+            fmt(s.get("axis_alignment"), 3) + (" rad" if s.get("axis_alignment") is not None else ""),
         )
     console.print(table)

@@ -147,6 +147,41 @@ impl PyMesh {
         serde_json::to_string(&self.inner.warnings).map_err(json_err)
     }
 
+    /// Closest surface point to each row of `points` (n, 3): returns (points (n, 3), inward
+    /// normals (n, 3), distances (n,)).
+    fn closest_points<'py>(
+        &self,
+        py: Python<'py>,
+        points: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, numpy::PyArray1<f64>>)> {
+        let query = rows3("points", &points)?;
+        let inner = self.inner.clone();
+        let hits = detached(py, move || Ok(inner.closest_surface_points(&query)))?;
+        let mut p = Vec::with_capacity(hits.len() * 3);
+        let mut n = Vec::with_capacity(hits.len() * 3);
+        let mut d = Vec::with_capacity(hits.len());
+        for h in &hits {
+            match h {
+                Some(h) => {
+                    p.extend(h.point);
+                    n.extend(h.inward_normal);
+                    d.push(h.distance);
+                }
+                None => {
+                    p.extend([f64::NAN; 3]);
+                    n.extend([f64::NAN; 3]);
+                    d.push(f64::NAN);
+                }
+            }
+        }
+        let rows = hits.len();
+        Ok((
+            Array2::from_shape_vec((rows, 3), p).expect("shape").into_pyarray(py),
+            Array2::from_shape_vec((rows, 3), n).expect("shape").into_pyarray(py),
+            d.into_pyarray(py),
+        ))
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "<graspy._core.Mesh {} vertices, {} faces from {}>",
@@ -155,6 +190,69 @@ impl PyMesh {
             self.inner.source.display()
         )
     }
+}
+
+/// Closes a parallel jaw at each pose (n, 16: row-major 4x4 T_object_gripper) with opening
+/// `widths` (1 or n values): returns (contacts (n, 6), inward normals (n, 6), found (n,) bool),
+/// NaN where a jaw met nothing.
+#[pyfunction]
+fn close_parallel_jaws<'py>(
+    py: Python<'py>,
+    mesh: &PyMesh,
+    poses: PyReadonlyArray2<'py, f64>,
+    widths: PyReadonlyArray1<'py, f64>,
+) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, numpy::PyArray1<bool>>)> {
+    let p = poses.as_array();
+    if p.ncols() != 16 {
+        return Err(InputError::new_err(format!("poses must be (n, 16), got {:?}", p.shape())));
+    }
+    let poses: Vec<graspy_core::quality::closing::Pose> = p
+        .rows()
+        .into_iter()
+        .map(|r| {
+            let mut m = [[0.0; 4]; 4];
+            for i in 0..4 {
+                for j in 0..4 {
+                    m[i][j] = r[4 * i + j];
+                }
+            }
+            m
+        })
+        .collect();
+    let widths: Vec<f64> = widths.as_array().iter().copied().collect();
+    if widths.len() != 1 && widths.len() != poses.len() {
+        return Err(InputError::new_err("widths must have 1 or one value per pose"));
+    }
+    if let Some(bad) = widths.iter().find(|w| !(w.is_finite() && **w > 0.0)) {
+        return Err(InputError::new_err(format!("jaw widths must be positive lengths, got {bad}")));
+    }
+    let inner = mesh.inner.clone();
+    let hits = detached(py, move || Ok(graspy_core::quality::closing::close_parallel_jaws(&inner, &poses, &widths)))?;
+    let mut c = Vec::with_capacity(hits.len() * 6);
+    let mut n = Vec::with_capacity(hits.len() * 6);
+    let mut ok = Vec::with_capacity(hits.len());
+    for h in &hits {
+        match h {
+            Some([a, b]) => {
+                c.extend(a.point);
+                c.extend(b.point);
+                n.extend(a.inward_normal);
+                n.extend(b.inward_normal);
+                ok.push(true);
+            }
+            None => {
+                c.extend([f64::NAN; 6]);
+                n.extend([f64::NAN; 6]);
+                ok.push(false);
+            }
+        }
+    }
+    let rows = hits.len();
+    Ok((
+        Array2::from_shape_vec((rows, 6), c).expect("shape").into_pyarray(py),
+        Array2::from_shape_vec((rows, 6), n).expect("shape").into_pyarray(py),
+        ok.into_pyarray(py),
+    ))
 }
 
 fn parry_vector(x: f64, y: f64, z: f64) -> graspy_core::mesh::Vector {
@@ -355,6 +453,35 @@ fn primitive_wrenches<'py>(
     Ok(Array2::from_shape_vec((flat.len() / 6, 6), flat).expect("shape").into_pyarray(py))
 }
 
+
+/// Seed 000 visual criteria per grasp: (com_distance (n,), axis_alignment (n,)) for `contacts`
+/// (n * c, 3) rows with `contacts_per_grasp` c, a centre of mass and principal axes (3, 3 rows).
+#[pyfunction]
+fn visual_criteria<'py>(
+    py: Python<'py>,
+    contacts: PyReadonlyArray2<'py, f64>,
+    contacts_per_grasp: usize,
+    com: [f64; 3],
+    axes: PyReadonlyArray2<'py, f64>,
+) -> PyResult<(Bound<'py, numpy::PyArray1<f64>>, Bound<'py, numpy::PyArray1<f64>>)> {
+    let points = rows3("contacts", &contacts)?;
+    let axes = rows3("axes", &axes)?;
+    if axes.len() != 3 || contacts_per_grasp == 0 || points.len() % contacts_per_grasp != 0 {
+        return Err(InputError::new_err("axes must be (3, 3) and contacts (grasps * contacts, 3)"));
+    }
+    let axes = [axes[0], axes[1], axes[2]];
+    let (d, a): (Vec<f64>, Vec<f64>) = points
+        .chunks(contacts_per_grasp)
+        .map(|g| {
+            (
+                graspy_core::quality::criteria::com_distance(g, com),
+                graspy_core::quality::criteria::axis_alignment(g, &axes),
+            )
+        })
+        .unzip();
+    Ok((d.into_pyarray(py), a.into_pyarray(py)))
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -371,6 +498,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(cip_responses, m)?)?;
     m.add_function(wrap_pyfunction!(quality_batch, m)?)?;
     m.add_function(wrap_pyfunction!(torque_radius, m)?)?;
+    m.add_function(wrap_pyfunction!(close_parallel_jaws, m)?)?;
+    m.add_function(wrap_pyfunction!(visual_criteria, m)?)?;
     m.add_function(wrap_pyfunction!(primitive_wrenches, m)?)?;
     Ok(())
 }

@@ -3,6 +3,7 @@
 pub mod clean;
 mod hashing;
 pub mod io;
+pub mod query;
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;

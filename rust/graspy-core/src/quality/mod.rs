@@ -1,6 +1,8 @@
 //! The grasp quality engine: contacts -> primitive wrenches -> grasp wrench space -> metrics.
 
+pub mod closing;
 pub mod contact;
+pub mod criteria;
 pub mod hull;
 pub mod metrics;
 

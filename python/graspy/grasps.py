@@ -1,0 +1,168 @@
+"""The grasps file: what ``graspy plan`` writes and ``graspy score`` reads.
+
+A JSON document ``{"schema": "graspy.grasps", "schema_version": 1, "object": {...},
+"grasps": [...]}`` or JSON Lines with one grasp per line. A grasp needs only ``contacts``
+(metres, object frame) or a gripper ``pose``; every other key is passed through unchanged. The
+JSON Schema is ``python/graspy/schemas/grasps.schema.json`` (documented in ``docs/grasps.md``).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from functools import lru_cache
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from graspy.errors import GraspsFileError
+
+SCHEMA_NAME = "graspy.grasps"
+SCHEMA_VERSION = 1
+
+
+@lru_cache(maxsize=1)
+def schema() -> dict[str, Any]:
+    """The grasps JSON Schema."""
+    text = resources.files("graspy").joinpath("schemas/grasps.schema.json").read_text(encoding="utf-8")
+    loaded: dict[str, Any] = json.loads(text)
+    return loaded
+
+
+@dataclass
+class GraspSet:
+    """A parsed grasps file."""
+
+    document: dict[str, Any]
+    #: Where it came from (a path or ``<stdin>``), for messages.
+    source: str
+    #: Directory that relative paths inside it (``object.mesh``) are resolved against.
+    base_dir: Path = field(default_factory=Path.cwd)
+    #: ``json`` for a document, ``jsonl`` for one grasp per line.
+    format: str = "json"
+
+    @property
+    def grasps(self) -> list[dict[str, Any]]:
+        grasps: list[dict[str, Any]] = self.document["grasps"]
+        return grasps
+
+    def mesh_path(self) -> Path | None:
+        mesh = self.document.get("object", {}).get("mesh")
+        if not mesh:
+            return None
+        path = Path(mesh)
+        return path if path.is_absolute() else self.base_dir / path
+
+
+def _reject_constant(name: str) -> float:
+    raise ValueError(f"{name} is not valid JSON (use null)")
+
+
+def _location(path: Any) -> str:
+    out = ""
+    for part in path:
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+    return out or "(top level)"
+
+
+def _check_semantics(source: str, grasps: list[dict[str, Any]]) -> None:
+    for i, g in enumerate(grasps):
+        where = f"{source}: grasps[{i}]"
+        contacts = g.get("contacts")
+        for key in ("normals", "tangents"):
+            if key in g and contacts is not None and len(g[key]) != len(contacts):
+                raise GraspsFileError(f"{where}.{key}: {len(g[key])} entries for {len(contacts)} contacts")
+        mu = g.get("mu")
+        if isinstance(mu, list) and contacts is not None and len(mu) != len(contacts):
+            raise GraspsFileError(f"{where}.mu: {len(mu)} values for {len(contacts)} contacts")
+        for key in ("normals",):
+            for j, n in enumerate(g.get(key) or []):
+                if math.hypot(*n) == 0.0:
+                    raise GraspsFileError(f"{where}.{key}[{j}]: a normal cannot be zero")
+        pose = g.get("pose", g.get("T_object_gripper"))
+        if pose is not None:
+            r = [row[:3] for row in pose[:3]]
+            for a in range(3):
+                for b in range(3):
+                    d = sum(r[k][a] * r[k][b] for k in range(3))
+                    if abs(d - (1.0 if a == b else 0.0)) > 1e-6:
+                        raise GraspsFileError(f"{where}.pose: the rotation part is not orthonormal")
+            if [abs(x) for x in pose[3][:3]] != [0, 0, 0] or abs(pose[3][3] - 1) > 1e-12:
+                raise GraspsFileError(f"{where}.pose: the last row must be 0 0 0 1")
+
+
+def parse_grasps(text: str, source: str, base_dir: Path | None = None) -> GraspSet:
+    """Parses and validates a grasps document or JSON Lines text."""
+    import jsonschema
+
+    base = base_dir if base_dir is not None else Path.cwd()
+    if not text.strip():
+        raise GraspsFileError(f"{source}: the grasps file is empty")
+    fmt = "json"
+    try:
+        data: Any = json.loads(text, parse_constant=_reject_constant)
+    except ValueError as first_error:
+        # JSON Lines: one grasp object per line.
+        grasps = []
+        for number, line in enumerate(text.splitlines(), start=1):
+            if not line.strip():
+                continue
+            try:
+                item = json.loads(line, parse_constant=_reject_constant)
+            except ValueError as e:
+                if number == 1:
+                    raise GraspsFileError(f"{source}: not valid JSON: {first_error}") from None
+                raise GraspsFileError(f"{source}: line {number}: not valid JSON: {e}") from None
+            if not isinstance(item, dict):
+                raise GraspsFileError(f"{source}: line {number}: each line must be one grasp object")
+            grasps.append(item)
+        data = {"grasps": grasps}
+        fmt = "jsonl"
+    if isinstance(data, list):
+        data = {"grasps": data}
+    if not isinstance(data, dict):
+        raise GraspsFileError(f"{source}: expected a grasps document (an object with 'grasps') or a list of grasps")
+    if "grasps" not in data and ("contacts" in data or "pose" in data):
+        data = {"grasps": [data]}
+        fmt = "jsonl"
+    validator = jsonschema.Draft202012Validator(schema())
+    errors = sorted(validator.iter_errors(data), key=lambda e: (len(e.path), list(map(str, e.path))))
+    if errors:
+        first = errors[0]
+        message = first.message if len(first.message) < 160 else first.message[:157] + "..."
+        raise GraspsFileError(f"{source}: {_location(first.absolute_path)}: {message}")
+    _check_semantics(source, data["grasps"])
+    return GraspSet(document=data, source=source, base_dir=base, format=fmt)
+
+
+def read_grasps(path: str | os.PathLike[str]) -> GraspSet:
+    """Reads a grasps file (``-`` for standard input)."""
+    name = os.fspath(path)
+    if name == "-":
+        import sys
+
+        return parse_grasps(sys.stdin.read(), "<stdin>")
+    p = Path(name)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise GraspsFileError(f"{name}: cannot read file: no such file") from None
+    except IsADirectoryError:
+        raise GraspsFileError(f"{name}: cannot read file: is a directory") from None
+    except UnicodeDecodeError:
+        raise GraspsFileError(f"{name}: not valid JSON: the file is not UTF-8 text") from None
+    except OSError as e:
+        raise GraspsFileError(f"{name}: cannot read file: {e.strerror}") from None
+    return parse_grasps(text, name, base_dir=p.resolve().parent)
+
+
+def new_document(grasps: list[dict[str, Any]], obj: dict[str, Any] | None = None, **extra: Any) -> dict[str, Any]:
+    """A grasps document in the current schema."""
+    doc: dict[str, Any] = {"schema": SCHEMA_NAME, "schema_version": SCHEMA_VERSION, "units": "m", "frame": "object"}
+    if obj:
+        doc["object"] = obj
+    doc.update(extra)
+    doc["grasps"] = grasps
+    return doc

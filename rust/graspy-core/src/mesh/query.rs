@@ -1,0 +1,87 @@
+//! Point and ray queries against a mesh (parry's BVH), batched with rayon: nearest surface
+//! points with their inward normals, and rays that find where a closing finger meets the surface.
+
+use parry3d_f64::query::{PointQueryWithLocation, Ray, RayCast};
+use parry3d_f64::shape::FeatureId;
+use rayon::prelude::*;
+
+use super::{Mesh, Vector};
+
+/// A point on the surface with the inward unit normal of its triangle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SurfacePoint {
+    pub point: [f64; 3],
+    /// Inward (into the object) unit normal of the triangle.
+    pub inward_normal: [f64; 3],
+    pub triangle: u32,
+    /// Distance from the query point (closest-point queries) or along the ray (ray casts), m.
+    pub distance: f64,
+}
+
+impl Mesh {
+    /// Inward unit normal of triangle `t` (faces are oriented outward by cleaning).
+    pub fn inward_normal(&self, t: u32) -> [f64; 3] {
+        let tri = self.triangles()[t as usize];
+        let v = self.vertices();
+        let (a, b, c) = (v[tri[0] as usize], v[tri[1] as usize], v[tri[2] as usize]);
+        let n = (b - a).cross(c - a);
+        let len = n.length();
+        if len > 0.0 {
+            // + 0.0 turns -0.0 into 0.0 so that JSON output has no "-0.0".
+            (-n / len).to_array().map(|x| x + 0.0)
+        } else {
+            [0.0, 0.0, 0.0]
+        }
+    }
+
+    /// The closest surface point to each query point.
+    pub fn closest_surface_points(&self, points: &[[f64; 3]]) -> Vec<Option<SurfacePoint>> {
+        let Some(trimesh) = self.trimesh() else {
+            return vec![None; points.len()];
+        };
+        points
+            .par_iter()
+            .map(|p| {
+                let q = Vector::from_array(*p);
+                if !q.is_finite() {
+                    return None;
+                }
+                let (projection, (triangle, _)) = trimesh.project_local_point_and_get_location(q, false);
+                Some(SurfacePoint {
+                    point: projection.point.to_array(),
+                    inward_normal: self.inward_normal(triangle),
+                    triangle,
+                    distance: (projection.point - q).length(),
+                })
+            })
+            .collect()
+    }
+
+    /// The first front-facing surface hit by each ray (origin, unit direction) within
+    /// `max_distance`; None for a miss, or when the first surface met is a back face (the ray
+    /// starts inside the object).
+    pub fn cast_rays(&self, rays: &[([f64; 3], [f64; 3])], max_distance: f64) -> Vec<Option<SurfacePoint>> {
+        let Some(trimesh) = self.trimesh() else {
+            return vec![None; rays.len()];
+        };
+        let n_triangles = self.triangles().len() as u32;
+        rays.par_iter()
+            .map(|(origin, dir)| {
+                let ray = Ray::new(Vector::from_array(*origin), Vector::from_array(*dir));
+                let hit = trimesh.cast_local_ray_and_get_normal(&ray, max_distance, false)?;
+                // parry reports the triangle in `subshape` and, in `feature`, which side was hit:
+                // Face(0) is the side its counter-clockwise normal faces, i.e. outside.
+                let triangle = hit.subshape;
+                if hit.feature != FeatureId::Face(0) || triangle >= n_triangles {
+                    return None;
+                }
+                Some(SurfacePoint {
+                    point: ray.point_at(hit.time_of_impact).to_array(),
+                    inward_normal: self.inward_normal(triangle),
+                    triangle,
+                    distance: hit.time_of_impact,
+                })
+            })
+            .collect()
+    }
+}
