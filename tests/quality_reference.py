@@ -67,3 +67,13 @@ def epsilon_linf(per_contact: list[np.ndarray]) -> float:
         return 0.0
     offsets = hull.equations[:, -1]
     return float(-offsets.max()) if np.all(offsets < -1e-12) else 0.0
+
+
+def ows_fit(gws: np.ndarray, ows: np.ndarray) -> float:
+    """Seed 004's OWS-in-GWS factor from scipy's hull: min over facets of d / h_OWS(n)."""
+    hull = ConvexHull(gws)
+    n, d = hull.equations[:, :-1], -hull.equations[:, -1]
+    if np.any(d <= 0):
+        return 0.0
+    h = (ows @ n.T).max(axis=0)
+    return float(np.min(d[h > 0] / h[h > 0]))

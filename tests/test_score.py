@@ -86,7 +86,7 @@ def test_object_from_the_file_and_table(tmp_path: Path) -> None:
     doc = dict(GRASPS, object={"mesh": str(BLOCK)})
     result = run_cli("score", str(write(tmp_path, doc)))
     assert result.code == 0, result.stderr
-    assert "force closure" in result.stdout and "4 grasps" in result.stdout
+    assert "FC" in result.stdout and "4 grasps" in result.stdout
 
 
 def test_min_epsilon_exit_status(tmp_path: Path) -> None:

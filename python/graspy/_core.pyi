@@ -67,6 +67,7 @@ def quality_batch(
     tangents: npt.NDArray[np.float64] | None = None,
     linf: bool = False,
     volume: bool = True,
+    ows: npt.NDArray[np.float64] | None = None,
 ) -> dict[str, npt.NDArray[Any]]: ...
 def primitive_wrenches(
     points: npt.NDArray[np.float64],
@@ -79,9 +80,26 @@ def primitive_wrenches(
     tangents: npt.NDArray[np.float64] | None = None,
 ) -> npt.NDArray[np.float64]: ...
 def torque_radius(mesh: Mesh, center: list[float]) -> float: ...
-def close_parallel_jaws(
-    mesh: Mesh, poses: npt.NDArray[np.float64], widths: npt.NDArray[np.float64]
+def close_fingers(
+    mesh: Mesh, poses: npt.NDArray[np.float64], fingers: npt.NDArray[np.float64], reach: float
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.bool_]]: ...
+def hand_fingers(hand_json: str, width: float) -> npt.NDArray[np.float64]: ...
 def visual_criteria(
     contacts: npt.NDArray[np.float64], contacts_per_grasp: int, com: list[float], axes: npt.NDArray[np.float64]
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+def object_wrench_space(
+    mesh: Mesh,
+    center: list[float],
+    torque_radius: float,
+    mu: float = 0.5,
+    edges: int = 8,
+    samples: int = 300,
+    seed: int = 0,
+) -> npt.NDArray[np.float64]: ...
+def sample_perturbations(
+    n: int, position_sigma: float, rotation_sigma: float, kind: str, center: list[float], diagonal: float, seed: int
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+def perturbations_from_pairs(
+    truth: npt.NDArray[np.float64], estimate: npt.NDArray[np.float64], kind: str, diagonal: float
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+def compose_poses(deltas: npt.NDArray[np.float64], pose: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...

@@ -37,6 +37,8 @@ class QualityArrays:
     volume: npt.NDArray[np.float64]
     #: L-infinity epsilon; NaN unless requested with ``linf=True``.
     epsilon_linf: npt.NDArray[np.float64]
+    #: Seed 004's OWS-in-GWS factor; NaN unless an object wrench space ``ows`` was given.
+    simox_quality: npt.NDArray[np.float64]
 
 
 def _as_grasps(name: str, array: npt.ArrayLike) -> npt.NDArray[np.float64]:
@@ -65,6 +67,7 @@ def evaluate(
     tangents: npt.ArrayLike | None = None,
     linf: bool = False,
     volume: bool = True,
+    ows: npt.ArrayLike | None = None,
 ) -> QualityArrays:
     """Quality of N grasps with C contacts each, in parallel in Rust.
 
@@ -82,6 +85,8 @@ def evaluate(
     volume : compute the 6-D volume (needs the whole hull). With ``volume=False`` epsilon and
         force closure come from an expanding polytope near the origin, about three times
         faster, and ``volume`` is NaN.
+    ows : (M, 6) object wrench space (:func:`object_wrench_space`): adds ``simox_quality``, the
+        largest factor q with q * OWS inside the grasp wrench space (seed 004 section 2.1.2).
     """
     points = _as_grasps("contacts", contacts)
     n = _as_grasps("normals", normals)
@@ -112,6 +117,7 @@ def evaluate(
         t,
         bool(linf),
         bool(volume),
+        None if ows is None else np.ascontiguousarray(np.asarray(ows, dtype=np.float64)),
     )
     return QualityArrays(
         rank=out["rank"],
@@ -119,6 +125,7 @@ def evaluate(
         epsilon=out["epsilon"],
         volume=out["volume"],
         epsilon_linf=out["epsilon_linf"],
+        simox_quality=out["simox_quality"],
     )
 
 
@@ -140,3 +147,19 @@ def primitive_wrenches(
     m = np.ascontiguousarray(np.asarray(mu, dtype=np.float64).reshape(-1))
     c = [float(x) for x in np.asarray(center, dtype=np.float64).reshape(3)]
     return _core.primitive_wrenches(points, n, m, c, float(torque_radius), int(cone_edges), float(torsion), t)
+
+
+def object_wrench_space(
+    mesh: Mesh,
+    *,
+    center: npt.ArrayLike,
+    torque_radius: float,
+    mu: float = DEFAULT_MU,
+    cone_edges: int = DEFAULT_CONE_EDGES,
+    samples: int = 300,
+    seed: int = 0,
+) -> npt.NDArray[np.float64]:
+    """Seed 004's object wrench space: the pyramid-edge wrenches (same mu, k and torque model as
+    grasp contacts) of ``samples`` surface points drawn by area with ``seed``: (samples * k, 6)."""
+    c = [float(x) for x in np.asarray(center, dtype=np.float64).reshape(3)]
+    return _core.object_wrench_space(mesh._core, c, float(torque_radius), float(mu), int(cone_edges), int(samples), int(seed))

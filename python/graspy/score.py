@@ -20,7 +20,8 @@ from graspy.errors import InputError
 from graspy.grasps import SCHEMA_NAME, SCHEMA_VERSION, GraspSet
 from graspy.hands import Hand, load_hand
 from graspy.mesh import Mesh
-from graspy.quality import DEFAULT_CONE_EDGES, DEFAULT_MU, evaluate, torque_radius
+from graspy.quality import DEFAULT_CONE_EDGES, DEFAULT_MU, evaluate, object_wrench_space, torque_radius
+from graspy.robustness import RobustnessOptions, evaluate_robustness
 
 #: Metric keys written into each grasp's ``scores``.
 METRICS = ("force_closure", "epsilon", "volume", "epsilon_linf", "rank", "com_distance", "axis_alignment")
@@ -39,6 +40,12 @@ class ScoreOptions:
     volume: bool = True
     #: Gripper for grasps given as a pose (its opening when a grasp has no ``width``).
     hand: Hand | str | None = None
+    #: Seed 004's OWS-in-GWS factor with this many surface samples (0: not computed).
+    simox_samples: int = 0
+    #: Seed of the OWS samples and of the robustness noise model.
+    seed: int = 0
+    #: Robustness to pose errors (None: not computed).
+    robustness: RobustnessOptions | None = None
 
 
 def _frame(grasp_set: GraspSet, mesh: Mesh | None, options: ScoreOptions) -> tuple[np.ndarray, float, Analysis | None]:
@@ -76,20 +83,26 @@ def score_grasps(grasp_set: GraspSet, mesh: Mesh | None, options: ScoreOptions |
     found = [True] * len(grasps)
     source = grasp_set.source
 
-    # Poses without contacts: close the jaws against the mesh.
+    # Poses without contacts: close the hand's fingers against the mesh.
     posed = [i for i, g in enumerate(grasps) if "contacts" not in g]
     if posed:
         if mesh is None:
             raise InputError(f"{source}: grasps given as poses need the object's mesh (--object)")
-        poses = np.array([np.asarray(grasps[i].get("pose", grasps[i].get("T_object_gripper")), float).reshape(16) for i in posed])
-        widths = np.array([float(grasps[i].get("width", hand.max_opening)) for i in posed])
-        contacts, normals, ok = _core.close_parallel_jaws(mesh._core, np.ascontiguousarray(poses), widths)
-        for k, i in enumerate(posed):
-            if ok[k]:
-                grasps[i]["contacts"] = contacts[k].reshape(2, 3).tolist()
-                grasps[i]["normals"] = normals[k].reshape(2, 3).tolist()
-            else:
-                found[i] = False
+        by_width: dict[float, list[int]] = defaultdict(list)
+        for i in posed:
+            by_width[float(grasps[i].get("width", hand.max_opening))].append(i)
+        for width, members in by_width.items():
+            if not (np.isfinite(width) and width > 0):
+                raise InputError(f"{source}: grasp widths must be positive lengths, got {width}")
+            fingers = _core.hand_fingers(hand.to_json(), width)
+            poses = np.array([np.asarray(grasps[i].get("pose", grasps[i].get("T_object_gripper")), float).reshape(16) for i in members])
+            contacts, normals, ok = _core.close_fingers(mesh._core, np.ascontiguousarray(poses), fingers, width)
+            for k, i in enumerate(members):
+                if ok[k]:
+                    grasps[i]["contacts"] = contacts[k].reshape(-1, 3).tolist()
+                    grasps[i]["normals"] = normals[k].reshape(-1, 3).tolist()
+                else:
+                    found[i] = False
     # Contacts without normals: the mesh's normal at the closest surface point.
     unnormalled = [i for i, g in enumerate(grasps) if found[i] and "normals" not in g]
     if unnormalled:
@@ -103,6 +116,12 @@ def score_grasps(grasp_set: GraspSet, mesh: Mesh | None, options: ScoreOptions |
             grasps[i]["normals"] = normals[at : at + count].tolist()
             at += count
 
+    ows = None
+    if options.simox_samples > 0:
+        if mesh is None:
+            raise InputError(f"{source}: simox_quality needs the object's mesh (--object)")
+        ows = object_wrench_space(mesh, center=center, torque_radius=r, mu=options.mu, cone_edges=options.cone_edges,
+                                  samples=options.simox_samples, seed=options.seed)
     by_count: dict[int, list[int]] = defaultdict(list)
     for i, g in enumerate(grasps):
         if found[i]:
@@ -119,7 +138,7 @@ def score_grasps(grasp_set: GraspSet, mesh: Mesh | None, options: ScoreOptions |
             if np.isnan(tangents).any():
                 raise InputError(f"{source}: give tangents for all grasps with {count} contacts or for none")
         q = evaluate(p, n, center=center, torque_radius=r, mu=mu, cone_edges=options.cone_edges,
-                     torsion=options.torsion, tangents=tangents, linf=options.linf, volume=options.volume)
+                     torsion=options.torsion, tangents=tangents, linf=options.linf, volume=options.volume, ows=ows)
         if analysis is not None:
             com_d, align = _core.visual_criteria(np.ascontiguousarray(p.reshape(-1, 3)), count, [float(x) for x in analysis.center_of_mass],
                                                  np.ascontiguousarray(analysis.principal_axes))
@@ -136,12 +155,25 @@ def score_grasps(grasp_set: GraspSet, mesh: Mesh | None, options: ScoreOptions |
                 s["volume"] = float(q.volume[k])
             if options.linf:
                 s["epsilon_linf"] = float(q.epsilon_linf[k])
+            if ows is not None:
+                s["simox_quality"] = float(q.simox_quality[k])
             if analysis is not None:
                 s["axis_alignment"] = float(align[k])
             scores[i] = s
     for i, g in enumerate(grasps):
         if not found[i]:
             scores[i] = {"force_closure": False, "epsilon": 0.0, "rank": 0, "contacts_found": False}
+    if options.robustness is not None:
+        if mesh is None or analysis is None:
+            raise InputError(f"{source}: robustness needs the object's mesh (--object)")
+        originals = [copy.deepcopy(g) for g in grasp_set.grasps]
+        records = evaluate_robustness(mesh, originals, hand, center=center, torque_radius=r, extents=analysis.extents,
+                                      mu=options.mu, cone_edges=options.cone_edges, torsion=options.torsion,
+                                      options=options.robustness)
+        for i, record in enumerate(records):
+            if record is not None:
+                scores[i]["robustness"] = record
+    for i, g in enumerate(grasps):
         g["scores"] = {**g.get("scores", {}), **scores[i]}
 
     out = copy.deepcopy(grasp_set.document)
@@ -155,6 +187,7 @@ def score_grasps(grasp_set: GraspSet, mesh: Mesh | None, options: ScoreOptions |
         "torque_radius": r,
         "center": [float(x) for x in center],
         "convention": "graspy",
+        "seed": options.seed,
         "tangent": "least-aligned coordinate axis unless the grasp gives tangents",
     }
     return out

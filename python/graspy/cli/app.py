@@ -30,6 +30,34 @@ def _vector3(text: str, name: str) -> tuple[float, float, float]:
     return (values[0], values[1], values[2])
 
 
+def _read_pose_pairs(path: str) -> list[tuple[Any, Any]]:
+    """Reads [{"truth": 4x4, "estimate": 4x4}, ...] object pose pairs."""
+    import json
+
+    import numpy as np
+
+    try:
+        with open(path, encoding="utf-8") as handle:
+            data = json.load(handle)
+    except FileNotFoundError:
+        raise InputError(f"{path}: cannot read file: no such file") from None
+    except (OSError, ValueError) as error:
+        raise InputError(f"{path}: not a valid pose pairs file: {error}") from None
+    if not isinstance(data, list) or not data:
+        raise InputError(f"{path}: expected a non-empty list of {{truth, estimate}} pose pairs")
+    pairs = []
+    for i, item in enumerate(data):
+        try:
+            truth, estimate = np.asarray(item["truth"], float), np.asarray(item["estimate"], float)
+        except (KeyError, TypeError, ValueError):
+            raise InputError(f"{path}: pair {i}: needs 'truth' and 'estimate' 4x4 matrices") from None
+        finite = np.isfinite(truth).all() and np.isfinite(estimate).all()
+        if truth.shape != (4, 4) or estimate.shape != (4, 4) or not finite:
+            raise InputError(f"{path}: pair {i}: 'truth' and 'estimate' must be finite 4x4 matrices")
+        pairs.append((truth, estimate))
+    return pairs
+
+
 def _print_warnings(source: str, warnings: list[MeshWarning], quiet: int) -> None:
     if quiet >= 2:
         return
@@ -159,6 +187,19 @@ analyze_command.name = "analyze"
 @click.option("--no-volume", is_flag=True, help="Skip the 6-D hull volume (epsilon is then about 3x faster).")
 @click.option("--hand", "hand_spec", default=None, metavar="NAME|FILE",
               help="Gripper for grasps given as a pose [default: the file's 'gripper', else generic].")
+@click.option("--simox", is_flag=True, help="Also compute simox_quality: how the object wrench space fits in the GWS.")
+@click.option("--ows-samples", type=int, default=300, show_default=True, help="Surface samples of the object wrench space.")
+@click.option("--robustness", is_flag=True, help="Robustness to object pose errors (seed 004 section 3.2).")
+@click.option("--pos-sigma", type=float, default=0.005, show_default=True, metavar="M",
+              help="Robustness: std. dev. of the object's displacement per axis, m.")
+@click.option("--rot-sigma", type=float, default=0.0873, show_default=True, metavar="RAD",
+              help="Robustness: std. dev. of the rotation vector per axis, rad (about the centre of mass).")
+@click.option("--samples", type=int, default=50, show_default=True, help="Robustness: pose errors sampled per grasp.")
+@click.option("--perturb", type=click.Choice(["both", "position", "orientation"]), default="both", show_default=True,
+              help="Robustness: which part of the pose error to apply.")
+@click.option("--pose-pairs", default=None, metavar="FILE",
+              help="Robustness: JSON list of {truth, estimate} 4x4 object poses instead of the noise model.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the OWS samples and pose errors.")
 @click.option("--min-epsilon", type=float, default=None, metavar="X",
               help="Exit with status 1 unless some grasp reaches this epsilon.")
 @click.option("--json", "as_json", is_flag=True, help="Print the scored grasps document.")
@@ -179,6 +220,15 @@ def score(
     linf: bool,
     no_volume: bool,
     hand_spec: str | None,
+    simox: bool,
+    ows_samples: int,
+    robustness: bool,
+    pos_sigma: float,
+    rot_sigma: float,
+    samples: int,
+    perturb: str,
+    pose_pairs: str | None,
+    seed: int,
     min_epsilon: float | None,
     as_json: bool,
     as_jsonl: bool,
@@ -199,6 +249,7 @@ def score(
       graspy score grasps.json --object m.obj --min-epsilon 0.05 -q
     """
     from graspy.grasps import read_grasps
+    from graspy.robustness import RobustnessOptions
     from graspy.score import ScoreOptions, score_grasps
 
     quiet = max(quiet, ctx.obj["quiet"] if ctx.obj else 0)
@@ -213,11 +264,24 @@ def score(
     if mesh_source is not None:
         mesh = load_mesh(mesh_source, units=units)
         _print_warnings(mesh_source, mesh.warnings, quiet)
+    robust = None
+    if robustness:
+        pairs = _read_pose_pairs(pose_pairs) if pose_pairs else None
+        robust = RobustnessOptions(samples=samples, position_sigma=pos_sigma, rotation_sigma=rot_sigma,
+                                   kind=perturb, seed=seed, pairs=pairs)
+    if simox and ows_samples < 1:
+        raise InputError("--ows-samples must be at least 1")
     options = ScoreOptions(
         mu=mu, cone_edges=cone_edges, torsion=torsion, torque_radius=torque_radius,
-        linf=linf, volume=not no_volume, hand=hand_spec,
+        linf=linf, volume=not no_volume, hand=hand_spec, simox_samples=ows_samples if simox else 0,
+        seed=seed, robustness=robust,
     )
     scored = score_grasps(grasp_set, mesh, options)
+    counts = {len(g.get("contacts", [])) for g in scored["grasps"] if g["scores"].get("contacts_found", True)}
+    if counts == {2} and torsion == 0.0 and quiet < 2:
+        stderr_console().print(
+            "graspy: note: two hard point contacts can never be in force closure (their wrenches have rank 5); "
+            "use --torsion for soft fingers or a three-finger hand", markup=False)
     inputs = [grasps_file] + ([mesh_source] if mesh_source else [])
     if as_jsonl:
         lines = "".join(dumps(g, indent=None) + "\n" for g in scored["grasps"])

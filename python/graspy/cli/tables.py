@@ -90,7 +90,14 @@ def print_scores(console: Console, scored: dict[str, Any], top: int) -> None:
     if len(shown) < len(grasps):
         title += f" (best {len(shown)} by epsilon)"
     table = Table(title=title, header_style="bold")
-    for column in ("#", "contacts", "force closure", "epsilon", "volume", "COM distance", "axis alignment"):
+    has_simox = any("simox_quality" in g["scores"] for g in grasps)
+    has_robust = any("robustness" in g["scores"] for g in grasps)
+    columns = ["#", "contacts", "FC", "epsilon", "volume", "COM dist m", "align rad"]
+    if has_simox:
+        columns.append("simox")
+    if has_robust:
+        columns += ["E[epsilon]", "P(FC)", "mean drop %"]
+    for column in columns:
         table.add_column(column, justify="right")
 
     def fmt(x: Any, digits: int = 4) -> str:
@@ -98,13 +105,21 @@ def print_scores(console: Console, scored: dict[str, Any], top: int) -> None:
 
     for i in shown:
         s = grasps[i]["scores"]
-        table.add_row(
+        row = [
             str(i),
             str(len(grasps[i].get("contacts", []))),
-            "yes" if s.get("force_closure") else ("no contact" if s.get("contacts_found") is False else "no"),
+            "yes" if s.get("force_closure") else ("missed" if s.get("contacts_found") is False else "no"),
             fmt(s.get("epsilon")),
             fmt(s.get("volume")),
-            fmt(s.get("com_distance")) + (" m" if s.get("com_distance") is not None else ""),
-            fmt(s.get("axis_alignment"), 3) + (" rad" if s.get("axis_alignment") is not None else ""),
-        )
+            fmt(s.get("com_distance"), 3),
+            fmt(s.get("axis_alignment"), 3),
+        ]
+        if has_simox:
+            row.append(fmt(s.get("simox_quality")))
+        if has_robust:
+            r = s.get("robustness") or {}
+            drop = r.get("mean_quality_drop_percent")
+            row += [fmt(r.get("expected_epsilon")), fmt(r.get("probability_force_closure"), 3),
+                    "-" if drop is None else f"{drop:.1f}"]
+        table.add_row(*row)
     console.print(table)

@@ -192,22 +192,63 @@ impl PyMesh {
     }
 }
 
-/// Closes a parallel jaw at each pose (n, 16: row-major 4x4 T_object_gripper) with opening
-/// `widths` (1 or n values): returns (contacts (n, 6), inward normals (n, 6), found (n,) bool),
-/// NaN where a jaw met nothing.
+/// Closes the fingers (f, 6: open position and closing direction in the gripper frame) at each
+/// pose (n, 16: row-major 4x4 T_object_gripper), rays `reach` long: returns (contacts
+/// (n, 3f), inward normals (n, 3f), found (n,) bool), NaN where a finger met nothing.
 #[pyfunction]
-fn close_parallel_jaws<'py>(
+fn close_fingers<'py>(
     py: Python<'py>,
     mesh: &PyMesh,
     poses: PyReadonlyArray2<'py, f64>,
-    widths: PyReadonlyArray1<'py, f64>,
+    fingers: PyReadonlyArray2<'py, f64>,
+    reach: f64,
 ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, numpy::PyArray1<bool>>)> {
+    let poses = poses_from(&poses)?;
+    let f = fingers.as_array();
+    if f.ncols() != 6 || f.nrows() == 0 {
+        return Err(InputError::new_err(format!("fingers must be (f, 6), got {:?}", f.shape())));
+    }
+    let fingers: Vec<graspy_core::quality::closing::Finger> =
+        f.rows().into_iter().map(|r| ([r[0], r[1], r[2]], [r[3], r[4], r[5]])).collect();
+    if !(reach.is_finite() && reach > 0.0) {
+        return Err(InputError::new_err(format!("the fingers' reach must be a positive length, got {reach}")));
+    }
+    let inner = mesh.inner.clone();
+    let count = fingers.len();
+    let hits = detached(py, move || Ok(graspy_core::quality::closing::close_fingers(&inner, &poses, &fingers, reach)))?;
+    let mut c = Vec::with_capacity(hits.len() * 3 * count);
+    let mut n = Vec::with_capacity(hits.len() * 3 * count);
+    let mut ok = Vec::with_capacity(hits.len());
+    for h in &hits {
+        match h {
+            Some(points) => {
+                for p in points {
+                    c.extend(p.point);
+                    n.extend(p.inward_normal);
+                }
+                ok.push(true);
+            }
+            None => {
+                c.extend(std::iter::repeat_n(f64::NAN, 3 * count));
+                n.extend(std::iter::repeat_n(f64::NAN, 3 * count));
+                ok.push(false);
+            }
+        }
+    }
+    let rows = hits.len();
+    Ok((
+        Array2::from_shape_vec((rows, 3 * count), c).expect("shape").into_pyarray(py),
+        Array2::from_shape_vec((rows, 3 * count), n).expect("shape").into_pyarray(py),
+        ok.into_pyarray(py),
+    ))
+}
+
+fn poses_from(poses: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<graspy_core::quality::closing::Pose>> {
     let p = poses.as_array();
     if p.ncols() != 16 {
         return Err(InputError::new_err(format!("poses must be (n, 16), got {:?}", p.shape())));
     }
-    let poses: Vec<graspy_core::quality::closing::Pose> = p
-        .rows()
+    Ok(p.rows()
         .into_iter()
         .map(|r| {
             let mut m = [[0.0; 4]; 4];
@@ -218,45 +259,47 @@ fn close_parallel_jaws<'py>(
             }
             m
         })
-        .collect();
-    let widths: Vec<f64> = widths.as_array().iter().copied().collect();
-    if widths.len() != 1 && widths.len() != poses.len() {
-        return Err(InputError::new_err("widths must have 1 or one value per pose"));
-    }
-    if let Some(bad) = widths.iter().find(|w| !(w.is_finite() && **w > 0.0)) {
-        return Err(InputError::new_err(format!("jaw widths must be positive lengths, got {bad}")));
-    }
-    let inner = mesh.inner.clone();
-    let hits = detached(py, move || Ok(graspy_core::quality::closing::close_parallel_jaws(&inner, &poses, &widths)))?;
-    let mut c = Vec::with_capacity(hits.len() * 6);
-    let mut n = Vec::with_capacity(hits.len() * 6);
-    let mut ok = Vec::with_capacity(hits.len());
-    for h in &hits {
-        match h {
-            Some([a, b]) => {
-                c.extend(a.point);
-                c.extend(b.point);
-                n.extend(a.inward_normal);
-                n.extend(b.inward_normal);
-                ok.push(true);
-            }
-            None => {
-                c.extend([f64::NAN; 6]);
-                n.extend([f64::NAN; 6]);
-                ok.push(false);
-            }
-        }
-    }
-    let rows = hits.len();
-    Ok((
-        Array2::from_shape_vec((rows, 6), c).expect("shape").into_pyarray(py),
-        Array2::from_shape_vec((rows, 6), n).expect("shape").into_pyarray(py),
-        ok.into_pyarray(py),
-    ))
+        .collect())
+}
+
+/// The fingers of a hand kind opened to `width`, (f, 6) rows of open position and closing
+/// direction in the gripper frame.
+#[pyfunction]
+fn hand_fingers<'py>(py: Python<'py>, hand_json: &str, width: f64) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let hand = hand_from_canonical_json(hand_json)?;
+    let f = graspy_core::quality::closing::fingers(hand.kind, width, hand.inter_finger_distance);
+    let flat: Vec<f64> = f.iter().flat_map(|(o, d)| o.iter().chain(d.iter()).copied()).collect();
+    Ok(Array2::from_shape_vec((f.len(), 6), flat).expect("shape").into_pyarray(py))
 }
 
 fn parry_vector(x: f64, y: f64, z: f64) -> graspy_core::mesh::Vector {
     graspy_core::mesh::Vector::new(x, y, z)
+}
+
+/// Seed 004's object wrench space of `mesh`: the pyramid-edge wrenches of `samples` seeded,
+/// area-weighted surface points, (samples * edges, 6).
+#[pyfunction]
+#[pyo3(signature = (mesh, center, torque_radius, mu=0.5, edges=8, samples=300, seed=0))]
+fn object_wrench_space<'py>(
+    py: Python<'py>,
+    mesh: &PyMesh,
+    center: [f64; 3],
+    torque_radius: f64,
+    mu: f64,
+    edges: usize,
+    samples: usize,
+    seed: u64,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let model = WrenchModel { center, torque_radius, edges, torsion: 0.0 };
+    let inner = mesh.inner.clone();
+    let flat = detached(py, move || {
+        quality::validate_model(&model)?;
+        if !(mu.is_finite() && mu >= 0.0) {
+            return Err(Error::InvalidArgument(format!("mu must be finite and >= 0, got {mu}")));
+        }
+        Ok(quality::ows::object_wrench_space(&inner, &model, mu, samples, seed).concat())
+    })?;
+    Ok(Array2::from_shape_vec((flat.len() / 6, 6), flat).expect("shape").into_pyarray(py))
 }
 
 /// GraspIt!'s default torque radius: the largest distance from `center` to a vertex of `mesh`.
@@ -374,7 +417,7 @@ fn rows3(name: &str, a: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<[f64; 3]>> {
 /// (and `tangents`) are (grasps * contacts, 3); `mu` has 1 or grasps * contacts values.
 /// Returns a dict of numpy arrays: rank, force_closure, epsilon, volume, epsilon_linf.
 #[pyfunction]
-#[pyo3(signature = (points, normals, mu, contacts_per_grasp, center, torque_radius, edges=8, torsion=0.0, tangents=None, linf=false, volume=true))]
+#[pyo3(signature = (points, normals, mu, contacts_per_grasp, center, torque_radius, edges=8, torsion=0.0, tangents=None, linf=false, volume=true, ows=None))]
 #[allow(clippy::too_many_arguments)]
 fn quality_batch<'py>(
     py: Python<'py>,
@@ -389,7 +432,18 @@ fn quality_batch<'py>(
     tangents: Option<PyReadonlyArray2<'py, f64>>,
     linf: bool,
     volume: bool,
+    ows: Option<PyReadonlyArray2<'py, f64>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let ows: Option<Vec<[f64; 6]>> = match ows {
+        Some(o) => {
+            let a = o.as_array();
+            if a.ncols() != 6 {
+                return Err(InputError::new_err(format!("the object wrench space must be (m, 6), got {:?}", a.shape())));
+            }
+            Some(a.rows().into_iter().map(|r| [r[0], r[1], r[2], r[3], r[4], r[5]]).collect())
+        }
+        None => None,
+    };
     let points = rows3("contacts", &points)?;
     let normals = rows3("normals", &normals)?;
     let tangents = tangents.map(|t| rows3("tangents", &t)).transpose()?;
@@ -407,7 +461,7 @@ fn quality_batch<'py>(
             mu: &mu,
             contacts_per_grasp,
         };
-        quality::evaluate_batch(&input, &options)
+        quality::evaluate_batch(&input, &options, ows.as_deref())
     })?;
     let dict = PyDict::new(py);
     dict.set_item("rank", out.rank.into_pyarray(py))?;
@@ -415,6 +469,7 @@ fn quality_batch<'py>(
     dict.set_item("epsilon", out.epsilon.into_pyarray(py))?;
     dict.set_item("volume", out.volume.into_pyarray(py))?;
     dict.set_item("epsilon_linf", out.epsilon_linf.into_pyarray(py))?;
+    dict.set_item("simox_quality", out.simox_quality.into_pyarray(py))?;
     Ok(dict)
 }
 
@@ -482,6 +537,104 @@ fn visual_criteria<'py>(
     Ok((d.into_pyarray(py), a.into_pyarray(py)))
 }
 
+
+fn flat_pose(p: &graspy_core::quality::closing::Pose) -> [f64; 16] {
+    let mut out = [0.0; 16];
+    for i in 0..4 {
+        for j in 0..4 {
+            out[4 * i + j] = p[i][j];
+        }
+    }
+    out
+}
+
+fn perturbation_arrays<'py>(
+    py: Python<'py>,
+    list: Vec<graspy_core::quality::robustness::Perturbation>,
+) -> (Bound<'py, PyArray2<f64>>, Bound<'py, numpy::PyArray1<f64>>, Bound<'py, numpy::PyArray1<f64>>) {
+    let n = list.len();
+    let deltas: Vec<f64> = list.iter().flat_map(|p| flat_pose(&p.delta)).collect();
+    let ep: Vec<f64> = list.iter().map(|p| p.position_error).collect();
+    let eo: Vec<f64> = list.iter().map(|p| p.orientation_error).collect();
+    (
+        Array2::from_shape_vec((n, 16), deltas).expect("shape").into_pyarray(py),
+        ep.into_pyarray(py),
+        eo.into_pyarray(py),
+    )
+}
+
+fn perturb_kind(kind: &str) -> PyResult<graspy_core::quality::robustness::PerturbKind> {
+    graspy_core::quality::robustness::PerturbKind::parse(kind)
+        .ok_or_else(|| InputError::new_err(format!("unknown perturbation '{kind}' (position, orientation or both)")))
+}
+
+/// Seeded pose errors of the noise model (seed 004 section 3.2): (deltas (n, 16), e_p (n,),
+/// e_o (n,)).
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+fn sample_perturbations<'py>(
+    py: Python<'py>,
+    n: usize,
+    position_sigma: f64,
+    rotation_sigma: f64,
+    kind: &str,
+    center: [f64; 3],
+    diagonal: f64,
+    seed: u64,
+) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, numpy::PyArray1<f64>>, Bound<'py, numpy::PyArray1<f64>>)> {
+    let kind = perturb_kind(kind)?;
+    for (name, v) in [("position sigma", position_sigma), ("rotation sigma", rotation_sigma)] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(InputError::new_err(format!("the {name} must be finite and >= 0, got {v}")));
+        }
+    }
+    if !(diagonal.is_finite() && diagonal > 0.0) {
+        return Err(InputError::new_err("the object's size must be positive"));
+    }
+    let list = graspy_core::quality::robustness::sample_perturbations(n, position_sigma, rotation_sigma, kind, center, diagonal, seed);
+    Ok(perturbation_arrays(py, list))
+}
+
+/// Pose errors from (truth, estimate) pairs, each (n, 16): (deltas, e_p, e_o).
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+fn perturbations_from_pairs<'py>(
+    py: Python<'py>,
+    truth: PyReadonlyArray2<'py, f64>,
+    estimate: PyReadonlyArray2<'py, f64>,
+    kind: &str,
+    diagonal: f64,
+) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, numpy::PyArray1<f64>>, Bound<'py, numpy::PyArray1<f64>>)> {
+    let kind = perturb_kind(kind)?;
+    let (t, e) = (poses_from(&truth)?, poses_from(&estimate)?);
+    if t.len() != e.len() {
+        return Err(InputError::new_err("truth and estimate must pair up"));
+    }
+    let pairs: Vec<_> = t.into_iter().zip(e).collect();
+    Ok(perturbation_arrays(py, graspy_core::quality::robustness::perturbations_from_pairs(&pairs, kind, diagonal)))
+}
+
+/// delta_i @ pose for each delta (n, 16) and one pose (16,): (n, 16).
+#[pyfunction]
+fn compose_poses<'py>(py: Python<'py>, deltas: PyReadonlyArray2<'py, f64>, pose: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let deltas = poses_from(&deltas)?;
+    let p = pose.as_array();
+    if p.len() != 16 {
+        return Err(InputError::new_err("pose must have 16 values"));
+    }
+    let mut g = [[0.0; 4]; 4];
+    for i in 0..4 {
+        for j in 0..4 {
+            g[i][j] = p[4 * i + j];
+        }
+    }
+    let flat: Vec<f64> = deltas
+        .iter()
+        .flat_map(|d| flat_pose(&graspy_core::quality::robustness::compose(d, &g)))
+        .collect();
+    Ok(Array2::from_shape_vec((deltas.len(), 16), flat).expect("shape").into_pyarray(py))
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -498,7 +651,12 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(cip_responses, m)?)?;
     m.add_function(wrap_pyfunction!(quality_batch, m)?)?;
     m.add_function(wrap_pyfunction!(torque_radius, m)?)?;
-    m.add_function(wrap_pyfunction!(close_parallel_jaws, m)?)?;
+    m.add_function(wrap_pyfunction!(object_wrench_space, m)?)?;
+    m.add_function(wrap_pyfunction!(close_fingers, m)?)?;
+    m.add_function(wrap_pyfunction!(hand_fingers, m)?)?;
+    m.add_function(wrap_pyfunction!(sample_perturbations, m)?)?;
+    m.add_function(wrap_pyfunction!(perturbations_from_pairs, m)?)?;
+    m.add_function(wrap_pyfunction!(compose_poses, m)?)?;
     m.add_function(wrap_pyfunction!(visual_criteria, m)?)?;
     m.add_function(wrap_pyfunction!(primitive_wrenches, m)?)?;
     Ok(())

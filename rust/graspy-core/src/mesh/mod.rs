@@ -4,6 +4,7 @@ pub mod clean;
 mod hashing;
 pub mod io;
 pub mod query;
+pub mod sample;
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;

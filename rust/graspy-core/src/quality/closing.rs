@@ -1,50 +1,59 @@
-//! Turning a parallel-jaw gripper pose into contacts by closing the jaws against the mesh, so
-//! that grasp sets given only as poses (GraspNet, Dex-Net, ACRONYM) can be scored.
+//! Turning a gripper pose into contacts by closing the fingers against the mesh, so that grasp
+//! sets given only as poses (GraspNet, Dex-Net, ACRONYM) can be scored, and so that a grasp can
+//! be re-executed on a perturbed object (robustness).
 //!
 //! The gripper frame (graspy's convention, as Dex-Net's and GraspNet's): origin midway between
-//! the fingertip pads, x the approach direction, y the closing axis, z = x cross y. The jaws
-//! start at +/- width/2 along y and move toward each other; each stops at the first surface it
-//! meets on the line through the origin along y.
+//! the fingertips, x the approach direction, y the closing axis, z = x cross y. Each finger is a
+//! ray in that frame: it starts at its open position and moves along its closing direction until
+//! it meets the surface.
 
 use rayon::prelude::*;
 
+use crate::hand::HandKind;
 use crate::mesh::query::SurfacePoint;
 use crate::mesh::Mesh;
 
 /// A 4x4 rigid transform, row-major: `T_object_gripper` maps gripper coordinates to the object's.
 pub type Pose = [[f64; 4]; 4];
 
-/// The two contacts of a parallel jaw at `pose` opened to `width` (m), or None when a jaw meets
-/// nothing (or starts inside the object).
-pub fn close_parallel_jaw(mesh: &Mesh, pose: &Pose, width: f64) -> Option<[SurfacePoint; 2]> {
-    let hits = close_parallel_jaws(mesh, std::slice::from_ref(pose), &[width]);
-    hits.into_iter().next().flatten()
+/// A finger: open position and unit closing direction, in the gripper frame.
+pub type Finger = ([f64; 3], [f64; 3]);
+
+/// The fingers of a hand opened to `width`: a parallel jaw's two jaws at y = +/- width/2; a
+/// three-finger hand's thumb at y = -width/2 against two fingers at y = +width/2,
+/// z = +/- inter_finger_distance/2 (seed 000 Fig. 6.19; a tripod is closed the same way).
+pub fn fingers(kind: HandKind, width: f64, inter_finger_distance: f64) -> Vec<Finger> {
+    let h = 0.5 * width;
+    match kind {
+        HandKind::ParallelJaw => vec![([0.0, h, 0.0], [0.0, -1.0, 0.0]), ([0.0, -h, 0.0], [0.0, 1.0, 0.0])],
+        HandKind::ThreeFinger | HandKind::Tripod => {
+            let s = 0.5 * inter_finger_distance;
+            vec![
+                ([0.0, -h, 0.0], [0.0, 1.0, 0.0]),
+                ([0.0, h, s], [0.0, -1.0, 0.0]),
+                ([0.0, h, -s], [0.0, -1.0, 0.0]),
+            ]
+        }
+    }
 }
 
-/// Batch version of [`close_parallel_jaw`]; `widths` has one value or one per pose.
-pub fn close_parallel_jaws(mesh: &Mesh, poses: &[Pose], widths: &[f64]) -> Vec<Option<[SurfacePoint; 2]>> {
+fn apply(pose: &Pose, p: [f64; 3], w: f64) -> [f64; 3] {
+    let mut out = [0.0; 3];
+    for (i, o) in out.iter_mut().enumerate() {
+        *o = pose[i][0] * p[0] + pose[i][1] * p[1] + pose[i][2] * p[2] + w * pose[i][3];
+    }
+    out
+}
+
+/// The contacts of each pose's fingers (same finger set for every pose, rays at most `reach`
+/// long), or None for a pose where some finger meets nothing (or starts inside the object).
+pub fn close_fingers(mesh: &Mesh, poses: &[Pose], fingers: &[Finger], reach: f64) -> Vec<Option<Vec<SurfacePoint>>> {
     let rays: Vec<([f64; 3], [f64; 3])> = poses
         .iter()
-        .enumerate()
-        .flat_map(|(i, pose)| {
-            let w = if widths.len() == 1 { widths[0] } else { widths[i] };
-            let centre = [pose[0][3], pose[1][3], pose[2][3]];
-            let y = [pose[0][1], pose[1][1], pose[2][1]];
-            let jaw = |sign: f64| {
-                (
-                    [centre[0] + sign * 0.5 * w * y[0], centre[1] + sign * 0.5 * w * y[1], centre[2] + sign * 0.5 * w * y[2]],
-                    [-sign * y[0], -sign * y[1], -sign * y[2]],
-                )
-            };
-            [jaw(1.0), jaw(-1.0)]
-        })
+        .flat_map(|pose| fingers.iter().map(move |(o, d)| (apply(pose, *o, 1.0), apply(pose, *d, 0.0))))
         .collect();
-    let max = widths.iter().copied().fold(0.0, f64::max);
-    let hits = mesh.cast_rays(&rays, max);
-    hits.par_chunks(2)
-        .map(|pair| match (pair[0], pair[1]) {
-            (Some(a), Some(b)) => Some([a, b]),
-            _ => None,
-        })
+    let hits = mesh.cast_rays(&rays, reach);
+    hits.par_chunks(fingers.len().max(1))
+        .map(|chunk| chunk.iter().copied().collect::<Option<Vec<_>>>())
         .collect()
 }

@@ -5,6 +5,8 @@ pub mod contact;
 pub mod criteria;
 pub mod hull;
 pub mod metrics;
+pub mod ows;
+pub mod robustness;
 
 pub use contact::{Contact, WrenchModel};
 pub use metrics::{epsilon_linf, ows_fit, wrench_space_quality, WrenchSpaceQuality};
@@ -55,6 +57,8 @@ pub struct BatchOutput {
     pub volume: Vec<f64>,
     /// NaN when not requested.
     pub epsilon_linf: Vec<f64>,
+    /// Seed 004's OWS-in-GWS factor; NaN when no object wrench space was given.
+    pub simox_quality: Vec<f64>,
 }
 
 fn finite3(v: &V3) -> bool {
@@ -134,13 +138,22 @@ pub fn validate_model(model: &WrenchModel) -> Result<()> {
     Ok(())
 }
 
-pub fn evaluate_batch(input: &BatchInput<'_>, options: &BatchOptions) -> Result<BatchOutput> {
+/// Metrics of every grasp of `input`; `ows` (an object wrench space, see [`ows`]) adds
+/// `simox_quality`.
+pub fn evaluate_batch(input: &BatchInput<'_>, options: &BatchOptions, ows: Option<&[contact::Wrench]>) -> Result<BatchOutput> {
     validate_model(&options.model)?;
     let contacts = batch_contacts(input)?;
-    let per_grasp: Vec<(u8, bool, f64, f64, f64)> = contacts
+    let per_grasp: Vec<(u8, bool, f64, f64, f64, f64)> = contacts
         .par_chunks(input.contacts_per_grasp)
         .map(|grasp| {
             let wrenches = contact::primitive_wrenches(grasp, &options.model);
+            let simox = match ows {
+                Some(ows) => match metrics::grasp_wrench_space(&wrenches) {
+                    Some(hull) if hull.distance_to_boundary(&[0.0; 6]) > 0.0 => metrics::ows_fit(&hull, ows),
+                    _ => 0.0,
+                },
+                None => f64::NAN,
+            };
             let q = if options.volume {
                 wrench_space_quality(&wrenches)
             } else {
@@ -161,16 +174,18 @@ pub fn evaluate_batch(input: &BatchInput<'_>, options: &BatchOptions) -> Result<
             } else {
                 f64::NAN
             };
-            (q.rank as u8, q.force_closure, q.epsilon, q.volume, linf)
+            let simox = if simox.is_nan() || q.force_closure { simox } else { 0.0 };
+            (q.rank as u8, q.force_closure, q.epsilon, q.volume, linf, simox)
         })
         .collect();
     let mut out = BatchOutput::default();
-    for (rank, fc, eps, vol, linf) in per_grasp {
+    for (rank, fc, eps, vol, linf, simox) in per_grasp {
         out.rank.push(rank);
         out.force_closure.push(fc);
         out.epsilon.push(eps);
         out.volume.push(vol);
         out.epsilon_linf.push(linf);
+        out.simox_quality.push(simox);
     }
     Ok(out)
 }

@@ -1,0 +1,137 @@
+"""Robustness of grasps to object pose errors (seed 004 section 3.2).
+
+For each grasp with a gripper pose (or two contacts, from which a jaw pose is made), the object's
+pose error delta is sampled from a noise model or taken from (ground truth, estimate) pairs;
+the hand closes at ``delta @ T_object_gripper`` against the mesh, and the quality of the contacts
+it finds is compared with the nominal one. Per sample: the position error e_p (eq. 1), the
+orientation error e_o (eq. 2) and the quality drop dQ in percent; per grasp: the expected
+epsilon and the probability of force closure over the samples (Dex-Net's robust metrics).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from graspy import _core
+from graspy.errors import InputError
+from graspy.hands import Hand
+from graspy.mesh import Mesh
+from graspy.quality import evaluate
+
+
+@dataclass
+class RobustnessOptions:
+    samples: int = 50
+    #: Standard deviation of the centre-of-mass displacement per axis, m.
+    position_sigma: float = 0.005
+    #: Standard deviation of the rotation vector per axis, rad (about the centre of mass).
+    rotation_sigma: float = math.radians(5.0)
+    #: ``both``, ``position`` or ``orientation`` (seed 004's three experiments).
+    kind: str = "both"
+    seed: int = 0
+    #: (ground truth, estimate) object poses, 4x4 each; replaces the noise model when given.
+    pairs: list[tuple[Any, Any]] | None = None
+
+
+def face_diagonal(extents: npt.ArrayLike) -> float:
+    """Seed 004 eq. (1)'s l: the largest face diagonal of the object's box, sqrt(a^2 + b^2)."""
+    e = np.sort(np.asarray(extents, dtype=float))[::-1]
+    return float(math.hypot(e[0], e[1]))
+
+
+def jaw_pose_from_contacts(contacts: npt.ArrayLike) -> tuple[npt.NDArray[np.float64], float] | None:
+    """A parallel-jaw pose for a two-contact grasp: origin at the midpoint, y from the second
+    contact to the first, x the coordinate axis least aligned with y (projected), and a width
+    that leaves 1 cm of travel beyond each contact."""
+    c = np.asarray(contacts, dtype=float)
+    if c.shape != (2, 3):
+        return None
+    y = c[0] - c[1]
+    length = float(np.linalg.norm(y))
+    if length == 0.0:
+        return None
+    y /= length
+    axis = np.zeros(3)
+    axis[int(np.argmin(np.abs(y)))] = 1.0
+    x = axis - (axis @ y) * y
+    x /= np.linalg.norm(x)
+    pose = np.eye(4)
+    pose[:3, 0], pose[:3, 1], pose[:3, 2], pose[:3, 3] = x, y, np.cross(x, y), 0.5 * (c[0] + c[1])
+    return pose, length + 0.02
+
+
+def evaluate_robustness(
+    mesh: Mesh,
+    grasps: list[dict[str, Any]],
+    hand: Hand,
+    *,
+    center: npt.ArrayLike,
+    torque_radius: float,
+    extents: npt.ArrayLike,
+    mu: float,
+    cone_edges: int,
+    torsion: float,
+    options: RobustnessOptions,
+) -> list[dict[str, Any] | None]:
+    """One robustness record per grasp (None for grasps without a pose or two contacts)."""
+    l = face_diagonal(extents)
+    c = [float(x) for x in np.asarray(center, dtype=float)]
+    if options.pairs is not None:
+        truth = np.array([np.asarray(t, float).reshape(16) for t, _ in options.pairs])
+        estimate = np.array([np.asarray(e, float).reshape(16) for _, e in options.pairs])
+        deltas, e_p, e_o = _core.perturbations_from_pairs(truth, estimate, options.kind, l)
+    else:
+        if options.samples < 1:
+            raise InputError("--samples must be at least 1")
+        deltas, e_p, e_o = _core.sample_perturbations(
+            int(options.samples), float(options.position_sigma), float(options.rotation_sigma), options.kind, c, l, int(options.seed)
+        )
+    out: list[dict[str, Any] | None] = []
+    for g in grasps:
+        pose = g.get("pose", g.get("T_object_gripper"))
+        width = g.get("width")
+        if pose is None:
+            made = jaw_pose_from_contacts(g["contacts"]) if "contacts" in g else None
+            if made is None:
+                out.append(None)
+                continue
+            pose_array, made_width = made
+            width = width or made_width
+        else:
+            pose_array = np.asarray(pose, dtype=float)
+        width = float(width or hand.max_opening)
+        fingers = _core.hand_fingers(hand.to_json(), width)
+        poses = np.vstack([pose_array.reshape(1, 16), _core.compose_poses(deltas, pose_array.reshape(16))])
+        contacts, normals, found = _core.close_fingers(mesh._core, np.ascontiguousarray(poses), fingers, width)
+        k = len(fingers)
+        eps = np.zeros(len(poses))
+        fc = np.zeros(len(poses), dtype=bool)
+        if found.any():
+            idx = np.flatnonzero(found)
+            q = evaluate(contacts[idx].reshape(-1, k, 3), normals[idx].reshape(-1, k, 3), center=c,
+                         torque_radius=torque_radius, mu=mu, cone_edges=cone_edges, torsion=torsion, volume=False)
+            eps[idx] = q.epsilon
+            fc[idx] = q.force_closure
+        nominal = float(eps[0])
+        sampled = eps[1:]
+        drop = (100.0 * (nominal - sampled) / nominal) if nominal > 0 else np.full(len(sampled), np.nan)
+        out.append(
+            {
+                "samples": int(len(sampled)),
+                "perturbation": options.kind,
+                "nominal_epsilon": nominal,
+                "expected_epsilon": float(sampled.mean()),
+                "probability_force_closure": float(fc[1:].mean()),
+                "mean_quality_drop_percent": float(np.nanmean(drop)) if nominal > 0 else None,
+                "position_error": e_p.tolist(),
+                "orientation_error": e_o.tolist(),
+                "epsilon": sampled.tolist(),
+                "quality_drop_percent": [None if not math.isfinite(x) else float(x) for x in drop],
+            }
+        )
+    return out
