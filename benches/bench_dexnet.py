@@ -59,33 +59,34 @@ def grasps(n: int, contacts: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
     return p, nrm
 
 
-def dexnet_tangents(n_in: np.ndarray, max_samples: int = 1000) -> np.ndarray:
+def dexnet_tangents(n_in: np.ndarray, max_samples: int = 1000, chunk: int = 4096) -> np.ndarray:
     """Dex-Net's `Contact3D.tangents()` t1 for inward normals n_in (M, 3), reimplemented.
 
     SVD of the 3x1 normal: U[:,1], U[:,2] span the tangent plane (y flipped for a right-handed
     frame); t1 is then rotated in that plane to maximise its x component over a 1000-step grid
     (theta accumulated by repeated addition, strict '>' from 0, so the first maximum wins and
-    theta = 0 when no candidate has a positive x component). Only used for the large timing batch:
-    the comparison uses the tangents Dex-Net itself computed, because another LAPACK build may
-    return a different (equally valid) null-space basis from the SVD.
+    theta = 0 when no candidate has a positive x component). The same floating-point operations
+    as Dex-Net's loop, vectorised. Only used for the large timing batch and to pick the
+    subsample: the comparison uses the tangents Dex-Net itself computed (another LAPACK build may
+    return a different, equally valid, null-space basis from the SVD); the two are compared.
     """
-    out = np.empty_like(n_in)
     thetas = np.empty(max_samples)
     theta, d_theta = 0.0, 2 * np.pi / float(max_samples)
     for i in range(max_samples):
         thetas[i] = theta
         theta = theta + d_theta
     cos_t, sin_t = np.cos(thetas), np.sin(thetas)
-    for i, d in enumerate(n_in):
-        direction = d.reshape(3, 1)
-        u, _, _ = np.linalg.svd(direction)
-        x, y = u[:, 1], u[:, 2]
-        if np.cross(x, y).dot(direction) < 0:
-            y = -y
-        scores = cos_t * x[0] + sin_t * y[0]
-        best = int(np.argmax(scores))
-        max_theta = thetas[best] if scores[best] > 0 else 0.0
-        out[i] = np.cos(max_theta) * x + np.sin(max_theta) * y
+    out = np.empty_like(n_in)
+    for s in range(0, len(n_in), chunk):
+        d = n_in[s : s + chunk]
+        u = np.linalg.svd(d[:, :, None])[0]  # (m, 3, 3), one 3x1 SVD per normal
+        x, y = u[:, :, 1], u[:, :, 2]
+        flip = np.einsum("ij,ij->i", np.cross(x, y), d) < 0
+        y = np.where(flip[:, None], -y, y)
+        scores = cos_t[None, :] * x[:, 0:1] + sin_t[None, :] * y[:, 0:1]
+        best = np.argmax(scores, axis=1)
+        max_theta = np.where(scores[np.arange(len(d)), best] > 0, thetas[best], 0.0)
+        out[s : s + chunk] = np.cos(max_theta)[:, None] * x + np.sin(max_theta)[:, None] * y
     return out
 
 
@@ -130,15 +131,26 @@ def _import_dexnet():
     return quality, contacts, grasp, graspable_object, grasp_quality_config
 
 
-def fcl1_facets(PGM, G: np.ndarray, reg: float) -> float:
-    """ferrari_canny_L1's per-facet loop on G (its last step) with regulariser `reg`."""
+def fcl1_facets(G: np.ndarray, reg: float) -> tuple[float, int]:
+    """ferrari_canny_L1's last step (min over pyhull's facets of the facet's min-norm point) with
+    regulariser `reg`, the same QP as Dex-Net's min_norm_vector_in_facet but checking cvxopt's
+    status (Dex-Net does not). Returns (value, number of facet QPs not solved to 'optimal'):
+    without the regulariser, a facet through the origin has a singular P and cvxopt may stop
+    early and return a meaningless objective."""
+    import cvxopt as cvx
     import pyhull.convex_hull as cvh
 
-    best = sys.float_info.max
+    best, bad = sys.float_info.max, 0
     for v in cvh.ConvexHull(G.T).vertices:
         if np.max(np.array(v)) < G.shape[1]:
-            best = min(best, PGM.min_norm_vector_in_facet(G[:, v], wrench_regularizer=reg)[0])
-    return best
+            f = G[:, v]
+            dim = f.shape[1]
+            P = cvx.matrix(2 * (f.T.dot(f) + reg * np.eye(dim)))
+            sol = cvx.solvers.qp(P, cvx.matrix(np.zeros((dim, 1))), cvx.matrix(-np.eye(dim)),
+                                 cvx.matrix(np.zeros((dim, 1))), cvx.matrix(np.ones((1, dim))), cvx.matrix(np.ones(1)))
+            bad += sol["status"] != "optimal"
+            best = min(best, abs(np.sqrt(sol["primal objective"])))
+    return best, bad
 
 
 def dexnet_worker(inp: str, outp: str, diagnose: bool = True) -> None:
@@ -231,9 +243,12 @@ def dexnet_worker(inp: str, outp: str, diagnose: bool = True) -> None:
                     if col is tight_reg:
                         cvx.solvers.options.update({"abstol": 1e-13, "reltol": 1e-13, "feastol": 1e-13, "maxiters": 200})
                     try:
-                        col[i] = fcl1_facets(PGM, G, reg)
+                        value, bad = fcl1_facets(G, reg)
+                        col[i] = value if bad == 0 else np.nan
+                        if bad:
+                            print(f"  {key} {i}: {bad} facet QPs not optimal (reg {reg})", file=sys.stderr)
                     except Exception as e:  # cvxopt may stop on a singular KKT system
-                        print(f"  tight QP failed: {e}", file=sys.stderr)
+                        print(f"  {key} {i}: facet QP failed: {e}", file=sys.stderr)
                         col[i] = np.nan
                 cvx.solvers.options.clear()
                 cvx.solvers.options.update(saved)
@@ -302,28 +317,37 @@ def ensure_venv(venv: Path) -> tuple[bool, str]:
 # graspy timing child (RAYON_NUM_THREADS=1 takes effect only in a fresh process).
 
 def graspy_child(inp: str, outp: str) -> None:
+    """Times graspy on the very grasps Dex-Net ran. Each selection is tiled `reps` times in
+    its own order (0..m-1, 0..m-1, ...) and timed as one batch: per-grasp mean, best of 3.
+    Repeating each grasp consecutively instead runs about twice as fast (caches and branch
+    predictors see the same grasp again), so that figure is reported only as a side note."""
     from graspy.quality import evaluate
 
     data = np.load(inp)
     reps = int(data["reps"])
     out = {}
     kw = dict(center=np.zeros(3), torque_radius=RADIUS, mu=MU, cone_edges=EDGES, volume=False)
+
+    def best_of(p, n, t, runs=3):
+        best = np.inf
+        for _ in range(runs):
+            s = time.perf_counter()
+            evaluate(p, n, tangents=t, **kw)
+            best = min(best, time.perf_counter() - s)
+        return best / len(p)
+
     for key in [k[:-2] for k in data.files if k.endswith("_p")]:
         p, n, t = data[key + "_p"], data[key + "_n"], data[key + "_t"]
         evaluate(p[:10], n[:10], tangents=t[:10], **kw)  # warm-up
+        for name in [f[len(key) + 6 :] for f in data.files if f.startswith(key + "__sel_")]:
+            idx = data[key + "__sel_" + name]
+            if len(idx):
+                tiled = [np.tile(a[idx], (reps, 1, 1)) for a in (p, n, t)]
+                out[key + "__tiled_" + name] = np.array(best_of(*tiled))
         per = np.zeros(len(p))
-        for i in range(len(p)):  # each grasp alone, repeated `reps` times in one batch
-            pr, nr, tr = (np.repeat(a[i : i + 1], reps, axis=0) for a in (p, n, t))
-            best = np.inf
-            for _ in range(3):
-                s = time.perf_counter()
-                evaluate(pr, nr, tangents=tr, **kw)
-                best = min(best, time.perf_counter() - s)
-            per[i] = best / reps
-        s = time.perf_counter()
-        evaluate(p, n, tangents=t, **kw)
-        out[key + "_per_grasp"] = per
-        out[key + "_batch_once"] = np.array(time.perf_counter() - s)
+        for i in range(len(p)):
+            per[i] = best_of(*(np.repeat(a[i : i + 1], reps, axis=0) for a in (p, n, t)))
+        out[key + "_repeated"] = per
     for key in [k[:-5] for k in data.files if k.endswith("_bigp")]:
         p, n, t = data[key + "_bigp"], data[key + "_bign"], data[key + "_bigt"]
         s = time.perf_counter()
@@ -337,18 +361,19 @@ def graspy_child(inp: str, outp: str) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--venv", type=Path, default=Path("/tmp/dexnet-venv"), help="throwaway venv for Dex-Net")
-    ap.add_argument("--three", type=int, default=30, help="first N random 3-contact grasps (unselected)")
-    ap.add_argument("--fc", type=int, default=30, help="further 3-contact grasps taken only if in force closure")
-    ap.add_argument("--two", type=int, default=20, help="random 2-contact grasps")
-    ap.add_argument("--four", type=int, default=6, help="random 4-contact grasps in force closure")
-    ap.add_argument("--reps", type=int, default=300, help="graspy: each grasp repeated this often to time it")
-    ap.add_argument("--batch", type=int, default=20_000, help="graspy: large 3-contact batch, 1 thread")
+    ap.add_argument("--venv", type=Path, default=Path("/tmp/dexnet-venv"), help="throwaway venv for Dex-Net (outside the repo)")
+    ap.add_argument("--three", type=int, default=30, help="the first N of bench_quality's 300 reference 3-contact grasps")
+    ap.add_argument("--fc", type=int, default=30, help="up to N further ones of those 300, taken only if in force closure")
+    ap.add_argument("--four", type=int, default=6, help="the first N of bench_quality's 300 4-contact grasps that are in force closure")
+    ap.add_argument("--two", type=int, default=20, help="random 2-contact grasps (same generator, seed 1002)")
+    ap.add_argument("--reps", type=int, default=300, help="graspy: each timed set is tiled this often")
+    ap.add_argument("--batch", type=int, default=100_000, help="graspy: bench_quality's large 3-contact batch, 1 thread (0: skip)")
+    ap.add_argument("--no-diagnose", action="store_true", help="skip re-running Dex-Net's facet QPs with tight tolerances")
     ap.add_argument("--dexnet-worker", nargs=2, help=argparse.SUPPRESS)
     ap.add_argument("--graspy-child", nargs=2, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.dexnet_worker:
-        dexnet_worker(*args.dexnet_worker)
+        dexnet_worker(*args.dexnet_worker, diagnose=os.environ.get("BENCH_DEXNET_DIAGNOSE", "1") == "1")
         return
     if args.graspy_child:
         graspy_child(*args.graspy_child)
@@ -365,33 +390,39 @@ def main() -> None:
         sys.exit(0)
     print("Dex-Net environment: " + msg)
 
+    import graspy
     from graspy.quality import evaluate, primitive_wrenches
 
+    print(f"machine: {os.cpu_count()} CPUs; graspy {getattr(graspy, '__version__', '?')}, numpy {np.__version__}")
     kw = dict(center=np.zeros(3), torque_radius=RADIUS, mu=MU, cone_edges=EDGES, volume=False)
 
-    # The subsample. 3 contacts: the first --three grasps of bench_quality's seed (1003), then
-    # later grasps of the same stream that graspy (with Dex-Net's tangent frame, reimplemented)
-    # finds in force closure, for enough non-zero epsilons to compare. 4 contacts: FC ones only.
+    def with_dexnet_frame(p, n):
+        return evaluate(p, n, tangents=dexnet_tangents(n.reshape(-1, 3)).reshape(n.shape), **kw)
+
+    # The subsample: bench_quality's scipy-reference grasps (grasps(300, C, 1000 + C)), so the
+    # same grasps as there. 3 contacts: the first --three (unselected: 85 % are not in force
+    # closure), then later ones that graspy, with Dex-Net's frame, finds in force closure, for
+    # enough non-zero epsilons to compare. 4 contacts: force-closure ones only.
     sets = {}
-    p3, n3 = grasps(max(2000, args.batch), 3, 1003)
-    fc3 = evaluate(p3[:2000], n3[:2000], tangents=dexnet_tangents(n3[:2000].reshape(-1, 3)).reshape(-1, 3, 3), **kw).force_closure
-    extra = [i for i in range(args.three, 2000) if fc3[i]][: args.fc]
-    idx3 = list(range(args.three)) + extra
+    p3, n3 = grasps(300, 3, 1003)
+    fc3 = with_dexnet_frame(p3, n3).force_closure
+    idx3 = list(range(args.three)) + [i for i in range(args.three, 300) if fc3[i]][: args.fc]
     sets["three"] = (p3[idx3], n3[idx3])
+    if args.four:
+        p4, n4 = grasps(300, 4, 1004)
+        i4 = np.flatnonzero(with_dexnet_frame(p4, n4).force_closure)[: args.four]
+        sets["four"] = (p4[i4], n4[i4])
     if args.two:
         sets["two"] = grasps(args.two, 2, 1002)
-    if args.four:
-        p4, n4 = grasps(500, 4, 1004)
-        fc4 = evaluate(p4, n4, tangents=dexnet_tangents(n4.reshape(-1, 3)).reshape(-1, 4, 3), **kw).force_closure
-        i4 = np.flatnonzero(fc4)[: args.four]
-        sets["four"] = (p4[i4], n4[i4])
 
     with tempfile.TemporaryDirectory(prefix="bench_dexnet_") as tmp:
         inp, outp = os.path.join(tmp, "in.npz"), os.path.join(tmp, "out.npz")
         np.savez(inp, **{f"{k}_{s}": a for k, (p, n) in sets.items() for s, a in (("p", p), ("n", n))})
-        env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
+        env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1",
+                   BENCH_DEXNET_DIAGNOSE="0" if args.no_diagnose else "1")
         errlog = os.path.join(tmp, "dexnet.stderr")
-        print(f"running Dex-Net on {sum(len(p) for p, _ in sets.values())} grasps (single-threaded BLAS) ...", flush=True)
+        total = sum(len(p) for p, _ in sets.values())
+        print(f"running Dex-Net on {total} grasps (single-threaded BLAS; progress on stderr in {errlog}) ...", flush=True)
         with open(errlog, "w") as err:
             proc = subprocess.run([str(venv / "bin" / "python"), __file__, "--dexnet-worker", inp, outp],
                                   stdout=subprocess.PIPE, stderr=err, text=True, env=env)
@@ -402,101 +433,107 @@ def main() -> None:
         qhull_noise = sum(1 for line in stderr.splitlines() if line.startswith("QH"))
         dex = dict(np.load(outp))
 
-        # Dex-Net's tangents for graspy, and the large timing batch with the reimplementation.
+        # Selections for timing, from Dex-Net's verdict (epsilon > 0).
+        sel = {}
+        for k, (p, _) in sets.items():
+            fc_d = dex[k + "_eps"] > 0
+            sel[k] = {"all": np.arange(len(p)), "FC": np.flatnonzero(fc_d), "not FC": np.flatnonzero(~fc_d)}
+            if k == "three":
+                sel[k] = {f"first {args.three} (unselected)": np.arange(min(args.three, len(p))), **sel[k]}
+
+        # graspy gets Dex-Net's own tangents; the large batch gets the reimplemented ones.
         gin, gout = os.path.join(tmp, "g_in.npz"), os.path.join(tmp, "g_out.npz")
         payload = {"reps": np.array(args.reps)}
         for k, (p, n) in sets.items():
             payload.update({k + "_p": p, k + "_n": n, k + "_t": dex[k + "_t1"]})
+            payload.update({f"{k}__sel_{name}": idx for name, idx in sel[k].items()})
         if args.batch:
-            pb, nb = p3[: args.batch], n3[: args.batch]
+            pb, nb = grasps(args.batch, 3, 1003)
             payload.update({"three_bigp": pb, "three_bign": nb,
                             "three_bigt": dexnet_tangents(nb.reshape(-1, 3)).reshape(nb.shape)})
         np.savez(gin, **payload)
-        genv = dict(os.environ, RAYON_NUM_THREADS="1")
-        print("timing graspy (RAYON_NUM_THREADS=1) ...", flush=True)
-        subprocess.run([sys.executable, __file__, "--graspy-child", gin, gout], env=genv, check=True)
+        print("timing graspy (RAYON_NUM_THREADS=1, fresh process) ...", flush=True)
+        subprocess.run([sys.executable, __file__, "--graspy-child", gin, gout],
+                       env=dict(os.environ, RAYON_NUM_THREADS="1"), check=True)
         gt = dict(np.load(gout))
 
-    print()
-    print(f"qhull messages on Dex-Net's stderr: {qhull_noise} lines (QH6154 etc., for rank-deficient grasps)")
-    rows = []
-    all_rel = []
+    print(f"qhull messages on Dex-Net's stderr: {qhull_noise} lines (QH6154 'initial simplex is flat' for rank-5 grasps)")
+    rows, all_rel, all_abs = [], [], []
     for k, (p, n) in sets.items():
         t1 = dex[k + "_t1"]
         mine = evaluate(p, n, tangents=t1, **kw)
         # Conventions: Dex-Net's grasp matrix against graspy's primitive wrenches, same tangents.
         gdiff = 0.0
         for i in range(len(p)):
-            W = primitive_wrenches(p[i], n[i], center=np.zeros(3), torque_radius=RADIUS, mu=MU, cone_edges=EDGES, tangents=t1[i])
+            W = primitive_wrenches(p[i], n[i], center=np.zeros(3), torque_radius=RADIUS, mu=MU,
+                                   cone_edges=EDGES, tangents=t1[i])
             gdiff = max(gdiff, float(np.abs(W.T - dex[k + "_G"][i]).max()))
-        # The reimplemented tangent frame (this numpy/LAPACK) against the one Dex-Net used.
-        t_re = dexnet_tangents(n.reshape(-1, 3)).reshape(n.shape)
-        tdiff = float(np.abs(t_re - t1).max())
-        # With graspy's default tangent instead: how far the pyramid orientation moves epsilon.
-        dflt = evaluate(p, n, **kw)
+        tdiff = float(np.abs(dexnet_tangents(n.reshape(-1, 3)).reshape(n.shape) - t1).max())
+        dflt = evaluate(p, n, **kw)  # graspy's own default tangent
         eps_d, eps_g = dex[k + "_eps"], mine.epsilon
         fc_d, fc_g = eps_d > 0, mine.force_closure.astype(bool)
         both = fc_d & fc_g
-        rel = np.abs(eps_g[both] - eps_d[both]) / eps_d[both]
-        all_rel.extend(rel.tolist())
-        rel_default = np.abs(dflt.epsilon[both] - eps_d[both]) / eps_d[both]
         print(f"\n[{k} contacts: {len(p)} grasps]")
-        print(f"  max |Dex-Net G - graspy primitive_wrenches| = {gdiff:.2e}   (same tangents)")
-        print(f"  max |reimplemented t1 - Dex-Net t1|          = {tdiff:.2e}")
-        print(f"  force closure: Dex-Net eps>0 {int(fc_d.sum())}, graspy {int(fc_g.sum())}, both {int(both.sum())}, "
-              f"disagree {int((fc_d != fc_g).sum())}")
+        print(f"  max |Dex-Net grasp matrix - graspy primitive_wrenches| = {gdiff:.1e} (Dex-Net's tangents given to graspy)")
+        print(f"  max |reimplemented Dex-Net t1 - the t1 Dex-Net used|    = {tdiff:.1e}")
+        print(f"  in force closure: Dex-Net (eps > 0) {int(fc_d.sum())}, graspy {int(fc_g.sum())}, both {int(both.sum())}, "
+              f"verdicts differ {int((fc_d != fc_g).sum())}")
         for i in np.flatnonzero(fc_d != fc_g):
-            print(f"    grasp {i}: Dex-Net eps {eps_d[i]:.3e} (QP min norm {dex[k + '_min_norm'][i]:.2e}, "
-                  f"{dex[k + '_nonzero'][i]} weights > 1e-4), graspy FC {fc_g[i]} eps {eps_g[i]:.3e}")
+            # The arbiter: scipy's qhull on the same wrenches (Dex-Net's G).
+            from scipy.spatial import ConvexHull
+
+            off = ConvexHull(dex[k + "_G"][i].T).equations[:, -1]
+            print(f"    grasp {i}: Dex-Net eps {eps_d[i]:.3e} (all-columns QP min norm {dex[k + '_min_norm'][i]:.1e}, "
+                  f"{dex[k + '_nonzero'][i]} weights > 1e-4; facet QPs with tolerances 1e-13: {dex[k + '_tight_reg'][i]:.1e} "
+                  f"with the regulariser, {dex[k + '_tight_noreg'][i]:.1e} without); graspy FC {bool(fc_g[i])}, "
+                  f"eps {eps_g[i]:.3e}; scipy qhull: max facet offset {off.max():.1e}, "
+                  f"{int((np.abs(off) < 1e-9).sum())} of {len(off)} facets within 1e-9 of the origin")
         if both.any():
-            print(f"  epsilon, both FC: relative difference median {np.median(rel):.2e}, max {rel.max():.2e}; "
-                  f"absolute max {np.abs(eps_g[both] - eps_d[both]).max():.2e}")
-            print(f"  epsilon range {eps_d[both].min():.4g} .. {eps_d[both].max():.4g}; graspy - Dex-Net < 0 on "
-                  f"{int((eps_g[both] < eps_d[both]).sum())} of {int(both.sum())}")
-            for name in ("default_noreg", "tight_reg", "tight_noreg"):
+            rel = np.abs(eps_g[both] - eps_d[both]) / eps_d[both]
+            all_rel.extend(rel.tolist())
+            all_abs.extend(np.abs(eps_g[both] - eps_d[both]).tolist())
+            print(f"  epsilon where both are in FC: relative difference median {np.median(rel):.1e}, max {rel.max():.1e}; "
+                  f"absolute max {np.abs(eps_g[both] - eps_d[both]).max():.1e}; Dex-Net larger on "
+                  f"{int((eps_d[both] > eps_g[both]).sum())} of {int(both.sum())}; eps {eps_d[both].min():.3g} .. {eps_d[both].max():.3g}")
+            for name, label in (("default_noreg", "default tolerances, no regulariser"),
+                                ("tight_reg", "tolerances 1e-13, regulariser 1e-10"),
+                                ("tight_noreg", "tolerances 1e-13, no regulariser")):
                 e = dex[k + "_" + name][both]
                 ok = np.isfinite(e)
                 if ok.any():
                     r = np.abs(eps_g[both][ok] - e[ok]) / e[ok]
-                    label = {"default_noreg": "default cvxopt tolerances, no regulariser",
-                             "tight_reg": "cvxopt tolerances 1e-13, regulariser 1e-10",
-                             "tight_noreg": "cvxopt tolerances 1e-13, no regulariser"}[name]
-                    print(f"  Dex-Net's facet QPs re-run, {label}: relative difference to graspy "
-                          f"median {np.median(r):.2e}, max {r.max():.2e} ({int(ok.sum())} grasps)")
-            print(f"  (graspy's own default tangent instead: relative difference median {np.median(rel_default):.2e}, "
-                  f"max {rel_default.max():.2e})")
-        secs = dex[k + "_secs"]
-        per = gt[k + "_per_grasp"]
-        ratio = secs / per
-        sel = {"all": np.ones(len(p), bool), "FC": fc_d, "not FC": ~fc_d}
-        if k == "three":
-            first = np.zeros(len(p), bool)
-            first[: args.three] = True
-            sel = {f"first {args.three} (unselected)": first, **sel}
-        print(f"  graspy per grasp on this set: median {np.median(per) * 1e6:.1f} us, mean {per.mean() * 1e6:.1f} us, "
-              f"max {per.max() * 1e6:.1f} us; the whole set as one batch: "
-              f"{float(gt[k + '_batch_once']) / len(p) * 1e6:.1f} us per grasp")
-        for name, m in sel.items():
-            if m.any():
-                rows.append((k, name, int(m.sum()), np.median(secs[m]) * 1e3, np.median(dex[k + "_fcl1_secs"][m]) * 1e3,
-                             np.median(dex[k + "_facets"][m]), np.median(per[m]) * 1e6, np.median(ratio[m])))
+                    print(f"    Dex-Net's facet QPs re-run, {label:38s}: vs graspy median {np.median(r):.1e}, max {r.max():.1e}")
+            rd = np.abs(dflt.epsilon[both] - eps_d[both]) / eps_d[both]
+            print(f"  graspy with its own default tangent instead: vs Dex-Net median {np.median(rd):.1e}, max {rd.max():.1e}; "
+                  f"FC verdicts differ on {int((dflt.force_closure.astype(bool) != fc_d).sum())}")
+        secs, fsecs, rep = dex[k + "_secs"], dex[k + "_fcl1_secs"], gt[k + "_repeated"]
+        for name, idx in sel[k].items():
+            if len(idx):
+                g = float(gt[f"{k}__tiled_{name}"])
+                rows.append((k, name, len(idx), np.median(secs[idx]) * 1e3, np.mean(secs[idx]) * 1e3,
+                             np.median(fsecs[idx]) * 1e3, np.median(dex[k + "_facets"][idx]), g * 1e6,
+                             np.median(rep[idx]) * 1e6, np.mean(secs[idx]) / g))
         if k + "_big_seconds" in gt:
             big = float(gt[k + "_big_seconds"]) / args.batch
-            print(f"  graspy large batch: {args.batch} grasps on 1 thread, {big * 1e6:.1f} us per grasp "
-                  f"(FC share {float(gt[k + '_big_fc']):.2f})")
+            print(f"  graspy, bench_quality's batch grasps({args.batch}, 3, 1003) with Dex-Net's frame, 1 thread: "
+                  f"{big * 1e6:.1f} us per grasp (FC share {float(gt[k + '_big_fc']):.2f})")
 
     print()
-    print(f"{'set':>6} {'grasps':>28} {'n':>3} {'Dex-Net ms':>11} {'of which fc_L1':>15} {'facets':>7} "
-          f"{'graspy us':>10} {'ratio':>9}")
-    for k, name, cnt, dms, fms, fac, gus, r in rows:
-        print(f"{k:>6} {name:>28} {cnt:>3} {dms:>11.1f} {fms:>15.1f} {fac:>7.0f} {gus:>10.1f} {r:>8.0f}x")
-    print("(medians per grasp; Dex-Net = the whole grasp_quality call, 'of which fc_L1' = "
-          "ferrari_canny_L1 alone on the prebuilt forces and torques; graspy = 1 thread, each grasp "
-          f"repeated {args.reps} times in one batch, best of 3; ratio = median of per-grasp ratios)")
+    print(f"{'set':>5} {'grasps':>22} {'n':>3} | {'Dex-Net ms':>10} {'mean':>7} {'fc_L1 ms':>8} {'facets':>6} | "
+          f"{'graspy us':>9} {'(repeat)':>8} | {'ratio':>7}")
+    for k, name, cnt, dmed, dmean, fmed, fac, gus, grep, r in rows:
+        print(f"{k:>5} {name:>22} {cnt:>3} | {dmed:>10.1f} {dmean:>7.1f} {fmed:>8.1f} {fac:>6.0f} | "
+              f"{gus:>9.1f} {grep:>8.1f} | {r:>6.0f}x")
+    print("Dex-Net ms: median of the whole grasp_quality call (contacts, cones, torques, grasp matrix, hull, QPs);\n"
+          "  mean: its mean; fc_L1 ms: median of ferrari_canny_L1 alone on prebuilt forces and torques;\n"
+          "  facets: median pyhull facet count (one cvxopt QP each for FC grasps).\n"
+          f"graspy us: mean per grasp, 1 thread, the same grasps tiled {args.reps} times as one batch (best of 3);\n"
+          "  (repeat): median per grasp when each grasp is repeated consecutively - flattering, caches stay warm.\n"
+          "ratio: Dex-Net mean / graspy mean on the same grasps.")
     if all_rel:
-        a = np.array(all_rel)
-        print(f"\nagreement on {len(a)} grasps in FC for both: relative epsilon difference median {np.median(a):.2e}, "
-              f"95th percentile {np.percentile(a, 95):.2e}, max {a.max():.2e}")
+        a, b = np.array(all_rel), np.array(all_abs)
+        print(f"\nepsilon agreement on the {len(a)} grasps both call force closure: relative difference median {np.median(a):.1e}, "
+              f"95th percentile {np.percentile(a, 95):.1e}, max {a.max():.1e}; absolute max {b.max():.1e}")
     print(f"total {time.perf_counter() - start:.0f} s")
 
 

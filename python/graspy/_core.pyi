@@ -103,3 +103,19 @@ def perturbations_from_pairs(
     truth: npt.NDArray[np.float64], estimate: npt.NDArray[np.float64], kind: str, diagonal: float
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
 def compose_poses(deltas: npt.NDArray[np.float64], pose: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
+def convention_torque_radius(mesh: Mesh, center: list[float], convention: str) -> float: ...
+def simox_ows_min_offset(
+    mesh: Mesh, center: list[float], largest_extent: float, edges: int = 8, samples: int = 300, seed: int = 0
+) -> float: ...
+def convention_batch(
+    points: npt.NDArray[np.float64],
+    normals: npt.NDArray[np.float64],
+    mu: npt.NDArray[np.float64],
+    contacts_per_grasp: int,
+    center: list[float],
+    torque_radius: float,
+    convention: str,
+    edges: int = 8,
+    tangents: npt.NDArray[np.float64] | None = None,
+    simox_ows_min_offset: float = ...,
+) -> dict[str, npt.NDArray[Any]]: ...

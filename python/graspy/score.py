@@ -46,6 +46,8 @@ class ScoreOptions:
     seed: int = 0
     #: Robustness to pose errors (None: not computed).
     robustness: RobustnessOptions | None = None
+    #: ``graspy`` or a peer's: ``graspit``, ``dexnet``, ``simox`` (see docs/quality.md).
+    convention: str = "graspy"
 
 
 def _frame(grasp_set: GraspSet, mesh: Mesh | None, options: ScoreOptions) -> tuple[np.ndarray, float, Analysis | None]:
@@ -63,10 +65,10 @@ def _frame(grasp_set: GraspSet, mesh: Mesh | None, options: ScoreOptions) -> tup
         )
     if options.torque_radius is not None:
         r = float(options.torque_radius)
-    elif "torque_radius" in obj:
+    elif "torque_radius" in obj and options.convention == "graspy":
         r = float(obj["torque_radius"])
     elif mesh is not None:
-        r = torque_radius(mesh, center)
+        r = float(_core.convention_torque_radius(mesh._core, [float(x) for x in center], options.convention))
     else:
         raise InputError(f"{grasp_set.source}: the torque radius needs the object's mesh (--object) or --torque-radius")
     if not (np.all(np.isfinite(center)) and np.isfinite(r) and r > 0):
@@ -116,8 +118,16 @@ def score_grasps(grasp_set: GraspSet, mesh: Mesh | None, options: ScoreOptions |
             grasps[i]["normals"] = normals[at : at + count].tolist()
             at += count
 
+    if options.convention not in ("graspy", "graspit", "dexnet", "simox"):
+        raise InputError(f"unknown convention '{options.convention}' (graspy, graspit, dexnet or simox)")
+    simox_ows_offset = float("nan")
+    if options.convention == "simox":
+        if mesh is None:
+            raise InputError(f"{source}: the simox convention needs the object's mesh (--object) for its object wrench space")
+        simox_ows_offset = _core.simox_ows_min_offset(mesh._core, [float(x) for x in center], 2.0 * r, options.cone_edges,
+                                                      options.simox_samples or 300, options.seed)
     ows = None
-    if options.simox_samples > 0:
+    if options.simox_samples > 0 and options.convention == "graspy":
         if mesh is None:
             raise InputError(f"{source}: simox_quality needs the object's mesh (--object)")
         ows = object_wrench_space(mesh, center=center, torque_radius=r, mu=options.mu, cone_edges=options.cone_edges,
@@ -137,26 +147,45 @@ def score_grasps(grasp_set: GraspSet, mesh: Mesh | None, options: ScoreOptions |
             tangents = np.array([grasps[i].get("tangents", [[np.nan] * 3] * count) for i in members], float)
             if np.isnan(tangents).any():
                 raise InputError(f"{source}: give tangents for all grasps with {count} contacts or for none")
-        q = evaluate(p, n, center=center, torque_radius=r, mu=mu, cone_edges=options.cone_edges,
-                     torsion=options.torsion, tangents=tangents, linf=options.linf, volume=options.volume, ows=ows)
+        peer = None
+        if options.convention == "graspy":
+            q = evaluate(p, n, center=center, torque_radius=r, mu=mu, cone_edges=options.cone_edges,
+                         torsion=options.torsion, tangents=tangents, linf=options.linf, volume=options.volume, ows=ows)
+        else:
+            peer = _core.convention_batch(
+                np.ascontiguousarray(p.reshape(-1, 3)), np.ascontiguousarray(n.reshape(-1, 3)), np.ascontiguousarray(mu.reshape(-1)),
+                count, [float(x) for x in center], r, options.convention, options.cone_edges,
+                None if tangents is None else np.ascontiguousarray(tangents.reshape(-1, 3)), simox_ows_offset)
         if analysis is not None:
             com_d, align = _core.visual_criteria(np.ascontiguousarray(p.reshape(-1, 3)), count, [float(x) for x in analysis.center_of_mass],
                                                  np.ascontiguousarray(analysis.principal_axes))
         else:
             com_d, align = _core.visual_criteria(np.ascontiguousarray(p.reshape(-1, 3)), count, [float(x) for x in center], np.eye(3))
         for k, i in enumerate(members):
-            s: dict[str, Any] = {
-                "force_closure": bool(q.force_closure[k]),
-                "epsilon": float(q.epsilon[k]),
-                "rank": int(q.rank[k]),
-                "com_distance": float(com_d[k]),
-            }
-            if options.volume:
-                s["volume"] = float(q.volume[k])
-            if options.linf:
-                s["epsilon_linf"] = float(q.epsilon_linf[k])
-            if ows is not None:
-                s["simox_quality"] = float(q.simox_quality[k])
+            if peer is not None:
+                s: dict[str, Any] = {
+                    "force_closure": bool(peer["force_closure"][k]),
+                    "epsilon": float(peer["epsilon"][k]),
+                    "rank": int(peer["rank"][k]),
+                    "com_distance": float(com_d[k]),
+                }
+                if np.isfinite(peer["volume"][k]):
+                    s["volume"] = float(peer["volume"][k])
+                if options.convention == "simox":
+                    s["simox_quality"] = float(peer["quality"][k])
+            else:
+                s = {
+                    "force_closure": bool(q.force_closure[k]),
+                    "epsilon": float(q.epsilon[k]),
+                    "rank": int(q.rank[k]),
+                    "com_distance": float(com_d[k]),
+                }
+                if options.volume:
+                    s["volume"] = float(q.volume[k])
+                if options.linf:
+                    s["epsilon_linf"] = float(q.epsilon_linf[k])
+                if ows is not None:
+                    s["simox_quality"] = float(q.simox_quality[k])
             if analysis is not None:
                 s["axis_alignment"] = float(align[k])
             scores[i] = s
@@ -186,8 +215,13 @@ def score_grasps(grasp_set: GraspSet, mesh: Mesh | None, options: ScoreOptions |
         "torsion": options.torsion,
         "torque_radius": r,
         "center": [float(x) for x in center],
-        "convention": "graspy",
+        "convention": options.convention,
         "seed": options.seed,
-        "tangent": "least-aligned coordinate axis unless the grasp gives tangents",
+        "tangent": {
+            "graspy": "least-aligned coordinate axis unless the grasp gives tangents",
+            "graspit": "least-aligned coordinate axis unless the grasp gives tangents",
+            "dexnet": "Dex-Net's: the tangent-plane direction with the largest x component",
+            "simox": "Simox's minimal rotation of +z onto the outward normal",
+        }[options.convention],
     }
     return out

@@ -200,6 +200,8 @@ analyze_command.name = "analyze"
 @click.option("--pose-pairs", default=None, metavar="FILE",
               help="Robustness: JSON list of {truth, estimate} 4x4 object poses instead of the noise model.")
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the OWS samples and pose errors.")
+@click.option("--convention", type=click.Choice(["graspy", "graspit", "dexnet", "simox"]), default="graspy", show_default=True,
+              help="Score as graspy defines the metrics, or reproduce a peer's numbers (docs/quality.md).")
 @click.option("--min-epsilon", type=float, default=None, metavar="X",
               help="Exit with status 1 unless some grasp reaches this epsilon.")
 @click.option("--json", "as_json", is_flag=True, help="Print the scored grasps document.")
@@ -229,6 +231,7 @@ def score(
     perturb: str,
     pose_pairs: str | None,
     seed: int,
+    convention: str,
     min_epsilon: float | None,
     as_json: bool,
     as_jsonl: bool,
@@ -274,11 +277,11 @@ def score(
     options = ScoreOptions(
         mu=mu, cone_edges=cone_edges, torsion=torsion, torque_radius=torque_radius,
         linf=linf, volume=not no_volume, hand=hand_spec, simox_samples=ows_samples if simox else 0,
-        seed=seed, robustness=robust,
+        seed=seed, robustness=robust, convention=convention,
     )
     scored = score_grasps(grasp_set, mesh, options)
     counts = {len(g.get("contacts", [])) for g in scored["grasps"] if g["scores"].get("contacts_found", True)}
-    if counts == {2} and torsion == 0.0 and quiet < 2:
+    if counts == {2} and torsion == 0.0 and convention in ("graspy", "graspit") and quiet < 2:
         stderr_console().print(
             "graspy: note: two hard point contacts can never be in force closure (their wrenches have rank 5); "
             "use --torsion for soft fingers or a three-finger hand", markup=False)

@@ -635,6 +635,73 @@ fn compose_poses<'py>(py: Python<'py>, deltas: PyReadonlyArray2<'py, f64>, pose:
     Ok(Array2::from_shape_vec((deltas.len(), 16), flat).expect("shape").into_pyarray(py))
 }
 
+
+fn convention_of(name: &str) -> PyResult<graspy_core::quality::convention::Convention> {
+    graspy_core::quality::convention::Convention::parse(name)
+        .ok_or_else(|| InputError::new_err(format!("unknown convention '{name}' (graspy, graspit, dexnet or simox)")))
+}
+
+/// The torque radius a convention uses by default for `mesh` about `center`: graspy and GraspIt!
+/// the largest vertex distance; Dex-Net the median of the bounding box's maximum corner; Simox
+/// half the bounding box's largest extent.
+#[pyfunction]
+fn convention_torque_radius(mesh: &PyMesh, center: [f64; 3], convention: &str) -> PyResult<f64> {
+    use graspy_core::quality::convention::{dexnet_default_torque_radius, Convention};
+    let (lo, hi) = mesh.inner.bounds();
+    Ok(match convention_of(convention)? {
+        Convention::Graspy | Convention::GraspIt => graspy_core::quality::default_torque_radius(mesh.inner.vertices(), center),
+        Convention::DexNet => dexnet_default_torque_radius(hi.to_array()),
+        Convention::Simox => 0.5 * (hi - lo).max_element(),
+    })
+}
+
+/// Simox's minOffset of its object wrench space (triangle centroids, at most `samples`).
+#[pyfunction]
+#[pyo3(signature = (mesh, center, largest_extent, edges=8, samples=300, seed=0))]
+fn simox_ows_min_offset(py: Python<'_>, mesh: &PyMesh, center: [f64; 3], largest_extent: f64, edges: usize, samples: usize, seed: u64) -> PyResult<f64> {
+    let inner = mesh.inner.clone();
+    detached(py, move || {
+        let ows = graspy_core::quality::convention::simox_object_wrench_space(&inner, center, largest_extent, edges, samples, seed);
+        Ok(graspy_core::quality::convention::simox_min_offset(&ows))
+    })
+}
+
+/// Grasps scored in a peer's convention: dict of rank, force_closure, epsilon, volume, quality.
+#[pyfunction]
+#[pyo3(signature = (points, normals, mu, contacts_per_grasp, center, torque_radius, convention, edges=8, tangents=None, simox_ows_min_offset=f64::NAN))]
+#[allow(clippy::too_many_arguments)]
+fn convention_batch<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+    normals: PyReadonlyArray2<'py, f64>,
+    mu: PyReadonlyArray1<'py, f64>,
+    contacts_per_grasp: usize,
+    center: [f64; 3],
+    torque_radius: f64,
+    convention: &str,
+    edges: usize,
+    tangents: Option<PyReadonlyArray2<'py, f64>>,
+    simox_ows_min_offset: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let convention = convention_of(convention)?;
+    let points = rows3("contacts", &points)?;
+    let normals = rows3("normals", &normals)?;
+    let tangents = tangents.map(|t| rows3("tangents", &t)).transpose()?;
+    let mu: Vec<f64> = mu.as_array().iter().copied().collect();
+    let model = WrenchModel { center, torque_radius, edges, torsion: 0.0 };
+    let out = detached(py, move || {
+        let input = BatchInput { points: &points, normals: &normals, tangents: tangents.as_deref(), mu: &mu, contacts_per_grasp };
+        quality::evaluate_convention_batch(&input, &model, convention, simox_ows_min_offset)
+    })?;
+    let dict = PyDict::new(py);
+    dict.set_item("rank", out.iter().map(|q| q.rank as u8).collect::<Vec<_>>().into_pyarray(py))?;
+    dict.set_item("force_closure", out.iter().map(|q| q.force_closure).collect::<Vec<_>>().into_pyarray(py))?;
+    dict.set_item("epsilon", out.iter().map(|q| q.epsilon).collect::<Vec<_>>().into_pyarray(py))?;
+    dict.set_item("volume", out.iter().map(|q| q.volume).collect::<Vec<_>>().into_pyarray(py))?;
+    dict.set_item("quality", out.iter().map(|q| q.quality).collect::<Vec<_>>().into_pyarray(py))?;
+    Ok(dict)
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -657,6 +724,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sample_perturbations, m)?)?;
     m.add_function(wrap_pyfunction!(perturbations_from_pairs, m)?)?;
     m.add_function(wrap_pyfunction!(compose_poses, m)?)?;
+    m.add_function(wrap_pyfunction!(convention_torque_radius, m)?)?;
+    m.add_function(wrap_pyfunction!(simox_ows_min_offset, m)?)?;
+    m.add_function(wrap_pyfunction!(convention_batch, m)?)?;
     m.add_function(wrap_pyfunction!(visual_criteria, m)?)?;
     m.add_function(wrap_pyfunction!(primitive_wrenches, m)?)?;
     Ok(())

@@ -127,11 +127,17 @@ pub fn primitive_wrenches(contacts: &[Contact], model: &WrenchModel) -> Vec<Wren
                     ]);
                 }
             } else {
-                out.push([f[0], f[1], f[2], tau[0] * inv_r, tau[1] * inv_r, tau[2] * inv_r]);
+                out.push(edge_wrench(arm, f, model.torque_radius));
             }
         }
     }
     out
+}
+
+/// The wrench of force `f` applied at lever arm `arm` (p - c): [f ; arm x f / r].
+pub fn edge_wrench(arm: V3, f: V3, torque_radius: f64) -> Wrench {
+    let t = cross3(arm, f);
+    [f[0], f[1], f[2], t[0] / torque_radius, t[1] / torque_radius, t[2] / torque_radius]
 }
 
 /// The wrenches of each contact separately (for the max-magnitude model).

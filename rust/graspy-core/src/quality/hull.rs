@@ -538,6 +538,28 @@ impl<const D: usize> Hull<D> {
         self.replace_visible(points, p, &visible).is_some()
     }
 
+    /// Mean of the hull's vertices (each counted once): Simox's "hull centre".
+    pub fn vertex_centroid(&self, points: &[[f64; D]]) -> [f64; D] {
+        let mut seen = vec![false; points.len()];
+        let mut sum = [0.0; D];
+        let mut count = 0usize;
+        for f in self.facets() {
+            for &v in &f.vertices {
+                if !seen[v as usize] {
+                    seen[v as usize] = true;
+                    count += 1;
+                    for k in 0..D {
+                        sum[k] += points[v as usize][k];
+                    }
+                }
+            }
+        }
+        for x in sum.iter_mut() {
+            *x /= count.max(1) as f64;
+        }
+        sum
+    }
+
     /// The live facets.
     pub fn facets(&self) -> impl Iterator<Item = &Facet<D>> {
         self.facets.iter().filter(|f| f.alive)

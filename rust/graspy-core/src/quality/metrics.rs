@@ -70,6 +70,67 @@ pub fn wrench_rank(wrenches: &[Wrench]) -> usize {
     rank
 }
 
+/// An orthonormal basis of the span of `wrenches` (pivoted Gram-Schmidt).
+fn span_basis(wrenches: &[Wrench]) -> Vec<Wrench> {
+    let s = scale(wrenches);
+    let mut residual: Vec<Wrench> = wrenches.to_vec();
+    let mut basis = Vec::new();
+    while basis.len() < 6 {
+        let (best, norm2) = residual
+            .iter()
+            .enumerate()
+            .map(|(i, r)| (i, dot(r, r)))
+            .fold((usize::MAX, 0.0), |acc, x| if x.1 > acc.1 { x } else { acc });
+        if best == usize::MAX || norm2.sqrt() <= 1e-10 * s {
+            break;
+        }
+        let len = norm2.sqrt();
+        let mut q = residual[best];
+        for x in q.iter_mut() {
+            *x /= len;
+        }
+        for r in residual.iter_mut() {
+            let c = dot(r, &q);
+            for k in 0..6 {
+                r[k] -= c * q[k];
+            }
+        }
+        basis.push(q);
+    }
+    basis
+}
+
+fn relative_distance<const R: usize>(wrenches: &[Wrench], basis: &[Wrench]) -> Option<f64> {
+    let coords: Vec<[f64; R]> = wrenches
+        .iter()
+        .map(|w| {
+            let mut c = [0.0; R];
+            for (k, b) in basis.iter().enumerate().take(R) {
+                c[k] = dot(w, b);
+            }
+            c
+        })
+        .collect();
+    let s = scale(wrenches);
+    Hull::<R>::build(&coords, RELATIVE_TOLERANCE * s).ok().map(|h| h.distance_to_boundary(&[0.0; R]))
+}
+
+/// Signed distance from the origin to the boundary of conv(wrenches) measured inside their
+/// span (positive inside): what qhull's joggle makes of a flat wrench set, where Simox and
+/// Dex-Net then see force closure (a flat set cannot resist every wrench; graspy never says it
+/// does). None when the set is also flat within its span (the origin is then not in its
+/// relative interior) or of rank below 3.
+pub fn relative_origin_distance(wrenches: &[Wrench]) -> Option<f64> {
+    let basis = span_basis(wrenches);
+    match basis.len() {
+        6 => grasp_wrench_space(wrenches).map(|h| h.distance_to_boundary(&[0.0; 6])),
+        5 => relative_distance::<5>(wrenches, &basis),
+        4 => relative_distance::<4>(wrenches, &basis),
+        3 => relative_distance::<3>(wrenches, &basis),
+        _ => None,
+    }
+}
+
 /// Builds the L1 grasp wrench space; None when it is not full-dimensional.
 pub fn grasp_wrench_space(wrenches: &[Wrench]) -> Option<Hull<6>> {
     let s = scale(wrenches);

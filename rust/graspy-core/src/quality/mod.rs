@@ -2,6 +2,7 @@
 
 pub mod closing;
 pub mod contact;
+pub mod convention;
 pub mod criteria;
 pub mod hull;
 pub mod metrics;
@@ -188,4 +189,19 @@ pub fn evaluate_batch(input: &BatchInput<'_>, options: &BatchOptions, ows: Optio
         out.simox_quality.push(simox);
     }
     Ok(out)
+}
+
+/// [`convention::convention_quality`] for every grasp of `input`, in parallel.
+pub fn evaluate_convention_batch(
+    input: &BatchInput<'_>,
+    model: &WrenchModel,
+    convention: convention::Convention,
+    simox_ows_min_offset: f64,
+) -> Result<Vec<convention::ConventionQuality>> {
+    validate_model(model)?;
+    let contacts = batch_contacts(input)?;
+    Ok(contacts
+        .par_chunks(input.contacts_per_grasp)
+        .map(|grasp| convention::convention_quality(grasp, convention, model.center, model.torque_radius, model.edges, simox_ows_min_offset))
+        .collect())
 }
