@@ -149,7 +149,9 @@ def fcl1_facets(G: np.ndarray, reg: float) -> tuple[float, int]:
             sol = cvx.solvers.qp(P, cvx.matrix(np.zeros((dim, 1))), cvx.matrix(-np.eye(dim)),
                                  cvx.matrix(np.zeros((dim, 1))), cvx.matrix(np.ones((1, dim))), cvx.matrix(np.ones(1)))
             bad += sol["status"] != "optimal"
-            best = min(best, abs(np.sqrt(sol["primal objective"])))
+            # max(., 0): a facet through the origin can give an objective of -1e-17, whose sqrt
+            # is NaN and would be skipped by the '<' comparison (as it would be in Dex-Net).
+            best = min(best, float(np.sqrt(max(sol["primal objective"], 0.0))))
     return best, bad
 
 
