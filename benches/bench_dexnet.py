@@ -295,7 +295,8 @@ def ensure_venv(venv: Path) -> tuple[bool, str]:
             try:
                 proc = _run([str(py), "-m", "pip", "install", "graspnetAPI"], 300, log)
                 full = proc.returncode == 0
-                why = [l for l in (proc.stdout + proc.stderr).splitlines() if "ERROR" in l][-3:]
+                why = [line.strip()[:160] for line in (proc.stdout + proc.stderr).splitlines()
+                       if "ERROR" in line and "from versions" not in line][-3:]
             except subprocess.TimeoutExpired:
                 full, why = False, ["timed out after 300 s"]
             print("pip install graspnetAPI: " + ("ok" if full else "FAILED: " + " | ".join(why)[-600:]), flush=True)
@@ -395,7 +396,10 @@ def main() -> None:
     import graspy
     from graspy.quality import evaluate, primitive_wrenches
 
-    print(f"machine: {os.cpu_count()} CPUs; graspy {getattr(graspy, '__version__', '?')}, numpy {np.__version__}")
+    core = Path(graspy._core.__file__)
+    built = time.strftime("%Y-%m-%d %H:%M:%S", time.localtime(core.stat().st_mtime))
+    print(f"machine: {os.cpu_count()} CPUs; graspy {getattr(graspy, '__version__', '?')} ({core.name} built {built}), "
+          f"numpy {np.__version__}")
     kw = dict(center=np.zeros(3), torque_radius=RADIUS, mu=MU, cone_edges=EDGES, volume=False)
 
     def with_dexnet_frame(p, n):

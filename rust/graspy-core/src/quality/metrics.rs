@@ -214,27 +214,11 @@ pub fn epsilon_l1(wrenches: &[Wrench]) -> (usize, f64) {
             .max_by(|a, b| dot(a, u).total_cmp(&dot(b, u)))
             .expect("non-empty")
     };
-    // Seed: the support points along the 12 coordinate directions (deduplicated).
-    let mut seeds: Vec<Wrench> = Vec::with_capacity(12);
-    for i in 0..6 {
-        for sign in [1.0, -1.0] {
-            let mut u = [0.0; 6];
-            u[i] = sign;
-            let w = support(&u);
-            if !seeds.contains(&w) {
-                seeds.push(w);
-            }
-        }
-    }
-    // A greedy simplex makes the seed full-dimensional whatever the directions picked.
-    if let Some(simplex) = super::hull::initial_simplex(wrenches, s) {
-        for i in simplex {
-            let w = wrenches[i as usize];
-            if !seeds.contains(&w) {
-                seeds.push(w);
-            }
-        }
-    }
+    // Seed: a greedy full-dimensional simplex; the expansion adds only the points it needs.
+    let Some(simplex) = super::hull::initial_simplex(wrenches, s) else {
+        return (rank, 0.0);
+    };
+    let seeds: Vec<Wrench> = simplex.iter().map(|&i| wrenches[i as usize]).collect();
     (rank, expanding_distance(seeds, support, s))
 }
 
