@@ -27,7 +27,6 @@ graspy's `primitive_wrenches`. graspy is timed in a fresh process with RAYON_NUM
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import subprocess
 import sys

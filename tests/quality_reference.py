@@ -77,3 +77,20 @@ def ows_fit(gws: np.ndarray, ows: np.ndarray) -> float:
         return 0.0
     h = (ows @ n.T).max(axis=0)
     return float(np.min(d[h > 0] / h[h > 0]))
+
+
+def dexnet_tangent(n_in: np.ndarray) -> np.ndarray:
+    """Dex-Net's Contact3D.tangents t1, from its definition: U of the SVD of the 3x1 normal,
+    y flipped for a right-handed frame, then the best of 1000 accumulated angles for the x
+    component (strict '>' from 0)."""
+    u = np.linalg.svd(n_in.reshape(3, 1))[0]
+    x, y = u[:, 1], u[:, 2]
+    if np.cross(x, y) @ n_in < 0:
+        y = -y
+    best, best_theta, theta = 0.0, 0.0, 0.0
+    for _ in range(1000):
+        score = np.cos(theta) * x[0] + np.sin(theta) * y[0]
+        if score > best:
+            best, best_theta = score, theta
+        theta += 2 * np.pi / 1000
+    return np.cos(best_theta) * x + np.sin(best_theta) * y

@@ -61,10 +61,7 @@ def test_dexnet_torque_radius_and_tangents(block) -> None:
     assert out["scoring"]["torque_radius"] == pytest.approx(0.025)
     com = graspy.analyze(block).center_of_mass
     n = np.array(TRIPLE_NORMALS)
-    x = np.array([1.0, 0, 0])
-    # Dex-Net's tangent: the tangent-plane direction with the largest x component (for a normal
-    # along x, its SVD vector, where graspy falls back to its own).
-    tangents = [ref.default_tangent(v) if abs(v @ x) > 1 - 1e-12 else (x - (x @ v) * v) / np.linalg.norm(x - (x @ v) * v) for v in n]
+    tangents = [ref.dexnet_tangent(v) for v in n]
     fc, eps, _ = ref.hull_metrics(ref.wrenches(np.array(TRIPLE), n, 0.5, com, 0.025, tangents=tangents))
     assert fc and out["grasps"][0]["scores"]["epsilon"] == pytest.approx(eps, rel=1e-9)
 
@@ -117,3 +114,15 @@ def test_simox_accepts_a_flat_antipodal_pair(block) -> None:
     s = out["grasps"][0]["scores"]
     assert s["force_closure"] and s["rank"] < 6 and s["epsilon"] == 0.0
     assert not score(block, [{"contacts": PINCH, "normals": [[-1, 0, 0], [1, 0, 0]]}])["grasps"][0]["scores"]["force_closure"]
+
+
+def test_dexnet_tangent_frame_is_reproduced_exactly() -> None:
+    from graspy import _core
+
+    rng = np.random.default_rng(11)
+    n = rng.normal(size=(200, 3))
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    n[:3] = [[1, 0, 0], [-1, 0, 0], [0, 0, 1]]  # the degenerate cases of the x-alignment
+    got = _core.dexnet_tangents(np.ascontiguousarray(n))
+    want = np.array([ref.dexnet_tangent(v) for v in n])
+    np.testing.assert_allclose(got, want, atol=1e-14)

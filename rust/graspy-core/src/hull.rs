@@ -106,7 +106,7 @@ fn akl_toussaint_filter(points: &[Vector]) -> Vec<Vector> {
 }
 
 /// Points used for approximate hulls of large meshes: exact (all points) up to this many.
-pub const HULL_SAMPLE_POINTS: usize = 20_000;
+pub const HULL_SAMPLE_POINTS: usize = 10_000;
 
 /// Convex hull of at most `max_points` of `points`: all of them when there are few enough,
 /// else the extreme points along 13 directions plus an even stride through the rest.
@@ -114,8 +114,8 @@ pub const HULL_SAMPLE_POINTS: usize = 20_000;
 /// Used where a hull only feeds a classification (the shape class's box fill, the support's
 /// non-convexity, box directions), so that analysis stays linear in the mesh size: parry's
 /// quickhull costs O(points x hull vertices), 9 s on a 500,000-vertex scan. The sampled hull
-/// is inside the true one; on a dense surface its volume is low by well under 1 % (0.15 % for
-/// the 1,000,000-triangle benchmark mesh). Mass properties never use it.
+/// is inside the true one; on a dense surface its volume is low by under 1 % (0.5 % for the
+/// 1,000,000-triangle benchmark mesh). Mass properties never use it.
 pub fn convex_hull_sampled(points: &[Vector], max_points: usize) -> Result<Hull, HullFailure> {
     if points.len() <= max_points {
         return convex_hull(points);

@@ -6,7 +6,6 @@
 //! closed, or its convex hull as a documented stand-in when it is open (an open surface encloses
 //! no volume, and integrating it anyway gives a number that depends on where the origin is).
 
-use parry3d_f64::mass_properties::details::tetrahedron_unit_inertia_tensor_wrt_point;
 use parry3d_f64::math::{Matrix, Vector};
 use rayon::prelude::*;
 
@@ -49,52 +48,75 @@ pub struct MassProperties {
     pub source: MassSource,
 }
 
-/// Volume, centre and inertia (density 1) of the solid bounded by an outward triangle surface.
+/// Volume, centre and inertia (density 1, about the centre) of the solid bounded by an outward
+/// triangle surface, in one parallel pass.
+///
+/// Each triangle (a, b, c), taken relative to a reference point o near the surface's centre,
+/// closes a signed tetrahedron (o, a, b, c) of volume V = det[a b c] / 6, first moment
+/// V (a + b + c) / 4 and second moment V / 20 (a a^T + b b^T + c c^T + s s^T), s = a + b + c (the
+/// closed form for a tetrahedron with one vertex at the origin; Tonon, J. Math. Stat. 2004). The
+/// sums give the covariance about o; the inertia is tr(C) I - C, shifted to the centre of mass by
+/// the parallel-axis theorem. One pass of 10 sums replaces parry's two passes of full
+/// per-tetrahedron tensors (`MassProperties::from_trimesh`); the tests check both against
+/// closed forms and trimesh.
 pub fn integrate_solid(vertices: &[Vector], triangles: &[[u32; 3]]) -> (f64, Vector, Matrix) {
-    // A reference point near the surface keeps the tetrahedra well conditioned.
     let reference = vertices.iter().copied().sum::<Vector>() / vertices.len().max(1) as f64;
-    let tet = |t: &[u32; 3]| {
-        let (a, b, c) = (
-            vertices[t[0] as usize],
-            vertices[t[1] as usize],
-            vertices[t[2] as usize],
-        );
-        ((a - reference).dot((b - reference).cross(c - reference)) / 6.0, a, b, c)
+    #[derive(Clone, Copy, Default)]
+    struct Sums {
+        volume: f64,
+        moment: [f64; 3],
+        // xx, yy, zz, xy, xz, yz
+        second: [f64; 6],
+    }
+    let add = |mut acc: Sums, t: &[u32; 3]| {
+        let a = vertices[t[0] as usize] - reference;
+        let b = vertices[t[1] as usize] - reference;
+        let c = vertices[t[2] as usize] - reference;
+        let v = a.dot(b.cross(c)) / 6.0;
+        let s = a + b + c;
+        acc.volume += v;
+        for k in 0..3 {
+            acc.moment[k] += v * s[k] / 4.0;
+        }
+        let w = v / 20.0;
+        let pair = |i: usize, j: usize| a[i] * a[j] + b[i] * b[j] + c[i] * c[j] + s[i] * s[j];
+        acc.second[0] += w * pair(0, 0);
+        acc.second[1] += w * pair(1, 1);
+        acc.second[2] += w * pair(2, 2);
+        acc.second[3] += w * pair(0, 1);
+        acc.second[4] += w * pair(0, 2);
+        acc.second[5] += w * pair(1, 2);
+        acc
     };
     // Fixed-size chunks summed in order: the result does not depend on how rayon splits the
     // work, so analyses are bit-for-bit reproducible on any number of threads.
-    let (volume, moment) = triangles
+    let total = triangles
         .par_chunks(SUM_CHUNK)
-        .map(|chunk| {
-            chunk.iter().fold((0.0, Vector::ZERO), |(v, m), t| {
-                let (dv, a, b, c) = tet(t);
-                (v + dv, m + (reference + a + b + c) * (dv / 4.0))
-            })
-        })
+        .map(|chunk| chunk.iter().fold(Sums::default(), add))
         .collect::<Vec<_>>()
         .into_iter()
-        .fold((0.0, Vector::ZERO), |x, y| (x.0 + y.0, x.1 + y.1));
-    if volume == 0.0 {
+        .fold(Sums::default(), |x, y| Sums {
+            volume: x.volume + y.volume,
+            moment: [x.moment[0] + y.moment[0], x.moment[1] + y.moment[1], x.moment[2] + y.moment[2]],
+            second: std::array::from_fn(|k| x.second[k] + y.second[k]),
+        });
+    if total.volume == 0.0 {
         return (0.0, reference, Matrix::ZERO);
     }
-    let com = moment / volume;
-    let inertia = triangles
-        .par_chunks(SUM_CHUNK)
-        .map(|chunk| {
-            chunk.iter().fold(Matrix::ZERO, |acc, t| {
-                let (a, b, c) = (
-                    vertices[t[0] as usize],
-                    vertices[t[1] as usize],
-                    vertices[t[2] as usize],
-                );
-                let v = (a - com).dot((b - com).cross(c - com)) / 6.0;
-                acc + tetrahedron_unit_inertia_tensor_wrt_point(com, com, a, b, c) * v
-            })
-        })
-        .collect::<Vec<_>>()
-        .into_iter()
-        .fold(Matrix::ZERO, |x, y| x + y);
-    (volume, com, inertia)
+    let v = total.volume;
+    let d = Vector::from_array(total.moment) / v; // centre relative to the reference
+    let [xx, yy, zz, xy, xz, yz] = total.second;
+    // Covariance about the centre: C - V d d^T.
+    let c = |i: usize, j: usize, raw: f64| raw - v * d[i] * d[j];
+    let (cxx, cyy, czz) = (c(0, 0, xx), c(1, 1, yy), c(2, 2, zz));
+    let (cxy, cxz, cyz) = (c(0, 1, xy), c(0, 2, xz), c(1, 2, yz));
+    let trace = cxx + cyy + czz;
+    let inertia = Matrix::from_cols_array(&[
+        trace - cxx, -cxy, -cxz,
+        -cxy, trace - cyy, -cyz,
+        -cxz, -cyz, trace - czz,
+    ]);
+    (v, reference + d, inertia)
 }
 
 /// Mass properties of `mesh` at `density`, with any warnings about how they were obtained.

@@ -666,6 +666,14 @@ fn simox_ows_min_offset(py: Python<'_>, mesh: &PyMesh, center: [f64; 3], largest
     })
 }
 
+/// Dex-Net's tangent t1 for each inward normal (n, 3).
+#[pyfunction]
+fn dexnet_tangents<'py>(py: Python<'py>, normals: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let n = rows3("normals", &normals)?;
+    let flat: Vec<f64> = n.iter().flat_map(|v| graspy_core::quality::convention::dexnet_tangent(*v)).collect();
+    Ok(Array2::from_shape_vec((n.len(), 3), flat).expect("shape").into_pyarray(py))
+}
+
 /// Grasps scored in a peer's convention: dict of rank, force_closure, epsilon, volume, quality.
 #[pyfunction]
 #[pyo3(signature = (points, normals, mu, contacts_per_grasp, center, torque_radius, convention, edges=8, tangents=None, simox_ows_min_offset=f64::NAN))]
@@ -727,6 +735,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(convention_torque_radius, m)?)?;
     m.add_function(wrap_pyfunction!(simox_ows_min_offset, m)?)?;
     m.add_function(wrap_pyfunction!(convention_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(dexnet_tangents, m)?)?;
     m.add_function(wrap_pyfunction!(visual_criteria, m)?)?;
     m.add_function(wrap_pyfunction!(primitive_wrenches, m)?)?;
     Ok(())

@@ -98,17 +98,45 @@ pub fn dexnet_antipodal(a: &Contact, b: &Contact) -> bool {
     angle(a.normal) <= limit && angle(b.normal) <= limit
 }
 
-/// The tangent Dex-Net's `Contact3D.tangents` ends with, in the continuous limit: the tangent
-/// plane's direction with the largest x component (Dex-Net searches 1000 discrete rotations of an
-/// SVD basis vector, so its choice can differ from this by up to pi/1000 rad). When the normal is
-/// parallel to x every direction scores 0 and Dex-Net keeps its SVD vector; graspy then uses its
-/// own default tangent.
+/// Dex-Net's `Contact3D.tangents` t1 for an inward normal n: the tangent plane's basis from the
+/// SVD of n as a 3x1 matrix (LAPACK factors it by one Householder reflection H = I - tau v v^T,
+/// so U's last two columns are H's), the second vector flipped to make (t1, t2, n) right-handed,
+/// then t1 rotated in that plane to the best of 1000 angles theta_i (accumulated by repeated
+/// addition of 2 pi / 1000, as Dex-Net's loop does) for its x component, strict '>' from 0, so
+/// theta = 0 when no candidate has a positive x component.
 pub fn dexnet_tangent(inward: V3) -> V3 {
-    let x = [1.0, 0.0, 0.0];
-    let d = dot3(x, inward);
-    normalize3([x[0] - d * inward[0], x[1] - d * inward[1], x[2] - d * inward[2]])
-        .filter(|_| d.abs() < 1.0 - 1e-12)
-        .unwrap_or_else(|| super::contact::default_tangent(inward))
+    let (x, y) = householder_tangent_basis(inward);
+    let y = if dot3(cross3(x, y), inward) < 0.0 { [-y[0], -y[1], -y[2]] } else { y };
+    let (mut theta, step) = (0.0f64, 2.0 * std::f64::consts::PI / 1000.0);
+    let (mut best, mut best_theta) = (0.0f64, 0.0f64);
+    for _ in 0..1000 {
+        let score = theta.cos() * x[0] + theta.sin() * y[0];
+        if score > best {
+            best = score;
+            best_theta = theta;
+        }
+        theta += step;
+    }
+    let (s, c) = best_theta.sin_cos();
+    [c * x[0] + s * y[0], c * x[1] + s * y[1], c * x[2] + s * y[2]]
+}
+
+/// Columns 2 and 3 of the Householder reflection LAPACK's `dgeqrf`/`dlarfg` builds for the
+/// column n: beta = -sign(n_0) |n|, v = (1, n_1, n_2) / (n_0 - beta), tau = (beta - n_0) / beta,
+/// H = I - tau v v^T.
+fn householder_tangent_basis(n: V3) -> (V3, V3) {
+    let norm = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+    let beta = if n[0] >= 0.0 { -norm } else { norm };
+    let v = [1.0, n[1] / (n[0] - beta), n[2] / (n[0] - beta)];
+    let tau = (beta - n[0]) / beta;
+    let column = |j: usize| -> V3 {
+        let mut c = [0.0; 3];
+        for (i, ci) in c.iter_mut().enumerate() {
+            *ci = if i == j { 1.0 } else { 0.0 } - tau * v[i] * v[j];
+        }
+        c
+    };
+    (column(1), column(2))
 }
 
 /// Dex-Net's default torque radius when `torque_scaling` is not configured: lambda =
