@@ -387,12 +387,15 @@ fn resolve_duplicates(
         k.sort_unstable();
         k
     };
+    // Two faces sharing an edge are duplicates exactly when their third vertices agree; the
+    // vertex sums compare that without sorting.
+    let sum = |f: u32| faces[f as usize].iter().map(|&v| v as u64).sum::<u64>();
     let mut groups: HashMap<[u32; 3], Vec<u32>> = HashMap::new();
     edges.for_each_run(|run| {
         for i in 0..run.len() {
             for j in i + 1..run.len() {
                 let (f, g) = (run[i].face, run[j].face);
-                if sorted(f) == sorted(g) {
+                if sum(f) == sum(g) && sorted(f) == sorted(g) {
                     let group = groups.entry(sorted(f)).or_default();
                     for h in [f, g] {
                         if !group.contains(&h) {
