@@ -99,8 +99,9 @@ def test_linf_epsilon_matches_the_explicit_minkowski_sum(contacts: int) -> None:
         w = ref.wrenches(p[i], n[i], 0.5, np.zeros(3), 0.05, k=k, torsion=0.002 if contacts == 2 else 0.0)
         per_contact = np.split(w, contacts)
         assert got.epsilon_linf[i] == pytest.approx(ref.epsilon_linf(per_contact), rel=1e-9)
-        # The max-magnitude space contains the sum-magnitude one.
-        assert got.epsilon_linf[i] >= got.epsilon[i] - 1e-12
+        # W_1 is inside W_inf, which is inside C W_1 (a sum of C points of conv({0} u W) over C
+        # is in conv({0} u W) = W_1 under force closure): eps_1 <= eps_inf <= C eps_1.
+        assert got.epsilon[i] - 1e-12 <= got.epsilon_linf[i] <= contacts * got.epsilon[i] + 1e-12
         checked += 1
     assert checked >= 3
 

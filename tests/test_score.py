@@ -135,3 +135,24 @@ def test_bad_grasps_files(tmp_path: Path, name: str, text: str, expected: str) -
 def test_missing_grasps_file() -> None:
     result = run_cli("score", "nope.json", "--object", str(BLOCK))
     assert result.code == 2 and "nope.json: cannot read file: no such file" in result.stderr
+
+
+def test_graspnet_arrays_are_scored_as_they_are(tmp_path: Path) -> None:
+    # Two GraspNet rows on the cube: closing along y at mid-height, 6 cm open; one far away.
+    rows = []
+    for x in (0.0, 0.5):
+        r = np.array([[0, 0, 1], [0, 1, 0], [-1, 0, 0]], float)  # approach -z (from above), close along y
+        rows.append([0.9, 0.06, 0.02, 0.02, *r.reshape(9), x, 0.0, 0.025, 3])
+    path = tmp_path / "grasps.npy"
+    np.save(path, np.array(rows))
+    result = run_cli("score", str(path), "--object", str(BLOCK), "--json", "--torsion", "0.005")
+    assert result.code == 0, result.stderr
+    g = json.loads(result.stdout)["grasps"]
+    np.testing.assert_allclose(g[0]["contacts"], [[0, 0.025, 0.025], [0, -0.025, 0.025]], atol=1e-12)
+    assert g[0]["graspnet"] == {"score": 0.9, "height": 0.02, "depth": 0.02, "object_id": 3}
+    assert g[0]["scores"]["force_closure"]  # soft fingers resist the torsion two hard points cannot
+    assert g[1]["scores"]["contacts_found"] is False
+    bad = tmp_path / "bad.npy"
+    np.save(bad, np.zeros((2, 5)))
+    failed = run_cli("score", str(bad), "--object", str(BLOCK))
+    assert failed.code == 2 and "(N, 17)" in failed.stderr and failed.stderr.count("\n") == 1

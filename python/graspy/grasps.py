@@ -137,9 +137,54 @@ def parse_grasps(text: str, source: str, base_dir: Path | None = None) -> GraspS
     return GraspSet(document=data, source=source, base_dir=base, format=fmt)
 
 
+#: Columns of a GraspNet grasp row (graspnetAPI ``GraspGroup``, ``GRASP_ARRAY_LEN = 17``).
+GRASPNET_COLUMNS = 17
+
+
+def grasps_from_graspnet(rows: Any, source: str) -> list[dict[str, Any]]:
+    """GraspNet's (N, 17) grasp array as grasps: ``[score, width, height, depth, R (9, row-major),
+    t (3), object_id]``. GraspNet's gripper frame is graspy's (x approach, y closing, origin
+    between the fingers), so R and t give ``pose`` directly; the other columns are kept under
+    ``graspnet``."""
+    import numpy as np
+
+    a = np.asarray(rows, dtype=float)
+    if a.ndim != 2 or a.shape[1] != GRASPNET_COLUMNS:
+        raise GraspsFileError(f"{source}: a GraspNet grasp array must be (N, {GRASPNET_COLUMNS}), got {a.shape}")
+    if not np.isfinite(a).all():
+        raise GraspsFileError(f"{source}: the grasp array holds NaN or infinite values")
+    grasps = []
+    for row in a:
+        pose = np.eye(4)
+        pose[:3, :3] = row[4:13].reshape(3, 3)
+        pose[:3, 3] = row[13:16]
+        grasps.append(
+            {
+                "pose": pose.tolist(),
+                "width": float(row[1]),
+                "graspnet": {"score": float(row[0]), "height": float(row[2]), "depth": float(row[3]), "object_id": int(row[16])},
+            }
+        )
+    return grasps
+
+
 def read_grasps(path: str | os.PathLike[str]) -> GraspSet:
-    """Reads a grasps file (``-`` for standard input)."""
+    """Reads a grasps file (``-`` for standard input): a graspy JSON document or JSON Lines, or a
+    GraspNet ``.npy`` grasp array."""
     name = os.fspath(path)
+    if name.lower().endswith(".npy"):
+        import numpy as np
+
+        try:
+            rows = np.load(name, allow_pickle=False)
+        except FileNotFoundError:
+            raise GraspsFileError(f"{name}: cannot read file: no such file") from None
+        except (OSError, ValueError) as error:
+            raise GraspsFileError(f"{name}: not a valid .npy grasp array: {error}") from None
+        document = {"grasps": grasps_from_graspnet(rows, name)}
+        grasp_set = parse_grasps(json.dumps(document), name, base_dir=Path(name).resolve().parent)
+        grasp_set.format = "graspnet"
+        return grasp_set
     if name == "-":
         import sys
 
