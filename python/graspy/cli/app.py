@@ -241,9 +241,10 @@ def score(
 ) -> int:
     """Force closure, epsilon, volume and seed 000 criteria of every grasp in GRASPS.
 
-    GRASPS is a grasps file (JSON document or JSON Lines; '-' reads standard input). A grasp
-    needs 'contacts' (m, object frame) or a gripper 'pose' (4x4 T_object_gripper, closed against
-    the mesh); normals, tangents and mu are optional. Other keys pass through unchanged.
+    GRASPS is a grasps file (JSON document or JSON Lines; '-' reads standard input) or a
+    GraspNet .npy grasp array. A grasp needs 'contacts' (m, object frame) or a gripper 'pose'
+    (4x4 T_object_gripper, closed against the mesh); normals, tangents and mu are optional.
+    Other keys pass through unchanged (docs/grasps.md).
 
     \b
     Examples:
