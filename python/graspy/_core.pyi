@@ -120,3 +120,17 @@ def convention_batch(
     simox_ows_min_offset: float = ...,
 ) -> dict[str, npt.NDArray[Any]]: ...
 def dexnet_tangents(normals: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
+def plan_json(
+    mesh: Mesh,
+    hand_json: str,
+    analysis_options_json: str,
+    samples: int = 2000,
+    rotations: int = 4,
+    mu: float = 0.5,
+    cone_edges: int = 8,
+    torsion: float = 0.0,
+    seed: int = 0,
+    top: int = 20,
+    torque_radius: float | None = None,
+    weights_json: str | None = None,
+) -> str: ...

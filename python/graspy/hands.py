@@ -44,6 +44,7 @@ class Hand:
     flat_height_min: float
     flat_height_max: float
     safety_margin: float
+    contact_torsion: float = 0.0
     palm: Palm | None = None
     _json: str = field(default="", repr=False, compare=False)
 

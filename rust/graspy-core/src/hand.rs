@@ -62,6 +62,10 @@ pub struct Hand {
     /// Seed 000 section 6.2.4.1: margin added to the object's size for the via-posture.
     #[serde(default = "default_safety_margin")]
     pub safety_margin: f64,
+    /// Soft-finger torsion gamma of the pads, m (largest torsional moment per unit normal
+    /// force; 0 for hard point contacts). `plan` scores with it.
+    #[serde(default)]
+    pub contact_torsion: f64,
     #[serde(default)]
     pub palm: Option<Palm>,
 }
@@ -130,6 +134,7 @@ impl Hand {
             ("inter_finger_distance", self.inter_finger_distance),
             ("flat_height_min", self.flat_height_min),
             ("safety_margin", self.safety_margin),
+            ("contact_torsion", self.contact_torsion),
         ];
         for (key, value) in non_negative {
             if !(value.is_finite() && value >= 0.0) {

@@ -14,6 +14,7 @@ pub mod hand;
 pub mod hull;
 pub mod mass;
 pub mod mesh;
+pub mod plan;
 pub mod principal;
 pub mod quality;
 pub mod support;

@@ -13,7 +13,8 @@ use parry3d_f64::shape::TriMesh;
 
 use crate::error::{Error, Result};
 pub use clean::TopologyReport;
-pub use parry3d_f64::math::Vector;
+pub use parry3d_f64::math::{Matrix, Vector};
+pub use parry3d_f64::glamx::DQuat as Quat;
 pub use io::MeshFormat;
 
 /// A largest extent above this many units, loaded without explicit units, is probably not metres.

@@ -61,27 +61,25 @@ impl Mesh {
     /// `max_distance`; None for a miss, or when the first surface met is a back face (the ray
     /// starts inside the object).
     pub fn cast_rays(&self, rays: &[([f64; 3], [f64; 3])], max_distance: f64) -> Vec<Option<SurfacePoint>> {
-        let Some(trimesh) = self.trimesh() else {
-            return vec![None; rays.len()];
-        };
-        let n_triangles = self.triangles().len() as u32;
-        rays.par_iter()
-            .map(|(origin, dir)| {
-                let ray = Ray::new(Vector::from_array(*origin), Vector::from_array(*dir));
-                let hit = trimesh.cast_local_ray_and_get_normal(&ray, max_distance, false)?;
-                // parry reports the triangle in `subshape` and, in `feature`, which side was hit:
-                // Face(0) is the side its counter-clockwise normal faces, i.e. outside.
-                let triangle = hit.subshape;
-                if hit.feature != FeatureId::Face(0) || triangle >= n_triangles {
-                    return None;
-                }
-                Some(SurfacePoint {
-                    point: ray.point_at(hit.time_of_impact).to_array(),
-                    inward_normal: self.inward_normal(triangle),
-                    triangle,
-                    distance: hit.time_of_impact,
-                })
-            })
-            .collect()
+        rays.par_iter().map(|(origin, dir)| self.cast_ray(*origin, *dir, max_distance)).collect()
+    }
+
+    /// One ray of [`Mesh::cast_rays`].
+    pub fn cast_ray(&self, origin: [f64; 3], dir: [f64; 3], max_distance: f64) -> Option<SurfacePoint> {
+        let trimesh = self.trimesh()?;
+        let ray = Ray::new(Vector::from_array(origin), Vector::from_array(dir));
+        let hit = trimesh.cast_local_ray_and_get_normal(&ray, max_distance, false)?;
+        // parry reports the triangle in `subshape` and, in `feature`, which side was hit:
+        // Face(0) is the side its counter-clockwise normal faces, i.e. outside.
+        let triangle = hit.subshape;
+        if hit.feature != FeatureId::Face(0) || triangle >= self.triangles().len() as u32 {
+            return None;
+        }
+        Some(SurfacePoint {
+            point: ray.point_at(hit.time_of_impact).to_array(),
+            inward_normal: self.inward_normal(triangle),
+            triangle,
+            distance: hit.time_of_impact,
+        })
     }
 }

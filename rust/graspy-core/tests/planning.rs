@@ -1,0 +1,156 @@
+//! The planner's geometry against closed forms on boxes: swept fingers stop at the gap, the
+//! open hand's boxes sit where the hand file puts them, and planned grasps on a block touch it.
+
+mod common;
+
+use common::*;
+use graspy_core::analyze::{analyze, AnalyzeOptions};
+use graspy_core::hand::Hand;
+use graspy_core::mesh::{LoadOptions, Mesh, Vector};
+use graspy_core::plan::antipodal::pose_from_axes;
+use graspy_core::plan::geometry::{box_depth_below, finger_placements, hand_boxes_at, sweep_box, HandBox};
+use graspy_core::plan::{plan, PlanOptions, Weights};
+
+fn mesh_from(vertices: &[[f64; 3]], triangles: &[[usize; 3]]) -> Mesh {
+    Mesh::from_arrays(
+        "test",
+        vertices.iter().map(|p| Vector::from_array(*p)).collect(),
+        triangles.iter().map(|t| [t[0] as u32, t[1] as u32, t[2] as u32]).collect(),
+        &LoadOptions::default(),
+    )
+    .unwrap()
+}
+
+/// A box of the given size centred on x = y = 0, resting on z = 0.
+fn block(sx: f64, sy: f64, sz: f64) -> Mesh {
+    let v: Vec<[f64; 3]> = box_vertices(sx, sy, sz).iter().map(|p| [p[0] - sx / 2.0, p[1] - sy / 2.0, p[2]]).collect();
+    mesh_from(&v, &box_triangles())
+}
+
+fn options(seed: u64) -> PlanOptions {
+    PlanOptions {
+        samples: 300,
+        rotations: 4,
+        mu: 0.5,
+        cone_edges: 8,
+        // Two point contacts never resist a torque about the line through them: soft pads.
+        torsion: 0.003,
+        seed,
+        weights: Weights::default(),
+        top: 0,
+        torque_radius: 0.05,
+    }
+}
+
+#[test]
+fn a_swept_pad_stops_at_the_gap() {
+    let mesh = block(0.04, 0.04, 0.04);
+    // Gripper at the block's centre, approach -z, closing along y: a 1 cm cube pad 5 cm to the
+    // +y side moving toward -y meets the face y = 0.02 after 5 - 0.5 - 2 = 2.5 cm.
+    let pose = pose_from_axes([0.0, 0.0, 0.02], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]);
+    let pad = HandBox { center: [0.0, 0.05, 0.0], half_extents: [0.005, 0.005, 0.005], roll: 0.0 };
+    let hit = sweep_box(&mesh, &pose, &pad, [0.0, -1.0, 0.0], 0.1).expect("hits");
+    assert!((hit.distance - 0.025).abs() < 1e-9, "{}", hit.distance);
+    assert!((hit.point[1] - 0.02).abs() < 1e-9);
+    assert!((hit.inward_normal[1] + 1.0).abs() < 1e-9, "{:?}", hit.inward_normal);
+    // Too short a sweep, or away from the block: no contact.
+    assert!(sweep_box(&mesh, &pose, &pad, [0.0, -1.0, 0.0], 0.02).is_none());
+    assert!(sweep_box(&mesh, &pose, &pad, [0.0, 1.0, 0.0], 0.1).is_none());
+}
+
+#[test]
+fn finger_boxes_follow_the_hand_file() {
+    let hand = Hand::preset("generic").unwrap();
+    let placements = finger_placements(&hand, 0.06, 0.0);
+    let boxes = hand_boxes_at(&hand, &placements, &[0.01, 0.02]);
+    // Finger 1 starts at y = +0.03 and moved 1 cm toward -y: inner face at 0.02, the box behind.
+    let f1 = boxes[0];
+    assert!((f1.center[1] - (0.02 + hand.finger_thickness / 2.0)).abs() < 1e-12);
+    let f2 = boxes[1];
+    assert!((f2.center[1] - (-0.01 - hand.finger_thickness / 2.0)).abs() < 1e-12);
+    // The pad reaches half a pad past the origin along the approach.
+    assert!((f1.center[0] + f1.half_extents[0] - hand.finger_width / 2.0).abs() < 1e-12);
+    // The palm sits behind the fingers.
+    let palm = boxes[2];
+    assert!((palm.center[0] + palm.half_extents[0] - (-hand.finger_length + hand.finger_width / 2.0)).abs() < 1e-12);
+}
+
+#[test]
+fn a_tripod_spread_turns_the_fingers_about_the_approach() {
+    let hand = Hand::preset("barrett").unwrap();
+    let spread = 0.6;
+    let p = finger_placements(&hand, 0.1, spread);
+    // The thumb keeps its line; the two fingers' closing directions are spread apart by theta.
+    assert_eq!(p[0].direction, [0.0, 1.0, 0.0]);
+    let cos = p[1].direction.iter().zip(p[2].direction).map(|(a, b)| a * b).sum::<f64>();
+    assert!((cos - spread.cos()).abs() < 1e-12);
+    // Rotation about the origin keeps each finger's distance from the approach axis.
+    for (k, f) in p.iter().enumerate() {
+        let r = f.origin[1].hypot(f.origin[2]);
+        let unspread = finger_placements(&hand, 0.1, 0.0)[k].origin;
+        assert!((r - unspread[1].hypot(unspread[2])).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn depth_below_the_support_is_the_lowest_corner() {
+    let pose = pose_from_axes([0.0, 0.0, 0.004], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]);
+    let b = HandBox { center: [0.0, 0.0, 0.0], half_extents: [0.01, 0.005, 0.005], roll: 0.0 };
+    // Along the approach (down) the box reaches 1 cm below its centre at z = 4 mm: 6 mm deep.
+    assert!((box_depth_below(&pose, &b, [0.0, 0.0, 1.0], 0.0) - 0.006).abs() < 1e-12);
+    assert_eq!(box_depth_below(&pose, &b, [0.0, 0.0, 1.0], -0.01), 0.0);
+}
+
+#[test]
+fn planned_grasps_on_a_block_touch_it_and_fit_the_hand() {
+    let mesh = block(0.05, 0.05, 0.05);
+    let hand = Hand::preset("generic").unwrap();
+    let a = analyze(&mesh, None, &AnalyzeOptions::new(hand.clone())).unwrap();
+    let (grasps, stats) = plan(&mesh, &a, &hand, &options(3));
+    assert!(stats.feasible > 10, "{stats:?}");
+    assert_eq!(stats.feasible, grasps.len());
+    let mut force_closure = 0;
+    for g in &grasps {
+        assert!(g.width <= hand.max_opening + 1e-9);
+        for c in &g.contacts {
+            // On the surface of the block: one coordinate at a face.
+            let on_face = (c.point[0].abs() - 0.025).abs() < 1e-9 || (c.point[1].abs() - 0.025).abs() < 1e-9 || c.point[2].abs() < 1e-9 || (c.point[2] - 0.05).abs() < 1e-9;
+            assert!(on_face, "{:?}", c.point);
+            assert!(c.point[0].abs() <= 0.025 + 1e-9 && c.point[1].abs() <= 0.025 + 1e-9);
+        }
+        // Nothing comes from under the table.
+        assert!(g.candidate.pose[2][0] <= 0.05 + 1e-12);
+        force_closure += usize::from(g.scores.force_closure);
+    }
+    // A 5 cm cube in a 10 cm jaw: opposite faces, pads flat on them, many in force closure.
+    assert!(force_closure > 5, "{force_closure}");
+    let best = &grasps[0];
+    assert!(best.scores.force_closure);
+    assert!((best.width - 0.05).abs() < 1e-9, "{}", best.width);
+    // Ranked best first.
+    assert!(grasps.windows(2).all(|w| w[0].scores.score >= w[1].scores.score));
+}
+
+#[test]
+fn planning_is_deterministic_for_a_seed() {
+    let mesh = block(0.06, 0.04, 0.03);
+    let hand = Hand::preset("generic").unwrap();
+    let a = analyze(&mesh, None, &AnalyzeOptions::new(hand.clone())).unwrap();
+    let key = |seed| -> Vec<([[f64; 4]; 4], f64)> { plan(&mesh, &a, &hand, &options(seed)).0.iter().map(|g| (g.candidate.pose, g.scores.score)).collect() };
+    assert_eq!(key(7), key(7));
+    assert_ne!(key(7), key(8));
+}
+
+#[test]
+fn a_box_wider_than_the_stroke_is_only_taken_across_its_narrow_sides() {
+    // 12 x 4 x 4 cm in a 10 cm jaw: never across the 12 cm length.
+    let mesh = block(0.12, 0.04, 0.04);
+    let hand = Hand::preset("generic").unwrap();
+    let a = analyze(&mesh, None, &AnalyzeOptions::new(hand.clone())).unwrap();
+    let (grasps, _) = plan(&mesh, &a, &hand, &options(1));
+    assert!(!grasps.is_empty());
+    for g in &grasps {
+        let y = [g.candidate.pose[0][1], g.candidate.pose[1][1], g.candidate.pose[2][1]];
+        assert!(y[0].abs() < 0.9, "closing along the length: {y:?}");
+    }
+}
