@@ -1,5 +1,6 @@
 # Type stubs for the compiled extension graspy._core (rust/graspy-py). Checked against the
 # compiled module by tests/test_stubs.py (mypy.stubtest).
+from collections.abc import Callable
 from typing import Any, final
 
 import numpy as np
@@ -133,4 +134,5 @@ def plan_json(
     top: int = 20,
     torque_radius: float | None = None,
     weights_json: str | None = None,
+    progress: Callable[[int, int], object] | None = None,
 ) -> str: ...

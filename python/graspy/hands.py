@@ -46,6 +46,8 @@ class Hand:
     safety_margin: float
     contact_torsion: float = 0.0
     palm: Palm | None = None
+    #: ``plan``'s ranking weights from the hand file (the rest keep their defaults).
+    weights: dict[str, float] | None = None
     _json: str = field(default="", repr=False, compare=False)
 
     @classmethod

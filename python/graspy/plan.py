@@ -14,6 +14,7 @@ from __future__ import annotations
 import json
 import os
 from dataclasses import asdict, dataclass, field
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -25,7 +26,8 @@ from graspy.hands import Hand, load_hand
 from graspy.mesh import Mesh
 from graspy.quality import DEFAULT_CONE_EDGES, DEFAULT_MU
 
-#: Ranking weights (docs/plan.md); override any with ``weights={"epsilon": 2.0, ...}``.
+#: Ranking weights (docs/plan.md). A hand file's ``[weights]`` table overrides them, and
+#: ``PlanOptions.weights`` (``--weights``) overrides both.
 DEFAULT_WEIGHTS = {"force_closure": 1.0, "epsilon": 4.0, "com_distance": 1.0, "margin": 0.5, "concavity": 0.2, "balance": 0.5}
 
 
@@ -43,6 +45,7 @@ class PlanOptions:
     #: Grasps kept, best first (0: all feasible).
     top: int = 20
     torque_radius: float | None = None
+    #: Overrides of the ranking weights, by name.
     weights: dict[str, float] = field(default_factory=dict)
     #: analyze's options that shape the rules: support_normal, top_reachable, deformable, ...
     analysis: dict[str, Any] = field(default_factory=dict)
@@ -65,15 +68,24 @@ def parse_weights(text: str) -> dict[str, float]:
     return out
 
 
-def plan(mesh: Mesh, *, hand: Hand | str | None = None, options: PlanOptions | None = None) -> dict[str, Any]:
-    """Plans grasps on `mesh` and returns a grasps document (schema graspy.grasps v1)."""
+def plan(
+    mesh: Mesh,
+    *,
+    hand: Hand | str | None = None,
+    options: PlanOptions | None = None,
+    progress: Callable[[int, int], object] | None = None,
+) -> dict[str, Any]:
+    """Plans grasps on `mesh` and returns a grasps document (schema graspy.grasps v1).
+
+    `progress(done, total)` is called about every 0.1 s while candidates are evaluated (total
+    is 0 until they exist); an exception it raises (or Ctrl-C) stops the run and propagates.
+    """
     options = options or PlanOptions()
     hand = hand if isinstance(hand, Hand) else load_hand(hand)
     if options.samples < 1 or options.rotations < 1:
         raise InputError("the number of samples and of rotations must be at least 1")
     if options.top < 0:
         raise InputError("--top must be >= 0")
-    weights = {**DEFAULT_WEIGHTS, **options.weights}
     torsion = hand.contact_torsion if options.torsion is None else options.torsion
     text = _core.plan_json(
         mesh._core,
@@ -87,7 +99,8 @@ def plan(mesh: Mesh, *, hand: Hand | str | None = None, options: PlanOptions | N
         int(options.seed),
         int(options.top),
         None if options.torque_radius is None else float(options.torque_radius),
-        json.dumps(weights),
+        json.dumps(options.weights),
+        progress,
     )
     result = json.loads(text)
     obj: dict[str, Any] = {
@@ -110,6 +123,6 @@ def plan(mesh: Mesh, *, hand: Hand | str | None = None, options: PlanOptions | N
                  "torque_radius": result["torque_radius"], "center": result["center_of_mass"], "convention": "graspy"},
         planning={"graspy_version": __version__, "seed": options.seed, "samples": options.samples,
                   "rotations": options.rotations, "top": options.top,
-                  "weights": weights, "stats": result["stats"], "options": {k: v for k, v in asdict(options).items() if k not in ("weights", "analysis")},
+                  "weights": result["weights"], "stats": result["stats"], "options": {k: v for k, v in asdict(options).items() if k not in ("weights", "analysis")},
                   "analysis_options": options.analysis},
     )

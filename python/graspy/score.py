@@ -50,6 +50,21 @@ class ScoreOptions:
     convention: str = "graspy"
 
 
+def document_defaults(grasp_set: GraspSet) -> dict[str, Any]:
+    """The friction model a grasps document was scored or planned with (its ``scoring``
+    block): ``mu``, ``cone_edges`` and ``torsion``, for the options a user did not set, so that
+    ``graspy plan --json | graspy score -`` scores as the planner did."""
+    scoring = grasp_set.document.get("scoring")
+    if not isinstance(scoring, dict):
+        return {}
+    out: dict[str, Any] = {}
+    for key, kind in (("mu", float), ("cone_edges", int), ("torsion", float)):
+        value = scoring.get(key)
+        if isinstance(value, (int, float)) and not isinstance(value, bool) and np.isfinite(value):
+            out[key] = kind(value)
+    return out
+
+
 def _frame(grasp_set: GraspSet, mesh: Mesh | None, options: ScoreOptions) -> tuple[np.ndarray, float, Analysis | None]:
     obj = grasp_set.document.get("object", {})
     analysis = analyze(mesh) if mesh is not None else None

@@ -9,7 +9,7 @@ import click
 from graspy import __version__
 from graspy.analysis import DEFAULT_DENSITY, Analysis, analyze
 from graspy.cli import tables
-from graspy.cli.output import dumps, emit_json, emit_text, stderr_console, stdout_console
+from graspy.cli.output import dumps, emit_json, emit_text, stderr_console, stdout_console, write_npy_atomic
 from graspy.errors import InputError
 from graspy.exit_codes import ExitCode, describe
 from graspy.hands import DEFAULT_HAND, hand_presets, load_hand
@@ -73,6 +73,32 @@ def quiet_option(f: Any) -> Any:
     )(f)
 
 
+def analysis_options(f: Any) -> Any:
+    """The mesh, hand and support options that analyze and plan share."""
+    options = [
+        click.option("--units", type=click.Choice(["m", "cm", "mm"]), default=None,
+                     help="Units of the mesh file [default: m, with a warning if it looks like mm or cm]."),
+        click.option("--density", type=float, default=DEFAULT_DENSITY, show_default=True, help="Density, kg/m^3."),
+        click.option("--hand", "hand_spec", default=DEFAULT_HAND, show_default=True, metavar="NAME|FILE",
+                     help="Hand preset (see 'graspy hands') or a .toml/.json hand file."),
+        click.option("--hand-size", type=float, default=None, metavar="M",
+                     help="Seed 000's comfortable hand opening H, m [default: the hand's, 0.15]."),
+        click.option("--hand-spread", type=float, default=None, metavar="M",
+                     help="Seed 004's hand spread s_hand, m [default: the hand's max opening]."),
+        click.option("--sos-ks", type=float, default=1.0, show_default=True,
+                     help="Exponent k_s of the SOS symmetry term (2 for seed 000's neural fit)."),
+        click.option("--support-normal", default="0,0,1", show_default=True, metavar="X,Y,Z",
+                     help="Normal of the support plane; the object rests on its lowest point."),
+        click.option("--top-reachable/--not-top-reachable", default=True, show_default=True,
+                     help="Whether the hand can reach the object from above (seed 004 section 4.1.3)."),
+        click.option("--deformable", is_flag=True, help="The object is deformable (seed 004 section 4.1.5)."),
+        click.option("--deformation-allowed", is_flag=True, help="The task allows deforming the object."),
+    ]
+    for option in reversed(options):
+        f = option(f)
+    return f
+
+
 @click.group(
     context_settings=CONTEXT_SETTINGS,
     epilog=describe(),
@@ -87,6 +113,7 @@ def app(ctx: click.Context, quiet: int) -> None:
     Examples:
       graspy analyze objects/cup.obj
       graspy analyze scan.stl --units mm --json > scan.json
+      graspy plan objects/cup.obj --json | graspy score - --jsonl
       graspy hands
     """
     ctx.ensure_object(dict)
@@ -95,23 +122,7 @@ def app(ctx: click.Context, quiet: int) -> None:
 
 @app.command(context_settings=CONTEXT_SETTINGS, epilog=describe())
 @click.argument("mesh", metavar="MESH")
-@click.option("--units", type=click.Choice(["m", "cm", "mm"]), default=None,
-              help="Units of the mesh file [default: m, with a warning if it looks like mm or cm].")
-@click.option("--density", type=float, default=DEFAULT_DENSITY, show_default=True, help="Density, kg/m^3.")
-@click.option("--hand", "hand_spec", default=DEFAULT_HAND, show_default=True, metavar="NAME|FILE",
-              help="Hand preset (see 'graspy hands') or a .toml/.json hand file.")
-@click.option("--hand-size", type=float, default=None, metavar="M",
-              help="Seed 000's comfortable hand opening H, m [default: the hand's, 0.15].")
-@click.option("--hand-spread", type=float, default=None, metavar="M",
-              help="Seed 004's hand spread s_hand, m [default: the hand's max opening].")
-@click.option("--sos-ks", type=float, default=1.0, show_default=True,
-              help="Exponent k_s of the SOS symmetry term (2 for seed 000's neural fit).")
-@click.option("--support-normal", default="0,0,1", show_default=True, metavar="X,Y,Z",
-              help="Normal of the support plane; the object rests on its lowest point.")
-@click.option("--top-reachable/--not-top-reachable", default=True, show_default=True,
-              help="Whether the hand can reach the object from above (seed 004 section 4.1.3).")
-@click.option("--deformable", is_flag=True, help="The object is deformable (seed 004 section 4.1.5).")
-@click.option("--deformation-allowed", is_flag=True, help="The task allows deforming the object.")
+@analysis_options
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object (schema graspy.analysis v1).")
 @click.option("-o", "--output", default=None, metavar="FILE",
               help="Write the JSON record to FILE (atomically) instead of stdout.")
@@ -176,11 +187,13 @@ analyze_command.name = "analyze"
 @click.option("--object", "object_path", default=None, metavar="MESH",
               help="The object's mesh [default: object.mesh in the grasps file].")
 @click.option("--units", type=click.Choice(["m", "cm", "mm"]), default=None, help="Units of the mesh file.")
-@click.option("--mu", type=float, default=DEFAULT_MU, show_default=True,
-              help="Friction coefficient (a grasp's own 'mu' wins).")
-@click.option("--cone-edges", type=int, default=DEFAULT_CONE_EDGES, show_default=True, help="Edges k of the friction pyramid.")
-@click.option("--torsion", type=float, default=0.0, show_default=True, metavar="M",
-              help="Soft-finger torsion: largest torsional moment per unit normal force, m (0: hard contacts).")
+@click.option("--mu", type=float, default=None,
+              help=f"Friction coefficient (a grasp's own 'mu' wins) [default: the file's scoring.mu, else {DEFAULT_MU}].")
+@click.option("--cone-edges", type=int, default=None,
+              help=f"Edges k of the friction pyramid [default: the file's scoring.cone_edges, else {DEFAULT_CONE_EDGES}].")
+@click.option("--torsion", type=float, default=None, metavar="M",
+              help="Soft-finger torsion: largest torsional moment per unit normal force, m (0: hard contacts) "
+                   "[default: the file's scoring.torsion, else 0].")
 @click.option("--torque-radius", type=float, default=None, metavar="M",
               help="Torque radius r [default: largest distance from the centre of mass to a vertex].")
 @click.option("--linf", is_flag=True, help="Also compute the L-infinity (max-magnitude) epsilon.")
@@ -215,9 +228,9 @@ def score(
     grasps_file: str,
     object_path: str | None,
     units: Any,
-    mu: float,
-    cone_edges: int,
-    torsion: float,
+    mu: float | None,
+    cone_edges: int | None,
+    torsion: float | None,
     torque_radius: float | None,
     linf: bool,
     no_volume: bool,
@@ -254,12 +267,16 @@ def score(
     """
     from graspy.grasps import read_grasps
     from graspy.robustness import RobustnessOptions
-    from graspy.score import ScoreOptions, score_grasps
+    from graspy.score import ScoreOptions, document_defaults, score_grasps
 
     quiet = max(quiet, ctx.obj["quiet"] if ctx.obj else 0)
     if as_json and as_jsonl:
         raise click.UsageError("choose one of --json and --jsonl")
     grasp_set = read_grasps(grasps_file)
+    planned = document_defaults(grasp_set)
+    mu = planned.get("mu", DEFAULT_MU) if mu is None else mu
+    cone_edges = planned.get("cone_edges", DEFAULT_CONE_EDGES) if cone_edges is None else cone_edges
+    torsion = planned.get("torsion", 0.0) if torsion is None else torsion
     mesh = None
     mesh_source = object_path
     if object_path is None and grasp_set.mesh_path() is not None:
@@ -303,6 +320,167 @@ def score(
                 )
             return ExitCode.CHECK_FAILED
     return ExitCode.OK
+
+
+@app.command(context_settings=CONTEXT_SETTINGS, epilog=describe())
+@click.argument("mesh", metavar="MESH")
+@analysis_options
+@click.option("-n", "--samples", type=int, default=2000, show_default=True,
+              help="Surface points sampled for antipodal candidates (each gives up to --rotations).")
+@click.option("--rotations", type=int, default=4, show_default=True,
+              help="Approach directions per antipodal pair, over the half circle that does not come from below.")
+@click.option("--top", type=int, default=20, show_default=True, help="Grasps kept, best first (0: all feasible).")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the surface samples (recorded in the output).")
+@click.option("--mu", type=float, default=DEFAULT_MU, show_default=True, help="Friction coefficient.")
+@click.option("--cone-edges", type=int, default=DEFAULT_CONE_EDGES, show_default=True, help="Edges k of the friction pyramid.")
+@click.option("--torsion", type=float, default=None, metavar="M",
+              help="Soft-finger torsion, m [default: the hand's contact_torsion].")
+@click.option("--torque-radius", type=float, default=None, metavar="M",
+              help="Torque radius r [default: largest distance from the centre of mass to a vertex].")
+@click.option("--weights", default=None, metavar="NAME=X,...",
+              help="Ranking weights: force_closure, epsilon, com_distance, margin, concavity, balance "
+                   "[default: the hand file's [weights], else docs/plan.md's].")
+@click.option("--robustness", is_flag=True, help="Also score the kept grasps' robustness to object pose errors.")
+@click.option("--json", "as_json", is_flag=True, help="Print the grasps document (schema graspy.grasps v1).")
+@click.option("--jsonl", "as_jsonl", is_flag=True, help="Print one grasp per line.")
+@click.option("--format", "fmt", type=click.Choice(["graspy", "graspnet", "dexnet"]), default="graspy", show_default=True,
+              help="Output format: graspy's document, GraspNet's 17-value rows or Dex-Net's grasp vectors "
+                   "(.npy with -o FILE.npy, else JSON rows).")
+@click.option("-o", "--output", default=None, metavar="FILE", help="Write the output to FILE (atomically).")
+@click.option("--view", "view_path", default=None, metavar="FILE.html",
+              help="Write a self-contained HTML page with the mesh and the grasps, coloured by score.")
+@click.option("--png", "png_path", default=None, metavar="FILE.png", help="Write a static picture of the grasps.")
+@quiet_option
+@click.pass_context
+def plan_command(
+    ctx: click.Context,
+    mesh: str,
+    units: Any,
+    density: float,
+    hand_spec: str,
+    hand_size: float | None,
+    hand_spread: float | None,
+    sos_ks: float,
+    support_normal: str,
+    top_reachable: bool,
+    deformable: bool,
+    deformation_allowed: bool,
+    samples: int,
+    rotations: int,
+    top: int,
+    seed: int,
+    mu: float,
+    cone_edges: int,
+    torsion: float | None,
+    torque_radius: float | None,
+    weights: str | None,
+    robustness: bool,
+    as_json: bool,
+    as_jsonl: bool,
+    fmt: str,
+    output: str | None,
+    view_path: str | None,
+    png_path: str | None,
+    quiet: int,
+) -> int:
+    """Ranked grasp candidates on MESH for a hand, as a grasps document.
+
+    Candidates come from antipodal sampling, seed 000's grip rule for the object's shape class
+    and seed 004's flat-object strategy (alpha, beta, gamma); each is executed with the hand's
+    boxes (approach from the via-posture, fingers closing until they touch), scored and ranked
+    (docs/plan.md). What it writes, 'graspy score' reads.
+
+    \b
+    Examples:
+      graspy plan objects/cup.obj
+      graspy plan objects/plate.obj --hand ramcip --top 5 --json > plate.json
+      graspy plan m.obj --json | graspy score - --object m.obj
+      graspy plan m.obj --format graspnet -o grasps.npy
+    """
+    from graspy.plan import PlanOptions, parse_weights, plan
+
+    quiet = max(quiet, ctx.obj["quiet"] if ctx.obj else 0)
+    if as_json and as_jsonl:
+        raise click.UsageError("choose one of --json and --jsonl")
+    if fmt != "graspy" and as_jsonl:
+        raise click.UsageError("--jsonl writes graspy grasps; use --format graspy")
+    normal = _vector3(support_normal, "--support-normal")
+    hand = load_hand(hand_spec)
+    loaded = load_mesh(mesh, units=units)
+    _print_warnings(mesh, loaded.warnings, quiet)
+    options = PlanOptions(
+        samples=samples, rotations=rotations, mu=mu, cone_edges=cone_edges, torsion=torsion, seed=seed, top=top,
+        torque_radius=torque_radius, weights=parse_weights(weights) if weights else {},
+        analysis={"density": density, "hand_size": hand_size, "hand_spread": hand_spread, "sos_ks": sos_ks,
+                  "support_normal": list(normal), "top_reachable": top_reachable, "deformable": deformable,
+                  "deformation_allowed": deformation_allowed},
+    )
+    document = _plan_with_progress(plan, loaded, hand, options, quiet)
+    if robustness and document["grasps"]:
+        from graspy.grasps import GraspSet
+        from graspy.robustness import RobustnessOptions
+        from graspy.score import ScoreOptions, score_grasps
+
+        scoring = document["scoring"]
+        scored = score_grasps(
+            GraspSet(document=document, source=mesh),
+            loaded,
+            ScoreOptions(mu=mu, cone_edges=cone_edges, torsion=scoring["torsion"], torque_radius=scoring["torque_radius"],
+                         hand=hand, seed=seed, robustness=RobustnessOptions(seed=seed)),
+        )
+        for g, s in zip(document["grasps"], scored["grasps"]):
+            g["scores"]["robustness"] = s["scores"].get("robustness")
+    inputs = [mesh]
+    if view_path is not None or png_path is not None:
+        from graspy import view
+
+        if view_path is not None:
+            view.write_html(document, loaded, hand, view_path, inputs=inputs)
+        if png_path is not None:
+            view.write_png(document, loaded, hand, png_path, inputs=inputs)
+    if fmt != "graspy":
+        from graspy.export import export_document, to_dexnet, to_graspnet
+
+        rows = to_graspnet(document, hand) if fmt == "graspnet" else to_dexnet(document, hand)
+        if output is not None and output.endswith(".npy"):
+            write_npy_atomic(output, rows, inputs=inputs)
+        else:
+            emit_json(export_document(rows, fmt), output, inputs=inputs)
+    elif as_jsonl:
+        emit_text("".join(dumps(g, indent=None) + "\n" for g in document["grasps"]), output, inputs)
+    elif as_json or output is not None:
+        emit_json(document, output, inputs=inputs)
+    else:
+        tables.print_plan(stdout_console(), document)
+    if not document["grasps"] and quiet < 2:
+        stats = document["planning"]["stats"]
+        stderr_console().print(
+            f"graspy: warning: {mesh}: no feasible grasp for hand '{hand.name}' among {stats['candidates']} candidates "
+            f"({stats['collides_object']} hit the object, {stats['collides_support']} the support, "
+            f"{stats['too_wide']} too wide, {stats['missed']} closed on nothing)", markup=False)
+    return ExitCode.OK
+
+
+plan_command.name = "plan"
+
+
+def _plan_with_progress(plan: Any, mesh: Any, hand: Any, options: Any, quiet: int) -> dict[str, Any]:
+    """Runs the planner with a rich progress bar on stderr when stderr is a terminal."""
+    import sys
+
+    if quiet or not sys.stderr.isatty():
+        return dict(plan(mesh, hand=hand, options=options))
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    with Progress(TextColumn("planning"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                  console=stderr_console(), transient=True) as bar:
+        task = bar.add_task("plan", total=None)
+
+        def report(done: int, total: int) -> None:
+            bar.update(task, completed=done, total=total or None)
+
+        return dict(plan(mesh, hand=hand, options=options, progress=report))
+
 
 
 @app.command(context_settings=CONTEXT_SETTINGS)

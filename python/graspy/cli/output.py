@@ -46,7 +46,7 @@ def same_file(a: str | os.PathLike[str], b: str | os.PathLike[str]) -> bool:
         return Path(a).resolve() == Path(b).resolve()
 
 
-def write_atomic(path: str | os.PathLike[str], text: str, *, inputs: list[str] = []) -> None:
+def write_atomic(path: str | os.PathLike[str], text: str | bytes, *, inputs: list[str] = []) -> None:
     """Write `text` to `path` through a temporary file and a rename, so a reader never sees a
     half-written file; refuse to overwrite any of `inputs`."""
     target = Path(path)
@@ -58,8 +58,9 @@ def write_atomic(path: str | os.PathLike[str], text: str, *, inputs: list[str] =
         raise InputError(f"{target}: output directory {directory} does not exist")
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=directory)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(text)
+        data = text.encode("utf-8") if isinstance(text, str) else text
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(data)
             handle.flush()
             os.fsync(handle.fileno())
         os.replace(tmp, target)
@@ -69,6 +70,17 @@ def write_atomic(path: str | os.PathLike[str], text: str, *, inputs: list[str] =
         except OSError:
             pass
         raise
+
+
+def write_npy_atomic(path: str, array: Any, *, inputs: list[str] = []) -> None:
+    """A numpy array to a .npy file, through a temporary file and a rename."""
+    import io
+
+    import numpy as np
+
+    buffer = io.BytesIO()
+    np.save(buffer, array)
+    write_atomic(path, buffer.getvalue(), inputs=inputs)
 
 
 def emit_text(text: str, output: str | None, inputs: list[str]) -> None:

@@ -123,3 +123,31 @@ def print_scores(console: Console, scored: dict[str, Any], top: int) -> None:
                     "-" if drop is None else f"{drop:.1f}"]
         table.add_row(*row)
     console.print(table)
+
+
+def print_plan(console: Console, document: dict[str, Any]) -> None:
+    grasps = document["grasps"]
+    stats = document.get("planning", {}).get("stats", {})
+    obj = document.get("object", {})
+    title = (f"graspy plan: {obj.get('mesh', '')} with {document.get('gripper', '')}: "
+             f"{stats.get('feasible', len(grasps))} feasible of {stats.get('candidates', '?')} candidates, best {len(grasps)}")
+    table = Table(title=title, header_style="bold")
+    has_robust = any("robustness" in g["scores"] for g in grasps)
+    columns = ["#", "strategy", "score", "FC", "epsilon", "width m", "approach", "COM dist m", "margin"]
+    if has_robust:
+        columns += ["P(FC)"]
+    for column in columns:
+        table.add_column(column, justify="left" if column == "strategy" else "right")
+    for i, g in enumerate(grasps):
+        s = g["scores"]
+        row = [str(i), g["strategy"], f"{s['score']:.3f}", "yes" if s["force_closure"] else "no", f"{s['epsilon']:.4g}",
+               f"{g['width']:.4f}", _vec(g["approach_axis"], 2), f"{s['com_distance']:.3f}", f"{s['margin']:.2f}"]
+        if has_robust:
+            r = s.get("robustness") or {}
+            p = r.get("probability_force_closure")
+            row.append("-" if p is None else f"{p:.2f}")
+        table.add_row(*row)
+    console.print(table)
+    notes = (f"rejected: {stats.get('collides_object', 0)} hit the object, {stats.get('collides_support', 0)} the support, "
+             f"{stats.get('from_below', 0)} from below, {stats.get('too_wide', 0)} too wide, {stats.get('missed', 0)} closed on nothing")
+    console.print(notes, markup=False)

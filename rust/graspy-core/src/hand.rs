@@ -68,6 +68,9 @@ pub struct Hand {
     pub contact_torsion: f64,
     #[serde(default)]
     pub palm: Option<Palm>,
+    /// `plan`'s ranking weights for this hand (any subset; the rest keep their defaults).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weights: Option<crate::plan::Weights>,
 }
 
 fn default_hand_size() -> f64 {
@@ -154,6 +157,11 @@ impl Hand {
             return Err(bad(format!(
                 "a length of {largest} m is not plausible for a hand; hand files are in metres"
             )));
+        }
+        if let Some(w) = &self.weights {
+            if w.as_pairs().iter().any(|(_, v)| !v.is_finite()) {
+                return Err(bad("'weights' must be finite numbers".into()));
+            }
         }
         if let Some(palm) = &self.palm {
             if palm.size.iter().any(|s| !(s.is_finite() && *s > 0.0)) {

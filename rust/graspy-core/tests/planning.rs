@@ -106,7 +106,7 @@ fn planned_grasps_on_a_block_touch_it_and_fit_the_hand() {
     let mesh = block(0.05, 0.05, 0.05);
     let hand = Hand::preset("generic").unwrap();
     let a = analyze(&mesh, None, &AnalyzeOptions::new(hand.clone())).unwrap();
-    let (grasps, stats) = plan(&mesh, &a, &hand, &options(3));
+    let (grasps, stats) = plan(&mesh, &a, &hand, &options(3), None);
     assert!(stats.feasible > 10, "{stats:?}");
     assert_eq!(stats.feasible, grasps.len());
     let mut force_closure = 0;
@@ -136,7 +136,7 @@ fn planning_is_deterministic_for_a_seed() {
     let mesh = block(0.06, 0.04, 0.03);
     let hand = Hand::preset("generic").unwrap();
     let a = analyze(&mesh, None, &AnalyzeOptions::new(hand.clone())).unwrap();
-    let key = |seed| -> Vec<([[f64; 4]; 4], f64)> { plan(&mesh, &a, &hand, &options(seed)).0.iter().map(|g| (g.candidate.pose, g.scores.score)).collect() };
+    let key = |seed| -> Vec<([[f64; 4]; 4], f64)> { plan(&mesh, &a, &hand, &options(seed), None).0.iter().map(|g| (g.candidate.pose, g.scores.score)).collect() };
     assert_eq!(key(7), key(7));
     assert_ne!(key(7), key(8));
 }
@@ -147,7 +147,7 @@ fn a_box_wider_than_the_stroke_is_only_taken_across_its_narrow_sides() {
     let mesh = block(0.12, 0.04, 0.04);
     let hand = Hand::preset("generic").unwrap();
     let a = analyze(&mesh, None, &AnalyzeOptions::new(hand.clone())).unwrap();
-    let (grasps, _) = plan(&mesh, &a, &hand, &options(1));
+    let (grasps, _) = plan(&mesh, &a, &hand, &options(1), None);
     assert!(!grasps.is_empty());
     for g in &grasps {
         let y = [g.candidate.pose[0][1], g.candidate.pose[1][1], g.candidate.pose[2][1]];

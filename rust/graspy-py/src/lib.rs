@@ -51,6 +51,47 @@ fn detached<T: Send>(py: Python<'_>, f: impl FnOnce() -> graspy_core::Result<T> 
     }
 }
 
+/// [`detached`] for a long core call that reports progress: the call runs on a worker thread
+/// while this one, every 100 ms and without the GIL in between, calls `report()` and checks
+/// for signals (Ctrl-C sets `cancel` so the worker stops early, then the signal's exception is
+/// raised).
+fn detached_with_progress<T: Send>(
+    py: Python<'_>,
+    cancel: &std::sync::atomic::AtomicBool,
+    mut report: impl FnMut(Python<'_>) -> PyResult<()>,
+    f: impl FnOnce() -> graspy_core::Result<T> + Send,
+) -> PyResult<T> {
+    use std::sync::atomic::Ordering;
+    let (outcome, interrupted) = std::thread::scope(|scope| {
+        let worker = scope.spawn(move || catch_unwind(AssertUnwindSafe(f)));
+        let mut interrupted = None;
+        while !worker.is_finished() {
+            py.detach(|| std::thread::sleep(std::time::Duration::from_millis(100)));
+            if interrupted.is_none() {
+                if let Err(e) = py.check_signals().and_then(|_| report(py)) {
+                    cancel.store(true, Ordering::Relaxed);
+                    interrupted = Some(e);
+                }
+            }
+        }
+        (worker.join().unwrap_or_else(Err), interrupted)
+    });
+    if let Some(e) = interrupted {
+        return Err(e);
+    }
+    match outcome {
+        Ok(result) => result.map_err(to_py_err),
+        Err(panic) => {
+            let what = panic
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_else(|| "unknown".into());
+            Err(GraspyError::new_err(format!("internal error in graspy's core: {what}")))
+        }
+    }
+}
+
 fn parse_units(units: Option<&str>) -> PyResult<Option<Units>> {
     units.map(Units::parse).transpose().map_err(to_py_err)
 }
@@ -723,7 +764,7 @@ fn quat_xyzw(pose: &graspy_core::quality::closing::Pose) -> [f64; 4] {
 
 /// Plans grasps on `mesh` for a hand: returns the planned grasps and statistics as JSON text.
 #[pyfunction]
-#[pyo3(signature = (mesh, hand_json, analysis_options_json, samples=2000, rotations=4, mu=0.5, cone_edges=8, torsion=0.0, seed=0, top=20, torque_radius=None, weights_json=None))]
+#[pyo3(signature = (mesh, hand_json, analysis_options_json, samples=2000, rotations=4, mu=0.5, cone_edges=8, torsion=0.0, seed=0, top=20, torque_radius=None, weights_json=None, progress=None))]
 #[allow(clippy::too_many_arguments)]
 fn plan_json(
     py: Python<'_>,
@@ -739,6 +780,7 @@ fn plan_json(
     top: usize,
     torque_radius: Option<f64>,
     weights_json: Option<&str>,
+    progress: Option<Bound<'_, PyAny>>,
 ) -> PyResult<String> {
     let hand = hand_from_canonical_json(hand_json)?;
     let a: serde_json::Value = serde_json::from_str(analysis_options_json).map_err(|e| InputError::new_err(e.to_string()))?;
@@ -754,25 +796,19 @@ fn plan_json(
     if let Some(b) = get("top_reachable").as_bool() { options.top_reachable = b; }
     if let Some(b) = get("deformable").as_bool() { options.deformable = b; }
     if let Some(b) = get("deformation_allowed").as_bool() { options.deformation_allowed = b; }
-    let mut weights = graspy_core::plan::Weights::default();
-    if let Some(text) = weights_json {
-        let w: serde_json::Value = serde_json::from_str(text).map_err(|e| InputError::new_err(e.to_string()))?;
-        for (key, slot) in [
-            ("force_closure", &mut weights.force_closure),
-            ("epsilon", &mut weights.epsilon),
-            ("com_distance", &mut weights.com_distance),
-            ("margin", &mut weights.margin),
-            ("concavity", &mut weights.concavity),
-            ("balance", &mut weights.balance),
-        ] {
-            if let Some(v) = w.get(key).and_then(|v| v.as_f64()) {
-                *slot = v;
-            }
-        }
-    }
+    let overrides: Vec<(String, f64)> = match weights_json {
+        Some(text) => serde_json::from_str::<std::collections::BTreeMap<String, f64>>(text)
+            .map_err(|e| InputError::new_err(format!("weights: {e}")))?
+            .into_iter()
+            .collect(),
+        None => Vec::new(),
+    };
+    let weights = hand.weights.unwrap_or_default().with_overrides(&overrides).map_err(to_py_err)?;
     let inner = mesh.inner.clone();
     let units = mesh.units;
-    let out = detached(py, move || {
+    let counter = graspy_core::plan::Progress::default();
+    let counter_ref = &counter;
+    let work = move || {
         for (name, v) in [("mu", mu), ("torsion", torsion)] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(Error::InvalidArgument(format!("{name} must be finite and >= 0, got {v}")));
@@ -790,9 +826,21 @@ fn plan_json(
         let plan_options = graspy_core::plan::PlanOptions {
             samples, rotations, mu, cone_edges, torsion, seed, weights, top, torque_radius: r,
         };
-        let (grasps, stats) = graspy_core::plan::plan(&inner, &analysis, &hand, &plan_options);
+        let (grasps, stats) = graspy_core::plan::plan(&inner, &analysis, &hand, &plan_options, Some(counter_ref));
         Ok((analysis, grasps, stats, r, weights))
-    })?;
+    };
+    let out = match &progress {
+        None => detached(py, work)?,
+        Some(callback) => detached_with_progress(
+            py,
+            &counter.cancel,
+            |_| {
+                use std::sync::atomic::Ordering;
+                callback.call1((counter.done.load(Ordering::Relaxed), counter.total.load(Ordering::Relaxed))).map(|_| ())
+            },
+            work,
+        )?,
+    };
     let (analysis, grasps, stats, r, weights) = out;
     let grasps_json: Vec<serde_json::Value> = grasps
         .iter()

@@ -8,6 +8,8 @@ pub mod antipodal;
 pub mod geometry;
 pub mod rules;
 
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
 use rayon::prelude::*;
 
 use crate::analyze::Analysis;
@@ -36,7 +38,8 @@ pub struct Candidate {
 }
 
 /// Weights of the ranking score (documented in docs/plan.md).
-#[derive(Debug, Clone, Copy, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct Weights {
     pub force_closure: f64,
     pub epsilon: f64,
@@ -44,6 +47,43 @@ pub struct Weights {
     pub margin: f64,
     pub concavity: f64,
     pub balance: f64,
+}
+
+impl Weights {
+    /// The weights by name, in the order of the fields.
+    pub fn as_pairs(&self) -> [(&'static str, f64); 6] {
+        [
+            ("force_closure", self.force_closure),
+            ("epsilon", self.epsilon),
+            ("com_distance", self.com_distance),
+            ("margin", self.margin),
+            ("concavity", self.concavity),
+            ("balance", self.balance),
+        ]
+    }
+
+    /// These weights with the named ones replaced; an unknown name is an error.
+    pub fn with_overrides(mut self, overrides: &[(String, f64)]) -> crate::Result<Weights> {
+        for (name, value) in overrides {
+            let slot = match name.as_str() {
+                "force_closure" => &mut self.force_closure,
+                "epsilon" => &mut self.epsilon,
+                "com_distance" => &mut self.com_distance,
+                "margin" => &mut self.margin,
+                "concavity" => &mut self.concavity,
+                "balance" => &mut self.balance,
+                _ => {
+                    let names: Vec<&str> = self.as_pairs().iter().map(|p| p.0).collect();
+                    return Err(crate::Error::InvalidArgument(format!("unknown weight '{name}' (weights: {})", names.join(", "))));
+                }
+            };
+            if !value.is_finite() {
+                return Err(crate::Error::InvalidArgument(format!("weight '{name}' must be finite, got {value}")));
+            }
+            *slot = *value;
+        }
+        Ok(self)
+    }
 }
 
 impl Default for Weights {
@@ -70,6 +110,15 @@ pub struct PlanOptions {
     pub weights: Weights,
     pub top: usize,
     pub torque_radius: f64,
+}
+
+/// Progress of a planning run, readable from another thread: candidates evaluated of the total
+/// (0 until the candidates exist), and a flag that stops the run early.
+#[derive(Debug, Default)]
+pub struct Progress {
+    pub done: AtomicUsize,
+    pub total: AtomicUsize,
+    pub cancel: AtomicBool,
 }
 
 /// Scores of one planned grasp.
@@ -116,6 +165,7 @@ pub struct PlanStats {
     pub from_below: usize,
     pub collides_object: usize,
     pub collides_support: usize,
+    pub cancelled: usize,
     pub feasible: usize,
 }
 
@@ -144,6 +194,7 @@ enum Rejection {
     CollidesObject,
     CollidesSupport,
     Missed,
+    Cancelled,
 }
 
 /// A feasible candidate's contacts and how far each finger travelled to reach its contact.
@@ -327,7 +378,10 @@ fn probe(mesh: &Mesh, c: &SurfacePoint, radius: f64) -> (f64, f64) {
 
 /// Plans grasps: candidates, contacts, feasibility, quality, criteria, rank. Returns the `top`
 /// best feasible grasps (all when `top` is 0) and counts of what was rejected and why.
-pub fn plan(mesh: &Mesh, a: &Analysis, hand: &Hand, options: &PlanOptions) -> (Vec<PlannedGrasp>, PlanStats) {
+///
+/// With `progress`, counts evaluated candidates there; when its `cancel` is set, the remaining
+/// candidates are skipped (counted as `cancelled`).
+pub fn plan(mesh: &Mesh, a: &Analysis, hand: &Hand, options: &PlanOptions, progress: Option<&Progress>) -> (Vec<PlannedGrasp>, PlanStats) {
     let mut stats = PlanStats::default();
     let mut candidates = antipodal::antipodal_candidates(
         mesh,
@@ -350,6 +404,9 @@ pub fn plan(mesh: &Mesh, a: &Analysis, hand: &Hand, options: &PlanOptions) -> (V
     stats.strategy = strategies.len();
     candidates.extend(strategies);
     stats.candidates = candidates.len();
+    if let Some(p) = progress {
+        p.total.store(candidates.len(), Ordering::Relaxed);
+    }
 
     let model = WrenchModel {
         center: a.center_of_mass,
@@ -369,7 +426,14 @@ pub fn plan(mesh: &Mesh, a: &Analysis, hand: &Hand, options: &PlanOptions) -> (V
     let evaluated: Vec<Result<PlannedGrasp, Rejection>> = candidates
         .into_par_iter()
         .map(|c| {
-            let Closed { contacts, travel, via_distance } = execute(mesh, hand, &c, a, &hull_points, diagonal)?;
+            if progress.is_some_and(|p| p.cancel.load(Ordering::Relaxed)) {
+                return Err(Rejection::Cancelled);
+            }
+            let outcome = execute(mesh, hand, &c, a, &hull_points, diagonal);
+            if let Some(p) = progress {
+                p.done.fetch_add(1, Ordering::Relaxed);
+            }
+            let Closed { contacts, travel, via_distance } = outcome?;
             let grasp: Vec<Contact> = contacts
                 .iter()
                 .map(|p| Contact { point: p.point, normal: p.inward_normal, tangent: None, mu: options.mu })
@@ -415,6 +479,7 @@ pub fn plan(mesh: &Mesh, a: &Analysis, hand: &Hand, options: &PlanOptions) -> (V
             Err(Rejection::FromBelow) => stats.from_below += 1,
             Err(Rejection::CollidesObject) => stats.collides_object += 1,
             Err(Rejection::CollidesSupport) => stats.collides_support += 1,
+            Err(Rejection::Cancelled) => stats.cancelled += 1,
         }
     }
     stats.feasible = grasps.len();

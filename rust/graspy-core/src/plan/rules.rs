@@ -22,7 +22,7 @@ fn orthogonalize(y: V3, x: V3) -> Option<V3> {
 /// Seed 000 section 6.2.3: the opposition axis through the centre of mass, the approach of the
 /// recommended grip, the fingertips level with the centre of mass (section 6.2.4.1: "until the
 /// fingertips are at level with the estimated object center of mass"); both senses of the
-/// closing axis (they differ for a thumb against two fingers).
+/// closing axis for a thumb against two fingers.
 pub fn grip_candidates(a: &Analysis, hand: &Hand) -> Vec<Candidate> {
     let g = &a.grip;
     let x = g.approach;
@@ -41,7 +41,9 @@ pub fn grip_candidates(a: &Analysis, hand: &Hand) -> Vec<Candidate> {
     for back in [0.0, 0.25, 0.5, 0.75] {
         let d = back * hand.finger_length;
         let origin = [a.center_of_mass[0] - d * x[0], a.center_of_mass[1] - d * x[1], a.center_of_mass[2] - d * x[2]];
-        for yy in [y, neg(y)] {
+        // A parallel jaw is the same grasp either way round; a thumb against two fingers is not.
+        let senses: &[V3] = if hand.kind == crate::hand::HandKind::ParallelJaw { &[y] } else { &[y, neg(y)] };
+        for &yy in senses {
             out.push(Candidate {
                 pose: pose_from_axes(origin, x, yy),
                 width: hand.max_opening,

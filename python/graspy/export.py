@@ -1,0 +1,70 @@
+"""Grasps in other tools' formats: GraspNet's 17-value rows and Dex-Net's grasp vectors.
+
+Both tools use graspy's gripper frame (x approach, y closing, origin between the fingers), so
+a grasp's ``T_object_gripper`` maps onto them without a change of frame:
+
+- GraspNet (graspnetAPI ``GraspGroup``): ``[score, width, height, depth, R (9, row-major),
+  t (3), object_id]``. ``score`` is graspy's rank score, ``width`` the hand's opening at the
+  grasp, ``height`` the finger width, ``depth`` how far the pads reach past the origin along the
+  approach (half a finger width). ``graspy score`` reads these rows back (``.npy``).
+- Dex-Net (``ParallelJawPtGrasp3D.configuration``): ``[center (3), axis (3), width,
+  approach_angle, jaw_width, min_width]``. ``axis`` is the closing axis; Dex-Net builds the
+  approach from it as ``x0 = (a_y, -a_x, 0)`` normalised (``(1, 0, 0)`` for a vertical axis),
+  ``z0 = x0 x a``, then turns it about the axis: ``x = cos(angle) x0 + sin(angle) z0``. The
+  angle is recovered from the grasp's approach that way.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from graspy.hands import Hand
+
+FORMATS = ("graspy", "graspnet", "dexnet")
+
+GRASPNET_FIELDS = ["score", "width", "height", "depth"] + [f"r{i}{j}" for i in range(3) for j in range(3)] + ["tx", "ty", "tz", "object_id"]
+DEXNET_FIELDS = ["cx", "cy", "cz", "ax", "ay", "az", "width", "approach_angle", "jaw_width", "min_width"]
+
+
+def _pose(grasp: dict[str, Any]) -> np.ndarray:
+    return np.asarray(grasp.get("T_object_gripper", grasp.get("pose")), dtype=float)
+
+
+def to_graspnet(document: dict[str, Any], hand: Hand, object_id: int = -1) -> np.ndarray:
+    """The document's grasps as GraspNet's (N, 17) array."""
+    rows = []
+    for g in document["grasps"]:
+        pose = _pose(g)
+        score = float(g.get("scores", {}).get("score", 0.0))
+        opening = float(g.get("opening", g.get("width", hand.max_opening)))
+        rows.append([score, opening, hand.finger_width, 0.5 * hand.finger_width, *pose[:3, :3].reshape(-1), *pose[:3, 3], object_id])
+    return np.asarray(rows, dtype=float).reshape(-1, 17)
+
+
+def dexnet_unrotated_axes(axis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Dex-Net's approach x0 and third axis z0 for a closing axis at approach angle 0."""
+    x0 = np.array([axis[1], -axis[0], 0.0])
+    norm = np.linalg.norm(x0)
+    x0 = np.array([1.0, 0.0, 0.0]) if norm == 0 else x0 / norm
+    return x0, np.cross(x0, axis)
+
+
+def to_dexnet(document: dict[str, Any], hand: Hand) -> np.ndarray:
+    """The document's grasps as Dex-Net's (N, 10) grasp configurations."""
+    rows = []
+    for g in document["grasps"]:
+        pose = _pose(g)
+        approach, axis = pose[:3, 0], pose[:3, 1]
+        x0, z0 = dexnet_unrotated_axes(axis)
+        angle = float(np.arctan2(approach @ z0, approach @ x0))
+        opening = float(g.get("opening", g.get("width", hand.max_opening)))
+        rows.append([*pose[:3, 3], *axis, opening, angle, hand.finger_width, hand.min_opening])
+    return np.asarray(rows, dtype=float).reshape(-1, 10)
+
+
+def export_document(rows: np.ndarray, fmt: str) -> dict[str, Any]:
+    """Rows as a JSON record, for text output."""
+    fields = GRASPNET_FIELDS if fmt == "graspnet" else DEXNET_FIELDS
+    return {"format": fmt, "fields": fields, "rows": rows.tolist()}
