@@ -16,6 +16,7 @@ from graspy.errors import GraspyError, HandError, InputError, MeshError
 from graspy.exit_codes import ExitCode
 from graspy.hands import Hand, hand_presets, load_hand
 from graspy.mesh import Mesh, MeshReport, MeshWarning, load_mesh
+from graspy.plan import PlanOptions, plan
 
 __all__ = [
     "Analysis",
@@ -28,11 +29,13 @@ __all__ = [
     "MeshError",
     "MeshReport",
     "MeshWarning",
+    "PlanOptions",
     "__version__",
     "analyze",
     "cip_responses",
     "hand_presets",
     "load_hand",
     "load_mesh",
+    "plan",
     "quality",
 ]

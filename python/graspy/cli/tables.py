@@ -14,7 +14,9 @@ from graspy.hands import Hand
 
 
 def _vec(v: Sequence[float] | np.ndarray, digits: int = 4) -> str:
-    return "[" + ", ".join(f"{x + 0.0:.{digits}g}" for x in np.asarray(v).ravel()) + "]"
+    # Rounding noise (1e-16 where a unit vector has a zero) would hide the shape of the vector.
+    values = [0.0 if abs(x) < 1e-12 else x + 0.0 for x in np.asarray(v, dtype=float).ravel()]
+    return "[" + ", ".join(f"{x:.{digits}g}" for x in values) + "]"
 
 
 def _m(x: float) -> str:
