@@ -4,15 +4,14 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import sys
-import tempfile
-from pathlib import Path
 from typing import Any
 
 from rich.console import Console
 
-from graspy.errors import InputError
+# Re-exported: they moved to graspy.io so that the library need not import the CLI.
+from graspy.io import same_file as same_file
+from graspy.io import write_atomic as write_atomic
 
 
 def stdout_console() -> Console:
@@ -37,39 +36,6 @@ def _finite(value: Any) -> Any:
 def dumps(record: Any, *, indent: int | None = 2) -> str:
     """Strict JSON text (no NaN/Infinity)."""
     return json.dumps(_finite(record), indent=indent, allow_nan=False, ensure_ascii=False)
-
-
-def same_file(a: str | os.PathLike[str], b: str | os.PathLike[str]) -> bool:
-    try:
-        return os.path.samefile(a, b)
-    except OSError:
-        return Path(a).resolve() == Path(b).resolve()
-
-
-def write_atomic(path: str | os.PathLike[str], text: str | bytes, *, inputs: list[str] = []) -> None:
-    """Write `text` to `path` through a temporary file and a rename, so a reader never sees a
-    half-written file; refuse to overwrite any of `inputs`."""
-    target = Path(path)
-    for source in inputs:
-        if target.exists() and same_file(target, source):
-            raise InputError(f"{target}: refusing to overwrite an input file")
-    directory = target.parent if str(target.parent) else Path(".")
-    if not directory.is_dir():
-        raise InputError(f"{target}: output directory {directory} does not exist")
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=directory)
-    try:
-        data = text.encode("utf-8") if isinstance(text, str) else text
-        with os.fdopen(fd, "wb") as handle:
-            handle.write(data)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, target)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
 
 
 def write_npy_atomic(path: str, array: Any, *, inputs: list[str] = []) -> None:
