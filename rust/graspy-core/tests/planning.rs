@@ -154,3 +154,95 @@ fn a_box_wider_than_the_stroke_is_only_taken_across_its_narrow_sides() {
         assert!(y[0].abs() < 0.9, "closing along the length: {y:?}");
     }
 }
+
+/// A random unit vector and rotation from a simple LCG (no test-only dependencies).
+struct Lcg(u64);
+
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn unit(&mut self) -> [f64; 3] {
+        loop {
+            let v = [2.0 * self.next() - 1.0, 2.0 * self.next() - 1.0, 2.0 * self.next() - 1.0];
+            let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            if l > 0.1 && l < 1.0 {
+                return [v[0] / l, v[1] / l, v[2] / l];
+            }
+        }
+    }
+}
+
+fn shipped(name: &str) -> Mesh {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../objects").join(name);
+    Mesh::load(&path, &LoadOptions::default()).unwrap()
+}
+
+#[test]
+fn exact_box_sweeps_agree_with_parrys_shape_casts() {
+    use graspy_core::plan::geometry::{sweep_obb, Obb};
+    for name in ["sphere.obj", "cup.obj", "block.obj"] {
+        let mesh = shipped(name);
+        let mut rng = Lcg(11);
+        let (mut hits, mut misses) = (0, 0);
+        for _ in 0..300 {
+            // A pad 8 cm from the object's middle, pointing at it, jittered.
+            let toward = rng.unit();
+            let origin = [0.08 * toward[0], 0.08 * toward[1], 0.04 - 0.08 * toward[2]];
+            let y = toward;
+            let helper = rng.unit();
+            let x = {
+                let d = helper[0] * y[0] + helper[1] * y[1] + helper[2] * y[2];
+                let v = [helper[0] - d * y[0], helper[1] - d * y[1], helper[2] - d * y[2]];
+                let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+                [v[0] / l, v[1] / l, v[2] / l]
+            };
+            let pose = pose_from_axes(origin, x, y);
+            let b = HandBox {
+                center: [0.01 * rng.next(), 0.005, 0.01 * rng.next()],
+                half_extents: [0.005 + 0.02 * rng.next(), 0.005, 0.005 + 0.01 * rng.next()],
+                roll: 0.3 * (rng.next() - 0.5),
+            };
+            let direction = graspy_core::plan::geometry::roll_about_x([0.0, -1.0, 0.0], b.roll);
+            let exact = sweep_obb(&mesh, &Obb::of(&pose, &b), 1, -1.0, 0.12);
+            let reference = sweep_box(&mesh, &pose, &b, direction, 0.12);
+            match (exact, reference) {
+                (Some(e), Some(r)) => {
+                    hits += 1;
+                    assert!((e.distance - r.distance).abs() < 1e-7, "{name}: {} vs {}", e.distance, r.distance);
+                }
+                (None, None) => misses += 1,
+                (e, r) => {
+                    // Grazing contacts at the end of the range may fall either side.
+                    let d = e.or(r).unwrap().distance;
+                    assert!((d - 0.12).abs() < 1e-6, "{name}: {e:?} vs {r:?}");
+                }
+            }
+        }
+        assert!(hits > 50 && misses > 5, "{name}: {hits} hits, {misses} misses");
+    }
+}
+
+#[test]
+fn oriented_box_overlaps_agree_with_parrys_intersection_tests() {
+    use graspy_core::plan::geometry::{box_hits_mesh, obb_hits_mesh, Obb};
+    let mesh = shipped("cup.obj");
+    let mut rng = Lcg(5);
+    let (mut hit, mut clear) = (0, 0);
+    for _ in 0..500 {
+        let origin = [0.12 * (rng.next() - 0.5), 0.12 * (rng.next() - 0.5), 0.1 * rng.next()];
+        let x = rng.unit();
+        let helper = rng.unit();
+        let d = helper[0] * x[0] + helper[1] * x[1] + helper[2] * x[2];
+        let v = [helper[0] - d * x[0], helper[1] - d * x[1], helper[2] - d * x[2]];
+        let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        let pose = pose_from_axes(origin, x, [v[0] / l, v[1] / l, v[2] / l]);
+        let b = HandBox { center: [0.0, 0.0, 0.0], half_extents: [0.02 * rng.next() + 0.001, 0.005, 0.01], roll: rng.next() };
+        let ours = obb_hits_mesh(&mesh, &Obb::of(&pose, &b));
+        assert_eq!(ours, box_hits_mesh(&mesh, &pose, &b), "{pose:?} {b:?}");
+        if ours { hit += 1 } else { clear += 1 }
+    }
+    assert!(hit > 50 && clear > 50, "{hit} {clear}");
+}

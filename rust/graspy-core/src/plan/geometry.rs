@@ -163,6 +163,184 @@ pub struct BoxHit {
     pub triangle: u32,
 }
 
+/// An oriented box in the object frame: centre, unit axes (columns of its rotation) and half
+/// extents along them.
+#[derive(Debug, Clone, Copy)]
+pub struct Obb {
+    pub center: [f64; 3],
+    pub axes: [[f64; 3]; 3],
+    pub half: [f64; 3],
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+
+impl Obb {
+    /// A hand box at `pose`.
+    pub fn of(pose: &Pose, b: &HandBox) -> Obb {
+        let rotate = |v: [f64; 3]| -> [f64; 3] { [0, 1, 2].map(|i| pose[i][0] * v[0] + pose[i][1] * v[1] + pose[i][2] * v[2]) };
+        let c = b.center;
+        let center = [0, 1, 2].map(|i| pose[i][0] * c[0] + pose[i][1] * c[1] + pose[i][2] * c[2] + pose[i][3]);
+        let axes = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]].map(|e| rotate(roll_about_x(e, b.roll)));
+        Obb { center, axes, half: b.half_extents }
+    }
+
+    /// The volume this box sweeps moving `distance` along its own axis `k` (`sign` +1 or -1):
+    /// a longer box.
+    pub fn swept(&self, k: usize, sign: f64, distance: f64) -> Obb {
+        let mut o = *self;
+        o.half[k] += 0.5 * distance;
+        for i in 0..3 {
+            o.center[i] += sign * 0.5 * distance * self.axes[k][i];
+        }
+        o
+    }
+
+    /// This box grown (or shrunk, for a negative `by`) by `by` on every side.
+    pub fn grown(&self, by: f64) -> Obb {
+        let mut o = *self;
+        o.half = o.half.map(|h| (h + by).max(0.0));
+        o
+    }
+
+    fn local(&self, p: [f64; 3]) -> [f64; 3] {
+        let d = sub(p, self.center);
+        [dot(d, self.axes[0]), dot(d, self.axes[1]), dot(d, self.axes[2])]
+    }
+
+    /// Whether this box may overlap the axis-aligned box [lo, hi]: the separating-axis test on
+    /// both boxes' face normals (conservative: the nine edge-cross axes are left out, which
+    /// only lets a few more BVH nodes through).
+    fn may_overlap_aabb(&self, lo: [f64; 3], hi: [f64; 3]) -> bool {
+        let centre = [0, 1, 2].map(|i| 0.5 * (lo[i] + hi[i]));
+        let half = [0, 1, 2].map(|i| 0.5 * (hi[i] - lo[i]));
+        let t = sub(centre, self.center);
+        for i in 0..3 {
+            let r = self.half[0] * self.axes[0][i].abs() + self.half[1] * self.axes[1][i].abs() + self.half[2] * self.axes[2][i].abs();
+            if t[i].abs() > r + half[i] {
+                return false;
+            }
+        }
+        for k in 0..3 {
+            let a = self.axes[k];
+            let r = half[0] * a[0].abs() + half[1] * a[1].abs() + half[2] * a[2].abs();
+            if dot(t, a).abs() > r + self.half[k] {
+                return false;
+            }
+        }
+        true
+    }
+}
+
+/// Whether a triangle (in a box's local frame) overlaps the box [-h, h]: the 13 separating axes
+/// of Akenine-Möller's test (box faces, triangle normal, edge crosses).
+fn triangle_overlaps_box(v: [[f64; 3]; 3], h: [f64; 3]) -> bool {
+    for i in 0..3 {
+        let (lo, hi) = (v[0][i].min(v[1][i]).min(v[2][i]), v[0][i].max(v[1][i]).max(v[2][i]));
+        if lo > h[i] || hi < -h[i] {
+            return false;
+        }
+    }
+    let n = cross(sub(v[1], v[0]), sub(v[2], v[0]));
+    if dot(n, v[0]).abs() > h[0] * n[0].abs() + h[1] * n[1].abs() + h[2] * n[2].abs() {
+        return false;
+    }
+    for e in [sub(v[1], v[0]), sub(v[2], v[1]), sub(v[0], v[2])] {
+        for k in 0..3 {
+            let mut unit = [0.0; 3];
+            unit[k] = 1.0;
+            let axis = cross(unit, e);
+            let p = [dot(v[0], axis), dot(v[1], axis), dot(v[2], axis)];
+            let r = h[0] * axis[0].abs() + h[1] * axis[1].abs() + h[2] * axis[2].abs();
+            if p[0].min(p[1]).min(p[2]) > r || p[0].max(p[1]).max(p[2]) < -r {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+/// Whether the oriented box overlaps the object's surface (touching counts). parry's BVH is
+/// culled with the oriented box itself: its own queries cull with the box's axis-aligned
+/// bounds, which for an oblique box reaching across the object take in most of a fine mesh.
+pub fn obb_hits_mesh(mesh: &Mesh, o: &Obb) -> bool {
+    let Some(trimesh) = mesh.trimesh() else {
+        return false;
+    };
+    trimesh
+        .bvh()
+        .leaves(|node| o.may_overlap_aabb(node.mins().to_array(), node.maxs().to_array()))
+        .any(|leaf| {
+            let t = trimesh.triangle(leaf);
+            triangle_overlaps_box([o.local(t.a.to_array()), o.local(t.b.to_array()), o.local(t.c.to_array())], o.half)
+        })
+}
+
+/// Clips a convex polygon (box-local) to the half-space `sign * p[k] <= limit`.
+fn clip(polygon: &[[f64; 3]], k: usize, sign: f64, limit: f64, out: &mut Vec<[f64; 3]>) {
+    out.clear();
+    for i in 0..polygon.len() {
+        let (a, b) = (polygon[i], polygon[(i + 1) % polygon.len()]);
+        let (da, db) = (sign * a[k] - limit, sign * b[k] - limit);
+        if da <= 0.0 {
+            out.push(a);
+        }
+        if (da < 0.0 && db > 0.0) || (da > 0.0 && db < 0.0) {
+            let t = da / (da - db);
+            out.push([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2])]);
+        }
+    }
+}
+
+/// Where the box first touches the object moving along its own axis `k` (`sign` +1 or -1)
+/// within `max_distance`, exactly: each triangle under the box's cross-section is clipped to it
+/// and its nearest point along the motion is the triangle's time of impact (0 when the box
+/// already overlaps it). The contact normal is the triangle's where the box's edge meets the
+/// triangle, and the box face's (the motion) where a triangle's vertex meets the box's face.
+pub fn sweep_obb(mesh: &Mesh, o: &Obb, k: usize, sign: f64, max_distance: f64) -> Option<BoxHit> {
+    let trimesh = mesh.trimesh()?;
+    let best = std::cell::Cell::new(max_distance);
+    let mut found: Option<BoxHit> = None;
+    let (i1, i2) = ((k + 1) % 3, (k + 2) % 3);
+    let (mut a, mut b) = (Vec::with_capacity(9), Vec::with_capacity(9));
+    let motion = o.axes[k].map(|x| sign * x);
+    for leaf in trimesh.bvh().leaves(|node| o.swept(k, sign, best.get()).may_overlap_aabb(node.mins().to_array(), node.maxs().to_array())) {
+        let t = trimesh.triangle(leaf);
+        let corners = [o.local(t.a.to_array()), o.local(t.b.to_array()), o.local(t.c.to_array())];
+        a.clear();
+        a.extend(corners);
+        clip(&a, i1, 1.0, o.half[i1], &mut b);
+        clip(&b, i1, -1.0, o.half[i1], &mut a);
+        clip(&a, i2, 1.0, o.half[i2], &mut b);
+        clip(&b, i2, -1.0, o.half[i2], &mut a);
+        // Behind the box's trailing face is never reached.
+        clip(&a, k, -sign, o.half[k], &mut b);
+        let Some(nearest) = b.iter().copied().min_by(|p, q| (sign * p[k]).total_cmp(&(sign * q[k]))) else {
+            continue;
+        };
+        let distance = (sign * nearest[k] - o.half[k]).max(0.0);
+        if distance < best.get() || (found.is_none() && distance <= best.get()) {
+            best.set(distance);
+            let point = [0, 1, 2].map(|i| o.center[i] + nearest[0] * o.axes[0][i] + nearest[1] * o.axes[1][i] + nearest[2] * o.axes[2][i]);
+            let vertex = corners.iter().any(|c| c == &nearest);
+            let face = mesh.inward_normal(leaf);
+            let parallel = dot(face, motion).abs() > 1.0 - 1e-12;
+            let inward_normal = if vertex && !parallel { motion } else { face };
+            found = Some(BoxHit { distance, point, inward_normal, triangle: leaf });
+        }
+    }
+    found
+}
+
 /// Whether a hand box at `pose` overlaps the object's surface.
 pub fn box_hits_mesh(mesh: &Mesh, pose: &Pose, b: &HandBox) -> bool {
     let Some(trimesh) = mesh.trimesh() else {

@@ -223,15 +223,15 @@ fn execute(mesh: &Mesh, hand: &Hand, c: &Candidate, a: &Analysis, hull_points: &
     let origin = [c.pose[0][3], c.pose[1][3], c.pose[2][3]];
     let nearest = hull_points.iter().map(|v| dot3(*v, x)).fold(f64::INFINITY, f64::min);
     let via_distance = (dot3(origin, x) + 0.5 * hand.finger_width - nearest).max(0.0) + hand.safety_margin;
-    let via = translate(&c.pose, [-via_distance * x[0], -via_distance * x[1], -via_distance * x[2]]);
     let finger_set = geometry::finger_placements(hand, c.width, c.spread);
     let open = geometry::hand_boxes_at(hand, &finger_set, &vec![0.0; finger_set.len()]);
-    let touch = 1e-9 * diagonal.max(1.0);
+    // The open hand's path from the via-posture is each box stretched back along the approach;
+    // shrunk by a hair so that a finger sliding along a face it only touches passes.
+    let hair = 1e-7 * diagonal;
     for b in &open {
-        if let Some(hit) = geometry::sweep_box(mesh, &via, b, [1.0, 0.0, 0.0], via_distance) {
-            if hit.distance < via_distance - touch {
-                return Err(Rejection::CollidesObject);
-            }
+        let path = geometry::Obb::of(&c.pose, b).swept(0, -1.0, via_distance).grown(-hair);
+        if geometry::obb_hits_mesh(mesh, &path) {
+            return Err(Rejection::CollidesObject);
         }
     }
     // A strategy's fingers may touch the support (a millimetre of give for pads and rounding),
@@ -250,7 +250,7 @@ fn execute(mesh: &Mesh, hand: &Hand, c: &Candidate, a: &Analysis, hull_points: &
     for (f, b) in finger_set.iter().zip(&open) {
         if c.press {
             let reach = 2.0 * rules::PRESS_HOVER + 0.5 * hand.finger_width;
-            let hit = geometry::sweep_box(mesh, &c.pose, b, [1.0, 0.0, 0.0], reach).ok_or(Rejection::Missed)?;
+            let hit = geometry::sweep_obb(mesh, &geometry::Obb::of(&c.pose, b), 0, 1.0, reach).ok_or(Rejection::Missed)?;
             // Under the pad's centre when the top is flat there; else where the pad touches.
             let x = apply(&c.pose, [1.0, 0.0, 0.0], 0.0);
             let centre = mesh.cast_ray(apply(&c.pose, f.origin, 1.0), x, reach + hand.finger_width);
@@ -261,7 +261,9 @@ fn execute(mesh: &Mesh, hand: &Hand, c: &Candidate, a: &Analysis, hull_points: &
             travel.push(0.0);
             continue;
         }
-        let hit = geometry::sweep_box(mesh, &c.pose, b, f.direction, c.width).ok_or(Rejection::Missed)?;
+        // The closing direction is along the finger box's own y axis.
+        let sign = geometry::roll_about_x(f.direction, -f.roll)[1].signum();
+        let hit = geometry::sweep_obb(mesh, &geometry::Obb::of(&c.pose, b), 1, sign, c.width).ok_or(Rejection::Missed)?;
         // Soft pads press into the surface by a few millimetres: where the centre line meets
         // the surface that close to the stop (a flat face, a concave wall the pad spans), the
         // contact is on the centre line; elsewhere, where the pad first touches.
