@@ -9,7 +9,11 @@ the ``graspy`` command line (:mod:`graspy.cli`).
 'flat'
 """
 
-from graspy._core import __version__
+from graspy import _cpu
+
+_cpu.check()
+
+from graspy._core import __version__  # noqa: E402
 from graspy import quality
 from graspy.analysis import Analysis, analyze, cip_responses
 from graspy.errors import GraspyError, HandError, InputError, MeshError

@@ -136,3 +136,76 @@ def plan_json(
     weights_json: str | None = None,
     progress: Callable[[int, int], object] | None = None,
 ) -> str: ...
+def cops_section(
+    mesh: Mesh, normal: tuple[float, float, float] | list[float], fraction: float
+) -> tuple[
+    npt.NDArray[np.float64], int, list[float], list[float], list[float], float, float, float
+]: ...
+def cops_prepare(
+    points: npt.NDArray[np.float64], count: int, normals: npt.NDArray[np.float64] | None = None
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], float, list[float], bool, float]: ...
+def cops_map(
+    points: npt.NDArray[np.float64],
+    normals: npt.NDArray[np.float64],
+    nga: float,
+    mass: float,
+    barycenter: tuple[float, float] | list[float],
+    start: tuple[float, float] | list[float],
+    rules_json: str,
+) -> npt.NDArray[np.float64]: ...
+def cops_terms(
+    points: npt.NDArray[np.float64],
+    normals: npt.NDArray[np.float64],
+    nga: float,
+    mass: float,
+    barycenter: tuple[float, float] | list[float],
+    start: tuple[float, float] | list[float],
+    rules_json: str,
+    pairs: npt.NDArray[np.int64],
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+def cops_local_minima(map: npt.NDArray[np.float64], count: int, separation: int) -> npt.NDArray[np.int64]: ...
+def cops_quality_index(
+    map: npt.NDArray[np.float64], pairs: npt.NDArray[np.int64]
+) -> npt.NDArray[np.float64]: ...
+def planar_outline(points: npt.NDArray[np.float64]) -> tuple[float, list[float], float, float, list[float]]: ...
+def planar_candidates(points: npt.NDArray[np.float64], hand_json: str, sampling: list[int]) -> npt.NDArray[np.float64]: ...
+def planar_evaluate(
+    points: npt.NDArray[np.float64], hand_json: str, poses: npt.NDArray[np.float64]
+) -> tuple[npt.NDArray[np.int8], npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+def error_table(name: str) -> npt.NDArray[np.float64]: ...
+def knn_posteriors(
+    train: npt.NDArray[np.float64],
+    labels: npt.NDArray[np.uint8],
+    queries: npt.NDArray[np.float64],
+    scales: npt.NDArray[np.float64],
+    k: int,
+    t: float,
+    train_groups: npt.NDArray[np.int64] | None = None,
+    query_groups: npt.NDArray[np.int64] | None = None,
+) -> npt.NDArray[np.float64]: ...
+def knn_decide(
+    posteriors: npt.NDArray[np.float64], table: str
+) -> tuple[npt.NDArray[np.uint8], npt.NDArray[np.uint8], npt.NDArray[np.float64]]: ...
+def knn_choose(
+    features: npt.NDArray[np.float64],
+    labels: npt.NDArray[np.uint8],
+    scales: npt.NDArray[np.float64],
+    ks: list[int],
+    ts: list[float],
+    table: str,
+) -> tuple[int, float, float]: ...
+def knn_size_sensitivity(
+    features: npt.NDArray[np.float64],
+    labels: npt.NDArray[np.uint8],
+    groups: npt.NDArray[np.int64],
+    scales: npt.NDArray[np.float64],
+    sizes: list[int],
+    repeats: int,
+    seed: int,
+    k: int,
+    t: float,
+    tables: list[str],
+) -> npt.NDArray[np.float64]: ...
+def knn_summary(
+    predicted: npt.NDArray[np.uint8], real: npt.NDArray[np.uint8], table: str
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64], float]: ...

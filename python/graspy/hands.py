@@ -28,6 +28,27 @@ class Palm:
 
 
 @dataclass(frozen=True)
+class PlanarHand:
+    """Seed 002's planar three-finger hand seen from above (hand frame: x across the spreading
+    fingers, y closing from the thumb towards them); lengths in metres, angles in radians."""
+
+    thumb_base: tuple[float, float]
+    finger_base: tuple[float, float]
+    spread_max: float
+    min_extension: float
+    max_extension: float
+    #: eta: the largest extension that still gives a fingertip grip.
+    optimal_extension: float
+    #: lambda: the positioning error threshold.
+    positioning_error: float
+    #: mu: the lowest friction expected.
+    friction: float
+    #: psi: the most concave contact curvature allowed (weighted turning, rad).
+    curvature_threshold: float
+    region_length: float
+
+
+@dataclass(frozen=True)
 class Hand:
     """A gripper. Lengths in metres."""
 
@@ -48,15 +69,19 @@ class Hand:
     palm: Palm | None = None
     #: ``plan``'s ranking weights from the hand file (the rest keep their defaults).
     weights: dict[str, float] | None = None
+    #: Seed 002's planar three-finger model (``[planar]`` in the hand file; docs/hands.md).
+    planar: PlanarHand | None = None
     _json: str = field(default="", repr=False, compare=False)
 
     @classmethod
     def _from_canonical(cls, text: str) -> Hand:
         data: dict[str, Any] = json.loads(text)
         palm = data.pop("palm", None)
+        planar = data.pop("planar", None)
         return cls(
             **data,
             palm=Palm((palm["size"][0], palm["size"][1], palm["size"][2])) if palm else None,
+            planar=_planar_hand(planar) if planar else None,
             _json=text,
         )
 
@@ -68,6 +93,14 @@ class Hand:
     def to_json(self) -> str:
         """Canonical JSON, as the core reads it."""
         return self._json
+
+
+def _planar_hand(data: dict[str, Any]) -> PlanarHand:
+    values = dict(data)
+    thumb = values.pop("thumb_base")
+    finger = values.pop("finger_base")
+    return PlanarHand(thumb_base=(float(thumb[0]), float(thumb[1])), finger_base=(float(finger[0]), float(finger[1])),
+                      **{k: float(v) for k, v in values.items()})
 
 
 def hand_presets() -> list[str]:

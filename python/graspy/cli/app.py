@@ -215,6 +215,10 @@ analyze_command.name = "analyze"
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the OWS samples and pose errors.")
 @click.option("--convention", type=click.Choice(["graspy", "graspit", "dexnet", "simox"]), default="graspy", show_default=True,
               help="Score as graspy defines the metrics, or reproduce a peer's numbers (docs/quality.md).")
+@click.option("--model", "model_path", default=None, metavar="MODEL",
+              help="Predict each grasp's reliability class A-E from its seed 002 features with a model from 'graspy learn'.")
+@click.option("--error-table", type=click.Choice(["2a", "2b", "2c"]), default=None,
+              help="With --model: the error table of the least-risk class [default: the model's].")
 @click.option("--min-epsilon", type=float, default=None, metavar="X",
               help="Exit with status 1 unless some grasp reaches this epsilon.")
 @click.option("--json", "as_json", is_flag=True, help="Print the scored grasps document.")
@@ -245,6 +249,8 @@ def score(
     pose_pairs: str | None,
     seed: int,
     convention: str,
+    model_path: str | None,
+    error_table: str | None,
     min_epsilon: float | None,
     as_json: bool,
     as_jsonl: bool,
@@ -298,12 +304,16 @@ def score(
         seed=seed, robustness=robust, convention=convention,
     )
     scored = score_grasps(grasp_set, mesh, options)
+    if model_path is not None:
+        from graspy.reliability import predict_document
+
+        predict_document(scored, model_path, error_table, source=grasps_file)
     counts = {len(g.get("contacts", [])) for g in scored["grasps"] if g["scores"].get("contacts_found", True)}
     if counts == {2} and torsion == 0.0 and convention in ("graspy", "graspit") and quiet < 2:
         stderr_console().print(
             "graspy: note: two hard point contacts can never be in force closure (their wrenches have rank 5); "
             "use --torsion for soft fingers or a three-finger hand", markup=False)
-    inputs = [grasps_file] + ([mesh_source] if mesh_source else [])
+    inputs = [grasps_file] + ([mesh_source] if mesh_source else []) + ([model_path] if model_path else [])
     if as_jsonl:
         lines = "".join(dumps(g, indent=None) + "\n" for g in scored["grasps"])
         emit_text(lines, output, inputs)
@@ -350,6 +360,13 @@ def score(
 @click.option("--view", "view_path", default=None, metavar="FILE.html",
               help="Write a self-contained HTML page with the mesh and the grasps, coloured by score.")
 @click.option("--png", "png_path", default=None, metavar="FILE.png", help="Write a static picture of the grasps.")
+@click.option("--planar", is_flag=True,
+              help="Seed 002's three-finger planar grasps from above (a hand with [planar], e.g. barrett); "
+                   "MESH may also be a contour file.")
+@click.option("--model", "model_path", default=None, metavar="MODEL",
+              help="--planar: rank by the reliability a model from 'graspy learn' predicts.")
+@click.option("--error-table", type=click.Choice(["2a", "2b", "2c"]), default=None,
+              help="--planar with --model: the error table of the risk [default: the model's].")
 @quiet_option
 @click.pass_context
 def plan_command(
@@ -381,6 +398,9 @@ def plan_command(
     output: str | None,
     view_path: str | None,
     png_path: str | None,
+    planar: bool,
+    model_path: str | None,
+    error_table: str | None,
     quiet: int,
 ) -> int:
     """Ranked grasp candidates on MESH for a hand, as a grasps document.
@@ -396,12 +416,20 @@ def plan_command(
       graspy plan objects/plate.obj --hand ramcip --top 5 --json > plate.json
       graspy plan m.obj --json | graspy score - --object m.obj
       graspy plan m.obj --format graspnet -o grasps.npy
+      graspy plan objects/box_c.obj --hand barrett --planar --top 5
     """
     from graspy.plan import PlanOptions, parse_weights, plan
 
     quiet = max(quiet, ctx.obj["quiet"] if ctx.obj else 0)
     if as_json and as_jsonl:
         raise click.UsageError("choose one of --json and --jsonl")
+    if planar:
+        if fmt != "graspy" or view_path or png_path:
+            raise click.UsageError("--planar writes graspy grasps only (no --format, --view or --png)")
+        return _plan_planar(mesh, units, hand_spec, support_normal, top, model_path, error_table, as_json, as_jsonl,
+                            output, quiet)
+    if model_path is not None:
+        raise click.UsageError("--model ranks --planar grasps; to predict reliability of any grasps use 'graspy score --model'")
     if fmt != "graspy" and as_jsonl:
         raise click.UsageError("--jsonl writes graspy grasps; use --format graspy")
     normal = _vector3(support_normal, "--support-normal")
@@ -464,6 +492,33 @@ def plan_command(
 plan_command.name = "plan"
 
 
+def _plan_planar(object_path: str, units: Any, hand_spec: str, support_normal: str, top: int, model_path: str | None,
+                 error_table: str | None, as_json: bool, as_jsonl: bool, output: str | None, quiet: int) -> int:
+    from graspy.cops import load_contour
+    from graspy.reliability import load_model, plan_planar
+
+    hand = load_hand(hand_spec)
+    contour = load_contour(object_path, units=units, support_normal=_vector3(support_normal, "--support-normal"))
+    if quiet < 2:
+        for message in contour.warnings:
+            stderr_console().print(f"graspy: warning: {object_path}: {message}", markup=False)
+    model = load_model(model_path) if model_path else None
+    document = plan_planar(contour, hand, top=top or None, model=model,
+                           table=error_table or (model.table if model else "2a"))
+    inputs = [object_path] + ([model_path] if model_path else [])
+    if as_jsonl:
+        emit_text("".join(dumps(g, indent=None) + "\n" for g in document["grasps"]), output, inputs)
+    elif as_json or output is not None:
+        emit_json(document, output, inputs=inputs)
+    else:
+        tables.print_planar(stdout_console(), document)
+    if not document["grasps"] and quiet < 2:
+        rejected = ", ".join(f"{n} {why}" for why, n in document["planner"]["rejected"].items() if n)
+        stderr_console().print(f"graspy: warning: {object_path}: no feasible planar grasp for hand '{hand.name}' ({rejected})",
+                               markup=False)
+    return ExitCode.OK
+
+
 def _plan_with_progress(plan: Any, mesh: Any, hand: Any, options: Any, quiet: int) -> dict[str, Any]:
     """Runs the planner with a rich progress bar on stderr when stderr is a terminal."""
     import sys
@@ -481,6 +536,268 @@ def _plan_with_progress(plan: Any, mesh: Any, hand: Any, options: Any, quiet: in
 
         return dict(plan(mesh, hand=hand, options=options, progress=report))
 
+
+
+def _name_values(text: str | None, option: str) -> dict[str, float]:
+    """'a=1,b=2' as {'a': 1.0, 'b': 2.0}."""
+    out: dict[str, float] = {}
+    for item in filter(None, (part.strip() for part in (text or "").split(","))):
+        name, _, value = item.partition("=")
+        try:
+            out[name.strip()] = float(value)
+        except ValueError:
+            raise InputError(f"{option}: '{item}' must be NAME=NUMBER") from None
+    return out
+
+
+def _vector2(text: str, name: str) -> tuple[float, float]:
+    parts = [p for p in text.replace(" ", ",").split(",") if p]
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        raise InputError(f"{name} must be two numbers like 0.1,0, got '{text}'") from None
+    if len(values) != 2:
+        raise InputError(f"{name} must be two numbers like 0.1,0, got '{text}'")
+    return (values[0], values[1])
+
+
+@app.command(context_settings=CONTEXT_SETTINGS, epilog=describe())
+@click.argument("object_path", metavar="OBJECT")
+@click.option("--points", type=int, default=360, show_default=True,
+              help="Contour points, evenly spaced by arc length (0 keeps a contour file's points).")
+@click.option("--units", type=click.Choice(["m", "cm", "mm"]), default=None, help="Units of the mesh or contour file [default: m].")
+@click.option("--height", type=float, default=None, metavar="M",
+              help=f"A contour file's object height, m [default: the file's 'height', else {0.01}].")
+@click.option("--support-normal", default="0,0,1", show_default=True, metavar="X,Y,Z",
+              help="A mesh's support normal: the contour is its cross-section at mid-height.")
+@click.option("--nga", type=float, default=90.0, show_default=True, metavar="DEG",
+              help="Natural grasp angle: of the thumb->index axis, degrees counter-clockwise from +x seen from above.")
+@click.option("--symmetric-nga", is_flag=True, help="One NGA penalty for both directions (seed 001 Fig. 6's reduced model).")
+@click.option("--rules", default="gamma,alpha,tau,lambda", show_default=True,
+              help="The rules switched on (seed 001 Fig. 4's maps).")
+@click.option("--weight", "weights", default=None, metavar="NAME=A,...",
+              help="Override penalty weights a of f = a x^b: gamma, alpha_cw, alpha_ccw, tau, lambda.")
+@click.option("--exponent", "exponents", default=None, metavar="NAME=B,...", help="Override penalty exponents b, same names.")
+@click.option("--start", default=None, metavar="X,Y", help="The hand's start point, m [default: 0.36 m along +x from the barycenter].")
+@click.option("--mass", type=float, default=None, metavar="KG", help="Object mass [default: density x volume, or x area x height].")
+@click.option("--density", type=float, default=DEFAULT_DENSITY, show_default=True, help="Density, kg/m^3.")
+@click.option("--barycenter", default=None, metavar="X,Y", help="Override the barycenter (default: the contour's area centroid).")
+@click.option("--top", type=int, default=5, show_default=True, help="The best grasp and the next local minima.")
+@click.option("--separation", type=float, default=None, metavar="M",
+              help="Minima closer than this contour length at both contacts are one grasp [default: 5% of the perimeter].")
+@click.option("--observed", default=None, metavar="GRASPS",
+              help="Grasps people chose (thumb first, index second): their quality index q and its mean.")
+@click.option("--json", "as_json", is_flag=True, help="Print the best grasps as a grasps document.")
+@click.option("-o", "--output", default=None, metavar="FILE", help="Write the JSON to FILE (atomically).")
+@click.option("--npy", "npy_path", default=None, metavar="FILE", help="Write the raw N x N map (thumb rows, finger columns).")
+@click.option("--png", "png_path", default=None, metavar="FILE", help="Draw the map in seed 001's layout beside the contour.")
+@quiet_option
+@click.pass_context
+def cops(
+    ctx: click.Context,
+    object_path: str,
+    points: int,
+    units: Any,
+    height: float | None,
+    support_normal: str,
+    nga: float,
+    symmetric_nga: bool,
+    rules: str,
+    weights: str | None,
+    exponents: str | None,
+    start: str | None,
+    mass: float | None,
+    density: float,
+    barycenter: str | None,
+    top: int,
+    separation: float | None,
+    observed: str | None,
+    as_json: bool,
+    output: str | None,
+    npy_path: str | None,
+    png_path: str | None,
+    quiet: int,
+) -> int:
+    """Human-like thumb and index-finger grasps on a planar OBJECT (seed 001's CoPS model).
+
+    OBJECT is a mesh (its cross-section parallel to the support plane at mid-height) or a contour
+    file: JSON {"points": [[x, y], ...]} (optional "normals", "barycenter", "mass", "height") or
+    CSV x,y lines, metres, counter-clockwise seen from above. Every ordered pair of contour
+    points is a grasp, penalised by force closure, the natural grasp angle, torque and movement
+    distance (docs/cops.md).
+
+    \b
+    Examples:
+      graspy cops objects/cops_ellipse.obj
+      graspy cops objects/cops_disc.obj --nga 60 --rules gamma,alpha --png map.png
+      graspy cops shape.json --observed people.json
+      graspy cops objects/cops_ellipse.obj --json | graspy score -
+    """
+    from graspy.cops import CopsOptions, load_contour, penalty_map, to_document
+
+    quiet = max(quiet, ctx.obj["quiet"] if ctx.obj else 0)
+    if top < 0:
+        raise InputError("--top must be >= 0")
+    normal = _vector3(support_normal, "--support-normal")
+    contour = load_contour(object_path, points=points, units=units, height=height, support_normal=normal)
+    if quiet < 2:
+        for message in contour.warnings:
+            stderr_console().print(f"graspy: warning: {object_path}: {message}", markup=False)
+    options = CopsOptions(
+        nga_deg=nga, start=_vector2(start, "--start") if start else None, mass=mass, density=density,
+        barycenter=_vector2(barycenter, "--barycenter") if barycenter else None,
+        rules=tuple(r.strip() for r in rules.split(",") if r.strip()), symmetric_nga=symmetric_nga,
+        weights=_name_values(weights, "--weight"), exponents=_name_values(exponents, "--exponent"),
+    )
+    result = penalty_map(contour, options)
+    document = to_document(result, top, separation)
+    inputs = [object_path] + ([observed] if observed else [])
+    if observed is not None:
+        from graspy.cops import observed_quality
+
+        document["observed"] = observed_quality(result, observed)
+    if npy_path is not None:
+        write_npy_atomic(npy_path, result.map, inputs=inputs)
+    if png_path is not None:
+        from graspy.cops_plot import write_png
+
+        seen = [(g["thumb_index"], g["finger_index"]) for g in document["observed"]["grasps"]] if observed else None
+        write_png(result, png_path, top=top, inputs=inputs, observed=seen, separation=separation)
+    if as_json or output is not None:
+        emit_json(document, output, inputs=inputs)
+    else:
+        tables.print_cops(stdout_console(), document)
+    return ExitCode.OK
+
+
+
+def _int_list(text: str | None, name: str) -> list[int] | None:
+    if not text:
+        return None
+    try:
+        return [int(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise InputError(f"{name} must be integers like 1,3,5, got '{text}'") from None
+
+
+def _float_list(text: str | None, name: str) -> list[float] | None:
+    if not text:
+        return None
+    try:
+        return [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise InputError(f"{name} must be numbers like 0.1,1,10, got '{text}'") from None
+
+
+@app.command(context_settings=CONTEXT_SETTINGS, epilog=describe())
+@click.argument("experience_path", metavar="EXPERIENCE")
+@click.option("-o", "--output", default=None, metavar="MODEL", help="Write the model to MODEL (atomically) [default: stdout].")
+@click.option("--error-table", type=click.Choice(["2a", "2b", "2c"]), default="2a", show_default=True,
+              help="The error table K and T minimise (seed 002 Table 2).")
+@click.option("--k", "k_grid", default=None, metavar="K,...", help="K values to try [default: 1,3,5,7,9,11,15,21,31].")
+@click.option("--t", "t_grid", default=None, metavar="T,...", help="Kernel T values to try [default: 0.05 ... 100].")
+@click.option("--scales", default=None, metavar="S1,...,S9", help="Feature scales (distances use q / scale) [default: all 1].")
+@quiet_option
+@click.pass_context
+def learn(ctx: click.Context, experience_path: str, output: str | None, error_table: str, k_grid: str | None,
+          t_grid: str | None, scales: str | None, quiet: int) -> int:
+    """Learn grasp reliability from EXPERIENCE (seed 002 section 4): keep the executed grasps, with
+    K and T of the distance-weighted KNN chosen by leave-one-out under an error table.
+
+    EXPERIENCE is JSON Lines, one executed grasp per line: {"configuration": ID, "features":
+    {"q1": .., ..., "q9": ..}, "outcome": "A".."E", "conditions": {...}} (docs/reliability.md).
+
+    \b
+    Examples:
+      graspy synth-experience objects/box_c.obj objects/cops_ellipse.obj -o exp.jsonl
+      graspy learn exp.jsonl -o model.json
+      graspy plan objects/box_c.obj --hand barrett --planar --json | graspy score - --model model.json
+    """
+    from graspy.reliability import DEFAULT_KS, DEFAULT_TS, learn as learn_model, read_experience
+
+    quiet = max(quiet, ctx.obj["quiet"] if ctx.obj else 0)
+    experience = read_experience(experience_path)
+    model = learn_model(experience, ks=_int_list(k_grid, "--k") or DEFAULT_KS, ts=_float_list(t_grid, "--t") or DEFAULT_TS,
+                        table=error_table, scales=_float_list(scales, "--scales"))
+    if quiet < 1:
+        stderr_console().print(f"graspy learn: {experience_path}: {len(experience)} grasps, K = {model.k}, T = {model.t:g}, "
+                               f"leave-one-out error {model.loo_error:.3f} (table {error_table})", markup=False)
+    emit_json(model.to_dict(), output, inputs=[experience_path])
+    return ExitCode.OK
+
+
+@app.command(context_settings=CONTEXT_SETTINGS, epilog=describe())
+@click.argument("experience_path", metavar="EXPERIENCE")
+@click.option("--error-table", type=click.Choice(["2a", "2b", "2c"]), default="2a", show_default=True,
+              help="The table K and T minimise, and of the error types and the detailed table.")
+@click.option("--k", "k_value", type=int, default=None, help="Fix K [default: chosen by leave-one-out].")
+@click.option("--t", "t_value", type=float, default=None, help="Fix T [default: chosen by leave-one-out].")
+@click.option("--sizes", default=None, metavar="N,...", help="Training-set sizes of the size-sensitivity curve.")
+@click.option("--repeats", type=int, default=20, show_default=True, help="Random subsets per size.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the random subsets.")
+@click.option("--json", "as_json", is_flag=True, help="Print the validation as JSON.")
+@click.option("-o", "--output", default=None, metavar="FILE", help="Write the JSON to FILE (atomically).")
+@click.option("--png", "png_path", default=None, metavar="FILE.png", help="Plot the size-sensitivity curve (seed 002 Fig. 9).")
+@quiet_option
+@click.pass_context
+def validate(ctx: click.Context, experience_path: str, error_table: str, k_value: int | None, t_value: float | None,
+             sizes: str | None, repeats: int, seed: int, as_json: bool, output: str | None, png_path: str | None,
+             quiet: int) -> int:
+    """Validate reliability prediction on EXPERIENCE as seed 002 section 4.3 does:
+    leave-one-grasp-out error rates under tables 2a/2b/2c, error types against the random
+    baseline, the detailed table, and error against training-set size.
+
+    \b
+    Examples:
+      graspy validate exp.jsonl
+      graspy validate exp.jsonl --sizes 25,50,100,200 --repeats 50 --seed 1 --png curve.png
+    """
+    from graspy.reliability import read_experience, validate as run_validation
+
+    experience = read_experience(experience_path)
+    result = run_validation(experience, sizes=_int_list(sizes, "--sizes"), repeats=repeats, seed=seed, table=error_table,
+                            k=k_value, t=t_value)
+    if png_path is not None:
+        from graspy.reliability_plot import write_size_curve
+
+        write_size_curve(result, png_path, inputs=[experience_path])
+    if as_json or output is not None:
+        emit_json(result, output, inputs=[experience_path])
+    else:
+        tables.print_validation(stdout_console(), result)
+    return ExitCode.OK
+
+
+@app.command("synth-experience", context_settings=CONTEXT_SETTINGS, epilog=describe())
+@click.argument("objects", nargs=-1, required=True, metavar="OBJECT...")
+@click.option("--hand", "hand_spec", default="barrett", show_default=True, metavar="NAME|FILE", help="A hand with [planar].")
+@click.option("--configurations", type=int, default=10, show_default=True, help="Grasp configurations per object.")
+@click.option("--trials", type=int, default=12, show_default=True, help="Executions per configuration (seed 002: 12).")
+@click.option("--noise", type=float, default=0.35, show_default=True, help="Outcome noise, in units of the latent score's spread.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the choices, perturbations and noise.")
+@click.option("-o", "--output", default=None, metavar="FILE", help="Write the JSON Lines to FILE (atomically).")
+def synth_experience(objects: tuple[str, ...], hand_spec: str, configurations: int, trials: int, noise: float, seed: int,
+                     output: str | None) -> int:
+    """Synthetic experience for demos and tests: grasps on OBJECTs (meshes or contour files)
+    executed repeatedly, with outcomes from a documented hidden rule over the nine features
+    plus noise (docs/reliability.md).
+
+    \b
+    Examples:
+      graspy synth-experience objects/box_c.obj objects/cops_ellipse.obj objects/plate.obj -o exp.jsonl
+    """
+    from graspy.cops import load_contour
+    from graspy.reliability import EXPERIENCE_SCHEMA, HIDDEN_WEIGHTS, SCHEMA_VERSION, synthetic_experience
+
+    if configurations < 1 or trials < 1 or not noise >= 0:
+        raise InputError("--configurations and --trials must be >= 1 and --noise >= 0")
+    hand = load_hand(hand_spec)
+    contours = [load_contour(o) for o in objects]
+    rows = synthetic_experience(contours, hand, configurations=configurations, trials=trials, noise=noise, seed=seed)
+    header = {"schema": EXPERIENCE_SCHEMA, "schema_version": SCHEMA_VERSION, "synthetic": True, "seed": seed,
+              "hidden_weights": list(HIDDEN_WEIGHTS), "noise": noise, "hand": hand.name}
+    emit_text("".join(dumps(r, indent=None) + "\n" for r in [header, *rows]), output, list(objects))
+    return ExitCode.OK
 
 
 @app.command(context_settings=CONTEXT_SETTINGS)

@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import math
+
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
+from rich import box
 from rich.console import Console
 from rich.table import Table
 
@@ -153,3 +156,86 @@ def print_plan(console: Console, document: dict[str, Any]) -> None:
     notes = (f"rejected: {stats.get('collides_object', 0)} hit the object, {stats.get('collides_support', 0)} the support, "
              f"{stats.get('from_below', 0)} from below, {stats.get('too_wide', 0)} too wide, {stats.get('missed', 0)} closed on nothing")
     console.print(notes, markup=False)
+
+
+def print_cops(console: Console, document: dict[str, Any]) -> None:
+    setup = document["cops"]
+    obj = document["object"]
+    title = (f"graspy cops: {obj.get('mesh') or obj.get('contour')}: {setup['points']} points, NGA {setup['nga_deg']:g} deg, "
+             f"mass {setup['mass']:.4g} kg, rules {','.join(setup['rules'])}")
+    table = Table(title=title, header_style="bold",
+                  caption="thumb, index: contour points counter-clockwise from O; gamma, alpha rad; tau kg m; lambda m")
+    for column in ["#", "thumb", "index", "penalty", "gamma", "alpha", "tau", "lambda", "q %"]:
+        table.add_column(column, justify="right", no_wrap=True)
+    for g in document["grasps"]:
+        c = g["cops"]
+        table.add_row(str(c["rank"]), str(c["thumb_index"]), str(c["finger_index"]), f"{c['penalty']:.4g}", f"{c['gamma']:.3f}",
+                      f"{c['alpha']:+.3f}", f"{c['tau']:.3g}", f"{c['lambda']:.3f}", f"{c['quality_index']:.2f}")
+    console.print(table)
+    observed = document.get("observed")
+    if observed:
+        rows = observed["grasps"]
+        console.print(f"observed grasps: {len(rows)}, mean quality index q = {observed['mean_quality_index']:.2f} %", markup=False)
+
+
+def print_planar(console: Console, document: dict[str, Any]) -> None:
+    planner = document["planner"]
+    obj = document["object"]
+    title = (f"graspy plan --planar: {obj.get('mesh') or obj.get('contour')} with {document.get('gripper')}: "
+             f"{planner['feasible']} feasible of {planner['candidates']} poses, ranked by {planner['rank']}")
+    table = Table(title=title, header_style="bold", box=box.SIMPLE_HEAD, padding=(0, 1, 0, 0), pad_edge=False,
+                  caption="angle, spread in deg; q1..q9: seed 002 features (0 best, about 1 a middle grasp)")
+    has_model = any("reliability" in g for g in document["grasps"])
+    columns = ["#", "angle", "spread"] + [f"q{k}" for k in range(1, 10)] + ["sum"]
+    if has_model:
+        columns += ["class", "P(A)"]
+    for column in columns:
+        table.add_column(column, justify="right", no_wrap=True, min_width=len(column))
+    for g in document["grasps"]:
+        p = g["planar"]
+        row = [str(p["rank"]), f"{math.degrees(p['pose']['angle']):.0f}", f"{math.degrees(p['pose']['spread']):.0f}"]
+        row += [f"{p['features'][f'q{k}']:.1f}" for k in range(1, 10)] + [f"{p['feature_sum']:.1f}"]
+        if has_model:
+            r = g.get("reliability", {})
+            row += [r.get("class", "-"), f"{r.get('posterior', {}).get('A', 0.0):.2f}"]
+        table.add_row(*row)
+    console.print(table)
+
+
+def print_validation(console: Console, v: dict[str, Any]) -> None:
+    classes = v["confusion"]["classes"]
+    console.print(f"graspy validate: {v['experience']}: {v['samples']} grasps of {v['configurations']} configurations, "
+                  f"K = {v['k']}, T = {v['t']:g} (leave-one-out error {v['loo_error']:.3f}, table {v['k_t_table']})",
+                  markup=False)
+    counts = Table(title="classes (seed 002 Table 1)", header_style="bold")
+    for c in classes:
+        counts.add_column(c, justify="right")
+    counts.add_row(*[f"{v['class_counts'][c]} ({100 * v['priors'][c]:.1f}%)" for c in classes])
+    console.print(counts)
+    errors = Table(title="leave-one-grasp-out error (Table 3/4)", header_style="bold")
+    for name in v["leave_one_grasp_out"]["error"]:
+        errors.add_column(f"criterion {name}", justify="right")
+    errors.add_row(*[f"{e:.3f}" for e in v["leave_one_grasp_out"]["error"].values()])
+    console.print(errors)
+    types = Table(title=f"error types under {v['error_types']['table']} (Table 5)", header_style="bold")
+    for column in ["type", "random", "knn"]:
+        types.add_column(column, justify="right")
+    for t, (r, k) in enumerate(zip(v["error_types"]["random"], v["error_types"]["knn"])):
+        types.add_row(str(t), f"{100 * r:.1f}%", f"{100 * k:.1f}%")
+    console.print(types)
+    confusion = Table(title="predicted (rows) against real (columns) (Table 6)", header_style="bold")
+    confusion.add_column("")
+    for c in classes:
+        confusion.add_column(c, justify="right")
+    for c, row in zip(classes, v["confusion"]["fractions"]):
+        confusion.add_row(c, *[f"{100 * x:.1f}%" for x in row])
+    console.print(confusion)
+    curve = v["size_sensitivity"]
+    sizes = Table(title=f"error against training-set size ({curve['repeats']} repeats, seed {curve['seed']}; Fig. 9)",
+                  header_style="bold")
+    sizes.add_column("size", justify="right")
+    for name in curve["error"]:
+        sizes.add_column(f"criterion {name}", justify="right")
+    for i, n in enumerate(curve["sizes"]):
+        sizes.add_row(str(n), *[f"{e['mean'][i]:.3f} +- {e['std'][i]:.3f}" for e in curve["error"].values()])
+    console.print(sizes)

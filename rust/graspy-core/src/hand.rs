@@ -71,6 +71,103 @@ pub struct Hand {
     /// `plan`'s ranking weights for this hand (any subset; the rest keep their defaults).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub weights: Option<crate::plan::Weights>,
+    /// The planar three-finger model of seed 002 (section 2.1, Fig. 4), for `three_finger`
+    /// hands grasping extrusions from above.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub planar: Option<PlanarHand>,
+}
+
+/// Seed 002's planar three-finger hand, seen from above, in the hand frame: x across the two
+/// spreading fingers, y the closing direction from the thumb towards them, origin the palm
+/// centre. The thumb pushes along +y; the finger based at `finger_base` (x > 0) pushes along
+/// (-sin theta, -cos theta) and its mirror image along (sin theta, -cos theta), so theta = 0 is
+/// a pinch straight against the thumb and theta = pi/2 the two fingers facing each other.
+/// A fingertip at extension e sits at base - e F: e is how far out from its base the finger
+/// reaches, measured against its force direction F.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanarHand {
+    pub thumb_base: [f64; 2],
+    pub finger_base: [f64; 2],
+    /// Largest spread theta, rad (below pi/2, where q4 diverges).
+    #[serde(default = "default_spread_max")]
+    pub spread_max: f64,
+    /// Reach of the fingertips: smallest and largest extension e, m.
+    #[serde(default)]
+    pub min_extension: f64,
+    pub max_extension: f64,
+    /// eta: the largest extension that still gives a fingertip grip (seed 002 feature 6), m.
+    pub optimal_extension: f64,
+    /// lambda: the positioning error threshold (seed 002 section 2.1: 2 cm), m.
+    #[serde(default = "default_positioning_error")]
+    pub positioning_error: f64,
+    /// mu: the lowest friction expected (seed 002 section 2.1: 0.4).
+    #[serde(default = "default_planar_friction")]
+    pub friction: f64,
+    /// psi: the most concave contact curvature allowed (seed 002 feature 9), as the weighted
+    /// turning of the contour within lambda of the contact, rad.
+    #[serde(default = "default_curvature_threshold")]
+    pub curvature_threshold: f64,
+    /// Length of a grasp region, the contour chord under a fingertip whose inward normal is
+    /// the ideal force direction N_i, m.
+    #[serde(default = "default_region_length")]
+    pub region_length: f64,
+}
+
+fn default_spread_max() -> f64 {
+    75f64.to_radians()
+}
+
+fn default_positioning_error() -> f64 {
+    0.02
+}
+
+fn default_planar_friction() -> f64 {
+    0.4
+}
+
+fn default_curvature_threshold() -> f64 {
+    1.0 / 3.0
+}
+
+fn default_region_length() -> f64 {
+    0.01
+}
+
+impl PlanarHand {
+    fn validate(&self) -> std::result::Result<(), String> {
+        let finite = self.thumb_base.iter().chain(&self.finger_base).all(|v| v.is_finite());
+        if !finite {
+            return Err("'planar.thumb_base' and 'planar.finger_base' must be finite [x, y] in metres".into());
+        }
+        if self.finger_base[0] <= 0.0 {
+            return Err("'planar.finger_base' must have x > 0 (the other finger is its mirror image)".into());
+        }
+        if self.finger_base[1] <= self.thumb_base[1] {
+            return Err("'planar.finger_base' must lie beyond 'planar.thumb_base' along the closing direction y".into());
+        }
+        if !(self.spread_max.is_finite() && self.spread_max >= 0.0 && self.spread_max < std::f64::consts::FRAC_PI_2) {
+            return Err(format!("'planar.spread_max' must be an angle in [0, pi/2) rad, got {}", self.spread_max));
+        }
+        for (key, value) in [
+            ("max_extension", self.max_extension),
+            ("optimal_extension", self.optimal_extension),
+            ("positioning_error", self.positioning_error),
+            ("friction", self.friction),
+            ("region_length", self.region_length),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(format!("'planar.{key}' must be positive, got {value}"));
+            }
+        }
+        if !(self.min_extension.is_finite() && self.min_extension < self.max_extension) {
+            return Err("'planar.min_extension' must be smaller than 'planar.max_extension'".into());
+        }
+        if !self.curvature_threshold.is_finite() {
+            return Err("'planar.curvature_threshold' must be a finite angle in rad".into());
+        }
+        Ok(())
+    }
 }
 
 fn default_hand_size() -> f64 {
@@ -162,6 +259,12 @@ impl Hand {
             if w.as_pairs().iter().any(|(_, v)| !v.is_finite()) {
                 return Err(bad("'weights' must be finite numbers".into()));
             }
+        }
+        if let Some(planar) = &self.planar {
+            if self.kind != HandKind::ThreeFinger {
+                return Err(bad("a 'planar' section needs kind = \"three_finger\"".into()));
+            }
+            planar.validate().map_err(bad)?;
         }
         if let Some(palm) = &self.palm {
             if palm.size.iter().any(|s| !(s.is_finite() && *s > 0.0)) {

@@ -4,9 +4,12 @@
 //! Models and their sources (the seed documents in `shared/seeds/`):
 //! - [`cip`]: SOS/AOS responses, seed 000 eqs. (6.1)-(6.10).
 //! - [`grip`]: grip recommendation, seed 000 section 6.2.3, eq. (6.11), via-posture 6.2.4.1.
+//! - [`cops`]: contour penalty maps, seed 001 eqs. (1), (11), (12).
+//! - [`reliability`]: three-finger planar features and KNN reliability, seed 002 sections 2 and 4.
 //! - [`support`]: flat-object properties and strategy taxonomy, seed 004 sections 4.1 and 4.3.
 
 pub mod analyze;
+pub mod cops;
 pub mod cip;
 pub mod error;
 pub mod grip;
@@ -17,6 +20,7 @@ pub mod mesh;
 pub mod plan;
 pub mod principal;
 pub mod quality;
+pub mod reliability;
 pub mod support;
 
 pub use error::{Error, ErrorKind, Result};

@@ -877,6 +877,473 @@ fn plan_json(
     .map_err(json_err)
 }
 
+fn rows2(name: &str, a: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<[f64; 2]>> {
+    let v = a.as_array();
+    if v.ncols() != 2 {
+        return Err(InputError::new_err(format!("{name} must have 2 columns, got shape {:?}", v.shape())));
+    }
+    Ok(v.rows().into_iter().map(|r| [r[0], r[1]]).collect())
+}
+
+fn array2<T: numpy::Element>(py: Python<'_>, rows: usize, cols: usize, flat: Vec<T>) -> Bound<'_, PyArray2<T>> {
+    Array2::from_shape_vec((rows, cols), flat).expect("shape").into_pyarray(py)
+}
+
+type Section<'py> = (Bound<'py, PyArray2<f64>>, usize, [f64; 3], [f64; 3], [f64; 3], f64, f64, f64);
+
+/// Seed 001: the cross-section of `mesh` parallel to the support plane (unit `normal`) at
+/// `fraction` of its height: (points (k, 2) counter-clockwise, loops found, u, w, normal, base,
+/// cut and top heights).
+#[pyfunction]
+fn cops_section<'py>(py: Python<'py>, mesh: &PyMesh, normal: [f64; 3], fraction: f64) -> PyResult<Section<'py>> {
+    let inner = mesh.inner.clone();
+    let s = detached(py, move || graspy_core::cops::mesh_section(&inner, normal, fraction))?;
+    let k = s.points.len();
+    Ok((array2(py, k, 2, s.points.concat()), s.loops, s.u, s.w, s.normal, s.base, s.cut, s.top))
+}
+
+type PreparedContour<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, f64, [f64; 2], bool, f64);
+
+/// Seed 001: a closed contour checked, oriented counter-clockwise, resampled to `count` points
+/// (0: kept) with inward normals: (points, normals, area, barycenter, reversed, perimeter).
+#[pyfunction]
+#[pyo3(signature = (points, count, normals=None))]
+fn cops_prepare<'py>(py: Python<'py>, points: PyReadonlyArray2<'py, f64>, count: usize, normals: Option<PyReadonlyArray2<'py, f64>>) -> PyResult<PreparedContour<'py>> {
+    let p = rows2("points", &points)?;
+    let n = normals.as_ref().map(|n| rows2("normals", n)).transpose()?;
+    let prepared = detached(py, move || graspy_core::cops::prepare(&p, count, n.as_deref()).map_err(Error::InvalidArgument))?;
+    let k = prepared.contour.len();
+    Ok((
+        array2(py, k, 2, prepared.contour.points.concat()),
+        array2(py, k, 2, prepared.contour.normals.concat()),
+        prepared.area,
+        prepared.barycenter,
+        prepared.reversed,
+        prepared.perimeter,
+    ))
+}
+
+fn cops_inputs(
+    points: &PyReadonlyArray2<'_, f64>,
+    normals: &PyReadonlyArray2<'_, f64>,
+    setup: (f64, f64, [f64; 2], [f64; 2]),
+    rules_json: &str,
+) -> PyResult<(graspy_core::cops::Contour, graspy_core::cops::Setup, graspy_core::cops::Rules)> {
+    let p = rows2("points", points)?;
+    let n = rows2("normals", normals)?;
+    if p.len() != n.len() || p.len() < 3 {
+        return Err(InputError::new_err(format!("need at least 3 points with one normal each, got {} and {}", p.len(), n.len())));
+    }
+    let (nga, mass, barycenter, start) = setup;
+    let finite = [nga, mass, barycenter[0], barycenter[1], start[0], start[1]].iter().all(|v| v.is_finite());
+    if !finite || mass < 0.0 {
+        return Err(InputError::new_err("the NGA, mass (>= 0), barycenter and start must be finite"));
+    }
+    let rules = graspy_core::cops::Rules::from_json(rules_json).map_err(to_py_err)?;
+    Ok((graspy_core::cops::Contour::new(p, n), graspy_core::cops::Setup { nga, mass, barycenter, start }, rules))
+}
+
+/// Seed 001 eqs. (1), (11), (12): the N x N penalty map (thumb at row i, index finger at column
+/// j; +inf on the diagonal) for the contour's points and inward normals.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn cops_map<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+    normals: PyReadonlyArray2<'py, f64>,
+    nga: f64,
+    mass: f64,
+    barycenter: [f64; 2],
+    start: [f64; 2],
+    rules_json: &str,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let (c, s, rules) = cops_inputs(&points, &normals, (nga, mass, barycenter, start), rules_json)?;
+    let n = c.len();
+    let map = detached(py, move || Ok(graspy_core::cops::penalty_map(&c, &s, &rules)))?;
+    Ok(array2(py, n, n, map))
+}
+
+type TermsOut<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);
+
+/// The four deviations (gamma, alpha, tau, lambda) and the penalties (the four and their sum)
+/// of the grasps `pairs` (k, 2: thumb index, finger index).
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn cops_terms<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+    normals: PyReadonlyArray2<'py, f64>,
+    nga: f64,
+    mass: f64,
+    barycenter: [f64; 2],
+    start: [f64; 2],
+    rules_json: &str,
+    pairs: PyReadonlyArray2<'py, i64>,
+) -> PyResult<TermsOut<'py>> {
+    let (c, s, rules) = cops_inputs(&points, &normals, (nga, mass, barycenter, start), rules_json)?;
+    let pairs = index_pairs(&pairs, c.len())?;
+    let mut terms = Vec::with_capacity(4 * pairs.len());
+    let mut penalties = Vec::with_capacity(5 * pairs.len());
+    for &(i, j) in &pairs {
+        let t = graspy_core::cops::terms(&c, &s, i, j);
+        let p = graspy_core::cops::penalties(&t, &rules);
+        terms.extend([t.gamma, t.alpha, t.tau, t.lambda]);
+        penalties.extend([p.gamma, p.alpha, p.tau, p.lambda, p.total]);
+    }
+    Ok((array2(py, pairs.len(), 4, terms), array2(py, pairs.len(), 5, penalties)))
+}
+
+fn index_pairs(pairs: &PyReadonlyArray2<'_, i64>, n: usize) -> PyResult<Vec<(usize, usize)>> {
+    let v = pairs.as_array();
+    if v.ncols() != 2 {
+        return Err(InputError::new_err(format!("pairs must have 2 columns, got shape {:?}", v.shape())));
+    }
+    v.rows()
+        .into_iter()
+        .map(|r| {
+            let (i, j) = (r[0], r[1]);
+            if i < 0 || j < 0 || i as usize >= n || j as usize >= n || i == j {
+                Err(InputError::new_err(format!("grasp ({i}, {j}) is not two different points of the {n}")))
+            } else {
+                Ok((i as usize, j as usize))
+            }
+        })
+        .collect()
+}
+
+fn square_map(map: &PyReadonlyArray2<'_, f64>) -> PyResult<(Vec<f64>, usize)> {
+    let v = map.as_array();
+    let n = v.nrows();
+    if v.ncols() != n || n < 3 {
+        return Err(InputError::new_err(format!("a penalty map must be square, N >= 3, got shape {:?}", v.shape())));
+    }
+    Ok((v.iter().copied().collect(), n))
+}
+
+/// Local minima of a penalty map on the torus, best first, at most `count`: (k, 2) index pairs.
+#[pyfunction]
+fn cops_local_minima<'py>(py: Python<'py>, map: PyReadonlyArray2<'py, f64>, count: usize, separation: usize) -> PyResult<Bound<'py, PyArray2<i64>>> {
+    let (m, n) = square_map(&map)?;
+    let found = detached(py, move || Ok(graspy_core::cops::local_minima(&m, n, count, separation)))?;
+    let flat: Vec<i64> = found.iter().flat_map(|&(i, j)| [i as i64, j as i64]).collect();
+    Ok(array2(py, found.len(), 2, flat))
+}
+
+/// Seed 001's quality index of each grasp `pairs` on the map: % of grasps with a higher penalty.
+#[pyfunction]
+fn cops_quality_index<'py>(py: Python<'py>, map: PyReadonlyArray2<'py, f64>, pairs: PyReadonlyArray2<'py, i64>) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+    let (m, n) = square_map(&map)?;
+    let pairs = index_pairs(&pairs, n)?;
+    let q = detached(py, move || Ok(pairs.iter().map(|&(i, j)| graspy_core::cops::quality_index(&m, n, i, j)).collect::<Vec<f64>>()))?;
+    Ok(q.into_pyarray(py))
+}
+
+// ---- seed 002: three-finger planar features and KNN reliability ----
+
+use graspy_core::reliability::features::{self as planar, Infeasible, Outline, PlanarPose, Sampling, FEATURES};
+use graspy_core::reliability::knn::{self, ErrorTable, Experience, NCLASS};
+
+fn planar_hand(hand_json: &str) -> PyResult<graspy_core::hand::PlanarHand> {
+    let hand = hand_from_canonical_json(hand_json)?;
+    hand.planar.ok_or_else(|| HandError::new_err(format!("{}: the hand has no 'planar' section (seed 002's planar model)", hand.name)))
+}
+
+fn outline_of(points: &PyReadonlyArray2<'_, f64>) -> PyResult<Outline> {
+    let pts = rows2("points", points)?;
+    graspy_core::cops::contour::check_simple(&pts).map_err(InputError::new_err)?;
+    Ok(Outline::new(pts))
+}
+
+fn poses_of(poses: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<PlanarPose>> {
+    let v = poses.as_array();
+    if v.ncols() != 4 {
+        return Err(InputError::new_err(format!("poses must be (M, 4) rows x, y, angle, spread, got shape {:?}", v.shape())));
+    }
+    v.rows()
+        .into_iter()
+        .enumerate()
+        .map(|(i, r)| {
+            if r.iter().any(|x| !x.is_finite()) {
+                Err(InputError::new_err(format!("pose {i} holds NaN or infinite values")))
+            } else {
+                Ok(PlanarPose { x: r[0], y: r[1], angle: r[2], spread: r[3] })
+            }
+        })
+        .collect()
+}
+
+/// Seed 002: the area, centroid, principal extents (M_L, m_L) and major axis of a contour.
+#[pyfunction]
+fn planar_outline(points: PyReadonlyArray2<'_, f64>) -> PyResult<(f64, [f64; 2], f64, f64, [f64; 2])> {
+    let o = outline_of(&points)?;
+    Ok((o.area, o.centroid, o.major_length, o.minor_length, o.major_axis))
+}
+
+/// Seed 002 grid of candidate hand poses (M, 4: x, y, angle, spread) over a contour.
+#[pyfunction]
+fn planar_candidates<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+    hand_json: &str,
+    sampling: [usize; 4],
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let o = outline_of(&points)?;
+    let hand = planar_hand(hand_json)?;
+    let s = Sampling { angles: sampling[0], spreads: sampling[1], across: sampling[2], along: sampling[3] };
+    let poses = detached(py, move || Ok(planar::candidate_poses(&o, &hand, &s)))?;
+    let flat: Vec<f64> = poses.iter().flat_map(|p| [p.x, p.y, p.angle, p.spread]).collect();
+    Ok(array2(py, poses.len(), 4, flat))
+}
+
+type PlanarOut<'py> = (
+    Bound<'py, numpy::PyArray1<i8>>,
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<f64>>,
+);
+
+/// Seed 002 sections 2.1-2.2 for many poses on one contour: (status (M,): 0 a grasp, 1 a
+/// fingertip starts inside, 2 a finger misses, 3 collinear contacts, 4 bad spread; features
+/// (M, 9); descriptors (M, 34): contacts 6, forces 6, normals 6, extensions 3, real focus 2,
+/// ideal focus 2, deviations 3, curvatures 3, contact arc lengths 3), NaN where no grasp.
+#[pyfunction]
+fn planar_evaluate<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+    hand_json: &str,
+    poses: PyReadonlyArray2<'py, f64>,
+) -> PyResult<PlanarOut<'py>> {
+    let o = outline_of(&points)?;
+    let hand = planar_hand(hand_json)?;
+    let poses = poses_of(&poses)?;
+    let m = poses.len();
+    let results = detached(py, move || Ok(planar::evaluate(&o, &hand, &poses)))?;
+    const D: usize = 34;
+    let mut status = Vec::with_capacity(m);
+    let mut feats = vec![f64::NAN; m * FEATURES];
+    let mut desc = vec![f64::NAN; m * D];
+    for (i, r) in results.into_iter().enumerate() {
+        match r {
+            Ok((d, q)) => {
+                status.push(0i8);
+                feats[i * FEATURES..(i + 1) * FEATURES].copy_from_slice(&q);
+                let row: Vec<f64> = d
+                    .contacts
+                    .iter()
+                    .chain(&d.forces)
+                    .chain(&d.normals)
+                    .flatten()
+                    .copied()
+                    .chain(d.extensions)
+                    .chain(d.real_focus)
+                    .chain(d.ideal_focus)
+                    .chain(d.deviations)
+                    .chain(d.curvatures)
+                    .chain(d.contact_arc)
+                    .collect();
+                desc[i * D..(i + 1) * D].copy_from_slice(&row);
+            }
+            Err(e) => status.push(match e {
+                Infeasible::StartsInside => 1,
+                Infeasible::Misses => 2,
+                Infeasible::Degenerate => 3,
+                Infeasible::BadSpread => 4,
+            }),
+        }
+    }
+    Ok((status.into_pyarray(py), array2(py, m, FEATURES, feats), array2(py, m, D, desc)))
+}
+
+fn table_of(name: &str) -> PyResult<ErrorTable> {
+    knn::error_table(name).ok_or_else(|| InputError::new_err(format!("unknown error table '{name}' (tables: {})", knn::TABLE_NAMES.join(", "))))
+}
+
+/// Seed 002 Table 2 `name` as a 5 x 5 array [predicted, real], classes A..E.
+#[pyfunction]
+fn error_table<'py>(py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let t = table_of(name)?;
+    Ok(array2(py, NCLASS, NCLASS, t.iter().flatten().copied().collect()))
+}
+
+fn matrix(name: &str, a: &PyReadonlyArray2<'_, f64>, dim: Option<usize>) -> PyResult<(Vec<f64>, usize)> {
+    let v = a.as_array();
+    if let Some(d) = dim {
+        if v.ncols() != d {
+            return Err(InputError::new_err(format!("{name} must have {d} columns, got shape {:?}", v.shape())));
+        }
+    }
+    if v.iter().any(|x| !x.is_finite()) {
+        return Err(InputError::new_err(format!("{name} holds NaN or infinite values")));
+    }
+    Ok((v.iter().copied().collect(), v.ncols()))
+}
+
+fn labels_of(labels: &PyReadonlyArray1<'_, u8>, n: usize) -> PyResult<Vec<u8>> {
+    let l: Vec<u8> = labels.as_array().iter().copied().collect();
+    if l.len() != n || l.iter().any(|&c| c as usize >= NCLASS) {
+        return Err(InputError::new_err(format!("labels must be {n} class indices 0 (A) to 4 (E)")));
+    }
+    Ok(l)
+}
+
+fn scales_of(scales: &PyReadonlyArray1<'_, f64>, dim: usize) -> PyResult<Vec<f64>> {
+    let s: Vec<f64> = scales.as_array().iter().copied().collect();
+    if s.len() != dim || s.iter().any(|x| !(x.is_finite() && *x > 0.0)) {
+        return Err(InputError::new_err(format!("scales must be {dim} positive numbers")));
+    }
+    Ok(s)
+}
+
+fn groups_of(groups: &Option<PyReadonlyArray1<'_, i64>>, n: usize) -> PyResult<Option<Vec<i64>>> {
+    groups
+        .as_ref()
+        .map(|g| {
+            let g: Vec<i64> = g.as_array().iter().copied().collect();
+            if g.len() != n {
+                Err(InputError::new_err(format!("groups must have {n} entries, got {}", g.len())))
+            } else {
+                Ok(g)
+            }
+        })
+        .transpose()
+}
+
+/// Seed 002 section 4.1: the class posteriors (m, 5) of `queries` from the K nearest of
+/// `train` (scaled by `scales`), kernel 1 / (1 + d / T); a training sample of the query's own
+/// group is skipped when groups are given.
+#[pyfunction]
+#[pyo3(signature = (train, labels, queries, scales, k, t, train_groups=None, query_groups=None))]
+#[allow(clippy::too_many_arguments)]
+fn knn_posteriors<'py>(
+    py: Python<'py>,
+    train: PyReadonlyArray2<'py, f64>,
+    labels: PyReadonlyArray1<'py, u8>,
+    queries: PyReadonlyArray2<'py, f64>,
+    scales: PyReadonlyArray1<'py, f64>,
+    k: usize,
+    t: f64,
+    train_groups: Option<PyReadonlyArray1<'py, i64>>,
+    query_groups: Option<PyReadonlyArray1<'py, i64>>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let (x, dim) = matrix("train", &train, None)?;
+    let (q, _) = matrix("queries", &queries, Some(dim))?;
+    let n = x.len() / dim.max(1);
+    let m = q.len() / dim.max(1);
+    let l = labels_of(&labels, n)?;
+    let s = scales_of(&scales, dim)?;
+    let tg = groups_of(&train_groups, n)?;
+    let qg = groups_of(&query_groups, m)?;
+    if k == 0 || !(t.is_finite() && t > 0.0) {
+        return Err(InputError::new_err(format!("K must be >= 1 and T > 0, got K = {k}, T = {t}")));
+    }
+    let p = detached(py, move || {
+        let nb = knn::neighbours(&x, tg.as_deref(), &q, qg.as_deref(), dim, &s, k);
+        Ok(knn::posteriors(&nb, &l, k, t))
+    })?;
+    Ok(array2(py, m, NCLASS, p.into_iter().flatten().collect()))
+}
+
+type Decisions<'py> = (Bound<'py, numpy::PyArray1<u8>>, Bound<'py, numpy::PyArray1<u8>>, Bound<'py, PyArray2<f64>>);
+
+/// Seed 002 sections 4.1-4.2 decisions from posteriors (m, 5): the most probable class, the
+/// class of least risk under `table`, and the risks (m, 5).
+#[pyfunction]
+fn knn_decide<'py>(py: Python<'py>, posteriors: PyReadonlyArray2<'py, f64>, table: &str) -> PyResult<Decisions<'py>> {
+    let (p, _) = matrix("posteriors", &posteriors, Some(NCLASS))?;
+    let table = table_of(table)?;
+    let rows: Vec<[f64; NCLASS]> = p.chunks(NCLASS).map(|c| [c[0], c[1], c[2], c[3], c[4]]).collect();
+    let most: Vec<u8> = rows.iter().map(knn::most_probable).collect();
+    let least: Vec<u8> = rows.iter().map(|r| knn::least_risk(r, &table)).collect();
+    let risks: Vec<f64> = rows.iter().flat_map(|r| knn::risks(r, &table)).collect();
+    Ok((most.into_pyarray(py), least.into_pyarray(py), array2(py, rows.len(), NCLASS, risks)))
+}
+
+/// Seed 002 section 4.3: K and T of least leave-one-out error under `table`: (K, T, error).
+#[pyfunction]
+fn knn_choose(
+    py: Python<'_>,
+    features: PyReadonlyArray2<'_, f64>,
+    labels: PyReadonlyArray1<'_, u8>,
+    scales: PyReadonlyArray1<'_, f64>,
+    ks: Vec<usize>,
+    ts: Vec<f64>,
+    table: &str,
+) -> PyResult<(usize, f64, f64)> {
+    let (x, dim) = matrix("features", &features, None)?;
+    let n = x.len() / dim.max(1);
+    let l = labels_of(&labels, n)?;
+    let s = scales_of(&scales, dim)?;
+    let table = table_of(table)?;
+    if ks.is_empty() || ts.is_empty() || ks.contains(&0) || ts.iter().any(|t| !(t.is_finite() && *t > 0.0)) {
+        return Err(InputError::new_err("the K grid must be integers >= 1 and the T grid positive numbers"));
+    }
+    if n < 2 {
+        return Err(InputError::new_err("leave-one-out needs at least 2 samples"));
+    }
+    detached(py, move || {
+        let groups: Vec<i64> = (0..n as i64).collect();
+        let e = Experience { features: &x, labels: &l, groups: &groups, dim, scales: &s };
+        Ok(knn::choose_k_t(&e, &ks, &ts, &table))
+    })
+}
+
+/// Seed 002 section 4.3's size sensitivity: (sizes, tables, 2) mean and standard deviation of
+/// the leave-one-grasp-out error with random training subsets of each size.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn knn_size_sensitivity<'py>(
+    py: Python<'py>,
+    features: PyReadonlyArray2<'py, f64>,
+    labels: PyReadonlyArray1<'py, u8>,
+    groups: PyReadonlyArray1<'py, i64>,
+    scales: PyReadonlyArray1<'py, f64>,
+    sizes: Vec<usize>,
+    repeats: usize,
+    seed: u64,
+    k: usize,
+    t: f64,
+    tables: Vec<String>,
+) -> PyResult<Bound<'py, numpy::PyArray3<f64>>> {
+    let (x, dim) = matrix("features", &features, None)?;
+    let n = x.len() / dim.max(1);
+    let l = labels_of(&labels, n)?;
+    let s = scales_of(&scales, dim)?;
+    let g = groups_of(&Some(groups), n)?.unwrap_or_default();
+    let tabs: Vec<ErrorTable> = tables.iter().map(|t| table_of(t)).collect::<PyResult<_>>()?;
+    if k == 0 || !(t.is_finite() && t > 0.0) || repeats == 0 {
+        return Err(InputError::new_err("K and repeats must be >= 1 and T > 0"));
+    }
+    let nt = tabs.len();
+    let ns = sizes.len();
+    let out = detached(py, move || {
+        let e = Experience { features: &x, labels: &l, groups: &g, dim, scales: &s };
+        Ok(knn::size_sensitivity(&e, &sizes, repeats, seed, k, t, &tabs))
+    })?;
+    let flat: Vec<f64> = out.into_iter().flatten().flat_map(|(m, sd)| [m, sd]).collect();
+    Ok(numpy::ndarray::Array3::from_shape_vec((ns, nt, 2), flat).expect("shape").into_pyarray(py))
+}
+
+type Summary<'py> = (Bound<'py, numpy::PyArray1<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, numpy::PyArray1<f64>>, Bound<'py, numpy::PyArray1<f64>>, f64);
+
+/// Seed 002 Tables 5 and 6 for predictions against real classes: (error types (5,), confusion
+/// [predicted, real] (5, 5), the random baseline's error types from the real classes' priors
+/// (5,), the priors (5,), and the mean error under `table`).
+#[pyfunction]
+fn knn_summary<'py>(py: Python<'py>, predicted: PyReadonlyArray1<'py, u8>, real: PyReadonlyArray1<'py, u8>, table: &str) -> PyResult<Summary<'py>> {
+    let r: Vec<u8> = real.as_array().iter().copied().collect();
+    let p = labels_of(&predicted, r.len())?;
+    let r = labels_of(&real, r.len())?;
+    let table = table_of(table)?;
+    let priors = knn::priors(&r);
+    let conf = knn::confusion(&p, &r);
+    Ok((
+        knn::error_types(&p, &r).to_vec().into_pyarray(py),
+        array2(py, NCLASS, NCLASS, conf.iter().flatten().copied().collect()),
+        knn::random_error_types(&priors).to_vec().into_pyarray(py),
+        priors.to_vec().into_pyarray(py),
+        knn::mean_error(&p, &r, &table),
+    ))
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -906,5 +1373,20 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plan_json, m)?)?;
     m.add_function(wrap_pyfunction!(visual_criteria, m)?)?;
     m.add_function(wrap_pyfunction!(primitive_wrenches, m)?)?;
+    m.add_function(wrap_pyfunction!(cops_section, m)?)?;
+    m.add_function(wrap_pyfunction!(cops_prepare, m)?)?;
+    m.add_function(wrap_pyfunction!(cops_map, m)?)?;
+    m.add_function(wrap_pyfunction!(cops_terms, m)?)?;
+    m.add_function(wrap_pyfunction!(cops_local_minima, m)?)?;
+    m.add_function(wrap_pyfunction!(cops_quality_index, m)?)?;
+    m.add_function(wrap_pyfunction!(planar_outline, m)?)?;
+    m.add_function(wrap_pyfunction!(planar_candidates, m)?)?;
+    m.add_function(wrap_pyfunction!(planar_evaluate, m)?)?;
+    m.add_function(wrap_pyfunction!(error_table, m)?)?;
+    m.add_function(wrap_pyfunction!(knn_posteriors, m)?)?;
+    m.add_function(wrap_pyfunction!(knn_decide, m)?)?;
+    m.add_function(wrap_pyfunction!(knn_choose, m)?)?;
+    m.add_function(wrap_pyfunction!(knn_size_sensitivity, m)?)?;
+    m.add_function(wrap_pyfunction!(knn_summary, m)?)?;
     Ok(())
 }

@@ -1,0 +1,24 @@
+//! Times the CoPS penalty map on an ellipse: `cargo run --release --example cops_map -- N`.
+use graspy_core::cops::{contour, penalty_map, Contour, Rules, Setup};
+
+fn main() {
+    let n: usize = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(1000);
+    let points: Vec<[f64; 2]> = (0..n)
+        .map(|k| {
+            let t = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
+            [0.05 * t.cos(), 0.025 * t.sin()]
+        })
+        .collect();
+    let normals = contour::normals_from_neighbours(&points);
+    let c = Contour::new(points, normals);
+    let s = Setup { nga: 1.2, mass: 0.089, barycenter: [0.01, 0.0], start: [0.36, 0.0] };
+    let rules = Rules::default();
+    let mut best = f64::INFINITY;
+    for _ in 0..10 {
+        let t = std::time::Instant::now();
+        let map = penalty_map(&c, &s, &rules);
+        std::hint::black_box(&map);
+        best = best.min(t.elapsed().as_secs_f64());
+    }
+    println!("N = {n}: {:.2} ms", best * 1e3);
+}

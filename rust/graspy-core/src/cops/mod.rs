@@ -1,0 +1,634 @@
+//! Seed 001's contact point selection model (CoPS): the penalty of every ordered pair of
+//! contour points as a thumb and index-finger grasp on a planar object,
+//!
+//! ```text
+//! p = f_gamma(gamma) + f_alpha(alpha) + f_tau(tau) + f_lambda(lambda)     (seed 001, eq. 1)
+//! ```
+//!
+//! with f(x) = a x^b and the parameters of eqs. (11) and (12):
+//! f_gamma = gamma^2, f_alpha = 1.77 |alpha|^1.76 clockwise and 0.78 |alpha|^1.9
+//! counter-clockwise, f_tau = 5.52e3 tau^1.82, f_lambda = 4.87 lambda. Angles in radians,
+//! tau in kg m, lambda in m.
+//!
+//! The terms (graspy's reading of the seed, docs/cops.md):
+//! - gamma: the angle between the thumb's inward normal and the thumb->index axis plus the angle
+//!   between the index finger's inward normal and the index->thumb axis (0 for a perfect
+//!   force-closure pinch).
+//! - alpha: the signed angle of the thumb->index axis minus the natural grasp angle, wrapped to
+//!   (-pi, pi]; negative is clockwise seen from above.
+//! - tau: the object's mass times the distance from its barycenter to the grasp line.
+//! - lambda: the distance from the hand's start point to the midpoint of the two contacts (the
+//!   seed does not define it further: this is graspy's choice).
+
+pub mod contour;
+
+use std::f64::consts::PI;
+
+use rayon::prelude::*;
+use wide::f64x4;
+
+use contour::P2;
+
+/// One rule's penalty f(x) = weight * |x|^exponent.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PowerLaw {
+    pub weight: f64,
+    pub exponent: f64,
+}
+
+impl PowerLaw {
+    #[inline]
+    fn eval(self, x: f64) -> f64 {
+        let x = x.abs();
+        // Integer exponents are exact (gamma^2, 4.87 lambda); the rest go through powf.
+        if self.exponent == 1.0 {
+            self.weight * x
+        } else if self.exponent == 2.0 {
+            self.weight * x * x
+        } else if x == 0.0 {
+            0.0
+        } else {
+            self.weight * x.powf(self.exponent)
+        }
+    }
+}
+
+/// The rules and their penalty functions; `None` switches a rule off (seed 001 Fig. 4, 6).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Rules {
+    pub gamma: Option<PowerLaw>,
+    /// Clockwise (negative alpha) and counter-clockwise deviations from the NGA.
+    pub alpha: Option<(PowerLaw, PowerLaw)>,
+    pub tau: Option<PowerLaw>,
+    pub lambda: Option<PowerLaw>,
+}
+
+/// The rules as JSON: `{"gamma": {"weight": 1, "exponent": 2} | null, "alpha": {"clockwise":
+/// {...}, "counter_clockwise": {...}} | null, "tau": ... | null, "lambda": ... | null}`; a key
+/// left out keeps its default (seed 001's), null switches the rule off.
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RulesSpec {
+    #[serde(default, deserialize_with = "some_or_null")]
+    gamma: Option<Option<PowerLaw>>,
+    #[serde(default, deserialize_with = "some_or_null")]
+    alpha: Option<Option<AlphaSpec>>,
+    #[serde(default, deserialize_with = "some_or_null")]
+    tau: Option<Option<PowerLaw>>,
+    #[serde(default, deserialize_with = "some_or_null")]
+    lambda: Option<Option<PowerLaw>>,
+}
+
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct AlphaSpec {
+    clockwise: PowerLaw,
+    counter_clockwise: PowerLaw,
+}
+
+/// A present key is Some(value or None for null); an absent key stays None via `default`.
+fn some_or_null<'de, D: serde::Deserializer<'de>, T: serde::Deserialize<'de>>(d: D) -> std::result::Result<Option<Option<T>>, D::Error> {
+    <Option<T> as serde::Deserialize>::deserialize(d).map(Some)
+}
+
+impl Rules {
+    /// Rules from their JSON description (see [`RulesSpec`]), checked: weights finite and
+    /// >= 0, exponents finite and > 0.
+    pub fn from_json(text: &str) -> crate::Result<Rules> {
+        let spec: RulesSpec = serde_json::from_str(text).map_err(|e| crate::Error::InvalidArgument(format!("rules: {e}")))?;
+        let d = Rules::default();
+        let rules = Rules {
+            gamma: spec.gamma.unwrap_or(d.gamma),
+            alpha: spec.alpha.map(|a| a.map(|a| (a.clockwise, a.counter_clockwise))).unwrap_or(d.alpha),
+            tau: spec.tau.unwrap_or(d.tau),
+            lambda: spec.lambda.unwrap_or(d.lambda),
+        };
+        let mut laws: Vec<(&str, PowerLaw)> = Vec::new();
+        laws.extend(rules.gamma.map(|f| ("gamma", f)));
+        laws.extend(rules.alpha.map(|f| ("alpha (clockwise)", f.0)));
+        laws.extend(rules.alpha.map(|f| ("alpha (counter-clockwise)", f.1)));
+        laws.extend(rules.tau.map(|f| ("tau", f)));
+        laws.extend(rules.lambda.map(|f| ("lambda", f)));
+        for (name, f) in laws {
+            if !(f.weight.is_finite() && f.weight >= 0.0) {
+                return Err(crate::Error::InvalidArgument(format!("the {name} rule's weight must be finite and >= 0, got {}", f.weight)));
+            }
+            if !(f.exponent.is_finite() && f.exponent > 0.0) {
+                return Err(crate::Error::InvalidArgument(format!("the {name} rule's exponent must be finite and > 0, got {}", f.exponent)));
+            }
+        }
+        Ok(rules)
+    }
+}
+
+/// Seed 001 eq. (11): clockwise deviation from the NGA.
+pub const ALPHA_CLOCKWISE: PowerLaw = PowerLaw { weight: 1.77, exponent: 1.76 };
+/// Seed 001 eq. (12): counter-clockwise deviation from the NGA.
+pub const ALPHA_COUNTER_CLOCKWISE: PowerLaw = PowerLaw { weight: 0.78, exponent: 1.9 };
+/// The reduced model of seed 001 Fig. 6 fits one NGA penalty to both directions; the seed does
+/// not print that fit. graspy's choice: the mean of the two directions' weights and exponents.
+pub const ALPHA_SYMMETRIC: PowerLaw = PowerLaw { weight: 0.5 * (1.77 + 0.78), exponent: 0.5 * (1.76 + 1.9) };
+/// Seed 001: f_gamma is the reference, weight 1 and power 2.
+pub const GAMMA: PowerLaw = PowerLaw { weight: 1.0, exponent: 2.0 };
+/// Seed 001 eqs. (11), (12): f_tau = 5.52e3 tau^1.82.
+pub const TAU: PowerLaw = PowerLaw { weight: 5.52e3, exponent: 1.82 };
+/// Seed 001 eqs. (9), (11), (12): f_lambda = 4.87 lambda.
+pub const LAMBDA: PowerLaw = PowerLaw { weight: 4.87, exponent: 1.0 };
+
+impl Default for Rules {
+    fn default() -> Self {
+        Rules { gamma: Some(GAMMA), alpha: Some((ALPHA_CLOCKWISE, ALPHA_COUNTER_CLOCKWISE)), tau: Some(TAU), lambda: Some(LAMBDA) }
+    }
+}
+
+/// The grasper and the object: natural grasp angle (rad, counter-clockwise from +x seen from
+/// above), object mass (kg), barycenter and the hand's start point (m, in the contour's plane).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Setup {
+    pub nga: f64,
+    pub mass: f64,
+    pub barycenter: P2,
+    pub start: P2,
+}
+
+/// A contour ready for the map: points counter-clockwise, inward unit normals, and each normal's
+/// angle.
+#[derive(Debug, Clone)]
+pub struct Contour {
+    pub points: Vec<P2>,
+    pub normals: Vec<P2>,
+    angles: Vec<f64>,
+}
+
+impl Contour {
+    pub fn new(points: Vec<P2>, normals: Vec<P2>) -> Contour {
+        let angles = normals.iter().map(|n| n[1].atan2(n[0])).collect();
+        Contour { points, normals, angles }
+    }
+
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+}
+
+/// `x` wrapped to (-pi, pi].
+#[inline]
+pub fn wrap(x: f64) -> f64 {
+    let y = x - 2.0 * PI * ((x + PI) / (2.0 * PI)).floor();
+    // floor puts x = pi at -pi; the interval is closed at +pi.
+    if y == -PI {
+        PI
+    } else {
+        y
+    }
+}
+
+/// The four deviations of one grasp (thumb at contour point i, index finger at j).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Terms {
+    pub gamma: f64,
+    pub alpha: f64,
+    pub tau: f64,
+    pub lambda: f64,
+}
+
+/// The penalties of one grasp, rule by rule (0 for a rule switched off), and their sum.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Penalties {
+    pub gamma: f64,
+    pub alpha: f64,
+    pub tau: f64,
+    pub lambda: f64,
+    pub total: f64,
+}
+
+/// The deviations of the grasp with the thumb at `i` and the index finger at `j` (i != j).
+pub fn terms(c: &Contour, s: &Setup, i: usize, j: usize) -> Terms {
+    let (t, x) = (c.points[i], c.points[j]);
+    let d = [x[0] - t[0], x[1] - t[1]];
+    let axis = d[1].atan2(d[0]);
+    let gamma = wrap(axis - c.angles[i]).abs() + wrap(axis + PI - c.angles[j]).abs();
+    let alpha = wrap(axis - s.nga);
+    let b = [s.barycenter[0] - t[0], s.barycenter[1] - t[1]];
+    let tau = s.mass * (d[0] * b[1] - d[1] * b[0]).abs() / d[0].hypot(d[1]);
+    let lambda = (0.5 * (t[0] + x[0]) - s.start[0]).hypot(0.5 * (t[1] + x[1]) - s.start[1]);
+    Terms { gamma, alpha, tau, lambda }
+}
+
+/// The penalty of deviations `t` under `rules` (seed 001 eqs. 1, 11, 12).
+pub fn penalties(t: &Terms, rules: &Rules) -> Penalties {
+    let gamma = rules.gamma.map_or(0.0, |f| f.eval(t.gamma));
+    let alpha = rules.alpha.map_or(0.0, |(cw, ccw)| if t.alpha < 0.0 { cw.eval(t.alpha) } else { ccw.eval(t.alpha) });
+    let tau = rules.tau.map_or(0.0, |f| f.eval(t.tau));
+    let lambda = rules.lambda.map_or(0.0, |f| f.eval(t.lambda));
+    Penalties { gamma, alpha, tau, lambda, total: gamma + alpha + tau + lambda }
+}
+
+/// The N x N penalty map, row-major: `map[i * n + j]` for the thumb at point i and the index
+/// finger at point j; +inf on the diagonal. Memory: the map and O(N).
+///
+/// gamma, tau and lambda do not change when thumb and finger swap (the axis only turns by pi),
+/// so each unordered pair i < j is computed once, by the task of row i, which writes both
+/// (i, j) and (j, i). Four pairs at a time in SIMD lanes (the `wide` crate's atan2 and pow,
+/// 1-2 ulp), rows in parallel.
+pub fn penalty_map(c: &Contour, s: &Setup, rules: &Rules) -> Vec<f64> {
+    let n = c.len();
+    let mut map = vec![0.0; n * n];
+    let base = RawMap(map.as_mut_ptr());
+    let kernel = Kernel::new(s, rules);
+    let columns = Columns::new(c);
+    (0..n).into_par_iter().for_each(|i| {
+        let ptr = base.ptr();
+        // SAFETY: task i writes only row i above the diagonal, column i below it and (i, i):
+        // entries no other task writes; nothing is read from the map.
+        unsafe { *ptr.add(i * n + i) = f64::INFINITY };
+        let mut j = i + 1;
+        while j < n {
+            let lanes = (n - j).min(4);
+            // The padded columns let a short tail load four lanes; only the real ones are stored.
+            let (forward, backward) = kernel.eval(&columns, i, j);
+            for k in 0..lanes {
+                unsafe {
+                    *ptr.add(i * n + j + k) = forward[k];
+                    *ptr.add((j + k) * n + i) = backward[k];
+                }
+            }
+            j += lanes;
+        }
+    });
+    map
+}
+
+/// The contour as columns (x, y, normal angle), padded with 3 copies of the last point so that
+/// any 4 consecutive points load as one vector.
+struct Columns {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    angle: Vec<f64>,
+}
+
+impl Columns {
+    fn new(c: &Contour) -> Columns {
+        let pad = |v: Vec<f64>| -> Vec<f64> {
+            let last = *v.last().unwrap_or(&0.0);
+            let mut v = v;
+            v.extend([last; 3]);
+            v
+        };
+        Columns {
+            x: pad(c.points.iter().map(|p| p[0]).collect()),
+            y: pad(c.points.iter().map(|p| p[1]).collect()),
+            angle: pad(c.angles.clone()),
+        }
+    }
+
+    #[inline]
+    fn load(v: &[f64], j: usize) -> f64x4 {
+        f64x4::from([v[j], v[j + 1], v[j + 2], v[j + 3]])
+    }
+}
+
+/// The penalty rules as SIMD constants (a switched-off rule has weight 0).
+struct Kernel {
+    gamma: Option<PowerLaw>,
+    tau: Option<PowerLaw>,
+    lambda: Option<PowerLaw>,
+    alpha: Option<(PowerLaw, PowerLaw)>,
+    nga: f64,
+    mass: f64,
+    barycenter: P2,
+    start: P2,
+}
+
+fn wrap4(x: f64x4) -> f64x4 {
+    let two_pi = f64x4::splat(2.0 * PI);
+    let y = x - two_pi * ((x + f64x4::splat(PI)) * f64x4::splat(0.5 / PI)).floor();
+    y.simd_eq(f64x4::splat(-PI)).select(f64x4::splat(PI), y)
+}
+
+fn eval4(f: PowerLaw, x: f64x4) -> f64x4 {
+    let x = x.abs();
+    let w = f64x4::splat(f.weight);
+    if f.exponent == 1.0 {
+        w * x
+    } else if f.exponent == 2.0 {
+        w * x * x
+    } else {
+        w * x.powf_simd(f64x4::splat(f.exponent))
+    }
+}
+
+impl Kernel {
+    fn new(s: &Setup, rules: &Rules) -> Kernel {
+        Kernel { gamma: rules.gamma, tau: rules.tau, lambda: rules.lambda, alpha: rules.alpha, nga: s.nga, mass: s.mass, barycenter: s.barycenter, start: s.start }
+    }
+
+    /// Penalties of the grasps (thumb i, finger j + k) and (thumb j + k, finger i), k < 4.
+    #[inline]
+    fn eval(&self, c: &Columns, i: usize, j: usize) -> ([f64; 4], [f64; 4]) {
+        let t = [c.x[i], c.y[i]];
+        let gx = Columns::load(&c.x, j);
+        let gy = Columns::load(&c.y, j);
+        let (tx, ty) = (f64x4::splat(t[0]), f64x4::splat(t[1]));
+        let (dx, dy) = (gx - tx, gy - ty);
+        let axis = dy.atan2(dx);
+        let mut shared = f64x4::ZERO;
+        if let Some(f) = self.gamma {
+            let at_thumb = wrap4(axis - f64x4::splat(c.angle[i])).abs();
+            let at_finger = wrap4(axis + f64x4::splat(PI) - Columns::load(&c.angle, j)).abs();
+            shared += eval4(f, at_thumb + at_finger);
+        }
+        if let Some(f) = self.tau {
+            let (bx, by) = (f64x4::splat(self.barycenter[0] - t[0]), f64x4::splat(self.barycenter[1] - t[1]));
+            let arm = (dx * by - dy * bx).abs() / (dx * dx + dy * dy).sqrt();
+            shared += eval4(f, f64x4::splat(self.mass) * arm);
+        }
+        if let Some(f) = self.lambda {
+            let half = f64x4::splat(0.5);
+            let mx = half * (tx + gx) - f64x4::splat(self.start[0]);
+            let my = half * (ty + gy) - f64x4::splat(self.start[1]);
+            shared += eval4(f, (mx * mx + my * my).sqrt());
+        }
+        let (mut forward, mut backward) = (shared, shared);
+        if let Some((cw, ccw)) = self.alpha {
+            let nga = f64x4::splat(self.nga);
+            let one_way = |a: f64x4| -> f64x4 {
+                let clockwise = a.simd_lt(f64x4::ZERO);
+                let weight = clockwise.select(f64x4::splat(cw.weight), f64x4::splat(ccw.weight));
+                let exponent = clockwise.select(f64x4::splat(cw.exponent), f64x4::splat(ccw.exponent));
+                weight * a.abs().powf_simd(exponent)
+            };
+            forward += one_way(wrap4(axis - nga));
+            backward += one_way(wrap4(axis + f64x4::splat(PI) - nga));
+        }
+        (forward.to_array(), backward.to_array())
+    }
+}
+
+/// The map's buffer, shared by the tasks of [`penalty_map`].
+#[derive(Clone, Copy)]
+struct RawMap(*mut f64);
+
+// SAFETY: see penalty_map: the tasks touch disjoint entries.
+unsafe impl Send for RawMap {}
+unsafe impl Sync for RawMap {}
+
+impl RawMap {
+    /// The pointer (a method, so that closures capture the whole Sync wrapper).
+    fn ptr(self) -> *mut f64 {
+        self.0
+    }
+}
+
+/// A contour ready for the model, and what preparing it found.
+#[derive(Debug, Clone)]
+pub struct Prepared {
+    pub contour: Contour,
+    /// Signed area before orienting (negative: it was given clockwise and was reversed), m^2.
+    pub area: f64,
+    pub barycenter: P2,
+    pub reversed: bool,
+    pub perimeter: f64,
+}
+
+/// Checks a closed contour (simple, non-zero area), orients it counter-clockwise, resamples it
+/// to `count` points by arc length from its first point (`count` 0 keeps the points), and gives
+/// inward normals: `normals` when given (with `count` 0 only; they are normalised and checked to
+/// point inside), otherwise from the neighbouring points.
+pub fn prepare(points: &[P2], count: usize, normals: Option<&[P2]>) -> std::result::Result<Prepared, String> {
+    contour::check_simple(points)?;
+    if count == 1 || count == 2 {
+        return Err(format!("a contour needs at least 3 points, got --points {count}"));
+    }
+    let (area, barycenter) = contour::area_centroid(points);
+    let reversed = area < 0.0;
+    let mut pts: Vec<P2> = points.to_vec();
+    let mut given: Option<Vec<P2>> = normals.map(|n| n.to_vec());
+    if let Some(n) = &given {
+        if n.len() != points.len() {
+            return Err(format!("{} normals for {} points", n.len(), points.len()));
+        }
+        if count != 0 {
+            return Err("normals can only be given with the points kept as they are (--points 0)".into());
+        }
+    }
+    if reversed {
+        // Reversed in place, keeping the first point first.
+        pts[1..].reverse();
+        if let Some(n) = &mut given {
+            n[1..].reverse();
+        }
+    }
+    // Resampled points get smooth-shaded normals with creases at corners
+    // (`contour::normals_on_edges`); kept points (count 0) are the polygon's own vertices and
+    // get the bisector of their two edges.
+    let (pts, edge_normals) = if count == 0 {
+        (pts, None)
+    } else {
+        let on_edges = contour::resample_on_edges(&pts, count);
+        let normals = contour::normals_on_edges(&pts, &on_edges);
+        (on_edges.into_iter().map(|(p, _)| p).collect(), Some(normals))
+    };
+    let normals = match given {
+        Some(n) => {
+            let mut out = Vec::with_capacity(n.len());
+            let guess = contour::normals_from_neighbours(&pts);
+            for (k, (v, g)) in n.iter().zip(&guess).enumerate() {
+                let l = v[0].hypot(v[1]);
+                if !(l.is_finite() && l > 0.0) {
+                    return Err(format!("normal {k} is zero or not finite"));
+                }
+                let u = [v[0] / l, v[1] / l];
+                if u[0] * g[0] + u[1] * g[1] <= 0.0 {
+                    return Err(format!("normal {k} points out of the contour (normals must point inside)"));
+                }
+                out.push(u);
+            }
+            out
+        }
+        None => edge_normals.unwrap_or_else(|| contour::normals_from_neighbours(&pts)),
+    };
+    let perimeter = contour::perimeter(&pts);
+    Ok(Prepared { contour: Contour::new(pts, normals), area: area.abs(), barycenter, reversed, perimeter })
+}
+
+/// A mesh's cross-section for the model: the plane parallel to the support plane at a fraction
+/// of the object's height, in the plane's basis.
+#[derive(Debug, Clone)]
+pub struct MeshSection {
+    /// The outer loop, counter-clockwise seen from above.
+    pub points: Vec<P2>,
+    /// How many loops the cut found (holes and separate parts are dropped).
+    pub loops: usize,
+    /// The plane's basis and normal, and the heights (along the normal) of the support plane,
+    /// the cut and the object's top.
+    pub u: [f64; 3],
+    pub w: [f64; 3],
+    pub normal: [f64; 3],
+    pub base: f64,
+    pub cut: f64,
+    pub top: f64,
+}
+
+/// The cross-section of `mesh` by the plane with unit normal `normal` at `fraction` of the
+/// object's height above its lowest point; the largest loop by area, starting (the contour's
+/// origin O) where the ray from its barycenter along +u leaves it.
+pub fn mesh_section(mesh: &crate::Mesh, normal: [f64; 3], fraction: f64) -> crate::Result<MeshSection> {
+    let n = crate::mesh::Vector::from_array(normal).normalize();
+    let (u, w) = crate::support::plane_basis(n);
+    let heights: Vec<f64> = mesh.vertices().iter().map(|v| v.dot(n)).collect();
+    let base = heights.iter().copied().fold(f64::INFINITY, f64::min);
+    let top = heights.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let cut = base + fraction * (top - base);
+    let loops = contour::slice_mesh(mesh, n, cut, (u, w))?;
+    let count = loops.len();
+    let mut outer = loops
+        .into_iter()
+        .max_by(|a, b| contour::area_centroid(a).0.abs().total_cmp(&contour::area_centroid(b).0.abs()))
+        .unwrap_or_default();
+    let size = (top - base).max(outer.iter().map(|p| p[0].abs().max(p[1].abs())).fold(0.0, f64::max));
+    let mut outer = contour::drop_repeats(outer, 1e-12 * size.max(f64::MIN_POSITIVE));
+    let (area, centre) = contour::area_centroid(&outer);
+    if area < 0.0 {
+        outer.reverse();
+    }
+    // Start at the crossing of the +u ray from the barycenter (the rightmost point near it).
+    let start = (0..outer.len())
+        .filter(|&k| outer[k][0] >= centre[0])
+        .min_by(|&a, &b| (outer[a][1] - centre[1]).abs().total_cmp(&(outer[b][1] - centre[1]).abs()))
+        .unwrap_or(0);
+    outer.rotate_left(start);
+    Ok(MeshSection { points: outer, loops: count, u: u.to_array(), w: w.to_array(), normal: n.to_array(), base, cut, top })
+}
+
+/// Local minima of the map on the torus (each entry no larger than its 8 neighbours, indices
+/// wrapping around the contour), best first, at most `count`. A minimum within `separation`
+/// points of a better one in both contacts (on the torus) is the same grasp and is dropped: a
+/// shallow valley sampled on a grid has runs of near-equal minima one or two points apart, and a
+/// user asking for the next best grasps wants different ones. `separation` 1 keeps every
+/// minimum except repeats on a plateau.
+pub fn local_minima(map: &[f64], n: usize, count: usize, separation: usize) -> Vec<(usize, usize)> {
+    let mut found: Vec<(usize, usize)> = (0..n)
+        .into_par_iter()
+        .flat_map_iter(|i| {
+            (0..n).filter_map(move |j| {
+                let v = map[i * n + j];
+                if !v.is_finite() {
+                    return None;
+                }
+                for di in [n - 1, 0, 1] {
+                    for dj in [n - 1, 0, 1] {
+                        if di == 0 && dj == 0 {
+                            continue;
+                        }
+                        let w = map[((i + di) % n) * n + (j + dj) % n];
+                        if w < v {
+                            return None;
+                        }
+                    }
+                }
+                Some((i, j))
+            })
+        })
+        .collect();
+    found.sort_by(|a, b| map[a.0 * n + a.1].total_cmp(&map[b.0 * n + b.1]).then(a.cmp(b)));
+    let separation = separation.max(1);
+    let mut kept: Vec<(usize, usize)> = Vec::new();
+    for m in found {
+        let near = |k: &(usize, usize)| {
+            let di = (k.0 + n - m.0) % n;
+            let dj = (k.1 + n - m.1) % n;
+            di.min(n - di) <= separation && dj.min(n - dj) <= separation
+        };
+        if !kept.iter().any(near) {
+            kept.push(m);
+        }
+        if kept.len() == count {
+            break;
+        }
+    }
+    kept
+}
+
+/// Seed 001's quality index of the grasp (i, j): the percentage of all other grasps that have a
+/// higher penalty.
+pub fn quality_index(map: &[f64], n: usize, i: usize, j: usize) -> f64 {
+    let v = map[i * n + j];
+    let higher = map.par_iter().filter(|&&w| w.is_finite() && w > v).count();
+    let all = n * (n - 1) - 1;
+    100.0 * higher as f64 / all as f64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn disc(n: usize, r: f64) -> Contour {
+        let points: Vec<P2> = (0..n).map(|k| {
+            let t = 2.0 * PI * k as f64 / n as f64;
+            [r * t.cos(), r * t.sin()]
+        }).collect();
+        let normals = contour::normals_from_neighbours(&points);
+        Contour::new(points, normals)
+    }
+
+    #[test]
+    fn wrap_keeps_the_half_open_interval() {
+        assert_eq!(wrap(PI), PI);
+        assert_eq!(wrap(-PI), PI);
+        assert!((wrap(3.0 * PI / 2.0) + PI / 2.0).abs() < 1e-15);
+        assert!((wrap(0.1) - 0.1).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_map_matches_the_terms_entry_by_entry() {
+        let c = disc(40, 0.025);
+        let s = Setup { nga: 0.3, mass: 0.05, barycenter: [0.002, -0.001], start: [0.36, 0.0] };
+        let rules = Rules::default();
+        let map = penalty_map(&c, &s, &rules);
+        for i in 0..40 {
+            for j in 0..40 {
+                let v = map[i * 40 + j];
+                if i == j {
+                    assert!(v.is_infinite());
+                } else {
+                    let p = penalties(&terms(&c, &s, i, j), &rules).total;
+                    assert!((v - p).abs() <= 1e-12 * p.abs().max(1.0), "{i} {j}: {v} vs {p}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn on_a_disc_the_best_grasp_is_through_the_centre_along_the_nga() {
+        let n = 72;
+        let c = disc(n, 0.025);
+        let s = Setup { nga: PI / 2.0, mass: 0.05, barycenter: [0.0, 0.0], start: [0.36, 0.0] };
+        let rules = Rules { lambda: None, ..Rules::default() };
+        let map = penalty_map(&c, &s, &rules);
+        let best = local_minima(&map, n, 1, 1)[0];
+        // Thumb at the bottom (angle -pi/2, index 54), finger at the top (index 18).
+        assert_eq!(best, (54, 18));
+        assert!(map[54 * n + 18].abs() < 1e-12);
+        assert_eq!(quality_index(&map, n, 54, 18), 100.0);
+    }
+
+    #[test]
+    fn the_counter_clockwise_deviation_is_cheaper() {
+        let c = disc(8, 0.025);
+        let s = Setup { nga: 0.0, mass: 0.0, barycenter: [0.0, 0.0], start: [0.0, 0.0] };
+        let rules = Rules { gamma: None, tau: None, lambda: None, ..Rules::default() };
+        let map = penalty_map(&c, &s, &rules);
+        // Thumb at 180 deg (4); finger at 135 deg (3): the axis points 22.5 deg above +x
+        // rotated... compare the two grasps whose axes deviate by +/- 45 degrees.
+        let t = |i: usize, j: usize| terms(&c, &s, i, j).alpha;
+        let (ccw, cw) = ((0..8).flat_map(|i| (0..8).map(move |j| (i, j))).filter(|&(i, j)| i != j && (t(i, j) - PI / 4.0).abs() < 1e-9).next().unwrap(),
+                         (0..8).flat_map(|i| (0..8).map(move |j| (i, j))).filter(|&(i, j)| i != j && (t(i, j) + PI / 4.0).abs() < 1e-9).next().unwrap());
+        assert!(map[ccw.0 * 8 + ccw.1] < map[cw.0 * 8 + cw.1]);
+        assert!((map[cw.0 * 8 + cw.1] - 1.77 * (PI / 4.0).powf(1.76)).abs() < 1e-12);
+    }
+}
