@@ -9,11 +9,10 @@ import json
 import math
 from pathlib import Path
 
+import cops_reference as ref
 import jsonschema
 import numpy as np
 import pytest
-
-import cops_reference as ref
 from conftest import OBJECTS, run_cli
 from graspy import cops
 from graspy.cops import CopsOptions, load_contour, penalty_map

@@ -118,6 +118,7 @@ def _read_contour_file(path: Path) -> tuple[npt.NDArray[np.float64], npt.NDArray
                 extra[key] = data[key]
     else:
         rows = []
+        header_seen = False
         for number, row in enumerate(csv.reader(io.StringIO(text)), start=1):
             cells = [c.strip() for c in row if c.strip()]
             if not cells or cells[0].startswith("#"):
@@ -125,8 +126,10 @@ def _read_contour_file(path: Path) -> tuple[npt.NDArray[np.float64], npt.NDArray
             try:
                 rows.append([float(cells[0]), float(cells[1])])
             except (ValueError, IndexError):
-                if rows or number > 1:
+                # One header line (e.g. "x,y") may come before the numbers.
+                if rows or header_seen:
                     raise InputError(f"{path}: line {number}: expected 'x,y' numbers, got {','.join(cells)!r}") from None
+                header_seen = True
         points = _xy(rows, path, "points")
     return points, normals, extra
 
@@ -248,7 +251,7 @@ class CopsOptions:
     def rules_json(self) -> str:
         unknown = [r for r in self.rules if r not in RULES]
         if unknown:
-            raise InputError(f"unknown rule '{unknown[0]}' (rules: {', '.join(RULES)})")
+            raise InputError(f"--rules: unknown rule '{unknown[0]}' (rules: {', '.join(RULES)})")
         laws = self.laws()
 
         def law(name: str) -> dict[str, float]:
@@ -325,7 +328,7 @@ def penalty_map(contour: Contour, options: CopsOptions | None = None) -> Penalty
     else:
         mass = options.density * contour.area * contour.height
     if not (math.isfinite(mass) and mass >= 0) or not (math.isfinite(options.density) and options.density > 0):
-        raise InputError(f"the mass must be >= 0 and the density > 0, got {mass} kg, {options.density} kg/m^3")
+        raise InputError(f"--mass must be >= 0 kg and --density > 0 kg/m^3, got {mass} kg, {options.density} kg/m^3")
     start = np.asarray(options.start if options.start is not None else barycenter + np.asarray(DEFAULT_START_OFFSET), dtype=float)
     nga = math.radians(options.nga_deg)
     rules = options.rules_json()

@@ -53,6 +53,10 @@ INFEASIBLE = {1: "a fingertip starts inside the object", 2: "a finger closes on 
 #: The grids section 4.3's leave-one-out search for K and T runs over.
 DEFAULT_KS = (1, 3, 5, 7, 9, 11, 15, 21, 31)
 DEFAULT_TS = (0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0, 100.0)
+#: Features enter the KNN distance capped at this value (10 times a middle grasp's): beyond it a
+#: feature only says "bad", and an unbounded one (q2 and q5 when the force lines are nearly
+#: parallel and their focus runs off to infinity) would otherwise decide every distance.
+DEFAULT_FEATURE_CAP = 10.0
 MODEL_SCHEMA = "graspy.reliability_model"
 EXPERIENCE_SCHEMA = "graspy.experience"
 SCHEMA_VERSION = 1
@@ -219,6 +223,24 @@ class Experience:
     def __len__(self) -> int:
         return len(self.labels)
 
+    def select(self, conditions: Mapping[str, str]) -> Experience:
+        """The samples whose ``conditions`` match all of `conditions` (values compared as text),
+        e.g. {"weight": "light", "friction": "high"}: seed 002 keeps one data set per condition.
+
+        Raises
+        ------
+        InputError : no sample matches.
+        """
+        if not conditions:
+            return self
+        keep = [i for i, c in enumerate(self.conditions)
+                if all(str(c.get(k)) == str(v) for k, v in conditions.items())]
+        if not keep:
+            wanted = ", ".join(f"{k}={v}" for k, v in conditions.items())
+            raise InputError(f"{self.source}: no executed grasp has conditions {wanted}")
+        return Experience(self.features[keep], self.labels[keep], [self.configurations[i] for i in keep],
+                          [self.conditions[i] for i in keep], self.source)
+
 
 def _features_of(value: Any, where: str) -> list[float]:
     if isinstance(value, Mapping):
@@ -355,11 +377,14 @@ class Model:
     table: str = "2a"
     loo_error: float | None = None
     source: str = ""
+    #: Features enter distances capped at this (:data:`DEFAULT_FEATURE_CAP`).
+    cap: float = DEFAULT_FEATURE_CAP
 
     def predict(self, features: npt.ArrayLike, table: str | None = None) -> Prediction:
         q = np.ascontiguousarray(np.atleast_2d(np.asarray(features, dtype=np.float64)))
         table = table or self.table
-        p = _core.knn_posteriors(self.features, self.labels, q, self.scales, self.k, self.t)
+        p = _core.knn_posteriors(distance_features(self.features, self.cap), self.labels, distance_features(q, self.cap),
+                                 self.scales, self.k, self.t)
         most, least, risks = _core.knn_decide(p, table)
         return Prediction(p, most, least, risks, table)
 
@@ -367,7 +392,7 @@ class Model:
         return {
             "schema": MODEL_SCHEMA, "schema_version": SCHEMA_VERSION, "graspy_version": __version__,
             "k": self.k, "t": self.t, "error_table": self.table, "loo_error": self.loo_error,
-            "features": list(FEATURE_KEYS), "scales": self.scales.tolist(), "classes": list(CLASSES),
+            "features": list(FEATURE_KEYS), "scales": self.scales.tolist(), "feature_cap": self.cap, "classes": list(CLASSES),
             "experience": self.source,
             "data": {"features": self.features.tolist(), "outcomes": "".join(CLASSES[c] for c in self.labels)},
         }
@@ -383,11 +408,19 @@ class Model:
             labels = np.array([CLASSES.index(c) for c in data["data"]["outcomes"]], dtype=np.uint8)
             model = cls(features.reshape(-1, 9), labels, int(data["k"]), float(data["t"]),
                         np.asarray(data["scales"], dtype=np.float64), str(data.get("error_table", "2a")),
-                        data.get("loo_error"), source)
+                        data.get("loo_error"), source, float(data.get("feature_cap", DEFAULT_FEATURE_CAP)))
         except (KeyError, TypeError, ValueError, AttributeError):
             raise InputError(f"{source}: not a graspy reliability model (write one with graspy learn)") from None
-        if len(model.labels) != len(model.features) or not np.isfinite(model.features).all() or len(model.scales) != 9:
-            raise InputError(f"{source}: the model's data is inconsistent")
+        if len(model.labels) != len(model.features) or not np.isfinite(model.features).all() or len(model.labels) == 0:
+            raise InputError(f"{source}: the model's data is inconsistent (features and outcomes must match, finite)")
+        if model.k < 1 or not (math.isfinite(model.t) and model.t > 0):
+            raise InputError(f"{source}: the model's K must be >= 1 and T > 0, got K = {model.k}, T = {model.t}")
+        if model.table not in ERROR_TABLES:
+            raise InputError(f"{source}: unknown error table '{model.table}' (tables: {', '.join(ERROR_TABLES)})")
+        if model.scales.shape != (9,) or not (np.isfinite(model.scales).all() and (model.scales > 0).all()):
+            raise InputError(f"{source}: the model's scales must be nine positive numbers")
+        if not model.cap > 0:
+            raise InputError(f"{source}: the model's feature_cap must be positive")
         return model
 
 
@@ -404,6 +437,13 @@ def load_model(path: str | os.PathLike[str]) -> Model:
     return Model.from_dict(data, name)
 
 
+def distance_features(features: npt.ArrayLike, cap: float = DEFAULT_FEATURE_CAP) -> FloatArray:
+    """The features as the KNN compares them: each capped at `cap` (:data:`DEFAULT_FEATURE_CAP`)."""
+    q = np.ascontiguousarray(np.atleast_2d(np.asarray(features, dtype=np.float64)))
+    out: FloatArray = np.minimum(q, cap)
+    return out
+
+
 def _scales(scales: npt.ArrayLike | None) -> FloatArray:
     s = np.ones(9) if scales is None else np.asarray(scales, dtype=np.float64)
     if s.shape != (9,) or not (np.isfinite(s).all() and (s > 0).all()):
@@ -413,9 +453,9 @@ def _scales(scales: npt.ArrayLike | None) -> FloatArray:
 
 def learn(experience: Experience, *, ks: Iterable[int] = DEFAULT_KS, ts: Iterable[float] = DEFAULT_TS,
           table: str = "2a", scales: Sequence[float] | None = None, k: int | None = None,
-          t: float | None = None) -> Model:
+          t: float | None = None, cap: float = DEFAULT_FEATURE_CAP) -> Model:
     """A model from `experience`: K and T by leave-one-out on the full set under `table`
-    (seed 002 section 4.3), unless both are given."""
+    (seed 002 section 4.3), unless both are given; distances use features capped at `cap`."""
     s = _scales(scales)
     if len(experience) < 2:
         raise InputError(f"{experience.source}: learning needs at least 2 executed grasps")
@@ -423,15 +463,17 @@ def learn(experience: Experience, *, ks: Iterable[int] = DEFAULT_KS, ts: Iterabl
         raise InputError(f"unknown error table '{table}' (tables: {', '.join(ERROR_TABLES)})")
     kk = [k] if k is not None else [int(v) for v in ks]
     tt = [t] if t is not None else [float(v) for v in ts]
-    best_k, best_t, error = _core.knn_choose(experience.features, experience.labels, s, kk, tt, table)
+    best_k, best_t, error = _core.knn_choose(distance_features(experience.features, cap), experience.labels, s, kk, tt, table)
     return Model(experience.features, experience.labels, int(best_k), float(best_t), s, table, float(error),
-                 experience.source)
+                 experience.source, cap)
 
 
-def leave_one_grasp_out(experience: Experience, k: int, t: float, scales: npt.ArrayLike | None = None) -> FloatArray:
+def leave_one_grasp_out(experience: Experience, k: int, t: float, scales: npt.ArrayLike | None = None,
+                        cap: float = DEFAULT_FEATURE_CAP) -> FloatArray:
     """Posteriors of every sample from the samples of all other configurations."""
     g = experience.groups
-    p: FloatArray = _core.knn_posteriors(experience.features, experience.labels, experience.features, _scales(scales),
+    q = distance_features(experience.features, cap)
+    p: FloatArray = _core.knn_posteriors(q, experience.labels, q, _scales(scales),
                                          k, t, g, g)
     return p
 
@@ -447,7 +489,7 @@ def validate(experience: Experience, *, sizes: Sequence[int] | None = None, repe
     g = experience.groups
     if len(np.unique(g)) < 2:
         raise InputError(f"{experience.source}: leave-one-grasp-out needs at least 2 configurations")
-    p = leave_one_grasp_out(experience, model.k, model.t, model.scales)
+    p = leave_one_grasp_out(experience, model.k, model.t, model.scales, model.cap)
     rates = {}
     predictions = {}
     for name in ERROR_TABLES:
@@ -462,12 +504,13 @@ def validate(experience: Experience, *, sizes: Sequence[int] | None = None, repe
     sizes = [int(s) for s in sizes]
     if any(s < 1 for s in sizes) or repeats < 1:
         raise InputError("--sizes must be >= 1 and --repeats >= 1")
-    curve = _core.knn_size_sensitivity(experience.features, experience.labels, g, model.scales, sizes, repeats, seed,
+    curve = _core.knn_size_sensitivity(distance_features(experience.features, model.cap), experience.labels, g, model.scales,
+                                       sizes, repeats, seed,
                                        model.k, model.t, list(ERROR_TABLES))
     return {
         "schema": "graspy.validation", "schema_version": SCHEMA_VERSION, "graspy_version": __version__,
         "experience": experience.source, "samples": n, "configurations": int(len(np.unique(g))),
-        "k": model.k, "t": model.t, "k_t_table": table, "loo_error": model.loo_error,
+        "k": model.k, "t": model.t, "k_t_table": table, "loo_error": model.loo_error, "feature_cap": model.cap,
         "class_counts": {c: int((experience.labels == i).sum()) for i, c in enumerate(CLASSES)},
         "priors": {c: float(v) for c, v in zip(CLASSES, priors)},
         "leave_one_grasp_out": {"error": rates},
@@ -566,7 +609,7 @@ def synthetic_experience(contours: Sequence[Any], hand: Hand, *, configurations:
 
 
 __all__ = [
-    "CLASSES", "ERROR_TABLES", "FEATURE_KEYS", "FEATURE_NAMES", "Experience", "Model", "PlanarGrasps", "PlanarSampling",
-    "Prediction", "candidate_poses", "error_table", "evaluate", "feature_dict", "leave_one_grasp_out", "learn",
+    "CLASSES", "DEFAULT_FEATURE_CAP", "ERROR_TABLES", "FEATURE_KEYS", "FEATURE_NAMES", "Experience", "Model", "PlanarGrasps", "PlanarSampling",
+    "Prediction", "candidate_poses", "distance_features", "error_table", "evaluate", "feature_dict", "leave_one_grasp_out", "learn",
     "load_model", "plan_planar", "predict_document", "read_experience", "synthetic_experience", "validate",
 ]

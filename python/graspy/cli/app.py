@@ -360,6 +360,12 @@ def score(
 @click.option("--view", "view_path", default=None, metavar="FILE.html",
               help="Write a self-contained HTML page with the mesh and the grasps, coloured by score.")
 @click.option("--png", "png_path", default=None, metavar="FILE.png", help="Write a static picture of the grasps.")
+@click.option("--reach", "reach_path", default=None, metavar="MAP",
+              help="Check each grasp against a reachability map (graspy reach build) and rank reachable ones first.")
+@click.option("--object-pose", default=None, metavar="POSE",
+              help="With --reach: the object's pose in the shoulder frame, 4x4 JSON (or a file), or x,y,z.")
+@click.option("--body-offsets", default=None, metavar="X,Y,Z;...",
+              help="With --reach: body (shoulder) offsets to try, as the seed's region centres.")
 @click.option("--planar", is_flag=True,
               help="Seed 002's three-finger planar grasps from above (a hand with [planar], e.g. barrett); "
                    "MESH may also be a contour file.")
@@ -398,6 +404,9 @@ def plan_command(
     output: str | None,
     view_path: str | None,
     png_path: str | None,
+    reach_path: str | None,
+    object_pose: str | None,
+    body_offsets: str | None,
     planar: bool,
     model_path: str | None,
     error_table: str | None,
@@ -444,6 +453,8 @@ def plan_command(
                   "deformation_allowed": deformation_allowed},
     )
     document = _plan_with_progress(plan, loaded, hand, options, quiet)
+    if reach_path is not None:
+        _rank_by_reach(document, reach_path, object_pose, body_offsets, quiet)
     if robustness and document["grasps"]:
         from graspy.grasps import GraspSet
         from graspy.robustness import RobustnessOptions
@@ -490,6 +501,25 @@ def plan_command(
 
 
 plan_command.name = "plan"
+
+
+def _rank_by_reach(document: dict[str, Any], reach_path: str, object_pose: str | None, body_offsets: str | None,
+                   quiet: int) -> None:
+    from graspy.approach import load_map, select_grasps
+
+    offsets = None
+    if body_offsets:
+        offsets = [_vector3(item, "--body-offsets") for item in body_offsets.split(";") if item.strip()]
+    counts = select_grasps(document, load_map(reach_path), _object_pose(object_pose), offsets=offsets)
+    # Stable: reachable grasps first, each group in the planner's order; ranks renumbered.
+    document["grasps"].sort(key=lambda g: not g.get("reach", {}).get("reachable", False))
+    for rank, g in enumerate(document["grasps"]):
+        if "rank" in g:
+            g["rank"] = rank
+    document["reach"] = {"map": reach_path, **counts}
+    if quiet < 1:
+        stderr_console().print(f"graspy plan: {counts['reachable']} of {counts['grasps']} grasps reachable with {reach_path}",
+                               markup=False)
 
 
 def _plan_planar(object_path: str, units: Any, hand_spec: str, support_normal: str, top: int, model_path: str | None,
@@ -582,7 +612,7 @@ def _vector2(text: str, name: str) -> tuple[float, float]:
 @click.option("--mass", type=float, default=None, metavar="KG", help="Object mass [default: density x volume, or x area x height].")
 @click.option("--density", type=float, default=DEFAULT_DENSITY, show_default=True, help="Density, kg/m^3.")
 @click.option("--barycenter", default=None, metavar="X,Y", help="Override the barycenter (default: the contour's area centroid).")
-@click.option("--top", type=int, default=5, show_default=True, help="The best grasp and the next local minima.")
+@click.option("--top", type=int, default=5, show_default=True, help="The best grasp and the next local minima (0: all).")
 @click.option("--separation", type=float, default=None, metavar="M",
               help="Minima closer than this contour length at both contacts are one grasp [default: 5% of the perimeter].")
 @click.option("--observed", default=None, metavar="GRASPS",
@@ -671,6 +701,16 @@ def cops(
 
 
 
+def _conditions(items: tuple[str, ...]) -> dict[str, str]:
+    out = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise InputError(f"--where: '{item}' must be KEY=VALUE")
+        out[key.strip()] = value.strip()
+    return out
+
+
 def _int_list(text: str | None, name: str) -> list[int] | None:
     if not text:
         return None
@@ -697,10 +737,12 @@ def _float_list(text: str | None, name: str) -> list[float] | None:
 @click.option("--k", "k_grid", default=None, metavar="K,...", help="K values to try [default: 1,3,5,7,9,11,15,21,31].")
 @click.option("--t", "t_grid", default=None, metavar="T,...", help="Kernel T values to try [default: 0.05 ... 100].")
 @click.option("--scales", default=None, metavar="S1,...,S9", help="Feature scales (distances use q / scale) [default: all 1].")
+@click.option("--where", "where", multiple=True, metavar="KEY=VALUE",
+              help="Only grasps with these conditions (repeatable), e.g. --where weight=light --where friction=high.")
 @quiet_option
 @click.pass_context
 def learn(ctx: click.Context, experience_path: str, output: str | None, error_table: str, k_grid: str | None,
-          t_grid: str | None, scales: str | None, quiet: int) -> int:
+          t_grid: str | None, scales: str | None, where: tuple[str, ...], quiet: int) -> int:
     """Learn grasp reliability from EXPERIENCE (seed 002 section 4): keep the executed grasps, with
     K and T of the distance-weighted KNN chosen by leave-one-out under an error table.
 
@@ -716,7 +758,7 @@ def learn(ctx: click.Context, experience_path: str, output: str | None, error_ta
     from graspy.reliability import DEFAULT_KS, DEFAULT_TS, learn as learn_model, read_experience
 
     quiet = max(quiet, ctx.obj["quiet"] if ctx.obj else 0)
-    experience = read_experience(experience_path)
+    experience = read_experience(experience_path).select(_conditions(where))
     model = learn_model(experience, ks=_int_list(k_grid, "--k") or DEFAULT_KS, ts=_float_list(t_grid, "--t") or DEFAULT_TS,
                         table=error_table, scales=_float_list(scales, "--scales"))
     if quiet < 1:
@@ -738,11 +780,13 @@ def learn(ctx: click.Context, experience_path: str, output: str | None, error_ta
 @click.option("--json", "as_json", is_flag=True, help="Print the validation as JSON.")
 @click.option("-o", "--output", default=None, metavar="FILE", help="Write the JSON to FILE (atomically).")
 @click.option("--png", "png_path", default=None, metavar="FILE.png", help="Plot the size-sensitivity curve (seed 002 Fig. 9).")
+@click.option("--where", "where", multiple=True, metavar="KEY=VALUE",
+              help="Only grasps with these conditions (repeatable), e.g. --where weight=light --where friction=high.")
 @quiet_option
 @click.pass_context
 def validate(ctx: click.Context, experience_path: str, error_table: str, k_value: int | None, t_value: float | None,
              sizes: str | None, repeats: int, seed: int, as_json: bool, output: str | None, png_path: str | None,
-             quiet: int) -> int:
+             where: tuple[str, ...], quiet: int) -> int:
     """Validate reliability prediction on EXPERIENCE as seed 002 section 4.3 does:
     leave-one-grasp-out error rates under tables 2a/2b/2c, error types against the random
     baseline, the detailed table, and error against training-set size.
@@ -754,7 +798,7 @@ def validate(ctx: click.Context, experience_path: str, error_table: str, k_value
     """
     from graspy.reliability import read_experience, validate as run_validation
 
-    experience = read_experience(experience_path)
+    experience = read_experience(experience_path).select(_conditions(where))
     result = run_validation(experience, sizes=_int_list(sizes, "--sizes"), repeats=repeats, seed=seed, table=error_table,
                             k=k_value, t=t_value)
     if png_path is not None:
@@ -798,6 +842,243 @@ def synth_experience(objects: tuple[str, ...], hand_spec: str, configurations: i
               "hidden_weights": list(HIDDEN_WEIGHTS), "noise": noise, "hand": hand.name}
     emit_text("".join(dumps(r, indent=None) + "\n" for r in [header, *rows]), output, list(objects))
     return ExitCode.OK
+
+
+
+def _object_pose(text: str | None) -> Any:
+    """An object pose: a 4x4 JSON matrix (inline or a file), or 'x,y,z' (a translation)."""
+    import json
+    import os
+
+    import numpy as np
+
+    if text is None:
+        return np.eye(4)
+    if "[" not in text and not os.path.exists(text):
+        x, y, z = _vector3(text, "--object-pose")
+        pose = np.eye(4)
+        pose[:3, 3] = (x, y, z)
+        return pose
+    try:
+        data = json.loads(open(text, encoding="utf-8").read() if os.path.exists(text) else text)
+        pose = np.asarray(data, dtype=float)
+    except (OSError, ValueError, TypeError):
+        raise InputError(f"--object-pose: '{text}' is not a 4x4 JSON matrix, a file holding one, or x,y,z") from None
+    if pose.shape != (4, 4) or not np.isfinite(pose).all():
+        raise InputError("--object-pose must be a finite 4x4 matrix")
+    return pose
+
+
+def _boxes(items: tuple[str, ...]) -> Any:
+    import numpy as np
+
+    rows = []
+    for item in items:
+        try:
+            values = [float(v) for v in item.split(",")]
+        except ValueError:
+            values = []
+        if len(values) != 6 or not all(np.isfinite(values)) or min(values[3:]) < 0:
+            raise InputError(f"--box: '{item}' must be cx,cy,cz,hx,hy,hz (centre and half extents, m)")
+        rows.append(values)
+    return np.asarray(rows, dtype=float).reshape(-1, 6)
+
+
+@app.group(context_settings=CONTEXT_SETTINGS)
+def reach() -> None:
+    """Seed 003's reachability maps: build one for an arm, draw it."""
+
+
+@reach.command("build", context_settings=CONTEXT_SETTINGS, epilog=describe())
+@click.option("--arm", "arm_spec", required=True, metavar="NAME|FILE", help="An arm preset (nao_left, ur5) or an arm JSON file.")
+@click.option("-o", "--output", required=True, metavar="MAP.npz", help="Write the map here (atomically).")
+@click.option("--cells", type=int, default=50, show_default=True, help="Cells along each side of the cube.")
+@click.option("--size", "half_size", type=float, default=None, metavar="M", help="Half the cube's side [default: the arm's reach].")
+@click.option("--bins", type=int, default=128, show_default=True, help="Approach directions per cell (a Fibonacci sphere).")
+@click.option("--samples", type=int, default=1_000_000, show_default=True, help="Joint configurations sampled.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the samples.")
+@quiet_option
+@click.pass_context
+def reach_build(ctx: click.Context, arm_spec: str, output: str, cells: int, half_size: float | None, bins: int, samples: int,
+                seed: int, quiet: int) -> int:
+    """Sample an arm's forward kinematics into a reachability map (cells of reachable approach
+    directions around the shoulder; docs/approach.md).
+
+    \b
+    Examples:
+      graspy reach build --arm ur5 -o ur5.npz
+      graspy reach build --arm my_arm.json --cells 30 --samples 200000 --seed 2 -o arm.npz
+    """
+    import sys
+
+    from graspy.approach import build_map, load_arm
+
+    quiet = max(quiet, ctx.obj["quiet"] if ctx.obj else 0)
+    arm = load_arm(arm_spec)
+    progress = None
+    bar = None
+    if quiet < 1 and sys.stderr.isatty():
+        from rich.progress import Progress
+
+        bar = Progress(console=stderr_console(), transient=True)
+        task = bar.add_task("sampling the arm", total=samples)
+        bar.start()
+
+        def progress(done: int) -> None:
+            bar.update(task, completed=done)
+    try:
+        reach_map = build_map(arm, cells=cells, half_size=half_size, bins=bins, samples=samples, seed=seed, progress=progress)
+    finally:
+        if bar is not None:
+            bar.stop()
+    reach_map.save(output)
+    if quiet < 1:
+        r = reach_map.reachability()
+        stderr_console().print(f"graspy reach build: {arm.name}: {cells}^3 cells of {reach_map.cell * 100:.1f} cm, "
+                               f"{int((r > 0).sum())} reachable, {samples} samples -> {output}", markup=False)
+    return ExitCode.OK
+
+
+@reach.command("show", context_settings=CONTEXT_SETTINGS, epilog=describe())
+@click.argument("map_path", metavar="MAP")
+@click.option("--png", "png_path", default=None, metavar="FILE.png", help="Draw the map as seed 003 Fig. 4(a) does.")
+@click.option("--json", "as_json", is_flag=True, help="Print the map's summary as JSON.")
+def reach_show(map_path: str, png_path: str | None, as_json: bool) -> int:
+    """Summarise a reachability map, or draw it (cells coloured by how reachable they are).
+
+    \b
+    Examples:
+      graspy reach show ur5.npz --png ur5.png
+    """
+    from graspy.approach import load_map
+
+    reach_map = load_map(map_path)
+    r = reach_map.reachability()
+    top = float(r.max()) if r.size else 0.0
+    levels = {"best": int((r >= 0.5 * top).sum()) if top > 0 else 0,
+              "less": int(((r > 0.2 * top) & (r < 0.5 * top)).sum()),
+              "badly": int(((r > 0) & (r <= 0.2 * top)).sum())}
+    summary: dict[str, Any] = {"map": map_path, "arm": reach_map.arm, "cells": reach_map.cells, "cell": reach_map.cell,
+               "low": list(reach_map.core.low), "samples": int(reach_map.core.samples),
+               "reachable_cells": int((r > 0).sum()), "mean_reachability": float(r[r > 0].mean()) if (r > 0).any() else 0.0,
+               "levels": levels}
+    if png_path is not None:
+        from graspy.approach_plot import write_map_png
+
+        write_map_png(reach_map, png_path, inputs=[map_path])
+    if as_json:
+        emit_json(summary, None, inputs=[map_path])
+    else:
+        stdout_console().print(
+            f"{map_path}: arm {summary['arm']}, {reach_map.cells}^3 cells of {reach_map.cell * 100:.1f} cm, "
+            f"{summary['reachable_cells']} reachable (best {levels['best']}, less {levels['less']}, "
+            f"badly {levels['badly']}), mean reachability {summary['mean_reachability']:.3f}", markup=False)
+    return ExitCode.OK
+
+
+@app.command(context_settings=CONTEXT_SETTINGS, epilog=describe())
+@click.argument("map_path", metavar="MAP")
+@click.option("--start", required=True, metavar="X,Y,Z", help="The hand's start, shoulder frame, m.")
+@click.option("--goal", required=True, metavar="X,Y,Z", help="The pre-grasp (via-posture) position, m.")
+@click.option("--direction", default="0,0,-1", show_default=True, metavar="X,Y,Z", help="The approach direction at the goal.")
+@click.option("--box", "boxes", multiple=True, metavar="CX,CY,CZ,HX,HY,HZ", help="An obstacle box (repeatable).")
+@click.option("--object", "object_path", default=None, metavar="MESH", help="The object as an obstacle.")
+@click.option("--object-pose", default=None, metavar="POSE", help="The object's pose: 4x4 JSON (or a file), or x,y,z.")
+@click.option("--clearance", type=float, default=0.02, show_default=True, metavar="M", help="Grow every cell by this for obstacles.")
+@click.option("--turn-weight", type=float, default=0.05, show_default=True, metavar="M/RAD", help="Cost of turning the approach, per rad.")
+@click.option("--speed", type=float, default=0.2, show_default=True, metavar="M/S", help="Speed along the fitted curve.")
+@click.option("--samples", type=int, default=20, show_default=True, help="Poses sampled along the curve.")
+@click.option("--json", "as_json", is_flag=True, help="Print waypoints, control points, samples and duration as JSON.")
+@click.option("-o", "--output", default=None, metavar="FILE", help="Write the JSON to FILE (atomically).")
+@click.option("--png", "png_path", default=None, metavar="FILE.png", help="Plot waypoints, curve and commanded path.")
+def path(map_path: str, start: str, goal: str, direction: str, boxes: tuple[str, ...], object_path: str | None,
+         object_pose: str | None, clearance: float, turn_weight: float, speed: float, samples: int, as_json: bool,
+         output: str | None, png_path: str | None) -> int:
+    """Plan an approach path through a reachability map with A* and fit one cubic Bezier to it
+    (seed 003 section 5.1).
+
+    \b
+    Examples:
+      graspy path ur5.npz --start 0.3,0.2,0.3 --goal -0.3,0.3,0.2 --box 0,0.25,0.25,0.05,0.3,0.3
+      graspy path ur5.npz --start 0.3,0,0.4 --goal 0.4,0.2,0.1 --object objects/cup.obj --object-pose 0.4,0.2,0 --json
+    """
+    from graspy.approach import fit_trajectory, load_map, plan_path
+
+    reach_map = load_map(map_path)
+    mesh = load_mesh(object_path) if object_path else None
+    inputs = [map_path] + ([object_path] if object_path else [])
+    found = plan_path(reach_map, _vector3(start, "--start"), _vector3(goal, "--goal"), _vector3(direction, "--direction"),
+                      boxes=_boxes(boxes), mesh=mesh, mesh_pose=_object_pose(object_pose) if mesh is not None else None,
+                      clearance=clearance, turn_weight=turn_weight)
+    if found is None:
+        stderr_console().print(f"graspy: {map_path}: no approach path from {start} to {goal} through reachable, free cells",
+                               markup=False)
+        return ExitCode.CHECK_FAILED
+    if samples < 2:
+        raise InputError("--samples must be >= 2")
+    trajectory = fit_trajectory(found.waypoints, speed=speed)
+    times, poses = trajectory.samples(samples)
+    record = {"schema": "graspy.path", "schema_version": 1, "graspy_version": __version__, "map": map_path,
+              "frame": "shoulder", "waypoints": found.waypoints.tolist(), "directions": found.directions.tolist(),
+              "blocked_cells": found.blocked_cells,
+              "bezier": {"control_points": trajectory.control.tolist(), "parameters": trajectory.parameters.tolist(),
+                         "length": trajectory.length, "rms_error": trajectory.rms_error()},
+              "duration": trajectory.duration, "speed": speed,
+              "samples": [{"time": float(t), "position": p.tolist()} for t, p in zip(times, poses)]}
+    if png_path is not None:
+        from graspy.approach_plot import write_path_png
+
+        write_path_png(record, png_path, inputs=inputs)
+    if as_json or output is not None:
+        emit_json(record, output, inputs=inputs)
+    else:
+        tables.print_path(stdout_console(), record)
+    return ExitCode.OK
+
+
+@app.command(context_settings=CONTEXT_SETTINGS, epilog=describe())
+@click.argument("object_path", metavar="OBJECT")
+@click.option("--offset", default="0.01,0.01,5", show_default=True, metavar="DX,DY,DEG",
+              help="How far the object really is from where vision put it: m, m, degrees.")
+@click.option("--inter-finger", type=float, default=None, metavar="M", help="i of eq. (6.12) [default: the hand's inter_finger_distance].")
+@click.option("--hand", "hand_spec", default="barrett", show_default=True, metavar="NAME|FILE", help="The three-finger hand.")
+@click.option("--alpha-threshold", type=float, default=2.0, show_default=True, metavar="DEG", help="Rotate only above this.")
+@click.option("--z-threshold", type=float, default=0.005, show_default=True, metavar="M", help="Translate only above this.")
+@click.option("--max-corrections", type=int, default=10, show_default=True, help="Give up after this many corrections.")
+@click.option("--units", type=click.Choice(["m", "cm", "mm"]), default=None, help="Units of the mesh or contour file.")
+@click.option("--json", "as_json", is_flag=True, help="Print the corrections as JSON.")
+def correct(object_path: str, offset: str, inter_finger: float | None, hand_spec: str, alpha_threshold: float,
+            z_threshold: float, max_corrections: int, units: Any, as_json: bool) -> int:
+    """Simulate seed 000's tactile corrections (eqs. 6.12, 6.13): a three-finger hand closes on a
+    planar OBJECT that is off its estimated pose, and corrects its orientation and position from
+    the finger extensions until both are below threshold.
+
+    \b
+    Examples:
+      graspy correct objects/box_c.obj --offset 0.01,0.015,8
+      graspy correct objects/box_c.obj --offset 0.02,0,0 --json     # off the grasping axis: not seen
+    """
+    import math
+
+    from graspy.approach import simulate_corrections
+    from graspy.cops import load_contour
+
+    contour = load_contour(object_path, units=units, points=0 if not object_path.lower().endswith((".obj", ".stl", ".ply")) else 360)
+    hand = load_hand(hand_spec)
+    i = inter_finger if inter_finger is not None else hand.inter_finger_distance
+    if not (i and i > 0):
+        raise InputError(f"hand '{hand.name}' has no inter_finger_distance; give --inter-finger")
+    dx, dy, deg = _vector3(offset, "--offset")
+    centred = contour.points - contour.barycenter
+    result = simulate_corrections(centred, (dx, dy, math.radians(deg)), inter_finger=i,
+                                  alpha_threshold=math.radians(alpha_threshold), z_threshold=z_threshold,
+                                  max_corrections=max_corrections)
+    result.update({"object": object_path, "offset": {"x": dx, "y": dy, "angle": math.radians(deg)}, "hand": hand.name})
+    if as_json:
+        emit_json(result, None, inputs=[object_path])
+    else:
+        tables.print_corrections(stdout_console(), result)
+    return ExitCode.OK if result["outcome"] == "converged" else ExitCode.CHECK_FAILED
 
 
 @app.command(context_settings=CONTEXT_SETTINGS)

@@ -239,3 +239,35 @@ def print_validation(console: Console, v: dict[str, Any]) -> None:
     for i, n in enumerate(curve["sizes"]):
         sizes.add_row(str(n), *[f"{e['mean'][i]:.3f} +- {e['std'][i]:.3f}" for e in curve["error"].values()])
     console.print(sizes)
+
+
+def print_path(console: Console, record: dict[str, Any]) -> None:
+    b = record["bezier"]
+    console.print(f"graspy path: {len(record['waypoints'])} waypoints through {record['map']} "
+                  f"({record['blocked_cells']} cells blocked); Bezier length {b['length']:.3f} m, "
+                  f"fit rms {b['rms_error'] * 1000:.1f} mm, duration {record['duration']:.2f} s at {record['speed']:g} m/s",
+                  markup=False)
+    table = Table(title="control points (shoulder frame, m)", header_style="bold")
+    for column in ["c", "x", "y", "z"]:
+        table.add_column(column, justify="right")
+    for k, c in enumerate(b["control_points"]):
+        table.add_row(str(k), *[f"{v:.4f}" for v in c])
+    console.print(table)
+
+
+def print_corrections(console: Console, result: dict[str, Any]) -> None:
+    table = Table(title=f"graspy correct: {result['object']} with {result['hand']}: {result['outcome']}", header_style="bold",
+                  box=box.SIMPLE_HEAD, padding=(0, 1, 0, 0), pad_edge=False,
+                  caption="e: finger extensions (thumb, 2, 3), mm; alpha deg, z mm (eqs. 6.12, 6.13); "
+                          "left: the object's pose error still in the hand frame (x is off the grasping axis)")
+    for column in ["#", "e1", "e2", "e3", "alpha", "z", "corrected", "left x", "left y", "left deg"]:
+        table.add_column(column, justify="right", no_wrap=True, min_width=len(column))
+    for k, step in enumerate(result["steps"]):
+        e = step["extensions"]
+        o = step["object_in_hand"]
+        table.add_row(str(k), *[f"{1000 * v:.1f}" for v in e], f"{math.degrees(step['alpha']):.2f}", f"{1000 * step['z']:.1f}",
+                      "yes" if step["corrected"] else "no", f"{1000 * o['x']:.1f}", f"{1000 * o['y']:.1f}",
+                      f"{math.degrees(o['angle']):.2f}")
+    console.print(table)
+    if result["missed_finger"] is not None:
+        console.print(f"finger {result['missed_finger'] + 1} closed on nothing", markup=False)

@@ -4,11 +4,13 @@
 //! Models and their sources (the seed documents in `shared/seeds/`):
 //! - [`cip`]: SOS/AOS responses, seed 000 eqs. (6.1)-(6.10).
 //! - [`grip`]: grip recommendation, seed 000 section 6.2.3, eq. (6.11), via-posture 6.2.4.1.
+//! - [`approach`]: reachability maps, A*, Bezier fits (seed 003 section 5.1), tactile corrections (seed 000 eqs. 6.12, 6.13).
 //! - [`cops`]: contour penalty maps, seed 001 eqs. (1), (11), (12).
 //! - [`reliability`]: three-finger planar features and KNN reliability, seed 002 sections 2 and 4.
 //! - [`support`]: flat-object properties and strategy taxonomy, seed 004 sections 4.1 and 4.3.
 
 pub mod analyze;
+pub mod approach;
 pub mod cops;
 pub mod cip;
 pub mod error;

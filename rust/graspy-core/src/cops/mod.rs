@@ -210,9 +210,13 @@ pub struct Penalties {
 pub fn terms(c: &Contour, s: &Setup, i: usize, j: usize) -> Terms {
     let (t, x) = (c.points[i], c.points[j]);
     let d = [x[0] - t[0], x[1] - t[1]];
-    let axis = d[1].atan2(d[0]);
-    let gamma = wrap(axis - c.angles[i]).abs() + wrap(axis + PI - c.angles[j]).abs();
-    let alpha = wrap(axis - s.nga);
+    // The same SIMD atan2 and wrap as the map's kernel, lane 0, so that an axis within rounding
+    // of the NGA's opposite falls on the same alpha branch here as in the map.
+    let one = |v: f64x4| v.to_array()[0];
+    let axis = one(f64x4::splat(d[1]).atan2(f64x4::splat(d[0])));
+    let wrap1 = |x: f64| one(wrap4(f64x4::splat(x)));
+    let gamma = wrap1(axis - c.angles[i]).abs() + wrap1(axis + PI - c.angles[j]).abs();
+    let alpha = wrap1(axis - s.nga);
     let b = [s.barycenter[0] - t[0], s.barycenter[1] - t[1]];
     let tau = s.mass * (d[0] * b[1] - d[1] * b[0]).abs() / d[0].hypot(d[1]);
     let lambda = (0.5 * (t[0] + x[0]) - s.start[0]).hypot(0.5 * (t[1] + x[1]) - s.start[1]);
@@ -236,8 +240,22 @@ pub fn penalties(t: &Terms, rules: &Rules) -> Penalties {
 /// (i, j) and (j, i). Four pairs at a time in SIMD lanes (the `wide` crate's atan2 and pow,
 /// 1-2 ulp), rows in parallel.
 pub fn penalty_map(c: &Contour, s: &Setup, rules: &Rules) -> Vec<f64> {
+    try_penalty_map(c, s, rules).expect("memory for the penalty map")
+}
+
+/// [`penalty_map`], with an input error instead of an abort when the N x N map does not fit in
+/// memory (a `--points` far too large).
+pub fn try_penalty_map(c: &Contour, s: &Setup, rules: &Rules) -> crate::Result<Vec<f64>> {
     let n = c.len();
-    let mut map = vec![0.0; n * n];
+    let entries = n.checked_mul(n).ok_or_else(|| crate::Error::InvalidArgument(format!("a {n} x {n} penalty map is too large")))?;
+    let mut map: Vec<f64> = Vec::new();
+    map.try_reserve_exact(entries).map_err(|_| {
+        crate::Error::InvalidArgument(format!(
+            "a {n} x {n} penalty map needs {:.1} GiB, more than this machine can give; use fewer --points",
+            entries as f64 * 8.0 / (1u64 << 30) as f64
+        ))
+    })?;
+    map.resize(entries, 0.0);
     let base = RawMap(map.as_mut_ptr());
     let kernel = Kernel::new(s, rules);
     let columns = Columns::new(c);
@@ -260,7 +278,7 @@ pub fn penalty_map(c: &Contour, s: &Setup, rules: &Rules) -> Vec<f64> {
             j += lanes;
         }
     });
-    map
+    Ok(map)
 }
 
 /// The contour as columns (x, y, normal angle), padded with 3 copies of the last point so that
@@ -486,7 +504,7 @@ pub fn mesh_section(mesh: &crate::Mesh, normal: [f64; 3], fraction: f64) -> crat
     let cut = base + fraction * (top - base);
     let loops = contour::slice_mesh(mesh, n, cut, (u, w))?;
     let count = loops.len();
-    let mut outer = loops
+    let outer = loops
         .into_iter()
         .max_by(|a, b| contour::area_centroid(a).0.abs().total_cmp(&contour::area_centroid(b).0.abs()))
         .unwrap_or_default();

@@ -64,6 +64,19 @@ impl Mesh {
         rays.par_iter().map(|(origin, dir)| self.cast_ray(*origin, *dir, max_distance)).collect()
     }
 
+    /// Whether `point` is inside the closed mesh: the first surface a ray from it meets is a
+    /// back face (the ray's direction is skewed off the axes, away from edges of axis-aligned
+    /// meshes).
+    pub fn contains(&self, point: [f64; 3]) -> bool {
+        let Some(trimesh) = self.trimesh() else { return false };
+        let dir = Vector::new(0.812_403_840_463_596, 0.487_442_304_278_157_6, 0.319_755_150_818_451_2).normalize();
+        let ray = Ray::new(Vector::from_array(point), dir);
+        match trimesh.cast_local_ray_and_get_normal(&ray, f64::MAX, false) {
+            Some(hit) => hit.feature != FeatureId::Face(0),
+            None => false,
+        }
+    }
+
     /// One ray of [`Mesh::cast_rays`].
     pub fn cast_ray(&self, origin: [f64; 3], dir: [f64; 3], max_distance: f64) -> Option<SurfacePoint> {
         let trimesh = self.trimesh()?;

@@ -83,8 +83,14 @@ pub struct Outline {
 }
 
 impl Outline {
-    /// From a simple counter-clockwise polygon (as `cops::prepare` returns it).
+    /// From a simple polygon (as `cops::prepare` returns it); a clockwise one is reversed, keeping
+    /// its first point, since the contacts' entering test and the curvature's sign need
+    /// counter-clockwise order.
     pub fn new(points: Vec<P2>) -> Outline {
+        let mut points = points;
+        if contour::area_centroid(&points).0 < 0.0 {
+            points[1..].reverse();
+        }
         let n = points.len();
         let mut arc = Vec::with_capacity(n);
         let mut s = 0.0;
@@ -248,7 +254,11 @@ fn first_contact(outline: &Outline, hand: &PlanarHand, base: P2, force: P2) -> R
             best = Some((e, i, t));
         }
     }
-    let (e, i, t) = best.ok_or(Infeasible::Misses)?;
+    let Some((e, i, t)) = best else {
+        // No crossing on the whole stroke: it lies outside the object (a miss) or inside it.
+        let start = sub(base, scale(force, hand.max_extension));
+        return Err(if inside(&outline.points, start) { Infeasible::StartsInside } else { Infeasible::Misses });
+    };
     // The first crossing met while closing must enter the object: the force points inward
     // (to the left of a counter-clockwise edge).
     let edge = sub(outline.points[(i + 1) % n], outline.points[i]);
@@ -256,6 +266,22 @@ fn first_contact(outline: &Outline, hand: &PlanarHand, base: P2, force: P2) -> R
         return Err(Infeasible::StartsInside);
     }
     Ok((e, i, t))
+}
+
+/// Whether `p` is inside the polygon (crossing number of a ray along +x).
+fn inside(points: &[P2], p: P2) -> bool {
+    let n = points.len();
+    let mut odd = false;
+    for k in 0..n {
+        let (a, b) = (points[k], points[(k + 1) % n]);
+        if (a[1] > p[1]) != (b[1] > p[1]) {
+            let x = a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
+            if x > p[0] {
+                odd = !odd;
+            }
+        }
+    }
+    odd
 }
 
 /// The least-squares point of lines (point, unit direction), pulled by a vanishing Tikhonov

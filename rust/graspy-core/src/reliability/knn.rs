@@ -329,7 +329,9 @@ pub fn size_sensitivity(
                         let held: Vec<usize> = (0..x.len()).filter(|&i| x.groups[i] == g).collect();
                         let pool: Vec<usize> = (0..x.len()).filter(|&i| x.groups[i] != g).collect();
                         let take = size.min(pool.len());
-                        let chosen: Vec<usize> = sample(&mut rng, pool.len(), take).into_iter().map(|j| pool[j]).collect();
+                        let mut chosen: Vec<usize> = sample(&mut rng, pool.len(), take).into_iter().map(|j| pool[j]).collect();
+                        // In experience order, so that neighbour ties break as in leave-one-grasp-out.
+                        chosen.sort_unstable();
                         let train: Vec<f64> = chosen.iter().flat_map(|&i| x.features[i * x.dim..(i + 1) * x.dim].iter().copied()).collect();
                         let labels: Vec<u8> = chosen.iter().map(|&i| x.labels[i]).collect();
                         let queries: Vec<f64> = held.iter().flat_map(|&i| x.features[i * x.dim..(i + 1) * x.dim].iter().copied()).collect();
@@ -346,7 +348,9 @@ pub fn size_sensitivity(
             (0..tables.len())
                 .map(|ti| {
                     let values: Vec<f64> = runs.iter().map(|r| r[ti]).collect();
-                    let mean = values.iter().sum::<f64>() / values.len().max(1) as f64;
+                    // About the first value, so that equal runs give exactly that value and 0 spread.
+                    let first = values.first().copied().unwrap_or(0.0);
+                    let mean = first + values.iter().map(|v| v - first).sum::<f64>() / values.len().max(1) as f64;
                     let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / values.len().max(1) as f64;
                     (mean, var.sqrt())
                 })
