@@ -37,6 +37,7 @@ core (``rust/graspy-core/src/approach``). Written from the seeds and the issue's
 from __future__ import annotations
 
 import heapq
+import itertools
 import math
 from collections.abc import Sequence
 
@@ -338,7 +339,7 @@ def reachability(bits: np.ndarray, bins: int) -> np.ndarray:
     counts = np.zeros(len(bits))
     for w in range(bits.shape[1]):
         col = bits[:, w]
-        counts += np.array([bin(int(x)).count("1") for x in col])
+        counts += np.array([int(x).bit_count() for x in col])
     return counts / bins
 
 
@@ -362,22 +363,27 @@ def _angle(a: np.ndarray, b: np.ndarray) -> float:
 
 class Grid:
     """A map's cells for path search: per cell its direction (the set bin nearest the goal
-    direction, the last one on a tie, as Rust's ``max_by``) or None when no bin is set."""
+    direction, the last one on a tie, as Rust's ``max_by``) or None when no bin is set, worked out
+    the first time a cell is looked at."""
 
     def __init__(self, bits: np.ndarray, bins: np.ndarray, cells: int, cell: float, low: Sequence[float],
                  goal_direction: Sequence[float]) -> None:
         self.cells, self.cell, self.low = cells, cell, np.asarray(low, dtype=float)
+        self.bits = np.ascontiguousarray(bits, dtype=np.uint64)
         self.bins = np.asarray(bins, dtype=float)
         g = np.asarray(goal_direction, dtype=float)
         self.gd = g / np.linalg.norm(g)
-        dots = self.bins @ self.gd
-        self.direction: list[int | None] = []
-        for c in range(cells**3):
+        self.dots = self.bins @ self.gd
+        self._direction: dict[int, int | None] = {}
+
+    def direction(self, c: int) -> int | None:
+        if c not in self._direction:
             best = None
             for b in range(len(self.bins)):
-                if has_bit(bits, c, b) and (best is None or dots[b] >= dots[best]):
+                if (int(self.bits[c, b // 64]) >> (b % 64)) & 1 and (best is None or self.dots[b] >= self.dots[best]):
                     best = b
-            self.direction.append(best)
+            self._direction[c] = best
+        return self._direction[c]
 
     def ijk(self, c: int) -> tuple[int, int, int]:
         n = self.cells
@@ -392,24 +398,34 @@ class Grid:
     def step_cost(self, a: int, b: int, turn_weight: float) -> float:
         da = np.array(self.ijk(a)) - np.array(self.ijk(b))
         assert np.abs(da).max() == 1, "not neighbours"
-        return self.cell * math.sqrt(float(da @ da)) + turn_weight * _angle(self.bins[self.direction[a]], self.bins[self.direction[b]])
+        return self.cell * math.sqrt(float(da @ da)) + turn_weight * _angle(self.bins[self.direction(a)], self.bins[self.direction(b)])
 
     def path_cost(self, path: Sequence[int], turn_weight: float) -> float:
-        return sum(self.step_cost(a, b, turn_weight) for a, b in zip(path, path[1:]))
+        return sum(self.step_cost(a, b, turn_weight) for a, b in itertools.pairwise(path))
+
+
+def blocked_by_boxes(centres: np.ndarray, cell: float, boxes: np.ndarray, clearance: float) -> np.ndarray:
+    """Cells whose cube, grown by `clearance` on each side, overlaps a box (centre, half extents)."""
+    out = np.zeros(len(centres), dtype=bool)
+    for b in np.atleast_2d(boxes):
+        out |= np.all(np.abs(centres - b[:3]) <= b[3:] + cell / 2 + clearance, axis=1)
+    return out
 
 
 def astar(grid: Grid, blocked: np.ndarray, start: int, goal: int, turn_weight: float,
           heuristic: bool = True) -> tuple[list[int], float] | None:
     """The cheapest path of cells from `start` to `goal` and its cost, or None."""
-    usable = [grid.direction[c] is not None and not blocked[c] for c in range(grid.cells**3)]
-    if not (usable[start] and usable[goal]):
+    def usable(c: int) -> bool:
+        return not blocked[c] and grid.direction(c) is not None
+
+    if not (usable(start) and usable(goal)):
         return None
     goal_centre = grid.centre(goal)
 
     def h(c: int) -> float:
         if not heuristic:
             return 0.0
-        return float(np.linalg.norm(grid.centre(c) - goal_centre)) + turn_weight * _angle(grid.bins[grid.direction[c]], grid.gd)
+        return float(np.linalg.norm(grid.centre(c) - goal_centre)) + turn_weight * _angle(grid.bins[grid.direction(c)], grid.gd)
 
     cost = {start: 0.0}
     came: dict[int, int] = {}
@@ -436,7 +452,12 @@ def astar(grid: Grid, blocked: np.ndarray, start: int, goal: int, turn_weight: f
                     if not (0 <= a < n and 0 <= b < n and 0 <= e < n):
                         continue
                     m = grid.index(a, b, e)
-                    if not usable[m]:
+                    if not usable(m):
+                        continue
+                    # No cutting corners: every cell a diagonal step sweeps past must be free.
+                    steps = [(x, y, z) for x in {0, di} for y in {0, dj} for z in {0, dk}]
+                    if any(blocked[grid.index(i + x, j + y, k + z)] for x, y, z in steps
+                           if (x, y, z) not in ((0, 0, 0), (di, dj, dk))):
                         continue
                     g = cost[c] + grid.step_cost(c, m, turn_weight)
                     if g < cost.get(m, math.inf) - 1e-15:

@@ -280,3 +280,44 @@ def reach_build(
 ) -> ReachMap: ...
 def arm_reach(arm_json: str) -> float: ...
 def arm_presets() -> list[tuple[str, str]]: ...
+def stereo_check_cameras(cameras_json: str) -> int: ...
+def stereo_cns(grey: npt.NDArray[np.float32], sigma: float) -> npt.NDArray[np.float32]: ...
+def stereo_contours(
+    mesh: Mesh, cameras_json: str, pose: npt.NDArray[np.float64], spacing: float, labels: list[int] | None = None
+) -> list[tuple[npt.NDArray[np.int32], npt.NDArray[np.float32], int]]: ...
+def stereo_render(
+    mesh: Mesh,
+    cameras_json: str,
+    pose: npt.NDArray[np.float64],
+    clutter: list[int],
+    distance: float,
+    noise: float,
+    seed: int,
+    with_object: bool = True,
+) -> list[npt.NDArray[np.uint8]]: ...
+def stereo_detect(
+    mesh: Mesh,
+    cameras_json: str,
+    images: list[npt.NDArray[np.float32]],
+    sigma: float,
+    orientations: npt.NDArray[np.float64],
+    depth: list[float],
+    top: int,
+    spacing: float,
+    clipped_weight: float,
+    steps: list[float],
+    iterations: int,
+    symmetry: str,
+    init_pose: npt.NDArray[np.float64] | None = None,
+    labels: list[int] | None = None,
+) -> list[tuple[npt.NDArray[np.float64], float]]: ...
+def stereo_response(
+    mesh: Mesh,
+    cameras_json: str,
+    images: list[npt.NDArray[np.float32]],
+    sigma: float,
+    pose: npt.NDArray[np.float64],
+    spacing: float,
+    clipped_weight: float,
+    labels: list[int] | None = None,
+) -> float: ...

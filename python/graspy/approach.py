@@ -129,6 +129,7 @@ class ReachMap:
 
 def load_map(path: str | os.PathLike[str]) -> ReachMap:
     name = os.fspath(path)
+    not_a_map = f"{name}: not a graspy reachability map (.npz from 'graspy reach build')"
     try:
         with np.load(name, allow_pickle=False) as data:
             header = json.loads(str(data["header"]))
@@ -136,14 +137,22 @@ def load_map(path: str | os.PathLike[str]) -> ReachMap:
             bins = np.ascontiguousarray(data["bins"], dtype=np.float64)
     except FileNotFoundError:
         raise InputError(f"{name}: cannot read file: no such file") from None
-    except (OSError, ValueError, KeyError) as error:
-        raise InputError(f"{name}: not a graspy reachability map (.npz from 'graspy reach build'): {error}") from None
-    if header.get("schema") != MAP_SCHEMA or header.get("schema_version") != SCHEMA_VERSION:
-        raise InputError(f"{name}: not a graspy reachability map, schema_version {SCHEMA_VERSION}")
+    except (OSError, ValueError, KeyError, TypeError, AttributeError, IndexError) as error:
+        raise InputError(f"{not_a_map}: {error}") from None
+    if not isinstance(header, dict) or header.get("schema") != MAP_SCHEMA or header.get("schema_version") != SCHEMA_VERSION:
+        raise InputError(f"{not_a_map}: its header is not schema {MAP_SCHEMA}, schema_version {SCHEMA_VERSION}")
     try:
-        core = _core.ReachMap(int(header["cells"]), float(header["cell"]), [float(v) for v in header["low"]], bins, bits,
-                              int(header.get("samples", 0)))
-    except (InputError, KeyError, TypeError, ValueError) as error:
+        cells, cell = int(header["cells"]), float(header["cell"])
+        low = [float(v) for v in header["low"]]
+        samples = int(header.get("samples", 0))
+    except (KeyError, TypeError, ValueError, OverflowError):
+        raise InputError(f"{not_a_map}: its header lacks cells, cell or low") from None
+    if not (1 <= cells <= 400 and math.isfinite(cell) and cell > 0 and len(low) == 3 and all(map(math.isfinite, low))
+            and bins.ndim == 2 and bins.shape[1] == 3 and len(bins) >= 1 and np.isfinite(bins).all() and samples >= 0):
+        raise InputError(f"{not_a_map}: cells must be 1..400, the cell size positive, low three finite numbers and bins (B >= 1, 3)")
+    try:
+        core = _core.ReachMap(cells, cell, low, bins, bits, samples)
+    except (InputError, TypeError, ValueError, OverflowError) as error:
         raise InputError(f"{name}: {error}") from None
     return ReachMap(core, str(header.get("arm", "")), int(header.get("seed", 0)), name)
 

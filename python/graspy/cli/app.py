@@ -366,6 +366,9 @@ def score(
               help="With --reach: the object's pose in the shoulder frame, 4x4 JSON (or a file), or x,y,z.")
 @click.option("--body-offsets", default=None, metavar="X,Y,Z;...",
               help="With --reach: body (shoulder) offsets to try, as the seed's region centres.")
+@click.option("--pose", "world_pose", default=None, metavar="POSE",
+              help="The object's pose in the world (4x4 JSON, a file, or 'graspy detect --json' output): "
+                   "each grasp also gets T_world_gripper and world contacts.")
 @click.option("--planar", is_flag=True,
               help="Seed 002's three-finger planar grasps from above (a hand with [planar], e.g. barrett); "
                    "MESH may also be a contour file.")
@@ -407,6 +410,7 @@ def plan_command(
     reach_path: str | None,
     object_pose: str | None,
     body_offsets: str | None,
+    world_pose: str | None,
     planar: bool,
     model_path: str | None,
     error_table: str | None,
@@ -455,6 +459,8 @@ def plan_command(
     document = _plan_with_progress(plan, loaded, hand, options, quiet)
     if reach_path is not None:
         _rank_by_reach(document, reach_path, object_pose, body_offsets, quiet)
+    if world_pose is not None:
+        _to_world(document, _pose_arg(world_pose, "--pose"))
     if robustness and document["grasps"]:
         from graspy.grasps import GraspSet
         from graspy.robustness import RobustnessOptions
@@ -501,6 +507,20 @@ def plan_command(
 
 
 plan_command.name = "plan"
+
+
+def _to_world(document: dict[str, Any], pose: Any) -> None:
+    """Adds world-frame copies of every grasp's pose and contacts (the object frame stays the
+    document's frame, so 'graspy score' reads it as before)."""
+    import numpy as np
+
+    document.setdefault("object", {})["T_world_object"] = pose.tolist()
+    for g in document["grasps"]:
+        if "T_object_gripper" in g:
+            g["T_world_gripper"] = (pose @ np.asarray(g["T_object_gripper"], dtype=float)).tolist()
+        if g.get("contacts"):
+            c = np.asarray(g["contacts"], dtype=float)
+            g["contacts_world"] = (c @ pose[:3, :3].T + pose[:3, 3]).tolist()
 
 
 def _rank_by_reach(document: dict[str, Any], reach_path: str, object_pose: str | None, body_offsets: str | None,
@@ -955,9 +975,10 @@ def reach_show(map_path: str, png_path: str | None, as_json: bool) -> int:
     reach_map = load_map(map_path)
     r = reach_map.reachability()
     top = float(r.max()) if r.size else 0.0
+    # The same classes as the picture (graspy.approach_plot.map_png).
     levels = {"best": int((r >= 0.5 * top).sum()) if top > 0 else 0,
-              "less": int(((r > 0.2 * top) & (r < 0.5 * top)).sum()),
-              "badly": int(((r > 0) & (r <= 0.2 * top)).sum())}
+              "less": int(((r >= 0.2 * top) & (r < 0.5 * top)).sum()) if top > 0 else 0,
+              "badly": int(((r > 0) & (r < 0.2 * top)).sum())}
     summary: dict[str, Any] = {"map": map_path, "arm": reach_map.arm, "cells": reach_map.cells, "cell": reach_map.cell,
                "low": list(reach_map.core.low), "samples": int(reach_map.core.samples),
                "reachable_cells": int((r > 0).sum()), "mean_reachability": float(r[r > 0].mean()) if (r > 0).any() else 0.0,
@@ -1079,6 +1100,150 @@ def correct(object_path: str, offset: str, inter_finger: float | None, hand_spec
     else:
         tables.print_corrections(stdout_console(), result)
     return ExitCode.OK if result["outcome"] == "converged" else ExitCode.CHECK_FAILED
+
+
+
+def _pose_arg(text: str, name: str) -> Any:
+    """A 4x4 pose: JSON (inline or a file; a 'graspy detect --json' output gives its best pose),
+    or 'x,y,z' (a translation)."""
+    import json
+    import os
+
+    import numpy as np
+
+    data: Any
+    if "[" not in text and "{" not in text and not os.path.exists(text):
+        x, y, z = _vector3(text, name)
+        pose = np.eye(4)
+        pose[:3, 3] = (x, y, z)
+        return pose
+    try:
+        data = json.loads(open(text, encoding="utf-8").read() if os.path.exists(text) else text)
+    except (OSError, ValueError) as error:
+        raise InputError(f"{name}: '{text}' is not a 4x4 JSON matrix, a file holding one, or x,y,z ({error})") from None
+    if isinstance(data, dict):
+        detections = data.get("detections")
+        if isinstance(detections, list) and detections:
+            data = detections[0].get("T_world_object")
+        else:
+            data = data.get("T_world_object", data.get("pose"))
+    try:
+        pose = np.asarray(data, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{name}: not a 4x4 matrix") from None
+    if pose.shape != (4, 4) or not np.isfinite(pose).all():
+        raise InputError(f"{name}: not a finite 4x4 matrix")
+    return pose
+
+
+@app.command(context_settings=CONTEXT_SETTINGS, epilog=describe())
+@click.argument("mesh_path", metavar="MESH")
+@click.option("--calib", "calib_path", required=True, metavar="CALIB.json", help="The cameras (docs/stereo.md).")
+@click.option("--left", "left_path", required=True, metavar="LEFT.png", help="The first camera's image.")
+@click.option("--right", "right_path", default=None, metavar="RIGHT.png", help="The second camera's image (omit for one camera).")
+@click.option("--units", type=click.Choice(["m", "cm", "mm"]), default=None, help="Units of the mesh file.")
+@click.option("--top", type=int, default=3, show_default=True, help="Poses reported, best first.")
+@click.option("--threshold", type=float, default=0.4, show_default=True,
+              help="Exit 1 unless the best stereo response reaches this (empty synthetic scenes: about 0.3).")
+@click.option("--min-contrast", type=float, default=10.0, show_default=True, metavar="GREY", help="sigma of the cns image.")
+@click.option("--depth", default="0.25,1.0", show_default=True, metavar="NEAR,FAR", help="Search depths along the first camera's axis, m.")
+@click.option("--tilt", "tilt_deg", type=float, default=0.0, show_default=True, metavar="DEG", help="Cone of tilts from upright searched.")
+@click.option("--yaw-steps", type=int, default=12, show_default=True, help="Yaws searched (one when --symmetric z).")
+@click.option("--symmetric", type=click.Choice(["none", "z", "full"]), default="none", show_default=True,
+              help="The object's symmetry: refinement and search skip the rotations it does not see.")
+@click.option("--iterations", type=int, default=3, show_default=True, help="Refinement rounds.")
+@click.option("--init-pose", default=None, metavar="POSE", help="Refine from this pose only (tracking): 4x4 JSON or a file.")
+@click.option("--overlay", "overlay_path", default=None, metavar="FILE.png", help="Draw the best pose's contour over the left image.")
+@click.option("--json", "as_json", is_flag=True, help="Print the poses as JSON.")
+@click.option("-o", "--output", default=None, metavar="FILE", help="Write the JSON to FILE (atomically).")
+def detect(mesh_path: str, calib_path: str, left_path: str, right_path: str | None, units: Any, top: int, threshold: float,
+           min_contrast: float, depth: str, tilt_deg: float, yaw_steps: int, symmetric: str, iterations: int,
+           init_pose: str | None, overlay_path: str | None, as_json: bool, output: str | None) -> int:
+    """Find a known object's pose in a calibrated stereo pair (seed 003 section 4.1): the mesh's
+    contour is scored against each image's contrast-normalised Sobel image over a global search
+    and refined (docs/stereo.md).
+
+    \b
+    Examples:
+      graspy render objects/cup.obj --pose 0.02,0,0 -o scene
+      graspy detect objects/cup.obj --calib scene/calib.json --left scene/left.png --right scene/right.png --symmetric z
+      graspy detect objects/cup.obj --calib c.json --left l.png --right r.png --init-pose pose.json --json
+    """
+    from graspy.stereo import DetectOptions, contours, detect as run_detect, load_calibration, load_grey, overlay_png
+
+    calibration = load_calibration(calib_path)
+    paths = [left_path] + ([right_path] if right_path else [])
+    if len(paths) != len(calibration.cameras):
+        raise InputError(f"{calib_path}: {len(calibration.cameras)} cameras but {len(paths)} images given")
+    images = [load_grey(p, (c["width"], c["height"])) for p, c in zip(paths, calibration.cameras)]
+    mesh = load_mesh(mesh_path, units=units)
+    near, far = _vector2(depth, "--depth")
+    if top < 1 or iterations < 0 or yaw_steps < 1:
+        raise InputError("--top and --yaw-steps must be >= 1 and --iterations >= 0")
+    options = DetectOptions(min_contrast=min_contrast, depth=(near, far), tilt_deg=tilt_deg, yaw_steps=yaw_steps,
+                            symmetric=symmetric, top=top, iterations=iterations,
+                            init_pose=_pose_arg(init_pose, "--init-pose") if init_pose else None)
+    found = run_detect(mesh, calibration, images, options)
+    inputs = [mesh_path, calib_path, *paths]
+    record = {"schema": "graspy.detections", "schema_version": 1, "graspy_version": __version__, "mesh": mesh_path,
+              "calibration": calib_path, "images": paths, "threshold": threshold, "min_contrast": min_contrast,
+              "mode": "refine" if init_pose else "search", "detections": found}
+    if overlay_path is not None and found:
+        import numpy as np
+
+        points = contours(mesh, calibration, np.asarray(found[0]["T_world_object"]))[0][0]
+        from graspy.io import write_atomic
+
+        write_atomic(overlay_path, overlay_png(images[0], points), inputs=inputs)
+    if as_json or output is not None:
+        emit_json(record, output, inputs=inputs)
+    else:
+        tables.print_detections(stdout_console(), record)
+    best = max((d["response"] for d in found), default=0.0)
+    if best < threshold:
+        stderr_console().print(f"graspy: no pose reaches the response threshold {threshold:g} (best {best:.3f})", markup=False)
+        return ExitCode.CHECK_FAILED
+    return ExitCode.OK
+
+
+@app.command(context_settings=CONTEXT_SETTINGS, epilog=describe())
+@click.argument("mesh_path", metavar="MESH")
+@click.option("--calib", "calib_path", default=None, metavar="CALIB.json",
+              help="The cameras [default: the notes' 320x240 NAO-like pair, 6 cm baseline].")
+@click.option("--pose", "pose_text", default="0,0,0", show_default=True, metavar="POSE",
+              help="T_world_object: 4x4 JSON (or a file), or x,y,z.")
+@click.option("--units", type=click.Choice(["m", "cm", "mm"]), default=None, help="Units of the mesh file.")
+@click.option("--clutter", type=click.Choice(["none", "moderate", "dense"]), default="moderate", show_default=True,
+              help="Background clutter (rectangles, lines, discs: 0/0/0, 8/4/3, 25/15/8).")
+@click.option("--noise", type=float, default=3.0, show_default=True, metavar="GREY", help="Image noise sigma.")
+@click.option("--empty", is_flag=True, help="Render the background alone (for false-alarm tests).")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the clutter and the noise.")
+@click.option("-o", "--output", "out_dir", required=True, metavar="DIR",
+              help="Write left.png, right.png, calib.json and truth.json here.")
+def render(mesh_path: str, calib_path: str | None, pose_text: str, units: Any, clutter: str, noise: float, empty: bool,
+           seed: int, out_dir: str) -> int:
+    """Render a synthetic stereo pair of MESH at a pose over a cluttered background, with the
+    ground truth beside it (for tests, demos and checking a calibration).
+
+    \b
+    Examples:
+      graspy render objects/cup.obj --pose 0.02,0,0 -o scene
+      graspy render objects/cup.obj --calib calib.json --pose pose.json --clutter dense --seed 3 -o scene
+    """
+    from graspy.stereo import default_calibration, load_calibration, render as run_render, write_scene
+
+    calibration = load_calibration(calib_path) if calib_path else default_calibration()
+    mesh = load_mesh(mesh_path, units=units)
+    pose = _pose_arg(pose_text, "--pose")
+    counts = {"none": (0, 0, 0), "moderate": (8, 4, 3), "dense": (25, 15, 8)}[clutter]
+    if not noise >= 0:
+        raise InputError("--noise must be >= 0")
+    images = run_render(mesh, calibration, pose, clutter=counts, noise=noise, seed=seed, with_object=not empty)
+    truth = {"mesh": mesh_path, "T_world_object": None if empty else pose.tolist(), "empty": empty, "seed": seed,
+             "clutter": clutter, "noise": noise}
+    written = write_scene(out_dir, calibration, images, truth)
+    stderr_console().print(f"graspy render: wrote {', '.join(written)}", markup=False)
+    return ExitCode.OK
 
 
 @app.command(context_settings=CONTEXT_SETTINGS)

@@ -7,6 +7,7 @@
 //! - [`approach`]: reachability maps, A*, Bezier fits (seed 003 section 5.1), tactile corrections (seed 000 eqs. 6.12, 6.13).
 //! - [`cops`]: contour penalty maps, seed 001 eqs. (1), (11), (12).
 //! - [`reliability`]: three-finger planar features and KNN reliability, seed 002 sections 2 and 4.
+//! - [`stereo`]: stereo contour-based pose detection, seed 003 section 4.1.
 //! - [`support`]: flat-object properties and strategy taxonomy, seed 004 sections 4.1 and 4.3.
 
 pub mod analyze;
@@ -23,6 +24,7 @@ pub mod plan;
 pub mod principal;
 pub mod quality;
 pub mod reliability;
+pub mod stereo;
 pub mod support;
 
 pub use error::{Error, ErrorKind, Result};

@@ -1643,6 +1643,196 @@ fn arm_reach(arm_json: &str) -> PyResult<f64> {
     Ok(arm.reach())
 }
 
+// ---- seed 003 section 4.1: stereo contour-based pose detection ----
+
+use graspy_core::stereo::camera::{cameras_from_json, isometry_from_rows, quaternions_xyzw, rasterize as stereo_rasterize_core, rows_of, Camera as StereoCamera, ContourMesh};
+use graspy_core::stereo::render::{render as render_core, Background};
+use graspy_core::stereo::search::{global_search, refine as refine_core, Params as StereoParams, Scene, Symmetry};
+
+fn cameras_of(json: &str) -> PyResult<Vec<StereoCamera>> {
+    cameras_from_json(json).map_err(InputError::new_err)
+}
+
+fn contour_mesh(mesh: &PyMesh, labels: Option<Vec<u32>>) -> PyResult<ContourMesh> {
+    let m = &mesh.inner;
+    let vertices: Vec<[f64; 3]> = m.vertices().iter().map(|v| [v.x, v.y, v.z]).collect();
+    let triangles = m.triangles().to_vec();
+    if let Some(l) = &labels {
+        if l.len() != triangles.len() {
+            return Err(InputError::new_err(format!("{} face labels for {} triangles", l.len(), triangles.len())));
+        }
+    }
+    Ok(ContourMesh::new(vertices, triangles, labels))
+}
+
+fn pose_of(pose: &PyReadonlyArray2<'_, f64>, what: &str) -> PyResult<graspy_core::stereo::camera::Pose> {
+    let a = pose.as_array();
+    if a.shape() != [4, 4] {
+        return Err(InputError::new_err(format!("{what} must be a 4x4 matrix")));
+    }
+    let m = [0, 1, 2, 3].map(|i| [0, 1, 2, 3].map(|j| a[[i, j]]));
+    isometry_from_rows(&m, what).map_err(InputError::new_err)
+}
+
+fn grey_images(images: &[PyReadonlyArray2<'_, f32>], cams: &[StereoCamera]) -> PyResult<Vec<Vec<f32>>> {
+    if images.len() != cams.len() {
+        return Err(InputError::new_err(format!("{} images for {} cameras", images.len(), cams.len())));
+    }
+    images
+        .iter()
+        .zip(cams)
+        .enumerate()
+        .map(|(k, (img, c))| {
+            let a = img.as_array();
+            if a.shape() != [c.height, c.width] {
+                return Err(InputError::new_err(format!("image {k} is {}x{} but its camera is {}x{}", a.shape()[1], a.shape()[0], c.width, c.height)));
+            }
+            Ok(a.iter().copied().collect())
+        })
+        .collect()
+}
+
+fn params_of(sigma_spacing_clip: [f64; 3], steps: [f64; 2], iterations: usize, symmetry: &str) -> PyResult<StereoParams> {
+    let symmetry = match symmetry {
+        "none" => Symmetry::None,
+        "z" => Symmetry::AboutZ,
+        "full" => Symmetry::Full,
+        other => return Err(InputError::new_err(format!("symmetry must be none, z or full, got '{other}'"))),
+    };
+    let [_, spacing, clipped] = sigma_spacing_clip;
+    if !(spacing > 0.0 && clipped >= 0.0 && steps[0] > 0.0 && steps[1] > 0.0) {
+        return Err(InputError::new_err("the contour spacing and the steps must be positive"));
+    }
+    Ok(StereoParams { spacing, clipped_weight: clipped, global_step: steps[0], refine_step: steps[1], iterations, symmetry })
+}
+
+/// Checks a camera list (JSON) and returns how many cameras it holds.
+#[pyfunction]
+fn stereo_check_cameras(cameras_json: &str) -> PyResult<usize> {
+    Ok(cameras_of(cameras_json)?.len())
+}
+
+/// Seed 003's cns image of a grey image (h, w): (h, w, 2) float32, zero on the border.
+#[pyfunction]
+fn stereo_cns<'py>(py: Python<'py>, grey: PyReadonlyArray2<'py, f32>, sigma: f32) -> PyResult<Bound<'py, numpy::PyArray3<f32>>> {
+    let a = grey.as_array();
+    let (h, w) = (a.shape()[0], a.shape()[1]);
+    let g: Vec<f32> = a.iter().copied().collect();
+    let c = detached(py, move || Ok(graspy_core::stereo::cns::cns(&g, w, h, sigma, 0)))?;
+    let flat: Vec<f32> = c.x.iter().zip(&c.y).flat_map(|(x, y)| [*x, *y]).collect();
+    Ok(numpy::ndarray::Array3::from_shape_vec((h, w, 2), flat).expect("shape").into_pyarray(py))
+}
+
+/// The mesh's contour at `pose` in each camera: per camera (points (k, 2) int32, normals (k, 2),
+/// clipped count).
+#[pyfunction]
+#[pyo3(signature = (mesh, cameras_json, pose, spacing, labels=None))]
+#[allow(clippy::type_complexity)]
+fn stereo_contours<'py>(py: Python<'py>, mesh: &PyMesh, cameras_json: &str, pose: PyReadonlyArray2<'py, f64>, spacing: f64, labels: Option<Vec<u32>>)
+    -> PyResult<Vec<(Bound<'py, PyArray2<i32>>, Bound<'py, PyArray2<f32>>, usize)>> {
+    let cams = cameras_of(cameras_json)?;
+    let m = contour_mesh(mesh, labels)?;
+    let p = pose_of(&pose, "the pose")?;
+    Ok(cams
+        .iter()
+        .map(|c| {
+            let k = stereo_rasterize_core(&m, &p, c, spacing);
+            let n = k.points.len();
+            (array2(py, n, 2, k.points.iter().flatten().copied().collect()), array2(py, n, 2, k.normals.iter().flatten().copied().collect()), k.clipped)
+        })
+        .collect())
+}
+
+/// A synthetic image per camera of the mesh at `pose` (or the background alone) over seeded
+/// clutter (rectangles, lines, discs) on a plane `distance` m in front of the first camera.
+#[pyfunction]
+#[pyo3(signature = (mesh, cameras_json, pose, clutter, distance, noise, seed, with_object=true))]
+#[allow(clippy::too_many_arguments)]
+fn stereo_render<'py>(py: Python<'py>, mesh: &PyMesh, cameras_json: &str, pose: PyReadonlyArray2<'py, f64>, clutter: [usize; 3], distance: f64, noise: f64, seed: u64, with_object: bool)
+    -> PyResult<Vec<Bound<'py, PyArray2<u8>>>> {
+    let cams = cameras_of(cameras_json)?;
+    let m = contour_mesh(mesh, None)?;
+    let p = pose_of(&pose, "the pose")?;
+    if !(distance.is_finite() && distance > 0.0 && noise.is_finite() && noise >= 0.0) {
+        return Err(InputError::new_err("the background distance must be positive and the noise >= 0"));
+    }
+    let c2 = cams.clone();
+    let images = detached(py, move || {
+        let bg = Background::new(&c2[0], distance, (clutter[0], clutter[1], clutter[2]), seed);
+        Ok(c2.iter().enumerate().map(|(k, c)| render_core(c, with_object.then_some((&m, &p)), &bg, noise, seed.wrapping_add(k as u64 + 1))).collect::<Vec<_>>())
+    })?;
+    Ok(images.into_iter().zip(&cams).map(|(img, c)| array2(py, c.height, c.width, img)).collect())
+}
+
+type Detections<'py> = Vec<(Bound<'py, PyArray2<f64>>, f64)>;
+
+/// Seed 003's detection: with `init_pose`, refinement from it only (tracking); otherwise the
+/// global search over `orientations` (k, 4 quaternions x, y, z, w, object to world) and depths
+/// `depth` (m along the first camera's axis), refined. Returns (T_world_object, response) best
+/// first.
+#[pyfunction]
+#[pyo3(signature = (mesh, cameras_json, images, sigma, orientations, depth, top, spacing, clipped_weight, steps, iterations, symmetry, init_pose=None, labels=None))]
+#[allow(clippy::too_many_arguments)]
+fn stereo_detect<'py>(
+    py: Python<'py>,
+    mesh: &PyMesh,
+    cameras_json: &str,
+    images: Vec<PyReadonlyArray2<'py, f32>>,
+    sigma: f32,
+    orientations: PyReadonlyArray2<'py, f64>,
+    depth: [f64; 2],
+    top: usize,
+    spacing: f64,
+    clipped_weight: f64,
+    steps: [f64; 2],
+    iterations: usize,
+    symmetry: &str,
+    init_pose: Option<PyReadonlyArray2<'py, f64>>,
+    labels: Option<Vec<u32>>,
+) -> PyResult<Detections<'py>> {
+    let cams = cameras_of(cameras_json)?;
+    let grey = grey_images(&images, &cams)?;
+    let m = contour_mesh(mesh, labels)?;
+    let params = params_of([sigma as f64, spacing, clipped_weight], steps, iterations, symmetry)?;
+    let init = init_pose.map(|p| pose_of(&p, "--init-pose")).transpose()?;
+    let o = orientations.as_array();
+    if o.ncols() != 4 || o.iter().any(|v| !v.is_finite()) {
+        return Err(InputError::new_err("orientations must be (k, 4) finite quaternions x, y, z, w"));
+    }
+    let quats = quaternions_xyzw(&o.rows().into_iter().map(|r| [r[0], r[1], r[2], r[3]]).collect::<Vec<_>>());
+    if !(depth[0] > 0.0 && depth[1] >= depth[0]) {
+        return Err(InputError::new_err(format!("the depth range must be 0 < near <= far, got {depth:?}")));
+    }
+    let found = detached(py, move || {
+        let cns: Vec<_> = grey.iter().zip(&cams).map(|(g, c)| graspy_core::stereo::cns::cns(g, c.width, c.height, sigma, 64)).collect();
+        let scene = Scene { cameras: &cams, cns: &cns };
+        Ok(match init {
+            Some(p) => {
+                let (pose, response) = refine_core(&scene, &m, &p, &params);
+                vec![(pose, response)]
+            }
+            None => global_search(&scene, &m, &quats, (depth[0], depth[1]), top, &params).into_iter().map(|h| (h.pose, h.response)).collect(),
+        })
+    })?;
+    Ok(found.into_iter().map(|(p, r)| (array2(py, 4, 4, rows_of(&p).iter().flatten().copied().collect()), r)).collect())
+}
+
+/// The stereo response of one pose.
+#[pyfunction]
+#[pyo3(signature = (mesh, cameras_json, images, sigma, pose, spacing, clipped_weight, labels=None))]
+#[allow(clippy::too_many_arguments)]
+fn stereo_response<'py>(py: Python<'py>, mesh: &PyMesh, cameras_json: &str, images: Vec<PyReadonlyArray2<'py, f32>>, sigma: f32, pose: PyReadonlyArray2<'py, f64>, spacing: f64, clipped_weight: f64, labels: Option<Vec<u32>>) -> PyResult<f64> {
+    let cams = cameras_of(cameras_json)?;
+    let grey = grey_images(&images, &cams)?;
+    let m = contour_mesh(mesh, labels)?;
+    let p = pose_of(&pose, "the pose")?;
+    let params = StereoParams { spacing, clipped_weight, ..StereoParams::default() };
+    detached(py, move || {
+        let cns: Vec<_> = grey.iter().zip(&cams).map(|(g, c)| graspy_core::stereo::cns::cns(g, c.width, c.height, sigma, 64)).collect();
+        Ok(Scene { cameras: &cams, cns: &cns }.response(&m, &p, &params))
+    })
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -1700,5 +1890,11 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(reach_build, m)?)?;
     m.add_function(wrap_pyfunction!(arm_reach, m)?)?;
     m.add_function(wrap_pyfunction!(arm_presets, m)?)?;
+    m.add_function(wrap_pyfunction!(stereo_cns, m)?)?;
+    m.add_function(wrap_pyfunction!(stereo_check_cameras, m)?)?;
+    m.add_function(wrap_pyfunction!(stereo_contours, m)?)?;
+    m.add_function(wrap_pyfunction!(stereo_render, m)?)?;
+    m.add_function(wrap_pyfunction!(stereo_detect, m)?)?;
+    m.add_function(wrap_pyfunction!(stereo_response, m)?)?;
     Ok(())
 }

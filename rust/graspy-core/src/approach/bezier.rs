@@ -130,17 +130,35 @@ pub fn fit_with(points: &[P3], ts: &[f64]) -> Result<Control, FitError> {
     Ok(c)
 }
 
-/// eq. (4)'s fit with the chord-length parameters of eq. (1).
+/// eq. (4)'s fit with the chord-length parameters of eq. (1). A path of 2 or 3 distinct
+/// waypoints (a plan one or two cells long) has too few points to fix four control points; it
+/// is first resampled to 8 points evenly along its polyline, so that the fit is the polyline's
+/// best cubic.
 pub fn fit(points: &[P3]) -> Result<Control, FitError> {
-    fit_with(points, &chord_parameters(points))
+    let ts = chord_parameters(points);
+    let n = distinct(&ts);
+    if (2..4).contains(&n) {
+        let dense: Vec<P3> = (0..8).map(|k| along_polyline(points, &ts, k as f64 / 7.0)).collect();
+        return fit_with(&dense, &chord_parameters(&dense));
+    }
+    fit_with(points, &ts)
+}
+
+/// The point at chord parameter `t` of the polyline through `points` (parameters `ts`).
+fn along_polyline(points: &[P3], ts: &[f64], t: f64) -> P3 {
+    let k = ts.partition_point(|&x| x <= t).clamp(1, points.len() - 1);
+    let (t0, t1) = (ts[k - 1], ts[k]);
+    let f = if t1 > t0 { ((t - t0) / (t1 - t0)).clamp(0.0, 1.0) } else { 0.0 };
+    lerp(points[k - 1], points[k], f)
 }
 
 /// The fit with c0 and c1 fixed (re-planning from a split point keeps the velocity continuous):
 /// the least-squares c2, c3 of sum_i |p_i - B(t_i)|^2.
 pub fn fit_fixed_start(points: &[P3], c0: P3, c1: P3) -> Result<Control, FitError> {
     let ts = chord_parameters(points);
-    if distinct(&ts) < 2 {
-        return Err(FitError::TooFewPoints { needed: 2, got: distinct(&ts) });
+    // The point at t = 0 does not involve c2 and c3: two more are needed to fix them.
+    if distinct(&ts) < 3 {
+        return Err(FitError::TooFewPoints { needed: 3, got: distinct(&ts) });
     }
     let mut m = Matrix2::zeros();
     let mut rhs = [Vector2::zeros(); 3];
@@ -156,7 +174,7 @@ pub fn fit_fixed_start(points: &[P3], c0: P3, c1: P3) -> Result<Control, FitErro
     let lu = m.lu();
     let mut c = [c0, c1, [0.0; 3], [0.0; 3]];
     for d in 0..3 {
-        let x = lu.solve(&rhs[d]).ok_or(FitError::TooFewPoints { needed: 2, got: distinct(&ts) })?;
+        let x = lu.solve(&rhs[d]).ok_or(FitError::TooFewPoints { needed: 3, got: distinct(&ts) })?;
         c[2][d] = x[0];
         c[3][d] = x[1];
     }

@@ -66,6 +66,9 @@ impl Arm {
             if j.lower > j.upper {
                 return Err(format!("joint {k}: 'lower' must not exceed 'upper'"));
             }
+            if !(j.upper - j.lower).is_finite() || j.lower.abs() > 100.0 || j.upper.abs() > 100.0 {
+                return Err(format!("joint {k}: the limits must be angles within +-100 rad"));
+            }
             if j.a.abs() > 5.0 || j.d.abs() > 5.0 {
                 return Err(format!("joint {k}: a link of more than 5 m is not plausible; arm files are in metres"));
             }
@@ -298,8 +301,10 @@ pub fn blocked_cells(map: &ReachMap, obstacles: &[Obstacle], clearance: f64) -> 
 /// that are reachable and not `blocked`. Each cell's direction is its reachable bin nearest the
 /// goal direction; a step costs its length plus `turn_weight` x the angle between the two
 /// cells' directions, and the heuristic is the distance to the goal plus `turn_weight` x the
-/// angle to the goal direction (admissible: the directions still have to turn at least that
-/// far). Returns the cells and their direction bins, start to goal.
+/// angle to the goal direction (consistent, up to the same constant for every cell, the goal
+/// cell's own angle to the goal direction: the directions still have to turn that far, so the
+/// path found is optimal). Diagonal steps past a blocked cell are not taken. Returns the cells
+/// and their direction bins, start to goal.
 pub fn astar(map: &ReachMap, blocked: &[bool], start: usize, goal: usize, goal_direction: P3, turn_weight: f64) -> Option<Vec<(usize, usize)>> {
     use std::cmp::Ordering;
     use std::collections::BinaryHeap;
@@ -323,20 +328,29 @@ pub fn astar(map: &ReachMap, blocked: &[bool], start: usize, goal: usize, goal_d
     let gd = if l > 0.0 { goal_direction.map(|v| v / l) } else { [0.0, 0.0, 1.0] };
     let mut direction: Vec<Option<Option<usize>>> = vec![None; total];
     let mut dir_of = |cell: usize| -> Option<usize> { *direction[cell].get_or_insert_with(|| map.nearest_reachable_bin(cell, gd)) };
+    // Angles between bins and from each bin to the goal direction, once.
+    let nb = map.bins.len();
     let angle = |a: P3, b: P3| dot(a, b).clamp(-1.0, 1.0).acos();
+    let turn: Vec<f64> = (0..nb * nb).map(|k| angle(map.bins[k / nb], map.bins[k % nb])).collect();
+    let to_goal: Vec<f64> = map.bins.iter().map(|b| angle(*b, gd)).collect();
     let usable = |cell: usize| !blocked.get(cell).copied().unwrap_or(false);
     let (sd, _gdir) = (dir_of(start)?, dir_of(goal)?);
     if !usable(start) || !usable(goal) {
         return None;
     }
     let goal_centre = map.centre(goal);
-    let h = |cell: usize, bin: usize| norm(sub(map.centre(cell), goal_centre)) + turn_weight * angle(map.bins[bin], gd);
+    let h = |cell: usize, bin: usize| norm(sub(map.centre(cell), goal_centre)) + turn_weight * to_goal[bin];
     let mut cost = vec![f64::INFINITY; total];
     let mut came = vec![usize::MAX; total];
+    let mut closed = vec![false; total];
     let mut heap = BinaryHeap::new();
     cost[start] = 0.0;
     heap.push(Open(h(start, sd), start));
     while let Some(Open(_, cell)) = heap.pop() {
+        // A cell is expanded once: later heap entries for it are stale.
+        if std::mem::replace(&mut closed[cell], true) {
+            continue;
+        }
         if cell == goal {
             let mut path = vec![cell];
             let mut c = cell;
@@ -360,12 +374,20 @@ pub fn astar(map: &ReachMap, blocked: &[bool], start: usize, goal: usize, goal_d
                         continue;
                     }
                     let next = map.index([n[0] as usize, n[1] as usize, n[2] as usize]);
-                    if !usable(next) {
+                    if closed[next] || !usable(next) {
+                        continue;
+                    }
+                    // No cutting corners: a diagonal step needs every cell it sweeps past free.
+                    let cuts = (1..8u8).any(|m| {
+                        let o = [(m & 1) as i64 * di, ((m >> 1) & 1) as i64 * dj, ((m >> 2) & 1) as i64 * dk];
+                        let p = [ijk[0] as i64 + o[0], ijk[1] as i64 + o[1], ijk[2] as i64 + o[2]];
+                        o != [di, dj, dk] && o != [0, 0, 0] && !usable(map.index([p[0] as usize, p[1] as usize, p[2] as usize]))
+                    });
+                    if cuts {
                         continue;
                     }
                     let Some(nd) = dir_of(next) else { continue };
-                    let step = map.cell * ((di * di + dj * dj + dk * dk) as f64).sqrt()
-                        + turn_weight * angle(map.bins[here], map.bins[nd]);
+                    let step = map.cell * ((di * di + dj * dj + dk * dk) as f64).sqrt() + turn_weight * turn[here * nb + nd];
                     let g = cost[cell] + step;
                     if g < cost[next] - 1e-15 {
                         cost[next] = g;

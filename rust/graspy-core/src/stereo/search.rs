@@ -1,0 +1,266 @@
+//! Seed 003 section 4.1's pose search (notes/stereo-cns.md section 4): a global search over the
+//! image in 64 x 48 blocks along each block-centre ray in depth steps of about 6 px of image
+//! radius, over a list of orientations; and the local refinement, round-robin over the viewing
+//! translation and the rotations, from 3 x 16 x 16 block responses with a least-squares quadric
+//! subpixel maximum. A 2-D shift moves the object by the rotation about the reference camera's
+//! centre that carries the ray of its reference pixel to the shifted pixel's.
+//!
+//! The reference camera is the first camera's intrinsics and orientation placed at the mean of
+//! the cameras' centres (notes section 3.4: exact for one camera, a good approximation for a
+//! parallel stereo pair far from the object).
+
+use nalgebra::{Isometry3, Point3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
+use rayon::prelude::*;
+
+use super::camera::{rasterize, Camera, ContourMesh};
+use super::cns::CnsImage;
+use super::response::{block, quadric_maximum};
+
+/// The images a search runs on.
+pub struct Scene<'a> {
+    pub cameras: &'a [Camera],
+    pub cns: &'a [CnsImage],
+}
+
+/// Which rotations refinement skips.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Symmetry {
+    None,
+    /// Rotationally symmetric about the object's z axis (a mug body, a bottle).
+    AboutZ,
+    /// A sphere: no rotation matters.
+    Full,
+}
+
+#[derive(Debug, Clone, Copy)]
+pub struct Params {
+    /// Contour sampling along the image contour, px.
+    pub spacing: f64,
+    pub clipped_weight: f64,
+    pub global_step: f64,
+    pub refine_step: f64,
+    pub iterations: usize,
+    pub symmetry: Symmetry,
+}
+
+impl Default for Params {
+    fn default() -> Params {
+        Params { spacing: 2.0, clipped_weight: super::response::CLIPPED_WEIGHT, global_step: 6.0, refine_step: 3.0, iterations: 3, symmetry: Symmetry::None }
+    }
+}
+
+impl Scene<'_> {
+    fn reference(&self) -> Camera {
+        let first = &self.cameras[0];
+        let n = self.cameras.len() as f64;
+        let centre = self.cameras.iter().fold(Vector3::zeros(), |s, c| s + c.world_camera.translation.vector) / n;
+        Camera { world_camera: Isometry3::from_parts(Translation3::from(centre), first.world_camera.rotation), ..first.clone() }
+    }
+
+    /// The stereo response block: the mean over cameras of each camera's block.
+    pub fn block(&self, mesh: &ContourMesh, pose: &Isometry3<f64>, x0: i64, y0: i64, bw: usize, bh: usize, p: &Params) -> Vec<f64> {
+        let mut total = vec![0.0; bw * bh];
+        for (camera, cns) in self.cameras.iter().zip(self.cns) {
+            let contour = rasterize(mesh, pose, camera, p.spacing);
+            for (t, r) in total.iter_mut().zip(block(&contour, cns, x0, y0, bw, bh, p.clipped_weight)) {
+                *t += r;
+            }
+        }
+        let n = self.cameras.len() as f64;
+        total.iter_mut().for_each(|t| *t /= n);
+        total
+    }
+
+    /// The stereo response of one pose.
+    pub fn response(&self, mesh: &ContourMesh, pose: &Isometry3<f64>, p: &Params) -> f64 {
+        self.block(mesh, pose, 0, 0, 1, 1, p)[0]
+    }
+
+    /// The object's centre projected in the reference camera.
+    fn reference_pixel(&self, mesh: &ContourMesh, pose: &Isometry3<f64>) -> Option<[f64; 2]> {
+        let r = self.reference();
+        r.project_camera(&(r.world_camera.inverse() * pose * mesh.centre))
+    }
+
+    /// The pose moved so that its reference pixel shifts by (dx, dy): a rotation about the
+    /// reference camera's centre.
+    pub fn shifted(&self, mesh: &ContourMesh, pose: &Isometry3<f64>, dx: f64, dy: f64) -> Isometry3<f64> {
+        let r = self.reference();
+        let Some(px) = self.reference_pixel(mesh, pose) else { return *pose };
+        let from = r.ray(px[0], px[1]);
+        let to = r.ray(px[0] + dx, px[1] + dy);
+        let Some(rot_cam) = Rotation3::rotation_between(&from, &to) else { return *pose };
+        let rot_world = r.world_camera.rotation * UnitQuaternion::from_rotation_matrix(&rot_cam) * r.world_camera.rotation.inverse();
+        let c = r.world_camera.translation.vector;
+        Isometry3::from_parts(Translation3::from(c), rot_world) * Isometry3::from_parts(Translation3::from(-c), UnitQuaternion::identity()) * pose
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Dof {
+    Viewing,
+    Rot(usize),
+}
+
+/// `pose` moved t steps along a degree of freedom whose unit step moves the contour by
+/// `step` px.
+fn increment(scene: &Scene, mesh: &ContourMesh, pose: &Isometry3<f64>, dof: Dof, t: f64, step: f64) -> Isometry3<f64> {
+    let r = scene.reference();
+    let centre_world = pose * mesh.centre;
+    let to_object = centre_world.coords - r.world_camera.translation.vector;
+    let z = to_object.norm().max(1e-6);
+    let image_radius = (mesh.radius * r.focal() / z).max(1e-6);
+    match dof {
+        Dof::Viewing => {
+            // The image radius changes by `step` px: the distance by the fraction step / radius.
+            let fraction = step / image_radius;
+            Isometry3::from_parts(Translation3::from(to_object * (t * fraction)), UnitQuaternion::identity()) * pose
+        }
+        Dof::Rot(axis) => {
+            let angle = t * step / image_radius;
+            let mut a = Vector3::zeros();
+            a[axis] = 1.0;
+            // About the object's centre, in object coordinates (right-multiplied).
+            let about = Isometry3::from_parts(Translation3::from(mesh.centre.coords), UnitQuaternion::from_axis_angle(&Unit::new_normalize(a), angle))
+                * Isometry3::from_parts(Translation3::from(-mesh.centre.coords), UnitQuaternion::identity());
+            pose * about
+        }
+    }
+}
+
+fn dofs(symmetry: Symmetry) -> Vec<Dof> {
+    match symmetry {
+        Symmetry::Full => vec![Dof::Viewing],
+        Symmetry::AboutZ => vec![Dof::Viewing, Dof::Rot(0), Dof::Rot(1)],
+        Symmetry::None => vec![Dof::Viewing, Dof::Rot(0), Dof::Rot(1), Dof::Rot(2)],
+    }
+}
+
+/// Local refinement from `pose`; returns the refined pose and its re-measured response.
+pub fn refine(scene: &Scene, mesh: &ContourMesh, pose: &Isometry3<f64>, p: &Params) -> (Isometry3<f64>, f64) {
+    let mut pose = *pose;
+    for iteration in 0..p.iterations {
+        // graspy halves the step every iteration (3, 1.5, 0.75 px by default): with a fixed
+        // 3 px a viewing step moves the object by about 4 cm at half a metre, far wider than the
+        // response's peak in depth (1 px of disparity is about 1.5 cm), so the quadric could not
+        // place the depth.
+        let step = p.refine_step / (1u32 << iteration.min(16)) as f64;
+        for dof in dofs(p.symmetry) {
+            let blocks: Vec<Vec<f64>> = (-1..=1)
+                .into_par_iter()
+                .map(|l| scene.block(mesh, &increment(scene, mesh, &pose, dof, l as f64, step), -8, -8, 16, 16, p))
+                .collect();
+            let (mut best, mut at) = (f64::NEG_INFINITY, (1usize, 8usize, 8usize));
+            for (l, b) in blocks.iter().enumerate() {
+                for dy in 0..16 {
+                    for dx in 0..16 {
+                        if b[dy * 16 + dx] > best {
+                            best = b[dy * 16 + dx];
+                            at = (l, dy, dx);
+                        }
+                    }
+                }
+            }
+            let (l, dy, dx) = at;
+            let discrete = scene.shifted(mesh, &increment(scene, mesh, &pose, dof, l as f64 - 1.0, step), dx as f64 - 8.0, dy as f64 - 8.0);
+            let (mut fx, mut fy, mut fl) = (dx as f64 - 8.0, dy as f64 - 8.0, l as f64 - 1.0);
+            if l == 1 && (1..15).contains(&dx) && (1..15).contains(&dy) {
+                let mut values = [0.0; 27];
+                let mut k = 0;
+                for x in -1i64..=1 {
+                    for y in -1i64..=1 {
+                        for ll in -1i64..=1 {
+                            values[k] = blocks[(1 + ll) as usize][((dy as i64 + y) * 16 + dx as i64 + x) as usize];
+                            k += 1;
+                        }
+                    }
+                }
+                if let Some((u, _)) = quadric_maximum(&values) {
+                    fx += u[0];
+                    fy += u[1];
+                    fl += u[2];
+                }
+            }
+            let moved = increment(scene, mesh, &pose, dof, fl, step);
+            let subpixel = scene.shifted(mesh, &moved, fx, fy);
+            // The quadric's maximum is an interpolation: keep it only if the re-measured response
+            // is no worse than the discrete maximum's, so that no step loses response.
+            pose = if scene.response(mesh, &subpixel, p) >= best { subpixel } else { discrete };
+        }
+    }
+    let response = scene.response(mesh, &pose, p);
+    (pose, response)
+}
+
+/// One hypothesis of the global search.
+#[derive(Debug, Clone)]
+pub struct Hypothesis {
+    pub pose: Isometry3<f64>,
+    pub response: f64,
+}
+
+/// The global search: for every 64 x 48 block of the reference image, every depth from
+/// `depth.0` to `depth.1` (m along the optical axis, in steps that change the object's image
+/// radius by `global_step` px) and every orientation (object-to-world rotations), the best of
+/// the 64 x 48 shifts; the best `top` hypotheses (at least a block apart) are refined.
+pub fn global_search(scene: &Scene, mesh: &ContourMesh, orientations: &[UnitQuaternion<f64>], depth: (f64, f64), top: usize, p: &Params) -> Vec<Hypothesis> {
+    let r = scene.reference();
+    let f = r.focal();
+    let mut depths = Vec::new();
+    let mut z = depth.0.max(1e-3);
+    while z <= depth.1 {
+        depths.push(z);
+        z *= 1.0 + p.global_step * z / (mesh.radius.max(1e-6) * f);
+    }
+    let (bw, bh) = (64usize, 48usize);
+    let mut jobs = Vec::new();
+    for by in (0..r.height).step_by(bh) {
+        for bx in (0..r.width).step_by(bw) {
+            for &z in &depths {
+                for (o, _) in orientations.iter().enumerate() {
+                    jobs.push((bx, by, z, o));
+                }
+            }
+        }
+    }
+    let mut found: Vec<Hypothesis> = jobs
+        .par_iter()
+        .map(|&(bx, by, z, o)| {
+            let (u, v) = ((bx + bw / 2) as f64, (by + bh / 2) as f64);
+            let ray = r.ray(u, v);
+            let centre_cam = Point3::from(ray * (z / ray.z));
+            let centre_world = r.world_camera * centre_cam;
+            let rotation = orientations[o];
+            // Place the mesh's centre on the ray.
+            let t = centre_world.coords - rotation * mesh.centre.coords;
+            let pose = Isometry3::from_parts(Translation3::from(t), rotation);
+            let b = scene.block(mesh, &pose, -32, -24, bw, bh, p);
+            let (k, best) = b.iter().enumerate().fold((0, f64::NEG_INFINITY), |acc, (k, &v)| if v > acc.1 { (k, v) } else { acc });
+            let (dx, dy) = ((k % bw) as f64 - 32.0, (k / bw) as f64 - 24.0);
+            Hypothesis { pose: scene.shifted(mesh, &pose, dx, dy), response: best }
+        })
+        .collect();
+    found.sort_by(|a, b| b.response.total_cmp(&a.response));
+    // Keep the best per neighbourhood: hypotheses whose centres are within the object's radius
+    // of a better one are the same detection.
+    let mut kept: Vec<Hypothesis> = Vec::new();
+    for h in found {
+        let c = h.pose * mesh.centre;
+        if kept.iter().all(|k| (k.pose * mesh.centre - c).norm() > mesh.radius) {
+            kept.push(h);
+        }
+        if kept.len() >= top.max(1) * 3 {
+            break;
+        }
+    }
+    let mut refined: Vec<Hypothesis> = kept
+        .iter()
+        .map(|h| {
+            let (pose, response) = refine(scene, mesh, &h.pose, p);
+            Hypothesis { pose, response }
+        })
+        .collect();
+    refined.sort_by(|a, b| b.response.total_cmp(&a.response));
+    refined.truncate(top.max(1));
+    refined
+}

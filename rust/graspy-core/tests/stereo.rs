@@ -1,0 +1,81 @@
+//! The stereo detector on a synthetic scene (notes/stereo-cns.md section 6.1): a labelled
+//! cylinder ("mug body") in front of a parallel pair over moderate clutter.
+
+use graspy_core::stereo::camera::{Camera, ContourMesh};
+use graspy_core::stereo::cns::cns;
+use graspy_core::stereo::render::{render, Background};
+use graspy_core::stereo::search::{refine, Params, Scene, Symmetry};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+
+fn cylinder(r: f64, h: f64, segments: usize) -> ContourMesh {
+    let mut v = Vec::new();
+    for k in 0..segments {
+        let t = 2.0 * std::f64::consts::PI * k as f64 / segments as f64;
+        v.push([r * t.cos(), r * t.sin(), 0.0]);
+        v.push([r * t.cos(), r * t.sin(), h]);
+    }
+    let (bottom, top) = (v.len() as u32, v.len() as u32 + 1);
+    v.push([0.0, 0.0, 0.0]);
+    v.push([0.0, 0.0, h]);
+    let mut tris = Vec::new();
+    let mut labels = Vec::new();
+    for k in 0..segments as u32 {
+        let n = segments as u32;
+        let (a0, a1, b0, b1) = (2 * k, 2 * k + 1, 2 * ((k + 1) % n), 2 * ((k + 1) % n) + 1);
+        tris.push([a0, b0, b1]);
+        tris.push([a0, b1, a1]);
+        labels.extend([0, 0]);
+        tris.push([bottom, b0, a0]);
+        labels.push(1);
+        tris.push([top, a1, b1]);
+        labels.push(2);
+    }
+    ContourMesh::new(v, tris, Some(labels))
+}
+
+fn cameras() -> Vec<Camera> {
+    // Looking along +y of the world, pitched down 25 degrees, baseline 6 cm.
+    let pitch = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), -std::f64::consts::FRAC_PI_2 - 25f64.to_radians());
+    [-0.03, 0.03]
+        .iter()
+        .map(|&x| {
+            let centre = Vector3::new(x, -0.45, 0.25);
+            Camera { width: 320, height: 240, fx: 272.0, fy: 272.0, cx: 159.5, cy: 119.5, world_camera: Isometry3::from_parts(Translation3::from(centre), pitch) }
+        })
+        .collect()
+}
+
+#[test]
+fn the_true_pose_peaks_and_refinement_converges() {
+    let mesh = cylinder(0.04, 0.10, 32);
+    let cams = cameras();
+    let truth = Isometry3::translation(0.02, 0.0, 0.0);
+    let bg = Background::new(&cams[0], 1.2, (8, 4, 3), 7);
+    let images: Vec<Vec<f32>> = cams
+        .iter()
+        .enumerate()
+        .map(|(k, c)| render(c, Some((&mesh, &truth)), &bg, 3.0, 11 + k as u64).into_iter().map(f32::from).collect())
+        .collect();
+    let cnss: Vec<_> = images.iter().map(|g| cns(g, 320, 240, 10.0, 64)).collect();
+    let scene = Scene { cameras: &cams, cns: &cnss };
+    let params = Params { symmetry: Symmetry::AboutZ, ..Params::default() };
+    let block = scene.block(&mesh, &truth, -8, -8, 16, 16, &params);
+    let k = block.iter().enumerate().fold(0, |b, (i, &v)| if v > block[b] { i } else { b });
+    assert_eq!((k % 16, k / 16), (8, 8), "the arg-max of the shift block is the true pose");
+    let at_truth = scene.response(&mesh, &truth, &params);
+    for dz in [-0.02, -0.01, -0.005, 0.0, 0.005, 0.01, 0.02] {
+        let p = Isometry3::from_parts(Translation3::from(truth.translation.vector + Vector3::new(0.0, dz, 0.0)), truth.rotation);
+        let b = scene.block(&mesh, &p, -8, -8, 16, 16, &params);
+        let best = b.iter().cloned().fold(0.0, f64::max);
+        eprintln!("depth {dz}: at 0 {:.3}, best shift {:.3}", scene.response(&mesh, &p, &params), best);
+    }
+    assert!(at_truth > 0.3, "{at_truth}");
+    for offset in [Vector3::new(0.005, 0.0, 0.0), Vector3::new(0.0, 0.005, -0.003), Vector3::new(-0.004, 0.0, 0.004)] {
+        let start = Isometry3::from_parts(Translation3::from(truth.translation.vector + offset), truth.rotation);
+        let (pose, response) = refine(&scene, &mesh, &start, &params);
+        let error = (pose.translation.vector - truth.translation.vector).norm();
+        let tilt = (pose.rotation * Vector3::z()).angle(&Vector3::z());
+        eprintln!("from {offset:?}: {error} m, tilt {tilt}, response {response} (truth {at_truth}), at {:?}", pose.translation.vector);
+        assert!(error < 0.005 && tilt < 5f64.to_radians(), "from {offset:?}: {error} m, response {response}");
+    }
+}
