@@ -889,3 +889,28 @@ def test_bad_map_files_that_crash(tmp_path: Path, case: str) -> None:
     else:
         _npz(path, bits=np.zeros((8, 1), np.uint64), bins=np.eye(3), header=_header(cells=-2))
     assert_one_line_error(run_cli("reach", "show", str(path), "--json"), path.name)
+
+
+def test_auto_body_offsets_move_grasps_to_region_centres() -> None:
+    cells, half, bins = 10, 0.5, 48
+    m, bits, directions = make_map(cells, half, bins, lambda c, d: c[0] < 0.2 and d[2] < -0.5)
+    doc = synthetic_document(np.random.default_rng(RNG_SEED + 17), 30)
+    pose = np.eye(4)
+    pose[:3, 3] = (0.3, 0.0, 0.1)
+    tol = math.radians(20)
+    assert A.select_grasps(doc, m, pose, tolerance=tol)["reachable"] == 0
+    counts = A.select_grasps(doc, m, pose, offsets="auto", regions=3, seed=1, tolerance=tol)
+    centres = m.core.region_centres(3, 1)
+    assert centres.shape == (3, 3) and (centres[:, 0] < 0.2).all()
+    assert counts["reachable"] > 0
+    for g in doc["grasps"][:-1]:
+        r = g["reach"]
+        if not r["reachable"]:
+            continue
+        p, d = np.array(r["position_shoulder"]), np.array(r["approach_shoulder"])
+        offset = np.array(r["body_offset"])
+        # The offset brings the grasp to one of the centres, and the map reaches it there.
+        assert np.min(np.linalg.norm(p - offset - centres, axis=1)) < 1e-9
+        assert ref.reachable(bits, directions, cells, half, p - offset, d, tol)
+    with pytest.raises(InputError, match="auto"):
+        A.select_grasps(doc, m, pose, offsets="nearest")

@@ -182,14 +182,21 @@ def _pose(value: Any, what: str) -> FloatArray:
 
 
 def select_grasps(document: dict[str, Any], reach_map: ReachMap, object_pose: npt.ArrayLike, *,
-                  offsets: npt.ArrayLike | None = None, tolerance: float = math.radians(20.0)) -> dict[str, Any]:
+                  offsets: npt.ArrayLike | str | None = None, regions: int = 4, seed: int = 0,
+                  tolerance: float = math.radians(20.0)) -> dict[str, Any]:
     """Seed 003's grasp selection: each grasp's gripper position and approach (the gripper's x
     axis) in the shoulder frame, with the object at `object_pose` (4x4, shoulder frame), is looked
-    up in the map; with `offsets` (k, 3) the body is also tried moved by each (the seed's region
-    centres), the first offset that reaches it kept. Adds ``reach`` to every grasp and returns
-    the counts."""
+    up in the map; the body is also tried moved by each of `offsets` (k, 3), the first that
+    reaches it kept. ``offsets="auto"`` uses the seed's region centres (Fig. 6): for a grasp at G
+    and each of `regions` centres C of the best-reachable cells, the offset G - C, smallest body
+    move first (no offset is always tried first). Adds ``reach`` to every grasp and returns the
+    counts."""
     t = _pose(object_pose, "--object-pose")
-    shifts = np.zeros((1, 3)) if offsets is None else np.atleast_2d(np.asarray(offsets, dtype=np.float64))
+    auto = isinstance(offsets, str)
+    if auto and offsets != "auto":
+        raise InputError(f"--body-offsets must be 'auto' or X,Y,Z;..., got {offsets!r}")
+    centres = reach_map.core.region_centres(int(regions), int(seed)) if auto else np.zeros((0, 3))
+    shifts = np.zeros((1, 3)) if offsets is None or auto else np.vstack([np.zeros((1, 3)), np.atleast_2d(np.asarray(offsets, dtype=np.float64))])
     grasps = document["grasps"]
     points, dirs, index = [], [], []
     for k, g in enumerate(grasps):
@@ -202,16 +209,23 @@ def select_grasps(document: dict[str, Any], reach_map: ReachMap, object_pose: np
     reached = 0
     if index:
         p, d = np.asarray(points), np.asarray(dirs)
+        # Per grasp, the candidate body offsets in the order they are tried.
+        tries = np.repeat(shifts[None, :, :], len(p), axis=0)
+        if auto and len(centres):
+            moves = p[:, None, :] - centres[None, :, :]
+            order = np.argsort(np.linalg.norm(moves, axis=2), axis=1, kind="stable")
+            tries = np.concatenate([tries, np.take_along_axis(moves, order[:, :, None], axis=1)], axis=1)
         found = np.full(len(index), -1)
-        for s, shift in enumerate(shifts):
-            ok = reach_map.reachable(p - shift, d, tolerance)
+        for s in range(tries.shape[1]):
+            ok = reach_map.reachable(p - tries[:, s], d, tolerance)
             found = np.where((found < 0) & ok, s, found)
         cells = reach_map.reachability().ravel()
         for row, k in enumerate(index):
-            cell_index = _cell_index(reach_map, p[row] - shifts[max(found[row], 0)])
+            used = tries[row, max(found[row], 0)]
+            cell_index = _cell_index(reach_map, p[row] - used)
             grasps[k]["reach"] = {
                 "reachable": bool(found[row] >= 0),
-                "body_offset": shifts[found[row]].tolist() if found[row] >= 0 else None,
+                "body_offset": used.tolist() if found[row] >= 0 else None,
                 "cell_reachability": float(cells[cell_index]) if cell_index is not None else 0.0,
                 "position_shoulder": p[row].tolist(),
                 "approach_shoulder": d[row].tolist(),

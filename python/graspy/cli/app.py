@@ -364,8 +364,8 @@ def score(
               help="Check each grasp against a reachability map (graspy reach build) and rank reachable ones first.")
 @click.option("--object-pose", default=None, metavar="POSE",
               help="With --reach: the object's pose in the shoulder frame, 4x4 JSON (or a file), or x,y,z.")
-@click.option("--body-offsets", default=None, metavar="X,Y,Z;...",
-              help="With --reach: body (shoulder) offsets to try, as the seed's region centres.")
+@click.option("--body-offsets", default=None, metavar="auto|X,Y,Z;...",
+              help="With --reach: body (shoulder) offsets to try; 'auto': towards the map's region centres (seed 003 Fig. 6).")
 @click.option("--pose", "world_pose", default=None, metavar="POSE",
               help="The object's pose in the world (4x4 JSON, a file, or 'graspy detect --json' output): "
                    "each grasp also gets T_world_gripper and world contacts.")
@@ -527,8 +527,10 @@ def _rank_by_reach(document: dict[str, Any], reach_path: str, object_pose: str |
                    quiet: int) -> None:
     from graspy.approach import load_map, select_grasps
 
-    offsets = None
-    if body_offsets:
+    offsets: Any = None
+    if body_offsets == "auto":
+        offsets = "auto"
+    elif body_offsets:
         offsets = [_vector3(item, "--body-offsets") for item in body_offsets.split(";") if item.strip()]
     counts = select_grasps(document, load_map(reach_path), _object_pose(object_pose), offsets=offsets)
     # Stable: reachable grasps first, each group in the planner's order; ranks renumbered.

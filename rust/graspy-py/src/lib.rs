@@ -1494,6 +1494,9 @@ impl PyReachMap {
         let b = finite_rows3("bins", &bins)?;
         let words = b.len().div_ceil(64);
         let v = bits.as_array();
+        if b.is_empty() || b.len() > 4096 || cells > 400 {
+            return Err(InputError::new_err(format!("a reachability map has 1..4096 bins and 1..400 cells a side, got {} and {cells}", b.len())));
+        }
         if cells == 0 || !(cell.is_finite() && cell > 0.0) || v.nrows() != cells * cells * cells || v.ncols() != words {
             return Err(InputError::new_err(format!(
                 "a reachability map of {cells}^3 cells and {} bins needs bits of shape ({}, {words}), got {:?}",
@@ -1530,6 +1533,11 @@ impl PyReachMap {
         let m = self.inner.clone();
         let out: Vec<f64> = (0..m.cells.pow(3)).map(|c| m.reachability(c)).collect();
         out.into_pyarray(py)
+    }
+    /// Seed 003's region centres of the best-reachable cells (k, 3), by seeded k-means.
+    fn region_centres<'py>(&self, py: Python<'py>, k: usize, seed: u64) -> Bound<'py, PyArray2<f64>> {
+        let c = reach::region_centres(&self.inner, k, seed);
+        array2(py, c.len(), 3, c.into_iter().flatten().collect())
     }
     /// Cell centres (cells^3, 3).
     fn centres<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {

@@ -251,6 +251,59 @@ pub fn build(arm: &Arm, cells: usize, half_size: f64, bins: usize, samples: usiz
     map
 }
 
+/// Seed 003 Fig. 6's region centres: `k` centres of the map's best-reachable cells (at least
+/// half as reachable as the best), by k-means (k-means++ seeding, `seed`; Lloyd iterations
+/// weighted by reachability). The body offset that brings a grasp at G to a centre C is G - C.
+pub fn region_centres(map: &ReachMap, k: usize, seed: u64) -> Vec<P3> {
+    let total = map.cells.pow(3);
+    let r: Vec<f64> = (0..total).map(|c| map.reachability(c)).collect();
+    let top = r.iter().copied().fold(0.0, f64::max);
+    if top <= 0.0 || k == 0 {
+        return Vec::new();
+    }
+    let cells: Vec<(P3, f64)> = (0..total).filter(|&c| r[c] >= 0.5 * top).map(|c| (map.centre(c), r[c])).collect();
+    let k = k.min(cells.len());
+    let mut rng = Pcg64::seed_from_u64(seed);
+    let d2 = |a: P3, b: P3| {
+        let d = sub(a, b);
+        dot(d, d)
+    };
+    let mut centres: Vec<P3> = vec![cells[rng.random_range(0..cells.len())].0];
+    while centres.len() < k {
+        let weights: Vec<f64> = cells.iter().map(|(p, w)| w * centres.iter().map(|c| d2(*p, *c)).fold(f64::INFINITY, f64::min)).collect();
+        let sum: f64 = weights.iter().sum();
+        if !(sum > 0.0) {
+            break;
+        }
+        let mut pick = rng.random_range(0.0..sum);
+        let mut chosen = cells.len() - 1;
+        for (i, w) in weights.iter().enumerate() {
+            if pick < *w {
+                chosen = i;
+                break;
+            }
+            pick -= w;
+        }
+        centres.push(cells[chosen].0);
+    }
+    for _ in 0..25 {
+        let mut acc = vec![([0.0; 3], 0.0); centres.len()];
+        for (p, w) in &cells {
+            let j = (0..centres.len()).min_by(|&a, &b| d2(*p, centres[a]).total_cmp(&d2(*p, centres[b]))).unwrap_or(0);
+            for d in 0..3 {
+                acc[j].0[d] += w * p[d];
+            }
+            acc[j].1 += w;
+        }
+        for (c, (s, w)) in centres.iter_mut().zip(acc) {
+            if w > 0.0 {
+                *c = s.map(|v| v / w);
+            }
+        }
+    }
+    centres
+}
+
 /// An obstacle in the map's (shoulder) frame.
 pub enum Obstacle<'a> {
     /// An axis-aligned box: centre and half extents.
@@ -326,11 +379,21 @@ pub fn astar(map: &ReachMap, blocked: &[bool], start: usize, goal: usize, goal_d
     let total = map.cells.pow(3);
     let l = norm(goal_direction);
     let gd = if l > 0.0 { goal_direction.map(|v| v / l) } else { [0.0, 0.0, 1.0] };
-    let mut direction: Vec<Option<Option<usize>>> = vec![None; total];
-    let mut dir_of = |cell: usize| -> Option<usize> { *direction[cell].get_or_insert_with(|| map.nearest_reachable_bin(cell, gd)) };
-    // Angles between bins and from each bin to the goal direction, once.
+    // Angles between bins and from each bin to the goal direction, once; a cell's direction is
+    // the first of its bins in order of angle to the goal (its reachable bin nearest the goal).
     let nb = map.bins.len();
     let angle = |a: P3, b: P3| dot(a, b).clamp(-1.0, 1.0).acos();
+    let mut by_goal: Vec<usize> = (0..nb).collect();
+    by_goal.sort_by(|&a, &b| dot(map.bins[b], gd).total_cmp(&dot(map.bins[a], gd)).then(a.cmp(&b)));
+    const UNKNOWN: u16 = u16::MAX;
+    const NONE: u16 = u16::MAX - 1;
+    let mut direction: Vec<u16> = vec![UNKNOWN; total];
+    let mut dir_of = |cell: usize| -> Option<usize> {
+        if direction[cell] == UNKNOWN {
+            direction[cell] = by_goal.iter().find(|&&b| map.has(cell, b)).map_or(NONE, |&b| b as u16);
+        }
+        (direction[cell] != NONE).then_some(direction[cell] as usize)
+    };
     let turn: Vec<f64> = (0..nb * nb).map(|k| angle(map.bins[k / nb], map.bins[k % nb])).collect();
     let to_goal: Vec<f64> = map.bins.iter().map(|b| angle(*b, gd)).collect();
     let usable = |cell: usize| !blocked.get(cell).copied().unwrap_or(false);
@@ -341,7 +404,7 @@ pub fn astar(map: &ReachMap, blocked: &[bool], start: usize, goal: usize, goal_d
     let goal_centre = map.centre(goal);
     let h = |cell: usize, bin: usize| norm(sub(map.centre(cell), goal_centre)) + turn_weight * to_goal[bin];
     let mut cost = vec![f64::INFINITY; total];
-    let mut came = vec![usize::MAX; total];
+    let mut came = vec![u32::MAX; total];
     let mut closed = vec![false; total];
     let mut heap = BinaryHeap::new();
     cost[start] = 0.0;
@@ -355,7 +418,7 @@ pub fn astar(map: &ReachMap, blocked: &[bool], start: usize, goal: usize, goal_d
             let mut path = vec![cell];
             let mut c = cell;
             while c != start {
-                c = came[c];
+                c = came[c] as usize;
                 path.push(c);
             }
             path.reverse();
@@ -391,7 +454,7 @@ pub fn astar(map: &ReachMap, blocked: &[bool], start: usize, goal: usize, goal_d
                     let g = cost[cell] + step;
                     if g < cost[next] - 1e-15 {
                         cost[next] = g;
-                        came[next] = cell;
+                        came[next] = cell as u32;
                         heap.push(Open(g + h(next, nd), next));
                     }
                 }
