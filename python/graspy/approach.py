@@ -352,5 +352,20 @@ def simulate_corrections(polygon: npt.ArrayLike, object_pose: Sequence[float], *
             "thresholds": {"alpha": alpha_threshold, "z": z_threshold}, "inter_finger": inter_finger}
 
 
-__all__ = ["Arm", "arm_presets", "Path3", "ReachMap", "Replan", "Trajectory", "build_map", "fit_trajectory", "load_arm", "load_map",
-           "plan_path", "replan", "select_grasps", "simulate_corrections", "tactile_correction"]
+__all__ = [
+    "Arm",
+    "Path3",
+    "ReachMap",
+    "Replan",
+    "Trajectory",
+    "arm_presets",
+    "build_map",
+    "fit_trajectory",
+    "load_arm",
+    "load_map",
+    "plan_path",
+    "replan",
+    "select_grasps",
+    "simulate_corrections",
+    "tactile_correction",
+]

@@ -145,7 +145,7 @@ def orientations(*, tilt_deg: float = 0.0, tilt_step_deg: float = 10.0, yaw_step
     yaws = 1 if symmetric in ("z", "full") else max(1, yaw_steps)
     tilts = [(0.0, 0.0)]
     if tilt_deg > 0:
-        n = int(math.floor(tilt_deg / tilt_step_deg))
+        n = math.floor(tilt_deg / tilt_step_deg)
         for i in range(-n, n + 1):
             for j in range(-n, n + 1):
                 ax, ay = math.radians(i * tilt_step_deg), math.radians(j * tilt_step_deg)
