@@ -1276,3 +1276,8 @@ def completion(shell: str) -> int:
 
     click.echo(completion_script(shell), nl=False)
     return ExitCode.OK
+
+
+from graspy.cli.bench_cmd import bench  # noqa: E402
+
+app.add_command(bench)
