@@ -255,7 +255,9 @@ pub fn try_penalty_map(c: &Contour, s: &Setup, rules: &Rules) -> crate::Result<V
             entries as f64 * 8.0 / (1u64 << 30) as f64
         ))
     })?;
-    map.resize(entries, 0.0);
+    // Not zero-filled: every one of the n^2 entries is written exactly once below (the tasks
+    // cover the diagonal and both triangles), so a fill would only add a serial pass over the
+    // whole map.
     let base = RawMap(map.as_mut_ptr());
     let kernel = Kernel::new(s, rules);
     let columns = Columns::new(c);
@@ -278,6 +280,8 @@ pub fn try_penalty_map(c: &Contour, s: &Setup, rules: &Rules) -> crate::Result<V
             j += lanes;
         }
     });
+    // SAFETY: the capacity is n^2 and every entry has been written (see above).
+    unsafe { map.set_len(entries) };
     Ok(map)
 }
 
