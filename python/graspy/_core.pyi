@@ -322,3 +322,12 @@ def stereo_response(
     clipped_weight: float,
     labels: list[int] | None = None,
 ) -> float: ...
+def stereo_profile(
+    mesh: Mesh,
+    cameras_json: str,
+    images: list[npt.NDArray[np.float32]],
+    sigma: float,
+    pose: npt.NDArray[np.float64],
+    spacing: float,
+    repeats: int,
+) -> tuple[float, float, float, int, int]: ...

@@ -1825,6 +1825,38 @@ fn stereo_detect<'py>(
     Ok(found.into_iter().map(|(p, r)| (array2(py, 4, 4, rows_of(&p).iter().flatten().copied().collect()), r)).collect())
 }
 
+/// Timings of the detector's steps for benches/bench_stereo.py, measured in the core (best of
+/// `repeats`, seconds): (cns of image 0, rasterising `pose` in camera 0, one 16 x 16 block of
+/// responses in camera 0, contour points, clipped points).
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn stereo_profile<'py>(py: Python<'py>, mesh: &PyMesh, cameras_json: &str, images: Vec<PyReadonlyArray2<'py, f32>>, sigma: f32, pose: PyReadonlyArray2<'py, f64>, spacing: f64, repeats: usize) -> PyResult<(f64, f64, f64, usize, usize)> {
+    let cams = cameras_of(cameras_json)?;
+    let grey = grey_images(&images, &cams)?;
+    let m = contour_mesh(mesh, None)?;
+    let p = pose_of(&pose, "the pose")?;
+    detached(py, move || {
+        let best = |f: &mut dyn FnMut()| {
+            let mut b = f64::INFINITY;
+            for _ in 0..repeats.max(1) {
+                let t = std::time::Instant::now();
+                f();
+                b = b.min(t.elapsed().as_secs_f64());
+            }
+            b
+        };
+        let (w, h) = (cams[0].width, cams[0].height);
+        let mut cns = graspy_core::stereo::cns::cns(&grey[0], w, h, sigma, 64);
+        let t_cns = best(&mut || cns = graspy_core::stereo::cns::cns(&grey[0], w, h, sigma, 64));
+        let mut contour = stereo_rasterize_core(&m, &p, &cams[0], spacing);
+        let t_raster = best(&mut || contour = stereo_rasterize_core(&m, &p, &cams[0], spacing));
+        let mut sink = 0.0;
+        let t_block = best(&mut || sink += graspy_core::stereo::response::block(&contour, &cns, -8, -8, 16, 16, 1.0)[0]);
+        std::hint::black_box(sink);
+        Ok((t_cns, t_raster, t_block, contour.points.len(), contour.clipped))
+    })
+}
+
 /// The stereo response of one pose.
 #[pyfunction]
 #[pyo3(signature = (mesh, cameras_json, images, sigma, pose, spacing, clipped_weight, labels=None))]
@@ -1904,5 +1936,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(stereo_render, m)?)?;
     m.add_function(wrap_pyfunction!(stereo_detect, m)?)?;
     m.add_function(wrap_pyfunction!(stereo_response, m)?)?;
+    m.add_function(wrap_pyfunction!(stereo_profile, m)?)?;
     Ok(())
 }

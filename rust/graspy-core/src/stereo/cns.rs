@@ -48,42 +48,49 @@ pub fn cns(grey: &[f32], width: usize, height: usize, sigma: f32, pad: usize) ->
     let rows = height + 2 * pad;
     let mut x = vec![0.0f32; stride * rows];
     let mut y = vec![0.0f32; stride * rows];
+    if width < 3 || height < 3 {
+        return CnsImage { width, height, pad, x, y };
+    }
+    // Separable: per image row, the horizontal [1 2 1] sums of I and I^2 and the difference
+    // I(u+1) - I(u-1); the vertical pass then combines three rows of each.
+    let inner = width - 2;
+    let mut h1 = vec![0.0f32; inner * height];
+    let mut h2 = vec![0.0f32; inner * height];
+    let mut dx = vec![0.0f32; inner * height];
+    h1.par_chunks_mut(inner).zip(h2.par_chunks_mut(inner)).zip(dx.par_chunks_mut(inner)).enumerate().for_each(|(v, ((a, b), d))| {
+        let r = &grey[v * width..(v + 1) * width];
+        for u in 0..inner {
+            let (l, m, n) = (r[u], r[u + 1], r[u + 2]);
+            a[u] = l + 2.0 * m + n;
+            b[u] = l * l + 2.0 * m * m + n * n;
+            d[u] = n - l;
+        }
+    });
     let s2 = sigma * sigma;
     let scale = std::f32::consts::SQRT_2 / 16.0;
-    x.par_chunks_mut(stride)
-        .zip(y.par_chunks_mut(stride))
-        .enumerate()
-        .for_each(|(row, (xr, yr))| {
-            if row < pad + 1 || row + pad + 2 > rows || width < 3 {
-                return;
-            }
-            let v = row - pad;
-            let line = |dv: isize| &grey[((v as isize + dv) as usize) * width..((v as isize + dv) as usize + 1) * width];
-            let (a, b, c) = (line(-1), line(0), line(1));
-            for u in 1..width - 1 {
-                // Column sums with [1 2 1] down the rows, and row differences.
-                let col = |k: usize| a[k] + 2.0 * b[k] + c[k];
-                let sx = col(u + 1) - col(u - 1);
-                let rowdiff = |k: usize| c[k] - a[k];
-                let sy = rowdiff(u - 1) + 2.0 * rowdiff(u) + rowdiff(u + 1);
-                let mut mu = 0.0f32;
-                let mut m2 = 0.0f32;
-                for (w, r) in [(1.0f32, a), (2.0, b), (1.0, c)] {
-                    for (wk, k) in [(1.0f32, u - 1), (2.0, u), (1.0, u + 1)] {
-                        let g = w * wk / 16.0;
-                        mu += g * r[k];
-                        m2 += g * r[k] * r[k];
-                    }
-                }
-                let var = (m2 - mu * mu).max(0.0);
-                let d = (var + s2).sqrt();
-                let k = pad + u;
-                if d > 0.0 {
-                    xr[k] = scale * sx / d;
-                    yr[k] = scale * sy / d;
-                }
-            }
-        });
+    x.par_chunks_mut(stride).zip(y.par_chunks_mut(stride)).enumerate().for_each(|(row, (xr, yr))| {
+        if row < pad + 1 || row + pad + 2 > rows {
+            return;
+        }
+        let v = row - pad;
+        let range = |k: usize| k * inner..(k + 1) * inner;
+        let (up, mid, down) = (range(v - 1), range(v), range(v + 1));
+        let (h1u, h1m, h1d) = (&h1[up.clone()], &h1[mid.clone()], &h1[down.clone()]);
+        let (h2u, h2m, h2d) = (&h2[up.clone()], &h2[mid.clone()], &h2[down.clone()]);
+        let (du, dm, dd) = (&dx[up], &dx[mid], &dx[down]);
+        let xo = &mut xr[pad + 1..pad + 1 + inner];
+        let yo = &mut yr[pad + 1..pad + 1 + inner];
+        for u in 0..inner {
+            let sx = du[u] + 2.0 * dm[u] + dd[u];
+            let sy = h1d[u] - h1u[u];
+            let mu = (h1u[u] + 2.0 * h1m[u] + h1d[u]) * (1.0 / 16.0);
+            let m2 = (h2u[u] + 2.0 * h2m[u] + h2d[u]) * (1.0 / 16.0);
+            let d = ((m2 - mu * mu).max(0.0) + s2).sqrt();
+            let k = if d > 0.0 { scale / d } else { 0.0 };
+            xo[u] = sx * k;
+            yo[u] = sy * k;
+        }
+    });
     CnsImage { width, height, pad, x, y }
 }
 
