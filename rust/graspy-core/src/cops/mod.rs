@@ -332,6 +332,8 @@ fn wrap4(x: f64x4) -> f64x4 {
     y.simd_eq(f64x4::splat(-PI)).select(f64x4::splat(PI), y)
 }
 
+/// f(x) = weight |x|^exponent four lanes at a time; the power as exp(b ln x), which `wide`
+/// computes about a fifth faster than its powf (ln 0 = -inf gives exp = 0, the right limit).
 fn eval4(f: PowerLaw, x: f64x4) -> f64x4 {
     let x = x.abs();
     let w = f64x4::splat(f.weight);
@@ -340,7 +342,7 @@ fn eval4(f: PowerLaw, x: f64x4) -> f64x4 {
     } else if f.exponent == 2.0 {
         w * x * x
     } else {
-        w * x.powf_simd(f64x4::splat(f.exponent))
+        w * (f64x4::splat(f.exponent) * x.ln()).exp()
     }
 }
 
@@ -382,7 +384,7 @@ impl Kernel {
                 let clockwise = a.simd_lt(f64x4::ZERO);
                 let weight = clockwise.select(f64x4::splat(cw.weight), f64x4::splat(ccw.weight));
                 let exponent = clockwise.select(f64x4::splat(cw.exponent), f64x4::splat(ccw.exponent));
-                weight * a.abs().powf_simd(exponent)
+                weight * (exponent * a.abs().ln()).exp()
             };
             forward += one_way(wrap4(axis - nga));
             backward += one_way(wrap4(axis + f64x4::splat(PI) - nga));
@@ -588,6 +590,17 @@ pub fn quality_index(map: &[f64], n: usize, i: usize, j: usize) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn simd_power_laws_match_the_scalar_ones() {
+        let f = PowerLaw { weight: 1.77, exponent: 1.76 };
+        let xs = [0.0, 1e-300, 0.3, 3.1];
+        let got = eval4(f, f64x4::from(xs)).to_array();
+        for (g, x) in got.iter().zip(xs) {
+            let want = f.eval(x);
+            assert!((g - want).abs() <= 1e-14 * want.abs(), "{x}: {g} vs {want}");
+        }
+    }
 
     fn disc(n: usize, r: f64) -> Contour {
         let points: Vec<P2> = (0..n).map(|k| {
