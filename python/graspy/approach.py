@@ -22,7 +22,7 @@ import numpy.typing as npt
 
 from graspy import __version__, _core
 from graspy.errors import InputError
-from graspy.io import write_atomic
+from graspy.io import parse_json, read_text, write_atomic
 
 FloatArray = npt.NDArray[np.float64]
 MAP_SCHEMA = "graspy.reach_map"
@@ -61,15 +61,7 @@ def load_arm(path: str | os.PathLike[str]) -> Arm:
     outwards (standard DH)."""
     name = os.fspath(path)
     presets = dict(_core.arm_presets())
-    try:
-        text = presets[name] if name in presets and not os.path.exists(name) else Path(name).read_text(encoding="utf-8")
-        data = json.loads(text)
-    except FileNotFoundError:
-        raise InputError(f"{name}: cannot read file: no such file") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise InputError(f"{name}: cannot read file: {error}") from None
-    except ValueError as error:
-        raise InputError(f"{name}: not valid JSON: {error}") from None
+    data = parse_json(presets[name] if name in presets and not os.path.exists(name) else read_text(name), name)
     if not isinstance(data, dict) or not isinstance(data.get("joints"), list):
         raise InputError(f"{name}: an arm file is {{\"name\": ..., \"joints\": [...]}}")
     arm = Arm(str(data.get("name", Path(name).stem)), tuple(data["joints"]), str(data.get("description", "")))

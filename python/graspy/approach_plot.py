@@ -4,33 +4,14 @@ fitted Bezier curve."""
 
 from __future__ import annotations
 
-import importlib
-import io
 import os
 from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
-from graspy.errors import InputError
 from graspy.io import write_atomic
-
-
-def _figure(size: tuple[float, float]) -> Any:
-    try:
-        figure_module = importlib.import_module("matplotlib.figure")
-        backend = importlib.import_module("matplotlib.backends.backend_agg")
-    except ImportError:
-        raise InputError("a PNG picture needs matplotlib: pip install 'graspy[view]'") from None
-    fig = figure_module.Figure(figsize=size, dpi=100, layout="constrained")
-    backend.FigureCanvasAgg(fig)
-    return fig
-
-
-def _png(fig: Any) -> bytes:
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png")
-    return buffer.getvalue()
+from graspy.plotting import agg_figure, png
 
 
 def map_png(reach_map: Any) -> bytes:
@@ -39,7 +20,7 @@ def map_png(reach_map: Any) -> bytes:
     r = reach_map.reachability().ravel()
     centres = reach_map.centres()
     top = r.max() if r.size and r.max() > 0 else 1.0
-    fig = _figure((7.0, 6.0))
+    fig = agg_figure(7.0, 6.0)
     ax = fig.add_subplot(projection="3d")
     for low, high, colour, label in ((0.5, 1.01, "red", "best"), (0.2, 0.5, "blue", "less"), (0.0, 0.2, "green", "badly")):
         keep = (r > 0) & (r >= low * top) & (r < high * top) if low > 0 else (r > 0) & (r < high * top)
@@ -52,7 +33,7 @@ def map_png(reach_map: Any) -> bytes:
     ax.set_zlabel("z (m)")
     ax.set_title(f"reachability map: {reach_map.arm or 'arm'}, {reach_map.cells}^3 cells", fontsize="medium")
     ax.legend(loc="upper left", fontsize="small")
-    return _png(fig)
+    return png(fig)
 
 
 def write_map_png(reach_map: Any, path: str | os.PathLike[str], *, inputs: Sequence[str | os.PathLike[str]]) -> None:
@@ -68,7 +49,7 @@ def path_png(record: Mapping[str, Any]) -> bytes:
     s = np.asarray([p["position"] for p in record["samples"]])
     t = np.linspace(0.0, 1.0, 200)[:, None]
     curve = (1 - t) ** 3 * c[0] + 3 * t * (1 - t) ** 2 * c[1] + 3 * t ** 2 * (1 - t) * c[2] + t ** 3 * c[3]
-    fig = _figure((7.0, 6.0))
+    fig = agg_figure(7.0, 6.0)
     ax = fig.add_subplot(projection="3d")
     ax.plot(w[:, 0], w[:, 1], w[:, 2], "o--", color="red", markersize=3, linewidth=0.8, label="A* waypoints")
     scale = 0.25 * max(float(np.ptp(w, axis=0).max()), 1e-3)
@@ -82,7 +63,7 @@ def path_png(record: Mapping[str, Any]) -> bytes:
     ax.set_zlabel("z (m)")
     ax.legend(loc="upper left", fontsize="small")
     ax.set_title(f"approach path: {record['bezier']['length']:.3f} m, {record['duration']:.2f} s", fontsize="medium")
-    return _png(fig)
+    return png(fig)
 
 
 def write_path_png(record: Mapping[str, Any], path: str | os.PathLike[str], *, inputs: Sequence[str | os.PathLike[str]]) -> None:

@@ -4,16 +4,16 @@ time per object of run B against run A. matplotlib (Agg) is the optional ``view`
 
 from __future__ import annotations
 
-import importlib
-import io
 import json
 import os
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from graspy.errors import InputError
 from graspy.io import write_atomic
+from graspy.plotting import agg_figure as _figure
+from graspy.plotting import optional_module
+from graspy.plotting import png as _png
 
 #: Stages of a record's timings, in the order they run.
 STAGES = ("load", "analyze", "plan", "score")
@@ -21,29 +21,7 @@ STAGES = ("load", "analyze", "plan", "score")
 
 def require_matplotlib() -> None:
     """Raises InputError with the install hint when matplotlib is missing."""
-    _modules()
-
-
-def _modules() -> tuple[Any, Any]:
-    try:
-        figure_module = importlib.import_module("matplotlib.figure")
-        backend = importlib.import_module("matplotlib.backends.backend_agg")
-    except ImportError:
-        raise InputError("a PNG picture needs matplotlib: pip install 'graspy[view]'") from None
-    return figure_module, backend
-
-
-def _figure(width: float, height: float) -> Any:
-    figure_module, backend = _modules()
-    fig = figure_module.Figure(figsize=(width, height), dpi=100, layout="constrained")
-    backend.FigureCanvasAgg(fig)
-    return fig
-
-
-def _png(fig: Any) -> bytes:
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png")
-    return buffer.getvalue()
+    optional_module("matplotlib.backends.backend_agg")
 
 
 def _epsilons(run_dir: Path, record: dict[str, Any]) -> list[float]:

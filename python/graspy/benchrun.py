@@ -46,7 +46,7 @@ import numpy as np
 from graspy import __version__, _core
 from graspy.errors import InputError
 from graspy.hands import DEFAULT_HAND, Hand, load_hand
-from graspy.io import write_atomic
+from graspy.io import dumps, write_atomic
 from graspy.quality import DEFAULT_CONE_EDGES, DEFAULT_MU
 
 RECORD_SCHEMA = "graspy.bench.record"
@@ -684,21 +684,6 @@ def comparable(record: dict[str, Any]) -> dict[str, Any]:
 # --------------------------------------------------------------------------------------------
 
 
-def _finite(value: Any) -> Any:
-    """JSON has no NaN or infinity; degenerate numbers become null."""
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _finite(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_finite(v) for v in value]
-    return value
-
-
-def _dumps(value: Any, indent: int | None = 2) -> str:
-    return json.dumps(_finite(value), indent=indent, allow_nan=False, ensure_ascii=False)
-
-
 @contextlib.contextmanager
 def _sigint_deferred() -> Iterator[None]:
     """Ctrl-C waits until the block is done (so that a finished object's files are all written,
@@ -762,15 +747,15 @@ class RunDir:
         """The grasps document, then the record (the record's presence says the object is done)."""
         name = result.record["name"]
         if result.grasps is not None:
-            write_atomic(self.grasps / f"{file_stem(name)}.json", _dumps(result.grasps, indent=None) + "\n")
-        write_atomic(self.record_path(name), _dumps(result.record) + "\n")
+            write_atomic(self.grasps / f"{file_stem(name)}.json", dumps(result.grasps, indent=None) + "\n")
+        write_atomic(self.record_path(name), dumps(result.record) + "\n")
 
     def write_manifest(self, manifest: dict[str, Any]) -> None:
-        write_atomic(self.manifest, _dumps(manifest) + "\n")
+        write_atomic(self.manifest, dumps(manifest) + "\n")
 
     def write_tables(self, records: Sequence[dict[str, Any]]) -> None:
         ordered = sorted(records, key=lambda r: r["name"])
-        write_atomic(self.records_jsonl, "".join(_dumps(r, indent=None) + "\n" for r in ordered))
+        write_atomic(self.records_jsonl, "".join(dumps(r, indent=None) + "\n" for r in ordered))
         write_atomic(self.summary_csv, summary_csv(ordered))
 
 

@@ -25,6 +25,7 @@ import numpy.typing as npt
 
 from graspy import __version__, _core
 from graspy.errors import InputError
+from graspy.io import parse_json, read_text
 from graspy.mesh import Units, load_mesh
 
 #: The four rules of seed 001 eqs. (11), (12).
@@ -95,19 +96,11 @@ class Contour:
 
 
 def _read_contour_file(path: Path) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64] | None, dict[str, Any]]:
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError(f"{path}: cannot read file: no such file") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise InputError(f"{path}: cannot read file: {error}") from None
+    text = read_text(path)
     extra: dict[str, Any] = {}
     normals = None
     if path.suffix.lower() == ".json":
-        try:
-            data = json.loads(text)
-        except ValueError as error:
-            raise InputError(f"{path}: not valid JSON: {error}") from None
+        data = parse_json(text, str(path))
         if not isinstance(data, dict) or "points" not in data:
             raise InputError(f"{path}: a contour file is a JSON object with 'points': [[x, y], ...]")
         points = _xy(data["points"], path, "points")

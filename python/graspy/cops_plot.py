@@ -14,19 +14,16 @@ matplotlib (Agg backend) is the optional ``view`` extra; without it :func:`write
 
 from __future__ import annotations
 
-import importlib
-import io
 import math
 import os
 from collections.abc import Sequence
-from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
 from graspy.cops import PenaltyMap
-from graspy.errors import InputError
 from graspy.io import write_atomic
+from graspy.plotting import agg_figure, optional_module, png
 
 #: Seed 001 Fig. 3's colours, low to high penalty.
 COLORS = ("white", "yellow", "red", "black")
@@ -34,13 +31,6 @@ COLORS = ("white", "yellow", "red", "black")
 MAX_DRAWN_POINTS = 720
 #: Colours of the best grasps, best first (repeated when there are more).
 GRASP_COLORS = ("#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2", "#7f7f7f")
-
-
-def _import(name: str) -> Any:
-    try:
-        return importlib.import_module(name)
-    except ImportError:
-        raise InputError(f"a PNG picture needs matplotlib: pip install 'graspy[view]' ({name} is missing)") from None
 
 
 def seed_layout(result: PenaltyMap) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64], list[int]]:
@@ -65,9 +55,7 @@ def seed_layout(result: PenaltyMap) -> tuple[npt.NDArray[np.float64], npt.NDArra
 def png_bytes(result: PenaltyMap, *, top: int = 5, observed: npt.ArrayLike | None = None,
               separation: float | None = None) -> bytes:
     """The picture of :func:`write_png` as PNG bytes."""
-    figure_module = _import("matplotlib.figure")
-    backend = _import("matplotlib.backends.backend_agg")
-    colors = _import("matplotlib.colors")
+    colors = optional_module("matplotlib.colors")
 
     x, y, penalty, _ = seed_layout(result)
     finite = np.isfinite(penalty)
@@ -78,8 +66,7 @@ def png_bytes(result: PenaltyMap, *, top: int = 5, observed: npt.ArrayLike | Non
     length = result.contour.perimeter
     arc = result.contour.arc_length()
 
-    fig = figure_module.Figure(figsize=(12.0, 6.0), dpi=100, layout="constrained")
-    backend.FigureCanvasAgg(fig)
+    fig = agg_figure(12.0, 6.0)
     ax_map, ax_contour = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.25, 1.0]})
     mesh = ax_map.pcolormesh(x, y, np.ma.masked_invalid(penalty), cmap=cmap, vmin=low, vmax=high if high > low else low + 1.0,
                              shading="nearest", rasterized=True)
@@ -131,9 +118,7 @@ def png_bytes(result: PenaltyMap, *, top: int = 5, observed: npt.ArrayLike | Non
     ax_contour.set_title(f"{os.path.basename(c.source)}: thumb o, index finger *")
     if len(pairs):
         ax_contour.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=3, fontsize="small")
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png")
-    return buffer.getvalue()
+    return png(fig)
 
 
 def write_png(

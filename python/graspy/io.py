@@ -1,17 +1,66 @@
-"""Writing files safely: through a temporary file and a rename, never over an input.
+"""Reading input files with one-line errors, strict JSON text, and writing files safely:
+through a temporary file and a rename, never over an input.
 
-Used by the CLI's outputs and by :mod:`graspy.view`; part of the library so that the API does
-not depend on the CLI.
+Used by the CLI's outputs and by the library's readers and writers; part of the library so that
+the API does not depend on the CLI.
 """
 
 from __future__ import annotations
 
+import json
+import math
 import os
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from graspy.errors import InputError
+
+
+def read_text(path: str | os.PathLike[str]) -> str:
+    """A UTF-8 text file.
+
+    Raises
+    ------
+    InputError : "PATH: cannot read file: ..." (missing, a directory, not UTF-8, ...).
+    """
+    name = os.fspath(path)
+    try:
+        return Path(name).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError(f"{name}: cannot read file: no such file") from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise InputError(f"{name}: cannot read file: {error}") from None
+
+
+def parse_json(text: str, source: str) -> Any:
+    """JSON text read from `source`; InputError "SOURCE: not valid JSON: ..." otherwise."""
+    try:
+        return json.loads(text)
+    except ValueError as error:
+        raise InputError(f"{source}: not valid JSON: {error}") from None
+
+
+def read_json(path: str | os.PathLike[str]) -> Any:
+    """A JSON file, with the errors of :func:`read_text` and :func:`parse_json`."""
+    return parse_json(read_text(path), os.fspath(path))
+
+
+def json_safe(value: Any) -> Any:
+    """JSON has no NaN or infinity; degenerate numbers become null."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_safe(v) for v in value]
+    return value
+
+
+def dumps(record: Any, *, indent: int | None = 2) -> str:
+    """Strict JSON text (no NaN/Infinity)."""
+    return json.dumps(json_safe(record), indent=indent, allow_nan=False, ensure_ascii=False)
 
 
 def same_file(a: str | os.PathLike[str], b: str | os.PathLike[str]) -> bool:

@@ -27,6 +27,7 @@ import numpy.typing as npt
 from graspy import __version__, _core
 from graspy.errors import InputError
 from graspy.hands import Hand
+from graspy.io import read_json, read_text
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -294,12 +295,7 @@ def read_experience(path: str | os.PathLike[str]) -> Experience:
     lines and lines starting with ``#`` are skipped. Errors name the file and the line.
     """
     name = os.fspath(path)
-    try:
-        text = Path(name).read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError(f"{name}: cannot read file: no such file") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise InputError(f"{name}: cannot read file: {error}") from None
+    text = read_text(name)
     base = Path(name).resolve().parent
     features: list[list[float]] = []
     labels: list[int] = []
@@ -425,16 +421,7 @@ class Model:
 
 
 def load_model(path: str | os.PathLike[str]) -> Model:
-    name = os.fspath(path)
-    try:
-        data = json.loads(Path(name).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError(f"{name}: cannot read file: no such file") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise InputError(f"{name}: cannot read file: {error}") from None
-    except ValueError as error:
-        raise InputError(f"{name}: not valid JSON: {error}") from None
-    return Model.from_dict(data, name)
+    return Model.from_dict(read_json(path), os.fspath(path))
 
 
 def distance_features(features: npt.ArrayLike, cap: float = DEFAULT_FEATURE_CAP) -> FloatArray:

@@ -4,25 +4,17 @@ standard deviation over the random subsets. matplotlib (Agg) is the optional ``v
 
 from __future__ import annotations
 
-import importlib
-import io
 import os
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from graspy.errors import InputError
 from graspy.io import write_atomic
+from graspy.plotting import agg_figure, png
 
 
 def png_bytes(validation: Mapping[str, Any]) -> bytes:
-    try:
-        figure_module = importlib.import_module("matplotlib.figure")
-        backend = importlib.import_module("matplotlib.backends.backend_agg")
-    except ImportError:
-        raise InputError("a PNG picture needs matplotlib: pip install 'graspy[view]'") from None
     curve = validation["size_sensitivity"]
-    fig = figure_module.Figure(figsize=(7.0, 4.5), dpi=100, layout="constrained")
-    backend.FigureCanvasAgg(fig)
+    fig = agg_figure(7.0, 4.5)
     ax = fig.add_subplot()
     sizes = curve["sizes"]
     for name, e in curve["error"].items():
@@ -36,9 +28,7 @@ def png_bytes(validation: Mapping[str, Any]) -> bytes:
     ax.legend()
     ax.set_title(f"{os.path.basename(str(validation['experience']))}: K = {validation['k']}, T = {validation['t']:g}, "
                  f"{curve['repeats']} repeats", fontsize="medium")
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png")
-    return buffer.getvalue()
+    return png(fig)
 
 
 def write_size_curve(validation: Mapping[str, Any], path: str | os.PathLike[str], *,

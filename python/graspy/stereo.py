@@ -22,7 +22,7 @@ import numpy.typing as npt
 
 from graspy import __version__, _core
 from graspy.errors import InputError
-from graspy.io import write_atomic
+from graspy.io import read_json, write_atomic
 from graspy.mesh import Mesh
 
 FloatArray = npt.NDArray[np.float64]
@@ -61,14 +61,7 @@ def load_calibration(path: str | os.PathLike[str]) -> Calibration:
     "T_world_camera": 4x4}, ...]}``; distortion coefficients, if given as ``dist``, must be zero
     (undistort the images first)."""
     name = os.fspath(path)
-    try:
-        data = json.loads(Path(name).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError(f"{name}: cannot read file: no such file") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise InputError(f"{name}: cannot read file: {error}") from None
-    except ValueError as error:
-        raise InputError(f"{name}: not valid JSON: {error}") from None
+    data = read_json(name)
     cams = data.get("cameras") if isinstance(data, dict) else None
     if not isinstance(cams, list) or not cams:
         raise InputError(f"{name}: a calibration is {{\"cameras\": [{{...}}, ...]}}")

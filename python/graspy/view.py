@@ -15,7 +15,6 @@ Files are written atomically and never over an input file (:func:`graspy.io.writ
 from __future__ import annotations
 
 import html
-import importlib
 import io
 import math
 import os
@@ -30,6 +29,7 @@ import numpy.typing as npt
 from graspy.errors import InputError
 from graspy.hands import Hand
 from graspy.io import write_atomic
+from graspy.plotting import optional_module as _import
 from graspy.mesh import Mesh
 
 #: Most grasps drawn on the HTML page.
@@ -44,7 +44,6 @@ COLORSCALE = "Viridis"
 #: Title of the colour bar.
 COLORBAR_TITLE = "score (higher is better)"
 
-_INSTALL_HINT = "pip install 'graspy[view]'"
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -91,14 +90,6 @@ class DrawnGrasp:
     contacts: FloatArray
     label: str
     details: list[str]
-
-
-def _import(module: str, purpose: str) -> Any:
-    try:
-        return importlib.import_module(module)
-    except ImportError:
-        package = module.split(".")[0]
-        raise InputError(f"{purpose} needs {package}, which is not installed: {_INSTALL_HINT}") from None
 
 
 def _roll_about_x(v: FloatArray, roll: float) -> FloatArray:

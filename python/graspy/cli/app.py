@@ -9,6 +9,7 @@ import click
 from graspy import __version__
 from graspy.analysis import DEFAULT_DENSITY, Analysis, analyze
 from graspy.cli import tables
+from graspy.cli.args import vector3 as _vector3
 from graspy.cli.output import dumps, emit_json, emit_text, stderr_console, stdout_console, write_npy_atomic
 from graspy.errors import InputError
 from graspy.exit_codes import ExitCode, describe
@@ -19,15 +20,6 @@ from graspy.quality import DEFAULT_CONE_EDGES, DEFAULT_MU
 CONTEXT_SETTINGS = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
 
 
-def _vector3(text: str, name: str) -> tuple[float, float, float]:
-    parts = [p for p in text.replace(" ", ",").split(",") if p]
-    try:
-        values = tuple(float(p) for p in parts)
-    except ValueError:
-        raise InputError(f"{name} must be three numbers like 0,0,1, got '{text}'") from None
-    if len(values) != 3:
-        raise InputError(f"{name} must be three numbers like 0,0,1, got '{text}'")
-    return (values[0], values[1], values[2])
 
 
 def _read_pose_pairs(path: str) -> list[tuple[Any, Any]]:
@@ -868,27 +860,10 @@ def synth_experience(objects: tuple[str, ...], hand_spec: str, configurations: i
 
 
 def _object_pose(text: str | None) -> Any:
-    """An object pose: a 4x4 JSON matrix (inline or a file), or 'x,y,z' (a translation)."""
-    import json
-    import os
-
+    """--object-pose (see :func:`_pose_arg`); the identity when not given."""
     import numpy as np
 
-    if text is None:
-        return np.eye(4)
-    if "[" not in text and not os.path.exists(text):
-        x, y, z = _vector3(text, "--object-pose")
-        pose = np.eye(4)
-        pose[:3, 3] = (x, y, z)
-        return pose
-    try:
-        data = json.loads(open(text, encoding="utf-8").read() if os.path.exists(text) else text)
-        pose = np.asarray(data, dtype=float)
-    except (OSError, ValueError, TypeError):
-        raise InputError(f"--object-pose: '{text}' is not a 4x4 JSON matrix, a file holding one, or x,y,z") from None
-    if pose.shape != (4, 4) or not np.isfinite(pose).all():
-        raise InputError("--object-pose must be a finite 4x4 matrix")
-    return pose
+    return np.eye(4) if text is None else _pose_arg(text, "--object-pose")
 
 
 def _boxes(items: tuple[str, ...]) -> Any:

@@ -17,8 +17,8 @@ from rich.console import Console
 from rich.table import Table
 
 from graspy.analysis import DEFAULT_DENSITY
+from graspy.cli.args import vector3 as _vector3
 from graspy.cli.output import dumps, emit_json, stderr_console, stdout_console
-from graspy.errors import InputError
 from graspy.exit_codes import ExitCode, describe
 from graspy.hands import DEFAULT_HAND
 from graspy.quality import DEFAULT_CONE_EDGES, DEFAULT_MU
@@ -55,15 +55,6 @@ def bench() -> None:
     """
 
 
-def _vector3(text: str, name: str) -> tuple[float, float, float]:
-    parts = [p for p in text.replace(" ", ",").split(",") if p]
-    try:
-        values = tuple(float(p) for p in parts)
-    except ValueError:
-        raise InputError(f"{name} must be three numbers like 0,0,1, got '{text}'") from None
-    if len(values) != 3:
-        raise InputError(f"{name} must be three numbers like 0,0,1, got '{text}'")
-    return (values[0], values[1], values[2])
 
 
 #: CLI parameter -> (run-file section, key); "" is the file's top level.

@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import json
-import math
 import sys
 from typing import Any
 
 from rich.console import Console
 
 # Re-exported: they moved to graspy.io so that the library need not import the CLI.
+from graspy.io import dumps as dumps
 from graspy.io import same_file as same_file
 from graspy.io import write_atomic as write_atomic
 
@@ -20,22 +19,6 @@ def stdout_console() -> Console:
 
 def stderr_console() -> Console:
     return Console(file=sys.stderr, soft_wrap=True, highlight=False)
-
-
-def _finite(value: Any) -> Any:
-    """JSON has no NaN or infinity; degenerate numbers become null."""
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _finite(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_finite(v) for v in value]
-    return value
-
-
-def dumps(record: Any, *, indent: int | None = 2) -> str:
-    """Strict JSON text (no NaN/Infinity)."""
-    return json.dumps(_finite(record), indent=indent, allow_nan=False, ensure_ascii=False)
 
 
 def write_npy_atomic(path: str, array: Any, *, inputs: list[str] = []) -> None:
