@@ -127,7 +127,7 @@ def test_an_empty_scene_stays_below_the_threshold(tmp_path: Path) -> None:
     out = tmp_path / "empty"
     assert run_cli("render", str(CUP), "--empty", "--seed", "2", "-o", str(out)).code == 0
     r = run_cli("detect", str(CUP), "--calib", str(out / "calib.json"), "--left", str(out / "left.png"), "--right",
-                str(out / "right.png"), "--symmetric", "z", "--json")
+                str(out / "right.png"), "--symmetric", "z", "--depth", "0.3,0.65", "--json")
     assert r.code == 1, (r.stdout, r.stderr)
     assert json.loads(r.stdout)["detections"][0]["response"] < stereo.DEFAULT_THRESHOLD
 

@@ -282,9 +282,15 @@ def reach_build(
 def arm_reach(arm_json: str) -> float: ...
 def arm_presets() -> list[tuple[str, str]]: ...
 def stereo_check_cameras(cameras_json: str) -> int: ...
-def stereo_cns(grey: npt.NDArray[np.float32], sigma: float) -> npt.NDArray[np.float32]: ...
+def stereo_cns(grey: npt.NDArray[np.float32], sigma: float, fixed: bool = False) -> npt.NDArray[np.float32]: ...
 def stereo_contours(
-    mesh: Mesh, cameras_json: str, pose: npt.NDArray[np.float64], spacing: float, labels: list[int] | None = None
+    mesh: Mesh,
+    cameras_json: str,
+    pose: npt.NDArray[np.float64],
+    spacing: float,
+    labels: list[int] | None = None,
+    occlusion: bool = True,
+    crease_deg: float = 40.0,
 ) -> list[tuple[npt.NDArray[np.int32], npt.NDArray[np.float32], int]]: ...
 def stereo_render(
     mesh: Mesh,
@@ -311,6 +317,9 @@ def stereo_detect(
     symmetry: str,
     init_pose: npt.NDArray[np.float64] | None = None,
     labels: list[int] | None = None,
+    search_level: int | None = None,
+    occlusion: bool = True,
+    crease_deg: float = 40.0,
 ) -> list[tuple[npt.NDArray[np.float64], float]]: ...
 def stereo_response(
     mesh: Mesh,

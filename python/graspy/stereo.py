@@ -33,10 +33,16 @@ DEFAULT_MIN_CONTRAST = 10.0
 DEFAULT_SPACING = 2.0
 #: Weight of a contour sample outside the image in N_eff (notes 6.4's best setting).
 DEFAULT_CLIPPED_WEIGHT = 1.0
-#: `graspy detect` exits 1 unless its best pose reaches this stereo response: empty scenes of
-#: `graspy render`'s moderate clutter reach 0.29-0.34 at sigma 10 and the shipped cup on them
-#: 0.35-0.44 (the notes' design, section 6.4, separated at about 0.45; seed 003 tracks above 0.65,
-#: which needs higher contrast).
+#: Refinement rounds (steps halve each round: 3, 1.5, 0.75, 0.375, 0.19 px). Five reach issue 6's
+#: 90 % within 5 mm and 5 degrees from 5 mm starts where three did not (tests/test_stereo_trials.py).
+DEFAULT_ITERATIONS = 5
+#: Crease angle, degrees: edges between visible faces bending more than this are contours.
+DEFAULT_CREASE_DEG = 40.0
+#: `graspy detect` exits 1 unless its best pose reaches this stereo response: searched over the
+#: workspace's depths, empty scenes of `graspy render`'s moderate clutter reach 0.15-0.33 at sigma
+#: 10 (tests/test_stereo_trials.py), box_c and cyl_j found on them 0.38-0.73, the cup 0.30-0.55
+#: (its open top shows low-contrast rims); the notes' design (section 6.4) separated at about
+#: 0.45; seed 003 tracks above 0.65, which needs higher contrast.
 DEFAULT_THRESHOLD = 0.4
 CAMERA_KEYS = ("width", "height", "fx", "fy", "cx", "cy", "T_world_camera")
 
@@ -124,9 +130,11 @@ def load_grey(path: str | os.PathLike[str], size: tuple[int, int] | None = None)
     return grey
 
 
-def cns_image(grey: npt.ArrayLike, min_contrast: float = DEFAULT_MIN_CONTRAST) -> npt.NDArray[np.float32]:
-    """Seed 003's contrast-normalised Sobel image (h, w, 2)."""
-    out: npt.NDArray[np.float32] = _core.stereo_cns(np.ascontiguousarray(np.asarray(grey, dtype=np.float32)), float(min_contrast))
+def cns_image(grey: npt.ArrayLike, min_contrast: float = DEFAULT_MIN_CONTRAST, *, fixed: bool = False) -> npt.NDArray[np.float32]:
+    """Seed 003's contrast-normalised Sobel image (h, w, 2); with `fixed`, the detector's 8-bit
+    fixed-point image decoded (within 1/128 of the float one)."""
+    out: npt.NDArray[np.float32] = _core.stereo_cns(np.ascontiguousarray(np.asarray(grey, dtype=np.float32)), float(min_contrast),
+                                                    bool(fixed))
     return out
 
 
@@ -187,8 +195,14 @@ class DetectOptions:
     clipped_weight: float = DEFAULT_CLIPPED_WEIGHT
     global_step: float = 6.0
     refine_step: float = 3.0
-    iterations: int = 3
+    iterations: int = DEFAULT_ITERATIONS
     init_pose: FloatArray | None = None
+    #: the pyramid level of the global search (each halves the images); None: halve while wider than 480 px
+    search_level: int | None = None
+    #: drop contour samples hidden behind nearer faces (graspy's addition to seed 003)
+    occlusion: bool = True
+    #: edges between visible faces bending more than this are contours too (graspy's addition; 180 turns it off)
+    crease_deg: float = DEFAULT_CREASE_DEG
 
 
 def detect(mesh: Mesh, calibration: Calibration, images: Sequence[npt.ArrayLike], options: DetectOptions | None = None) -> list[dict[str, Any]]:
@@ -200,7 +214,8 @@ def detect(mesh: Mesh, calibration: Calibration, images: Sequence[npt.ArrayLike]
         mesh._core, calibration.to_json(), grey, float(o.min_contrast),
         orientations(tilt_deg=o.tilt_deg, yaw_steps=o.yaw_steps, symmetric=o.symmetric), [float(o.depth[0]), float(o.depth[1])],
         int(o.top), float(o.spacing), float(o.clipped_weight), [float(o.global_step), float(o.refine_step)], int(o.iterations),
-        o.symmetric, None if o.init_pose is None else np.ascontiguousarray(o.init_pose, dtype=np.float64))
+        o.symmetric, None if o.init_pose is None else np.ascontiguousarray(o.init_pose, dtype=np.float64),
+        search_level=o.search_level, occlusion=o.occlusion, crease_deg=float(o.crease_deg))
     out = []
     for pose, response in found:
         out.append({"T_world_object": pose.tolist(), "position": pose[:3, 3].tolist(), "quat_xyzw": quat_xyzw(pose),
@@ -217,10 +232,13 @@ def render(mesh: Mesh, calibration: Calibration, pose: npt.ArrayLike, *, clutter
     return images
 
 
-def contours(mesh: Mesh, calibration: Calibration, pose: npt.ArrayLike, spacing: float = DEFAULT_SPACING) -> list[tuple[Any, Any, int]]:
-    """The mesh's contour at `pose` in each camera: (points (k, 2), normals (k, 2), clipped)."""
+def contours(mesh: Mesh, calibration: Calibration, pose: npt.ArrayLike, spacing: float = DEFAULT_SPACING, *,
+             occlusion: bool = True, crease_deg: float = DEFAULT_CREASE_DEG) -> list[tuple[Any, Any, int]]:
+    """The mesh's contour at `pose` in each camera: (points (k, 2), normals (k, 2), clipped);
+    with `occlusion`, samples hidden behind nearer faces are left out."""
     out: list[tuple[Any, Any, int]] = _core.stereo_contours(mesh._core, calibration.to_json(),
-                                                            np.ascontiguousarray(np.asarray(pose, dtype=np.float64)), float(spacing))
+                                                            np.ascontiguousarray(np.asarray(pose, dtype=np.float64)), float(spacing),
+                                                            occlusion=bool(occlusion), crease_deg=float(crease_deg))
     return out
 
 

@@ -7,6 +7,7 @@ from typing import Any
 import click
 
 from graspy import __version__
+from graspy import stereo as _stereo_defaults
 from graspy.analysis import DEFAULT_DENSITY, Analysis, analyze
 from graspy.cli import tables
 from graspy.cli.args import vector3 as _vector3
@@ -1120,22 +1121,28 @@ def _pose_arg(text: str, name: str) -> Any:
 @click.option("--right", "right_path", default=None, metavar="RIGHT.png", help="The second camera's image (omit for one camera).")
 @click.option("--units", type=click.Choice(["m", "cm", "mm"]), default=None, help="Units of the mesh file.")
 @click.option("--top", type=int, default=3, show_default=True, help="Poses reported, best first.")
-@click.option("--threshold", type=float, default=0.4, show_default=True,
-              help="Exit 1 unless the best stereo response reaches this (empty synthetic scenes: about 0.3).")
-@click.option("--min-contrast", type=float, default=10.0, show_default=True, metavar="GREY", help="sigma of the cns image.")
-@click.option("--depth", default="0.25,1.0", show_default=True, metavar="NEAR,FAR", help="Search depths along the first camera's axis, m.")
+@click.option("--threshold", type=float, default=_stereo_defaults.DEFAULT_THRESHOLD, show_default=True,
+              help="Exit 1 unless the best stereo response reaches this (empty synthetic scenes: 0.15-0.33).")
+@click.option("--min-contrast", type=float, default=_stereo_defaults.DEFAULT_MIN_CONTRAST, show_default=True, metavar="GREY",
+              help="sigma of the cns image.")
+@click.option("--depth", default="0.25,1.0", show_default=True, metavar="NEAR,FAR",
+              help="Search depths along the first camera's axis, m: give the workspace's (far hypotheses can match clutter).")
 @click.option("--tilt", "tilt_deg", type=float, default=0.0, show_default=True, metavar="DEG", help="Cone of tilts from upright searched.")
 @click.option("--yaw-steps", type=int, default=12, show_default=True, help="Yaws searched (one when --symmetric z).")
 @click.option("--symmetric", type=click.Choice(["none", "z", "full"]), default="none", show_default=True,
               help="The object's symmetry: refinement and search skip the rotations it does not see.")
-@click.option("--iterations", type=int, default=3, show_default=True, help="Refinement rounds.")
+@click.option("--iterations", type=int, default=_stereo_defaults.DEFAULT_ITERATIONS, show_default=True, help="Refinement rounds.")
+@click.option("--no-occlusion", is_flag=True, help="Keep contour samples hidden behind nearer faces (seed 003's rule).")
+@click.option("--crease", "crease_deg", type=float, default=_stereo_defaults.DEFAULT_CREASE_DEG, show_default=True, metavar="DEG",
+              help="Edges between visible faces bending more than this are contours (180: labels only).")
 @click.option("--init-pose", default=None, metavar="POSE", help="Refine from this pose only (tracking): 4x4 JSON or a file.")
 @click.option("--overlay", "overlay_path", default=None, metavar="FILE.png", help="Draw the best pose's contour over the left image.")
 @click.option("--json", "as_json", is_flag=True, help="Print the poses as JSON.")
 @click.option("-o", "--output", default=None, metavar="FILE", help="Write the JSON to FILE (atomically).")
 def detect(mesh_path: str, calib_path: str, left_path: str, right_path: str | None, units: Any, top: int, threshold: float,
            min_contrast: float, depth: str, tilt_deg: float, yaw_steps: int, symmetric: str, iterations: int,
-           init_pose: str | None, overlay_path: str | None, as_json: bool, output: str | None) -> int:
+           no_occlusion: bool, crease_deg: float, init_pose: str | None, overlay_path: str | None, as_json: bool,
+           output: str | None) -> int:
     """Find a known object's pose in a calibrated stereo pair (seed 003 section 4.1): the mesh's
     contour is scored against each image's contrast-normalised Sobel image over a global search
     and refined (docs/stereo.md).
@@ -1158,8 +1165,8 @@ def detect(mesh_path: str, calib_path: str, left_path: str, right_path: str | No
     if top < 1 or iterations < 0 or yaw_steps < 1:
         raise InputError("--top and --yaw-steps must be >= 1 and --iterations >= 0")
     options = DetectOptions(min_contrast=min_contrast, depth=(near, far), tilt_deg=tilt_deg, yaw_steps=yaw_steps,
-                            symmetric=symmetric, top=top, iterations=iterations,
-                            init_pose=_pose_arg(init_pose, "--init-pose") if init_pose else None)
+                            symmetric=symmetric, top=top, iterations=iterations, occlusion=not no_occlusion,
+                            crease_deg=crease_deg, init_pose=_pose_arg(init_pose, "--init-pose") if init_pose else None)
     found = run_detect(mesh, calibration, images, options)
     inputs = [mesh_path, calib_path, *paths]
     record = {"schema": "graspy.detections", "schema_version": 1, "graspy_version": __version__, "mesh": mesh_path,

@@ -2,7 +2,6 @@
 //! cylinder ("mug body") in front of a parallel pair over moderate clutter.
 
 use graspy_core::stereo::camera::{Camera, ContourMesh};
-use graspy_core::stereo::cns::cns;
 use graspy_core::stereo::render::{render, Background};
 use graspy_core::stereo::search::{refine, Params, Scene, Symmetry};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
@@ -56,8 +55,7 @@ fn the_true_pose_peaks_and_refinement_converges() {
         .enumerate()
         .map(|(k, c)| render(c, Some((&mesh, &truth)), &bg, 3.0, 11 + k as u64).into_iter().map(f32::from).collect())
         .collect();
-    let cnss: Vec<_> = images.iter().map(|g| cns(g, 320, 240, 10.0, 64)).collect();
-    let scene = Scene { cameras: &cams, cns: &cnss };
+    let scene = Scene::new(&cams, &images, 10.0, 0);
     let params = Params { symmetry: Symmetry::AboutZ, ..Params::default() };
     let block = scene.block(&mesh, &truth, -8, -8, 16, 16, &params);
     let k = block.iter().enumerate().fold(0, |b, (i, &v)| if v > block[b] { i } else { b });
@@ -78,4 +76,43 @@ fn the_true_pose_peaks_and_refinement_converges() {
         eprintln!("from {offset:?}: {error} m, tilt {tilt}, response {response} (truth {at_truth}), at {:?}", pose.translation.vector);
         assert!(error < 0.005 && tilt < 5f64.to_radians(), "from {offset:?}: {error} m, response {response}");
     }
+}
+
+/// Two axis-aligned boxes as one mesh (outward triangles), centres `a` and `b`, half size `h`.
+fn two_boxes(a: [f64; 3], b: [f64; 3], h: f64) -> ContourMesh {
+    let mut v = Vec::new();
+    let mut t = Vec::new();
+    for c in [a, b] {
+        let base = v.len() as u32;
+        for k in 0..8 {
+            v.push([c[0] + if k & 1 == 0 { -h } else { h }, c[1] + if k & 2 == 0 { -h } else { h }, c[2] + if k & 4 == 0 { -h } else { h }]);
+        }
+        for q in [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]] {
+            t.push([base + q[0], base + q[1], base + q[2]]);
+            t.push([base + q[0], base + q[2], base + q[3]]);
+        }
+    }
+    ContourMesh::new(v, t, None)
+}
+
+#[test]
+fn contours_hidden_behind_nearer_faces_are_dropped() {
+    use graspy_core::stereo::camera::rasterize;
+    // A camera at the origin looking along +z; a small box 30 cm behind a big one on the axis
+    // (hidden whole) and, as a control, the same pair side by side (both visible).
+    let camera = Camera { width: 320, height: 240, fx: 272.0, fy: 272.0, cx: 159.5, cy: 119.5, world_camera: Isometry3::identity() };
+    let count = |mesh: &ContourMesh| rasterize(mesh, &Isometry3::identity(), &camera, 2.0).points.len();
+    let behind = two_boxes([0.0, 0.0, 0.5], [0.0, 0.0, 0.8], 0.04);
+    let near_only = two_boxes([0.0, 0.0, 0.5], [5.0, 0.0, 0.8], 0.04);
+    let mut shown = behind.clone();
+    shown.hide_occluded = false;
+    let (hidden, all, near) = (count(&behind), count(&shown), count(&near_only));
+    // Outlines every 2 px: the near box 0.08 m x 272 / 0.46 m = 47 px a side (about 94 points),
+    // the far one 29 px a side (about 57).
+    assert!(all > near + 40, "the far box adds its outline when not hidden: {all} vs {near}");
+    assert_eq!(hidden, near, "hidden behind the near box, the far box adds nothing");
+    let beside = two_boxes([-0.08, 0.0, 0.5], [0.08, 0.0, 0.8], 0.03);
+    let mut beside_shown = beside.clone();
+    beside_shown.hide_occluded = false;
+    assert_eq!(count(&beside), count(&beside_shown), "nothing hides a box beside the other");
 }

@@ -1655,7 +1655,7 @@ fn arm_reach(arm_json: &str) -> PyResult<f64> {
 
 use graspy_core::stereo::camera::{cameras_from_json, isometry_from_rows, quaternions_xyzw, rasterize as stereo_rasterize_core, rows_of, Camera as StereoCamera, ContourMesh};
 use graspy_core::stereo::render::{render as render_core, Background};
-use graspy_core::stereo::search::{global_search, refine as refine_core, Params as StereoParams, Scene, Symmetry};
+use graspy_core::stereo::search::{global_search, refine as refine_core, search_level as search_level_for, Params as StereoParams, Scene, Symmetry};
 
 fn cameras_of(json: &str) -> PyResult<Vec<StereoCamera>> {
     cameras_from_json(json).map_err(InputError::new_err)
@@ -1711,7 +1711,7 @@ fn params_of(sigma_spacing_clip: [f64; 3], steps: [f64; 2], iterations: usize, s
     if !(spacing > 0.0 && clipped >= 0.0 && steps[0] > 0.0 && steps[1] > 0.0) {
         return Err(InputError::new_err("the contour spacing and the steps must be positive"));
     }
-    Ok(StereoParams { spacing, clipped_weight: clipped, global_step: steps[0], refine_step: steps[1], iterations, symmetry })
+    Ok(StereoParams { spacing, clipped_weight: clipped, global_step: steps[0], refine_step: steps[1], iterations, symmetry, ..StereoParams::default() })
 }
 
 /// Checks a camera list (JSON) and returns how many cameras it holds.
@@ -1720,26 +1720,36 @@ fn stereo_check_cameras(cameras_json: &str) -> PyResult<usize> {
     Ok(cameras_of(cameras_json)?.len())
 }
 
-/// Seed 003's cns image of a grey image (h, w): (h, w, 2) float32, zero on the border.
+/// Seed 003's cns image of a grey image (h, w): (h, w, 2) float32, zero on the border; with
+/// `fixed`, the detector's fixed-point image decoded ((byte - 128) / 128).
 #[pyfunction]
-fn stereo_cns<'py>(py: Python<'py>, grey: PyReadonlyArray2<'py, f32>, sigma: f32) -> PyResult<Bound<'py, numpy::PyArray3<f32>>> {
+#[pyo3(signature = (grey, sigma, fixed=false))]
+fn stereo_cns<'py>(py: Python<'py>, grey: PyReadonlyArray2<'py, f32>, sigma: f32, fixed: bool) -> PyResult<Bound<'py, numpy::PyArray3<f32>>> {
     let a = grey.as_array();
     let (h, w) = (a.shape()[0], a.shape()[1]);
     let g: Vec<f32> = a.iter().copied().collect();
-    let c = detached(py, move || Ok(graspy_core::stereo::cns::cns(&g, w, h, sigma, 0)))?;
-    let flat: Vec<f32> = c.x.iter().zip(&c.y).flat_map(|(x, y)| [*x, *y]).collect();
+    let flat = detached(py, move || {
+        Ok(if fixed {
+            let c = graspy_core::stereo::cns::cns_bytes(&g, w, h, sigma);
+            (0..h * w).flat_map(|k| { let (x, y) = c.at((k % w) as i64, (k / w) as i64); [x, y] }).collect()
+        } else {
+            graspy_core::stereo::cns::cns_float(&g, w, h, sigma)
+        })
+    })?;
     Ok(numpy::ndarray::Array3::from_shape_vec((h, w, 2), flat).expect("shape").into_pyarray(py))
 }
 
 /// The mesh's contour at `pose` in each camera: per camera (points (k, 2) int32, normals (k, 2),
 /// clipped count).
 #[pyfunction]
-#[pyo3(signature = (mesh, cameras_json, pose, spacing, labels=None))]
+#[pyo3(signature = (mesh, cameras_json, pose, spacing, labels=None, occlusion=true, crease_deg=40.0))]
 #[allow(clippy::type_complexity)]
-fn stereo_contours<'py>(py: Python<'py>, mesh: &PyMesh, cameras_json: &str, pose: PyReadonlyArray2<'py, f64>, spacing: f64, labels: Option<Vec<u32>>)
+fn stereo_contours<'py>(py: Python<'py>, mesh: &PyMesh, cameras_json: &str, pose: PyReadonlyArray2<'py, f64>, spacing: f64, labels: Option<Vec<u32>>, occlusion: bool, crease_deg: f64)
     -> PyResult<Vec<(Bound<'py, PyArray2<i32>>, Bound<'py, PyArray2<f32>>, usize)>> {
     let cams = cameras_of(cameras_json)?;
-    let m = contour_mesh(mesh, labels)?;
+    let mut m = contour_mesh(mesh, labels)?;
+    m.hide_occluded = occlusion;
+    m.set_crease(crease_deg);
     let p = pose_of(&pose, "the pose")?;
     Ok(cams
         .iter()
@@ -1779,7 +1789,7 @@ type Detections<'py> = Vec<(Bound<'py, PyArray2<f64>>, f64)>;
 /// `depth` (m along the first camera's axis), refined. Returns (T_world_object, response) best
 /// first.
 #[pyfunction]
-#[pyo3(signature = (mesh, cameras_json, images, sigma, orientations, depth, top, spacing, clipped_weight, steps, iterations, symmetry, init_pose=None, labels=None))]
+#[pyo3(signature = (mesh, cameras_json, images, sigma, orientations, depth, top, spacing, clipped_weight, steps, iterations, symmetry, init_pose=None, labels=None, search_level=None, occlusion=true, crease_deg=40.0))]
 #[allow(clippy::too_many_arguments)]
 fn stereo_detect<'py>(
     py: Python<'py>,
@@ -1797,10 +1807,15 @@ fn stereo_detect<'py>(
     symmetry: &str,
     init_pose: Option<PyReadonlyArray2<'py, f64>>,
     labels: Option<Vec<u32>>,
+    search_level: Option<usize>,
+    occlusion: bool,
+    crease_deg: f64,
 ) -> PyResult<Detections<'py>> {
     let cams = cameras_of(cameras_json)?;
     let grey = grey_images(&images, &cams)?;
-    let m = contour_mesh(mesh, labels)?;
+    let mut m = contour_mesh(mesh, labels)?;
+    m.hide_occluded = occlusion;
+    m.set_crease(crease_deg);
     let params = params_of([sigma as f64, spacing, clipped_weight], steps, iterations, symmetry)?;
     let init = init_pose.map(|p| pose_of(&p, "--init-pose")).transpose()?;
     let o = orientations.as_array();
@@ -1812,14 +1827,17 @@ fn stereo_detect<'py>(
         return Err(InputError::new_err(format!("the depth range must be 0 < near <= far, got {depth:?}")));
     }
     let found = detached(py, move || {
-        let cns: Vec<_> = grey.iter().zip(&cams).map(|(g, c)| graspy_core::stereo::cns::cns(g, c.width, c.height, sigma, 64)).collect();
-        let scene = Scene { cameras: &cams, cns: &cns };
+        let scene = Scene::new(&cams, &grey, sigma, 0);
         Ok(match init {
             Some(p) => {
                 let (pose, response) = refine_core(&scene, &m, &p, &params);
                 vec![(pose, response)]
             }
-            None => global_search(&scene, &m, &quats, (depth[0], depth[1]), top, &params).into_iter().map(|h| (h.pose, h.response)).collect(),
+            None => {
+                let level = search_level.unwrap_or_else(|| search_level_for(cams[0].width));
+                let coarse = if level == 0 { None } else { Some(Scene::new(&cams, &grey, sigma, level)) };
+                global_search(&scene, coarse.as_ref().unwrap_or(&scene), &m, &quats, (depth[0], depth[1]), top, &params).into_iter().map(|h| (h.pose, h.response)).collect()
+            }
         })
     })?;
     Ok(found.into_iter().map(|(p, r)| (array2(py, 4, 4, rows_of(&p).iter().flatten().copied().collect()), r)).collect())
@@ -1846,12 +1864,12 @@ fn stereo_profile<'py>(py: Python<'py>, mesh: &PyMesh, cameras_json: &str, image
             b
         };
         let (w, h) = (cams[0].width, cams[0].height);
-        let mut cns = graspy_core::stereo::cns::cns(&grey[0], w, h, sigma, 64);
-        let t_cns = best(&mut || cns = graspy_core::stereo::cns::cns(&grey[0], w, h, sigma, 64));
+        let mut cns = graspy_core::stereo::cns::cns_bytes(&grey[0], w, h, sigma);
+        let t_cns = best(&mut || cns = graspy_core::stereo::cns::cns_bytes(&grey[0], w, h, sigma));
         let mut contour = stereo_rasterize_core(&m, &p, &cams[0], spacing);
         let t_raster = best(&mut || contour = stereo_rasterize_core(&m, &p, &cams[0], spacing));
         let mut sink = 0.0;
-        let t_block = best(&mut || sink += graspy_core::stereo::response::block(&contour, &cns, -8, -8, 16, 16, 1.0)[0]);
+        let t_block = best(&mut || sink += graspy_core::stereo::response::block(&contour, &cns, -8, -8, 16, 16, 1.0, graspy_core::stereo::response::Sampling::Nearest)[0]);
         std::hint::black_box(sink);
         Ok((t_cns, t_raster, t_block, contour.points.len(), contour.clipped))
     })
@@ -1868,8 +1886,7 @@ fn stereo_response<'py>(py: Python<'py>, mesh: &PyMesh, cameras_json: &str, imag
     let p = pose_of(&pose, "the pose")?;
     let params = StereoParams { spacing, clipped_weight, ..StereoParams::default() };
     detached(py, move || {
-        let cns: Vec<_> = grey.iter().zip(&cams).map(|(g, c)| graspy_core::stereo::cns::cns(g, c.width, c.height, sigma, 64)).collect();
-        Ok(Scene { cameras: &cams, cns: &cns }.response(&m, &p, &params))
+        Ok(Scene::new(&cams, &grey, sigma, 0).response(&m, &p, &params))
     })
 }
 

@@ -113,8 +113,24 @@ pub struct ContourMesh {
     /// The vertices' mean and the largest distance from it (the seed's object radius r).
     pub centre: Point3<f64>,
     pub radius: f64,
-    normals: Vec<Vector3<f64>>,
+    /// Per face: its (unnormalised) normal n and n . p0, so that a viewpoint e sees the front
+    /// of the face when n . e > n . p0.
+    planes: Vec<([f64; 3], f64)>,
+    /// Whether contour samples hidden behind nearer faces are dropped (the default; see
+    /// [`rasterize`]). Convex meshes hide nothing and skip the test.
+    pub hide_occluded: bool,
+    convex: bool,
+    /// Per edge: the angle between its two faces' normals (0 for a boundary edge), radians.
+    dihedral: Vec<f64>,
+    /// Edges between front faces bending by more than this are contours too (see
+    /// [`ContourMesh::set_crease`]).
+    crease: f64,
 }
+
+/// The default crease angle: 40 degrees. A sharp edge between two visible faces shows in the
+/// image as a shading step (a box's edges, a cup's rim), while the facets of a tessellated
+/// curved surface (a 32-sided cylinder bends 11 degrees per edge) do not.
+pub const DEFAULT_CREASE_DEG: f64 = 40.0;
 
 impl ContourMesh {
     pub fn new(vertices: Vec<[f64; 3]>, triangles: Vec<[u32; 3]>, labels: Option<Vec<u32>>) -> ContourMesh {
@@ -132,39 +148,176 @@ impl ContourMesh {
             .map(|((a, b), faces)| (a, b, faces[0], faces.get(1).copied().unwrap_or(u32::MAX)))
             .collect();
         edges.sort_unstable();
-        let normals = triangles
+        let planes: Vec<([f64; 3], f64)> = triangles
             .iter()
             .map(|t| {
                 let (p0, p1, p2) = (vertices[t[0] as usize], vertices[t[1] as usize], vertices[t[2] as usize]);
-                (p1 - p0).cross(&(p2 - p0))
+                let n = (p1 - p0).cross(&(p2 - p0));
+                ([n.x, n.y, n.z], n.dot(&p0.coords))
             })
             .collect();
         let n = vertices.len().max(1) as f64;
         let centre = Point3::from(vertices.iter().fold(Vector3::zeros(), |s, p| s + p.coords) / n);
         let radius = vertices.iter().map(|p| (p - centre).norm()).fold(0.0, f64::max);
-        ContourMesh { vertices, triangles, labels, edges, centre, radius, normals }
+        let convex = is_convex(&vertices, &planes, radius);
+        let dihedral = edges
+            .iter()
+            .map(|&(_, _, f0, f1)| {
+                if f1 == u32::MAX {
+                    return 0.0;
+                }
+                let (a, b) = (planes[f0 as usize].0, planes[f1 as usize].0);
+                let (a, b) = (Vector3::new(a[0], a[1], a[2]), Vector3::new(b[0], b[1], b[2]));
+                if a.norm() == 0.0 || b.norm() == 0.0 { 0.0 } else { a.angle(&b) }
+            })
+            .collect();
+        ContourMesh { vertices, triangles, labels, edges, centre, radius, planes, hide_occluded: true, convex, dihedral, crease: DEFAULT_CREASE_DEG.to_radians() }
     }
 
-    fn visible(&self, face: u32, viewpoint: &Point3<f64>) -> bool {
-        let t = self.triangles[face as usize];
-        self.normals[face as usize].dot(&(viewpoint - self.vertices[t[0] as usize])) > 0.0
+    /// Edges between two visible faces whose normals differ by more than `degrees` become
+    /// contours, as label edges are (graspy's addition to seed 003's rule: meshes rarely carry
+    /// labels, and a sharp edge is an image edge under any lighting); 180 or more turns it off.
+    pub fn set_crease(&mut self, degrees: f64) {
+        self.crease = degrees.to_radians();
     }
 
-    /// The contour edges seen from `viewpoint` (object coordinates).
+    /// Which faces show their front to `viewpoint` (object coordinates).
+    fn front_faces(&self, viewpoint: &Point3<f64>) -> Vec<bool> {
+        let e = [viewpoint.x, viewpoint.y, viewpoint.z];
+        self.planes.iter().map(|(n, d)| n[0] * e[0] + n[1] * e[1] + n[2] * e[2] > *d).collect()
+    }
+
+    /// The contour edges seen from `viewpoint` (object coordinates): edges between a front and
+    /// a back face, boundary edges of front faces, and edges between front faces of different
+    /// labels.
     pub fn contour_edges(&self, viewpoint: &Point3<f64>) -> Vec<(u32, u32)> {
+        self.contour_edges_of(&self.front_faces(viewpoint))
+    }
+
+    fn contour_edges_of(&self, front: &[bool]) -> Vec<(u32, u32)> {
         self.edges
             .iter()
-            .filter_map(|&(a, b, f0, f1)| {
-                let v0 = self.visible(f0, viewpoint);
-                let is_contour = if f1 == u32::MAX {
-                    v0
-                } else {
-                    let v1 = self.visible(f1, viewpoint);
-                    v0 != v1 || (v0 && v1 && self.labels[f0 as usize] != self.labels[f1 as usize])
-                };
-                is_contour.then_some((a, b))
+            .zip(&self.dihedral)
+            .filter(|&(&(_, _, f0, f1), &bend)| {
+                let v0 = front[f0 as usize];
+                if f1 == u32::MAX {
+                    return v0;
+                }
+                let v1 = front[f1 as usize];
+                v0 != v1 || (v0 && (self.labels[f0 as usize] != self.labels[f1 as usize] || bend > self.crease))
             })
+            .map(|(&(a, b, _, _), _)| (a, b))
             .collect()
+    }
+}
+
+/// Whether no vertex lies in front of any face's plane (by more than 1e-9 of the radius): a
+/// closed convex mesh, whose front-facing surface is never hidden by itself. Meshes too large
+/// to check quickly count as not convex.
+fn is_convex(vertices: &[Point3<f64>], planes: &[([f64; 3], f64)], radius: f64) -> bool {
+    if vertices.len() * planes.len() > 20_000_000 || planes.is_empty() {
+        return false;
+    }
+    planes.iter().all(|(n, d)| {
+        let tol = 1e-9 * radius * (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+        vertices.iter().all(|p| n[0] * p.x + n[1] * p.y + n[2] * p.z <= d + tol)
+    })
+}
+
+/// The front faces of a mesh in one camera, binned on a coarse image grid, for asking whether
+/// an image point at a depth is hidden behind one of them.
+struct Occluders {
+    origin: [f64; 2],
+    cell: f64,
+    cols: usize,
+    rows: usize,
+    /// CSR: the faces of cell k are faces[start[k]..start[k + 1]].
+    start: Vec<u32>,
+    faces: Vec<u32>,
+}
+
+/// Image positions (u, v) and camera depth z of every vertex.
+type Projected = Vec<[f64; 3]>;
+
+impl Occluders {
+    /// Cells of 8 px, at most 64 x 64 of them over the projected mesh.
+    fn new(mesh: &ContourMesh, front: &[bool], projected: &Projected) -> Occluders {
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for p in projected.iter().filter(|p| p[2] > 0.0) {
+            for k in 0..2 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1.0);
+        let cell = (extent / 64.0).max(8.0);
+        let cols = (((hi[0] - lo[0]) / cell) as usize + 1).min(65);
+        let rows = (((hi[1] - lo[1]) / cell) as usize + 1).min(65);
+        let range = |t: &[u32; 3]| -> Option<[usize; 4]> {
+            let p = t.map(|i| projected[i as usize]);
+            if p.iter().any(|q| q[2] <= 0.0) {
+                return None;
+            }
+            let c = |x: f64, o: f64, n: usize| (((x - o) / cell).floor().max(0.0) as usize).min(n - 1);
+            let (u0, u1) = (p[0][0].min(p[1][0]).min(p[2][0]), p[0][0].max(p[1][0]).max(p[2][0]));
+            let (v0, v1) = (p[0][1].min(p[1][1]).min(p[2][1]), p[0][1].max(p[1][1]).max(p[2][1]));
+            Some([c(u0, lo[0], cols), c(u1, lo[0], cols), c(v0, lo[1], rows), c(v1, lo[1], rows)])
+        };
+        let mut count = vec![0u32; cols * rows + 1];
+        let ranges: Vec<Option<[usize; 4]>> = mesh.triangles.iter().zip(front).map(|(t, &f)| if f { range(t) } else { None }).collect();
+        for r in ranges.iter().flatten() {
+            for v in r[2]..=r[3] {
+                for u in r[0]..=r[1] {
+                    count[v * cols + u + 1] += 1;
+                }
+            }
+        }
+        for k in 1..count.len() {
+            count[k] += count[k - 1];
+        }
+        let mut fill = count.clone();
+        let mut faces = vec![0u32; *count.last().unwrap() as usize];
+        for (f, r) in ranges.iter().enumerate() {
+            if let Some(r) = r {
+                for v in r[2]..=r[3] {
+                    for u in r[0]..=r[1] {
+                        let k = v * cols + u;
+                        faces[fill[k] as usize] = f as u32;
+                        fill[k] += 1;
+                    }
+                }
+            }
+        }
+        Occluders { origin: lo, cell, cols, rows, start: count, faces }
+    }
+
+    /// Whether image point (u, v) at camera depth `z` lies behind a front face (by more than
+    /// `eps`): strictly inside the face's projection, with the face's plane nearer along the
+    /// pixel's ray. A point on a face's own edge is on its boundary, never strictly inside.
+    fn hides(&self, mesh: &ContourMesh, projected: &Projected, camera_planes: &[([f64; 3], f64)], ray: [f64; 3], uv: [f64; 2], z: f64, eps: f64) -> bool {
+        let cu = ((uv[0] - self.origin[0]) / self.cell).floor();
+        let cv = ((uv[1] - self.origin[1]) / self.cell).floor();
+        if cu < 0.0 || cv < 0.0 || cu >= self.cols as f64 || cv >= self.rows as f64 {
+            return false;
+        }
+        let k = cv as usize * self.cols + cu as usize;
+        self.faces[self.start[k] as usize..self.start[k + 1] as usize].iter().any(|&f| {
+            let t = mesh.triangles[f as usize];
+            let [a, b, c] = t.map(|i| projected[i as usize]);
+            let side = |p: [f64; 3], q: [f64; 3]| (q[0] - p[0]) * (uv[1] - p[1]) - (q[1] - p[1]) * (uv[0] - p[0]);
+            let (s0, s1, s2) = (side(a, b), side(b, c), side(c, a));
+            let inside = (s0 > 0.0 && s1 > 0.0 && s2 > 0.0) || (s0 < 0.0 && s1 < 0.0 && s2 < 0.0);
+            if !inside {
+                return false;
+            }
+            // The face's plane n . X = d in camera coordinates, met by the ray z (x', y', 1).
+            let (n, d) = camera_planes[f as usize];
+            let denominator = n[0] * ray[0] + n[1] * ray[1] + n[2];
+            denominator.abs() > 1e-12 && {
+                let z_face = d / denominator;
+                z_face > 0.0 && z_face < z - eps
+            }
+        })
     }
 }
 
@@ -173,38 +326,101 @@ impl ContourMesh {
 #[derive(Debug, Clone, Default)]
 pub struct Contour {
     pub points: Vec<[i32; 2]>,
+    /// The samples' exact image positions (the points are these rounded).
+    pub positions: Vec<[f32; 2]>,
     pub normals: Vec<[f32; 2]>,
     pub clipped: usize,
 }
 
 /// The contour of `mesh` at `world_object` in `camera`, sampled every `spacing` px along each
-/// projected contour edge (at least once per edge, at its middle for short ones).
+/// projected contour edge (at least once per edge, at its middle for short ones). Unless the
+/// mesh is convex or `hide_occluded` is off, samples hidden behind a nearer front face are
+/// dropped (the back rims and inner silhouettes of a cup seen over its front wall); graspy's
+/// addition to seed 003, whose contour is the front/back and label rule only (notes section 2).
 pub fn rasterize(mesh: &ContourMesh, world_object: &Isometry3<f64>, camera: &Camera, spacing: f64) -> Contour {
     let camera_object = camera.world_camera.inverse() * world_object;
     let viewpoint = camera_object.inverse() * Point3::origin();
-    let mut out = Contour::default();
-    for (a, b) in mesh.contour_edges(&viewpoint) {
-        let pa = camera_object * mesh.vertices[a as usize];
-        let pb = camera_object * mesh.vertices[b as usize];
-        let (Some(ua), Some(ub)) = (camera.project_camera(&pa), camera.project_camera(&pb)) else { continue };
-        let d = [ub[0] - ua[0], ub[1] - ua[1]];
+    let r = camera_object.rotation.to_rotation_matrix();
+    let (m, t) = (*r.matrix(), camera_object.translation.vector);
+    let to_camera = |p: &Point3<f64>| -> [f64; 3] {
+        [
+            m[(0, 0)] * p.x + m[(0, 1)] * p.y + m[(0, 2)] * p.z + t[0],
+            m[(1, 0)] * p.x + m[(1, 1)] * p.y + m[(1, 2)] * p.z + t[1],
+            m[(2, 0)] * p.x + m[(2, 1)] * p.y + m[(2, 2)] * p.z + t[2],
+        ]
+    };
+    let pixel = |q: [f64; 3]| -> [f64; 3] {
+        if q[2] <= 1e-9 {
+            return [0.0, 0.0, -1.0];
+        }
+        [camera.fx * q[0] / q[2] + camera.cx, camera.fy * q[1] / q[2] + camera.cy, q[2]]
+    };
+    let (u_max, v_max) = ((camera.width - 1) as f64, (camera.height - 1) as f64);
+    let front = mesh.front_faces(&viewpoint);
+    let edges = mesh.contour_edges_of(&front);
+    let hide = mesh.hide_occluded && !mesh.convex;
+    // Occlusion needs every vertex projected; otherwise only the contour edges' ends.
+    let projected: Projected = if hide { mesh.vertices.iter().map(|p| pixel(to_camera(p))).collect() } else { Vec::new() };
+    let occluders = hide.then(|| Occluders::new(mesh, &front, &projected));
+    let camera_planes: Vec<([f64; 3], f64)> = if hide {
+        mesh.planes
+            .iter()
+            .map(|(n, d)| {
+                let nc = m * Vector3::new(n[0], n[1], n[2]);
+                ([nc.x, nc.y, nc.z], d + nc.dot(&t))
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let eps = 1e-3 * mesh.radius;
+    let mut out = Contour { points: Vec::with_capacity(4 * edges.len()), positions: Vec::with_capacity(4 * edges.len()), normals: Vec::with_capacity(4 * edges.len()), clipped: 0 };
+    for (a, b) in edges {
+        let (pa, pb) = if hide {
+            (projected[a as usize], projected[b as usize])
+        } else {
+            (pixel(to_camera(&mesh.vertices[a as usize])), pixel(to_camera(&mesh.vertices[b as usize])))
+        };
+        if pa[2] <= 0.0 || pb[2] <= 0.0 {
+            continue;
+        }
+        let d = [pb[0] - pa[0], pb[1] - pa[1]];
         let l = d[0].hypot(d[1]);
         if !(l > 1e-9) {
             continue;
         }
         let normal = [(-d[1] / l) as f32, (d[0] / l) as f32];
         let count = (l / spacing).floor().max(1.0) as usize;
+        let step = 1.0 / count as f64;
         for k in 0..count {
-            let t = (k as f64 + 0.5) / count as f64;
-            let u = (ua[0] + t * d[0]).round();
-            let v = (ua[1] + t * d[1]).round();
-            if u < 0.0 || v < 0.0 || u > (camera.width - 1) as f64 || v > (camera.height - 1) as f64 {
+            let s = (k as f64 + 0.5) * step;
+            let (uf, vf) = (pa[0] + s * d[0], pa[1] + s * d[1]);
+            let (u, v) = (uf.round(), vf.round());
+            if u < 0.0 || v < 0.0 || u > u_max || v > v_max {
                 out.clipped += 1;
                 continue;
             }
+            if let Some(o) = &occluders {
+                // Perspective-correct depth along the edge: 1/z is linear in the image.
+                let z = 1.0 / ((1.0 - s) / pa[2] + s / pb[2]);
+                let ray = [(uf - camera.cx) / camera.fx, (vf - camera.cy) / camera.fy, 1.0];
+                if o.hides(mesh, &projected, &camera_planes, ray, [uf, vf], z, eps) {
+                    continue;
+                }
+            }
             out.points.push([u as i32, v as i32]);
+            out.positions.push([uf as f32, vf as f32]);
             out.normals.push(normal);
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_default_crease_is_the_bindings_literal() {
+        // rust/graspy-py writes 40.0 in its Python signatures (pyo3 shows only literals there).
+        assert_eq!(super::DEFAULT_CREASE_DEG, 40.0);
+    }
 }

@@ -13,13 +13,56 @@ use nalgebra::{Isometry3, Point3, Rotation3, Translation3, Unit, UnitQuaternion,
 use rayon::prelude::*;
 
 use super::camera::{rasterize, Camera, ContourMesh};
-use super::cns::CnsImage;
-use super::response::{block, quadric_maximum};
+use super::cns::{cns_bytes, half, CnsBytes};
+use super::response::{block, quadric_maximum, Sampling};
 
-/// The images a search runs on.
-pub struct Scene<'a> {
-    pub cameras: &'a [Camera],
-    pub cns: &'a [CnsImage],
+/// The images a search runs on: the cameras and their cns images.
+pub struct Scene {
+    pub cameras: Vec<Camera>,
+    pub cns: Vec<CnsBytes>,
+}
+
+/// The pyramid level the global search runs on by default: images are halved while wider than
+/// 480 px, so that the search sees about seed 003's 320 x 240 (NAO) images, where its block
+/// size, depth step and orientation list were chosen; a 640 x 480 pair is searched at 320 x 240
+/// and refined at full resolution. (graspy's choice: the seed searches the images it has.)
+pub fn search_level(width: usize) -> usize {
+    let mut level = 0;
+    while width >> level > 480 {
+        level += 1;
+    }
+    level
+}
+
+/// `camera` with its images halved `level` times (pixel centres stay at integer coordinates:
+/// pixel u of the half image is centred on 2u + 0.5 of the full one).
+pub fn scaled_camera(camera: &Camera, level: usize) -> Camera {
+    let mut c = camera.clone();
+    for _ in 0..level {
+        c = Camera { width: c.width / 2, height: c.height / 2, fx: c.fx / 2.0, fy: c.fy / 2.0, cx: (c.cx - 0.5) / 2.0, cy: (c.cy - 0.5) / 2.0, ..c };
+    }
+    c
+}
+
+impl Scene {
+    /// The scene of grey images (one per camera, row-major, camera size) at pyramid `level`.
+    pub fn new(cameras: &[Camera], greys: &[Vec<f32>], sigma: f32, level: usize) -> Scene {
+        let (cameras, cns) = cameras
+            .iter()
+            .zip(greys)
+            .map(|(camera, grey)| {
+                let (mut g, mut w, mut h) = (std::borrow::Cow::Borrowed(grey.as_slice()), camera.width, camera.height);
+                for _ in 0..level {
+                    let (next, nw, nh) = half(&g, w, h);
+                    (g, w, h) = (std::borrow::Cow::Owned(next), nw, nh);
+                }
+                let c = scaled_camera(camera, level);
+                debug_assert_eq!((c.width, c.height), (w, h));
+                (c, cns_bytes(&g, w, h, sigma))
+            })
+            .unzip();
+        Scene { cameras, cns }
+    }
 }
 
 /// Which rotations refinement skips.
@@ -41,15 +84,18 @@ pub struct Params {
     pub refine_step: f64,
     pub iterations: usize,
     pub symmetry: Symmetry,
+    /// How the refinement and single responses sample the contour (the global search always
+    /// uses whole pixels).
+    pub sampling: Sampling,
 }
 
 impl Default for Params {
     fn default() -> Params {
-        Params { spacing: 2.0, clipped_weight: super::response::CLIPPED_WEIGHT, global_step: 6.0, refine_step: 3.0, iterations: 3, symmetry: Symmetry::None }
+        Params { spacing: 2.0, clipped_weight: super::response::CLIPPED_WEIGHT, global_step: 6.0, refine_step: 3.0, iterations: 5, symmetry: Symmetry::None, sampling: Sampling::Bilinear }
     }
 }
 
-impl Scene<'_> {
+impl Scene {
     fn reference(&self) -> Camera {
         let first = &self.cameras[0];
         let n = self.cameras.len() as f64;
@@ -59,10 +105,16 @@ impl Scene<'_> {
 
     /// The stereo response block: the mean over cameras of each camera's block.
     pub fn block(&self, mesh: &ContourMesh, pose: &Isometry3<f64>, x0: i64, y0: i64, bw: usize, bh: usize, p: &Params) -> Vec<f64> {
+        self.block_sampled(mesh, pose, x0, y0, bw, bh, p, p.sampling)
+    }
+
+    /// [`Scene::block`] with the contour sampled as `sampling` says.
+    #[allow(clippy::too_many_arguments)]
+    pub fn block_sampled(&self, mesh: &ContourMesh, pose: &Isometry3<f64>, x0: i64, y0: i64, bw: usize, bh: usize, p: &Params, sampling: Sampling) -> Vec<f64> {
         let mut total = vec![0.0; bw * bh];
-        for (camera, cns) in self.cameras.iter().zip(self.cns) {
+        for (camera, cns) in self.cameras.iter().zip(&self.cns) {
             let contour = rasterize(mesh, pose, camera, p.spacing);
-            for (t, r) in total.iter_mut().zip(block(&contour, cns, x0, y0, bw, bh, p.clipped_weight)) {
+            for (t, r) in total.iter_mut().zip(block(&contour, cns, x0, y0, bw, bh, p.clipped_weight, sampling)) {
                 *t += r;
             }
         }
@@ -199,12 +251,14 @@ pub struct Hypothesis {
     pub response: f64,
 }
 
-/// The global search: for every 64 x 48 block of the reference image, every depth from
+/// The global search on `search` (usually a coarser pyramid level of `scene`, see
+/// [`search_level`]): for every 64 x 48 block of the reference image, every depth from
 /// `depth.0` to `depth.1` (m along the optical axis, in steps that change the object's image
 /// radius by `global_step` px) and every orientation (object-to-world rotations), the best of
-/// the 64 x 48 shifts; the best `top` hypotheses (at least a block apart) are refined.
-pub fn global_search(scene: &Scene, mesh: &ContourMesh, orientations: &[UnitQuaternion<f64>], depth: (f64, f64), top: usize, p: &Params) -> Vec<Hypothesis> {
-    let r = scene.reference();
+/// the 64 x 48 shifts; the best `top` hypotheses (at least the object's radius apart) are
+/// refined on `scene`.
+pub fn global_search(scene: &Scene, search: &Scene, mesh: &ContourMesh, orientations: &[UnitQuaternion<f64>], depth: (f64, f64), top: usize, p: &Params) -> Vec<Hypothesis> {
+    let r = search.reference();
     let f = r.focal();
     let mut depths = Vec::new();
     let mut z = depth.0.max(1e-3);
@@ -234,10 +288,11 @@ pub fn global_search(scene: &Scene, mesh: &ContourMesh, orientations: &[UnitQuat
             // Place the mesh's centre on the ray.
             let t = centre_world.coords - rotation * mesh.centre.coords;
             let pose = Isometry3::from_parts(Translation3::from(t), rotation);
-            let b = scene.block(mesh, &pose, -32, -24, bw, bh, p);
+            // The search tries whole pixels only; the refinement interpolates.
+            let b = search.block_sampled(mesh, &pose, -32, -24, bw, bh, p, Sampling::Nearest);
             let (k, best) = b.iter().enumerate().fold((0, f64::NEG_INFINITY), |acc, (k, &v)| if v > acc.1 { (k, v) } else { acc });
             let (dx, dy) = ((k % bw) as f64 - 32.0, (k / bw) as f64 - 24.0);
-            Hypothesis { pose: scene.shifted(mesh, &pose, dx, dy), response: best }
+            Hypothesis { pose: search.shifted(mesh, &pose, dx, dy), response: best }
         })
         .collect();
     found.sort_by(|a, b| b.response.total_cmp(&a.response));
