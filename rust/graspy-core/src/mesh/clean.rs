@@ -21,6 +21,12 @@
 //!    then turned outward (positive signed volume), except components nested inside an odd
 //!    number of other closed components, which are cavities and face inward. Open components get
 //!    the orientation with positive signed volume about their centroid — a best guess, reported.
+//!
+//! Face labels ride along: no step reorders faces (orientation only flips them in place), so
+//! each step that drops faces drops their labels with the same test, and a surviving face keeps
+//! its own label, except that a face kept for a group of duplicates takes the label of the
+//! group's first face in file order. An empty label list (every face labelled 0) is passed
+//! through untouched, so unlabelled meshes pay nothing.
 
 use rayon::prelude::*;
 use std::collections::HashMap;
@@ -77,11 +83,20 @@ pub struct TopologyReport {
 pub struct Cleaned {
     pub vertices: Vec<Vector>,
     pub triangles: Vec<[u32; 3]>,
+    /// One label per surviving triangle, or empty when the input's labels were empty.
+    pub labels: Vec<u32>,
     pub report: TopologyReport,
 }
 
 /// Runs all cleaning steps. `relative_tolerance` is a fraction of the bounding-box diagonal.
-pub fn clean(positions: &[Vector], triangles: &[[u32; 3]], relative_tolerance: f64) -> Cleaned {
+/// `labels` has one label per triangle, or is empty when all are 0.
+pub fn clean(positions: &[Vector], triangles: &[[u32; 3]], labels: Vec<u32>, relative_tolerance: f64) -> Cleaned {
+    assert!(
+        labels.is_empty() || labels.len() == triangles.len(),
+        "{} face labels for {} triangles",
+        labels.len(),
+        triangles.len()
+    );
     let diagonal = bounding_diagonal(positions, triangles);
     let tolerance = (relative_tolerance * diagonal).max(f64::MIN_POSITIVE);
     let mut report = TopologyReport {
@@ -98,11 +113,13 @@ pub fn clean(positions: &[Vector], triangles: &[[u32; 3]], relative_tolerance: f
         .par_iter()
         .map(|t| [remap[t[0] as usize], remap[t[1] as usize], remap[t[2] as usize]])
         .collect();
-    let (mut vertices, mut faces) = drop_repeated_index_faces(vertices, remapped, &mut report);
+    let (mut vertices, mut faces, mut labels) =
+        drop_repeated_index_faces(vertices, remapped, labels, &mut report);
 
     let mut edges = EdgeTable::build(&faces, vertices.len());
-    if let Some(kept) = resolve_duplicates(&faces, &edges, &mut report) {
+    if let Some((kept, kept_labels)) = resolve_duplicates(&faces, &labels, &edges, &mut report) {
         faces = kept;
+        labels = kept_labels;
         edges = EdgeTable::build(&faces, vertices.len());
     }
     if edges.boundary_edges > 0 {
@@ -115,12 +132,14 @@ pub fn clean(positions: &[Vector], triangles: &[[u32; 3]], relative_tolerance: f
                 .iter()
                 .map(|t| t.map(|i| compact_remap[i as usize]))
                 .collect();
-            let cleaned = drop_repeated_index_faces(compacted, remapped, &mut report);
+            let cleaned = drop_repeated_index_faces(compacted, remapped, labels, &mut report);
             vertices = cleaned.0;
             faces = cleaned.1;
+            labels = cleaned.2;
             edges = EdgeTable::build(&faces, vertices.len());
-            if let Some(kept) = resolve_duplicates(&faces, &edges, &mut report) {
+            if let Some((kept, kept_labels)) = resolve_duplicates(&faces, &labels, &edges, &mut report) {
                 faces = kept;
+                labels = kept_labels;
                 edges = EdgeTable::build(&faces, vertices.len());
             }
         }
@@ -142,12 +161,13 @@ pub fn clean(positions: &[Vector], triangles: &[[u32; 3]], relative_tolerance: f
     report.closed = topology.boundary_edges == 0 && balanced && orientation.conflicts == 0;
     report.watertight = report.closed && topology.non_manifold_edges == 0;
 
-    let (vertices, faces) = drop_slivers(vertices, faces, tolerance, &mut report);
+    let (vertices, faces, labels) = drop_slivers(vertices, faces, labels, tolerance, &mut report);
     report.vertices = vertices.len();
     report.faces = faces.len();
     Cleaned {
         vertices,
         triangles: faces,
+        labels,
         report,
     }
 }
@@ -346,21 +366,37 @@ fn compact(vertices: &[Vector], faces: &[[u32; 3]], rep: &[u32]) -> (Vec<Vector>
     (out, full)
 }
 
-/// Drops faces that repeat a vertex, then any vertex no surviving face uses.
+/// The labels of the faces that `keep` accepts, in order (an empty list stays empty).
+fn retain_labels(faces: &[[u32; 3]], labels: Vec<u32>, keep: impl Fn(&[u32; 3]) -> bool + Sync) -> Vec<u32> {
+    if labels.is_empty() {
+        return labels;
+    }
+    faces
+        .par_iter()
+        .zip(labels.par_iter())
+        .filter(|(t, _)| keep(t))
+        .map(|(_, &label)| label)
+        .collect()
+}
+
+/// Drops faces that repeat a vertex (and their labels), then any vertex no surviving face uses.
 fn drop_repeated_index_faces(
     vertices: Vec<Vector>,
     faces: Vec<[u32; 3]>,
+    labels: Vec<u32>,
     report: &mut TopologyReport,
-) -> (Vec<Vector>, Vec<[u32; 3]>) {
+) -> (Vec<Vector>, Vec<[u32; 3]>, Vec<u32>) {
     let repeats = |t: &[u32; 3]| t[0] == t[1] || t[1] == t[2] || t[0] == t[2];
     let dropped = faces.par_iter().filter(|t| repeats(t)).count();
     if dropped == 0 {
         // The weld numbered vertices by first use, so every vertex is already referenced.
-        return (vertices, faces);
+        return (vertices, faces, labels);
     }
+    let labels = retain_labels(&faces, labels, |t| !repeats(t));
     let kept: Vec<[u32; 3]> = faces.into_par_iter().filter(|t| !repeats(t)).collect();
     report.degenerate_faces += dropped;
-    compact_faces(vertices, kept, report)
+    let (vertices, kept) = compact_faces(vertices, kept, report);
+    (vertices, kept, labels)
 }
 
 fn compact_faces(
@@ -376,12 +412,14 @@ fn compact_faces(
 }
 
 /// Duplicate faces share all three edges, so they meet in the edge table's runs. Applies the
-/// 2-chain rule (module docs) and returns the surviving faces, or None when there were none.
+/// 2-chain rule (module docs) and returns the surviving faces and their labels (a group's
+/// survivor takes the label of the group's first face), or None when there were no duplicates.
 fn resolve_duplicates(
     faces: &[[u32; 3]],
+    labels: &[u32],
     edges: &EdgeTable,
     report: &mut TopologyReport,
-) -> Option<Vec<[u32; 3]>> {
+) -> Option<(Vec<[u32; 3]>, Vec<u32>)> {
     let sorted = |f: u32| {
         let mut k = faces[f as usize];
         k.sort_unstable();
@@ -410,6 +448,8 @@ fn resolve_duplicates(
         return None;
     }
     let mut drop = vec![false; faces.len()];
+    // (survivor, label of its group's first face), applied once the groups are resolved.
+    let mut relabel: Vec<(u32, u32)> = Vec::new();
     for (key, members) in groups {
         // +1 when the face is an even permutation of its sorted vertices.
         let orientation = |f: u32| {
@@ -435,24 +475,39 @@ fn resolve_duplicates(
                 report.duplicate_faces += 1;
             }
         }
+        if let (Some(kept), Some(&first)) = (survivor, members.iter().min()) {
+            if !labels.is_empty() {
+                relabel.push((kept, labels[first as usize]));
+            }
+        }
     }
-    Some(
-        faces
-            .iter()
-            .zip(&drop)
-            .filter(|(_, &d)| !d)
-            .map(|(t, _)| *t)
-            .collect(),
-    )
+    let kept_faces = faces
+        .iter()
+        .zip(&drop)
+        .filter(|(_, &d)| !d)
+        .map(|(t, _)| *t)
+        .collect();
+    let kept_labels = if labels.is_empty() {
+        Vec::new()
+    } else {
+        let mut labels = labels.to_vec();
+        for (face, label) in relabel {
+            labels[face as usize] = label;
+        }
+        labels.iter().zip(&drop).filter(|(_, &d)| !d).map(|(&l, _)| l).collect()
+    };
+    Some((kept_faces, kept_labels))
 }
 
-/// Removes faces whose smallest height is within the weld tolerance (zero-area slivers).
+/// Removes faces whose smallest height is within the weld tolerance (zero-area slivers), with
+/// their labels.
 fn drop_slivers(
     vertices: Vec<Vector>,
     faces: Vec<[u32; 3]>,
+    labels: Vec<u32>,
     tolerance: f64,
     report: &mut TopologyReport,
-) -> (Vec<Vector>, Vec<[u32; 3]>) {
+) -> (Vec<Vector>, Vec<[u32; 3]>, Vec<u32>) {
     let is_sliver = |t: &[u32; 3]| {
         let (a, b, c) = (
             vertices[t[0] as usize],
@@ -465,11 +520,13 @@ fn drop_slivers(
     };
     let slivers = faces.par_iter().filter(|t| is_sliver(t)).count();
     if slivers == 0 {
-        return (vertices, faces);
+        return (vertices, faces, labels);
     }
+    let labels = retain_labels(&faces, labels, |t| !is_sliver(t));
     let kept: Vec<[u32; 3]> = faces.iter().copied().filter(|t| !is_sliver(t)).collect();
     report.degenerate_faces += slivers;
-    compact_faces(vertices, kept, report)
+    let (vertices, kept) = compact_faces(vertices, kept, report);
+    (vertices, kept, labels)
 }
 
 /// One face's use of an edge.

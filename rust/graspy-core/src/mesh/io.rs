@@ -5,8 +5,15 @@
 //! adapts their output to one shape, [`RawMesh`], and turns their failures into one-line
 //! [`Error`]s that name the file. Cleaning (welding, degenerate faces, orientation) happens in
 //! [`super::clean`].
+//!
+//! Besides geometry, each triangle gets a **label** (see [`RawMesh::labels`]): OBJ files give
+//! one per group or object and material (the rule is in `read_obj`'s docs); STL and PLY files
+//! have none, so all their triangles have label 0. The stereo detector treats edges between
+//! faces of different labels as contours (a painted seam, a lid's edge on a flush surface).
 
-use std::io::Cursor;
+use std::cell::Cell;
+use std::collections::{HashMap, HashSet};
+use std::io::{BufReader, Cursor, Read};
 use std::path::{Path, PathBuf};
 
 use parry3d_f64::math::Vector;
@@ -56,6 +63,10 @@ impl MeshFormat {
 pub struct RawMesh {
     pub positions: Vec<Vector>,
     pub triangles: Vec<[u32; 3]>,
+    /// One label per triangle, or empty when every triangle has label 0 (STL, PLY, arrays, and
+    /// OBJ files with a single group and material): an empty list costs nothing to carry
+    /// through cleaning.
+    pub labels: Vec<u32>,
     /// Polygons with more than three corners that were split into triangle fans.
     pub polygons_triangulated: usize,
     pub warnings: Vec<Warning>,
@@ -142,6 +153,22 @@ fn push_polygon(
 // ---------------------------------------------------------------------------------------------
 // OBJ
 
+/// Reads an OBJ file with `tobj`, labelling each triangle by where it came from.
+///
+/// tobj splits a file into models: a new model starts at an `o` or `g` line (the two are
+/// treated alike; the model takes the rest of the line as its name, `unnamed_object` before
+/// the first one) and at a `usemtl` line that changes the material, in both cases only once
+/// faces were given since the last split. The material stays in force across `o`/`g` lines.
+/// Triangles of models with the same (name, material) share a label; labels are numbered
+/// 0, 1, ... in the order the pairs first appear, counting only models that have faces. So
+/// `g a / usemtl red / f .. / usemtl blue / f .. / g b / f .. / g a / usemtl red / f ..` gives
+/// labels 0, 1, 2, 0 (`b` keeps `blue`).
+///
+/// A material is identified by its `usemtl` name alone; the `.mtl` file is never read (graspy
+/// uses no material properties, and a missing or broken `.mtl` must not change the labels or
+/// fail the load). tobj only tells materials apart when they are defined in a loaded `.mtl`, so
+/// the file is first scanned for its `usemtl` names ([`usemtl_names`]) and tobj is handed a
+/// material library defining exactly those, also when the file has no `mtllib` line.
 fn read_obj(path: &Path) -> Result<RawMesh> {
     let options = tobj::LoadOptions {
         // We triangulate ourselves so that we can count polygons; points and lines are not surface.
@@ -151,21 +178,34 @@ fn read_obj(path: &Path) -> Result<RawMesh> {
         ignore_lines: true,
         ..Default::default()
     };
-    // Materials are irrelevant to geometry; a missing .mtl must not fail the load.
-    let (models, _materials) = tobj::load_obj(path, &options).map_err(|e| match e {
-        tobj::LoadError::OpenFileFailed => Error::Io {
-            path: path.to_path_buf(),
-            reason: "cannot open file".into(),
-        },
-        other => parse_error(path, MeshFormat::Obj, obj_error_text(&other)),
-    })?;
+    let material_names = usemtl_names(path)?;
+    let file = std::fs::File::open(path).map_err(|e| io_error(path, &e))?;
+    // tobj consults the material library when it meets `usemtl`, so ours has to be loaded by
+    // an `mtllib` line ahead of the file's own lines; its real `mtllib` lines load nothing.
+    let preamble: &[u8] = if material_names.is_empty() { b"" } else { b"mtllib graspy-usemtl-names\n" };
+    let mut reader = BufReader::new(Cursor::new(preamble).chain(file));
+    let served = Cell::new(false);
+    let material_loader = |_: &Path| -> tobj::MTLLoadResult {
+        if material_names.is_empty() || served.replace(true) {
+            return Ok(Default::default());
+        }
+        let materials = material_names
+            .iter()
+            .map(|name| tobj::Material { name: name.clone(), ..Default::default() })
+            .collect();
+        let ids = material_names.iter().enumerate().map(|(i, name)| (name.clone(), i)).collect();
+        Ok((materials, ids))
+    };
+    let (models, _materials) = tobj::load_obj_buf(&mut reader, &options, material_loader)
+        .map_err(|e| parse_error(path, MeshFormat::Obj, obj_error_text(&e)))?;
 
     let mut raw = RawMesh::default();
-    let named: Vec<&str> = models
-        .iter()
-        .filter(|m| !m.mesh.indices.is_empty())
-        .map(|m| m.name.as_str())
-        .collect();
+    // Per model, not per face: files rarely have more than a few models.
+    let mut label_of: HashMap<(&str, Option<usize>), u32> = HashMap::new();
+    // Distinct object names with faces, for the warning below (a model per material of one
+    // object is still one object).
+    let mut named: Vec<&str> = Vec::new();
+    let mut seen_names: HashSet<&str> = HashSet::new();
     for model in &models {
         let mesh = &model.mesh;
         let base = raw.positions.len();
@@ -179,6 +219,7 @@ fn read_obj(path: &Path) -> Result<RawMesh> {
         );
         let n_total = raw.positions.len();
         let shift = |i: u32| i.checked_add(base as u32).unwrap_or(u32::MAX);
+        let before = raw.triangles.len();
         if mesh.face_arities.is_empty() {
             // All faces are triangles.
             for tri in mesh.indices.chunks(3) {
@@ -197,6 +238,21 @@ fn read_obj(path: &Path) -> Result<RawMesh> {
                 start = end;
             }
         }
+        if !mesh.indices.is_empty() && seen_names.insert(model.name.as_str()) {
+            named.push(model.name.as_str());
+        }
+        let added = raw.triangles.len() - before;
+        if added > 0 {
+            let next = label_of.len() as u32;
+            let label = *label_of.entry((model.name.as_str(), mesh.material_id)).or_insert(next);
+            // The list stays empty while every label is 0; the first other label fills it in.
+            if label != 0 && raw.labels.is_empty() {
+                raw.labels.resize(before, 0);
+            }
+            if !raw.labels.is_empty() {
+                raw.labels.resize(before + added, label);
+            }
+        }
     }
     if named.len() > 1 {
         let mut names: Vec<String> = named.iter().take(5).map(|n| format!("'{n}'")).collect();
@@ -213,6 +269,55 @@ fn read_obj(path: &Path) -> Result<RawMesh> {
         ));
     }
     Ok(raw)
+}
+
+/// The distinct names of an OBJ file's `usemtl` lines, in order of first use, read the way tobj
+/// reads them (first word `usemtl`, the name is the rest of the line after the first space,
+/// trimmed). A streaming byte search for `usemtl`: on a file without materials it costs one
+/// read of the file through the page cache, small beside tobj's parse.
+fn usemtl_names(path: &Path) -> Result<Vec<String>> {
+    let mut file = std::fs::File::open(path).map_err(|e| io_error(path, &e))?;
+    let finder = memchr::memmem::Finder::new(b"usemtl");
+    let mut names: Vec<String> = Vec::new();
+    let mut seen: HashSet<String> = HashSet::new();
+    let mut scan = |block: &[u8]| {
+        for hit in finder.find_iter(block) {
+            let start = memchr::memrchr(b'\n', &block[..hit]).map_or(0, |i| i + 1);
+            if !block[start..hit].iter().all(u8::is_ascii_whitespace) {
+                continue; // a comment, a name, ...: not the line's first word
+            }
+            let end = memchr::memchr(b'\n', &block[hit..]).map_or(block.len(), |i| hit + i);
+            let Ok(line) = std::str::from_utf8(&block[start..end]) else { continue };
+            if line.split_whitespace().next() != Some("usemtl") {
+                continue;
+            }
+            let name = line.split_once(' ').unwrap_or_default().1.trim();
+            if !name.is_empty() && !seen.contains(name) {
+                seen.insert(name.to_string());
+                names.push(name.to_string());
+            }
+        }
+    };
+    // Blocks end at a line break, so no line is split between two scans.
+    let mut buffer = vec![0u8; 1 << 20];
+    let mut filled = 0;
+    loop {
+        if filled == buffer.len() {
+            buffer.resize(2 * buffer.len(), 0); // a line longer than the buffer
+        }
+        let n = file.read(&mut buffer[filled..]).map_err(|e| io_error(path, &e))?;
+        filled += n;
+        if n == 0 {
+            scan(&buffer[..filled]);
+            break;
+        }
+        if let Some(last) = memchr::memrchr(b'\n', &buffer[..filled]) {
+            scan(&buffer[..=last]);
+            buffer.copy_within(last + 1..filled, 0);
+            filled -= last + 1;
+        }
+    }
+    Ok(names)
 }
 
 fn obj_error_text(e: &tobj::LoadError) -> String {

@@ -93,6 +93,7 @@ pub struct Mesh {
     pub source: PathBuf,
     vertices: Vec<Vector>,
     triangles: Vec<[u32; 3]>,
+    face_labels: Vec<u32>,
     pub report: TopologyReport,
     pub warnings: Vec<Warning>,
     trimesh: OnceLock<Option<TriMesh>>,
@@ -167,7 +168,8 @@ impl Mesh {
                 *p *= scale;
             }
         }
-        let cleaned = clean::clean(&raw.positions, &raw.triangles, options.relative_weld_tolerance);
+        let labels = std::mem::take(&mut raw.labels);
+        let cleaned = clean::clean(&raw.positions, &raw.triangles, labels, options.relative_weld_tolerance);
         let mut report = cleaned.report;
         report.polygons_triangulated = raw.polygons_triangulated;
 
@@ -192,10 +194,16 @@ impl Mesh {
             ));
         }
         warnings.extend(topology_warnings(&report));
+        let face_labels = if cleaned.labels.is_empty() {
+            vec![0; cleaned.triangles.len()]
+        } else {
+            cleaned.labels
+        };
         Ok(Mesh {
             source: path.to_path_buf(),
             vertices: cleaned.vertices,
             triangles: cleaned.triangles,
+            face_labels,
             report,
             warnings,
             trimesh: OnceLock::new(),
@@ -208,6 +216,14 @@ impl Mesh {
 
     pub fn triangles(&self) -> &[[u32; 3]] {
         &self.triangles
+    }
+
+    /// One label per triangle (parallel to [`Mesh::triangles`]): for OBJ files the group or
+    /// object and material the face came from, numbered 0, 1, ... in order of first appearance
+    /// in the file (rule: `io::read_obj`); 0 for every face of STL, PLY and array meshes.
+    /// Numbers are the file's, so a label whose faces were all dropped by cleaning leaves a gap.
+    pub fn face_labels(&self) -> &[u32] {
+        &self.face_labels
     }
 
     /// Axis-aligned bounds (min, max).
