@@ -92,6 +92,14 @@ class Mesh:
         return self._core.faces
 
     @property
+    def face_labels(self) -> npt.NDArray[np.uint32]:
+        """One label per face, ``(m,)`` uint32, parallel to :attr:`faces`: for OBJ files the
+        group or object (``g``/``o``) and material (``usemtl``) the face came from, numbered 0, 1,
+        ... in order of first appearance in the file; 0 for every face of STL, PLY and array
+        meshes. The stereo detector counts edges between faces of different labels as contours."""
+        return self._core.face_labels
+
+    @property
     def source(self) -> str:
         """The file (or name) the mesh came from."""
         return self._core.source

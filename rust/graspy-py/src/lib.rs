@@ -172,6 +172,13 @@ impl PyMesh {
         Array2::from_shape_vec((flat.len() / 3, 3), flat).expect("shape").into_pyarray(py)
     }
 
+    /// One label per face, (m,) uint32: the OBJ group or object and material the face came
+    /// from, numbered from 0 in order of first appearance; all 0 for STL, PLY and arrays.
+    #[getter]
+    fn face_labels<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<u32>> {
+        numpy::PyArray1::from_slice(py, self.inner.face_labels())
+    }
+
     /// Where the mesh came from.
     #[getter]
     fn source(&self) -> String {
@@ -1661,6 +1668,8 @@ fn cameras_of(json: &str) -> PyResult<Vec<StereoCamera>> {
     cameras_from_json(json).map_err(InputError::new_err)
 }
 
+/// The contour mesh of `mesh` with the given face labels, or the mesh's own (from its OBJ
+/// groups and materials) when none are given, so edges between labels are contours.
 fn contour_mesh(mesh: &PyMesh, labels: Option<Vec<u32>>) -> PyResult<ContourMesh> {
     let m = &mesh.inner;
     let vertices: Vec<[f64; 3]> = m.vertices().iter().map(|v| [v.x, v.y, v.z]).collect();
@@ -1670,7 +1679,8 @@ fn contour_mesh(mesh: &PyMesh, labels: Option<Vec<u32>>) -> PyResult<ContourMesh
             return Err(InputError::new_err(format!("{} face labels for {} triangles", l.len(), triangles.len())));
         }
     }
-    Ok(ContourMesh::new(vertices, triangles, labels))
+    let labels = labels.unwrap_or_else(|| m.face_labels().to_vec());
+    Ok(ContourMesh::new(vertices, triangles, Some(labels)))
 }
 
 fn pose_of(pose: &PyReadonlyArray2<'_, f64>, what: &str) -> PyResult<graspy_core::stereo::camera::Pose> {
