@@ -234,6 +234,9 @@ struct Occluders {
     /// CSR: the faces of cell k are faces[start[k]..start[k + 1]].
     start: Vec<u32>,
     faces: Vec<u32>,
+    /// Per face: its projection's bounding box (u0, u1, v0, v1) and nearest depth, so that most
+    /// faces of a cell are dismissed before the exact test.
+    bounds: Vec<[f64; 5]>,
 }
 
 /// Image positions (u, v) and camera depth z of every vertex.
@@ -263,6 +266,14 @@ impl Occluders {
             let (v0, v1) = (p[0][1].min(p[1][1]).min(p[2][1]), p[0][1].max(p[1][1]).max(p[2][1]));
             Some([c(u0, lo[0], cols), c(u1, lo[0], cols), c(v0, lo[1], rows), c(v1, lo[1], rows)])
         };
+        let bounds: Vec<[f64; 5]> = mesh
+            .triangles
+            .iter()
+            .map(|t| {
+                let p = t.map(|i| projected[i as usize]);
+                [p[0][0].min(p[1][0]).min(p[2][0]), p[0][0].max(p[1][0]).max(p[2][0]), p[0][1].min(p[1][1]).min(p[2][1]), p[0][1].max(p[1][1]).max(p[2][1]), p[0][2].min(p[1][2]).min(p[2][2])]
+            })
+            .collect();
         let mut count = vec![0u32; cols * rows + 1];
         let ranges: Vec<Option<[usize; 4]>> = mesh.triangles.iter().zip(front).map(|(t, &f)| if f { range(t) } else { None }).collect();
         for r in ranges.iter().flatten() {
@@ -288,7 +299,7 @@ impl Occluders {
                 }
             }
         }
-        Occluders { origin: lo, cell, cols, rows, start: count, faces }
+        Occluders { origin: lo, cell, cols, rows, start: count, faces, bounds }
     }
 
     /// Whether image point (u, v) at camera depth `z` lies behind a front face (by more than
@@ -302,6 +313,10 @@ impl Occluders {
         }
         let k = cv as usize * self.cols + cu as usize;
         self.faces[self.start[k] as usize..self.start[k + 1] as usize].iter().any(|&f| {
+            let b = &self.bounds[f as usize];
+            if uv[0] <= b[0] || uv[0] >= b[1] || uv[1] <= b[2] || uv[1] >= b[3] || b[4] >= z - eps {
+                return false;
+            }
             let t = mesh.triangles[f as usize];
             let [a, b, c] = t.map(|i| projected[i as usize]);
             let side = |p: [f64; 3], q: [f64; 3]| (q[0] - p[0]) * (uv[1] - p[1]) - (q[1] - p[1]) * (uv[0] - p[0]);

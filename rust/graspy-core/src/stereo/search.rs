@@ -267,6 +267,11 @@ pub fn global_search(scene: &Scene, search: &Scene, mesh: &ContourMesh, orientat
         z *= 1.0 + p.global_step * z / (mesh.radius.max(1e-6) * f);
     }
     let (bw, bh) = (64usize, 48usize);
+    // The search scores whole-pixel contours without the occlusion test (it costs more than
+    // the rest of a rasterisation); the refinement and every reported response apply it.
+    let mut unoccluded = mesh.clone();
+    unoccluded.hide_occluded = false;
+    let search_mesh = &unoccluded;
     let mut jobs = Vec::new();
     for by in (0..r.height).step_by(bh) {
         for bx in (0..r.width).step_by(bw) {
@@ -289,7 +294,7 @@ pub fn global_search(scene: &Scene, search: &Scene, mesh: &ContourMesh, orientat
             let t = centre_world.coords - rotation * mesh.centre.coords;
             let pose = Isometry3::from_parts(Translation3::from(t), rotation);
             // The search tries whole pixels only; the refinement interpolates.
-            let b = search.block_sampled(mesh, &pose, -32, -24, bw, bh, p, Sampling::Nearest);
+            let b = search.block_sampled(search_mesh, &pose, -32, -24, bw, bh, p, Sampling::Nearest);
             let (k, best) = b.iter().enumerate().fold((0, f64::NEG_INFINITY), |acc, (k, &v)| if v > acc.1 { (k, v) } else { acc });
             let (dx, dy) = ((k % bw) as f64 - 32.0, (k / bw) as f64 - 24.0);
             Hypothesis { pose: search.shifted(mesh, &pose, dx, dy), response: best }
