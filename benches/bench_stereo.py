@@ -157,7 +157,8 @@ def main() -> None:
         (f"rasterise the cup, one camera ({points} points, {clipped} clipped)", t_raster, n_raster, SEED_FIGURES["raster"]),
         ("16x16 block of responses", t_block, n_block, None),
         ("  per contour point per shift", t_block / (points * 256), n_block / (len(pts) * 256), None),
-        ("  per contour in 8x8 blocks (64 shifts)", t_block / 4, n_block / 4, SEED_FIGURES["contour_8x8"]),
+        ("  per shifted contour (seed 003: 1 us in 8x8 blocks)", t_block / 256, n_block / 256, SEED_FIGURES["contour_8x8"]),
+        ("  per whole 8x8 block (64 shifted contours)", t_block / 4, n_block / 4, None),
         (f"global search of the pair (best within {error * 1000:.1f} mm)", t_search, n_search_scaled, SEED_FIGURES["search"]),
     ]
     print(f"cns agreement with numpy: max difference {agree_cns:.1e}; contour points graspy {len(core_points)} "
