@@ -150,6 +150,16 @@ class Trial:
     error_deg: float = float("inf")
     ok: bool = False
 
+    def judged(self, found: list[dict[str, Any]], *, modulo_symmetry: bool, limits: tuple[float, float]) -> Trial:
+        """This trial with the best of `found` and its errors against the truth, ok within `limits`
+        (mm, degrees)."""
+        self.found = np.asarray(found[0]["T_world_object"], dtype=float)
+        self.responses = [float(d["response"]) for d in found]
+        self.response = self.responses[0]
+        self.error_mm, self.error_deg = errors(self.name, self.truth, self.found, modulo_symmetry=modulo_symmetry)
+        self.ok = self.error_mm < limits[0] and self.error_deg < limits[1]
+        return self
+
     def describe(self) -> str:
         t = self.truth
         yaw = math.degrees(math.atan2(t[1, 0], t[0, 0]))
@@ -184,13 +194,7 @@ def refinement_trial(name: str, kind: str, trial: int) -> Trial:
     images = scene_images(name, truth, render_seed)
     found = stereo.detect(mesh, calibration, images,
                           stereo.DetectOptions(init_pose=start, symmetric=OBJECTS_UNDER_TEST[name]))
-    record = Trial(name, kind, trial, render_seed, truth, start)
-    record.found = np.asarray(found[0]["T_world_object"], dtype=float)
-    record.responses = [float(d["response"]) for d in found]
-    record.response = record.responses[0]
-    record.error_mm, record.error_deg = errors(name, truth, record.found, modulo_symmetry=False)
-    record.ok = record.error_mm < 5.0 and record.error_deg < 5.0
-    return record
+    return Trial(name, kind, trial, render_seed, truth, start).judged(found, modulo_symmetry=False, limits=(5.0, 5.0))
 
 
 def search_trial(name: str, trial: int, depth: str = "workspace") -> Trial:
@@ -201,13 +205,8 @@ def search_trial(name: str, trial: int, depth: str = "workspace") -> Trial:
     images = scene_images(name, truth, render_seed)
     found = stereo.detect(mesh, calibration, images,
                           stereo.DetectOptions(symmetric=OBJECTS_UNDER_TEST[name], depth=SEARCH_DEPTHS[depth]))
-    record = Trial(name, f"search ({depth} depths)", trial, render_seed, truth)
-    record.found = np.asarray(found[0]["T_world_object"], dtype=float)
-    record.responses = [float(d["response"]) for d in found]
-    record.response = record.responses[0]
-    record.error_mm, record.error_deg = errors(name, truth, record.found, modulo_symmetry=True)
-    record.ok = record.error_mm < 10.0 and record.error_deg < 10.0
-    return record
+    return Trial(name, f"search ({depth} depths)", trial, render_seed, truth).judged(found, modulo_symmetry=True,
+                                                                                   limits=(10.0, 10.0))
 
 
 def cli_default_threshold() -> float:

@@ -93,7 +93,12 @@ impl Camera {
 
     /// The unit ray (camera coordinates) through pixel (u, v).
     pub fn ray(&self, u: f64, v: f64) -> Vector3<f64> {
-        Vector3::new((u - self.cx) / self.fx, (v - self.cy) / self.fy, 1.0).normalize()
+        self.direction(u, v).normalize()
+    }
+
+    /// The ray through pixel (u, v) scaled to depth 1: the point at depth z is z times it.
+    pub fn direction(&self, u: f64, v: f64) -> Vector3<f64> {
+        Vector3::new((u - self.cx) / self.fx, (v - self.cy) / self.fy, 1.0)
     }
 
     pub fn focal(&self) -> f64 {
@@ -357,25 +362,17 @@ pub fn rasterize(mesh: &ContourMesh, world_object: &Isometry3<f64>, camera: &Cam
     let viewpoint = camera_object.inverse() * Point3::origin();
     let r = camera_object.rotation.to_rotation_matrix();
     let (m, t) = (*r.matrix(), camera_object.translation.vector);
-    let to_camera = |p: &Point3<f64>| -> [f64; 3] {
-        [
-            m[(0, 0)] * p.x + m[(0, 1)] * p.y + m[(0, 2)] * p.z + t[0],
-            m[(1, 0)] * p.x + m[(1, 1)] * p.y + m[(1, 2)] * p.z + t[1],
-            m[(2, 0)] * p.x + m[(2, 1)] * p.y + m[(2, 2)] * p.z + t[2],
-        ]
-    };
-    let pixel = |q: [f64; 3]| -> [f64; 3] {
-        if q[2] <= 1e-9 {
-            return [0.0, 0.0, -1.0];
-        }
-        [camera.fx * q[0] / q[2] + camera.cx, camera.fy * q[1] / q[2] + camera.cy, q[2]]
+    // Image position and camera depth of an object point (depth -1 behind the camera).
+    let pixel = |p: &Point3<f64>| -> [f64; 3] {
+        let q = Point3::from(m * p.coords + t);
+        camera.project_camera(&q).map_or([0.0, 0.0, -1.0], |uv| [uv[0], uv[1], q.z])
     };
     let (u_max, v_max) = ((camera.width - 1) as f64, (camera.height - 1) as f64);
     let front = mesh.front_faces(&viewpoint);
     let edges = mesh.contour_edges_of(&front);
     let hide = mesh.hide_occluded && !mesh.convex;
     // Occlusion needs every vertex projected; otherwise only the contour edges' ends.
-    let projected: Projected = if hide { mesh.vertices.iter().map(|p| pixel(to_camera(p))).collect() } else { Vec::new() };
+    let projected: Projected = if hide { mesh.vertices.iter().map(pixel).collect() } else { Vec::new() };
     let occluders = hide.then(|| Occluders::new(mesh, &front, &projected));
     let camera_planes: Vec<([f64; 3], f64)> = if hide {
         mesh.planes
@@ -394,7 +391,7 @@ pub fn rasterize(mesh: &ContourMesh, world_object: &Isometry3<f64>, camera: &Cam
         let (pa, pb) = if hide {
             (projected[a as usize], projected[b as usize])
         } else {
-            (pixel(to_camera(&mesh.vertices[a as usize])), pixel(to_camera(&mesh.vertices[b as usize])))
+            (pixel(&mesh.vertices[a as usize]), pixel(&mesh.vertices[b as usize]))
         };
         if pa[2] <= 0.0 || pb[2] <= 0.0 {
             continue;
@@ -418,7 +415,8 @@ pub fn rasterize(mesh: &ContourMesh, world_object: &Isometry3<f64>, camera: &Cam
             if let Some(o) = &occluders {
                 // Perspective-correct depth along the edge: 1/z is linear in the image.
                 let z = 1.0 / ((1.0 - s) / pa[2] + s / pb[2]);
-                let ray = [(uf - camera.cx) / camera.fx, (vf - camera.cy) / camera.fy, 1.0];
+                let ray = camera.direction(uf, vf);
+                let ray = [ray.x, ray.y, ray.z];
                 if o.hides(mesh, &projected, &camera_planes, ray, [uf, vf], z, eps) {
                     continue;
                 }
