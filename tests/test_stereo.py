@@ -43,6 +43,16 @@ def test_cns_matches_the_reference_and_is_bounded() -> None:
     assert (got[0] == 0).all() and (got[:, -1] == 0).all()
 
 
+def test_the_fixed_point_cns_is_within_one_step_of_the_reference() -> None:
+    # The detector's byte image (docs/stereo.md): (byte - 128) / 128, within 1/128 of the formula.
+    rng = np.random.default_rng(8)
+    grey = (rng.integers(0, 256, (20, 29)) // 3 + 40 * (np.arange(29)[None, :] > 14)).astype(np.float32)
+    for sigma in (0.0, 10.0):
+        got = stereo.cns_image(grey, sigma, fixed=True)
+        assert np.abs(got - cns_reference(grey, sigma)).max() <= 1 / 128 + 1e-6
+        assert np.all(np.abs(got * 128 - np.round(got * 128)) < 1e-4), "every value is a whole step"
+
+
 def test_cns_of_a_linear_ramp_has_length_one() -> None:
     v, u = np.mgrid[0:20, 0:30]
     ramp = (2.0 * u + 1.5 * v).astype(np.float32)
@@ -130,6 +140,15 @@ def test_an_empty_scene_stays_below_the_threshold(tmp_path: Path) -> None:
                 str(out / "right.png"), "--symmetric", "z", "--depth", "0.3,0.65", "--json")
     assert r.code == 1, (r.stdout, r.stderr)
     assert json.loads(r.stdout)["detections"][0]["response"] < stereo.DEFAULT_THRESHOLD
+
+
+@pytest.mark.parametrize("crease", ["-1", "nan"])
+def test_a_bad_crease_angle_is_an_input_error(tmp_path: Path, crease: str) -> None:
+    out = tmp_path / "scene"
+    assert run_cli("render", str(CUP), "--seed", "1", "-o", str(out)).code == 0
+    r = run_cli("detect", str(CUP), "--calib", str(out / "calib.json"), "--left", str(out / "left.png"), "--right",
+                str(out / "right.png"), "--crease", crease)
+    assert r.code == 2 and "crease angle" in r.stderr and "Traceback" not in r.stderr, r.stderr
 
 
 def test_from_opencv_places_the_second_camera() -> None:

@@ -116,3 +116,21 @@ fn contours_hidden_behind_nearer_faces_are_dropped() {
     beside_shown.hide_occluded = false;
     assert_eq!(count(&beside), count(&beside_shown), "nothing hides a box beside the other");
 }
+
+#[test]
+fn sharp_edges_between_visible_faces_are_contours() {
+    use nalgebra::Point3;
+    // A cube seen from a general direction shows three faces: a hexagonal silhouette of six
+    // edges and three edges where the visible faces meet at 90 degrees; the triangulation's
+    // diagonals are flat and never count.
+    let mut cube = two_boxes([0.0, 0.0, 0.0], [10.0, 0.0, 0.0], 0.05);
+    let viewpoint = Point3::new(0.3, -0.4, 0.5);
+    let far_box_seen = |m: &ContourMesh| m.contour_edges(&viewpoint).iter().filter(|(a, _)| *a < 8).count();
+    assert_eq!(far_box_seen(&cube), 9);
+    cube.set_crease(180.0);
+    assert_eq!(far_box_seen(&cube), 6);
+    cube.set_crease(89.0);
+    assert_eq!(far_box_seen(&cube), 9);
+    cube.set_crease(91.0);
+    assert_eq!(far_box_seen(&cube), 6);
+}

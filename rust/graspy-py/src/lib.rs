@@ -1668,6 +1668,17 @@ fn cameras_of(json: &str) -> PyResult<Vec<StereoCamera>> {
     cameras_from_json(json).map_err(InputError::new_err)
 }
 
+/// [`contour_mesh`] with the occlusion test on or off and the crease angle (degrees) checked.
+fn contour_mesh_with(mesh: &PyMesh, labels: Option<Vec<u32>>, occlusion: bool, crease_deg: f64) -> PyResult<ContourMesh> {
+    if !(crease_deg.is_finite() && crease_deg >= 0.0) {
+        return Err(InputError::new_err(format!("the crease angle must be >= 0 degrees, got {crease_deg}")));
+    }
+    let mut m = contour_mesh(mesh, labels)?;
+    m.hide_occluded = occlusion;
+    m.set_crease(crease_deg);
+    Ok(m)
+}
+
 /// The contour mesh of `mesh` with the given face labels, or the mesh's own (from its OBJ
 /// groups and materials) when none are given, so edges between labels are contours.
 fn contour_mesh(mesh: &PyMesh, labels: Option<Vec<u32>>) -> PyResult<ContourMesh> {
@@ -1757,9 +1768,7 @@ fn stereo_cns<'py>(py: Python<'py>, grey: PyReadonlyArray2<'py, f32>, sigma: f32
 fn stereo_contours<'py>(py: Python<'py>, mesh: &PyMesh, cameras_json: &str, pose: PyReadonlyArray2<'py, f64>, spacing: f64, labels: Option<Vec<u32>>, occlusion: bool, crease_deg: f64)
     -> PyResult<Vec<(Bound<'py, PyArray2<i32>>, Bound<'py, PyArray2<f32>>, usize)>> {
     let cams = cameras_of(cameras_json)?;
-    let mut m = contour_mesh(mesh, labels)?;
-    m.hide_occluded = occlusion;
-    m.set_crease(crease_deg);
+    let m = contour_mesh_with(mesh, labels, occlusion, crease_deg)?;
     let p = pose_of(&pose, "the pose")?;
     Ok(cams
         .iter()
@@ -1823,9 +1832,7 @@ fn stereo_detect<'py>(
 ) -> PyResult<Detections<'py>> {
     let cams = cameras_of(cameras_json)?;
     let grey = grey_images(&images, &cams)?;
-    let mut m = contour_mesh(mesh, labels)?;
-    m.hide_occluded = occlusion;
-    m.set_crease(crease_deg);
+    let m = contour_mesh_with(mesh, labels, occlusion, crease_deg)?;
     let params = params_of([sigma as f64, spacing, clipped_weight], steps, iterations, symmetry)?;
     let init = init_pose.map(|p| pose_of(&p, "--init-pose")).transpose()?;
     let o = orientations.as_array();
