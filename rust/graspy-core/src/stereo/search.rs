@@ -282,7 +282,7 @@ pub fn global_search(scene: &Scene, search: &Scene, mesh: &ContourMesh, orientat
             }
         }
     }
-    let mut found: Vec<Hypothesis> = jobs
+    let found: Vec<Hypothesis> = jobs
         .par_iter()
         .map(|&(bx, by, z, o)| {
             let (u, v) = ((bx + bw / 2) as f64, (by + bh / 2) as f64);
@@ -300,27 +300,35 @@ pub fn global_search(scene: &Scene, search: &Scene, mesh: &ContourMesh, orientat
             Hypothesis { pose: search.shifted(mesh, &pose, dx, dy), response: best }
         })
         .collect();
-    found.sort_by(|a, b| b.response.total_cmp(&a.response));
-    // Keep the best per neighbourhood: hypotheses whose centres are within the object's radius
-    // of a better one are the same detection.
-    let mut kept: Vec<Hypothesis> = Vec::new();
-    for h in found {
-        let c = h.pose * mesh.centre;
-        if kept.iter().all(|k| (k.pose * mesh.centre - c).norm() > mesh.radius) {
-            kept.push(h);
-        }
-        if kept.len() >= top.max(1) * 3 {
-            break;
-        }
-    }
-    let mut refined: Vec<Hypothesis> = kept
+    // Refine the best per neighbourhood and orientation: differently turned hypotheses at one
+    // place are all refined, because the search's orientation grid is coarser than the
+    // refinement's reach and the right turn is often not the best scored one (20 degrees apart
+    // counts as different).
+    let starts = best_distinct(found, mesh, 0.35, top.max(1) * 3);
+    let refined: Vec<Hypothesis> = starts
         .iter()
         .map(|h| {
             let (pose, response) = refine(scene, mesh, &h.pose, p);
             Hypothesis { pose, response }
         })
         .collect();
-    refined.sort_by(|a, b| b.response.total_cmp(&a.response));
-    refined.truncate(top.max(1));
-    refined
+    // Report distinct detections: refinements that met at one place are one object.
+    best_distinct(refined, mesh, f64::INFINITY, top.max(1))
+}
+
+/// The best `limit` hypotheses, best first, leaving out any whose centre is within the
+/// object's radius of a better one and whose rotation is within `same_angle` (radians) of it.
+fn best_distinct(mut hypotheses: Vec<Hypothesis>, mesh: &ContourMesh, same_angle: f64, limit: usize) -> Vec<Hypothesis> {
+    hypotheses.sort_by(|a, b| b.response.total_cmp(&a.response));
+    let mut kept: Vec<Hypothesis> = Vec::new();
+    for h in hypotheses {
+        let c = h.pose * mesh.centre;
+        if kept.iter().all(|k| (k.pose * mesh.centre - c).norm() > mesh.radius || k.pose.rotation.angle_to(&h.pose.rotation) > same_angle) {
+            kept.push(h);
+        }
+        if kept.len() >= limit {
+            break;
+        }
+    }
+    kept
 }
