@@ -19,6 +19,7 @@ fn main() {
     let r = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, y, z])));
     let camera = Camera { width: 640, height: 480, fx: 544.0, fy: 544.0, cx: 319.5, cy: 239.5, world_camera: Isometry3::from_parts(Translation3::new(-0.03, -0.45, 0.25), r) };
     let pose = Isometry3::translation(0.02, 0.03, 0.0);
+    edges_only(&m);
     for hide in std::env::args().nth(2).map(|a| vec![a == "1"]).unwrap_or(vec![true, false]) {
         m.hide_occluded = hide;
         let mut best = f64::INFINITY;
@@ -31,4 +32,17 @@ fn main() {
         }
         println!("occlusion {hide}: {n} points, best {:.2} us", best * 1e6);
     }
+}
+
+#[allow(dead_code)]
+fn edges_only(m: &ContourMesh) {
+    let e = nalgebra::Point3::new(0.1, -0.4, 0.3);
+    let mut best = f64::INFINITY;
+    let mut n = 0;
+    for _ in 0..5000 {
+        let t = Instant::now();
+        n = m.contour_edges(&e).len();
+        best = best.min(t.elapsed().as_secs_f64());
+    }
+    println!("contour_edges: {n} edges, best {:.2} us", best * 1e6);
 }

@@ -371,8 +371,9 @@ pub fn rasterize(mesh: &ContourMesh, world_object: &Isometry3<f64>, camera: &Cam
     let front = mesh.front_faces(&viewpoint);
     let edges = mesh.contour_edges_of(&front);
     let hide = mesh.hide_occluded && !mesh.convex;
-    // Occlusion needs every vertex projected; otherwise only the contour edges' ends.
-    let projected: Projected = if hide { mesh.vertices.iter().map(pixel).collect() } else { Vec::new() };
+    // Every vertex at once: a loop of independent divisions runs at the divider's throughput,
+    // while projecting each contour edge's ends in turn waits on its latency.
+    let projected: Projected = mesh.vertices.iter().map(pixel).collect();
     let occluders = hide.then(|| Occluders::new(mesh, &front, &projected));
     let camera_planes: Vec<([f64; 3], f64)> = if hide {
         mesh.planes
@@ -386,23 +387,22 @@ pub fn rasterize(mesh: &ContourMesh, world_object: &Isometry3<f64>, camera: &Cam
         Vec::new()
     };
     let eps = 1e-3 * mesh.radius;
+    let inv_spacing = 1.0 / spacing;
     let mut out = Contour { points: Vec::with_capacity(4 * edges.len()), positions: Vec::with_capacity(4 * edges.len()), normals: Vec::with_capacity(4 * edges.len()), clipped: 0 };
     for (a, b) in edges {
-        let (pa, pb) = if hide {
-            (projected[a as usize], projected[b as usize])
-        } else {
-            (pixel(&mesh.vertices[a as usize]), pixel(&mesh.vertices[b as usize]))
-        };
+        let (pa, pb) = (projected[a as usize], projected[b as usize]);
         if pa[2] <= 0.0 || pb[2] <= 0.0 {
             continue;
         }
         let d = [pb[0] - pa[0], pb[1] - pa[1]];
-        let l = d[0].hypot(d[1]);
+        // Not hypot: glibc's costs a third of a rasterisation, and these lengths cannot overflow.
+        let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
         if !(l > 1e-9) {
             continue;
         }
-        let normal = [(-d[1] / l) as f32, (d[0] / l) as f32];
-        let count = (l / spacing).floor().max(1.0) as usize;
+        let inv = 1.0 / l;
+        let normal = [(-d[1] * inv) as f32, (d[0] * inv) as f32];
+        let count = (l * inv_spacing).floor().max(1.0) as usize;
         let step = 1.0 / count as f64;
         for k in 0..count {
             let s = (k as f64 + 0.5) * step;

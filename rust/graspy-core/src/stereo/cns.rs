@@ -68,14 +68,16 @@ fn cns_rows<const EXACT: bool>(grey: &[f32], width: usize, v: usize, sigma: f32,
     let mut u = 1;
     while u + 1 < width {
         let n = (width - 1 - u).min(8);
-        // Three shifted windows of each row; the tail reads a zero-padded copy.
+        // Three shifted windows of each row; only the last step (a partial one) reads a
+        // zero-padded copy, so the main loop's loads are plain unaligned vector loads.
+        let whole = u + 9 <= width;
         let load = |r: &[f32], start: usize| -> f32x8 {
-            if start + 8 <= r.len() {
+            if whole {
                 f32x8::new(r[start..start + 8].try_into().unwrap())
             } else {
                 let mut a = [0.0f32; 8];
-                let m = r.len() - start;
-                a[..m].copy_from_slice(&r[start..]);
+                let m = (r.len() - start).min(8);
+                a[..m].copy_from_slice(&r[start..start + m]);
                 f32x8::new(a)
             }
         };
