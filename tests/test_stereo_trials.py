@@ -60,7 +60,7 @@ SEARCH_DEPTHS = {"workspace": (DEPTHS[0] - 0.05, DEPTHS[1] + 0.05)}
 REFINE_GOAL = math.ceil(0.9 * REFINE_TRIALS)
 SEARCH_GOAL = 10
 #: Measured successes where the goal is not met yet (with the defaults of this build).
-SHORT_OF_GOAL = {("box_c", "rotation"): 17, ("cup", "rotation"): 16, ("box_c", "search"): 8}
+SHORT_OF_GOAL = {("box_c", "search"): 8}
 BOX_SYMMETRIES = [np.diag(d) for d in ([1.0, 1, 1], [1.0, -1, -1], [-1.0, 1, -1], [-1.0, -1, 1])]
 
 

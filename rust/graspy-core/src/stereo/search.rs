@@ -180,18 +180,28 @@ fn increment(scene: &Scene, mesh: &ContourMesh, pose: &Isometry3<f64>, dof: Dof,
     }
 }
 
+/// The round-robin order: the rotations before the viewing translation. Started with a turn
+/// error, a viewing step first moves the object in depth to make up for the turn and settles in
+/// a wrong optimum (notes 6.3's box trials; here 17 of 20 box and 16 of 20 cup refinements
+/// from 5 degrees ended within 5 mm and 5 degrees with the viewing step first, 19 and 18 with
+/// it last).
 fn dofs(symmetry: Symmetry) -> Vec<Dof> {
     match symmetry {
         Symmetry::Full => vec![Dof::Viewing],
-        Symmetry::AboutZ => vec![Dof::Viewing, Dof::Rot(0), Dof::Rot(1)],
-        Symmetry::None => vec![Dof::Viewing, Dof::Rot(0), Dof::Rot(1), Dof::Rot(2)],
+        Symmetry::AboutZ => vec![Dof::Rot(0), Dof::Rot(1), Dof::Viewing],
+        Symmetry::None => vec![Dof::Rot(2), Dof::Rot(0), Dof::Rot(1), Dof::Viewing],
     }
 }
 
 /// Local refinement from `pose`; returns the refined pose and its re-measured response.
 pub fn refine(scene: &Scene, mesh: &ContourMesh, pose: &Isometry3<f64>, p: &Params) -> (Isometry3<f64>, f64) {
+    refine_from(scene, mesh, pose, p, 0)
+}
+
+/// [`refine`]'s rounds `first..p.iterations` (the steps of a later round are smaller).
+fn refine_from(scene: &Scene, mesh: &ContourMesh, pose: &Isometry3<f64>, p: &Params, first: usize) -> (Isometry3<f64>, f64) {
     let mut pose = *pose;
-    for iteration in 0..p.iterations {
+    for iteration in first..p.iterations {
         // graspy halves the step every iteration (3, 1.5, 0.75 px by default): with a fixed
         // 3 px a viewing step moves the object by about 4 cm at half a metre, far wider than the
         // response's peak in depth (1 px of disparity is about 1.5 cm), so the quadric could not
@@ -305,10 +315,21 @@ pub fn global_search(scene: &Scene, search: &Scene, mesh: &ContourMesh, orientat
     // refinement's reach and the right turn is often not the best scored one (20 degrees apart
     // counts as different).
     let starts = best_distinct(found, mesh, 0.35, top.max(1) * 3);
-    let refined: Vec<Hypothesis> = starts
-        .iter()
+    // Screen every start with the first SCREEN_ROUNDS rounds, then finish only the best `top`
+    // (the later rounds' steps are small: they polish, they do not change the ranking much).
+    const SCREEN_ROUNDS: usize = 2;
+    let screen = Params { iterations: p.iterations.min(SCREEN_ROUNDS), ..*p };
+    let screened: Vec<Hypothesis> = starts
+        .par_iter()
         .map(|h| {
-            let (pose, response) = refine(scene, mesh, &h.pose, p);
+            let (pose, response) = refine(scene, mesh, &h.pose, &screen);
+            Hypothesis { pose, response }
+        })
+        .collect();
+    let refined: Vec<Hypothesis> = best_distinct(screened, mesh, 0.35, top.max(1))
+        .par_iter()
+        .map(|h| {
+            let (pose, response) = refine_from(scene, mesh, &h.pose, p, screen.iterations);
             Hypothesis { pose, response }
         })
         .collect();
