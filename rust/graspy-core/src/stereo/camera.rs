@@ -236,20 +236,32 @@ struct Occluders {
     cell: f64,
     cols: usize,
     rows: usize,
-    /// CSR: the faces of cell k are faces[start[k]..start[k + 1]].
+    /// CSR: the occluders of cell k are faces[start[k]..start[k + 1]], indices into `faces`.
     start: Vec<u32>,
-    faces: Vec<u32>,
-    /// Per face: its projection's bounding box (u0, u1, v0, v1) and nearest depth, so that most
-    /// faces of a cell are dismissed before the exact test.
-    bounds: Vec<[f64; 5]>,
+    index: Vec<u32>,
+    faces: Vec<Occluder>,
+}
+
+/// A front face as the occlusion test reads it, in one place in memory.
+struct Occluder {
+    /// The projected corners (u, v).
+    corners: [[f64; 2]; 3],
+    /// The projection's bounding box (u0, u1, v0, v1) and the nearest corner's depth, which
+    /// dismiss most faces of a cell before the exact test.
+    bounds: [f64; 4],
+    near: f64,
+    /// The face's plane n . X = d in camera coordinates.
+    normal: [f64; 3],
+    offset: f64,
 }
 
 /// Image positions (u, v) and camera depth z of every vertex.
 type Projected = Vec<[f64; 3]>;
 
 impl Occluders {
-    /// Cells of 8 px, at most 64 x 64 of them over the projected mesh.
-    fn new(mesh: &ContourMesh, front: &[bool], projected: &Projected) -> Occluders {
+    /// Cells of 8 px, at most 64 x 64 of them over the projected mesh; `to_camera` is the
+    /// object-to-camera rotation and translation.
+    fn new(mesh: &ContourMesh, front: &[bool], projected: &Projected, to_camera: (&Matrix3<f64>, &Vector3<f64>)) -> Occluders {
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         for p in projected.iter().filter(|p| p[2] > 0.0) {
             for k in 0..2 {
@@ -261,27 +273,32 @@ impl Occluders {
         let cell = (extent / 64.0).max(8.0);
         let cols = (((hi[0] - lo[0]) / cell) as usize + 1).min(65);
         let rows = (((hi[1] - lo[1]) / cell) as usize + 1).min(65);
-        let range = |t: &[u32; 3]| -> Option<[usize; 4]> {
-            let p = t.map(|i| projected[i as usize]);
-            if p.iter().any(|q| q[2] <= 0.0) {
-                return None;
-            }
-            let c = |x: f64, o: f64, n: usize| (((x - o) / cell).floor().max(0.0) as usize).min(n - 1);
-            let (u0, u1) = (p[0][0].min(p[1][0]).min(p[2][0]), p[0][0].max(p[1][0]).max(p[2][0]));
-            let (v0, v1) = (p[0][1].min(p[1][1]).min(p[2][1]), p[0][1].max(p[1][1]).max(p[2][1]));
-            Some([c(u0, lo[0], cols), c(u1, lo[0], cols), c(v0, lo[1], rows), c(v1, lo[1], rows)])
-        };
-        let bounds: Vec<[f64; 5]> = mesh
+        let (m, t) = to_camera;
+        let faces: Vec<Occluder> = mesh
             .triangles
             .iter()
-            .map(|t| {
-                let p = t.map(|i| projected[i as usize]);
-                [p[0][0].min(p[1][0]).min(p[2][0]), p[0][0].max(p[1][0]).max(p[2][0]), p[0][1].min(p[1][1]).min(p[2][1]), p[0][1].max(p[1][1]).max(p[2][1]), p[0][2].min(p[1][2]).min(p[2][2])]
+            .zip(front)
+            .zip(&mesh.planes)
+            .filter(|((_, &f), _)| f)
+            .filter_map(|((tri, _), (n, d))| {
+                let p = tri.map(|i| projected[i as usize]);
+                if p.iter().any(|q| q[2] <= 0.0) {
+                    return None;
+                }
+                let nc = m * Vector3::new(n[0], n[1], n[2]);
+                Some(Occluder {
+                    corners: p.map(|q| [q[0], q[1]]),
+                    bounds: [p[0][0].min(p[1][0]).min(p[2][0]), p[0][0].max(p[1][0]).max(p[2][0]), p[0][1].min(p[1][1]).min(p[2][1]), p[0][1].max(p[1][1]).max(p[2][1])],
+                    near: p[0][2].min(p[1][2]).min(p[2][2]),
+                    normal: [nc.x, nc.y, nc.z],
+                    offset: d + nc.dot(t),
+                })
             })
             .collect();
+        let c = |x: f64, o: f64, n: usize| (((x - o) / cell).floor().max(0.0) as usize).min(n - 1);
+        let ranges: Vec<[usize; 4]> = faces.iter().map(|f| [c(f.bounds[0], lo[0], cols), c(f.bounds[1], lo[0], cols), c(f.bounds[2], lo[1], rows), c(f.bounds[3], lo[1], rows)]).collect();
         let mut count = vec![0u32; cols * rows + 1];
-        let ranges: Vec<Option<[usize; 4]>> = mesh.triangles.iter().zip(front).map(|(t, &f)| if f { range(t) } else { None }).collect();
-        for r in ranges.iter().flatten() {
+        for r in &ranges {
             for v in r[2]..=r[3] {
                 for u in r[0]..=r[1] {
                     count[v * cols + u + 1] += 1;
@@ -292,50 +309,49 @@ impl Occluders {
             count[k] += count[k - 1];
         }
         let mut fill = count.clone();
-        let mut faces = vec![0u32; *count.last().unwrap() as usize];
+        let mut index = vec![0u32; *count.last().unwrap() as usize];
         for (f, r) in ranges.iter().enumerate() {
-            if let Some(r) = r {
-                for v in r[2]..=r[3] {
-                    for u in r[0]..=r[1] {
-                        let k = v * cols + u;
-                        faces[fill[k] as usize] = f as u32;
-                        fill[k] += 1;
-                    }
+            for v in r[2]..=r[3] {
+                for u in r[0]..=r[1] {
+                    let k = v * cols + u;
+                    index[fill[k] as usize] = f as u32;
+                    fill[k] += 1;
                 }
             }
         }
-        Occluders { origin: lo, cell, cols, rows, start: count, faces, bounds }
+        Occluders { origin: lo, cell, cols, rows, start: count, index, faces }
     }
 
     /// Whether image point (u, v) at camera depth `z` lies behind a front face (by more than
     /// `eps`): strictly inside the face's projection, with the face's plane nearer along the
-    /// pixel's ray. A point on a face's own edge is on its boundary, never strictly inside.
-    fn hides(&self, mesh: &ContourMesh, projected: &Projected, camera_planes: &[([f64; 3], f64)], ray: [f64; 3], uv: [f64; 2], z: f64, eps: f64) -> bool {
+    /// pixel's ray `ray` (scaled to depth 1). A point on a face's own edge is on its boundary,
+    /// never strictly inside.
+    fn hides(&self, ray: [f64; 3], uv: [f64; 2], z: f64, eps: f64) -> bool {
         let cu = ((uv[0] - self.origin[0]) / self.cell).floor();
         let cv = ((uv[1] - self.origin[1]) / self.cell).floor();
         if cu < 0.0 || cv < 0.0 || cu >= self.cols as f64 || cv >= self.rows as f64 {
             return false;
         }
         let k = cv as usize * self.cols + cu as usize;
-        self.faces[self.start[k] as usize..self.start[k + 1] as usize].iter().any(|&f| {
-            let b = &self.bounds[f as usize];
-            if uv[0] <= b[0] || uv[0] >= b[1] || uv[1] <= b[2] || uv[1] >= b[3] || b[4] >= z - eps {
+        let limit = z - eps;
+        self.index[self.start[k] as usize..self.start[k + 1] as usize].iter().any(|&i| {
+            let f = &self.faces[i as usize];
+            let b = &f.bounds;
+            if f.near >= limit || uv[0] <= b[0] || uv[0] >= b[1] || uv[1] <= b[2] || uv[1] >= b[3] {
                 return false;
             }
-            let t = mesh.triangles[f as usize];
-            let [a, b, c] = t.map(|i| projected[i as usize]);
-            let side = |p: [f64; 3], q: [f64; 3]| (q[0] - p[0]) * (uv[1] - p[1]) - (q[1] - p[1]) * (uv[0] - p[0]);
+            let [a, b, c] = f.corners;
+            let side = |p: [f64; 2], q: [f64; 2]| (q[0] - p[0]) * (uv[1] - p[1]) - (q[1] - p[1]) * (uv[0] - p[0]);
             let (s0, s1, s2) = (side(a, b), side(b, c), side(c, a));
             let inside = (s0 > 0.0 && s1 > 0.0 && s2 > 0.0) || (s0 < 0.0 && s1 < 0.0 && s2 < 0.0);
             if !inside {
                 return false;
             }
-            // The face's plane n . X = d in camera coordinates, met by the ray z (x', y', 1).
-            let (n, d) = camera_planes[f as usize];
+            let n = f.normal;
             let denominator = n[0] * ray[0] + n[1] * ray[1] + n[2];
             denominator.abs() > 1e-12 && {
-                let z_face = d / denominator;
-                z_face > 0.0 && z_face < z - eps
+                let z_face = f.offset / denominator;
+                z_face > 0.0 && z_face < limit
             }
         })
     }
@@ -374,18 +390,7 @@ pub fn rasterize(mesh: &ContourMesh, world_object: &Isometry3<f64>, camera: &Cam
     // Every vertex at once: a loop of independent divisions runs at the divider's throughput,
     // while projecting each contour edge's ends in turn waits on its latency.
     let projected: Projected = mesh.vertices.iter().map(pixel).collect();
-    let occluders = hide.then(|| Occluders::new(mesh, &front, &projected));
-    let camera_planes: Vec<([f64; 3], f64)> = if hide {
-        mesh.planes
-            .iter()
-            .map(|(n, d)| {
-                let nc = m * Vector3::new(n[0], n[1], n[2]);
-                ([nc.x, nc.y, nc.z], d + nc.dot(&t))
-            })
-            .collect()
-    } else {
-        Vec::new()
-    };
+    let occluders = hide.then(|| Occluders::new(mesh, &front, &projected, (&m, &t)));
     let eps = 1e-3 * mesh.radius;
     let inv_spacing = 1.0 / spacing;
     let mut out = Contour { points: Vec::with_capacity(4 * edges.len()), positions: Vec::with_capacity(4 * edges.len()), normals: Vec::with_capacity(4 * edges.len()), clipped: 0 };
@@ -417,7 +422,7 @@ pub fn rasterize(mesh: &ContourMesh, world_object: &Isometry3<f64>, camera: &Cam
                 let z = 1.0 / ((1.0 - s) / pa[2] + s / pb[2]);
                 let ray = camera.direction(uf, vf);
                 let ray = [ray.x, ray.y, ray.z];
-                if o.hides(mesh, &projected, &camera_planes, ray, [uf, vf], z, eps) {
+                if o.hides(ray, [uf, vf], z, eps) {
                     continue;
                 }
             }
