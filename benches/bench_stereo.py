@@ -139,9 +139,9 @@ def main() -> None:
     n_raster = best_of(lambda: raster_numpy(v, f, edges, pose, cam, stereo.DEFAULT_SPACING), args.repeats)
     core_points, _, core_clipped = stereo.contours(mesh, calibration, pose)[0]
     n_block = best_of(lambda: block_numpy(pts, normals, n_clipped, c_np), max(3, args.repeats // 2))
-    t = time.perf_counter()
-    found = stereo.detect(mesh, calibration, images, stereo.DetectOptions(depth=(0.3, 0.8), symmetric="z", top=1))
-    t_search = time.perf_counter() - t
+    options = stereo.DetectOptions(depth=(0.3, 0.8), symmetric="z", top=1)
+    found = stereo.detect(mesh, calibration, images, options)
+    t_search = best_of(lambda: stereo.detect(mesh, calibration, images, options), 5)
     error = float(np.linalg.norm(np.asarray(found[0]["position"]) - pose[:3, 3]))
     # The search's block evaluations: 10 x 10 blocks x depth steps x 2 cameras, each 64 x 48 shifts.
     r_img = 544.0 * 0.064 / 0.5

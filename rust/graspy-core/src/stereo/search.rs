@@ -278,7 +278,8 @@ pub fn global_search(scene: &Scene, search: &Scene, mesh: &ContourMesh, orientat
     }
     let (bw, bh) = (64usize, 48usize);
     // The search scores whole-pixel contours without the occlusion test (it costs more than
-    // the rest of a rasterisation); the refinement and every reported response apply it.
+    // the rest of a rasterisation); the finishing refinement and every reported response
+    // apply it.
     let mut unoccluded = mesh.clone();
     unoccluded.hide_occluded = false;
     let search_mesh = &unoccluded;
@@ -317,12 +318,13 @@ pub fn global_search(scene: &Scene, search: &Scene, mesh: &ContourMesh, orientat
     let starts = best_distinct(found, mesh, 0.35, top.max(1) * 3);
     // Screen every start with the first SCREEN_ROUNDS rounds, then finish only the best `top`
     // (the later rounds' steps are small: they polish, they do not change the ranking much).
+    // Screening skips the occlusion test as the search does: it ranks, the finish measures.
     const SCREEN_ROUNDS: usize = 2;
     let screen = Params { iterations: p.iterations.min(SCREEN_ROUNDS), ..*p };
     let screened: Vec<Hypothesis> = starts
         .par_iter()
         .map(|h| {
-            let (pose, response) = refine(scene, mesh, &h.pose, &screen);
+            let (pose, response) = refine(scene, search_mesh, &h.pose, &screen);
             Hypothesis { pose, response }
         })
         .collect();
