@@ -15,7 +15,7 @@ fn best(mut f: impl FnMut()) -> f64 {
 }
 
 fn main() {
-    let (w, h) = (640usize, 480usize);
+    let (w, h): (usize, usize) = std::env::args().nth(1).map(|a| { let v: Vec<usize> = a.split("x").map(|x| x.parse().unwrap()).collect(); (v[0], v[1]) }).unwrap_or((640, 480));
     let mut s = 1u64;
     let grey: Vec<f32> = (0..w * h)
         .map(|k| {

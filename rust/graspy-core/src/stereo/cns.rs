@@ -55,60 +55,72 @@ impl CnsBytes {
     }
 }
 
-/// The formula for output row `v` (1 <= v < height - 1): `emit(u, x, y, n)` receives the cns of
-/// pixels u..u + n (n <= 8) as lanes of x and y. `EXACT` chooses 1 / sqrt over the rsqrt
-/// approximation.
+/// The horizontal [1 2 1] sums of I and I^2 and the difference I(u+1) - I(u-1) of one image
+/// row, for u = 1..width-1 at index u - 1, zero-padded to whole vectors.
+struct RowSums {
+    a: Vec<f32>,
+    q: Vec<f32>,
+    d: Vec<f32>,
+}
+
+impl RowSums {
+    fn new(width: usize) -> RowSums {
+        let n = (width.saturating_sub(2)).div_ceil(8) * 8;
+        RowSums { a: vec![0.0; n], q: vec![0.0; n], d: vec![0.0; n] }
+    }
+
+    fn fill(&mut self, row: &[f32]) {
+        let inner = row.len() - 2;
+        // Three shifted windows, zipped, so that the loop has no bounds checks and vectorises.
+        let (left, centre, right) = (&row[..inner], &row[1..inner + 1], &row[2..]);
+        let sums = self.a[..inner].iter_mut().zip(&mut self.q[..inner]).zip(&mut self.d[..inner]);
+        for (((a, q), d), ((&l, &m), &n)) in sums.zip(left.iter().zip(centre).zip(right)) {
+            *a = l + 2.0 * m + n;
+            *q = l * l + 2.0 * m * m + n * n;
+            *d = n - l;
+        }
+    }
+}
+
+/// The formula for output rows `rows` (within 1..height-1), separably: each input row's
+/// horizontal sums once (a ring of three), then the vertical combination eight pixels at a
+/// time. `emit(v, u, x, y, n)` receives the cns of pixels u..u + n (n <= 8) of row v as lanes of
+/// x and y. `EXACT` chooses 1 / sqrt over the rsqrt approximation.
 #[inline(always)]
-fn cns_rows<const EXACT: bool>(grey: &[f32], width: usize, v: usize, sigma: f32, scale: f32, mut emit: impl FnMut(usize, f32x8, f32x8, usize)) {
+fn cns_rows<const EXACT: bool>(grey: &[f32], width: usize, rows: std::ops::Range<usize>, sigma: f32, scale: f32, mut emit: impl FnMut(usize, usize, f32x8, f32x8, usize)) {
     let s2 = f32x8::splat(256.0 * sigma * sigma);
     let two = f32x8::splat(2.0);
     let sixteen = f32x8::splat(16.0);
     let k = f32x8::splat(std::f32::consts::SQRT_2 * scale);
-    let rows = [&grey[(v - 1) * width..v * width], &grey[v * width..(v + 1) * width], &grey[(v + 1) * width..(v + 2) * width]];
-    let mut u = 1;
-    while u + 1 < width {
-        let n = (width - 1 - u).min(8);
-        // Three shifted windows of each row; only the last step (a partial one) reads a
-        // zero-padded copy, so the main loop's loads are plain unaligned vector loads.
-        let whole = u + 9 <= width;
-        let load = |r: &[f32], start: usize| -> f32x8 {
-            if whole {
-                f32x8::new(r[start..start + 8].try_into().unwrap())
-            } else {
-                let mut a = [0.0f32; 8];
-                let m = (r.len() - start).min(8);
-                a[..m].copy_from_slice(&r[start..start + m]);
-                f32x8::new(a)
-            }
-        };
-        let mut a = [f32x8::ZERO; 3];
-        let mut q = [f32x8::ZERO; 3];
-        let mut d = [f32x8::ZERO; 3];
-        for (j, r) in rows.iter().enumerate() {
-            let (l, m, rr) = (load(r, u - 1), load(r, u), load(r, u + 1));
-            a[j] = m.mul_add(two, l + rr);
-            q[j] = (m * m).mul_add(two, l.mul_add(l, rr * rr));
-            d[j] = rr - l;
+    let row = |v: usize| &grey[v * width..(v + 1) * width];
+    let mut ring = [RowSums::new(width), RowSums::new(width), RowSums::new(width)];
+    ring[(rows.start - 1) % 3].fill(row(rows.start - 1));
+    ring[rows.start % 3].fill(row(rows.start));
+    let inner = width - 2;
+    for v in rows {
+        ring[(v + 1) % 3].fill(row(v + 1));
+        let (up, mid, down) = (&ring[(v - 1) % 3], &ring[v % 3], &ring[(v + 1) % 3]);
+        let load = |x: &[f32], i: usize| f32x8::new(x[i..i + 8].try_into().unwrap());
+        for i in (0..inner).step_by(8) {
+            let (a0, a1, a2) = (load(&up.a, i), load(&mid.a, i), load(&down.a, i));
+            let (q0, q1, q2) = (load(&up.q, i), load(&mid.q, i), load(&down.q, i));
+            let sx = load(&mid.d, i).mul_add(two, load(&up.d, i) + load(&down.d, i));
+            let sy = a2 - a0;
+            let mu = a1.mul_add(two, a0 + a2);
+            let m2 = q1.mul_add(two, q0 + q2);
+            // 256 times the local variance; rounding can make it slightly negative on flat patches.
+            let var = (-mu).mul_add(mu, m2 * sixteen).max(f32x8::ZERO) + s2;
+            let inv = if EXACT { f32x8::ONE / var.sqrt() } else { var.recip_sqrt() };
+            // sigma = 0 on a flat patch: var = 0 and the gradient is 0; the zero vector, not NaN.
+            let f = (k * inv).fast_max(f32x8::ZERO);
+            let f = var.simd_gt(f32x8::ZERO).select(f, f32x8::ZERO);
+            emit(v, i + 1, sx * f, sy * f, (inner - i).min(8));
         }
-        let sx = d[1].mul_add(two, d[0] + d[2]);
-        let sy = a[2] - a[0];
-        let mu = a[1].mul_add(two, a[0] + a[2]);
-        let m2 = q[1].mul_add(two, q[0] + q[2]);
-        // 256 times the local variance; rounding can make it slightly negative on flat patches.
-        let var = (-mu).mul_add(mu, m2 * sixteen).max(f32x8::ZERO) + s2;
-        let inv = if EXACT {
-            let root = var.sqrt();
-            f32x8::ONE / root
-        } else {
-            var.recip_sqrt()
-        };
-        // sigma = 0 on a flat patch: var = 0 and the gradient is 0; the zero vector, not NaN.
-        let f = (k * inv).fast_max(f32x8::ZERO);
-        let f = var.simd_gt(f32x8::ZERO).select(f, f32x8::ZERO);
-        emit(u, sx * f, sy * f, n);
-        u += 8;
     }
 }
+
+/// Rows per task of the parallel passes: the ring re-reads two rows per task.
+const ROWS_PER_TASK: usize = 16;
 
 /// The exact float cns image: `height x width x 2` interleaved (x, y) values, zero border.
 pub fn cns_float(grey: &[f32], width: usize, height: usize, sigma: f32) -> Vec<f32> {
@@ -116,11 +128,14 @@ pub fn cns_float(grey: &[f32], width: usize, height: usize, sigma: f32) -> Vec<f
     if width < 3 || height < 3 {
         return out;
     }
-    out.par_chunks_mut(2 * width).enumerate().for_each(|(v, row)| {
-        if v == 0 || v + 1 >= height {
+    out.par_chunks_mut(2 * width * ROWS_PER_TASK).enumerate().for_each(|(chunk, block)| {
+        let first = chunk * ROWS_PER_TASK;
+        let rows = first.max(1)..(first + ROWS_PER_TASK).min(height - 1);
+        if rows.is_empty() {
             return;
         }
-        cns_rows::<true>(grey, width, v, sigma, 1.0, |u, x, y, n| {
+        cns_rows::<true>(grey, width, rows, sigma, 1.0, |v, u, x, y, n| {
+            let row = &mut block[2 * width * (v - first)..2 * width * (v - first + 1)];
             let (x, y) = (x.to_array(), y.to_array());
             for i in 0..n {
                 row[2 * (u + i)] = x[i];
@@ -136,16 +151,17 @@ pub fn cns_bytes(grey: &[f32], width: usize, height: usize, sigma: f32) -> CnsBy
     let stride = width + 2 * PAD;
     let mut data = vec![128u8; 2 * stride * (height + 2 * PAD)];
     if width >= 3 && height >= 3 {
-        let rows = &mut data[2 * stride * PAD..2 * stride * (PAD + height)];
-        rows.par_chunks_mut(2 * stride * 8).enumerate().for_each(|(chunk, block)| {
-            for (i, row) in block.chunks_mut(2 * stride).enumerate() {
-                let v = chunk * 8 + i;
-                if v == 0 || v + 1 >= height {
-                    continue;
-                }
-                let row = &mut row[2 * PAD..2 * (PAD + width)];
-                cns_rows::<false>(grey, width, v, sigma, 128.0, |u, x, y, n| store_bytes(&mut row[2 * u..2 * (u + n)], x, y));
+        let image = &mut data[2 * stride * PAD..2 * stride * (PAD + height)];
+        image.par_chunks_mut(2 * stride * ROWS_PER_TASK).enumerate().for_each(|(chunk, block)| {
+            let first = chunk * ROWS_PER_TASK;
+            let rows = first.max(1)..(first + ROWS_PER_TASK).min(height - 1);
+            if rows.is_empty() {
+                return;
             }
+            cns_rows::<false>(grey, width, rows, sigma, 128.0, |v, u, x, y, n| {
+                let row = &mut block[2 * stride * (v - first) + 2 * PAD..2 * stride * (v - first) + 2 * (PAD + width)];
+                store_bytes(&mut row[2 * u..2 * (u + n)], x, y);
+            });
         });
     }
     CnsBytes { width, height, data }
