@@ -409,6 +409,19 @@ pub fn rasterize(mesh: &ContourMesh, world_object: &Isometry3<f64>, camera: &Cam
         let normal = [(-d[1] * inv) as f32, (d[0] * inv) as f32];
         let count = (l * inv_spacing).floor().max(1.0) as usize;
         let step = 1.0 / count as f64;
+        let inside = |p: [f64; 3]| p[0] >= 0.0 && p[1] >= 0.0 && p[0] <= u_max && p[1] <= v_max;
+        if occluders.is_none() && inside(pa) && inside(pb) {
+            // The common case: a segment inside the image has every sample inside (the image is
+            // convex, and rounding stays within it), and none is tested for occlusion.
+            for k in 0..count {
+                let s = (k as f64 + 0.5) * step;
+                let (uf, vf) = (pa[0] + s * d[0], pa[1] + s * d[1]);
+                out.points.push([uf.round() as i32, vf.round() as i32]);
+                out.positions.push([uf as f32, vf as f32]);
+                out.normals.push(normal);
+            }
+            continue;
+        }
         for k in 0..count {
             let s = (k as f64 + 0.5) * step;
             let (uf, vf) = (pa[0] + s * d[0], pa[1] + s * d[1]);
