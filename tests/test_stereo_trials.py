@@ -27,9 +27,6 @@ the scenes' with 5 cm to spare, as a user gives ``--depth``); the default 0.25-1
 close to the clutter plane at 1.2 m, whose discs and rectangles a small far contour matches in
 both images (docs/stereo.md).
 
-Where graspy does not yet reach the goal, ``SHORT_OF_GOAL`` holds the level it does reach, so
-that the test still guards against regressions; issue 6 stays open until that table is empty.
-
 Runtime: about 40 s for the whole file on 2 CPUs (rendering about 0.15 s a scene,
 refinement about 20 ms, a search 0.1-0.4 s).
 """
@@ -59,8 +56,6 @@ KINDS = {"translation": 1, "rotation": 2, "search": 3}
 SEARCH_DEPTHS = {"workspace": (DEPTHS[0] - 0.05, DEPTHS[1] + 0.05)}
 REFINE_GOAL = math.ceil(0.9 * REFINE_TRIALS)
 SEARCH_GOAL = 10
-#: Measured successes where the goal is not met yet (with the defaults of this build).
-SHORT_OF_GOAL = {("box_c", "search"): 8}
 BOX_SYMMETRIES = [np.diag(d) for d in ([1.0, 1, 1], [1.0, -1, -1], [-1.0, 1, -1], [-1.0, -1, 1])]
 
 
@@ -228,7 +223,7 @@ def summary(records: list[Trial]) -> str:
 def test_refinement_converges_from_small_perturbations(name: str, kind: str) -> None:
     records = [refinement_trial(name, kind, k) for k in range(REFINE_TRIALS)]
     successes = sum(r.ok for r in records)
-    assert successes >= SHORT_OF_GOAL.get((name, kind), REFINE_GOAL), summary(records)
+    assert successes >= REFINE_GOAL, summary(records)
 
 
 @pytest.mark.slow
@@ -237,7 +232,7 @@ def test_refinement_converges_from_small_perturbations(name: str, kind: str) -> 
 def test_global_search_finds_the_object_in_cluttered_scenes(name: str, depth: str) -> None:
     records = [search_trial(name, k, depth) for k in range(SEARCH_SCENES)]
     successes = sum(r.ok for r in records)
-    assert successes >= SHORT_OF_GOAL.get((name, "search"), SEARCH_GOAL), summary(records)
+    assert successes >= SEARCH_GOAL, summary(records)
 
 
 def empty_scene_responses(name: str, depth: str = "workspace") -> dict[int, float]:

@@ -316,11 +316,32 @@ pub fn global_search(scene: &Scene, search: &Scene, mesh: &ContourMesh, orientat
     // refinement's reach and the right turn is often not the best scored one (20 degrees apart
     // counts as different).
     let starts = best_distinct(found, mesh, 0.35, top.max(1) * 3);
-    // Screen every start with the first SCREEN_ROUNDS rounds, then finish only the best `top`
-    // (the later rounds' steps are small: they polish, they do not change the ranking much).
-    // Screening skips the occlusion test as the search does: it ranks, the finish measures.
-    const SCREEN_ROUNDS: usize = 2;
-    let screen = Params { iterations: p.iterations.min(SCREEN_ROUNDS), ..*p };
+    // Each start also half a depth step nearer and farther and, unless the object is
+    // symmetric about z, turned SCREEN_TURN either way about its z axis: the grid of depths
+    // (6 px of radius, about 7 cm at half a metre) and of yaws (30 degrees by default) is coarser
+    // than the refinement's reach (notes 6.3: about 1-2 cm and 10 degrees).
+    const SCREEN_TURN: f64 = 8.0 * std::f64::consts::PI / 180.0;
+    let ratio = scene.reference().focal() / search.reference().focal();
+    let mut turns = vec![0.0];
+    if p.symmetry == Symmetry::None {
+        turns.extend([-SCREEN_TURN, SCREEN_TURN]);
+    }
+    let starts: Vec<Hypothesis> = starts
+        .iter()
+        .flat_map(|h| {
+            let about_z = |a: f64| {
+                Isometry3::from_parts(Translation3::from(mesh.centre.coords), UnitQuaternion::from_axis_angle(&Vector3::z_axis(), a))
+                    * Isometry3::from_parts(Translation3::from(-mesh.centre.coords), UnitQuaternion::identity())
+            };
+            let turned: Vec<Isometry3<f64>> = turns.iter().map(|&a| h.pose * about_z(a)).collect();
+            let deeper = [-0.5, 0.5].map(|t| increment(scene, mesh, &h.pose, Dof::Viewing, t, p.global_step * ratio));
+            turned.into_iter().chain(deeper).map(|pose| Hypothesis { pose, response: h.response }).collect::<Vec<_>>()
+        })
+        .collect();
+    // Screen every start with one refinement round (whole-pixel samples, no occlusion test, as
+    // the search: it ranks), then finish only the best `top` with the remaining rounds.
+    const SCREEN_ROUNDS: usize = 1;
+    let screen = Params { iterations: p.iterations.min(SCREEN_ROUNDS), sampling: Sampling::Nearest, ..*p };
     let screened: Vec<Hypothesis> = starts
         .par_iter()
         .map(|h| {
