@@ -100,7 +100,12 @@ fn cns_rows<const EXACT: bool>(grey: &[f32], width: usize, rows: std::ops::Range
     for v in rows {
         ring[(v + 1) % 3].fill(row(v + 1));
         let (up, mid, down) = (&ring[(v - 1) % 3], &ring[v % 3], &ring[(v + 1) % 3]);
-        let load = |x: &[f32], i: usize| f32x8::new(x[i..i + 8].try_into().unwrap());
+        let load = |x: &[f32], i: usize| {
+            assert!(i + 8 <= x.len());
+            // SAFETY: the eight floats are inside x (checked above); f32x8 is eight f32s and the
+            // read does not assume its alignment.
+            unsafe { std::ptr::read_unaligned(x.as_ptr().add(i) as *const f32x8) }
+        };
         for i in (0..inner).step_by(8) {
             let (a0, a1, a2) = (load(&up.a, i), load(&mid.a, i), load(&down.a, i));
             let (q0, q1, q2) = (load(&up.q, i), load(&mid.q, i), load(&down.q, i));
