@@ -168,16 +168,18 @@ fn increment(scene: &Scene, mesh: &ContourMesh, pose: &Isometry3<f64>, dof: Dof,
             let fraction = step / image_radius;
             Isometry3::from_parts(Translation3::from(to_object * (t * fraction)), UnitQuaternion::identity()) * pose
         }
-        Dof::Rot(axis) => {
-            let angle = t * step / image_radius;
-            let mut a = Vector3::zeros();
-            a[axis] = 1.0;
-            // About the object's centre, in object coordinates (right-multiplied).
-            let about = Isometry3::from_parts(Translation3::from(mesh.centre.coords), UnitQuaternion::from_axis_angle(&Unit::new_normalize(a), angle))
-                * Isometry3::from_parts(Translation3::from(-mesh.centre.coords), UnitQuaternion::identity());
-            pose * about
-        }
+        Dof::Rot(axis) => turned(mesh, pose, axis, t * step / image_radius),
     }
+}
+
+/// `pose` turned by `angle` about the object's `axis` (0, 1, 2: x, y, z) through its centre.
+fn turned(mesh: &ContourMesh, pose: &Isometry3<f64>, axis: usize, angle: f64) -> Isometry3<f64> {
+    let mut a = Vector3::zeros();
+    a[axis] = 1.0;
+    // In object coordinates: right-multiplied.
+    let about = Isometry3::from_parts(Translation3::from(mesh.centre.coords), UnitQuaternion::from_axis_angle(&Unit::new_normalize(a), angle))
+        * Isometry3::from_parts(Translation3::from(-mesh.centre.coords), UnitQuaternion::identity());
+    pose * about
 }
 
 /// The round-robin order: the rotations before the viewing translation. Started with a turn
@@ -202,7 +204,7 @@ pub fn refine(scene: &Scene, mesh: &ContourMesh, pose: &Isometry3<f64>, p: &Para
 fn refine_from(scene: &Scene, mesh: &ContourMesh, pose: &Isometry3<f64>, p: &Params, first: usize) -> (Isometry3<f64>, f64) {
     let mut pose = *pose;
     for iteration in first..p.iterations {
-        // graspy halves the step every iteration (3, 1.5, 0.75 px by default): with a fixed
+        // graspy halves the step every iteration (3, 1.5, 0.75, ... px by default): with a fixed
         // 3 px a viewing step moves the object by about 4 cm at half a metre, far wider than the
         // response's peak in depth (1 px of disparity is about 1.5 cm), so the quadric could not
         // place the depth.
@@ -329,13 +331,9 @@ pub fn global_search(scene: &Scene, search: &Scene, mesh: &ContourMesh, orientat
     let starts: Vec<Hypothesis> = starts
         .iter()
         .flat_map(|h| {
-            let about_z = |a: f64| {
-                Isometry3::from_parts(Translation3::from(mesh.centre.coords), UnitQuaternion::from_axis_angle(&Vector3::z_axis(), a))
-                    * Isometry3::from_parts(Translation3::from(-mesh.centre.coords), UnitQuaternion::identity())
-            };
-            let turned: Vec<Isometry3<f64>> = turns.iter().map(|&a| h.pose * about_z(a)).collect();
+            let turns = turns.iter().map(|&a| turned(mesh, &h.pose, 2, a));
             let deeper = [-0.5, 0.5].map(|t| increment(scene, mesh, &h.pose, Dof::Viewing, t, p.global_step * ratio));
-            turned.into_iter().chain(deeper).map(|pose| Hypothesis { pose, response: h.response }).collect::<Vec<_>>()
+            turns.chain(deeper).map(|pose| Hypothesis { pose, response: h.response }).collect::<Vec<_>>()
         })
         .collect();
     // Screen every start with one refinement round (whole-pixel samples, no occlusion test, as
