@@ -275,6 +275,47 @@ mod tests {
     }
 
     #[test]
+    fn bilinear_sampling_interpolates_the_term_between_pixels() {
+        // Points at fractional positions: the response is the bilinear mix of (n . cns)^2 at
+        // the four pixels around each, computed here in f64 on the float image.
+        let (grey, w, h, mut contour) = fixture(90);
+        let mut s = 5u64;
+        contour.positions = contour
+            .points
+            .iter()
+            .map(|p| {
+                s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                let (fu, fv) = ((s >> 40) as f32 / (1u64 << 24) as f32, (s >> 16 & 0xff_ffff) as f32 / (1u64 << 24) as f32);
+                [(p[0] as f32 + fu).min(w as f32 - 1.0), (p[1] as f32 + fv).min(h as f32 - 1.0)]
+            })
+            .collect();
+        let bytes = cns_bytes(&grey, w, h, 10.0);
+        let float = cns_float(&grey, w, h, 10.0);
+        let got = block(&contour, &bytes, -8, -8, 16, 16, 1.0, Sampling::Bilinear);
+        let n_eff = 90.0 + 7.0;
+        for (k, got) in got.iter().enumerate() {
+            let (dx, dy) = ((k % 16) as i64 - 8, (k / 16) as i64 - 8);
+            let mut total = 0.0;
+            for (x, n) in contour.positions.iter().zip(&contour.normals) {
+                let (u0, v0) = (x[0].floor() as i64, x[1].floor() as i64);
+                let (fu, fv) = ((x[0] - x[0].floor()) as f64, (x[1] - x[1].floor()) as f64);
+                for (du, dv, wgt) in [(0, 0, (1.0 - fu) * (1.0 - fv)), (1, 0, fu * (1.0 - fv)), (0, 1, (1.0 - fu) * fv), (1, 1, fu * fv)] {
+                    let (u, v) = ((u0 + du).min(w as i64 - 1) + dx, (v0 + dv).min(h as i64 - 1) + dy);
+                    if u >= 0 && v >= 0 && u < w as i64 && v < h as i64 {
+                        let i = 2 * (v as usize * w + u as usize);
+                        let d = n[0] as f64 * float[i] as f64 + n[1] as f64 * float[i + 1] as f64;
+                        total += wgt * d * d;
+                    }
+                }
+            }
+            let want = total / n_eff;
+            // Fixed point: cns to 1/128 and normals scaled by sqrt(weight) to 1/64 of their
+            // length (relative), and each of a sample's four terms floored to 1/1024 (absolute).
+            assert!((got - want).abs() < 0.03 * want + 4.0 / 1024.0, "shift {k}: {got} vs {want}");
+        }
+    }
+
+    #[test]
     fn a_perfect_contour_scores_one_without_overflow() {
         // A vertical ramp with sigma = 0 has cns (0, 1) everywhere inside: 200 points with
         // normal (0, 1) score the maximum, which exercises the flush bound.
