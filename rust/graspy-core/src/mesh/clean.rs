@@ -31,6 +31,7 @@
 use rayon::prelude::*;
 use std::collections::HashMap;
 use std::hash::BuildHasherDefault;
+use std::sync::atomic::{AtomicU32, Ordering};
 
 use super::hashing::CellHasher;
 
@@ -204,79 +205,66 @@ fn weld(
         }
     }
     let used: Vec<u32> = (0..positions.len() as u32)
+        .into_par_iter()
         .filter(|&i| referenced[i as usize])
         .collect();
     let unreferenced = positions.len() - used.len();
     let lo = used
-        .iter()
-        .fold(Vector::splat(f64::INFINITY), |m, &i| m.min(positions[i as usize]));
+        .par_iter()
+        .fold(|| Vector::splat(f64::INFINITY), |m, &i| m.min(positions[i as usize]))
+        .reduce(|| Vector::splat(f64::INFINITY), Vector::min);
     let cell = |p: Vector| -> [i64; 3] {
         let q = (p - lo) / tolerance;
         [q.x.floor() as i64, q.y.floor() as i64, q.z.floor() as i64]
     };
     // With the default tolerance there are at most 1e6 cells per axis, so a cell packs exactly
-    // into 64 bits (21 bits per axis) and the sort moves 12-byte items instead of 28-byte ones.
+    // into 64 bits (21 bits per axis); a cell outside that range gets the key u64::MAX, which
+    // no packed cell has, and sends the weld to the general path.
     const AXIS_BITS: u32 = 21;
-    let packed: Option<Vec<(u64, u32)>> = used
+    let keys: Vec<u64> = used
         .par_iter()
         .map(|&i| {
             let c = cell(positions[i as usize]);
-            c.iter()
-                .all(|&k| (0..1i64 << AXIS_BITS).contains(&k))
-                .then(|| (((c[0] as u64) << (2 * AXIS_BITS)) | ((c[1] as u64) << AXIS_BITS) | c[2] as u64, i))
+            if c.iter().all(|&k| (0..1i64 << AXIS_BITS).contains(&k)) {
+                ((c[0] as u64) << (2 * AXIS_BITS)) | ((c[1] as u64) << AXIS_BITS) | c[2] as u64
+            } else {
+                u64::MAX
+            }
         })
         .collect();
     // Each cell is one welded vertex, represented by its lowest original index.
-    let mut representative = vec![u32::MAX; positions.len()];
-    match packed {
-        Some(keyed) => {
-            // Hash the cells instead of sorting them (STL files repeat every vertex about six
-            // times). The keys are split into shards by hash, each shard keeps index order, and
-            // shards are processed in parallel, so the first vertex seen in a cell is its lowest
-            // index whatever the thread count.
-            const SHARDS: usize = 64;
-            let shard_of = |key: u64| ((key ^ (key >> 29)).wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 58) as usize;
-            let mut counts = [0usize; SHARDS + 1];
-            for &(key, _) in &keyed {
-                counts[shard_of(key) + 1] += 1;
-            }
-            for k in 0..SHARDS {
-                counts[k + 1] += counts[k];
-            }
-            let mut fill = counts;
-            let mut sharded = vec![(0u64, 0u32); keyed.len()];
-            for &(key, i) in &keyed {
-                let shard = shard_of(key);
-                sharded[fill[shard]] = (key, i);
-                fill[shard] += 1;
-            }
-            let firsts: Vec<Vec<(u32, u32)>> = (0..SHARDS)
-                .into_par_iter()
-                .map(|shard| {
-                    let part = &sharded[counts[shard]..counts[shard + 1]];
-                    let mut first: HashMap<u64, u32, BuildHasherDefault<CellHasher>> =
-                        HashMap::with_capacity_and_hasher(part.len() / 4 + 16, Default::default());
-                    part.iter()
-                        .map(|&(key, i)| (i, *first.entry(key).or_insert(i)))
-                        .collect()
-                })
-                .collect();
-            for (i, rep) in firsts.into_iter().flatten() {
-                representative[i as usize] = rep;
-            }
-        }
-        None => {
-            let mut keyed: Vec<([i64; 3], u32)> = used.par_iter().map(|&i| (cell(positions[i as usize]), i)).collect();
-            keyed.par_sort_unstable();
-            let mut rep = u32::MAX;
-            for (n, (key, i)) in keyed.iter().enumerate() {
-                if n == 0 || keyed[n - 1].0 != *key {
-                    rep = *i;
+    let representative: Vec<u32> = if !keys.par_iter().any(|&k| k == u64::MAX) {
+        // Hash the cells instead of sorting them (STL files repeat every vertex about six
+        // times). The cells are split into shards by hash; each shard's task scans all keys in
+        // index order and keeps its own, so the first vertex it sees in a cell is the cell's
+        // lowest index whatever the thread count, and no keys are moved around to make shards.
+        let shards = 2 * rayon::current_num_threads();
+        let shard_of = |key: u64| (((key ^ (key >> 29)).wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 32) as usize) % shards;
+        let representative: Vec<AtomicU32> = (0..positions.len()).into_par_iter().map(|_| AtomicU32::new(u32::MAX)).collect();
+        (0..shards).into_par_iter().for_each(|shard| {
+            let mut first: HashMap<u64, u32, BuildHasherDefault<CellHasher>> =
+                HashMap::with_capacity_and_hasher(used.len() / (4 * shards) + 16, Default::default());
+            for (&key, &i) in keys.iter().zip(&used) {
+                if shard_of(key) == shard {
+                    // Each vertex belongs to one shard, so these stores never race.
+                    representative[i as usize].store(*first.entry(key).or_insert(i), Ordering::Relaxed);
                 }
-                representative[*i as usize] = rep;
             }
+        });
+        representative.into_par_iter().map(AtomicU32::into_inner).collect()
+    } else {
+        let mut keyed: Vec<([i64; 3], u32)> = used.par_iter().map(|&i| (cell(positions[i as usize]), i)).collect();
+        keyed.par_sort_unstable();
+        let mut representative = vec![u32::MAX; positions.len()];
+        let mut rep = u32::MAX;
+        for (n, (key, i)) in keyed.iter().enumerate() {
+            if n == 0 || keyed[n - 1].0 != *key {
+                rep = *i;
+            }
+            representative[*i as usize] = rep;
         }
-    }
+        representative
+    };
     let mut remap = vec![u32::MAX; positions.len()];
     let mut vertices = Vec::new();
     for &i in &used {

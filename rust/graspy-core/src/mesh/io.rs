@@ -59,7 +59,7 @@ impl MeshFormat {
 
 /// Triangles as a file gave them: positions and index triples, nothing merged or checked
 /// beyond index range.
-#[derive(Debug, Default, Clone)]
+#[derive(Debug, Default, Clone, PartialEq)]
 pub struct RawMesh {
     pub positions: Vec<Vector>,
     pub triangles: Vec<[u32; 3]>,
@@ -169,7 +169,28 @@ fn push_polygon(
 /// fail the load). tobj only tells materials apart when they are defined in a loaded `.mtl`, so
 /// the file is first scanned for its `usemtl` names ([`usemtl_names`]) and tobj is handed a
 /// material library defining exactly those, also when the file has no `mtllib` line.
+///
+/// Plain files (one model, no materials: most large meshes) are read by
+/// [`super::obj_plain`], in parallel, with the same result; tobj reads the rest and produces
+/// every error.
 fn read_obj(path: &Path) -> Result<RawMesh> {
+    let bytes = std::fs::read(path).map_err(|e| io_error(path, &e))?;
+    match super::obj_plain::read(&bytes) {
+        Some(raw) => Ok(raw),
+        None => read_obj_with_tobj(path, &bytes),
+    }
+}
+
+/// The plain-OBJ reader alone: `None` when the text is not plain and tobj must read it.
+#[doc(hidden)]
+pub fn read_obj_plain(bytes: &[u8]) -> Option<RawMesh> {
+    super::obj_plain::read(bytes)
+}
+
+/// Reads OBJ text with tobj alone: the reference for the plain reader, which the tests compare
+/// against this.
+#[doc(hidden)]
+pub fn read_obj_with_tobj(path: &Path, bytes: &[u8]) -> Result<RawMesh> {
     let options = tobj::LoadOptions {
         // We triangulate ourselves so that we can count polygons; points and lines are not surface.
         triangulate: false,
@@ -178,12 +199,11 @@ fn read_obj(path: &Path) -> Result<RawMesh> {
         ignore_lines: true,
         ..Default::default()
     };
-    let material_names = usemtl_names(path)?;
-    let file = std::fs::File::open(path).map_err(|e| io_error(path, &e))?;
+    let material_names = usemtl_names(bytes);
     // tobj consults the material library when it meets `usemtl`, so ours has to be loaded by
     // an `mtllib` line ahead of the file's own lines; its real `mtllib` lines load nothing.
     let preamble: &[u8] = if material_names.is_empty() { b"" } else { b"mtllib graspy-usemtl-names\n" };
-    let mut reader = BufReader::new(Cursor::new(preamble).chain(file));
+    let mut reader = BufReader::new(Cursor::new(preamble).chain(bytes));
     let served = Cell::new(false);
     let material_loader = |_: &Path| -> tobj::MTLLoadResult {
         if material_names.is_empty() || served.replace(true) {
@@ -273,51 +293,27 @@ fn read_obj(path: &Path) -> Result<RawMesh> {
 
 /// The distinct names of an OBJ file's `usemtl` lines, in order of first use, read the way tobj
 /// reads them (first word `usemtl`, the name is the rest of the line after the first space,
-/// trimmed). A streaming byte search for `usemtl`: on a file without materials it costs one
-/// read of the file through the page cache, small beside tobj's parse.
-fn usemtl_names(path: &Path) -> Result<Vec<String>> {
-    let mut file = std::fs::File::open(path).map_err(|e| io_error(path, &e))?;
-    let finder = memchr::memmem::Finder::new(b"usemtl");
+/// trimmed). A byte search for `usemtl`, small beside tobj's parse.
+fn usemtl_names(bytes: &[u8]) -> Vec<String> {
     let mut names: Vec<String> = Vec::new();
     let mut seen: HashSet<String> = HashSet::new();
-    let mut scan = |block: &[u8]| {
-        for hit in finder.find_iter(block) {
-            let start = memchr::memrchr(b'\n', &block[..hit]).map_or(0, |i| i + 1);
-            if !block[start..hit].iter().all(u8::is_ascii_whitespace) {
-                continue; // a comment, a name, ...: not the line's first word
-            }
-            let end = memchr::memchr(b'\n', &block[hit..]).map_or(block.len(), |i| hit + i);
-            let Ok(line) = std::str::from_utf8(&block[start..end]) else { continue };
-            if line.split_whitespace().next() != Some("usemtl") {
-                continue;
-            }
-            let name = line.split_once(' ').unwrap_or_default().1.trim();
-            if !name.is_empty() && !seen.contains(name) {
-                seen.insert(name.to_string());
-                names.push(name.to_string());
-            }
+    for hit in memchr::memmem::find_iter(bytes, b"usemtl") {
+        let start = memchr::memrchr(b'\n', &bytes[..hit]).map_or(0, |i| i + 1);
+        if !bytes[start..hit].iter().all(u8::is_ascii_whitespace) {
+            continue; // a comment, a name, ...: not the line's first word
         }
-    };
-    // Blocks end at a line break, so no line is split between two scans.
-    let mut buffer = vec![0u8; 1 << 20];
-    let mut filled = 0;
-    loop {
-        if filled == buffer.len() {
-            buffer.resize(2 * buffer.len(), 0); // a line longer than the buffer
+        let end = memchr::memchr(b'\n', &bytes[hit..]).map_or(bytes.len(), |i| hit + i);
+        let Ok(line) = std::str::from_utf8(&bytes[start..end]) else { continue };
+        if line.split_whitespace().next() != Some("usemtl") {
+            continue;
         }
-        let n = file.read(&mut buffer[filled..]).map_err(|e| io_error(path, &e))?;
-        filled += n;
-        if n == 0 {
-            scan(&buffer[..filled]);
-            break;
-        }
-        if let Some(last) = memchr::memrchr(b'\n', &buffer[..filled]) {
-            scan(&buffer[..=last]);
-            buffer.copy_within(last + 1..filled, 0);
-            filled -= last + 1;
+        let name = line.split_once(' ').unwrap_or_default().1.trim();
+        if !name.is_empty() && !seen.contains(name) {
+            seen.insert(name.to_string());
+            names.push(name.to_string());
         }
     }
-    Ok(names)
+    names
 }
 
 fn obj_error_text(e: &tobj::LoadError) -> String {

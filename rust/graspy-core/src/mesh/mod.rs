@@ -3,6 +3,7 @@
 pub mod clean;
 mod hashing;
 pub mod io;
+mod obj_plain;
 pub mod query;
 pub mod sample;
 
