@@ -416,22 +416,28 @@ fn resolve_duplicates(
     // Two faces sharing an edge are duplicates exactly when their third vertices agree; the
     // vertex sums compare that without sorting.
     let sum = |f: u32| faces[f as usize].iter().map(|&v| v as u64).sum::<u64>();
-    let mut groups: HashMap<[u32; 3], Vec<u32>> = HashMap::new();
-    edges.for_each_run(|run| {
-        for i in 0..run.len() {
-            for j in i + 1..run.len() {
-                let (f, g) = (run[i].face, run[j].face);
-                if sum(f) == sum(g) && sorted(f) == sorted(g) {
-                    let group = groups.entry(sorted(f)).or_default();
-                    for h in [f, g] {
-                        if !group.contains(&h) {
-                            group.push(h);
-                        }
+    // Found in parallel (they are rare), grouped in the sequential scan's order.
+    let duplicate_pairs: Vec<(u32, u32)> = edges
+        .map_runs(Vec::new, |found, run| {
+            for i in 0..run.len() {
+                for j in i + 1..run.len() {
+                    let (f, g) = (run[i].face(), run[j].face());
+                    if sum(f) == sum(g) && sorted(f) == sorted(g) {
+                        found.push((f, g));
                     }
                 }
             }
+        })
+        .concat();
+    let mut groups: HashMap<[u32; 3], Vec<u32>> = HashMap::new();
+    for (f, g) in duplicate_pairs {
+        let group = groups.entry(sorted(f)).or_default();
+        for h in [f, g] {
+            if !group.contains(&h) {
+                group.push(h);
+            }
         }
-    });
+    }
     if groups.is_empty() {
         return None;
     }
@@ -517,14 +523,27 @@ fn drop_slivers(
     (vertices, kept, labels)
 }
 
-/// One face's use of an edge.
+/// One face's use of an edge, packed into one word so that the table is a third smaller and
+/// sorts as plain integers: the edge's larger vertex (the smaller one is the bucket) in the high
+/// 32 bits, then the face, then whether the face walks the edge from the smaller vertex to the
+/// larger. The order is (high, face, forward), as a struct of those fields would sort.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-struct HalfEdge {
-    /// The edge's larger vertex (the smaller one is the bucket).
-    high: u32,
-    face: u32,
-    /// The face walks the edge from the smaller vertex to the larger.
-    forward: bool,
+struct HalfEdge(u64);
+
+impl HalfEdge {
+    fn new(high: u32, face: u32, forward: bool) -> HalfEdge {
+        debug_assert!(face < 1 << 31);
+        HalfEdge(((high as u64) << 32) | ((face as u64) << 1) | forward as u64)
+    }
+    fn high(self) -> u32 {
+        (self.0 >> 32) as u32
+    }
+    fn face(self) -> u32 {
+        (self.0 as u32) >> 1
+    }
+    fn forward(self) -> bool {
+        self.0 & 1 == 1
+    }
 }
 
 /// Every edge's uses, bucketed by the edge's smaller vertex and sorted within buckets: a
@@ -537,6 +556,7 @@ struct EdgeTable {
 
 impl EdgeTable {
     fn build(faces: &[[u32; 3]], n_vertices: usize) -> EdgeTable {
+        assert!(faces.len() < 1 << 31, "more than 2^31 faces");
         let mut offsets = vec![0u32; n_vertices + 1];
         for t in faces {
             for k in 0..3 {
@@ -546,66 +566,78 @@ impl EdgeTable {
         for i in 0..n_vertices {
             offsets[i + 1] += offsets[i];
         }
-        let mut fill = offsets.clone();
-        let mut half_edges = vec![
-            HalfEdge {
-                high: 0,
-                face: 0,
-                forward: false
-            };
-            faces.len() * 3
-        ];
+        let mut fill = offsets[..n_vertices].to_vec();
+        let mut half_edges = vec![HalfEdge(0); faces.len() * 3];
         for (f, t) in faces.iter().enumerate() {
             for k in 0..3 {
                 let (a, b) = (t[k], t[(k + 1) % 3]);
                 let low = a.min(b) as usize;
-                half_edges[fill[low] as usize] = HalfEdge {
-                    high: a.max(b),
-                    face: f as u32,
-                    forward: a < b,
-                };
+                half_edges[fill[low] as usize] = HalfEdge::new(a.max(b), f as u32, a < b);
                 fill[low] += 1;
             }
         }
+        drop(fill);
         // Sort each bucket; buckets are tiny (a vertex's degree), so this is linear overall.
+        // Consecutive ranges of buckets go to the threads.
         {
+            let pieces = (8 * rayon::current_num_threads()).min(n_vertices / 4096).max(1);
+            let mut ranges = Vec::with_capacity(pieces);
             let mut rest: &mut [HalfEdge] = &mut half_edges;
-            let mut buckets: Vec<&mut [HalfEdge]> = Vec::with_capacity(n_vertices);
-            for v in 0..n_vertices {
-                let len = (offsets[v + 1] - offsets[v]) as usize;
-                let (bucket, tail) = rest.split_at_mut(len);
-                buckets.push(bucket);
+            for k in 0..pieces {
+                let vertices = n_vertices * k / pieces..n_vertices * (k + 1) / pieces;
+                let len = (offsets[vertices.end] - offsets[vertices.start]) as usize;
+                let (piece, tail) = std::mem::take(&mut rest).split_at_mut(len);
+                ranges.push((piece, vertices));
                 rest = tail;
             }
-            buckets.par_iter_mut().with_min_len(4096).for_each(|b| b.sort_unstable());
+            ranges.into_par_iter().for_each(|(piece, vertices)| {
+                let base = offsets[vertices.start];
+                for v in vertices {
+                    piece[(offsets[v] - base) as usize..(offsets[v + 1] - base) as usize].sort_unstable();
+                }
+            });
         }
         let mut table = EdgeTable {
             offsets,
             half_edges,
             boundary_edges: 0,
         };
-        let mut boundary = 0;
-        table.for_each_run(|run| {
-            if run.len() == 1 {
-                boundary += 1;
-            }
-        });
-        table.boundary_edges = boundary;
+        table.boundary_edges = table
+            .map_runs(|| 0usize, |count, run| *count += (run.len() == 1) as usize)
+            .into_iter()
+            .sum();
         table
     }
 
-    /// Calls `visit` with the uses of each undirected edge, in a deterministic order.
-    fn for_each_run(&self, mut visit: impl FnMut(&[HalfEdge])) {
-        self.for_each_run_with_low(|_, run| visit(run));
+    /// Calls `visit` with each undirected edge's smaller vertex and uses, in a deterministic
+    /// order.
+    fn for_each_run_with_low(&self, visit: impl FnMut(u32, &[HalfEdge])) {
+        self.runs_in(0..self.offsets.len() - 1, visit);
     }
 
-    fn for_each_run_with_low(&self, mut visit: impl FnMut(u32, &[HalfEdge])) {
-        for v in 0..self.offsets.len() - 1 {
+    /// [`Self::for_each_run_with_low`] in parallel (without the vertex): the vertex buckets are cut into consecutive ranges,
+    /// each range's runs are visited in order into its own accumulator, and the accumulators
+    /// come back in range order, so a caller that concatenates them gets the sequential result.
+    fn map_runs<T: Send>(&self, init: impl Fn() -> T + Sync, visit: impl Fn(&mut T, &[HalfEdge]) + Sync) -> Vec<T> {
+        let n = self.offsets.len() - 1;
+        let pieces = (8 * rayon::current_num_threads()).min(n / 4096).max(1);
+        (0..pieces)
+            .into_par_iter()
+            .map(|k| {
+                let mut acc = init();
+                self.runs_in(n * k / pieces..n * (k + 1) / pieces, |_, run| visit(&mut acc, run));
+                acc
+            })
+            .collect()
+    }
+
+    fn runs_in(&self, vertices: std::ops::Range<usize>, mut visit: impl FnMut(u32, &[HalfEdge])) {
+        for v in vertices {
             let bucket = &self.half_edges[self.offsets[v] as usize..self.offsets[v + 1] as usize];
             let mut start = 0;
             while start < bucket.len() {
                 let mut end = start + 1;
-                while end < bucket.len() && bucket[end].high == bucket[start].high {
+                while end < bucket.len() && bucket[end].high() == bucket[start].high() {
                     end += 1;
                 }
                 visit(v as u32, &bucket[start..end]);
@@ -619,7 +651,7 @@ impl EdgeTable {
         self.for_each_run_with_low(|low, run| {
             if run.len() == 1 {
                 out.push(low);
-                out.push(run[0].high);
+                out.push(run[0].high());
             }
         });
         out.sort_unstable();
@@ -629,14 +661,15 @@ impl EdgeTable {
 
     /// Every edge walked as often one way as the other once the flagged faces are flipped.
     fn all_balanced(&self, flipped: &[bool]) -> bool {
-        let mut balanced = true;
-        self.for_each_run(|run| {
-            let forward = run.iter().filter(|h| h.forward ^ flipped[h.face as usize]).count();
-            if 2 * forward != run.len() {
-                balanced = false;
-            }
-        });
-        balanced
+        self.map_runs(
+            || true,
+            |balanced, run| {
+                let forward = run.iter().filter(|h| h.forward() ^ flipped[h.face() as usize]).count();
+                *balanced &= 2 * forward == run.len();
+            },
+        )
+        .into_iter()
+        .all(|b| b)
     }
 }
 
@@ -658,27 +691,30 @@ struct Topology {
 
 impl Topology {
     fn from_edges(edges: &EdgeTable, n_faces: usize) -> Topology {
-        let mut non_manifold_edges = 0;
-        let mut inconsistent = 0;
-        let mut pairs: Vec<(u32, u32, bool)> = Vec::new();
-        let mut face_has_boundary = vec![false; n_faces];
-        let mut non_manifold_runs: Vec<Vec<u32>> = Vec::new();
-        edges.for_each_run(|run| {
-            match run.len() {
-                1 => face_has_boundary[run[0].face as usize] = true,
-                2 => {
-                    let same = run[0].forward == run[1].forward;
-                    if same {
-                        inconsistent += 1;
-                    }
-                    pairs.push((run[0].face, run[1].face, same));
-                }
-                _ => non_manifold_edges += 1,
+        #[derive(Default)]
+        struct Found {
+            pairs: Vec<(u32, u32, bool)>,
+            boundary_faces: Vec<u32>,
+            non_manifold_runs: Vec<Vec<u32>>,
+            inconsistent: usize,
+        }
+        let found = edges.map_runs(Found::default, |found, run| match run.len() {
+            1 => found.boundary_faces.push(run[0].face()),
+            2 => {
+                let same = run[0].forward() == run[1].forward();
+                found.inconsistent += same as usize;
+                found.pairs.push((run[0].face(), run[1].face(), same));
             }
-            if run.len() > 2 {
-                non_manifold_runs.push(run.iter().map(|h| h.face).collect());
-            }
+            _ => found.non_manifold_runs.push(run.iter().map(|h| h.face()).collect()),
         });
+        let mut face_has_boundary = vec![false; n_faces];
+        for &f in found.iter().flat_map(|f| &f.boundary_faces) {
+            face_has_boundary[f as usize] = true;
+        }
+        let inconsistent = found.iter().map(|f| f.inconsistent).sum();
+        let non_manifold_runs: Vec<Vec<u32>> = found.iter().flat_map(|f| f.non_manifold_runs.iter().cloned()).collect();
+        let non_manifold_edges = non_manifold_runs.len();
+        let pairs: Vec<(u32, u32, bool)> = found.into_iter().flat_map(|f| f.pairs).collect();
 
         let mut degree = vec![0u32; n_faces + 1];
         for &(a, b, _) in &pairs {
