@@ -681,10 +681,9 @@ struct Topology {
     inconsistent_manifold_edges: usize,
     /// The faces around each non-manifold edge (they join orientation components into bodies).
     non_manifold_runs: Vec<Vec<u32>>,
-    /// For each face, its neighbours across manifold edges and whether the pair traverses the
-    /// edge in the same direction (so one of them must flip). CSR layout.
-    offsets: Vec<u32>,
-    neighbours: Vec<(u32, bool)>,
+    /// The two faces of each manifold edge and whether they traverse it in the same direction
+    /// (so one of them must flip).
+    pairs: Vec<(u32, u32, bool)>,
     /// Faces that have at least one boundary edge.
     face_has_boundary: Vec<bool>,
 }
@@ -716,32 +715,124 @@ impl Topology {
         let non_manifold_edges = non_manifold_runs.len();
         let pairs: Vec<(u32, u32, bool)> = found.into_iter().flat_map(|f| f.pairs).collect();
 
-        let mut degree = vec![0u32; n_faces + 1];
-        for &(a, b, _) in &pairs {
-            degree[a as usize + 1] += 1;
-            degree[b as usize + 1] += 1;
-        }
-        for i in 0..n_faces {
-            degree[i + 1] += degree[i];
-        }
-        let offsets = degree;
-        let mut fill = offsets.clone();
-        let mut neighbours = vec![(0u32, false); pairs.len() * 2];
-        for &(a, b, same) in &pairs {
-            neighbours[fill[a as usize] as usize] = (b, same);
-            fill[a as usize] += 1;
-            neighbours[fill[b as usize] as usize] = (a, same);
-            fill[b as usize] += 1;
-        }
         Topology {
             boundary_edges: edges.boundary_edges,
             non_manifold_edges,
             inconsistent_manifold_edges: inconsistent,
             non_manifold_runs,
-            offsets,
-            neighbours,
+            pairs,
             face_has_boundary,
         }
+    }
+
+    /// For each face, its neighbours across manifold edges and whether the pair traverses the
+    /// edge in the same direction, in CSR layout (offsets, neighbours).
+    fn neighbours(&self, n_faces: usize) -> (Vec<u32>, Vec<(u32, bool)>) {
+        let mut offsets = vec![0u32; n_faces + 1];
+        for &(a, b, _) in &self.pairs {
+            offsets[a as usize + 1] += 1;
+            offsets[b as usize + 1] += 1;
+        }
+        for i in 0..n_faces {
+            offsets[i + 1] += offsets[i];
+        }
+        let mut fill = offsets.clone();
+        let mut neighbours = vec![(0u32, false); self.pairs.len() * 2];
+        for &(a, b, same) in &self.pairs {
+            neighbours[fill[a as usize] as usize] = (b, same);
+            fill[a as usize] += 1;
+            neighbours[fill[b as usize] as usize] = (a, same);
+            fill[b as usize] += 1;
+        }
+        (offsets, neighbours)
+    }
+}
+
+/// Faces connected across manifold edges, and the winding flips that make each such component
+/// consistent.
+struct Components {
+    /// Per face: whether it must flip to agree with its component.
+    flip: Vec<bool>,
+    /// Per face: its component.
+    component: Vec<u32>,
+    /// Each component's faces in index order; components numbered by their lowest face.
+    members: Vec<Vec<u32>>,
+    /// Manifold edges that no choice of flips makes consistent (a Moebius-like strip).
+    conflicts: usize,
+}
+
+impl Components {
+    fn find(topology: &Topology, n_faces: usize) -> Components {
+        let (flip, component, conflicts) = if topology.inconsistent_manifold_edges == 0 {
+            // Already consistent (the usual case): nothing flips, and the components are the
+            // union-find classes of the manifold pairs, without building the adjacency.
+            let mut parent: Vec<u32> = (0..n_faces as u32).collect();
+            for &(a, b, _) in &topology.pairs {
+                union(&mut parent, a, b);
+            }
+            let mut id_of_root = vec![u32::MAX; n_faces];
+            let mut next = 0;
+            let component = (0..n_faces as u32)
+                .map(|f| {
+                    let root = find(&mut parent, f) as usize;
+                    if id_of_root[root] == u32::MAX {
+                        id_of_root[root] = next;
+                        next += 1;
+                    }
+                    id_of_root[root]
+                })
+                .collect();
+            (vec![false; n_faces], component, 0)
+        } else {
+            Self::walk(topology, n_faces)
+        };
+        let count = component.iter().map(|&c| c as usize + 1).max().unwrap_or(0);
+        let mut members: Vec<Vec<u32>> = vec![Vec::new(); count];
+        for (f, &c) in component.iter().enumerate() {
+            members[c as usize].push(f as u32);
+        }
+        Components {
+            flip,
+            component,
+            members,
+            conflicts,
+        }
+    }
+
+    /// A breadth-first walk over manifold edges from each unvisited face in index order, each
+    /// neighbour taking the flip that makes the shared edge consistent with the face it was
+    /// reached from. Returns (flip, component, conflicts).
+    fn walk(topology: &Topology, n: usize) -> (Vec<bool>, Vec<u32>, usize) {
+        let (offsets, neighbours) = topology.neighbours(n);
+        let mut flip = vec![false; n];
+        let mut component = vec![u32::MAX; n];
+        let mut conflicts = 0;
+        let mut next = 0;
+        let mut queue = std::collections::VecDeque::new();
+        for seed in 0..n {
+            if component[seed] != u32::MAX {
+                continue;
+            }
+            let id = next;
+            next += 1;
+            component[seed] = id;
+            queue.push_back(seed as u32);
+            while let Some(f) = queue.pop_front() {
+                let (lo, hi) = (offsets[f as usize] as usize, offsets[f as usize + 1] as usize);
+                for &(g, same) in &neighbours[lo..hi] {
+                    let wanted = flip[f as usize] ^ same;
+                    if component[g as usize] == u32::MAX {
+                        component[g as usize] = id;
+                        flip[g as usize] = wanted;
+                        queue.push_back(g);
+                    } else if flip[g as usize] != wanted {
+                        conflicts += 1;
+                    }
+                }
+            }
+        }
+        // Each conflicting edge is seen from both sides.
+        (flip, component, conflicts / 2)
     }
 }
 
@@ -759,40 +850,12 @@ struct Orientation {
 /// Makes winding consistent across manifold edges, then turns each component outward.
 fn orient(vertices: &[Vector], faces: &mut [[u32; 3]], topology: &Topology) -> Orientation {
     let n = faces.len();
-    let mut flip = vec![false; n];
-    let mut component = vec![u32::MAX; n];
-    let mut conflicts = 0;
-    let mut components: Vec<Vec<u32>> = Vec::new();
-    let mut queue = std::collections::VecDeque::new();
-    for seed in 0..n {
-        if component[seed] != u32::MAX {
-            continue;
-        }
-        let id = components.len() as u32;
-        let mut members = vec![seed as u32];
-        component[seed] = id;
-        queue.push_back(seed as u32);
-        while let Some(f) = queue.pop_front() {
-            let (lo, hi) = (
-                topology.offsets[f as usize] as usize,
-                topology.offsets[f as usize + 1] as usize,
-            );
-            for &(g, same) in &topology.neighbours[lo..hi] {
-                let wanted = flip[f as usize] ^ same;
-                if component[g as usize] == u32::MAX {
-                    component[g as usize] = id;
-                    flip[g as usize] = wanted;
-                    members.push(g);
-                    queue.push_back(g);
-                } else if flip[g as usize] != wanted {
-                    conflicts += 1;
-                }
-            }
-        }
-        components.push(members);
-    }
-    // Each conflicting edge is seen from both sides.
-    conflicts /= 2;
+    let Components {
+        flip,
+        component,
+        members: components,
+        conflicts,
+    } = Components::find(topology, n);
     for (f, t) in faces.iter_mut().enumerate() {
         if flip[f] {
             t.swap(1, 2);
