@@ -98,7 +98,9 @@ pub fn clean(positions: &[Vector], triangles: &[[u32; 3]], labels: Vec<u32>, rel
         labels.len(),
         triangles.len()
     );
-    let diagonal = bounding_diagonal(positions, triangles);
+    let used = used_vertices(positions.len(), triangles);
+    let (lo, hi) = bounds_of_used(positions, used.as_deref());
+    let diagonal = if lo.x.is_finite() { (hi - lo).length() } else { 0.0 };
     let tolerance = (relative_tolerance * diagonal).max(f64::MIN_POSITIVE);
     let mut report = TopologyReport {
         input_vertices: positions.len(),
@@ -107,7 +109,7 @@ pub fn clean(positions: &[Vector], triangles: &[[u32; 3]], labels: Vec<u32>, rel
         ..Default::default()
     };
 
-    let (vertices, remap, unreferenced) = weld(positions, triangles, tolerance);
+    let (vertices, remap, unreferenced) = weld(positions, used.as_deref(), lo, tolerance);
     report.unreferenced_vertices = unreferenced;
     report.merged_vertices = positions.len() - unreferenced - vertices.len();
     let remapped: Vec<[u32; 3]> = triangles
@@ -173,46 +175,46 @@ pub fn clean(positions: &[Vector], triangles: &[[u32; 3]], labels: Vec<u32>, rel
     }
 }
 
-fn bounding_diagonal(positions: &[Vector], triangles: &[[u32; 3]]) -> f64 {
-    let mut lo = Vector::splat(f64::INFINITY);
-    let mut hi = Vector::splat(f64::NEG_INFINITY);
-    for t in triangles {
-        for &i in t {
-            let p = positions[i as usize];
-            lo = lo.min(p);
-            hi = hi.max(p);
-        }
-    }
-    if lo.x.is_finite() {
-        (hi - lo).length()
-    } else {
-        0.0
-    }
-}
-
-/// Quantises referenced vertices to cells of size `tolerance` and merges each cell.
-/// Returns the new vertices (ordered by first use in the original vertex order), the old->new
-/// map and the number of unreferenced vertices.
-fn weld(
-    positions: &[Vector],
-    triangles: &[[u32; 3]],
-    tolerance: f64,
-) -> (Vec<Vector>, Vec<u32>, usize) {
-    let mut referenced = vec![false; positions.len()];
+/// The vertices the triangles refer to, in index order, or `None` when that is all of them
+/// (the usual case, which then needs no list).
+fn used_vertices(n_vertices: usize, triangles: &[[u32; 3]]) -> Option<Vec<u32>> {
+    let mut referenced = vec![false; n_vertices];
     for t in triangles {
         for &i in t {
             referenced[i as usize] = true;
         }
     }
-    let used: Vec<u32> = (0..positions.len() as u32)
+    if referenced.iter().all(|&r| r) {
+        return None;
+    }
+    Some((0..n_vertices as u32).filter(|&i| referenced[i as usize]).collect())
+}
+
+/// The `k`-th used vertex (see [`used_vertices`]).
+fn used_vertex(used: Option<&[u32]>, k: usize) -> u32 {
+    used.map_or(k as u32, |u| u[k])
+}
+
+/// Axis-aligned bounds (min, max) of the used vertices; infinite when there are none.
+fn bounds_of_used(positions: &[Vector], used: Option<&[u32]>) -> (Vector, Vector) {
+    let n_used = used.map_or(positions.len(), <[u32]>::len);
+    let empty = || (Vector::splat(f64::INFINITY), Vector::splat(f64::NEG_INFINITY));
+    (0..n_used)
         .into_par_iter()
-        .filter(|&i| referenced[i as usize])
-        .collect();
-    let unreferenced = positions.len() - used.len();
-    let lo = used
-        .par_iter()
-        .fold(|| Vector::splat(f64::INFINITY), |m, &i| m.min(positions[i as usize]))
-        .reduce(|| Vector::splat(f64::INFINITY), Vector::min);
+        .fold(empty, |(lo, hi), k| {
+            let p = positions[used_vertex(used, k) as usize];
+            (lo.min(p), hi.max(p))
+        })
+        .reduce(empty, |a, b| (a.0.min(b.0), a.1.max(b.1)))
+}
+
+/// Quantises the used vertices to cells of size `tolerance` from `lo` (their minimum corner)
+/// and merges each cell. Returns the new vertices (ordered by first use in the original vertex
+/// order), the old->new map and the number of unreferenced vertices.
+fn weld(positions: &[Vector], used: Option<&[u32]>, lo: Vector, tolerance: f64) -> (Vec<Vector>, Vec<u32>, usize) {
+    let n_used = used.map_or(positions.len(), <[u32]>::len);
+    let unreferenced = positions.len() - n_used;
+    let vertex = |k: usize| used_vertex(used, k);
     let cell = |p: Vector| -> [i64; 3] {
         let q = (p - lo) / tolerance;
         [q.x.floor() as i64, q.y.floor() as i64, q.z.floor() as i64]
@@ -221,10 +223,10 @@ fn weld(
     // into 64 bits (21 bits per axis); a cell outside that range gets the key u64::MAX, which
     // no packed cell has, and sends the weld to the general path.
     const AXIS_BITS: u32 = 21;
-    let keys: Vec<u64> = used
-        .par_iter()
-        .map(|&i| {
-            let c = cell(positions[i as usize]);
+    let keys: Vec<u64> = (0..n_used)
+        .into_par_iter()
+        .map(|k| {
+            let c = cell(positions[vertex(k) as usize]);
             if c.iter().all(|&k| (0..1i64 << AXIS_BITS).contains(&k)) {
                 ((c[0] as u64) << (2 * AXIS_BITS)) | ((c[1] as u64) << AXIS_BITS) | c[2] as u64
             } else {
@@ -243,9 +245,10 @@ fn weld(
         let representative: Vec<AtomicU32> = (0..positions.len()).into_par_iter().map(|_| AtomicU32::new(u32::MAX)).collect();
         (0..shards).into_par_iter().for_each(|shard| {
             let mut first: HashMap<u64, u32, BuildHasherDefault<CellHasher>> =
-                HashMap::with_capacity_and_hasher(used.len() / (4 * shards) + 16, Default::default());
-            for (&key, &i) in keys.iter().zip(&used) {
+                HashMap::with_capacity_and_hasher(n_used / (4 * shards) + 16, Default::default());
+            for (k, &key) in keys.iter().enumerate() {
                 if shard_of(key) == shard {
+                    let i = vertex(k);
                     // Each vertex belongs to one shard, so these stores never race.
                     representative[i as usize].store(*first.entry(key).or_insert(i), Ordering::Relaxed);
                 }
@@ -253,7 +256,10 @@ fn weld(
         });
         representative.into_par_iter().map(AtomicU32::into_inner).collect()
     } else {
-        let mut keyed: Vec<([i64; 3], u32)> = used.par_iter().map(|&i| (cell(positions[i as usize]), i)).collect();
+        let mut keyed: Vec<([i64; 3], u32)> = (0..n_used)
+            .into_par_iter()
+            .map(|k| (cell(positions[vertex(k) as usize]), vertex(k)))
+            .collect();
         keyed.par_sort_unstable();
         let mut representative = vec![u32::MAX; positions.len()];
         let mut rep = u32::MAX;
@@ -267,7 +273,7 @@ fn weld(
     };
     let mut remap = vec![u32::MAX; positions.len()];
     let mut vertices = Vec::new();
-    for &i in &used {
+    for i in (0..n_used).map(vertex) {
         let rep = representative[i as usize] as usize;
         if remap[rep] == u32::MAX {
             remap[rep] = vertices.len() as u32;
