@@ -332,8 +332,7 @@ fn wrap4(x: f64x4) -> f64x4 {
     y.simd_eq(f64x4::splat(-PI)).select(f64x4::splat(PI), y)
 }
 
-/// f(x) = weight |x|^exponent four lanes at a time; the power as exp(b ln x), which `wide`
-/// computes about a fifth faster than its powf (ln 0 = -inf gives exp = 0, the right limit).
+/// f(x) = weight |x|^exponent four lanes at a time (the power by [`pow4`]).
 fn eval4(f: PowerLaw, x: f64x4) -> f64x4 {
     let x = x.abs();
     let w = f64x4::splat(f.weight);
@@ -342,8 +341,111 @@ fn eval4(f: PowerLaw, x: f64x4) -> f64x4 {
     } else if f.exponent == 2.0 {
         w * x * x
     } else {
-        w * (f64x4::splat(f.exponent) * x.ln()).exp()
+        w * pow4(x, f64x4::splat(f.exponent))
     }
+}
+
+/// x^b in four lanes, for x >= 0 and finite and 0 < b <= 16 (the penalty laws' domain); see
+/// [`pow4_n`].
+#[inline]
+fn pow4(x: f64x4, b: f64x4) -> f64x4 {
+    pow4_n([x], [b])[0]
+}
+
+/// N independent powers x^b in four lanes each, computed in lockstep so that their long
+/// dependency chains overlap (the map needs three per four pairs; one at a time they were
+/// latency-bound), for x >= 0 and finite and 0 < b <= 16 (the penalty laws' domain).
+///
+/// exp(b ln x), with both functions written for that domain only (`wide`'s general ln and exp
+/// handle infinities, NaN and subnormals with a dozen selects each). ln is fdlibm's (`e_log.c`:
+/// x = 2^e m with m in [sqrt(1/2), sqrt(2)), and ln(m) = 2 atanh(s), s = (m - 1) / (m + 1), by
+/// its odd polynomial of degree 14, under 1 ulp); exp reduces y = k ln 2 + r with |r| <=
+/// ln(2) / 2 and sums r's Taylor series to degree 13 (truncation below 1e-17 relative) by
+/// Estrin's scheme (depth 4 instead of Horner's 13). Results below 2^-1022 (x^b < 2.2e-308,
+/// including x = 0 and subnormal x) are 0, results above f64::MAX are +inf. Relative error, against std's powf (test below): at
+/// most 4 + b |ln x| ulp, the second part from rounding ln x (as for any exp(b ln x); below
+/// 1e-14 on the map's angles and distances).
+#[inline(always)]
+fn pow4_n<const N: usize>(x: [f64x4; N], b: [f64x4; N]) -> [f64x4; N] {
+    use bytemuck::cast;
+    use wide::{i64x4, u64x4};
+    const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1; // 32 significant bits: k LN2_HI is exact
+    const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
+    const LG: [f64; 7] = [
+        6.666_666_666_666_735_13e-1,
+        3.999_999_999_940_941_908e-1,
+        2.857_142_874_366_239_149e-1,
+        2.222_219_843_214_978_396e-1,
+        1.818_357_216_161_805_012e-1,
+        1.531_383_769_920_937_332e-1,
+        1.479_819_860_511_658_591e-1,
+    ];
+    /// 1 / i! for i = 0..=13.
+    const C: [f64; 14] = [
+        1.0,
+        1.0,
+        1.0 / 2.0,
+        1.0 / 6.0,
+        1.0 / 24.0,
+        1.0 / 120.0,
+        1.0 / 720.0,
+        1.0 / 5_040.0,
+        1.0 / 40_320.0,
+        1.0 / 362_880.0,
+        1.0 / 3_628_800.0,
+        1.0 / 39_916_800.0,
+        1.0 / 479_001_600.0,
+        1.0 / 6_227_020_800.0,
+    ];
+    const TWO_52_PLUS_BIAS: f64 = 4_503_599_627_370_496.0 + 1023.0;
+    let splat = f64x4::splat;
+    let one = splat(1.0);
+    let each = |f: &dyn Fn(usize) -> f64x4| -> [f64x4; N] { std::array::from_fn(f) };
+
+    // x = 2^e m, m in [1, 2), then m in [sqrt(1/2), sqrt(2)).
+    let bits: [u64x4; N] = std::array::from_fn(|n| cast(x[n]));
+    let m = each(&|n| cast((bits[n] & u64x4::splat(0x000f_ffff_ffff_ffff)) | u64x4::splat(0x3ff0_0000_0000_0000)));
+    // The biased exponent as a float: 2^52 + e_biased read back, minus 2^52 + 1023.
+    let e = each(&|n| cast::<u64x4, f64x4>((bits[n] >> 52) | u64x4::splat(0x4330_0000_0000_0000)) - splat(TWO_52_PLUS_BIAS));
+    let high: [f64x4; N] = each(&|n| m[n].simd_gt(splat(std::f64::consts::SQRT_2)));
+    let m = each(&|n| high[n].select(m[n] * splat(0.5), m[n]));
+    let e = each(&|n| high[n].select(e[n] + one, e[n]));
+    let f = each(&|n| m[n] - one);
+    let s = each(&|n| f[n] / (splat(2.0) + f[n]));
+    let z = each(&|n| s[n] * s[n]);
+    let w = each(&|n| z[n] * z[n]);
+    let ln = each(&|n| {
+        let (z, w) = (z[n], w[n]);
+        let t1 = w * w.mul_add(w.mul_add(splat(LG[5]), splat(LG[3])), splat(LG[1]));
+        let t2 = z * w.mul_add(w.mul_add(w.mul_add(splat(LG[6]), splat(LG[4])), splat(LG[2])), splat(LG[0]));
+        let half_f2 = splat(0.5) * f[n] * f[n];
+        e[n] * splat(LN2_HI) - ((half_f2 - (s[n] * (half_f2 + t1 + t2) + e[n] * splat(LN2_LO))) - f[n])
+    });
+
+    // exp(y), y = k ln 2 + r.
+    let y = each(&|n| b[n] * ln[n]);
+    let k = each(&|n| (y[n] * splat(std::f64::consts::LOG2_E)).round());
+    let r = each(&|n| y[n] - k[n] * splat(LN2_HI) - k[n] * splat(LN2_LO));
+    let p = each(&|n| {
+        let r = r[n];
+        let r2 = r * r;
+        let r4 = r2 * r2;
+        let r8 = r4 * r4;
+        let q = |i: usize| r.mul_add(splat(C[i + 1]), splat(C[i]));
+        let u0 = r2.mul_add(q(2), q(0));
+        let u1 = r2.mul_add(q(6), q(4));
+        let u2 = r2.mul_add(q(10), q(8));
+        let u3 = q(12);
+        r8.mul_add(r4.mul_add(u3, u2), r4.mul_add(u1, u0))
+    });
+    each(&|n| {
+        // 2^k from its bits: k + 1023 in the exponent field (k >= -1022 wherever it is kept).
+        let biased: i64x4 = cast(k[n] + splat(TWO_52_PLUS_BIAS));
+        let scale: f64x4 = cast(biased << 52);
+        let tiny = x[n].simd_lt(splat(f64::MIN_POSITIVE)) | y[n].simd_lt(splat(-1022.0 * std::f64::consts::LN_2));
+        let huge = y[n].simd_gt(splat(f64::MAX.ln()));
+        huge.select(splat(f64::INFINITY), tiny.select(f64x4::ZERO, p[n] * scale))
+    })
 }
 
 impl Kernel {
@@ -366,29 +468,41 @@ impl Kernel {
             let at_finger = wrap4(axis + f64x4::splat(PI) - Columns::load(&c.angle, j)).abs();
             shared += eval4(f, at_thumb + at_finger);
         }
-        if let Some(f) = self.tau {
-            let (bx, by) = (f64x4::splat(self.barycenter[0] - t[0]), f64x4::splat(self.barycenter[1] - t[1]));
-            let arm = (dx * by - dy * bx).abs() / (dx * dx + dy * dy).sqrt();
-            shared += eval4(f, f64x4::splat(self.mass) * arm);
-        }
         if let Some(f) = self.lambda {
             let half = f64x4::splat(0.5);
             let mx = half * (tx + gx) - f64x4::splat(self.start[0]);
             let my = half * (ty + gy) - f64x4::splat(self.start[1]);
             shared += eval4(f, (mx * mx + my * my).sqrt());
         }
-        let (mut forward, mut backward) = (shared, shared);
+        // tau's power and alpha's two (forward, backward) go to pow4_n together; a rule that is
+        // off, or a tau law with an exponent of 1 or 2 (exact in eval4), leaves its slot at
+        // 0 * 1^1.
+        let mut weight = [f64x4::ZERO; 3];
+        let mut base = [f64x4::ONE; 3];
+        let mut exponent = [f64x4::ONE; 3];
+        if let Some(f) = self.tau {
+            let (bx, by) = (f64x4::splat(self.barycenter[0] - t[0]), f64x4::splat(self.barycenter[1] - t[1]));
+            let arm = (dx * by - dy * bx).abs() / (dx * dx + dy * dy).sqrt();
+            let torque = f64x4::splat(self.mass) * arm;
+            if f.exponent == 1.0 || f.exponent == 2.0 {
+                shared += eval4(f, torque);
+            } else {
+                (weight[0], base[0], exponent[0]) = (f64x4::splat(f.weight), torque, f64x4::splat(f.exponent));
+            }
+        }
         if let Some((cw, ccw)) = self.alpha {
             let nga = f64x4::splat(self.nga);
-            let one_way = |a: f64x4| -> f64x4 {
+            for (slot, a) in [(1, wrap4(axis - nga)), (2, wrap4(axis + f64x4::splat(PI) - nga))] {
                 let clockwise = a.simd_lt(f64x4::ZERO);
-                let weight = clockwise.select(f64x4::splat(cw.weight), f64x4::splat(ccw.weight));
-                let exponent = clockwise.select(f64x4::splat(cw.exponent), f64x4::splat(ccw.exponent));
-                weight * (exponent * a.abs().ln()).exp()
-            };
-            forward += one_way(wrap4(axis - nga));
-            backward += one_way(wrap4(axis + f64x4::splat(PI) - nga));
+                weight[slot] = clockwise.select(f64x4::splat(cw.weight), f64x4::splat(ccw.weight));
+                exponent[slot] = clockwise.select(f64x4::splat(cw.exponent), f64x4::splat(ccw.exponent));
+                base[slot] = a.abs();
+            }
         }
+        let power = pow4_n(base, exponent);
+        shared += weight[0] * power[0];
+        let forward = shared + weight[1] * power[1];
+        let backward = shared + weight[2] * power[2];
         (forward.to_array(), backward.to_array())
     }
 }
@@ -590,6 +704,39 @@ pub fn quality_index(map: &[f64], n: usize, i: usize, j: usize) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The penalty laws' power against std's powf over the whole range the map meets (angles
+    /// up to 2 pi, tau and lambda from 1e-12 to 10) and far beyond, with the seed's exponents
+    /// and others.
+    #[test]
+    fn pow4_matches_std_powf() {
+        let mut worst = 0.0f64;
+        for b in [1.76, 1.9, 1.82, 0.5, 3.3, 1.0 + 1e-9] {
+            for k in 0..20_000 {
+                // x from 1e-30 to 1e3, log-uniform, plus one odd mantissa per step.
+                let x = 10f64.powf(-30.0 + 33.0 * k as f64 / 20_000.0) * (1.0 + 0.37 * (k % 7) as f64 / 7.0);
+                let got = pow4(f64x4::splat(x), f64x4::splat(b)).to_array()[0];
+                let want = x.powf(b);
+                // In ulp of the result, against the documented bound of 4 + b |ln x|.
+                let ulps = (got - want).abs() / want / f64::EPSILON;
+                worst = worst.max(ulps / (4.0 + b * x.ln().abs()));
+            }
+        }
+        assert!(worst <= 1.0, "error {worst} times the bound");
+        // The edges: 0, subnormal and underflowing results give 0, like the limit.
+        let edge = pow4(f64x4::from([0.0, 1e-310, 1e-200, 1.0]), f64x4::splat(1.76)).to_array();
+        assert_eq!(edge, [0.0, 0.0, 0.0, 1.0]);
+        let big = pow4(f64x4::from([1e200, 1e150, 2.0, 1e308]), f64x4::splat(2.0)).to_array();
+        assert_eq!([big[0], big[2], big[3]], [f64::INFINITY, 4.0, f64::INFINITY]);
+        assert!((big[1] / 1e300 - 1.0).abs() <= (4.0 + 2.0 * 1e150f64.ln()) * f64::EPSILON);
+        // Several at once give what each gives alone.
+        let xs = [f64x4::from([0.1, 0.2, 0.3, 3.0]), f64x4::from([1e-9, 5.0, 0.0, 1.0]), f64x4::splat(0.7)];
+        let bs = [f64x4::splat(1.76), f64x4::splat(1.9), f64x4::from([1.82, 1.0, 2.5, 0.5])];
+        let together = pow4_n(xs, bs);
+        for n in 0..3 {
+            assert_eq!(together[n].to_array(), pow4(xs[n], bs[n]).to_array());
+        }
+    }
 
     #[test]
     fn simd_power_laws_match_the_scalar_ones() {
