@@ -268,8 +268,8 @@ pub fn try_penalty_map(c: &Contour, s: &Setup, rules: &Rules) -> crate::Result<V
         unsafe { *ptr.add(i * n + i) = f64::INFINITY };
         let mut j = i + 1;
         while j < n {
-            let lanes = (n - j).min(4);
-            // The padded columns let a short tail load four lanes; only the real ones are stored.
+            let lanes = (n - j).min(PAIRS_PER_CALL);
+            // The padded columns let a short tail load all lanes; only the real ones are stored.
             let (forward, backward) = kernel.eval(&columns, i, j);
             for k in 0..lanes {
                 unsafe {
@@ -285,8 +285,12 @@ pub fn try_penalty_map(c: &Contour, s: &Setup, rules: &Rules) -> crate::Result<V
     Ok(map)
 }
 
-/// The contour as columns (x, y, normal angle), padded with 3 copies of the last point so that
-/// any 4 consecutive points load as one vector.
+/// Pairs one kernel call evaluates: two vectors of four lanes, so that the two chains of atan2
+/// and powers overlap in the CPU.
+const PAIRS_PER_CALL: usize = 8;
+
+/// The contour as columns (x, y, normal angle), padded with 7 copies of the last point so that
+/// any 8 consecutive points load as two vectors.
 struct Columns {
     x: Vec<f64>,
     y: Vec<f64>,
@@ -298,7 +302,7 @@ impl Columns {
         let pad = |v: Vec<f64>| -> Vec<f64> {
             let last = *v.last().unwrap_or(&0.0);
             let mut v = v;
-            v.extend([last; 3]);
+            v.extend([last; PAIRS_PER_CALL - 1]);
             v
         };
         Columns {
@@ -343,6 +347,60 @@ fn eval4(f: PowerLaw, x: f64x4) -> f64x4 {
     } else {
         w * pow4(x, f64x4::splat(f.exponent))
     }
+}
+
+/// atan2(y, x) of N vectors in lockstep, for finite x and y, with std's results at the axes
+/// and signed zeros (atan2(+-0, -0) = +-pi). `wide`'s atan2 takes three divisions and handles
+/// infinities; this one reduces to the first octant, then to |z| <= tan(pi/8) (z = t or
+/// (t - 1) / (t + 1) with t = min / max, one division), and sums atan(z) = z + z^3 P(z^2) with
+/// P the degree-10 near-minimax (Chebyshev) fit of (atan(s) - s) / s^3 on that range, computed
+/// with mpmath at 40 digits: under 1.1 ulp on the octant, a few ulp after the reflections
+/// (test below, against std's atan2).
+#[inline(always)]
+fn atan2_n<const N: usize>(y: [f64x4; N], x: [f64x4; N]) -> [f64x4; N] {
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+    const P: [f64; 11] = [
+        -0.3333333333333333,
+        0.1999999999999552,
+        -0.14285714284666542,
+        0.11111111015256361,
+        -0.09090904578123903,
+        0.07692183190826087,
+        -0.06664511447381948,
+        0.0585814891280221,
+        -0.0508544973794026,
+        0.03923165829558719,
+        -0.01917688711906226,
+    ];
+    const TAN_PI_8: f64 = 0.414_213_562_373_095_03;
+    let splat = f64x4::splat;
+    let each = |f: &dyn Fn(usize) -> f64x4| -> [f64x4; N] { std::array::from_fn(f) };
+    let ax = each(&|n| x[n].abs());
+    let ay = each(&|n| y[n].abs());
+    let hi = each(&|n| ax[n].max(ay[n]));
+    let lo = each(&|n| ax[n].min(ay[n]));
+    let mid = each(&|n| lo[n].simd_gt(splat(TAN_PI_8) * hi[n]));
+    let num = each(&|n| mid[n].select(lo[n] - hi[n], lo[n]));
+    let den = each(&|n| mid[n].select(lo[n] + hi[n], hi[n]));
+    // x = y = 0: den = 0, and the angle is 0 before the reflections.
+    let z = each(&|n| den[n].simd_eq(f64x4::ZERO).select(f64x4::ZERO, num[n] / den[n]));
+    let octant = each(&|n| {
+        let z = z[n];
+        let z2 = z * z;
+        let z4 = z2 * z2;
+        let z8 = z4 * z4;
+        let pair = |i: usize| z2.mul_add(splat(P[i + 1]), splat(P[i]));
+        let low = z4.mul_add(pair(2), pair(0));
+        let high = z4.mul_add(pair(6), pair(4));
+        let top = z4.mul_add(splat(P[10]), pair(8));
+        let p = z8.mul_add(z8.mul_add(top, high), low);
+        (z * z2).mul_add(p, z) + (mid[n] & splat(FRAC_PI_4))
+    });
+    each(&|n| {
+        let r = ay[n].simd_gt(ax[n]).select(splat(FRAC_PI_2) - octant[n], octant[n]);
+        let r = x[n].is_sign_negative().select(splat(PI) - r, r);
+        y[n].is_sign_negative().select(-r, r)
+    })
 }
 
 /// x^b in four lanes, for x >= 0 and finite and 0 < b <= 16 (the penalty laws' domain); see
@@ -453,57 +511,66 @@ impl Kernel {
         Kernel { gamma: rules.gamma, tau: rules.tau, lambda: rules.lambda, alpha: rules.alpha, nga: s.nga, mass: s.mass, barycenter: s.barycenter, start: s.start }
     }
 
-    /// Penalties of the grasps (thumb i, finger j + k) and (thumb j + k, finger i), k < 4.
+    /// Penalties of the grasps (thumb i, finger j + k) and (thumb j + k, finger i), k < 8.
     #[inline]
-    fn eval(&self, c: &Columns, i: usize, j: usize) -> ([f64; 4], [f64; 4]) {
+    fn eval(&self, c: &Columns, i: usize, j: usize) -> ([f64; PAIRS_PER_CALL], [f64; PAIRS_PER_CALL]) {
+        const B: usize = PAIRS_PER_CALL / 4;
+        let splat = f64x4::splat;
         let t = [c.x[i], c.y[i]];
-        let gx = Columns::load(&c.x, j);
-        let gy = Columns::load(&c.y, j);
-        let (tx, ty) = (f64x4::splat(t[0]), f64x4::splat(t[1]));
-        let (dx, dy) = (gx - tx, gy - ty);
-        let axis = dy.atan2(dx);
-        let mut shared = f64x4::ZERO;
-        if let Some(f) = self.gamma {
-            let at_thumb = wrap4(axis - f64x4::splat(c.angle[i])).abs();
-            let at_finger = wrap4(axis + f64x4::splat(PI) - Columns::load(&c.angle, j)).abs();
-            shared += eval4(f, at_thumb + at_finger);
-        }
-        if let Some(f) = self.lambda {
-            let half = f64x4::splat(0.5);
-            let mx = half * (tx + gx) - f64x4::splat(self.start[0]);
-            let my = half * (ty + gy) - f64x4::splat(self.start[1]);
-            shared += eval4(f, (mx * mx + my * my).sqrt());
-        }
-        // tau's power and alpha's two (forward, backward) go to pow4_n together; a rule that is
-        // off, or a tau law with an exponent of 1 or 2 (exact in eval4), leaves its slot at
-        // 0 * 1^1.
-        let mut weight = [f64x4::ZERO; 3];
-        let mut base = [f64x4::ONE; 3];
-        let mut exponent = [f64x4::ONE; 3];
-        if let Some(f) = self.tau {
-            let (bx, by) = (f64x4::splat(self.barycenter[0] - t[0]), f64x4::splat(self.barycenter[1] - t[1]));
-            let arm = (dx * by - dy * bx).abs() / (dx * dx + dy * dy).sqrt();
-            let torque = f64x4::splat(self.mass) * arm;
-            if f.exponent == 1.0 || f.exponent == 2.0 {
-                shared += eval4(f, torque);
-            } else {
-                (weight[0], base[0], exponent[0]) = (f64x4::splat(f.weight), torque, f64x4::splat(f.exponent));
+        let (tx, ty) = (splat(t[0]), splat(t[1]));
+        let gx: [f64x4; B] = std::array::from_fn(|b| Columns::load(&c.x, j + 4 * b));
+        let gy: [f64x4; B] = std::array::from_fn(|b| Columns::load(&c.y, j + 4 * b));
+        let dx: [f64x4; B] = std::array::from_fn(|b| gx[b] - tx);
+        let dy: [f64x4; B] = std::array::from_fn(|b| gy[b] - ty);
+        let axis = atan2_n(dy, dx);
+        let mut shared = [f64x4::ZERO; B];
+        // tau's power and alpha's two (forward, backward) per vector go to pow4_n together; a
+        // rule that is off, or a tau law with an exponent of 1 or 2 (exact in eval4), leaves
+        // its slots at 0 * 1^1.
+        let mut weight = [f64x4::ZERO; 3 * B];
+        let mut base = [f64x4::ONE; 3 * B];
+        let mut exponent = [f64x4::ONE; 3 * B];
+        for b in 0..B {
+            if let Some(f) = self.gamma {
+                let at_thumb = wrap4(axis[b] - splat(c.angle[i])).abs();
+                let at_finger = wrap4(axis[b] + splat(PI) - Columns::load(&c.angle, j + 4 * b)).abs();
+                shared[b] += eval4(f, at_thumb + at_finger);
             }
-        }
-        if let Some((cw, ccw)) = self.alpha {
-            let nga = f64x4::splat(self.nga);
-            for (slot, a) in [(1, wrap4(axis - nga)), (2, wrap4(axis + f64x4::splat(PI) - nga))] {
-                let clockwise = a.simd_lt(f64x4::ZERO);
-                weight[slot] = clockwise.select(f64x4::splat(cw.weight), f64x4::splat(ccw.weight));
-                exponent[slot] = clockwise.select(f64x4::splat(cw.exponent), f64x4::splat(ccw.exponent));
-                base[slot] = a.abs();
+            if let Some(f) = self.lambda {
+                let half = splat(0.5);
+                let mx = half * (tx + gx[b]) - splat(self.start[0]);
+                let my = half * (ty + gy[b]) - splat(self.start[1]);
+                shared[b] += eval4(f, (mx * mx + my * my).sqrt());
+            }
+            if let Some(f) = self.tau {
+                let (bx, by) = (splat(self.barycenter[0] - t[0]), splat(self.barycenter[1] - t[1]));
+                let arm = (dx[b] * by - dy[b] * bx).abs() / (dx[b] * dx[b] + dy[b] * dy[b]).sqrt();
+                let torque = splat(self.mass) * arm;
+                if f.exponent == 1.0 || f.exponent == 2.0 {
+                    shared[b] += eval4(f, torque);
+                } else {
+                    (weight[3 * b], base[3 * b], exponent[3 * b]) = (splat(f.weight), torque, splat(f.exponent));
+                }
+            }
+            if let Some((cw, ccw)) = self.alpha {
+                let nga = splat(self.nga);
+                for (slot, a) in [(3 * b + 1, wrap4(axis[b] - nga)), (3 * b + 2, wrap4(axis[b] + splat(PI) - nga))] {
+                    let clockwise = a.simd_lt(f64x4::ZERO);
+                    weight[slot] = clockwise.select(splat(cw.weight), splat(ccw.weight));
+                    exponent[slot] = clockwise.select(splat(cw.exponent), splat(ccw.exponent));
+                    base[slot] = a.abs();
+                }
             }
         }
         let power = pow4_n(base, exponent);
-        shared += weight[0] * power[0];
-        let forward = shared + weight[1] * power[1];
-        let backward = shared + weight[2] * power[2];
-        (forward.to_array(), backward.to_array())
+        let mut forward = [0.0; PAIRS_PER_CALL];
+        let mut backward = [0.0; PAIRS_PER_CALL];
+        for b in 0..B {
+            let shared = shared[b] + weight[3 * b] * power[3 * b];
+            forward[4 * b..4 * b + 4].copy_from_slice(&(shared + weight[3 * b + 1] * power[3 * b + 1]).to_array());
+            backward[4 * b..4 * b + 4].copy_from_slice(&(shared + weight[3 * b + 2] * power[3 * b + 2]).to_array());
+        }
+        (forward, backward)
     }
 }
 
@@ -735,6 +802,36 @@ mod tests {
         let together = pow4_n(xs, bs);
         for n in 0..3 {
             assert_eq!(together[n].to_array(), pow4(xs[n], bs[n]).to_array());
+        }
+    }
+
+    #[test]
+    fn atan2_n_matches_std_atan2() {
+        let mut worst = 0.0f64;
+        let mut check = |y: f64, x: f64| {
+            let got = atan2_n([f64x4::splat(y)], [f64x4::splat(x)])[0].to_array()[0];
+            let want = y.atan2(x);
+            if want == 0.0 || got == 0.0 {
+                assert_eq!(got.to_bits(), want.to_bits(), "atan2({y}, {x})");
+            } else {
+                worst = worst.max((got - want).abs() / want.abs() / f64::EPSILON);
+            }
+        };
+        for k in 0..100_000 {
+            let angle = -PI + 2.0 * PI * (k as f64 + 0.5) / 100_000.0;
+            let r = 10f64.powi(k % 9 - 4);
+            check(r * angle.sin(), r * angle.cos());
+        }
+        for (y, x) in [(0.0, 1.0), (0.0, -1.0), (-0.0, -1.0), (-0.0, 1.0), (1.0, 0.0), (-1.0, 0.0), (0.0, 0.0), (-0.0, 0.0), (0.0, -0.0), (-0.0, -0.0), (1e-300, 1.0), (1.0, 1.0), (-3.0, -3.0)] {
+            check(y, x);
+        }
+        assert!(worst <= 4.0, "worst {worst} ulp");
+        // Several at once give what each gives alone.
+        let ys = [f64x4::from([0.1, -0.2, 0.3, 3.0]), f64x4::from([1e-9, 5.0, 0.0, -1.0])];
+        let xs = [f64x4::from([-0.7, 0.2, 0.1, 1.0]), f64x4::from([2.0, -5.0, -1.0, 0.0])];
+        let together = atan2_n(ys, xs);
+        for n in 0..2 {
+            assert_eq!(together[n].to_array(), atan2_n([ys[n]], [xs[n]])[0].to_array());
         }
     }
 
