@@ -243,3 +243,51 @@ fn binary_stl_records_decode_as_stl_io_reads_them() {
     assert_eq!(raw.triangles.len(), n);
     assert!(raw.triangles.iter().enumerate().all(|(t, f)| *f == [3 * t as u32, 3 * t as u32 + 1, 3 * t as u32 + 2]));
 }
+
+/// Loading is parallel (the OBJ reader's chunks, the weld's shards, the edge scans), and must
+/// not depend on the thread count: the same vertices, triangles and report on 1, 2 and 3 threads,
+/// for a binary STL (every corner repeated, welded) and a plain OBJ of several chunks.
+#[test]
+fn loading_does_not_depend_on_the_thread_count() {
+    let s = Scratch::new();
+    // A 120 x 60 UV sphere with a wavy radius: 7,080 triangles, about 200 KB as STL.
+    let (nu, nv) = (120, 60);
+    let point = |i: usize, j: usize| -> [f64; 3] {
+        let (u, v) = (2.0 * std::f64::consts::PI * i as f64 / nu as f64, std::f64::consts::PI * j as f64 / nv as f64);
+        let r = 0.05 * (1.0 + 0.1 * (3.0 * u).sin() * (2.0 * v).cos());
+        [r * v.sin() * u.cos(), r * v.sin() * u.sin(), r * v.cos()]
+    };
+    let mut vertices = Vec::new();
+    let mut triangles = Vec::new();
+    for i in 0..nu {
+        for j in 0..nv {
+            let corners = [point(i, j), point(i + 1, j), point(i + 1, j + 1), point(i, j + 1)];
+            for tri in [[0, 1, 2], [0, 2, 3]] {
+                let base = vertices.len();
+                vertices.extend(tri.map(|k| corners[k]));
+                triangles.push([base, base + 1, base + 2]);
+            }
+        }
+    }
+    let stl = s.write("sphere.stl", &binary_stl(&vertices, &triangles, b"sphere"));
+    let faces: Vec<Vec<usize>> = triangles.iter().map(|t| t.to_vec()).collect();
+    let mut obj_text_big = obj_text(&vertices, &faces);
+    while obj_text_big.len() < 2 << 20 {
+        obj_text_big.push_str("# padding so that the reader makes several chunks\n");
+    }
+    let obj = s.write("sphere.obj", obj_text_big.as_bytes());
+    for path in [stl, obj] {
+        let on = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| load(&path))
+        };
+        let one = on(1);
+        assert!(one.report.merged_vertices > 0, "{}: nothing welded", path.display());
+        for threads in [2, 3] {
+            let other = on(threads);
+            assert_eq!(one.vertices(), other.vertices(), "{} on {threads} threads", path.display());
+            assert_eq!(one.triangles(), other.triangles(), "{} on {threads} threads", path.display());
+            assert_eq!(format!("{:?}", one.report), format!("{:?}", other.report));
+        }
+    }
+}

@@ -227,7 +227,7 @@ fn weld(positions: &[Vector], used: Option<&[u32]>, lo: Vector, tolerance: f64) 
         .into_par_iter()
         .map(|k| {
             let c = cell(positions[vertex(k) as usize]);
-            if c.iter().all(|&k| (0..1i64 << AXIS_BITS).contains(&k)) {
+            if c.iter().all(|&axis| (0..1i64 << AXIS_BITS).contains(&axis)) {
                 ((c[0] as u64) << (2 * AXIS_BITS)) | ((c[1] as u64) << AXIS_BITS) | c[2] as u64
             } else {
                 u64::MAX
