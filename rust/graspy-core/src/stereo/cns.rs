@@ -152,30 +152,59 @@ pub fn cns_float(grey: &[f32], width: usize, height: usize, sigma: f32) -> Vec<f
 }
 
 /// The detector's fixed-point cns image (see the module comment).
+///
+/// The buffer is not filled first: each task writes its rows' margins and border pixels and the
+/// kernel the rest, so every byte is written once (a fill of the whole 0.77 MB buffer was a
+/// tenth of the time).
 pub fn cns_bytes(grey: &[f32], width: usize, height: usize, sigma: f32) -> CnsBytes {
+    use std::mem::MaybeUninit;
     let stride = width + 2 * PAD;
-    let mut data = vec![128u8; 2 * stride * (height + 2 * PAD)];
-    if width >= 3 && height >= 3 {
-        let image = &mut data[2 * stride * PAD..2 * stride * (PAD + height)];
-        image.par_chunks_mut(2 * stride * ROWS_PER_TASK).enumerate().for_each(|(chunk, block)| {
-            let first = chunk * ROWS_PER_TASK;
-            let rows = first.max(1)..(first + ROWS_PER_TASK).min(height - 1);
-            if rows.is_empty() {
-                return;
+    let row_bytes = 2 * stride;
+    let total = row_bytes * (height + 2 * PAD);
+    let zero = MaybeUninit::new(128u8);
+    let mut data: Vec<u8> = Vec::with_capacity(total);
+    let spare = &mut data.spare_capacity_mut()[..total];
+    let (top, rest) = spare.split_at_mut(row_bytes * PAD);
+    let (image, bottom) = rest.split_at_mut(row_bytes * height);
+    top.fill(zero);
+    bottom.fill(zero);
+    let computed = width >= 3 && height >= 3;
+    image.par_chunks_mut(row_bytes * ROWS_PER_TASK).enumerate().for_each(|(chunk, block)| {
+        let first = chunk * ROWS_PER_TASK;
+        // What the kernel does not write: whole border rows, and elsewhere the margins with the
+        // border pixels 0 and width - 1.
+        for (k, row) in block.chunks_mut(row_bytes).enumerate() {
+            let v = first + k;
+            if !computed || v == 0 || v + 1 == height {
+                row.fill(zero);
+            } else {
+                row[..2 * (PAD + 1)].fill(zero);
+                row[2 * (PAD + width - 1)..].fill(zero);
             }
-            cns_rows::<false>(grey, width, rows, sigma, 128.0, |v, u, x, y, n| {
-                let row = &mut block[2 * stride * (v - first) + 2 * PAD..2 * stride * (v - first) + 2 * (PAD + width)];
-                store_bytes(&mut row[2 * u..2 * (u + n)], x, y);
-            });
+        }
+        if !computed {
+            return;
+        }
+        let rows = first.max(1)..(first + ROWS_PER_TASK).min(height - 1);
+        if rows.is_empty() {
+            return;
+        }
+        cns_rows::<false>(grey, width, rows, sigma, 128.0, |v, u, x, y, n| {
+            let row = &mut block[row_bytes * (v - first) + 2 * PAD..row_bytes * (v - first) + 2 * (PAD + width)];
+            store_bytes(&mut row[2 * u..2 * (u + n)], x, y);
         });
-    }
+    });
+    // SAFETY: all `total` bytes were written above: both margins of rows, and per image row
+    // either all of it or its margins and border pixels plus pixels 1..width - 1 by the kernel
+    // (cns_rows emits every one of them).
+    unsafe { data.set_len(total) };
     CnsBytes { width, height, data }
 }
 
 /// Rounds, saturates to -128..127, offsets by 128 and interleaves the lanes into `out` (2 n
 /// bytes).
 #[inline(always)]
-fn store_bytes(out: &mut [u8], x: f32x8, y: f32x8) {
+fn store_bytes(out: &mut [std::mem::MaybeUninit<u8>], x: f32x8, y: f32x8) {
     #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
     if out.len() == 16 {
         use std::arch::x86_64::*;
@@ -197,8 +226,8 @@ fn store_bytes(out: &mut [u8], x: f32x8, y: f32x8) {
     }
     let (x, y) = (x.to_array(), y.to_array());
     for (i, pair) in out.chunks_exact_mut(2).enumerate() {
-        pair[0] = (x[i].round().clamp(-128.0, 127.0) as i32 + 128) as u8;
-        pair[1] = (y[i].round().clamp(-128.0, 127.0) as i32 + 128) as u8;
+        pair[0].write((x[i].round().clamp(-128.0, 127.0) as i32 + 128) as u8);
+        pair[1].write((y[i].round().clamp(-128.0, 127.0) as i32 + 128) as u8);
     }
 }
 
@@ -265,6 +294,22 @@ mod tests {
         let b = cns_bytes(&grey, w, h, 10.0);
         assert_eq!(b.at(-(PAD as i64), 0), (0.0, 0.0));
         assert_eq!(b.at(-(PAD as i64) - 1, 0), (0.0, 0.0));
+        // Every margin byte is the zero vector (the buffer is not pre-filled: see cns_bytes).
+        let stride = 2 * (w + 2 * PAD);
+        for (row, bytes) in b.data.chunks(stride).enumerate() {
+            let inside = (PAD..PAD + h).contains(&row);
+            for (col, &byte) in bytes.iter().enumerate() {
+                if !inside || !(2 * PAD..2 * (PAD + w)).contains(&col) {
+                    assert_eq!(byte, 128, "margin byte {col} of row {row}");
+                }
+            }
+        }
+        // Images too small for the formula are all zero vectors.
+        for (w, h) in [(2, 5), (5, 2), (3, 3)] {
+            let b = cns_bytes(&vec![100.0; w * h], w, h, 10.0);
+            assert_eq!(b.data.len(), 2 * (w + 2 * PAD) * (h + 2 * PAD));
+            assert!(b.data.iter().all(|&byte| byte == 128), "{w} x {h}");
+        }
     }
 
     #[test]
