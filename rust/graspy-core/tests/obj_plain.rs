@@ -38,6 +38,9 @@ fn plain_variants_agree_with_tobj() {
         format!("g body\nv 9 9 9\nf 2 3 4\n{SQUARE}f 2 4 5\n"),
         // other than ASCII in comments and an mtllib line
         format!("# caf\u{e9} \u{2014}\nmtllib caf\u{e9}.mtl\n\u{a0}# indented\n{SQUARE}f 1 2 3\n"),
+        // one material before the faces, with texture coordinates (the textured scans' layout)
+        format!("mtllib textured.mtl\n{SQUARE}vt 0 0\nvt 1 1\nusemtl material_0\nf 1/1 2/2 3/1\nf 1/2 3/1 4/2\n"),
+        format!("usemtl red\ng part\n{SQUARE}f 1 2 3\n"),
         // numbers in every form f64::from_str takes
         "v 1e-3 -2.5E2 +3\nv .5 5. -0\nv 1.0000000000000002 7 8\nf 1 2 3\n".to_string(),
     ];
@@ -51,7 +54,10 @@ fn beyond_the_plain_subset_tobj_reads_it() {
     let refused = [
         format!("{SQUARE}v 0 0 1 2\nf 1 2 5\n"),          // a w coordinate
         format!("{SQUARE}v 0 0 1 1 0 0\nf 1 2 5\n"),      // a vertex colour
-        format!("{SQUARE}usemtl red\nf 1 2 3\n"),         // materials make labels
+        format!("{SQUARE}f 1 2 3\nusemtl red\nf 1 3 4\n"), // a material after faces: two models
+        format!("usemtl red\nusemtl blue\n{SQUARE}f 1 2 3\n"), // two materials
+        format!("usemtl\n{SQUARE}f 1 2 3\n"),              // no name (tobj's error)
+        format!("usemtl\tred\n{SQUARE}f 1 2 3\n"),        // no space before the name (tobj's error)
         format!("g a\n{SQUARE}f 1 2 3\ng b\nf 1 3 4\n"),  // two models
         format!("{SQUARE}f 1 2 3\ng late\nf 1 3 4\n"),    // a group after faces: two models
         format!("{SQUARE}f 1 2 3\nl 1 2\n"),              // a line element
@@ -75,7 +81,8 @@ fn beyond_the_plain_subset_tobj_reads_it() {
     assert!(read_obj_plain(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n# \xff\n").is_none());
     // What the plain reader refuses still loads (or fails) through tobj, as before.
     assert_eq!(tobj(refused[0].as_bytes()).positions.len(), 3);
-    assert!(read_obj_with_tobj(Path::new("bad.obj"), refused[9].as_bytes()).is_err());
+    assert!(read_obj_with_tobj(Path::new("bad.obj"), format!("{SQUARE}f 1 2 5\n").as_bytes()).is_err());
+    assert!(read_obj_with_tobj(Path::new("bad.obj"), format!("usemtl\n{SQUARE}f 1 2 3\n").as_bytes()).is_err());
 }
 
 /// A file of several chunks (the reader splits at about 256 KiB) whose relative indices reach
@@ -136,5 +143,7 @@ fn shipped_and_real_files_read_the_same_by_either_reader() {
         }
         assert_eq!(graspy_core::mesh::io::read_mesh_file(path).unwrap(), by_tobj, "{}", path.display());
     }
-    assert!(plain_count >= 10, "only {plain_count} files were plain");
+    // All of them are plain (the real YCB scans through their single `usemtl` line), so the
+    // comparison above ran on every file.
+    assert_eq!(plain_count, files.len(), "some files were not plain");
 }

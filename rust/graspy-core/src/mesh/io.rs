@@ -171,7 +171,7 @@ fn push_polygon(
 /// the file is first scanned for its `usemtl` names ([`usemtl_names`]) and tobj is handed a
 /// material library defining exactly those, also when the file has no `mtllib` line.
 ///
-/// Plain files (one model, no materials: most large meshes) are read by
+/// Plain files (one model, at most one material: most large meshes) are read by
 /// [`super::obj_plain`], in parallel, with the same result; tobj reads the rest and produces
 /// every error.
 fn read_obj(path: &Path) -> Result<RawMesh> {

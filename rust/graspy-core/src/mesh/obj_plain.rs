@@ -1,5 +1,6 @@
 //! A parallel reader for "plain" OBJ files, the common case of large scanned and exported meshes,
-//! that gives exactly what the tobj path of [`super::io`] gives, about five times faster.
+//! that gives exactly what the tobj path of [`super::io`] gives, about three times faster on two
+//! cores.
 //!
 //! tobj parses on one thread and sends every face corner through a hash map (it renumbers each
 //! model's vertices by first use); on a 1,000,000-triangle file that was 0.5 s, two thirds of
@@ -15,13 +16,14 @@
 //! - its faces have at least three corners, each `v`, `v/vt`, `v//vn` or `v/vt/vn` with non-zero
 //!   integers without a `+` sign, all of them in range (relative, negative indices included);
 //! - its `vt` and `vn` lines parse as tobj requires (2 and 3 numbers);
-//! - it has no `l` and no `usemtl` lines, and at most one `o`/`g` line, before any face, so
-//!   that tobj would make exactly one model (one label, no "multiple objects" warning).
+//! - it has no `l` lines, and at most one `o`/`g` line and one `usemtl` line (with a name), all
+//!   before the first face, so that tobj would make exactly one model: one label, no "multiple
+//!   objects" warning (the textured scans of YCB and the like have one `usemtl` line).
 //!
 //! Every other line tobj ignores (`#`, `s`, `mtllib`, unknown words) is ignored here too. Numbers
 //! go through the same `f64::from_str` as tobj's `use_f64` build, so positions are bit-identical;
 //! vertices are numbered by first use in the faces, as tobj numbers them. The tests in
-//! `tests/mesh_loading.rs` compare the two paths on hand-made edge cases and on every shipped
+//! `tests/obj_plain.rs` compare the two paths on hand-made edge cases and on every shipped
 //! and real OBJ file.
 
 use rayon::prelude::*;
@@ -50,8 +52,10 @@ struct Chunk {
     normal_refs: Refs,
     /// `o` and `g` lines.
     groups: usize,
-    /// Whether a face came before this chunk's first `o`/`g` line (or at all, without one).
-    faces_before_group: bool,
+    /// `usemtl` lines.
+    materials: usize,
+    /// Whether an `o`, `g` or `usemtl` line came after a face of this chunk.
+    split_after_face: bool,
 }
 
 /// The extreme texture-coordinate or normal indices a chunk's corners use: the largest absolute
@@ -99,20 +103,21 @@ pub(super) fn read(bytes: &[u8]) -> Option<RawMesh> {
     // Where each chunk's vertices, texture coordinates and normals start in the whole file.
     let mut vertex_offsets = Vec::with_capacity(chunks.len());
     let (mut vertices, mut texcoords, mut normals) = (0usize, 0usize, 0usize);
-    let mut groups = 0;
+    let (mut groups, mut materials) = (0, 0);
     let mut faces_seen = false;
     for chunk in &chunks {
-        if chunk.groups > 0 && (faces_seen || chunk.faces_before_group) {
+        if chunk.split_after_face || (chunk.groups + chunk.materials > 0 && faces_seen) {
             return None; // a second model would start
         }
         groups += chunk.groups;
+        materials += chunk.materials;
         faces_seen |= !chunk.arities.is_empty();
         vertex_offsets.push(vertices);
         vertices += chunk.positions.len();
         texcoords += chunk.texcoords;
         normals += chunk.normals;
     }
-    if groups > 1 || vertices >= u32::MAX as usize {
+    if groups > 1 || materials > 1 || vertices >= u32::MAX as usize {
         return None;
     }
     let (mut texcoord_offset, mut normal_offset) = (0, 0);
@@ -263,9 +268,6 @@ fn parse_chunk(text: &[u8]) -> Option<Chunk> {
                     return None;
                 }
                 chunk.arities.push(arity);
-                if chunk.groups == 0 {
-                    chunk.faces_before_group = true;
-                }
             }
             Some(b"vt") => {
                 parse_float(words.next()?)?;
@@ -278,8 +280,20 @@ fn parse_chunk(text: &[u8]) -> Option<Chunk> {
                 parse_float(words.next()?)?;
                 chunk.normals += 1;
             }
-            Some(b"o") | Some(b"g") => chunk.groups += 1,
-            Some(b"l") | Some(b"usemtl") => return None,
+            Some(b"o") | Some(b"g") => {
+                chunk.groups += 1;
+                chunk.split_after_face |= !chunk.arities.is_empty();
+            }
+            Some(b"usemtl") => {
+                // tobj takes the name after the first space and fails on an empty one.
+                let name = line.iter().position(|&b| b == b' ').map(|i| line[i + 1..].trim_ascii());
+                if name.is_none_or(<[u8]>::is_empty) {
+                    return None;
+                }
+                chunk.materials += 1;
+                chunk.split_after_face |= !chunk.arities.is_empty();
+            }
+            Some(b"l") => return None,
             _ => {} // blank, comments, `s`, `mtllib` and words tobj ignores
         }
     }
