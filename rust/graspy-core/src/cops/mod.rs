@@ -372,7 +372,7 @@ fn atan2_n<const N: usize>(y: [f64x4; N], x: [f64x4; N]) -> [f64x4; N] {
         0.03923165829558719,
         -0.01917688711906226,
     ];
-    const TAN_PI_8: f64 = 0.414_213_562_373_095_03;
+    const TAN_PI_8: f64 = std::f64::consts::SQRT_2 - 1.0; // tan(pi / 8), within an ulp
     let splat = f64x4::splat;
     let each = |f: &dyn Fn(usize) -> f64x4| -> [f64x4; N] { std::array::from_fn(f) };
     let ax = each(&|n| x[n].abs());
@@ -427,16 +427,18 @@ fn pow4(x: f64x4, b: f64x4) -> f64x4 {
 fn pow4_n<const N: usize>(x: [f64x4; N], b: [f64x4; N]) -> [f64x4; N] {
     use bytemuck::cast;
     use wide::{i64x4, u64x4};
-    const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1; // 32 significant bits: k LN2_HI is exact
-    const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
+    // fdlibm's constants (e_log.c), as their bit patterns. LN2_HI has 32 significant bits, so
+    // k LN2_HI is exact.
+    const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
+    const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
     const LG: [f64; 7] = [
-        6.666_666_666_666_735_13e-1,
-        3.999_999_999_940_941_908e-1,
-        2.857_142_874_366_239_149e-1,
-        2.222_219_843_214_978_396e-1,
-        1.818_357_216_161_805_012e-1,
-        1.531_383_769_920_937_332e-1,
-        1.479_819_860_511_658_591e-1,
+        f64::from_bits(0x3fe5_5555_5555_5593),
+        f64::from_bits(0x3fd9_9999_9997_fa04),
+        f64::from_bits(0x3fd2_4924_9422_9359),
+        f64::from_bits(0x3fcc_71c5_1d8e_78af),
+        f64::from_bits(0x3fc7_4664_96cb_03de),
+        f64::from_bits(0x3fc3_9a09_d078_c69f),
+        f64::from_bits(0x3fc2_f112_df3e_5244),
     ];
     /// 1 / i! for i = 0..=13.
     const C: [f64; 14] = [
