@@ -216,34 +216,6 @@ fn bad_inputs_give_one_line_errors_naming_the_file() {
     assert!(missing.to_string().contains("no such file"), "{missing}");
 }
 
-/// graspy decodes binary STL records itself (in parallel); stl_io, which reads ASCII STL, is the
-/// reference: the same corners, in the same order, on random triangles with a "solid" header.
-#[test]
-fn binary_stl_records_decode_as_stl_io_reads_them() {
-    use rand::{RngExt, SeedableRng};
-    let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
-    let n = 5000;
-    let vertices: Vec<[f64; 3]> = (0..3 * n)
-        .map(|_| std::array::from_fn(|_| rng.random_range(-1.0f32..1.0) as f64 * 10f64.powi(rng.random_range(-3..3))))
-        .collect();
-    let triangles: Vec<[usize; 3]> = (0..n).map(|t| [3 * t, 3 * t + 1, 3 * t + 2]).collect();
-    let bytes = binary_stl(&vertices, &triangles, b"solid but binary");
-    let s = Scratch::new();
-    let path = s.write("random.stl", &bytes);
-    let raw = graspy_core::mesh::io::read_mesh_file(&path).unwrap();
-
-    let mut cursor = std::io::Cursor::new(bytes);
-    cursor.get_mut()[..5].copy_from_slice(b"     "); // stl_io probes for ASCII by "solid"
-    let reference: Vec<Vector> = stl_io::create_stl_reader(&mut cursor)
-        .unwrap()
-        .flat_map(|t| t.unwrap().vertices)
-        .map(|v| Vector::new(v[0] as f64, v[1] as f64, v[2] as f64))
-        .collect();
-    assert_eq!(raw.positions, reference);
-    assert_eq!(raw.triangles.len(), n);
-    assert!(raw.triangles.iter().enumerate().all(|(t, f)| *f == [3 * t as u32, 3 * t as u32 + 1, 3 * t as u32 + 2]));
-}
-
 /// Loading is parallel (the OBJ reader's chunks, the weld's shards, the edge scans), and must
 /// not depend on the thread count: the same vertices, triangles and report on 1, 2 and 3 threads,
 /// for a binary STL (every corner repeated, welded) and a plain OBJ of several chunks.

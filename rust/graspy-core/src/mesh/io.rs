@@ -1,11 +1,12 @@
 //! Reading OBJ, STL and PLY files into a raw triangle soup.
 //!
-//! Each format goes through a maintained crate: `tobj` (OBJ), `stl_io` (ASCII STL) and
-//! `ply-rs-bw` (PLY, ASCII and binary; the maintained fork of `ply-rs`), except two fast paths
-//! that give the same result: plain OBJ files ([`super::obj_plain`]) and binary STL's fixed
-//! records ([`read_binary_stl_records`]). This module only adapts their output to one shape,
-//! [`RawMesh`], and turns their failures into one-line [`Error`]s that name the file. Cleaning
-//! (welding, degenerate faces, orientation) happens in [`super::clean`].
+//! Each format goes through a maintained crate: `tobj` (OBJ), `stl_io` (STL, binary and ASCII)
+//! and `ply-rs-bw` (PLY, ASCII and binary; the maintained fork of `ply-rs`). Plain OBJ files,
+//! the common case of large meshes, are read by [`super::obj_plain`] in parallel, tested to give
+//! tobj's result bit for bit; tobj reads every other OBJ file and gives every OBJ error. This
+//! module only adapts their output to one shape, [`RawMesh`], and turns their failures into
+//! one-line [`Error`]s that name the file. Cleaning (welding, degenerate faces, orientation)
+//! happens in [`super::clean`].
 //!
 //! Besides geometry, each triangle gets a **label** (see [`RawMesh::labels`]): OBJ files give
 //! one per group or object and material (the rule is in `read_obj`'s docs); STL and PLY files
@@ -394,17 +395,24 @@ fn read_stl(path: &Path) -> Result<RawMesh> {
             "neither a binary STL (size does not match its triangle count) nor an ASCII STL (does not start with 'solid')",
         ));
     }
-    if is_binary {
-        read_binary_stl_records(&bytes[STL_BINARY_PREAMBLE..], &mut raw);
-        return Ok(raw);
+    if is_binary && bytes.starts_with(b"solid") {
+        // stl_io probes for ASCII by this prefix; the header is free-form, so neutralise it.
+        bytes[..5].copy_from_slice(b"     ");
     }
-    // stl_io expects "solid " at the very start.
-    let start = bytes.iter().position(|b| !b.is_ascii_whitespace()).unwrap_or(0);
-    bytes.drain(..start);
+    if !is_binary {
+        // stl_io expects "solid " at the very start.
+        let start = bytes.iter().position(|b| !b.is_ascii_whitespace()).unwrap_or(0);
+        bytes.drain(..start);
+    }
 
     let mut cursor = Cursor::new(bytes);
     let reader = stl_io::create_stl_reader(&mut cursor)
         .map_err(|e| parse_error(path, MeshFormat::Stl, e.to_string()))?;
+    if is_binary {
+        let n = announced.unwrap_or(0);
+        raw.positions.reserve_exact(3 * n);
+        raw.triangles.reserve_exact(n);
+    }
     for (index, triangle) in reader.enumerate() {
         let triangle = triangle.map_err(|e| {
             parse_error(path, MeshFormat::Stl, format!("triangle {index}: {e}"))
@@ -417,31 +425,6 @@ fn read_stl(path: &Path) -> Result<RawMesh> {
         raw.triangles.push([base, base + 1, base + 2]);
     }
     Ok(raw)
-}
-
-/// Decodes a binary STL's triangle records (the size was checked: a whole number of them), in
-/// parallel. A record is a normal (ignored: graspy orients faces itself), three vertices of three
-/// little-endian f32 each, and a 2-byte attribute (ignored). This fixed layout is all of the
-/// format, so it is read here rather than through stl_io's one-record-at-a-time reader, which
-/// took 0.1 s of a 1,000,000-triangle load; stl_io still reads ASCII STL.
-fn read_binary_stl_records(records: &[u8], raw: &mut RawMesh) {
-    use rayon::prelude::*;
-    let n = records.len() / STL_BINARY_RECORD;
-    let f32_at = |r: &[u8], at: usize| f32::from_le_bytes([r[at], r[at + 1], r[at + 2], r[at + 3]]) as f64;
-    raw.positions = vec![Vector::ZERO; 3 * n];
-    raw.positions
-        .par_chunks_mut(3)
-        .zip(records.par_chunks_exact(STL_BINARY_RECORD))
-        .for_each(|(corners, record)| {
-            for (k, corner) in corners.iter_mut().enumerate() {
-                let at = 12 + 12 * k;
-                *corner = Vector::new(f32_at(record, at), f32_at(record, at + 4), f32_at(record, at + 8));
-            }
-        });
-    raw.triangles = (0..n as u32)
-        .into_par_iter()
-        .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
-        .collect();
 }
 
 // ---------------------------------------------------------------------------------------------
