@@ -552,6 +552,13 @@ impl HalfEdge {
     }
 }
 
+/// Consecutive ranges of vertex buckets for the edge table's parallel passes: about eight per
+/// thread, at least 4,096 vertices each.
+fn vertex_ranges(n_vertices: usize) -> Vec<std::ops::Range<usize>> {
+    let pieces = (8 * rayon::current_num_threads()).min(n_vertices / 4096).max(1);
+    (0..pieces).map(|k| n_vertices * k / pieces..n_vertices * (k + 1) / pieces).collect()
+}
+
 /// Every edge's uses, bucketed by the edge's smaller vertex and sorted within buckets: a
 /// counting sort over vertices, which avoids one global sort of 3 x faces items.
 struct EdgeTable {
@@ -586,11 +593,9 @@ impl EdgeTable {
         // Sort each bucket; buckets are tiny (a vertex's degree), so this is linear overall.
         // Consecutive ranges of buckets go to the threads.
         {
-            let pieces = (8 * rayon::current_num_threads()).min(n_vertices / 4096).max(1);
-            let mut ranges = Vec::with_capacity(pieces);
+            let mut ranges = Vec::new();
             let mut rest: &mut [HalfEdge] = &mut half_edges;
-            for k in 0..pieces {
-                let vertices = n_vertices * k / pieces..n_vertices * (k + 1) / pieces;
+            for vertices in vertex_ranges(n_vertices) {
                 let len = (offsets[vertices.end] - offsets[vertices.start]) as usize;
                 let (piece, tail) = std::mem::take(&mut rest).split_at_mut(len);
                 ranges.push((piece, vertices));
@@ -621,17 +626,16 @@ impl EdgeTable {
         self.runs_in(0..self.offsets.len() - 1, visit);
     }
 
-    /// [`Self::for_each_run_with_low`] in parallel (without the vertex): the vertex buckets are cut into consecutive ranges,
-    /// each range's runs are visited in order into its own accumulator, and the accumulators
-    /// come back in range order, so a caller that concatenates them gets the sequential result.
+    /// [`Self::for_each_run_with_low`] in parallel (without the vertex): each of the
+    /// [`vertex_ranges`] has its runs visited in order into its own accumulator, and the
+    /// accumulators come back in range order, so a caller that concatenates them gets the
+    /// sequential result.
     fn map_runs<T: Send>(&self, init: impl Fn() -> T + Sync, visit: impl Fn(&mut T, &[HalfEdge]) + Sync) -> Vec<T> {
-        let n = self.offsets.len() - 1;
-        let pieces = (8 * rayon::current_num_threads()).min(n / 4096).max(1);
-        (0..pieces)
+        vertex_ranges(self.offsets.len() - 1)
             .into_par_iter()
-            .map(|k| {
+            .map(|vertices| {
                 let mut acc = init();
-                self.runs_in(n * k / pieces..n * (k + 1) / pieces, |_, run| visit(&mut acc, run));
+                self.runs_in(vertices, |_, run| visit(&mut acc, run));
                 acc
             })
             .collect()
