@@ -260,6 +260,7 @@ def main() -> None:
     sizes = [int(s) for s in args.sizes.split(",") if s.strip()]
     so = Path(_core.__file__)
     print(f"machine : {machine_line()}")
+    print(f"kernel  : {_core.cops_kernel_width()} (the widest SIMD kernel this CPU runs; graspy picks it at run time)")
     print(f"packages: graspy {graspy.__version__} (core {so.name}, built {time.strftime('%Y-%m-%d %H:%M', time.localtime(so.stat().st_mtime))}), "
           f"numpy {np.__version__}; RAYON_NUM_THREADS={os.environ.get('RAYON_NUM_THREADS', 'unset')}")
     print(f"contour : seed 001 Experiment 2 ellipse 10 x 5 cm, {MASS * 1e3:g} g, barycenter {BARYCENTER} m, "
@@ -333,7 +334,7 @@ def main() -> None:
     print(f"maps agree: {'yes' if ok else 'NO'}; load average at the end {os.getloadavg()[0]:.2f} "
           "(a busy machine inflates every figure)")
     if args.json:
-        args.json.write_text(json.dumps({"machine": machine_line(), "records": records,
+        args.json.write_text(json.dumps({"machine": machine_line(), "kernel": _core.cops_kernel_width(), "records": records,
                                          "goals": [{"goal": g, "met": m, "figure": f} for g, m, f in goals]}, indent=2))
         print(f"raw figures: {args.json}")
     tmp.cleanup()

@@ -155,6 +155,7 @@ def cops_map(
     start: tuple[float, float] | list[float],
     rules_json: str,
 ) -> npt.NDArray[np.float64]: ...
+def cops_kernel_width() -> str: ...
 def cops_terms(
     points: npt.NDArray[np.float64],
     normals: npt.NDArray[np.float64],

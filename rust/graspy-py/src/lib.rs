@@ -970,6 +970,12 @@ fn cops_map<'py>(
     Ok(array2(py, n, n, map))
 }
 
+/// The SIMD width the penalty map's kernel runs with on this CPU: "avx512" or "avx2".
+#[pyfunction]
+fn cops_kernel_width() -> &'static str {
+    graspy_core::cops::kernel_width().name()
+}
+
 type TermsOut<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);
 
 /// The four deviations (gamma, alpha, tau, lambda) and the penalties (the four and their sum)
@@ -1939,6 +1945,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(cops_section, m)?)?;
     m.add_function(wrap_pyfunction!(cops_prepare, m)?)?;
     m.add_function(wrap_pyfunction!(cops_map, m)?)?;
+    m.add_function(wrap_pyfunction!(cops_kernel_width, m)?)?;
     m.add_function(wrap_pyfunction!(cops_terms, m)?)?;
     m.add_function(wrap_pyfunction!(cops_local_minima, m)?)?;
     m.add_function(wrap_pyfunction!(cops_quality_index, m)?)?;

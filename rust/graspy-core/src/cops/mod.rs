@@ -21,11 +21,14 @@
 //!   seed does not define it further: this is graspy's choice).
 
 pub mod contour;
+mod lanes;
 
 use std::f64::consts::PI;
 
 use rayon::prelude::*;
 use wide::f64x4;
+
+use lanes::Lanes;
 
 use contour::P2;
 
@@ -213,8 +216,8 @@ pub fn terms(c: &Contour, s: &Setup, i: usize, j: usize) -> Terms {
     // The same SIMD atan2 and wrap as the map's kernel, lane 0, so that an axis within rounding
     // of the NGA's opposite falls on the same alpha branch here as in the map.
     let one = |v: f64x4| v.to_array()[0];
-    let axis = one(f64x4::splat(d[1]).atan2(f64x4::splat(d[0])));
-    let wrap1 = |x: f64| one(wrap4(f64x4::splat(x)));
+    let axis = one(atan2_n([f64x4::splat(d[1])], [f64x4::splat(d[0])])[0]);
+    let wrap1 = |x: f64| one(wrap_lanes(f64x4::splat(x)));
     let gamma = wrap1(axis - c.angles[i]).abs() + wrap1(axis + PI - c.angles[j]).abs();
     let alpha = wrap1(axis - s.nga);
     let b = [s.barycenter[0] - t[0], s.barycenter[1] - t[1]];
@@ -237,15 +240,52 @@ pub fn penalties(t: &Terms, rules: &Rules) -> Penalties {
 ///
 /// gamma, tau and lambda do not change when thumb and finger swap (the axis only turns by pi),
 /// so each unordered pair i < j is computed once, by the task of row i, which writes both
-/// (i, j) and (j, i). Four pairs at a time in SIMD lanes (the `wide` crate's atan2 and pow,
-/// 1-2 ulp), rows in parallel.
+/// (i, j) and (j, i). Rows in parallel; in each, 8 pairs per step in two vectors of four
+/// lanes (AVX2), or 16 in two of eight on a CPU with AVX-512 ([`kernel_width`]), through this
+/// module's atan2 and power (a few ulp, tested against std's). Both widths give the same bits.
 pub fn penalty_map(c: &Contour, s: &Setup, rules: &Rules) -> Vec<f64> {
     try_penalty_map(c, s, rules).expect("memory for the penalty map")
+}
+
+/// The SIMD width of the map's kernel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum KernelWidth {
+    /// Four f64 lanes (AVX2 + FMA: every CPU graspy's build runs on).
+    Avx2,
+    /// Eight f64 lanes (AVX-512F + DQ).
+    Avx512,
+}
+
+impl KernelWidth {
+    pub fn name(self) -> &'static str {
+        match self {
+            KernelWidth::Avx2 => "avx2",
+            KernelWidth::Avx512 => "avx512",
+        }
+    }
+}
+
+/// The widest kernel this CPU runs: the one [`penalty_map`] uses.
+pub fn kernel_width() -> KernelWidth {
+    if lanes::avx512_available() {
+        KernelWidth::Avx512
+    } else {
+        KernelWidth::Avx2
+    }
 }
 
 /// [`penalty_map`], with an input error instead of an abort when the N x N map does not fit in
 /// memory (a `--points` far too large).
 pub fn try_penalty_map(c: &Contour, s: &Setup, rules: &Rules) -> crate::Result<Vec<f64>> {
+    try_penalty_map_with(c, s, rules, kernel_width())
+}
+
+/// [`try_penalty_map`] with a given kernel width (to compare the two; a width this CPU does
+/// not have is an error).
+pub fn try_penalty_map_with(c: &Contour, s: &Setup, rules: &Rules, width: KernelWidth) -> crate::Result<Vec<f64>> {
+    if width == KernelWidth::Avx512 && !lanes::avx512_available() {
+        return Err(crate::Error::InvalidArgument("this CPU has no AVX-512 for the eight-lane CoPS kernel".into()));
+    }
     let n = c.len();
     let entries = n.checked_mul(n).ok_or_else(|| crate::Error::InvalidArgument(format!("a {n} x {n} penalty map is too large")))?;
     let mut map: Vec<f64> = Vec::new();
@@ -261,23 +301,19 @@ pub fn try_penalty_map(c: &Contour, s: &Setup, rules: &Rules) -> crate::Result<V
     let base = RawMap(map.as_mut_ptr());
     let kernel = Kernel::new(s, rules);
     let columns = Columns::new(c);
+    let wide = width == KernelWidth::Avx512;
     (0..n).into_par_iter().for_each(|i| {
-        let ptr = base.ptr();
         // SAFETY: task i writes only row i above the diagonal, column i below it and (i, i):
-        // entries no other task writes; nothing is read from the map.
-        unsafe { *ptr.add(i * n + i) = f64::INFINITY };
-        let mut j = i + 1;
-        while j < n {
-            let lanes = (n - j).min(PAIRS_PER_CALL);
-            // The padded columns let a short tail load all lanes; only the real ones are stored.
-            let (forward, backward) = kernel.eval(&columns, i, j);
-            for k in 0..lanes {
-                unsafe {
-                    *ptr.add(i * n + j + k) = forward[k];
-                    *ptr.add((j + k) * n + i) = backward[k];
-                }
+        // entries no other task writes; nothing is read from the map. The eight-lane kernel
+        // runs only where the CPU has AVX-512.
+        unsafe {
+            *base.ptr().add(i * n + i) = f64::INFINITY;
+            #[cfg(target_arch = "x86_64")]
+            if wide {
+                fill_row_avx512(&kernel, &columns, base, n, i);
+                return;
             }
-            j += lanes;
+            fill_row::<f64x4>(&kernel, &columns, base, n, i);
         }
     });
     // SAFETY: the capacity is n^2 and every entry has been written (see above).
@@ -285,12 +321,56 @@ pub fn try_penalty_map(c: &Contour, s: &Setup, rules: &Rules) -> crate::Result<V
     Ok(map)
 }
 
-/// Pairs one kernel call evaluates: two vectors of four lanes, so that the two chains of atan2
-/// and powers overlap in the CPU.
-const PAIRS_PER_CALL: usize = 8;
+/// Row i of the map above the diagonal and column i below it, `2 V::LANES` pairs per kernel
+/// call.
+///
+/// # Safety
+/// `map` holds n x n entries, and no other thread touches row i above the diagonal or column
+/// i below it.
+#[inline(always)]
+unsafe fn fill_row<V: Lanes>(kernel: &Kernel, columns: &Columns, map: RawMap, n: usize, i: usize) {
+    let ptr = map.ptr();
+    let mut forward = [0.0; MAX_PAIRS_PER_CALL];
+    let mut backward = [0.0; MAX_PAIRS_PER_CALL];
+    let step = VECTORS_PER_CALL * V::LANES;
+    let mut j = i + 1;
+    while j < n {
+        let lanes = (n - j).min(step);
+        // The padded columns let a short tail load all lanes; only the real ones are stored.
+        let (f, b) = kernel.eval::<V>(columns, i, j);
+        for v in 0..VECTORS_PER_CALL {
+            f[v].store(&mut forward[v * V::LANES..]);
+            b[v].store(&mut backward[v * V::LANES..]);
+        }
+        for k in 0..lanes {
+            unsafe {
+                *ptr.add(i * n + j + k) = forward[k];
+                *ptr.add((j + k) * n + i) = backward[k];
+            }
+        }
+        j += lanes;
+    }
+}
 
-/// The contour as columns (x, y, normal angle), padded with 7 copies of the last point so that
-/// any 8 consecutive points load as two vectors.
+/// [`fill_row`] with eight lanes in AVX-512 registers.
+///
+/// # Safety
+/// As for [`fill_row`], and the CPU has AVX-512F and DQ ([`lanes::avx512_available`]).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512dq")]
+unsafe fn fill_row_avx512(kernel: &Kernel, columns: &Columns, map: RawMap, n: usize, i: usize) {
+    unsafe { fill_row::<lanes::F64x8>(kernel, columns, map, n, i) }
+}
+
+/// Vectors one kernel call evaluates: two, so that the two chains of atan2 and powers overlap
+/// in the CPU (8 pairs with four lanes, 16 with eight).
+const VECTORS_PER_CALL: usize = 2;
+
+/// The most pairs one kernel call evaluates (eight lanes).
+const MAX_PAIRS_PER_CALL: usize = VECTORS_PER_CALL * 8;
+
+/// The contour as columns (x, y, normal angle), padded with copies of the last point so that
+/// any [`MAX_PAIRS_PER_CALL`] consecutive points load as whole vectors.
 struct Columns {
     x: Vec<f64>,
     y: Vec<f64>,
@@ -302,7 +382,7 @@ impl Columns {
         let pad = |v: Vec<f64>| -> Vec<f64> {
             let last = *v.last().unwrap_or(&0.0);
             let mut v = v;
-            v.extend([last; PAIRS_PER_CALL - 1]);
+            v.extend([last; MAX_PAIRS_PER_CALL - 1]);
             v
         };
         Columns {
@@ -310,11 +390,6 @@ impl Columns {
             y: pad(c.points.iter().map(|p| p[1]).collect()),
             angle: pad(c.angles.clone()),
         }
-    }
-
-    #[inline]
-    fn load(v: &[f64], j: usize) -> f64x4 {
-        f64x4::from([v[j], v[j + 1], v[j + 2], v[j + 3]])
     }
 }
 
@@ -330,23 +405,48 @@ struct Kernel {
     start: P2,
 }
 
-fn wrap4(x: f64x4) -> f64x4 {
-    let two_pi = f64x4::splat(2.0 * PI);
-    let y = x - two_pi * ((x + f64x4::splat(PI)) * f64x4::splat(0.5 / PI)).floor();
-    y.simd_eq(f64x4::splat(-PI)).select(f64x4::splat(PI), y)
+#[inline(always)]
+fn wrap_lanes<V: Lanes>(x: V) -> V {
+    let two_pi = V::splat(2.0 * PI);
+    let y = x - two_pi * ((x + V::splat(PI)) * V::splat(0.5 / PI)).floor();
+    V::select(y.eq(V::splat(-PI)), V::splat(PI), y)
 }
 
-/// f(x) = weight |x|^exponent four lanes at a time (the power by [`pow4`]).
-fn eval4(f: PowerLaw, x: f64x4) -> f64x4 {
+/// f(x) = weight |x|^exponent in all lanes (the power by [`pow_lanes`]).
+#[inline(always)]
+fn eval_lanes<V: Lanes>(f: PowerLaw, x: V) -> V {
     let x = x.abs();
-    let w = f64x4::splat(f.weight);
+    let w = V::splat(f.weight);
     if f.exponent == 1.0 {
         w * x
     } else if f.exponent == 2.0 {
         w * x * x
     } else {
-        w * pow4(x, f64x4::splat(f.exponent))
+        w * pow_lanes(x, V::splat(f.exponent))
     }
+}
+
+/// An array with entry n = `$e` for n < `$len` (default: `[V; N]`): the lockstep kernels' one
+/// step on all their vectors. A loop in a macro, not a closure: the AVX-512 path needs every
+/// operation inlined into its `#[target_feature]` function, and a closure is a function of its
+/// own, compiled without those features, whose intrinsics then stay out-of-line calls.
+macro_rules! each {
+    ($init:expr; $len:expr, $n:ident => $e:expr) => {{
+        let mut out = [$init; $len];
+        for $n in 0..$len {
+            out[$n] = $e;
+        }
+        out
+    }};
+    ($n:ident => $e:expr) => {
+        each!(V::splat(0.0); N, $n => $e)
+    };
+}
+
+/// x * a + b with constants a and b.
+#[inline(always)]
+fn fma_const<V: Lanes>(x: V, a: f64, b: f64) -> V {
+    x.mul_add(V::splat(a), V::splat(b))
 }
 
 /// atan2(y, x) of N vectors in lockstep, for finite x and y, with std's results at the axes
@@ -357,7 +457,7 @@ fn eval4(f: PowerLaw, x: f64x4) -> f64x4 {
 /// with mpmath at 40 digits: under 1.1 ulp on the octant, a few ulp after the reflections
 /// (test below, against std's atan2).
 #[inline(always)]
-fn atan2_n<const N: usize>(y: [f64x4; N], x: [f64x4; N]) -> [f64x4; N] {
+fn atan2_n<V: Lanes, const N: usize>(y: [V; N], x: [V; N]) -> [V; N] {
     use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
     const P: [f64; 11] = [
         -0.3333333333333333,
@@ -373,45 +473,45 @@ fn atan2_n<const N: usize>(y: [f64x4; N], x: [f64x4; N]) -> [f64x4; N] {
         -0.01917688711906226,
     ];
     const TAN_PI_8: f64 = std::f64::consts::SQRT_2 - 1.0; // tan(pi / 8), within an ulp
-    let splat = f64x4::splat;
-    let each = |f: &dyn Fn(usize) -> f64x4| -> [f64x4; N] { std::array::from_fn(f) };
-    let ax = each(&|n| x[n].abs());
-    let ay = each(&|n| y[n].abs());
-    let hi = each(&|n| ax[n].max(ay[n]));
-    let lo = each(&|n| ax[n].min(ay[n]));
-    let mid = each(&|n| lo[n].simd_gt(splat(TAN_PI_8) * hi[n]));
-    let num = each(&|n| mid[n].select(lo[n] - hi[n], lo[n]));
-    let den = each(&|n| mid[n].select(lo[n] + hi[n], hi[n]));
+    let splat = V::splat;
+    let ax = each!(n => x[n].abs());
+    let ay = each!(n => y[n].abs());
+    let hi = each!(n => ax[n].max(ay[n]));
+    let lo = each!(n => ax[n].min(ay[n]));
+    let no = splat(0.0).lt(splat(0.0));
+    let mid = each!(no; N, n => lo[n].gt(splat(TAN_PI_8) * hi[n]));
+    let num = each!(n => V::select(mid[n], lo[n] - hi[n], lo[n]));
+    let den = each!(n => V::select(mid[n], lo[n] + hi[n], hi[n]));
     // x = y = 0: den = 0, and the angle is 0 before the reflections.
-    let z = each(&|n| den[n].simd_eq(f64x4::ZERO).select(f64x4::ZERO, num[n] / den[n]));
-    let octant = each(&|n| {
+    let zero = splat(0.0);
+    let z = each!(n => V::select(den[n].eq(zero), zero, num[n] / den[n]));
+    let octant = each!(n => {
         let z = z[n];
         let z2 = z * z;
         let z4 = z2 * z2;
         let z8 = z4 * z4;
-        let pair = |i: usize| z2.mul_add(splat(P[i + 1]), splat(P[i]));
-        let low = z4.mul_add(pair(2), pair(0));
-        let high = z4.mul_add(pair(6), pair(4));
-        let top = z4.mul_add(splat(P[10]), pair(8));
+        let low = z4.mul_add(fma_const(z2, P[3], P[2]), fma_const(z2, P[1], P[0]));
+        let high = z4.mul_add(fma_const(z2, P[7], P[6]), fma_const(z2, P[5], P[4]));
+        let top = z4.mul_add(splat(P[10]), fma_const(z2, P[9], P[8]));
         let p = z8.mul_add(z8.mul_add(top, high), low);
-        (z * z2).mul_add(p, z) + (mid[n] & splat(FRAC_PI_4))
+        (z * z2).mul_add(p, z) + V::select(mid[n], splat(FRAC_PI_4), zero)
     });
-    each(&|n| {
-        let r = ay[n].simd_gt(ax[n]).select(splat(FRAC_PI_2) - octant[n], octant[n]);
-        let r = x[n].is_sign_negative().select(splat(PI) - r, r);
-        y[n].is_sign_negative().select(-r, r)
+    each!(n => {
+        let r = V::select(ay[n].gt(ax[n]), splat(FRAC_PI_2) - octant[n], octant[n]);
+        let r = V::select(x[n].sign_negative(), splat(PI) - r, r);
+        V::select(y[n].sign_negative(), -r, r)
     })
 }
 
-/// x^b in four lanes, for x >= 0 and finite and 0 < b <= 16 (the penalty laws' domain); see
-/// [`pow4_n`].
+/// x^b in every lane, for x >= 0 and finite and 0 < b <= 16 (the penalty laws' domain); see
+/// [`pow_n`].
 #[inline]
-fn pow4(x: f64x4, b: f64x4) -> f64x4 {
-    pow4_n([x], [b])[0]
+fn pow_lanes<V: Lanes>(x: V, b: V) -> V {
+    pow_n([x], [b])[0]
 }
 
-/// N independent powers x^b in four lanes each, computed in lockstep so that their long
-/// dependency chains overlap (the map needs three per four pairs; one at a time they were
+/// N independent vectors of powers x^b, computed in lockstep so that their long
+/// dependency chains overlap (the map needs three per vector of pairs; one at a time they were
 /// latency-bound), for x >= 0 and finite and 0 < b <= 16 (the penalty laws' domain).
 ///
 /// exp(b ln x), with both functions written for that domain only (`wide`'s general ln and exp
@@ -424,9 +524,7 @@ fn pow4(x: f64x4, b: f64x4) -> f64x4 {
 /// most 4 + b |ln x| ulp, the second part from rounding ln x (as for any exp(b ln x); below
 /// 1e-14 on the map's angles and distances).
 #[inline(always)]
-fn pow4_n<const N: usize>(x: [f64x4; N], b: [f64x4; N]) -> [f64x4; N] {
-    use bytemuck::cast;
-    use wide::{i64x4, u64x4};
+fn pow_n<V: Lanes, const N: usize>(x: [V; N], b: [V; N]) -> [V; N] {
     // fdlibm's constants (e_log.c), as their bit patterns. LN2_HI has 32 significant bits, so
     // k LN2_HI is exact.
     const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
@@ -458,23 +556,22 @@ fn pow4_n<const N: usize>(x: [f64x4; N], b: [f64x4; N]) -> [f64x4; N] {
         1.0 / 6_227_020_800.0,
     ];
     const TWO_52_PLUS_BIAS: f64 = 4_503_599_627_370_496.0 + 1023.0;
-    let splat = f64x4::splat;
+    let splat = V::splat;
     let one = splat(1.0);
-    let each = |f: &dyn Fn(usize) -> f64x4| -> [f64x4; N] { std::array::from_fn(f) };
 
     // x = 2^e m, m in [1, 2), then m in [sqrt(1/2), sqrt(2)).
-    let bits: [u64x4; N] = std::array::from_fn(|n| cast(x[n]));
-    let m = each(&|n| cast((bits[n] & u64x4::splat(0x000f_ffff_ffff_ffff)) | u64x4::splat(0x3ff0_0000_0000_0000)));
+    let m = each!(n => x[n].and_or_bits(0x000f_ffff_ffff_ffff, 0x3ff0_0000_0000_0000));
     // The biased exponent as a float: 2^52 + e_biased read back, minus 2^52 + 1023.
-    let e = each(&|n| cast::<u64x4, f64x4>((bits[n] >> 52) | u64x4::splat(0x4330_0000_0000_0000)) - splat(TWO_52_PLUS_BIAS));
-    let high: [f64x4; N] = each(&|n| m[n].simd_gt(splat(std::f64::consts::SQRT_2)));
-    let m = each(&|n| high[n].select(m[n] * splat(0.5), m[n]));
-    let e = each(&|n| high[n].select(e[n] + one, e[n]));
-    let f = each(&|n| m[n] - one);
-    let s = each(&|n| f[n] / (splat(2.0) + f[n]));
-    let z = each(&|n| s[n] * s[n]);
-    let w = each(&|n| z[n] * z[n]);
-    let ln = each(&|n| {
+    let e = each!(n => x[n].exponent_bits_or(0x4330_0000_0000_0000) - splat(TWO_52_PLUS_BIAS));
+    let no = splat(0.0).lt(splat(0.0));
+    let high = each!(no; N, n => m[n].gt(splat(std::f64::consts::SQRT_2)));
+    let m = each!(n => V::select(high[n], m[n] * splat(0.5), m[n]));
+    let e = each!(n => V::select(high[n], e[n] + one, e[n]));
+    let f = each!(n => m[n] - one);
+    let s = each!(n => f[n] / (splat(2.0) + f[n]));
+    let z = each!(n => s[n] * s[n]);
+    let w = each!(n => z[n] * z[n]);
+    let ln = each!(n => {
         let (z, w) = (z[n], w[n]);
         let t1 = w * w.mul_add(w.mul_add(splat(LG[5]), splat(LG[3])), splat(LG[1]));
         let t2 = z * w.mul_add(w.mul_add(w.mul_add(splat(LG[6]), splat(LG[4])), splat(LG[2])), splat(LG[0]));
@@ -483,28 +580,26 @@ fn pow4_n<const N: usize>(x: [f64x4; N], b: [f64x4; N]) -> [f64x4; N] {
     });
 
     // exp(y), y = k ln 2 + r.
-    let y = each(&|n| b[n] * ln[n]);
-    let k = each(&|n| (y[n] * splat(std::f64::consts::LOG2_E)).round());
-    let r = each(&|n| y[n] - k[n] * splat(LN2_HI) - k[n] * splat(LN2_LO));
-    let p = each(&|n| {
+    let y = each!(n => b[n] * ln[n]);
+    let k = each!(n => (y[n] * splat(std::f64::consts::LOG2_E)).round());
+    let r = each!(n => y[n] - k[n] * splat(LN2_HI) - k[n] * splat(LN2_LO));
+    let p = each!(n => {
         let r = r[n];
         let r2 = r * r;
         let r4 = r2 * r2;
         let r8 = r4 * r4;
-        let q = |i: usize| r.mul_add(splat(C[i + 1]), splat(C[i]));
-        let u0 = r2.mul_add(q(2), q(0));
-        let u1 = r2.mul_add(q(6), q(4));
-        let u2 = r2.mul_add(q(10), q(8));
-        let u3 = q(12);
+        let u0 = r2.mul_add(fma_const(r, C[3], C[2]), fma_const(r, C[1], C[0]));
+        let u1 = r2.mul_add(fma_const(r, C[7], C[6]), fma_const(r, C[5], C[4]));
+        let u2 = r2.mul_add(fma_const(r, C[11], C[10]), fma_const(r, C[9], C[8]));
+        let u3 = fma_const(r, C[13], C[12]);
         r8.mul_add(r4.mul_add(u3, u2), r4.mul_add(u1, u0))
     });
-    each(&|n| {
+    each!(n => {
         // 2^k from its bits: k + 1023 in the exponent field (k >= -1022 wherever it is kept).
-        let biased: i64x4 = cast(k[n] + splat(TWO_52_PLUS_BIAS));
-        let scale: f64x4 = cast(biased << 52);
-        let tiny = x[n].simd_lt(splat(f64::MIN_POSITIVE)) | y[n].simd_lt(splat(-1022.0 * std::f64::consts::LN_2));
-        let huge = y[n].simd_gt(splat(f64::MAX.ln()));
-        huge.select(splat(f64::INFINITY), tiny.select(f64x4::ZERO, p[n] * scale))
+        let scale = (k[n] + splat(TWO_52_PLUS_BIAS)).bits_shl52();
+        let tiny = x[n].lt(splat(f64::MIN_POSITIVE)) | y[n].lt(splat(-1022.0 * std::f64::consts::LN_2));
+        let huge = y[n].gt(splat(f64::MAX.ln()));
+        V::select(huge, splat(f64::INFINITY), V::select(tiny, splat(0.0), p[n] * scale))
     })
 }
 
@@ -513,66 +608,65 @@ impl Kernel {
         Kernel { gamma: rules.gamma, tau: rules.tau, lambda: rules.lambda, alpha: rules.alpha, nga: s.nga, mass: s.mass, barycenter: s.barycenter, start: s.start }
     }
 
-    /// Penalties of the grasps (thumb i, finger j + k) and (thumb j + k, finger i), k < 8.
-    #[inline]
-    fn eval(&self, c: &Columns, i: usize, j: usize) -> ([f64; PAIRS_PER_CALL], [f64; PAIRS_PER_CALL]) {
-        const B: usize = PAIRS_PER_CALL / 4;
-        let splat = f64x4::splat;
+    /// Penalties of the grasps (thumb i, finger j + k) and (thumb j + k, finger i), for
+    /// k < 2 V::LANES: (forward, backward), lane k of vector k / V::LANES.
+    #[inline(always)]
+    fn eval<V: Lanes>(&self, c: &Columns, i: usize, j: usize) -> ([V; VECTORS_PER_CALL], [V; VECTORS_PER_CALL]) {
+        const B: usize = VECTORS_PER_CALL;
+        let splat = V::splat;
+        let (zero, one) = (splat(0.0), splat(1.0));
         let t = [c.x[i], c.y[i]];
         let (tx, ty) = (splat(t[0]), splat(t[1]));
-        let gx: [f64x4; B] = std::array::from_fn(|b| Columns::load(&c.x, j + 4 * b));
-        let gy: [f64x4; B] = std::array::from_fn(|b| Columns::load(&c.y, j + 4 * b));
-        let dx: [f64x4; B] = std::array::from_fn(|b| gx[b] - tx);
-        let dy: [f64x4; B] = std::array::from_fn(|b| gy[b] - ty);
+        let gx = each!(zero; B, b => V::load(&c.x[j + V::LANES * b..]));
+        let gy = each!(zero; B, b => V::load(&c.y[j + V::LANES * b..]));
+        let dx = each!(zero; B, b => gx[b] - tx);
+        let dy = each!(zero; B, b => gy[b] - ty);
         let axis = atan2_n(dy, dx);
-        let mut shared = [f64x4::ZERO; B];
-        // tau's power and alpha's two (forward, backward) per vector go to pow4_n together; a
-        // rule that is off, or a tau law with an exponent of 1 or 2 (exact in eval4), leaves
+        let mut shared = [zero; B];
+        // tau's power and alpha's two (forward, backward) per vector go to pow_n together; a
+        // rule that is off, or a tau law with an exponent of 1 or 2 (exact in eval_lanes), leaves
         // its slots at 0 * 1^1.
-        let mut weight = [f64x4::ZERO; 3 * B];
-        let mut base = [f64x4::ONE; 3 * B];
-        let mut exponent = [f64x4::ONE; 3 * B];
+        let mut weight = [zero; 3 * B];
+        let mut base = [one; 3 * B];
+        let mut exponent = [one; 3 * B];
         for b in 0..B {
             if let Some(f) = self.gamma {
-                let at_thumb = wrap4(axis[b] - splat(c.angle[i])).abs();
-                let at_finger = wrap4(axis[b] + splat(PI) - Columns::load(&c.angle, j + 4 * b)).abs();
-                shared[b] += eval4(f, at_thumb + at_finger);
+                let at_thumb = wrap_lanes(axis[b] - splat(c.angle[i])).abs();
+                let at_finger = wrap_lanes(axis[b] + splat(PI) - V::load(&c.angle[j + V::LANES * b..])).abs();
+                shared[b] = shared[b] + eval_lanes(f, at_thumb + at_finger);
             }
             if let Some(f) = self.lambda {
                 let half = splat(0.5);
                 let mx = half * (tx + gx[b]) - splat(self.start[0]);
                 let my = half * (ty + gy[b]) - splat(self.start[1]);
-                shared[b] += eval4(f, (mx * mx + my * my).sqrt());
+                shared[b] = shared[b] + eval_lanes(f, (mx * mx + my * my).sqrt());
             }
             if let Some(f) = self.tau {
                 let (bx, by) = (splat(self.barycenter[0] - t[0]), splat(self.barycenter[1] - t[1]));
                 let arm = (dx[b] * by - dy[b] * bx).abs() / (dx[b] * dx[b] + dy[b] * dy[b]).sqrt();
                 let torque = splat(self.mass) * arm;
                 if f.exponent == 1.0 || f.exponent == 2.0 {
-                    shared[b] += eval4(f, torque);
+                    shared[b] = shared[b] + eval_lanes(f, torque);
                 } else {
                     (weight[3 * b], base[3 * b], exponent[3 * b]) = (splat(f.weight), torque, splat(f.exponent));
                 }
             }
             if let Some((cw, ccw)) = self.alpha {
                 let nga = splat(self.nga);
-                for (slot, a) in [(3 * b + 1, wrap4(axis[b] - nga)), (3 * b + 2, wrap4(axis[b] + splat(PI) - nga))] {
-                    let clockwise = a.simd_lt(f64x4::ZERO);
-                    weight[slot] = clockwise.select(splat(cw.weight), splat(ccw.weight));
-                    exponent[slot] = clockwise.select(splat(cw.exponent), splat(ccw.exponent));
+                for (slot, a) in [(3 * b + 1, wrap_lanes(axis[b] - nga)), (3 * b + 2, wrap_lanes(axis[b] + splat(PI) - nga))] {
+                    let clockwise = a.lt(zero);
+                    weight[slot] = V::select(clockwise, splat(cw.weight), splat(ccw.weight));
+                    exponent[slot] = V::select(clockwise, splat(cw.exponent), splat(ccw.exponent));
                     base[slot] = a.abs();
                 }
             }
         }
-        let power = pow4_n(base, exponent);
-        let mut forward = [0.0; PAIRS_PER_CALL];
-        let mut backward = [0.0; PAIRS_PER_CALL];
-        for b in 0..B {
-            let shared = shared[b] + weight[3 * b] * power[3 * b];
-            forward[4 * b..4 * b + 4].copy_from_slice(&(shared + weight[3 * b + 1] * power[3 * b + 1]).to_array());
-            backward[4 * b..4 * b + 4].copy_from_slice(&(shared + weight[3 * b + 2] * power[3 * b + 2]).to_array());
-        }
-        (forward, backward)
+        let power = pow_n(base, exponent);
+        let shared = each!(zero; B, b => shared[b] + weight[3 * b] * power[3 * b]);
+        (
+            each!(zero; B, b => shared[b] + weight[3 * b + 1] * power[3 * b + 1]),
+            each!(zero; B, b => shared[b] + weight[3 * b + 2] * power[3 * b + 2]),
+        )
     }
 }
 
@@ -784,7 +878,7 @@ mod tests {
             for k in 0..20_000 {
                 // x from 1e-30 to 1e3, log-uniform, plus one odd mantissa per step.
                 let x = 10f64.powf(-30.0 + 33.0 * k as f64 / 20_000.0) * (1.0 + 0.37 * (k % 7) as f64 / 7.0);
-                let got = pow4(f64x4::splat(x), f64x4::splat(b)).to_array()[0];
+                let got = pow_lanes(f64x4::splat(x), f64x4::splat(b)).to_array()[0];
                 let want = x.powf(b);
                 // In ulp of the result, against the documented bound of 4 + b |ln x|.
                 let ulps = (got - want).abs() / want / f64::EPSILON;
@@ -793,17 +887,17 @@ mod tests {
         }
         assert!(worst <= 1.0, "error {worst} times the bound");
         // The edges: 0, subnormal and underflowing results give 0, like the limit.
-        let edge = pow4(f64x4::from([0.0, 1e-310, 1e-200, 1.0]), f64x4::splat(1.76)).to_array();
+        let edge = pow_lanes(f64x4::from([0.0, 1e-310, 1e-200, 1.0]), f64x4::splat(1.76)).to_array();
         assert_eq!(edge, [0.0, 0.0, 0.0, 1.0]);
-        let big = pow4(f64x4::from([1e200, 1e150, 2.0, 1e308]), f64x4::splat(2.0)).to_array();
+        let big = pow_lanes(f64x4::from([1e200, 1e150, 2.0, 1e308]), f64x4::splat(2.0)).to_array();
         assert_eq!([big[0], big[2], big[3]], [f64::INFINITY, 4.0, f64::INFINITY]);
         assert!((big[1] / 1e300 - 1.0).abs() <= (4.0 + 2.0 * 1e150f64.ln()) * f64::EPSILON);
         // Several at once give what each gives alone.
         let xs = [f64x4::from([0.1, 0.2, 0.3, 3.0]), f64x4::from([1e-9, 5.0, 0.0, 1.0]), f64x4::splat(0.7)];
         let bs = [f64x4::splat(1.76), f64x4::splat(1.9), f64x4::from([1.82, 1.0, 2.5, 0.5])];
-        let together = pow4_n(xs, bs);
+        let together = pow_n(xs, bs);
         for n in 0..3 {
-            assert_eq!(together[n].to_array(), pow4(xs[n], bs[n]).to_array());
+            assert_eq!(together[n].to_array(), pow_lanes(xs[n], bs[n]).to_array());
         }
     }
 
@@ -841,7 +935,7 @@ mod tests {
     fn simd_power_laws_match_the_scalar_ones() {
         let f = PowerLaw { weight: 1.77, exponent: 1.76 };
         let xs = [0.0, 1e-300, 0.3, 3.1];
-        let got = eval4(f, f64x4::from(xs)).to_array();
+        let got = eval_lanes(f, f64x4::from(xs)).to_array();
         for (g, x) in got.iter().zip(xs) {
             let want = f.eval(x);
             assert!((g - want).abs() <= 1e-14 * want.abs(), "{x}: {g} vs {want}");
@@ -911,5 +1005,76 @@ mod tests {
                          (0..8).flat_map(|i| (0..8).map(move |j| (i, j))).filter(|&(i, j)| i != j && (t(i, j) + PI / 4.0).abs() < 1e-9).next().unwrap());
         assert!(map[ccw.0 * 8 + ccw.1] < map[cw.0 * 8 + cw.1]);
         assert!((map[cw.0 * 8 + cw.1] - 1.77 * (PI / 4.0).powf(1.76)).abs() < 1e-12);
+    }
+
+    /// The eight-lane (AVX-512) functions give the four-lane ones' bits, input by input: the
+    /// same operations, each rounded once, in wider registers.
+    #[test]
+    fn eight_lanes_give_the_four_lane_bits() {
+        if !lanes::avx512_available() {
+            eprintln!("this CPU has no AVX-512: only the four-lane kernel runs here");
+            return;
+        }
+        use lanes::F64x8;
+        let bits = |v: [f64; 8]| v.map(f64::to_bits);
+        let both = |x: &[f64], y: &[f64], f4: &dyn Fn(f64x4, f64x4) -> f64x4, f8: &dyn Fn(F64x8, F64x8) -> F64x8| {
+            let (mut four, mut eight) = ([0.0; 8], [0.0; 8]);
+            for h in 0..2 {
+                f4(f64x4::load(&x[4 * h..]), f64x4::load(&y[4 * h..])).store(&mut four[4 * h..]);
+            }
+            f8(F64x8::load(x), F64x8::load(y)).store(&mut eight);
+            assert_eq!(bits(four), bits(eight), "{x:?} {y:?}");
+        };
+        let xs: Vec<f64> = (0..8000).map(|k| 10f64.powf(-30.0 + 33.0 * k as f64 / 8000.0) * (1.0 + 0.37 * (k % 7) as f64 / 7.0)).collect();
+        for b in [1.76, 1.9, 1.82, 0.5, 3.3] {
+            let bs = [b; 8];
+            for chunk in xs.chunks_exact(8) {
+                both(chunk, &bs, &|x, b| pow_lanes(x, b), &|x, b| pow_lanes(x, b));
+            }
+        }
+        let mut ys = Vec::new();
+        let mut zs = Vec::new();
+        for k in 0..8000 {
+            let angle = -PI + 2.0 * PI * (k as f64 + 0.5) / 8000.0;
+            let r = 10f64.powi(k % 9 - 4);
+            ys.push(r * angle.sin());
+            zs.push(r * angle.cos());
+        }
+        ys.extend([0.0, -0.0, 0.0, -0.0, 1.0, -1.0, 0.0, -3.0]);
+        zs.extend([1.0, -1.0, -0.0, 0.0, 0.0, 0.0, 0.0, -3.0]);
+        for (y, x) in ys.chunks_exact(8).zip(zs.chunks_exact(8)) {
+            both(y, x, &|y, x| atan2_n([y], [x])[0], &|y, x| atan2_n([y], [x])[0]);
+            both(y, x, &|y, _| wrap_lanes(y * f64x4::splat(1e4)), &|y, _| wrap_lanes(y * F64x8::splat(1e4)));
+        }
+    }
+
+    /// Whole maps, every rule on and with rules off or changed, in both widths: the same bits.
+    /// 203 points: rows end in tails of every length for both widths.
+    #[test]
+    fn both_kernel_widths_give_the_same_map() {
+        if kernel_width() != KernelWidth::Avx512 {
+            assert!(try_penalty_map_with(&disc(8, 0.02), &Setup { nga: 0.0, mass: 0.1, barycenter: [0.0; 2], start: [0.3, 0.0] }, &Rules::default(), KernelWidth::Avx512).is_err());
+            eprintln!("this CPU has no AVX-512: only the four-lane kernel runs here");
+            return;
+        }
+        let n = 203;
+        let points: Vec<P2> = (0..n)
+            .map(|k| {
+                let t = 2.0 * PI * k as f64 / n as f64;
+                [0.05 * t.cos() + 0.004 * (3.0 * t).sin(), 0.03 * t.sin()]
+            })
+            .collect();
+        let normals = contour::normals_from_neighbours(&points);
+        let c = Contour::new(points, normals);
+        let s = Setup { nga: 1.2, mass: 0.089, barycenter: [0.004, -0.002], start: [0.36, 0.0] };
+        let d = Rules::default();
+        let square_tau = Rules { tau: Some(PowerLaw { weight: 3.0e3, exponent: 2.0 }), ..d };
+        let symmetric = Rules { alpha: d.alpha.map(|(cw, _)| (cw, cw)), ..d };
+        for rules in [d, Rules { alpha: None, ..d }, Rules { gamma: None, lambda: None, ..d }, square_tau, symmetric] {
+            let four = try_penalty_map_with(&c, &s, &rules, KernelWidth::Avx2).unwrap();
+            let eight = try_penalty_map_with(&c, &s, &rules, KernelWidth::Avx512).unwrap();
+            let differ = four.iter().zip(&eight).filter(|(a, b)| a.to_bits() != b.to_bits()).count();
+            assert_eq!(differ, 0, "{rules:?}: {differ} entries differ");
+        }
     }
 }
