@@ -21,6 +21,10 @@ fn main() {
         let mesh = Mesh::load(Path::new(&path), &LoadOptions::default()).expect("load");
         let load = t.elapsed();
         let t = Instant::now();
+        let built = mesh.trimesh().is_some();
+        let bvh = t.elapsed();
+        println!("  trimesh + bvh {:.1} ms ({built})", bvh.as_secs_f64() * 1e3);
+        let t = Instant::now();
         let a = analyze(&mesh, None, &AnalyzeOptions::new(hand.clone())).expect("analyze");
         let analysis = t.elapsed();
         let options = PlanOptions {

@@ -24,6 +24,7 @@ pub mod plan;
 pub mod principal;
 pub mod quality;
 pub mod reliability;
+mod simd;
 pub mod stereo;
 pub mod support;
 

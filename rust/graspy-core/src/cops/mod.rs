@@ -21,14 +21,13 @@
 //!   seed does not define it further: this is graspy's choice).
 
 pub mod contour;
-mod lanes;
 
 use std::f64::consts::PI;
 
 use rayon::prelude::*;
 use wide::f64x4;
 
-use lanes::Lanes;
+use crate::simd::{self, F64Lanes};
 
 use contour::P2;
 
@@ -267,7 +266,7 @@ impl KernelWidth {
 
 /// The widest kernel this CPU runs: the one [`penalty_map`] uses.
 pub fn kernel_width() -> KernelWidth {
-    if lanes::avx512_available() {
+    if simd::avx512_available() {
         KernelWidth::Avx512
     } else {
         KernelWidth::Avx2
@@ -283,7 +282,7 @@ pub fn try_penalty_map(c: &Contour, s: &Setup, rules: &Rules) -> crate::Result<V
 /// [`try_penalty_map`] with a given kernel width (to compare the two; a width this CPU does
 /// not have is an error).
 pub fn try_penalty_map_with(c: &Contour, s: &Setup, rules: &Rules, width: KernelWidth) -> crate::Result<Vec<f64>> {
-    if width == KernelWidth::Avx512 && !lanes::avx512_available() {
+    if width == KernelWidth::Avx512 && !simd::avx512_available() {
         return Err(crate::Error::InvalidArgument("this CPU has no AVX-512 for the eight-lane CoPS kernel".into()));
     }
     let n = c.len();
@@ -328,7 +327,7 @@ pub fn try_penalty_map_with(c: &Contour, s: &Setup, rules: &Rules, width: Kernel
 /// `map` holds n x n entries, and no other thread touches row i above the diagonal or column
 /// i below it.
 #[inline(always)]
-unsafe fn fill_row<V: Lanes>(kernel: &Kernel, columns: &Columns, map: RawMap, n: usize, i: usize) {
+unsafe fn fill_row<V: F64Lanes>(kernel: &Kernel, columns: &Columns, map: RawMap, n: usize, i: usize) {
     let ptr = map.ptr();
     let mut forward = [0.0; MAX_PAIRS_PER_CALL];
     let mut backward = [0.0; MAX_PAIRS_PER_CALL];
@@ -355,11 +354,11 @@ unsafe fn fill_row<V: Lanes>(kernel: &Kernel, columns: &Columns, map: RawMap, n:
 /// [`fill_row`] with eight lanes in AVX-512 registers.
 ///
 /// # Safety
-/// As for [`fill_row`], and the CPU has AVX-512F and DQ ([`lanes::avx512_available`]).
+/// As for [`fill_row`], and the CPU has AVX-512F and DQ ([`simd::avx512_available`]).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512dq")]
 unsafe fn fill_row_avx512(kernel: &Kernel, columns: &Columns, map: RawMap, n: usize, i: usize) {
-    unsafe { fill_row::<lanes::F64x8>(kernel, columns, map, n, i) }
+    unsafe { fill_row::<simd::F64x8>(kernel, columns, map, n, i) }
 }
 
 /// Vectors one kernel call evaluates: two, so that the two chains of atan2 and powers overlap
@@ -406,7 +405,7 @@ struct Kernel {
 }
 
 #[inline(always)]
-fn wrap_lanes<V: Lanes>(x: V) -> V {
+fn wrap_lanes<V: F64Lanes>(x: V) -> V {
     let two_pi = V::splat(2.0 * PI);
     let y = x - two_pi * ((x + V::splat(PI)) * V::splat(0.5 / PI)).floor();
     V::select(y.eq(V::splat(-PI)), V::splat(PI), y)
@@ -414,7 +413,7 @@ fn wrap_lanes<V: Lanes>(x: V) -> V {
 
 /// f(x) = weight |x|^exponent in all lanes (the power by [`pow_lanes`]).
 #[inline(always)]
-fn eval_lanes<V: Lanes>(f: PowerLaw, x: V) -> V {
+fn eval_lanes<V: F64Lanes>(f: PowerLaw, x: V) -> V {
     let x = x.abs();
     let w = V::splat(f.weight);
     if f.exponent == 1.0 {
@@ -445,7 +444,7 @@ macro_rules! each {
 
 /// x * a + b with constants a and b.
 #[inline(always)]
-fn fma_const<V: Lanes>(x: V, a: f64, b: f64) -> V {
+fn fma_const<V: F64Lanes>(x: V, a: f64, b: f64) -> V {
     x.mul_add(V::splat(a), V::splat(b))
 }
 
@@ -457,7 +456,7 @@ fn fma_const<V: Lanes>(x: V, a: f64, b: f64) -> V {
 /// with mpmath at 40 digits: under 1.1 ulp on the octant, a few ulp after the reflections
 /// (test below, against std's atan2).
 #[inline(always)]
-fn atan2_n<V: Lanes, const N: usize>(y: [V; N], x: [V; N]) -> [V; N] {
+fn atan2_n<V: F64Lanes, const N: usize>(y: [V; N], x: [V; N]) -> [V; N] {
     use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
     const P: [f64; 11] = [
         -0.3333333333333333,
@@ -506,7 +505,7 @@ fn atan2_n<V: Lanes, const N: usize>(y: [V; N], x: [V; N]) -> [V; N] {
 /// x^b in every lane, for x >= 0 and finite and 0 < b <= 16 (the penalty laws' domain); see
 /// [`pow_n`].
 #[inline]
-fn pow_lanes<V: Lanes>(x: V, b: V) -> V {
+fn pow_lanes<V: F64Lanes>(x: V, b: V) -> V {
     pow_n([x], [b])[0]
 }
 
@@ -524,7 +523,7 @@ fn pow_lanes<V: Lanes>(x: V, b: V) -> V {
 /// most 4 + b |ln x| ulp, the second part from rounding ln x (as for any exp(b ln x); below
 /// 1e-14 on the map's angles and distances).
 #[inline(always)]
-fn pow_n<V: Lanes, const N: usize>(x: [V; N], b: [V; N]) -> [V; N] {
+fn pow_n<V: F64Lanes, const N: usize>(x: [V; N], b: [V; N]) -> [V; N] {
     // fdlibm's constants (e_log.c), as their bit patterns. LN2_HI has 32 significant bits, so
     // k LN2_HI is exact.
     const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
@@ -611,7 +610,7 @@ impl Kernel {
     /// Penalties of the grasps (thumb i, finger j + k) and (thumb j + k, finger i), for
     /// k < 2 V::LANES: (forward, backward), lane k of vector k / V::LANES.
     #[inline(always)]
-    fn eval<V: Lanes>(&self, c: &Columns, i: usize, j: usize) -> ([V; VECTORS_PER_CALL], [V; VECTORS_PER_CALL]) {
+    fn eval<V: F64Lanes>(&self, c: &Columns, i: usize, j: usize) -> ([V; VECTORS_PER_CALL], [V; VECTORS_PER_CALL]) {
         const B: usize = VECTORS_PER_CALL;
         let splat = V::splat;
         let (zero, one) = (splat(0.0), splat(1.0));
@@ -1011,11 +1010,11 @@ mod tests {
     /// same operations, each rounded once, in wider registers.
     #[test]
     fn eight_lanes_give_the_four_lane_bits() {
-        if !lanes::avx512_available() {
+        if !simd::avx512_available() {
             eprintln!("this CPU has no AVX-512: only the four-lane kernel runs here");
             return;
         }
-        use lanes::F64x8;
+        use simd::F64x8;
         let bits = |v: [f64; 8]| v.map(f64::to_bits);
         let both = |x: &[f64], y: &[f64], f4: &dyn Fn(f64x4, f64x4) -> f64x4, f8: &dyn Fn(F64x8, F64x8) -> F64x8| {
             let (mut four, mut eight) = ([0.0; 8], [0.0; 8]);

@@ -10,15 +10,22 @@
 //! binomial B = [1 2 1]^T [1 2 1] and G = B / 16; |cns| <= 1, with equality only on a linear
 //! ramp with sigma = 0. The 1-pixel border is the zero vector.
 //!
-//! One kernel ([`cns_rows`]) evaluates the formula eight pixels at a time and feeds two outputs:
-//! the exact float image ([`cns_float`], for users and tests) and the detector's fixed-point
-//! image ([`cns_bytes`]): each component stored as the byte `clamp(round(128 c), -128, 127) +
-//! 128`, the B-Human pixel format (notes 1.2), computed with the hardware reciprocal square root
-//! (relative error < 1.5 x 2^-12). Decoded as (byte - 128) / 128 it is within 1/128 of the float
-//! value (half a step of rounding, the clamp at +1, and the rsqrt's 0.05 of a step).
+//! One kernel ([`cns_rows`], generic over the SIMD width: eight pixels at a time with AVX2,
+//! sixteen with AVX-512 where the CPU has it, chosen at run time) evaluates the formula and feeds
+//! two outputs: the exact float image ([`cns_float`], for users and tests) and the detector's
+//! fixed-point image ([`cns_bytes`]): each component stored as the byte `clamp(round(128 c),
+//! -128, 127) + 128` (round: to nearest, ties to even), the B-Human pixel format (notes 1.2),
+//! computed with the hardware reciprocal square root (relative error < 1.5 x 2^-12 with AVX2,
+//! 2^-14 with AVX-512, so the two kernels' bytes can differ by one step). Decoded as (byte -
+//! 128) / 128 it is within 1/128 of the float value (half a step of rounding, the clamp at +1,
+//! and the rsqrt's 0.05 of a step); tested for both kernels.
+
+use std::mem::MaybeUninit;
 
 use rayon::prelude::*;
 use wide::f32x8;
+
+use crate::simd::{self, F32Lanes};
 
 /// The detector's cns image: (x + 128, y + 128) byte pairs per pixel, row-major, with a margin
 /// of [`PAD`] zero-vector pixels (bytes 128) on every side so that shifted contours read inside
@@ -56,22 +63,32 @@ impl CnsBytes {
 }
 
 /// The horizontal [1 2 1] sums of I and I^2 and the difference I(u+1) - I(u-1) of one image
-/// row, for u = 1..width-1 at index u - 1, zero-padded to whole vectors.
+/// row, for u = 1..width-1 at index u - 1, zero-padded to whole vectors of the widest kernel.
 struct RowSums {
     a: Vec<f32>,
     q: Vec<f32>,
     d: Vec<f32>,
 }
 
+/// The most f32 lanes of a kernel (AVX-512): the row sums are padded to a multiple.
+const MAX_LANES: usize = 16;
+
 impl RowSums {
     fn new(width: usize) -> RowSums {
-        let n = (width.saturating_sub(2)).div_ceil(8) * 8;
+        let n = (width.saturating_sub(2)).div_ceil(MAX_LANES) * MAX_LANES;
         RowSums { a: vec![0.0; n], q: vec![0.0; n], d: vec![0.0; n] }
     }
 
+    /// Three rows' sums, for a task's ring.
+    fn ring(width: usize) -> [RowSums; 3] {
+        [RowSums::new(width), RowSums::new(width), RowSums::new(width)]
+    }
+
+    #[inline(always)]
     fn fill(&mut self, row: &[f32]) {
         let inner = row.len() - 2;
-        // Three shifted windows, zipped, so that the loop has no bounds checks and vectorises.
+        // Three shifted windows, zipped, so that the loop has no bounds checks and vectorises
+        // (with the caller's vector width: inlined).
         let (left, centre, right) = (&row[..inner], &row[1..inner + 1], &row[2..]);
         let sums = self.a[..inner].iter_mut().zip(&mut self.q[..inner]).zip(&mut self.d[..inner]);
         for (((a, q), d), ((&l, &m), &n)) in sums.zip(left.iter().zip(centre).zip(right)) {
@@ -82,44 +99,59 @@ impl RowSums {
     }
 }
 
+/// Where [`cns_rows`] puts the cns of pixels u..u + n (n <= LANES) of row v: lanes of x and y.
+/// A trait, not a closure: the AVX-512 kernel needs the store inlined (see `simd`).
+trait CnsSink<V: F32Lanes> {
+    fn emit(&mut self, v: usize, u: usize, x: V, y: V, n: usize);
+}
+
 /// The formula for output rows `rows` (within 1..height-1), separably: each input row's
-/// horizontal sums once (a ring of three), then the vertical combination eight pixels at a
-/// time. `emit(v, u, x, y, n)` receives the cns of pixels u..u + n (n <= 8) of row v as lanes of
-/// x and y. `EXACT` chooses 1 / sqrt over the rsqrt approximation.
+/// horizontal sums once (into `ring`, three rows' worth reused by a thread's tasks), then the vertical combination V::LANES pixels at a
+/// time into `sink`. `EXACT` chooses 1 / sqrt over the rsqrt approximation.
 #[inline(always)]
-fn cns_rows<const EXACT: bool>(grey: &[f32], width: usize, rows: std::ops::Range<usize>, sigma: f32, scale: f32, mut emit: impl FnMut(usize, usize, f32x8, f32x8, usize)) {
-    let s2 = f32x8::splat(256.0 * sigma * sigma);
-    let two = f32x8::splat(2.0);
-    let sixteen = f32x8::splat(16.0);
-    let k = f32x8::splat(std::f32::consts::SQRT_2 * scale);
-    let row = |v: usize| &grey[v * width..(v + 1) * width];
-    let mut ring = [RowSums::new(width), RowSums::new(width), RowSums::new(width)];
-    ring[(rows.start - 1) % 3].fill(row(rows.start - 1));
-    ring[rows.start % 3].fill(row(rows.start));
+fn cns_rows<V: F32Lanes, const EXACT: bool>(
+    grey: &[f32],
+    width: usize,
+    rows: std::ops::Range<usize>,
+    sigma: f32,
+    scale: f32,
+    ring: &mut [RowSums; 3],
+    sink: &mut impl CnsSink<V>,
+) {
+    let s2 = V::splat(256.0 * sigma * sigma);
+    let two = V::splat(2.0);
+    let sixteen = V::splat(16.0);
+    let zero = V::splat(0.0);
+    let one = V::splat(1.0);
+    let k = V::splat(std::f32::consts::SQRT_2 * scale);
+    ring[(rows.start - 1) % 3].fill(&grey[(rows.start - 1) * width..rows.start * width]);
+    ring[rows.start % 3].fill(&grey[rows.start * width..(rows.start + 1) * width]);
     let inner = width - 2;
     for v in rows {
-        ring[(v + 1) % 3].fill(row(v + 1));
+        ring[(v + 1) % 3].fill(&grey[(v + 1) * width..(v + 2) * width]);
         let (up, mid, down) = (&ring[(v - 1) % 3], &ring[v % 3], &ring[(v + 1) % 3]);
-        let load = |x: &[f32], i: usize| {
-            assert!(i + 8 <= x.len());
-            // SAFETY: the eight floats are inside x (checked above); f32x8 is eight f32s and the
-            // read does not assume its alignment.
-            unsafe { std::ptr::read_unaligned(x.as_ptr().add(i) as *const f32x8) }
-        };
-        for i in (0..inner).step_by(8) {
-            let (a0, a1, a2) = (load(&up.a, i), load(&mid.a, i), load(&down.a, i));
-            let (q0, q1, q2) = (load(&up.q, i), load(&mid.q, i), load(&down.q, i));
-            let sx = load(&mid.d, i).mul_add(two, load(&up.d, i) + load(&down.d, i));
+        // The nine sums' vectors are read unchecked (a bounds check per load was a third of the
+        // loop): every RowSums has the same length, padded to whole vectors past `inner`.
+        let padded = up.a.len();
+        assert!(inner.div_ceil(V::LANES) * V::LANES <= padded);
+        assert!([&up.q, &up.d, &mid.a, &mid.q, &mid.d, &down.a, &down.q, &down.d].iter().all(|s| s.len() == padded));
+        for i in (0..inner).step_by(V::LANES) {
+            // SAFETY: i + LANES <= padded, the length of all nine (asserted above).
+            let at = |s: &Vec<f32>| unsafe { s.as_ptr().add(i) };
+            let (a0, a1, a2) = unsafe { (V::load_ptr(at(&up.a)), V::load_ptr(at(&mid.a)), V::load_ptr(at(&down.a))) };
+            let (q0, q1, q2) = unsafe { (V::load_ptr(at(&up.q)), V::load_ptr(at(&mid.q)), V::load_ptr(at(&down.q))) };
+            let (d0, d1, d2) = unsafe { (V::load_ptr(at(&up.d)), V::load_ptr(at(&mid.d)), V::load_ptr(at(&down.d))) };
+            let sx = d1.mul_add(two, d0 + d2);
             let sy = a2 - a0;
             let mu = a1.mul_add(two, a0 + a2);
             let m2 = q1.mul_add(two, q0 + q2);
             // 256 times the local variance; rounding can make it slightly negative on flat patches.
-            let var = (-mu).mul_add(mu, m2 * sixteen).max(f32x8::ZERO) + s2;
-            let inv = if EXACT { f32x8::ONE / var.sqrt() } else { var.recip_sqrt() };
+            let var = (-mu).mul_add(mu, m2 * sixteen).max(zero) + s2;
+            let inv = if EXACT { one / var.sqrt() } else { var.rsqrt_approx() };
             // sigma = 0 on a flat patch: var = 0 and the gradient is 0; the zero vector, not NaN.
-            let f = (k * inv).fast_max(f32x8::ZERO);
-            let f = var.simd_gt(f32x8::ZERO).select(f, f32x8::ZERO);
-            emit(v, i + 1, sx * f, sy * f, (inner - i).min(8));
+            let f = (k * inv).max(zero);
+            let f = V::select(var.gt(zero), f, zero);
+            sink.emit(v, i + 1, sx * f, sy * f, (inner - i).min(V::LANES));
         }
     }
 }
@@ -127,37 +159,98 @@ fn cns_rows<const EXACT: bool>(grey: &[f32], width: usize, rows: std::ops::Range
 /// Rows per task of the parallel passes: the ring re-reads two rows per task.
 const ROWS_PER_TASK: usize = 16;
 
+/// The float image's rows `first..`: (x, y) interleaved.
+struct FloatRows<'a> {
+    block: &'a mut [f32],
+    first: usize,
+    width: usize,
+}
+
+impl<V: F32Lanes> CnsSink<V> for FloatRows<'_> {
+    #[inline(always)]
+    fn emit(&mut self, v: usize, u: usize, x: V, y: V, n: usize) {
+        let row = &mut self.block[2 * self.width * (v - self.first)..2 * self.width * (v - self.first + 1)];
+        let (mut xs, mut ys) = ([0.0f32; MAX_LANES], [0.0f32; MAX_LANES]);
+        x.store(&mut xs);
+        y.store(&mut ys);
+        for i in 0..n {
+            row[2 * (u + i)] = xs[i];
+            row[2 * (u + i) + 1] = ys[i];
+        }
+    }
+}
+
 /// The exact float cns image: `height x width x 2` interleaved (x, y) values, zero border.
 pub fn cns_float(grey: &[f32], width: usize, height: usize, sigma: f32) -> Vec<f32> {
     let mut out = vec![0.0f32; width * height * 2];
     if width < 3 || height < 3 {
         return out;
     }
-    out.par_chunks_mut(2 * width * ROWS_PER_TASK).enumerate().for_each(|(chunk, block)| {
-        let first = chunk * ROWS_PER_TASK;
-        let rows = first.max(1)..(first + ROWS_PER_TASK).min(height - 1);
-        if rows.is_empty() {
-            return;
-        }
-        cns_rows::<true>(grey, width, rows, sigma, 1.0, |v, u, x, y, n| {
-            let row = &mut block[2 * width * (v - first)..2 * width * (v - first + 1)];
-            let (x, y) = (x.to_array(), y.to_array());
-            for i in 0..n {
-                row[2 * (u + i)] = x[i];
-                row[2 * (u + i) + 1] = y[i];
+    out.par_chunks_mut(2 * width * ROWS_PER_TASK).enumerate().for_each_init(
+        || RowSums::ring(width),
+        |ring, (chunk, block)| {
+            let first = chunk * ROWS_PER_TASK;
+            let rows = first.max(1)..(first + ROWS_PER_TASK).min(height - 1);
+            if rows.is_empty() {
+                return;
             }
-        });
-    });
+            cns_rows::<f32x8, true>(grey, width, rows, sigma, 1.0, ring, &mut FloatRows { block, first, width });
+        },
+    );
     out
 }
 
-/// The detector's fixed-point cns image (see the module comment).
+/// The byte image's rows `first..` (each `row_bytes` long, starting with the margin).
+struct ByteRows<'a> {
+    block: &'a mut [MaybeUninit<u8>],
+    first: usize,
+    row_bytes: usize,
+    width: usize,
+}
+
+impl<V: F32Lanes> CnsSink<V> for ByteRows<'_> {
+    #[inline(always)]
+    fn emit(&mut self, v: usize, u: usize, x: V, y: V, n: usize) {
+        // Pixels u..u + n of row v (u + n <= width - 1: inside the row's image part).
+        debug_assert!(u + n < self.width);
+        let start = self.row_bytes * (v - self.first) + 2 * (PAD + u);
+        let out = &mut self.block[start..start + 2 * n];
+        if n == V::LANES {
+            V::store_cns_bytes(x, y, out);
+        } else {
+            // A row's last, partial vector: all lanes into a scratch, then its n pixels (a
+            // scalar loop here cost as much as three whole vectors).
+            let mut scratch = [MaybeUninit::<u8>::uninit(); 2 * MAX_LANES];
+            V::store_cns_bytes(x, y, &mut scratch);
+            out.copy_from_slice(&scratch[..2 * n]);
+        }
+    }
+}
+
+/// The fixed-point kernel for the rows of one task, in AVX-512 registers.
+///
+/// # Safety
+/// The CPU has AVX-512F and DQ ([`simd::avx512_available`]).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512dq")]
+unsafe fn cns_byte_rows_avx512(grey: &[f32], width: usize, rows: std::ops::Range<usize>, sigma: f32, ring: &mut [RowSums; 3], sink: &mut ByteRows<'_>) {
+    cns_rows::<simd::F32x16, false>(grey, width, rows, sigma, 128.0, ring, sink);
+}
+
+/// The detector's fixed-point cns image (see the module comment), sixteen pixels at a time in
+/// AVX-512 registers where the CPU has them (chosen at run time), else eight (AVX2).
 ///
 /// The buffer is not filled first: each task writes its rows' margins and border pixels and the
 /// kernel the rest, so every byte is written once (a fill of the whole 0.77 MB buffer was a
 /// tenth of the time).
 pub fn cns_bytes(grey: &[f32], width: usize, height: usize, sigma: f32) -> CnsBytes {
-    use std::mem::MaybeUninit;
+    cns_bytes_with(grey, width, height, sigma, simd::avx512_available())
+}
+
+/// [`cns_bytes`] with the kernel width chosen: AVX-512 when `wide` (ignored where the CPU does
+/// not have it), to compare the two.
+pub fn cns_bytes_with(grey: &[f32], width: usize, height: usize, sigma: f32, wide: bool) -> CnsBytes {
+    let wide = wide && simd::avx512_available();
     let stride = width + 2 * PAD;
     let row_bytes = 2 * stride;
     let total = row_bytes * (height + 2 * PAD);
@@ -169,7 +262,7 @@ pub fn cns_bytes(grey: &[f32], width: usize, height: usize, sigma: f32) -> CnsBy
     top.fill(zero);
     bottom.fill(zero);
     let computed = width >= 3 && height >= 3;
-    image.par_chunks_mut(row_bytes * ROWS_PER_TASK).enumerate().for_each(|(chunk, block)| {
+    image.par_chunks_mut(row_bytes * ROWS_PER_TASK).enumerate().for_each_init(|| RowSums::ring(width), |ring, (chunk, block)| {
         let first = chunk * ROWS_PER_TASK;
         // What the kernel does not write: whole border rows, and elsewhere the margins with the
         // border pixels 0 and width - 1.
@@ -189,46 +282,20 @@ pub fn cns_bytes(grey: &[f32], width: usize, height: usize, sigma: f32) -> CnsBy
         if rows.is_empty() {
             return;
         }
-        cns_rows::<false>(grey, width, rows, sigma, 128.0, |v, u, x, y, n| {
-            let row = &mut block[row_bytes * (v - first) + 2 * PAD..row_bytes * (v - first) + 2 * (PAD + width)];
-            store_bytes(&mut row[2 * u..2 * (u + n)], x, y);
-        });
+        let mut sink = ByteRows { block, first, row_bytes, width };
+        #[cfg(target_arch = "x86_64")]
+        if wide {
+            // SAFETY: `wide` only where the CPU has AVX-512 (checked above).
+            unsafe { cns_byte_rows_avx512(grey, width, rows, sigma, ring, &mut sink) };
+            return;
+        }
+        cns_rows::<f32x8, false>(grey, width, rows, sigma, 128.0, ring, &mut sink);
     });
     // SAFETY: all `total` bytes were written above: both margins of rows, and per image row
     // either all of it or its margins and border pixels plus pixels 1..width - 1 by the kernel
     // (cns_rows emits every one of them).
     unsafe { data.set_len(total) };
     CnsBytes { width, height, data }
-}
-
-/// Rounds, saturates to -128..127, offsets by 128 and interleaves the lanes into `out` (2 n
-/// bytes).
-#[inline(always)]
-fn store_bytes(out: &mut [std::mem::MaybeUninit<u8>], x: f32x8, y: f32x8) {
-    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
-    if out.len() == 16 {
-        use std::arch::x86_64::*;
-        // SAFETY: AVX2 is enabled at compile time; the store writes exactly out's 16 bytes.
-        unsafe {
-            let xi: __m256i = std::mem::transmute(x.fast_round_int());
-            let yi: __m256i = std::mem::transmute(y.fast_round_int());
-            // Per 128-bit lane: [x0..x3 y0..y3] as i16, then saturated to i8 twice over.
-            let w = _mm256_packs_epi32(xi, yi);
-            let b = _mm256_packs_epi16(w, w);
-            // Interleave x and y inside each lane, then gather both lanes' low 8 bytes.
-            let order = _mm256_setr_epi8(0, 4, 1, 5, 2, 6, 3, 7, 8, 12, 9, 13, 10, 14, 11, 15, 0, 4, 1, 5, 2, 6, 3, 7, 8, 12, 9, 13, 10, 14, 11, 15);
-            let b = _mm256_shuffle_epi8(b, order);
-            let b = _mm256_permute4x64_epi64(b, 0b00_00_10_00);
-            let b = _mm256_xor_si256(b, _mm256_set1_epi8(-128));
-            _mm_storeu_si128(out.as_mut_ptr() as *mut __m128i, _mm256_castsi256_si128(b));
-        }
-        return;
-    }
-    let (x, y) = (x.to_array(), y.to_array());
-    for (i, pair) in out.chunks_exact_mut(2).enumerate() {
-        pair[0].write((x[i].round().clamp(-128.0, 127.0) as i32 + 128) as u8);
-        pair[1].write((y[i].round().clamp(-128.0, 127.0) as i32 + 128) as u8);
-    }
 }
 
 /// A grey image averaged over 2 x 2 blocks (the next pyramid level; odd last rows and columns
@@ -278,9 +345,10 @@ mod tests {
                 if (k % w) * 3 > w + (k / w) { 200.0 + noise } else { 40.0 + noise }
             })
             .collect();
-        for sigma in [0.0, 10.0] {
+        // Both kernels: AVX2 and (where the CPU has it) AVX-512, each with its own rsqrt.
+        for (sigma, wide) in [(0.0, false), (10.0, false), (0.0, true), (10.0, true)] {
             let f = cns_float(&grey, w, h, sigma);
-            let b = cns_bytes(&grey, w, h, sigma);
+            let b = cns_bytes_with(&grey, w, h, sigma, wide);
             let mut worst = 0.0f32;
             for v in 0..h {
                 for u in 0..w {
@@ -289,8 +357,12 @@ mod tests {
                     worst = worst.max((x - f[k]).abs()).max((y - f[k + 1]).abs());
                 }
             }
-            assert!(worst <= 1.0 / 128.0 + 1e-6, "sigma {sigma}: {worst}");
+            assert!(worst <= 1.0 / 128.0 + 1e-6, "sigma {sigma}, wide {wide}: {worst}");
         }
+        // The two kernels differ at most by a step, where their rsqrt approximations round a
+        // value near a half step apart.
+        let (four, eight) = (cns_bytes_with(&grey, w, h, 10.0, false), cns_bytes_with(&grey, w, h, 10.0, true));
+        assert!(four.data.iter().zip(&eight.data).all(|(a, b)| a.abs_diff(*b) <= 1));
         let b = cns_bytes(&grey, w, h, 10.0);
         assert_eq!(b.at(-(PAD as i64), 0), (0.0, 0.0));
         assert_eq!(b.at(-(PAD as i64) - 1, 0), (0.0, 0.0));
