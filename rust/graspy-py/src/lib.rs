@@ -824,7 +824,7 @@ fn plan_json(
         if cone_edges < 3 {
             return Err(Error::InvalidArgument(format!("the friction pyramid needs at least 3 edges, got {cone_edges}")));
         }
-        let analysis = core_analyze(&inner, units, &options)?;
+        let analysis = graspy_core::plan::analyze_while_indexing(&inner, units, &options)?;
         let r = match torque_radius {
             Some(r) if r.is_finite() && r > 0.0 => r,
             Some(r) => return Err(Error::InvalidArgument(format!("the torque radius must be a positive length, got {r}"))),
