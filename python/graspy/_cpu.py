@@ -7,7 +7,8 @@ features the build used in `graspy/_target.py`; this compares them with the CPU'
 
 from __future__ import annotations
 
-import platform
+import os
+import sys
 
 #: Rust's names for the x86 features that /proc/cpuinfo names differently.
 _CPUINFO_NAME = {"lzcnt": "abm", "sse3": "pni", "sse4.1": "sse4_1", "sse4.2": "sse4_2", "cmpxchg16b": "cx16"}
@@ -21,7 +22,9 @@ def check() -> None:
         from graspy._target import ARCH, TARGET_FEATURES
     except ImportError:
         return
-    if ARCH != "x86_64" or platform.system() != "Linux" or platform.machine() not in ("x86_64", "AMD64"):
+    # os.uname and sys.platform, not the platform module: importing that costs 5-15 ms of every
+    # command's start.
+    if ARCH != "x86_64" or not sys.platform.startswith("linux") or os.uname().machine not in ("x86_64", "AMD64"):
         return
     try:
         with open("/proc/cpuinfo", encoding="ascii", errors="replace") as handle:

@@ -13,7 +13,6 @@ import math
 import os
 from dataclasses import dataclass, field
 from functools import lru_cache
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -26,6 +25,8 @@ SCHEMA_VERSION = 1
 @lru_cache(maxsize=1)
 def schema() -> dict[str, Any]:
     """The grasps JSON Schema."""
+    from importlib import resources  # here: importing it costs a few ms of every command's start
+
     text = resources.files("graspy").joinpath("schemas/grasps.schema.json").read_text(encoding="utf-8")
     loaded: dict[str, Any] = json.loads(text)
     return loaded

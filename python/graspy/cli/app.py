@@ -9,7 +9,6 @@ import click
 from graspy import __version__
 from graspy import stereo as _stereo_defaults
 from graspy.analysis import DEFAULT_DENSITY, Analysis, analyze
-from graspy.cli import tables
 from graspy.cli.args import vector3 as _vector3
 from graspy.cli.output import dumps, emit_json, emit_text, stderr_console, stdout_console, write_npy_atomic
 from graspy.errors import InputError
@@ -17,6 +16,14 @@ from graspy.exit_codes import ExitCode, describe
 from graspy.hands import DEFAULT_HAND, hand_presets, load_hand
 from graspy.mesh import MeshWarning, load_mesh
 from graspy.quality import DEFAULT_CONE_EDGES, DEFAULT_MU
+
+
+def _tables() -> Any:
+    """graspy.cli.tables, imported when a table is printed (rich's tables cost about 20 ms of
+    every command's start, and --json runs print none)."""
+    from graspy.cli import tables
+
+    return tables
 
 CONTEXT_SETTINGS = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
 
@@ -168,7 +175,7 @@ def analyze_command(
     if as_json or output is not None:
         emit_json(result.to_dict(), output, inputs=[mesh])
     else:
-        tables.print_analysis(stdout_console(), result)
+        _tables().print_analysis(stdout_console(), result)
     return ExitCode.OK
 
 
@@ -313,7 +320,7 @@ def score(
     elif as_json or output is not None:
         emit_json(scored, output, inputs=inputs)
     else:
-        tables.print_scores(stdout_console(), scored, top)
+        _tables().print_scores(stdout_console(), scored, top)
     if min_epsilon is not None:
         best = max((g["scores"]["epsilon"] for g in scored["grasps"]), default=0.0)
         if best < min_epsilon:
@@ -489,7 +496,7 @@ def plan_command(
     elif as_json or output is not None:
         emit_json(document, output, inputs=inputs)
     else:
-        tables.print_plan(stdout_console(), document)
+        _tables().print_plan(stdout_console(), document)
     if not document["grasps"] and quiet < 2:
         stats = document["planning"]["stats"]
         stderr_console().print(
@@ -556,7 +563,7 @@ def _plan_planar(object_path: str, units: Any, hand_spec: str, support_normal: s
     elif as_json or output is not None:
         emit_json(document, output, inputs=inputs)
     else:
-        tables.print_planar(stdout_console(), document)
+        _tables().print_planar(stdout_console(), document)
     if not document["grasps"] and quiet < 2:
         rejected = ", ".join(f"{n} {why}" for why, n in document["planner"]["rejected"].items() if n)
         stderr_console().print(f"graspy: warning: {object_path}: no feasible planar grasp for hand '{hand.name}' ({rejected})",
@@ -711,7 +718,7 @@ def cops(
     if as_json or output is not None:
         emit_json(document, output, inputs=inputs)
     else:
-        tables.print_cops(stdout_console(), document)
+        _tables().print_cops(stdout_console(), document)
     return ExitCode.OK
 
 
@@ -823,7 +830,7 @@ def validate(ctx: click.Context, experience_path: str, error_table: str, k_value
     if as_json or output is not None:
         emit_json(result, output, inputs=[experience_path])
     else:
-        tables.print_validation(stdout_console(), result)
+        _tables().print_validation(stdout_console(), result)
     return ExitCode.OK
 
 
@@ -1031,7 +1038,7 @@ def path(map_path: str, start: str, goal: str, direction: str, boxes: tuple[str,
     if as_json or output is not None:
         emit_json(record, output, inputs=inputs)
     else:
-        tables.print_path(stdout_console(), record)
+        _tables().print_path(stdout_console(), record)
     return ExitCode.OK
 
 
@@ -1076,7 +1083,7 @@ def correct(object_path: str, offset: str, inter_finger: float | None, hand_spec
     if as_json:
         emit_json(result, None, inputs=[object_path])
     else:
-        tables.print_corrections(stdout_console(), result)
+        _tables().print_corrections(stdout_console(), result)
     return ExitCode.OK if result["outcome"] == "converged" else ExitCode.CHECK_FAILED
 
 
@@ -1182,7 +1189,7 @@ def detect(mesh_path: str, calib_path: str, left_path: str, right_path: str | No
     if as_json or output is not None:
         emit_json(record, output, inputs=inputs)
     else:
-        tables.print_detections(stdout_console(), record)
+        _tables().print_detections(stdout_console(), record)
     best = max((d["response"] for d in found), default=0.0)
     if best < threshold:
         stderr_console().print(f"graspy: no pose reaches the response threshold {threshold:g} (best {best:.3f})", markup=False)
@@ -1241,7 +1248,7 @@ def hands(as_json: bool) -> int:
     if as_json:
         emit_json([h.to_dict() for h in loaded], None, inputs=[])
     else:
-        tables.print_hands(stdout_console(), loaded)
+        _tables().print_hands(stdout_console(), loaded)
     return ExitCode.OK
 
 

@@ -9,12 +9,13 @@ bar on stderr, a summary table (or JSON) on stdout. This module does not import
 from __future__ import annotations
 
 import sys
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
 from click.core import ParameterSource
-from rich.console import Console
-from rich.table import Table
+
+if TYPE_CHECKING:
+    from rich.console import Console
 
 from graspy.analysis import DEFAULT_DENSITY
 from graspy.cli.args import vector3 as _vector3
@@ -284,6 +285,8 @@ def _f(x: Any, digits: int = 4) -> str:
 
 def print_run(console: Console, manifest: dict[str, Any], records: list[dict[str, Any]]) -> None:
     """The run's summary table: one row per object, ordered by name, and a total."""
+    from rich.table import Table
+
     s = manifest["settings"]
     counts = manifest["counts"]
     title = (f"graspy bench: {counts['objects']} objects with {s['hand']}, {manifest['executor']} x {manifest['workers']}: "
@@ -358,6 +361,8 @@ def _signed(x: Any, digits: int = 4) -> str:
 
 def print_comparison(console: Console, c: dict[str, Any]) -> None:
     """The comparison as a table per object and a few overall lines."""
+    from rich.table import Table
+
     table = Table(title=f"graspy bench compare: A = {c['a']}, B = {c['b']}", header_style="bold")
     for name in ("object", "grasps A", "grasps B", "FC A", "FC B", "best eps A", "best eps B", "diff", "time A s",
                  "time B s", "B/A"):

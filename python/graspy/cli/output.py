@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import sys
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from rich.console import Console
+if TYPE_CHECKING:
+    from rich.console import Console
 
 # Re-exported: they moved to graspy.io so that the library need not import the CLI.
 from graspy.io import dumps as dumps
@@ -13,11 +14,17 @@ from graspy.io import same_file as same_file
 from graspy.io import write_atomic as write_atomic
 
 
+# rich is imported when a console is first wanted: a --json run that prints nothing else never
+# pays for it (about 15 ms of the command's start).
 def stdout_console() -> Console:
+    from rich.console import Console
+
     return Console(file=sys.stdout, soft_wrap=True, highlight=False)
 
 
 def stderr_console() -> Console:
+    from rich.console import Console
+
     return Console(file=sys.stderr, soft_wrap=True, highlight=False)
 
 
