@@ -262,7 +262,7 @@ pub(crate) use avx512::F64x8;
 #[cfg(target_arch = "x86_64")]
 mod avx512 {
     use std::arch::x86_64::*;
-    use std::ops::{Add, BitOr, Div, Mul, Neg, Sub};
+    use std::ops::{Add, Div, Mul, Neg, Sub};
 
     use super::{F32Lanes, F64Lanes, MaybeUninit};
 
@@ -270,35 +270,44 @@ mod avx512 {
     #[repr(transparent)]
     pub(crate) struct F64x8(__m512d);
 
-    #[derive(Clone, Copy)]
-    #[repr(transparent)]
-    pub(crate) struct Mask8(__mmask8);
-
-    impl BitOr for Mask8 {
-        type Output = Mask8;
-        #[inline(always)]
-        fn bitor(self, o: Mask8) -> Mask8 {
-            Mask8(self.0 | o.0)
-        }
-    }
-
     // SAFETY (every `unsafe` below): the instructions are AVX-512F/DQ, which the callers
-    // guarantee (see the type's documentation); loads and stores check their slice's length.
-    macro_rules! binary {
-        ($trait:ident, $method:ident, $intrinsic:ident) => {
-            impl $trait for F64x8 {
-                type Output = F64x8;
+    // guarantee (see the types' documentation); loads and stores check their slice's length,
+    // except `load_ptr`, whose caller guarantees it (an `unsafe fn`).
+    /// The four arithmetic operators of an AVX-512 type, one intrinsic each.
+    macro_rules! arithmetic {
+        ($t:ident: $add:ident, $sub:ident, $mul:ident, $div:ident) => {
+            impl Add for $t {
+                type Output = $t;
                 #[inline(always)]
-                fn $method(self, o: F64x8) -> F64x8 {
-                    F64x8(unsafe { $intrinsic(self.0, o.0) })
+                fn add(self, o: $t) -> $t {
+                    $t(unsafe { $add(self.0, o.0) })
+                }
+            }
+            impl Sub for $t {
+                type Output = $t;
+                #[inline(always)]
+                fn sub(self, o: $t) -> $t {
+                    $t(unsafe { $sub(self.0, o.0) })
+                }
+            }
+            impl Mul for $t {
+                type Output = $t;
+                #[inline(always)]
+                fn mul(self, o: $t) -> $t {
+                    $t(unsafe { $mul(self.0, o.0) })
+                }
+            }
+            impl Div for $t {
+                type Output = $t;
+                #[inline(always)]
+                fn div(self, o: $t) -> $t {
+                    $t(unsafe { $div(self.0, o.0) })
                 }
             }
         };
     }
-    binary!(Add, add, _mm512_add_pd);
-    binary!(Sub, sub, _mm512_sub_pd);
-    binary!(Mul, mul, _mm512_mul_pd);
-    binary!(Div, div, _mm512_div_pd);
+    arithmetic!(F64x8: _mm512_add_pd, _mm512_sub_pd, _mm512_mul_pd, _mm512_div_pd);
+    arithmetic!(F32x16: _mm512_add_ps, _mm512_sub_ps, _mm512_mul_ps, _mm512_div_ps);
 
     impl Neg for F64x8 {
         type Output = F64x8;
@@ -310,7 +319,7 @@ mod avx512 {
 
     impl F64Lanes for F64x8 {
         const LANES: usize = 8;
-        type Mask = Mask8;
+        type Mask = __mmask8;
 
         #[inline(always)]
         fn splat(x: f64) -> Self {
@@ -355,25 +364,25 @@ mod avx512 {
             F64x8(unsafe { _mm512_roundscale_pd::<{ _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC }>(self.0) })
         }
         #[inline(always)]
-        fn gt(self, o: Self) -> Mask8 {
-            Mask8(unsafe { _mm512_cmp_pd_mask::<_CMP_GT_OQ>(self.0, o.0) })
+        fn gt(self, o: Self) -> __mmask8 {
+            unsafe { _mm512_cmp_pd_mask::<_CMP_GT_OQ>(self.0, o.0) }
         }
         #[inline(always)]
-        fn lt(self, o: Self) -> Mask8 {
-            Mask8(unsafe { _mm512_cmp_pd_mask::<_CMP_LT_OQ>(self.0, o.0) })
+        fn lt(self, o: Self) -> __mmask8 {
+            unsafe { _mm512_cmp_pd_mask::<_CMP_LT_OQ>(self.0, o.0) }
         }
         #[inline(always)]
-        fn eq(self, o: Self) -> Mask8 {
-            Mask8(unsafe { _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(self.0, o.0) })
+        fn eq(self, o: Self) -> __mmask8 {
+            unsafe { _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(self.0, o.0) }
         }
         #[inline(always)]
-        fn sign_negative(self) -> Mask8 {
-            Mask8(unsafe { _mm512_movepi64_mask(_mm512_castpd_si512(self.0)) })
+        fn sign_negative(self) -> __mmask8 {
+            unsafe { _mm512_movepi64_mask(_mm512_castpd_si512(self.0)) }
         }
         #[inline(always)]
-        fn select(m: Mask8, a: Self, b: Self) -> Self {
+        fn select(m: __mmask8, a: Self, b: Self) -> Self {
             // blend takes b's lanes where the mask is clear.
-            F64x8(unsafe { _mm512_mask_blend_pd(m.0, b.0, a.0) })
+            F64x8(unsafe { _mm512_mask_blend_pd(m, b.0, a.0) })
         }
         #[inline(always)]
         fn and_or_bits(self, and: u64, or: u64) -> Self {
@@ -399,22 +408,6 @@ mod avx512 {
     #[derive(Clone, Copy)]
     #[repr(transparent)]
     pub(crate) struct F32x16(__m512);
-
-    macro_rules! binary32 {
-        ($trait:ident, $method:ident, $intrinsic:ident) => {
-            impl $trait for F32x16 {
-                type Output = F32x16;
-                #[inline(always)]
-                fn $method(self, o: F32x16) -> F32x16 {
-                    F32x16(unsafe { $intrinsic(self.0, o.0) })
-                }
-            }
-        };
-    }
-    binary32!(Add, add, _mm512_add_ps);
-    binary32!(Sub, sub, _mm512_sub_ps);
-    binary32!(Mul, mul, _mm512_mul_ps);
-    binary32!(Div, div, _mm512_div_ps);
 
     impl Neg for F32x16 {
         type Output = F32x16;
