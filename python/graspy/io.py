@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -88,6 +87,8 @@ def write_atomic(
     directory = target.parent if str(target.parent) else Path(".")
     if not directory.is_dir():
         raise InputError(f"{target}: output directory {directory} does not exist")
+    import tempfile  # here: it imports shutil, random, bz2 and lzma, 10 ms of every command's start
+
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=directory)
     try:
         # mkstemp makes the file private (0600); an output gets the mode a plain open() would give.
