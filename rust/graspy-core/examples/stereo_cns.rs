@@ -4,14 +4,17 @@
 use graspy_core::stereo::cns::{cns_bytes, cns_bytes_with, cns_float};
 use std::time::Instant;
 
-fn best(mut f: impl FnMut()) -> f64 {
-    let mut b = f64::INFINITY;
-    for _ in 0..200 {
-        let t = Instant::now();
-        f();
-        b = b.min(t.elapsed().as_secs_f64());
-    }
-    b * 1e6
+/// Best and median of 200 runs, us.
+fn best(mut f: impl FnMut()) -> String {
+    let mut times: Vec<f64> = (0..200)
+        .map(|_| {
+            let t = Instant::now();
+            f();
+            t.elapsed().as_secs_f64() * 1e6
+        })
+        .collect();
+    times.sort_by(f64::total_cmp);
+    format!("best {:.1} us, median {:.1} us", times[0], times[100])
 }
 
 fn main() {
@@ -23,8 +26,8 @@ fn main() {
             ((s >> 58) as f32) + if (k % w) > (k / w) { 150.0 } else { 60.0 }
         })
         .collect();
-    println!("cns bytes {:.1} us", best(|| drop(std::hint::black_box(cns_bytes(&grey, w, h, 10.0)))));
-    println!("cns bytes, AVX2 kernel {:.1} us", best(|| drop(std::hint::black_box(cns_bytes_with(&grey, w, h, 10.0, false)))));
-    println!("cns float {:.1} us", best(|| drop(std::hint::black_box(cns_float(&grey, w, h, 10.0)))));
-    println!("allocation of the byte image {:.1} us", best(|| drop(std::hint::black_box(vec![128u8; 2 * (w + 64) * (h + 64)]))));
+    println!("cns bytes {}", best(|| drop(std::hint::black_box(cns_bytes(&grey, w, h, 10.0)))));
+    println!("cns bytes, AVX2 kernel {}", best(|| drop(std::hint::black_box(cns_bytes_with(&grey, w, h, 10.0, false)))));
+    println!("cns float {}", best(|| drop(std::hint::black_box(cns_float(&grey, w, h, 10.0)))));
+    println!("allocation of the byte image {}", best(|| drop(std::hint::black_box(vec![128u8; 2 * (w + 64) * (h + 64)]))));
 }
