@@ -82,6 +82,12 @@ pub struct Analysis {
     pub support: SupportProperties,
     pub mesh: TopologyReport,
     pub warnings: Vec<Warning>,
+    /// The vertices of the convex hull computed above (of the sampled vertices, as
+    /// `hull::convex_hull_sampled` gives it; empty when it failed): the planner's via-posture
+    /// needs the object's extreme points, and recomputing the hull cost it milliseconds. Not in
+    /// the JSON record.
+    #[serde(skip)]
+    pub hull_vertices: Vec<[f64; 3]>,
 }
 
 pub fn analyze(mesh: &Mesh, units: Option<Units>, options: &AnalyzeOptions) -> Result<Analysis> {
@@ -158,5 +164,6 @@ pub fn analyze(mesh: &Mesh, units: Option<Units>, options: &AnalyzeOptions) -> R
         support,
         mesh: mesh.report.clone(),
         warnings,
+        hull_vertices: hull.map(|h| h.vertices.iter().map(|v| v.to_array()).collect()).unwrap_or_default(),
     })
 }

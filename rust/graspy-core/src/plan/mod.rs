@@ -430,10 +430,14 @@ pub fn plan(mesh: &Mesh, a: &Analysis, hand: &Hand, options: &PlanOptions, progr
         let (lo, hi) = mesh.bounds();
         (hi - lo).length()
     };
-    // The via-posture only needs the object's extreme points: its hull's vertices.
-    let hull_points: Vec<V3> = match crate::hull::convex_hull_sampled(mesh.vertices(), crate::hull::HULL_SAMPLE_POINTS) {
-        Ok(h) => h.vertices.iter().map(|v| v.to_array()).collect(),
-        Err(_) => mesh.vertices().iter().map(|v| v.to_array()).collect(),
+    // The via-posture only needs the object's extreme points: its hull's vertices, which the
+    // analysis kept (all vertices when its hull failed).
+    let all_vertices: Vec<V3>;
+    let hull_points: &[V3] = if a.hull_vertices.is_empty() {
+        all_vertices = mesh.vertices().iter().map(|v| v.to_array()).collect();
+        &all_vertices
+    } else {
+        &a.hull_vertices
     };
     let evaluated: Vec<Result<PlannedGrasp, Rejection>> = candidates
         .into_par_iter()
@@ -441,7 +445,7 @@ pub fn plan(mesh: &Mesh, a: &Analysis, hand: &Hand, options: &PlanOptions, progr
             if progress.is_some_and(|p| p.cancel.load(Ordering::Relaxed)) {
                 return Err(Rejection::Cancelled);
             }
-            let outcome = execute(mesh, hand, &c, a, &hull_points, diagonal);
+            let outcome = execute(mesh, hand, &c, a, hull_points, diagonal);
             if let Some(p) = progress {
                 p.done.fetch_add(1, Ordering::Relaxed);
             }
