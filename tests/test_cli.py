@@ -134,3 +134,23 @@ def test_every_real_mesh_analyses_with_honest_warnings() -> None:
             assert record["warnings"], path
         if record["mass_source"] == "convex_hull":
             assert any(w["code"] == "mass_from_convex_hull" for w in record["warnings"])
+
+
+def test_openblas_threads_sleep_at_once_unless_the_user_chose() -> None:
+    """graspy imported before numpy shortens OpenBLAS's idle spin (see graspy/__init__.py); a
+    value the user set, or numpy imported first, is left alone."""
+    import os
+    import subprocess
+    import sys
+
+    probe = "import os, {first}; import numpy; print(os.environ.get('OPENBLAS_THREAD_TIMEOUT'))"
+
+    def timeout(first: str, env: dict[str, str]) -> str:
+        clean = {k: v for k, v in os.environ.items() if k != "OPENBLAS_THREAD_TIMEOUT"}
+        out = subprocess.run([sys.executable, "-c", probe.format(first=first)], env={**clean, **env},
+                             capture_output=True, text=True, check=True)
+        return out.stdout.strip()
+
+    assert timeout("graspy", {}) == "4"
+    assert timeout("graspy", {"OPENBLAS_THREAD_TIMEOUT": "12"}) == "12"
+    assert timeout("numpy, graspy", {}) == "None"

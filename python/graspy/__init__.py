@@ -9,7 +9,18 @@ the ``graspy`` command line (:mod:`graspy.cli`).
 'flat'
 """
 
-from graspy import _cpu
+import os as _os
+import sys as _sys
+
+# numpy's OpenBLAS starts a thread per core when numpy is imported, and each spins for about
+# 0.1 s (2^28 cycles) waiting for work before it sleeps. graspy's core then runs its own threads
+# on every core, and the spinning took 0.1 s of CPU from a 0.35 s `graspy plan` on two cores. A
+# 2^4-cycle timeout lets those threads sleep at once (BLAS stays multi-threaded, it only wakes
+# them through the scheduler). Only before numpy is imported, and never over a value the user set.
+if "numpy" not in _sys.modules:
+    _os.environ.setdefault("OPENBLAS_THREAD_TIMEOUT", "4")
+
+from graspy import _cpu  # noqa: E402
 
 _cpu.check()
 
