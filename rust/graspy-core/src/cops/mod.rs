@@ -307,6 +307,8 @@ pub fn try_penalty_map_with(c: &Contour, s: &Setup, rules: &Rules, width: Kernel
         // runs only where the CPU has AVX-512.
         unsafe {
             *base.ptr().add(i * n + i) = f64::INFINITY;
+            #[cfg(not(target_arch = "x86_64"))]
+            let _ = wide;
             #[cfg(target_arch = "x86_64")]
             if wide {
                 fill_row_avx512(&kernel, &columns, base, n, i);

@@ -106,8 +106,9 @@ trait CnsSink<V: F32Lanes> {
 }
 
 /// The formula for output rows `rows` (within 1..height-1), separably: each input row's
-/// horizontal sums once (into `ring`, three rows' worth reused by a thread's tasks), then the vertical combination V::LANES pixels at a
-/// time into `sink`. `EXACT` chooses 1 / sqrt over the rsqrt approximation.
+/// horizontal sums once (into `ring`, three rows' worth, reused by a thread's tasks), then the
+/// vertical combination V::LANES pixels at a time into `sink`. `EXACT` chooses 1 / sqrt over the
+/// rsqrt approximation.
 #[inline(always)]
 fn cns_rows<V: F32Lanes, const EXACT: bool>(
     grey: &[f32],
@@ -283,6 +284,8 @@ pub fn cns_bytes_with(grey: &[f32], width: usize, height: usize, sigma: f32, wid
             return;
         }
         let mut sink = ByteRows { block, first, row_bytes, width };
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = wide;
         #[cfg(target_arch = "x86_64")]
         if wide {
             // SAFETY: `wide` only where the CPU has AVX-512 (checked above).
