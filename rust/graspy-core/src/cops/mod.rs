@@ -1011,6 +1011,7 @@ mod tests {
     /// The eight-lane (AVX-512) functions give the four-lane ones' bits, input by input: the
     /// same operations, each rounded once, in wider registers.
     #[test]
+    #[cfg(target_arch = "x86_64")]
     fn eight_lanes_give_the_four_lane_bits() {
         if !simd::avx512_available() {
             eprintln!("this CPU has no AVX-512: only the four-lane kernel runs here");
