@@ -1,6 +1,7 @@
 //! Times the CoPS penalty map on an ellipse with each kernel width this CPU has:
 //! `cargo run --release --example cops_map -- N`.
-use graspy_core::cops::{contour, kernel_width, try_penalty_map_with, Contour, KernelWidth, Rules, Setup};
+use graspy_core::cops::{contour, try_penalty_map_with, Contour, Rules, Setup};
+use graspy_core::{kernel_width, KernelWidth};
 
 fn main() {
     let n: usize = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(1000);

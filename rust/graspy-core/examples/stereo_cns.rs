@@ -1,6 +1,7 @@
 //! Times the detector's fixed-point cns of a 640 x 480 image (seeded noise over edges), the
 //! float one, and the allocation alone; the bytes with the widest kernel and with AVX2. `cargo run --release --example stereo_cns`
 
+use graspy_core::KernelWidth;
 use graspy_core::stereo::cns::{cns_bytes, cns_bytes_with, cns_float};
 use std::time::Instant;
 
@@ -27,7 +28,7 @@ fn main() {
         })
         .collect();
     println!("cns bytes {}", best(|| drop(std::hint::black_box(cns_bytes(&grey, w, h, 10.0)))));
-    println!("cns bytes, AVX2 kernel {}", best(|| drop(std::hint::black_box(cns_bytes_with(&grey, w, h, 10.0, false)))));
+    println!("cns bytes, AVX2 kernel {}", best(|| drop(std::hint::black_box(cns_bytes_with(&grey, w, h, 10.0, KernelWidth::Avx2)))));
     println!("cns float {}", best(|| drop(std::hint::black_box(cns_float(&grey, w, h, 10.0)))));
     println!("allocation of the byte image {}", best(|| drop(std::hint::black_box(vec![128u8; 2 * (w + 64) * (h + 64)]))));
 }

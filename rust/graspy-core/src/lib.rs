@@ -30,3 +30,4 @@ pub mod support;
 
 pub use error::{Error, ErrorKind, Result};
 pub use mesh::{LoadOptions, Mesh, Units, Warning};
+pub use simd::{kernel_width, KernelWidth};

@@ -476,6 +476,33 @@ mod avx512 {
     }
 }
 
+/// The SIMD width of a kernel that has both.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum KernelWidth {
+    /// AVX2 + FMA: every CPU graspy's build runs on (four f64 or eight f32 lanes).
+    Avx2,
+    /// AVX-512F + DQ (eight f64 or sixteen f32 lanes).
+    Avx512,
+}
+
+impl KernelWidth {
+    pub fn name(self) -> &'static str {
+        match self {
+            KernelWidth::Avx2 => "avx2",
+            KernelWidth::Avx512 => "avx512",
+        }
+    }
+}
+
+/// The widest kernel this CPU runs: the one graspy's kernels use.
+pub fn kernel_width() -> KernelWidth {
+    if avx512_available() {
+        KernelWidth::Avx512
+    } else {
+        KernelWidth::Avx2
+    }
+}
+
 /// Whether this CPU runs the AVX-512 kernels (AVX-512F and DQ; std caches the answer).
 pub(crate) fn avx512_available() -> bool {
     #[cfg(target_arch = "x86_64")]

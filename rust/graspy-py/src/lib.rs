@@ -973,7 +973,7 @@ fn cops_map<'py>(
 /// The SIMD width the penalty map's kernel runs with on this CPU: "avx512" or "avx2".
 #[pyfunction]
 fn cops_kernel_width() -> &'static str {
-    graspy_core::cops::kernel_width().name()
+    graspy_core::kernel_width().name()
 }
 
 type TermsOut<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);

@@ -27,7 +27,7 @@ use std::f64::consts::PI;
 use rayon::prelude::*;
 use wide::f64x4;
 
-use crate::simd::{self, F64Lanes};
+use crate::simd::{self, kernel_width, F64Lanes, KernelWidth};
 
 use contour::P2;
 
@@ -244,33 +244,6 @@ pub fn penalties(t: &Terms, rules: &Rules) -> Penalties {
 /// module's atan2 and power (a few ulp, tested against std's). Both widths give the same bits.
 pub fn penalty_map(c: &Contour, s: &Setup, rules: &Rules) -> Vec<f64> {
     try_penalty_map(c, s, rules).expect("memory for the penalty map")
-}
-
-/// The SIMD width of the map's kernel.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum KernelWidth {
-    /// Four f64 lanes (AVX2 + FMA: every CPU graspy's build runs on).
-    Avx2,
-    /// Eight f64 lanes (AVX-512F + DQ).
-    Avx512,
-}
-
-impl KernelWidth {
-    pub fn name(self) -> &'static str {
-        match self {
-            KernelWidth::Avx2 => "avx2",
-            KernelWidth::Avx512 => "avx512",
-        }
-    }
-}
-
-/// The widest kernel this CPU runs: the one [`penalty_map`] uses.
-pub fn kernel_width() -> KernelWidth {
-    if simd::avx512_available() {
-        KernelWidth::Avx512
-    } else {
-        KernelWidth::Avx2
-    }
 }
 
 /// [`penalty_map`], with an input error instead of an abort when the N x N map does not fit in

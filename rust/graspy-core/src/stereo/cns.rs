@@ -25,7 +25,7 @@ use std::mem::MaybeUninit;
 use rayon::prelude::*;
 use wide::f32x8;
 
-use crate::simd::{self, F32Lanes};
+use crate::simd::{self, F32Lanes, KernelWidth};
 
 /// The detector's cns image: (x + 128, y + 128) byte pairs per pixel, row-major, with a margin
 /// of [`PAD`] zero-vector pixels (bytes 128) on every side so that shifted contours read inside
@@ -245,13 +245,13 @@ unsafe fn cns_byte_rows_avx512(grey: &[f32], width: usize, rows: std::ops::Range
 /// kernel the rest, so every byte is written once (a fill of the whole 0.77 MB buffer was a
 /// tenth of the time).
 pub fn cns_bytes(grey: &[f32], width: usize, height: usize, sigma: f32) -> CnsBytes {
-    cns_bytes_with(grey, width, height, sigma, simd::avx512_available())
+    cns_bytes_with(grey, width, height, sigma, simd::kernel_width())
 }
 
-/// [`cns_bytes`] with the kernel width chosen: AVX-512 when `wide` (ignored where the CPU does
-/// not have it), to compare the two.
-pub fn cns_bytes_with(grey: &[f32], width: usize, height: usize, sigma: f32, wide: bool) -> CnsBytes {
-    let wide = wide && simd::avx512_available();
+/// [`cns_bytes`] with the kernel width chosen, to compare the two (AVX-512 where the CPU does not
+/// have it runs the AVX2 kernel).
+pub fn cns_bytes_with(grey: &[f32], width: usize, height: usize, sigma: f32, kernel: KernelWidth) -> CnsBytes {
+    let wide = kernel == KernelWidth::Avx512 && simd::avx512_available();
     let stride = width + 2 * PAD;
     let row_bytes = 2 * stride;
     let total = row_bytes * (height + 2 * PAD);
@@ -349,7 +349,7 @@ mod tests {
             })
             .collect();
         // Both kernels: AVX2 and (where the CPU has it) AVX-512, each with its own rsqrt.
-        for (sigma, wide) in [(0.0, false), (10.0, false), (0.0, true), (10.0, true)] {
+        for (sigma, wide) in [(0.0, KernelWidth::Avx2), (10.0, KernelWidth::Avx2), (0.0, KernelWidth::Avx512), (10.0, KernelWidth::Avx512)] {
             let f = cns_float(&grey, w, h, sigma);
             let b = cns_bytes_with(&grey, w, h, sigma, wide);
             let mut worst = 0.0f32;
@@ -360,11 +360,11 @@ mod tests {
                     worst = worst.max((x - f[k]).abs()).max((y - f[k + 1]).abs());
                 }
             }
-            assert!(worst <= 1.0 / 128.0 + 1e-6, "sigma {sigma}, wide {wide}: {worst}");
+            assert!(worst <= 1.0 / 128.0 + 1e-6, "sigma {sigma}, {wide:?}: {worst}");
         }
         // The two kernels differ at most by a step, where their rsqrt approximations round a
         // value near a half step apart.
-        let (four, eight) = (cns_bytes_with(&grey, w, h, 10.0, false), cns_bytes_with(&grey, w, h, 10.0, true));
+        let (four, eight) = (cns_bytes_with(&grey, w, h, 10.0, KernelWidth::Avx2), cns_bytes_with(&grey, w, h, 10.0, KernelWidth::Avx512));
         assert!(four.data.iter().zip(&eight.data).all(|(a, b)| a.abs_diff(*b) <= 1));
         let b = cns_bytes(&grey, w, h, 10.0);
         assert_eq!(b.at(-(PAD as i64), 0), (0.0, 0.0));
