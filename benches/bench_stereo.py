@@ -7,7 +7,9 @@ On a 640 x 480 synthetic pair of the shipped cup (graspy render's clutter, seed 
 
 * cns image of one 640 x 480 image: graspy's core vs numpy (whole-image slicing);
 * rasterising the cup's contour at one pose in one camera: graspy vs numpy (the same visible-face
-  rule, projection and 2 px sampling, vectorised);
+  rule, projection and 2 px sampling, vectorised), as seed 003 rasterises it (no occlusion test:
+  its contour is the front/back and label rule only, notes section 2), and with graspy's
+  occlusion test (the detector's default for refinement; numpy has no counterpart);
 * responses: one 16 x 16 block of shifts, per contour point per shift: graspy vs numpy (gather
   and square, vectorised over points and shifts);
 * a full global search of the pair (graspy detect: 64 x 48 blocks, depths 0.3-0.8 m, one upright
@@ -123,8 +125,8 @@ def main() -> None:
     pose = np.eye(4)
     pose[:3, 3] = (0.02, 0.03, 0.0)
     images = [im.astype(np.float32) for im in stereo.render(mesh, calibration, pose, seed=0)]
-    t_cns, t_raster, t_block, points, clipped = _core.stereo_profile(mesh._core, calibration.to_json(), images, 10.0, pose,
-                                                                      stereo.DEFAULT_SPACING, args.repeats)
+    t_cns, t_raster, t_block, points, clipped, t_seed_raster, seed_points = _core.stereo_profile(
+        mesh._core, calibration.to_json(), images, 10.0, pose, stereo.DEFAULT_SPACING, args.repeats)
     # numpy, the same steps on the same data.
     grey = images[0]
     c_np = cns_numpy(grey, 10.0)
@@ -154,7 +156,8 @@ def main() -> None:
 
     rows = [
         ("cns 640x480", t_cns, n_cns, SEED_FIGURES["cns"]),
-        (f"rasterise the cup, one camera ({points} points, {clipped} clipped)", t_raster, n_raster, SEED_FIGURES["raster"]),
+        (f"rasterise the cup, one camera, seed 003's rule ({seed_points} points)", t_seed_raster, n_raster, SEED_FIGURES["raster"]),
+        (f"  with graspy's occlusion test ({points} points, {clipped} clipped)", t_raster, None, SEED_FIGURES["raster"]),
         ("16x16 block of responses", t_block, n_block, None),
         ("  per contour point per shift", t_block / (points * 256), n_block / (len(pts) * 256), None),
         ("  per shifted contour (seed 003: 1 us in 8x8 blocks)", t_block / 256, n_block / 256, SEED_FIGURES["contour_8x8"]),
@@ -168,7 +171,8 @@ def main() -> None:
         met = "-" if seed is None else ("yes" if g <= seed / 10 else "no")
         seed_text = "-" if seed is None else f"{seed * 1e6:.0f} us"
         fmt = (lambda x: f"{x * 1e9:9.3f}ns") if g < 1e-7 else (lambda x: f"{x * 1e6:9.2f}us")
-        print(f"{name:58s} {fmt(g):>11s} {fmt(n):>11s} {n / g:6.0f}x {seed_text:>10s} {met:>9s}")
+        numpy_text, ratio = ("-", "-") if n is None else (fmt(n), f"{n / g:6.0f}x")
+        print(f"{name:58s} {fmt(g):>11s} {numpy_text:>11s} {ratio:>7s} {seed_text:>10s} {met:>9s}")
     print(f"(the numpy global search is SCALED: {blocks_16} 16x16 block evaluations over {depths} depths, not run;"
           f" image radius about {r_img:.0f} px)")
     print(f"load average at the end {os.getloadavg()[0]:.2f} (a busy machine inflates every figure)")

@@ -1868,10 +1868,11 @@ fn stereo_detect<'py>(
 
 /// Timings of the detector's steps for benches/bench_stereo.py, measured in the core (best of
 /// `repeats`, seconds): (cns of image 0, rasterising `pose` in camera 0, one 16 x 16 block of
-/// responses in camera 0, contour points, clipped points).
+/// responses in camera 0, contour points, clipped points, rasterising without the occlusion
+/// test (seed 003's contour), its points).
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
-fn stereo_profile<'py>(py: Python<'py>, mesh: &PyMesh, cameras_json: &str, images: Vec<PyReadonlyArray2<'py, f32>>, sigma: f32, pose: PyReadonlyArray2<'py, f64>, spacing: f64, repeats: usize) -> PyResult<(f64, f64, f64, usize, usize)> {
+fn stereo_profile<'py>(py: Python<'py>, mesh: &PyMesh, cameras_json: &str, images: Vec<PyReadonlyArray2<'py, f32>>, sigma: f32, pose: PyReadonlyArray2<'py, f64>, spacing: f64, repeats: usize) -> PyResult<(f64, f64, f64, usize, usize, f64, usize)> {
     let cams = cameras_of(cameras_json)?;
     let grey = grey_images(&images, &cams)?;
     let m = contour_mesh(mesh, None)?;
@@ -1894,7 +1895,11 @@ fn stereo_profile<'py>(py: Python<'py>, mesh: &PyMesh, cameras_json: &str, image
         let mut sink = 0.0;
         let t_block = best(&mut || sink += graspy_core::stereo::response::block(&contour, &cns, -8, -8, 16, 16, 1.0, graspy_core::stereo::response::Sampling::Nearest)[0]);
         std::hint::black_box(sink);
-        Ok((t_cns, t_raster, t_block, contour.points.len(), contour.clipped))
+        let mut unoccluded = m.clone();
+        unoccluded.hide_occluded = false;
+        let mut seed_contour = stereo_rasterize_core(&unoccluded, &p, &cams[0], spacing);
+        let t_seed = best(&mut || seed_contour = stereo_rasterize_core(&unoccluded, &p, &cams[0], spacing));
+        Ok((t_cns, t_raster, t_block, contour.points.len(), contour.clipped, t_seed, seed_contour.points.len()))
     })
 }
 

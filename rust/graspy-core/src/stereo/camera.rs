@@ -107,7 +107,8 @@ impl Camera {
 }
 
 /// A mesh for contour rendering: vertices, triangles (counter-clockwise seen from outside),
-/// face labels, and its edges with their one or two faces.
+/// face labels, and its edges with their one or two faces. The fields are read-only in effect:
+/// the tables below are derived from them once, so a changed mesh is a new `ContourMesh`.
 #[derive(Debug, Clone)]
 pub struct ContourMesh {
     pub vertices: Vec<Point3<f64>>,
@@ -121,6 +122,18 @@ pub struct ContourMesh {
     /// Per face: its (unnormalised) normal n and n . p0, so that a viewpoint e sees the front
     /// of the face when n . e > n . p0.
     planes: Vec<([f64; 3], f64)>,
+    /// The same planes by component (n.x, n.y, n.z, n . p0), so that the front test is one
+    /// vector loop.
+    plane_components: [Vec<f64>; 4],
+    /// The vertices by coordinate (x, y, z), so that projecting them all is one vector loop.
+    coordinates: [Vec<f64>; 3],
+    /// Per edge: its first faces, and its second ones, a boundary edge's second one being
+    /// `triangles.len()`, a face that never shows its front (so the rule needs no case for
+    /// boundaries). As i32: the vector kernel's gather indices.
+    edge_faces: [Vec<i32>; 2],
+    /// Per edge: -1 where it is a contour whenever both its faces show their front (different
+    /// labels, or bent more than the crease angle), else 0.
+    edge_sharp: Vec<i32>,
     /// Whether contour samples hidden behind nearer faces are dropped (the default; see
     /// [`rasterize`]). Convex meshes hide nothing and skip the test.
     pub hide_occluded: bool,
@@ -139,6 +152,7 @@ pub const DEFAULT_CREASE_DEG: f64 = 40.0;
 
 impl ContourMesh {
     pub fn new(vertices: Vec<[f64; 3]>, triangles: Vec<[u32; 3]>, labels: Option<Vec<u32>>) -> ContourMesh {
+        let coordinates = [0, 1, 2].map(|k| vertices.iter().map(|v| v[k]).collect());
         let vertices: Vec<Point3<f64>> = vertices.iter().map(|v| Point3::new(v[0], v[1], v[2])).collect();
         let labels = labels.unwrap_or_else(|| vec![0; triangles.len()]);
         let mut by_edge: HashMap<(u32, u32), Vec<u32>> = HashMap::new();
@@ -176,7 +190,15 @@ impl ContourMesh {
                 if a.norm() == 0.0 || b.norm() == 0.0 { 0.0 } else { a.angle(&b) }
             })
             .collect();
-        ContourMesh { vertices, triangles, labels, edges, centre, radius, planes, hide_occluded: true, convex, dihedral, crease: DEFAULT_CREASE_DEG.to_radians() }
+        // Face indices are below 2^31 (the gather's signed indices): a mesh of 2^31 triangles
+        // would need 24 GiB for their vertex indices alone.
+        let face_index = |f: u32| i32::try_from(f).expect("fewer than 2^31 triangles");
+        let never_front = face_index(triangles.len() as u32);
+        let edge_faces = [edges.iter().map(|e| face_index(e.2)).collect(), edges.iter().map(|e| if e.3 == u32::MAX { never_front } else { face_index(e.3) }).collect()];
+        let plane_components = [0, 1, 2, 3].map(|k| planes.iter().map(|(n, d)| if k < 3 { n[k] } else { *d }).collect());
+        let mut mesh = ContourMesh { vertices, triangles, labels, edges, centre, radius, planes, plane_components, coordinates, edge_faces, edge_sharp: Vec::new(), hide_occluded: true, convex, dihedral, crease: 0.0 };
+        mesh.set_crease(DEFAULT_CREASE_DEG);
+        mesh
     }
 
     /// Edges between two visible faces whose normals differ by more than `degrees` become
@@ -184,36 +206,107 @@ impl ContourMesh {
     /// labels, and a sharp edge is an image edge under any lighting); 180 or more turns it off.
     pub fn set_crease(&mut self, degrees: f64) {
         self.crease = degrees.to_radians();
+        self.edge_sharp = self
+            .edges
+            .iter()
+            .zip(&self.dihedral)
+            .map(|(&(_, _, f0, f1), &bend)| -((f1 != u32::MAX && (self.labels[f0 as usize] != self.labels[f1 as usize] || bend > self.crease)) as i32))
+            .collect();
     }
 
-    /// Which faces show their front to `viewpoint` (object coordinates).
-    fn front_faces(&self, viewpoint: &Point3<f64>) -> Vec<bool> {
+    /// Per face, -1 where it shows its front to `viewpoint` (object coordinates), else 0; and
+    /// one more, 0, for the missing second face of boundary edges.
+    fn front_faces(&self, viewpoint: &Point3<f64>, front: &mut Vec<i32>) {
         let e = [viewpoint.x, viewpoint.y, viewpoint.z];
-        self.planes.iter().map(|(n, d)| n[0] * e[0] + n[1] * e[1] + n[2] * e[2] > *d).collect()
+        let [x, y, z, d] = &self.plane_components;
+        front.clear();
+        front.extend(x.iter().zip(y).zip(z).zip(d).map(|(((x, y), z), d)| -((x * e[0] + y * e[1] + z * e[2] > *d) as i32)));
+        front.push(0);
     }
 
     /// The contour edges seen from `viewpoint` (object coordinates): edges between a front and
     /// a back face, boundary edges of front faces, and edges between front faces of different
-    /// labels.
+    /// labels or bent beyond the crease angle.
     pub fn contour_edges(&self, viewpoint: &Point3<f64>) -> Vec<(u32, u32)> {
-        self.contour_edges_of(&self.front_faces(viewpoint))
+        let (mut front, mut edges) = (Vec::new(), Vec::new());
+        self.front_faces(viewpoint, &mut front);
+        self.contour_edges_of(&front, &mut edges);
+        edges.iter().map(|&e| (self.edges[e as usize].0, self.edges[e as usize].1)).collect()
     }
 
-    fn contour_edges_of(&self, front: &[bool]) -> Vec<(u32, u32)> {
-        self.edges
-            .iter()
-            .zip(&self.dihedral)
-            .filter(|&(&(_, _, f0, f1), &bend)| {
-                let v0 = front[f0 as usize];
-                if f1 == u32::MAX {
-                    return v0;
-                }
-                let v1 = front[f1 as usize];
-                v0 != v1 || (v0 && (self.labels[f0 as usize] != self.labels[f1 as usize] || bend > self.crease))
-            })
-            .map(|(&(a, b, _, _), _)| (a, b))
-            .collect()
+    /// The indices of the contour edges, given [`ContourMesh::front_faces`]: (v0 xor v1) or
+    /// (v0 and v1 and sharp), on masks.
+    fn contour_edges_of(&self, front: &[i32], out: &mut Vec<u32>) {
+        assert_eq!(front.len(), self.triangles.len() + 1, "one front flag per face, and the boundary's");
+        let [f0, f1] = &self.edge_faces;
+        let count = f0.len();
+        assert!(f1.len() == count && self.edge_sharp.len() == count && count < i32::MAX as usize);
+        out.clear();
+        // Room for the vector kernel's last eight-lane store.
+        out.resize(count + 8, 0);
+        // SAFETY: AVX2 is compiled in; the indices are below front.len() (ContourMesh::new),
+        // the lengths are checked above, and out has count + 8 elements.
+        #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+        let (mut n, done) = unsafe { contour_edges_avx2(f0, f1, &self.edge_sharp, front, out) };
+        #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
+        let (mut n, done) = (0, 0);
+        // Branch-free: every edge is written and the count advances only for contour edges
+        // (most edges are not, and which ones are is unpredictable).
+        for e in done..count {
+            let (v0, v1) = (front[f0[e] as usize], front[f1[e] as usize]);
+            out[n] = e as u32;
+            n += ((v0 ^ v1) | (v0 & v1 & self.edge_sharp[e])) as u32 as usize >> 31;
+        }
+        out.truncate(n);
     }
+}
+
+/// For each eight-bit mask, the positions of its set bits, packed into the low bytes (the
+/// left-packing shuffle of the AVX2 kernel below).
+#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+const PACKED_LANES: [u64; 256] = {
+    let mut table = [0u64; 256];
+    let mut mask = 0;
+    while mask < 256 {
+        let (mut lane, mut slot) = (0, 0);
+        while lane < 8 {
+            if mask & (1 << lane) != 0 {
+                table[mask] |= (lane as u64) << (8 * slot);
+                slot += 1;
+            }
+            lane += 1;
+        }
+        mask += 1;
+    }
+    table
+};
+
+/// Eight edges per step: the two faces' flags gathered, the rule on masks, the contour edges'
+/// indices left-packed into `out` through a shuffle table. Returns the contour edges written
+/// and the edges done (a multiple of 8; the caller does the rest).
+///
+/// # Safety
+/// f1 and sharp as long as f0; every face index below front.len(); out.len() >= f0.len() + 8.
+#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+unsafe fn contour_edges_avx2(f0: &[i32], f1: &[i32], sharp: &[i32], front: &[i32], out: &mut [u32]) -> (usize, usize) {
+    use std::arch::x86_64::*;
+    let (mut n, mut e) = (0, 0);
+    unsafe {
+        let lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+        while e + 8 <= f0.len() {
+            let load = |s: &[i32]| _mm256_loadu_si256(s.as_ptr().add(e) as *const __m256i);
+            let v0 = _mm256_i32gather_epi32::<4>(front.as_ptr(), load(f0));
+            let v1 = _mm256_i32gather_epi32::<4>(front.as_ptr(), load(f1));
+            let contour = _mm256_or_si256(_mm256_xor_si256(v0, v1), _mm256_and_si256(_mm256_and_si256(v0, v1), load(sharp)));
+            let mask = _mm256_movemask_ps(_mm256_castsi256_ps(contour)) as usize;
+            let shuffle = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(PACKED_LANES[mask] as i64));
+            let indices = _mm256_add_epi32(_mm256_set1_epi32(e as i32), lanes);
+            _mm256_storeu_si256(out.as_mut_ptr().add(n) as *mut __m256i, _mm256_permutevar8x32_epi32(indices, shuffle));
+            n += mask.count_ones() as usize;
+            e += 8;
+        }
+    }
+    (n, e)
 }
 
 /// Whether no vertex lies in front of any face's plane (by more than 1e-9 of the radius): a
@@ -229,132 +322,134 @@ fn is_convex(vertices: &[Point3<f64>], planes: &[([f64; 3], f64)], radius: f64) 
     })
 }
 
-/// The front faces of a mesh in one camera, binned on a coarse image grid, for asking whether
-/// an image point at a depth is hidden behind one of them.
-struct Occluders {
-    origin: [f64; 2],
-    cell: f64,
-    cols: usize,
-    rows: usize,
-    /// CSR: the occluders of cell k are faces[start[k]..start[k + 1]], indices into `faces`.
-    start: Vec<u32>,
-    index: Vec<u32>,
-    faces: Vec<Occluder>,
+/// Image positions u, v and camera depths z of every vertex, by coordinate (z = -1 for a
+/// vertex behind the camera).
+#[derive(Default)]
+struct Projected {
+    u: Vec<f64>,
+    v: Vec<f64>,
+    z: Vec<f64>,
 }
 
-/// A front face as the occlusion test reads it, in one place in memory.
-struct Occluder {
-    /// The projected corners (u, v).
-    corners: [[f64; 2]; 3],
-    /// The projection's bounding box (u0, u1, v0, v1) and the nearest corner's depth, which
-    /// dismiss most faces of a cell before the exact test.
-    bounds: [f64; 4],
-    near: f64,
-    /// The face's plane n . X = d in camera coordinates.
-    normal: [f64; 3],
-    offset: f64,
+impl Projected {
+    fn at(&self, i: u32) -> [f64; 3] {
+        let i = i as usize;
+        [self.u[i], self.v[i], self.z[i]]
+    }
 }
 
-/// Image positions (u, v) and camera depth z of every vertex.
-type Projected = Vec<[f64; 3]>;
+/// The object-to-camera rotation (as a matrix) and translation.
+type ToCamera = (Matrix3<f64>, Vector3<f64>);
 
-impl Occluders {
-    /// Cells of 8 px, at most 64 x 64 of them over the projected mesh; `to_camera` is the
-    /// object-to-camera rotation and translation.
-    fn new(mesh: &ContourMesh, front: &[bool], projected: &Projected, to_camera: (&Matrix3<f64>, &Vector3<f64>)) -> Occluders {
-        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-        for p in projected.iter().filter(|p| p[2] > 0.0) {
-            for k in 0..2 {
-                lo[k] = lo[k].min(p[k]);
-                hi[k] = hi[k].max(p[k]);
-            }
-        }
-        let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1.0);
-        let cell = (extent / 64.0).max(8.0);
-        let cols = (((hi[0] - lo[0]) / cell) as usize + 1).min(65);
-        let rows = (((hi[1] - lo[1]) / cell) as usize + 1).min(65);
-        let (m, t) = to_camera;
-        let faces: Vec<Occluder> = mesh
-            .triangles
-            .iter()
-            .zip(front)
-            .zip(&mesh.planes)
-            .filter(|((_, &f), _)| f)
-            .filter_map(|((tri, _), (n, d))| {
-                let p = tri.map(|i| projected[i as usize]);
-                if p.iter().any(|q| q[2] <= 0.0) {
-                    return None;
-                }
-                let nc = m * Vector3::new(n[0], n[1], n[2]);
-                Some(Occluder {
-                    corners: p.map(|q| [q[0], q[1]]),
-                    bounds: [p[0][0].min(p[1][0]).min(p[2][0]), p[0][0].max(p[1][0]).max(p[2][0]), p[0][1].min(p[1][1]).min(p[2][1]), p[0][1].max(p[1][1]).max(p[2][1])],
-                    near: p[0][2].min(p[1][2]).min(p[2][2]),
-                    normal: [nc.x, nc.y, nc.z],
-                    offset: d + nc.dot(t),
-                })
-            })
-            .collect();
-        let c = |x: f64, o: f64, n: usize| (((x - o) / cell).floor().max(0.0) as usize).min(n - 1);
-        let ranges: Vec<[usize; 4]> = faces.iter().map(|f| [c(f.bounds[0], lo[0], cols), c(f.bounds[1], lo[0], cols), c(f.bounds[2], lo[1], rows), c(f.bounds[3], lo[1], rows)]).collect();
-        let mut count = vec![0u32; cols * rows + 1];
-        for r in &ranges {
-            for v in r[2]..=r[3] {
-                for u in r[0]..=r[1] {
-                    count[v * cols + u + 1] += 1;
-                }
-            }
-        }
-        for k in 1..count.len() {
-            count[k] += count[k - 1];
-        }
-        let mut fill = count.clone();
-        let mut index = vec![0u32; *count.last().unwrap() as usize];
-        for (f, r) in ranges.iter().enumerate() {
-            for v in r[2]..=r[3] {
-                for u in r[0]..=r[1] {
-                    let k = v * cols + u;
-                    index[fill[k] as usize] = f as u32;
-                    fill[k] += 1;
-                }
-            }
-        }
-        Occluders { origin: lo, cell, cols, rows, start: count, index, faces }
+/// Every vertex at once: a loop of independent divisions runs at the divider's throughput,
+/// while projecting each contour edge's ends in turn waits on its latency.
+fn project_vertices(mesh: &ContourMesh, (m, t): &ToCamera, camera: &Camera, out: &mut Projected) {
+    let [x, y, z] = &mesh.coordinates;
+    let n = x.len();
+    for c in [&mut out.u, &mut out.v, &mut out.z] {
+        c.clear();
+        c.resize(n, 0.0);
     }
+    let outputs = out.u.iter_mut().zip(out.v.iter_mut()).zip(out.z.iter_mut());
+    for (((&px, &py), &pz), ((u, v), depth)) in x.iter().zip(y).zip(z).zip(outputs) {
+        // m * p + t, in nalgebra's order of operations (row by row, the columns summed in turn).
+        let qx = m[(0, 0)] * px + m[(0, 1)] * py + m[(0, 2)] * pz + t.x;
+        let qy = m[(1, 0)] * px + m[(1, 1)] * py + m[(1, 2)] * pz + t.y;
+        let qz = m[(2, 0)] * px + m[(2, 1)] * py + m[(2, 2)] * pz + t.z;
+        // Camera::project_camera's formula, with its cut-off, written out so that it vectorises.
+        let ahead = qz > 1e-9;
+        *u = if ahead { camera.fx * qx / qz + camera.cx } else { 0.0 };
+        *v = if ahead { camera.fy * qy / qz + camera.cy } else { 0.0 };
+        *depth = if ahead { qz } else { -1.0 };
+    }
+}
 
-    /// Whether image point (u, v) at camera depth `z` lies behind a front face (by more than
-    /// `eps`): strictly inside the face's projection, with the face's plane nearer along the
-    /// pixel's ray `ray` (scaled to depth 1). A point on a face's own edge is on its boundary,
-    /// never strictly inside.
-    fn hides(&self, ray: [f64; 3], uv: [f64; 2], z: f64, eps: f64) -> bool {
-        let cu = ((uv[0] - self.origin[0]) / self.cell).floor();
-        let cv = ((uv[1] - self.origin[1]) / self.cell).floor();
-        if cu < 0.0 || cv < 0.0 || cu >= self.cols as f64 || cv >= self.rows as f64 {
-            return false;
-        }
-        let k = cv as usize * self.cols + cu as usize;
-        let limit = z - eps;
-        self.index[self.start[k] as usize..self.start[k + 1] as usize].iter().any(|&i| {
-            let f = &self.faces[i as usize];
-            let b = &f.bounds;
-            if f.near >= limit || uv[0] <= b[0] || uv[0] >= b[1] || uv[1] <= b[2] || uv[1] >= b[3] {
-                return false;
-            }
-            let [a, b, c] = f.corners;
-            let side = |p: [f64; 2], q: [f64; 2]| (q[0] - p[0]) * (uv[1] - p[1]) - (q[1] - p[1]) * (uv[0] - p[0]);
-            let (s0, s1, s2) = (side(a, b), side(b, c), side(c, a));
-            let inside = (s0 > 0.0 && s1 > 0.0 && s2 > 0.0) || (s0 < 0.0 && s1 < 0.0 && s2 < 0.0);
-            if !inside {
-                return false;
-            }
-            let n = f.normal;
-            let denominator = n[0] * ray[0] + n[1] * ray[1] + n[2];
-            denominator.abs() > 1e-12 && {
-                let z_face = f.offset / denominator;
-                z_face > 0.0 && z_face < limit
-            }
-        })
+/// Contour samples by coordinate, before the occlusion test: exact image positions, the
+/// depth a hiding face must be nearer than, and the pixel ray's x and y at depth 1.
+#[derive(Default)]
+struct Samples {
+    u: Vec<f64>,
+    v: Vec<f64>,
+    limit: Vec<f64>,
+    ray_x: Vec<f64>,
+    ray_y: Vec<f64>,
+}
+
+/// Which samples lie behind a front face by more than the margin already in their `limit`:
+/// strictly inside the face's projection, with the face's plane nearer along the pixel's ray.
+/// A point on a face's own edge is on its boundary, never strictly inside.
+///
+/// The loop runs over faces, not samples: the samples (a few hundred, on curves) are binned on
+/// a grid of 8 px cells, row-major, so the samples of one cell row under a face's bounding box
+/// are one contiguous run, tested against that face in a vector loop with its data in
+/// registers. Which sample is hidden does not depend on the grid: a face whose box strictly
+/// contains a sample covers the sample's cell.
+fn hidden_samples(mesh: &ContourMesh, front: &[i32], projected: &Projected, (m, t): &ToCamera, samples: &Samples) -> Vec<bool> {
+    let count = samples.u.len();
+    let mut hidden = vec![false; count];
+    if count == 0 {
+        return hidden;
     }
+    let fold = |s: &[f64], f: fn(f64, f64) -> f64, start: f64| s.iter().copied().fold(start, f);
+    let lo = [fold(&samples.u, f64::min, f64::INFINITY), fold(&samples.v, f64::min, f64::INFINITY)];
+    let hi = [fold(&samples.u, f64::max, f64::NEG_INFINITY), fold(&samples.v, f64::max, f64::NEG_INFINITY)];
+    let farthest = fold(&samples.limit, f64::max, f64::NEG_INFINITY);
+    let cell = ((hi[0] - lo[0]).max(hi[1] - lo[1]) / 64.0).max(8.0);
+    let cols = ((hi[0] - lo[0]) / cell) as usize + 1;
+    let rows = ((hi[1] - lo[1]) / cell) as usize + 1;
+    let cell_of = |x: f64, o: f64, n: usize| (((x - o) / cell).floor().max(0.0) as usize).min(n - 1);
+    // Counting sort of the samples by cell.
+    let cells: Vec<usize> = samples.u.iter().zip(&samples.v).map(|(&u, &v)| cell_of(v, lo[1], rows) * cols + cell_of(u, lo[0], cols)).collect();
+    let mut start = vec![0u32; cols * rows + 1];
+    for &c in &cells {
+        start[c + 1] += 1;
+    }
+    for k in 1..start.len() {
+        start[k] += start[k - 1];
+    }
+    let mut fill = start.clone();
+    let mut order = vec![0u32; count];
+    for (j, &c) in cells.iter().enumerate() {
+        order[fill[c] as usize] = j as u32;
+        fill[c] += 1;
+    }
+    let sorted = |s: &[f64]| -> Vec<f64> { order.iter().map(|&j| s[j as usize]).collect() };
+    let (u, v, limit, ray_x, ray_y) = (sorted(&samples.u), sorted(&samples.v), sorted(&samples.limit), sorted(&samples.ray_x), sorted(&samples.ray_y));
+    let mut hidden_sorted = vec![false; count];
+    for ((tri, _), (n, d)) in mesh.triangles.iter().zip(front).zip(&mesh.planes).filter(|((_, &f), _)| f != 0) {
+        let p = tri.map(|i| projected.at(i));
+        if p.iter().any(|q| q[2] <= 0.0) {
+            continue;
+        }
+        let near = p[0][2].min(p[1][2]).min(p[2][2]);
+        let bounds = [p[0][0].min(p[1][0]).min(p[2][0]), p[0][0].max(p[1][0]).max(p[2][0]), p[0][1].min(p[1][1]).min(p[2][1]), p[0][1].max(p[1][1]).max(p[2][1])];
+        if near >= farthest || bounds[1] <= lo[0] || bounds[0] >= hi[0] || bounds[3] <= lo[1] || bounds[2] >= hi[1] {
+            continue;
+        }
+        let nc = m * Vector3::new(n[0], n[1], n[2]);
+        let (normal, offset) = ([nc.x, nc.y, nc.z], d + nc.dot(t));
+        let [a, b, c] = p.map(|q| [q[0], q[1]]);
+        let (c0, c1) = (cell_of(bounds[0], lo[0], cols), cell_of(bounds[1], lo[0], cols));
+        for row in cell_of(bounds[2], lo[1], rows)..=cell_of(bounds[3], lo[1], rows) {
+            let run = start[row * cols + c0] as usize..start[row * cols + c1 + 1] as usize;
+            let (u, v, limit, ray_x, ray_y, hidden) = (&u[run.clone()], &v[run.clone()], &limit[run.clone()], &ray_x[run.clone()], &ray_y[run.clone()], &mut hidden_sorted[run]);
+            for j in 0..hidden.len().min(u.len()).min(v.len()).min(limit.len()).min(ray_x.len()).min(ray_y.len()) {
+                let (x, y, lim) = (u[j], v[j], limit[j]);
+                let side = |p: [f64; 2], q: [f64; 2]| (q[0] - p[0]) * (y - p[1]) - (q[1] - p[1]) * (x - p[0]);
+                let (s0, s1, s2) = (side(a, b), side(b, c), side(c, a));
+                let inside = ((s0 > 0.0) & (s1 > 0.0) & (s2 > 0.0)) | ((s0 < 0.0) & (s1 < 0.0) & (s2 < 0.0));
+                let denominator = normal[0] * ray_x[j] + normal[1] * ray_y[j] + normal[2];
+                let z_face = offset / denominator;
+                // Every test evaluated (no short cuts), so that the loop vectorises.
+                let boxed = (near < lim) & (x > bounds[0]) & (x < bounds[1]) & (y > bounds[2]) & (y < bounds[3]);
+                hidden[j] |= boxed & inside & (denominator.abs() > 1e-12) & (z_face > 0.0) & (z_face < lim);
+            }
+        }
+    }
+    for (&j, &h) in order.iter().zip(&hidden_sorted) {
+        hidden[j as usize] = h;
+    }
+    hidden
 }
 
 /// A rasterised contour: integer pixel positions with unit normals, and how many samples fell
@@ -368,90 +463,320 @@ pub struct Contour {
     pub clipped: usize,
 }
 
+/// One projected contour edge to sample: its start, direction (end minus start), the ends'
+/// depths, the sample count and spacing (as a fraction of the edge), the normal of its image
+/// segment, and the samples that fall in the image.
+struct Segment {
+    start: [f64; 3],
+    end_depth: f64,
+    direction: [f64; 2],
+    count: usize,
+    step: f64,
+    normal: [f32; 2],
+    shown: std::ops::Range<usize>,
+}
+
+impl Segment {
+    /// The image position of sample k, at s = (k + 1/2) / count along the segment.
+    #[inline(always)]
+    fn at(&self, k: usize) -> (f64, [f64; 2]) {
+        // Through i64: usize to f64 has no single instruction before AVX-512.
+        let s = (k as i64 as f64 + 0.5) * self.step;
+        (s, [self.start[0] + s * self.direction[0], self.start[1] + s * self.direction[1]])
+    }
+
+    /// The samples whose rounded pixel lies in the image of size `u_max + 1` x `v_max + 1`: an
+    /// interval of k, since each coordinate is monotonic in k (also in floating point). Found
+    /// from the line equation, then settled by the exact test at its ends, so that a segment
+    /// reaching far out of the image (a vertex close to the camera plane) costs no more than
+    /// one inside it.
+    fn visible_range(&self, u_max: f64, v_max: f64) -> std::ops::Range<usize> {
+        let shows = |k: usize| {
+            let (_, [u, v]) = self.at(k);
+            let (u, v) = (u.round(), v.round());
+            u >= 0.0 && v >= 0.0 && u <= u_max && v <= v_max
+        };
+        let count = self.count as f64;
+        let (mut first, mut last) = (0.0f64, count);
+        for (x0, dx, max) in [(self.start[0], self.direction[0], u_max), (self.start[1], self.direction[1], v_max)] {
+            // x0 + s dx within [-1/2, max + 1/2], s = (k + 1/2) / count.
+            if dx != 0.0 {
+                let (ka, kb) = ((-0.5 - x0) / dx * count - 0.5, (max + 0.5 - x0) / dx * count - 0.5);
+                first = first.max(ka.min(kb).floor());
+                last = last.min(ka.max(kb).ceil() + 1.0);
+            }
+        }
+        let (mut first, mut last) = (first.clamp(0.0, count) as usize, last.clamp(0.0, count) as usize);
+        while first < last && !shows(first) {
+            first += 1;
+        }
+        while first > 0 && shows(first - 1) {
+            first -= 1;
+        }
+        if first >= last || !shows(first) {
+            return 0..0;
+        }
+        while last > first + 1 && !shows(last - 1) {
+            last -= 1;
+        }
+        while last < self.count && shows(last) {
+            last += 1;
+        }
+        first..last
+    }
+}
+
+/// The segments to sample of the contour edges `edges` (indices into `mesh.edges`), skipping
+/// edges with an end behind the camera or of no length, and the number of samples outside the
+/// image. The lengths, divisions and conversions of all edges run in one vector loop (they are
+/// bound by the divider's throughput).
+fn segments_of(mesh: &ContourMesh, edges: &[u32], projected: &Projected, inv_spacing: f64, (u_max, v_max): (f64, f64), segments: &mut Vec<Segment>) -> usize {
+    use wide::f64x4;
+    let (zero, one) = (f64x4::ZERO, f64x4::ONE);
+    let within = |u: f64x4, v: f64x4| u.simd_ge(zero) & v.simd_ge(zero) & u.simd_le(f64x4::splat(u_max)) & v.simd_le(f64x4::splat(v_max));
+    let mut clipped = 0usize;
+    segments.clear();
+    for chunk in edges.chunks(4) {
+        // Four edges' ends by coordinate (a short last chunk repeats its first edge).
+        let ends = [0, 1, 2, 3].map(|lane| mesh.edges[chunk[lane.min(chunk.len() - 1)] as usize]);
+        let (a, b) = (ends.map(|e| e.0 as usize), ends.map(|e| e.1 as usize));
+        let gather = |c: &[f64], i: [usize; 4]| f64x4::new([c[i[0]], c[i[1]], c[i[2]], c[i[3]]]);
+        let (au, av, az) = (gather(&projected.u, a), gather(&projected.v, a), gather(&projected.z, a));
+        let (bu, bv, bz) = (gather(&projected.u, b), gather(&projected.v, b), gather(&projected.z, b));
+        let (du, dv) = (bu - au, bv - av);
+        // Not hypot: glibc's costs a third of a rasterisation, and these lengths cannot overflow.
+        let l = (du * du + dv * dv).sqrt();
+        let inv = one / l;
+        // max(x, 1) keeps 1 when x is NaN, as f64::max does (only for unusable edges).
+        let count = (l * f64x4::splat(inv_spacing)).floor().max(one);
+        let step = one / count;
+        let (nu, nv) = ((-dv * inv).to_array(), (du * inv).to_array());
+        let usable = (az.simd_gt(zero) & bz.simd_gt(zero) & l.simd_gt(f64x4::splat(1e-9))).to_bitmask();
+        // A segment inside the image has every sample inside (the image is convex, and
+        // rounding stays within it).
+        let inside = (within(au, av) & within(bu, bv)).to_bitmask();
+        let (count, step) = (count.to_array(), step.to_array());
+        let [au, av, az, bz, du, dv] = [au, av, az, bz, du, dv].map(|x| x.to_array());
+        for lane in (0..chunk.len()).filter(|&lane| usable & (1 << lane) != 0) {
+            let count = count[lane] as usize;
+            let mut g = Segment { start: [au[lane], av[lane], az[lane]], end_depth: bz[lane], direction: [du[lane], dv[lane]], count, step: step[lane], normal: [nu[lane] as f32, nv[lane] as f32], shown: 0..count };
+            if inside & (1 << lane) == 0 {
+                g.shown = g.visible_range(u_max, v_max);
+                clipped = clipped.saturating_add(count - g.shown.len());
+            }
+            segments.push(g);
+        }
+    }
+    clipped
+}
+
+/// The buffers of one rasterisation, kept per thread: allocating them each time cost a tenth
+/// of it.
+#[derive(Default)]
+struct Scratch {
+    front: Vec<i32>,
+    edges: Vec<u32>,
+    projected: Projected,
+    segments: Vec<Segment>,
+}
+
+thread_local! {
+    static SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::new(Scratch::default());
+}
+
+/// round(x) as an integer for x in (-1/2, 2^31): truncating x + 0.49999999999999994 is how
+/// the compiler itself rounds half away from zero, and needs no separate rounding step.
+///
+/// # Safety
+/// x must lie in that range (the samples in the image do: their rounded pixel is in it).
+#[inline(always)]
+unsafe fn rounded(x: f64) -> i32 {
+    unsafe { (x + 0.49999999999999994).to_int_unchecked::<i32>() }
+}
+
 /// The contour of `mesh` at `world_object` in `camera`, sampled every `spacing` px along each
 /// projected contour edge (at least once per edge, at its middle for short ones). Unless the
 /// mesh is convex or `hide_occluded` is off, samples hidden behind a nearer front face are
 /// dropped (the back rims and inner silhouettes of a cup seen over its front wall); graspy's
 /// addition to seed 003, whose contour is the front/back and label rule only (notes section 2).
 pub fn rasterize(mesh: &ContourMesh, world_object: &Isometry3<f64>, camera: &Camera, spacing: f64) -> Contour {
+    SCRATCH.with(|scratch| match scratch.try_borrow_mut() {
+        Ok(mut scratch) => rasterize_with(mesh, world_object, camera, spacing, &mut scratch),
+        Err(_) => rasterize_with(mesh, world_object, camera, spacing, &mut Scratch::default()),
+    })
+}
+
+fn rasterize_with(mesh: &ContourMesh, world_object: &Isometry3<f64>, camera: &Camera, spacing: f64, scratch: &mut Scratch) -> Contour {
     let camera_object = camera.world_camera.inverse() * world_object;
     let viewpoint = camera_object.inverse() * Point3::origin();
-    let r = camera_object.rotation.to_rotation_matrix();
-    let (m, t) = (*r.matrix(), camera_object.translation.vector);
-    // Image position and camera depth of an object point (depth -1 behind the camera).
-    let pixel = |p: &Point3<f64>| -> [f64; 3] {
-        let q = Point3::from(m * p.coords + t);
-        camera.project_camera(&q).map_or([0.0, 0.0, -1.0], |uv| [uv[0], uv[1], q.z])
-    };
-    let (u_max, v_max) = ((camera.width - 1) as f64, (camera.height - 1) as f64);
-    let front = mesh.front_faces(&viewpoint);
-    let edges = mesh.contour_edges_of(&front);
-    let hide = mesh.hide_occluded && !mesh.convex;
-    // Every vertex at once: a loop of independent divisions runs at the divider's throughput,
-    // while projecting each contour edge's ends in turn waits on its latency.
-    let projected: Projected = mesh.vertices.iter().map(pixel).collect();
-    let occluders = hide.then(|| Occluders::new(mesh, &front, &projected, (&m, &t)));
-    let eps = 1e-3 * mesh.radius;
-    let inv_spacing = 1.0 / spacing;
-    let mut out = Contour { points: Vec::with_capacity(4 * edges.len()), positions: Vec::with_capacity(4 * edges.len()), normals: Vec::with_capacity(4 * edges.len()), clipped: 0 };
-    for (a, b) in edges {
-        let (pa, pb) = (projected[a as usize], projected[b as usize]);
-        if pa[2] <= 0.0 || pb[2] <= 0.0 {
-            continue;
+    let to_camera: ToCamera = (*camera_object.rotation.to_rotation_matrix().matrix(), camera_object.translation.vector);
+    let image = ((camera.width - 1) as f64, (camera.height - 1) as f64);
+    let Scratch { front, edges, projected, segments } = scratch;
+    mesh.front_faces(&viewpoint, front);
+    mesh.contour_edges_of(front, edges);
+    project_vertices(mesh, &to_camera, camera, projected);
+    let clipped = segments_of(mesh, edges, projected, 1.0 / spacing, image, segments);
+    let total = segments.iter().map(|g| g.shown.len()).sum();
+    let mut out = Contour { points: vec![[0; 2]; total], positions: vec![[0.0; 2]; total], normals: vec![[0.0; 2]; total], clipped };
+    let mut j = 0;
+    for g in segments.iter() {
+        let n = g.shown.len();
+        let (points, positions, normals) = (&mut out.points[j..j + n], &mut out.positions[j..j + n], &mut out.normals[j..j + n]);
+        for (i, k) in g.shown.clone().enumerate() {
+            let (_, [u, v]) = g.at(k);
+            // SAFETY: the samples in `shown` round into the image (Segment::visible_range).
+            points[i] = unsafe { [rounded(u), rounded(v)] };
+            positions[i] = [u as f32, v as f32];
+            normals[i] = g.normal;
         }
-        let d = [pb[0] - pa[0], pb[1] - pa[1]];
-        // Not hypot: glibc's costs a third of a rasterisation, and these lengths cannot overflow.
-        let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
-        if !(l > 1e-9) {
-            continue;
-        }
-        let inv = 1.0 / l;
-        let normal = [(-d[1] * inv) as f32, (d[0] * inv) as f32];
-        let count = (l * inv_spacing).floor().max(1.0) as usize;
-        let step = 1.0 / count as f64;
-        let inside = |p: [f64; 3]| p[0] >= 0.0 && p[1] >= 0.0 && p[0] <= u_max && p[1] <= v_max;
-        if occluders.is_none() && inside(pa) && inside(pb) {
-            // The common case: a segment inside the image has every sample inside (the image is
-            // convex, and rounding stays within it), and none is tested for occlusion.
-            for k in 0..count {
-                let s = (k as f64 + 0.5) * step;
-                let (uf, vf) = (pa[0] + s * d[0], pa[1] + s * d[1]);
-                out.points.push([uf.round() as i32, vf.round() as i32]);
-                out.positions.push([uf as f32, vf as f32]);
-                out.normals.push(normal);
-            }
-            continue;
-        }
-        for k in 0..count {
-            let s = (k as f64 + 0.5) * step;
-            let (uf, vf) = (pa[0] + s * d[0], pa[1] + s * d[1]);
-            let (u, v) = (uf.round(), vf.round());
-            if u < 0.0 || v < 0.0 || u > u_max || v > v_max {
-                out.clipped += 1;
-                continue;
-            }
-            if let Some(o) = &occluders {
+        j += n;
+    }
+    if mesh.hide_occluded && !mesh.convex {
+        let eps = 1e-3 * mesh.radius;
+        let mut samples = Samples { u: Vec::with_capacity(total), v: Vec::with_capacity(total), limit: Vec::with_capacity(total), ray_x: Vec::with_capacity(total), ray_y: Vec::with_capacity(total) };
+        for g in segments.iter() {
+            for k in g.shown.clone() {
+                let (s, [uf, vf]) = g.at(k);
                 // Perspective-correct depth along the edge: 1/z is linear in the image.
-                let z = 1.0 / ((1.0 - s) / pa[2] + s / pb[2]);
+                let z = 1.0 / ((1.0 - s) / g.start[2] + s / g.end_depth);
                 let ray = camera.direction(uf, vf);
-                let ray = [ray.x, ray.y, ray.z];
-                if o.hides(ray, [uf, vf], z, eps) {
-                    continue;
-                }
+                samples.u.push(uf);
+                samples.v.push(vf);
+                samples.limit.push(z - eps);
+                samples.ray_x.push(ray.x);
+                samples.ray_y.push(ray.y);
             }
-            out.points.push([u as i32, v as i32]);
-            out.positions.push([uf as f32, vf as f32]);
-            out.normals.push(normal);
         }
+        let hidden = hidden_samples(mesh, front, projected, &to_camera, &samples);
+        let mut kept = 0;
+        for (i, &h) in hidden.iter().enumerate() {
+            if !h {
+                out.points[kept] = out.points[i];
+                out.positions[kept] = out.positions[i];
+                out.normals[kept] = out.normals[i];
+                kept += 1;
+            }
+        }
+        out.points.truncate(kept);
+        out.positions.truncate(kept);
+        out.normals.truncate(kept);
     }
     out
 }
 
 #[cfg(test)]
 mod tests {
+    use super::*;
+
     #[test]
     fn the_default_crease_is_the_bindings_literal() {
         // rust/graspy-py writes 40.0 in its Python signatures (pyo3 shows only literals there).
         assert_eq!(super::DEFAULT_CREASE_DEG, 40.0);
+    }
+
+    /// A bumpy closed UV sphere with two labels, so that every branch of the rule occurs
+    /// (front/back, label edges, creases), and the edge count is no multiple of 8.
+    fn bumpy() -> ContourMesh {
+        let (bands, meridians) = (7usize, 11usize);
+        let mut vertices = vec![[0.0, 0.0, 1.0]];
+        for i in 1..bands {
+            let theta = std::f64::consts::PI * i as f64 / bands as f64;
+            for j in 0..meridians {
+                let phi = std::f64::consts::TAU * j as f64 / meridians as f64;
+                let r = 1.0 + 0.3 * ((3 * i + 5 * j) % 4) as f64 / 3.0;
+                vertices.push([r * theta.sin() * phi.cos(), r * theta.sin() * phi.sin(), r * theta.cos()]);
+            }
+        }
+        vertices.push([0.0, 0.0, -1.0]);
+        let ring = |i: usize, j: usize| (1 + (i - 1) * meridians + j % meridians) as u32;
+        let south = vertices.len() as u32 - 1;
+        let mut triangles = Vec::new();
+        for j in 0..meridians {
+            triangles.push([0, ring(1, j), ring(1, j + 1)]);
+            triangles.push([south, ring(bands - 1, j + 1), ring(bands - 1, j)]);
+            for i in 1..bands - 1 {
+                triangles.push([ring(i, j), ring(i + 1, j), ring(i + 1, j + 1)]);
+                triangles.push([ring(i, j), ring(i + 1, j + 1), ring(i, j + 1)]);
+            }
+        }
+        let labels = (0..triangles.len()).map(|f| (f % 5 == 0) as u32).collect();
+        ContourMesh::new(vertices, triangles, Some(labels))
+    }
+
+    #[test]
+    fn the_contour_edge_kernel_follows_the_rule_edge_by_edge() {
+        let mesh = bumpy();
+        assert_ne!(mesh.edges.len() % 8, 0);
+        for i in 0..200 {
+            let a = i as f64 * 0.37;
+            let e = Point3::new(3.0 * a.cos(), 2.5 * (1.3 * a).sin(), 2.0 * (0.7 * a).cos());
+            // The rule straight from the edge list, faces' planes, labels and bends.
+            let front = |f: u32| {
+                let (n, d) = mesh.planes[f as usize];
+                n[0] * e.x + n[1] * e.y + n[2] * e.z > d
+            };
+            let expected: Vec<(u32, u32)> = mesh
+                .edges
+                .iter()
+                .zip(&mesh.dihedral)
+                .filter(|&(&(_, _, f0, f1), &bend)| {
+                    if f1 == u32::MAX {
+                        return front(f0);
+                    }
+                    let (v0, v1) = (front(f0), front(f1));
+                    v0 != v1 || (v0 && v1 && (mesh.labels[f0 as usize] != mesh.labels[f1 as usize] || bend > mesh.crease))
+                })
+                .map(|(&(a, b, _, _), _)| (a, b))
+                .collect();
+            assert_eq!(mesh.contour_edges(&e), expected, "viewpoint {e}");
+        }
+    }
+
+    #[test]
+    fn the_visible_range_is_the_samples_that_round_into_the_image() {
+        let (u_max, v_max) = (639.0, 479.0);
+        let shows = |g: &Segment, k: usize| {
+            let (_, [u, v]) = g.at(k);
+            let (u, v) = (u.round(), v.round());
+            u >= 0.0 && v >= 0.0 && u <= u_max && v <= v_max
+        };
+        let mut state = 12345u64;
+        let mut random = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..3000 {
+            // Ends from well inside to far outside the image, on the edges' lines exactly too.
+            let mut end = || [-700.0 + 2000.0 * random(), -500.0 + 1500.0 * random()];
+            let (mut a, mut b) = (end(), end());
+            if random() < 0.2 {
+                (a[0], b[0]) = (-0.5, -0.5 + 1e-13 * random());
+            }
+            if random() < 0.2 {
+                b[1] = a[1];
+            }
+            let (d, count) = ([b[0] - a[0], b[1] - a[1]], 1 + (random() * 1500.0) as usize);
+            let g = Segment { start: [a[0], a[1], 1.0], end_depth: 1.0, direction: d, count, step: 1.0 / count as f64, normal: [0.0, 1.0], shown: 0..count };
+            let range = g.visible_range(u_max, v_max);
+            let expected: Vec<usize> = (0..count).filter(|&k| shows(&g, k)).collect();
+            assert_eq!(range.clone().collect::<Vec<_>>(), expected, "segment {a:?} -> {b:?}, {count} samples");
+        }
+    }
+
+    #[test]
+    fn an_edge_reaching_the_camera_plane_is_clipped_without_sampling_it() {
+        // One triangle, seen from its front, with a vertex 2e-9 m in front of the camera (the
+        // projection's cut-off is 1e-9): it projects ~10^11 px away, and its two long edges
+        // have ~10^11 samples, all but a few hundred outside the image. Sampling them one by
+        // one would take hours; the test finishing is the check.
+        let mesh = ContourMesh::new(vec![[-0.05, -0.05, 0.5], [0.05, -0.05, 0.5], [0.0, 0.5, 2e-9]], vec![[0, 1, 2]], None);
+        let camera = Camera { width: 640, height: 480, fx: 500.0, fy: 500.0, cx: 319.5, cy: 239.5, world_camera: Isometry3::identity() };
+        let seen_from = |m: &ContourMesh| m.contour_edges(&Point3::origin()).len();
+        let mesh = if seen_from(&mesh) == 3 { mesh } else { ContourMesh::new(vec![[-0.05, -0.05, 0.5], [0.0, 0.5, 2e-9], [0.05, -0.05, 0.5]], vec![[0, 1, 2]], None) };
+        assert_eq!(seen_from(&mesh), 3);
+        let c = rasterize(&mesh, &Isometry3::identity(), &camera, 2.0);
+        assert!(c.clipped > 10_000_000_000, "clipped {}", c.clipped);
+        assert!(c.points.len() > 100 && c.points.len() < 2000, "{} points", c.points.len());
+        assert!(c.points.iter().all(|p| (0..640).contains(&p[0]) && (0..480).contains(&p[1])));
     }
 }
