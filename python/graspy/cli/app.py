@@ -59,7 +59,8 @@ def _read_pose_pairs(path: str) -> list[tuple[Any, Any]]:
 
 
 def _print_warnings(source: str, warnings: list[MeshWarning], quiet: int) -> None:
-    if quiet >= 2:
+    # No console (rich, about 15 ms) when there is nothing to print.
+    if quiet >= 2 or not warnings:
         return
     console = stderr_console()
     for w in warnings:
