@@ -154,3 +154,31 @@ def test_openblas_threads_sleep_at_once_unless_the_user_chose() -> None:
     assert timeout("graspy", {}) == "4"
     assert timeout("graspy", {"OPENBLAS_THREAD_TIMEOUT": "12"}) == "12"
     assert timeout("numpy, graspy", {}) == "None"
+
+
+#: Libraries a `graspy plan --json` has no use for; importing numpy alone cost 50-70 ms of its start.
+HEAVY_MODULES = ("numpy", "scipy", "trimesh", "rich", "PIL", "matplotlib", "plotly", "jsonschema")
+
+
+def test_plan_json_imports_no_numpy_nor_rich(tmp_path: Path) -> None:
+    """`graspy plan MESH --json [-o FILE] -q` runs in the Rust core and writes JSON: it imports
+    neither numpy nor rich (nor the other heavy libraries), in a fresh interpreter since this one
+    has numpy loaded."""
+    import subprocess
+    import sys
+
+    out = tmp_path / "plan.json"
+    probe = (
+        "import sys\n"
+        "from graspy.cli import run\n"
+        "code = run(sys.argv[1:])\n"
+        f"heavy = [m for m in {HEAVY_MODULES!r} if m in sys.modules]\n"
+        "print(code, *heavy, file=sys.stderr)\n"
+    )
+    for args in (["--json", "-o", str(out), "-q"], ["--json"]):
+        proc = subprocess.run([sys.executable, "-c", probe, "plan", str(OBJECTS / "cup.obj"), *args],
+                              capture_output=True, text=True, timeout=120)
+        assert proc.stderr.split() == ["0"], (args, proc.stderr)
+        document = json.loads(out.read_text(encoding="utf-8") if "-o" in args else proc.stdout)
+        assert document["schema"] == "graspy.grasps" and document["grasps"]
+

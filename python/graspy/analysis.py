@@ -10,14 +10,16 @@ from __future__ import annotations
 import copy
 import json
 from dataclasses import dataclass
-from typing import Any, Literal
-
-import numpy as np
-import numpy.typing as npt
+from typing import TYPE_CHECKING, Any, Literal
 
 from graspy import _core
 from graspy.hands import Hand, load_hand
 from graspy.mesh import Mesh, MeshReport, MeshWarning
+
+# numpy is imported where it is used: `graspy plan --json` never needs it (about 60 ms of its start).
+if TYPE_CHECKING:
+    import numpy as np
+    import numpy.typing as npt
 
 ShapeClass = Literal["flat", "elongated", "neutral", "round"]
 Strategy = Literal["alpha", "beta", "gamma", "classical"]
@@ -127,6 +129,8 @@ class Analysis:
 
     @classmethod
     def _from_record(cls, record: dict[str, Any]) -> Analysis:
+        import numpy as np
+
         r = copy.deepcopy(record)
         arr = np.asarray
         grip = r["grip"]
@@ -235,5 +239,7 @@ def cip_responses(
 
     ``extents`` is ``(n, 3)`` (or ``(3,)``), each row descending; returns ``(n, 2)`` = (SOS, AOS).
     """
+    import numpy as np
+
     e = np.atleast_2d(np.asarray(extents, dtype=np.float64))
     return _core.cip_responses(np.ascontiguousarray(e), float(hand_size), float(sos_ks))

@@ -5,12 +5,14 @@ from __future__ import annotations
 import json
 import os
 from dataclasses import dataclass
-from typing import Literal
-
-import numpy as np
-import numpy.typing as npt
+from typing import TYPE_CHECKING, Literal
 
 from graspy import _core
+
+# numpy is imported where it is used: `graspy plan --json` never needs it (about 60 ms of its start).
+if TYPE_CHECKING:
+    import numpy as np
+    import numpy.typing as npt
 
 Units = Literal["m", "cm", "mm"]
 
@@ -75,6 +77,8 @@ class Mesh:
         weld_tolerance: float | None = None,
     ) -> Mesh:
         """Clean a mesh given as vertex ``(n, 3)`` and face ``(m, 3)`` arrays."""
+        import numpy as np
+
         v = np.ascontiguousarray(vertices, dtype=np.float64)
         f = np.ascontiguousarray(faces, dtype=np.int64)
         if v.ndim != 2 or f.ndim != 2:

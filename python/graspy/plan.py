@@ -12,12 +12,11 @@ weighted score. Everything runs in the Rust core (``rust/graspy-core/src/plan``)
 from __future__ import annotations
 
 import json
+import math
 import os
 from dataclasses import asdict, dataclass, field
 from collections.abc import Callable
 from typing import Any
-
-import numpy as np
 
 from graspy import __version__, _core
 from graspy.errors import InputError
@@ -63,7 +62,7 @@ def parse_weights(text: str) -> dict[str, float]:
             out[name] = float(value)
         except ValueError:
             raise InputError(f"weight '{name}' needs a number, got '{value}'") from None
-        if not np.isfinite(out[name]):
+        if not math.isfinite(out[name]):
             raise InputError(f"weight '{name}' must be finite")
     return out
 

@@ -10,12 +10,15 @@ dimensionless and does not change with units.
 from __future__ import annotations
 
 from dataclasses import dataclass
-
-import numpy as np
-import numpy.typing as npt
+from typing import TYPE_CHECKING
 
 from graspy import _core
 from graspy.mesh import Mesh
+
+# numpy is imported where it is used: `graspy plan --json` never needs it (about 60 ms of its start).
+if TYPE_CHECKING:
+    import numpy as np
+    import numpy.typing as npt
 
 #: Coulomb friction coefficient used when none is given.
 DEFAULT_MU = 0.5
@@ -42,6 +45,8 @@ class QualityArrays:
 
 
 def _as_grasps(name: str, array: npt.ArrayLike) -> npt.NDArray[np.float64]:
+    import numpy as np
+
     a = np.asarray(array, dtype=np.float64)
     if a.ndim == 2:
         a = a[None, :, :]
@@ -52,6 +57,8 @@ def _as_grasps(name: str, array: npt.ArrayLike) -> npt.NDArray[np.float64]:
 
 def torque_radius(mesh: Mesh, center: npt.ArrayLike) -> float:
     """GraspIt!'s default torque radius: the largest distance from `center` to a mesh vertex."""
+    import numpy as np
+
     return float(_core.torque_radius(mesh._core, [float(x) for x in np.asarray(center, dtype=float)]))
 
 
@@ -88,6 +95,8 @@ def evaluate(
     ows : (M, 6) object wrench space (:func:`object_wrench_space`): adds ``simox_quality``, the
         largest factor q with q * OWS inside the grasp wrench space (seed 004 section 2.1.2).
     """
+    import numpy as np
+
     points = _as_grasps("contacts", contacts)
     n = _as_grasps("normals", normals)
     if n.shape != points.shape:
@@ -141,6 +150,8 @@ def primitive_wrenches(
     tangents: npt.ArrayLike | None = None,
 ) -> npt.NDArray[np.float64]:
     """The primitive wrenches of one grasp: (C * k, 6), or (C * 2k, 6) with torsion."""
+    import numpy as np
+
     points = np.ascontiguousarray(np.asarray(contacts, dtype=np.float64).reshape(-1, 3))
     n = np.ascontiguousarray(np.asarray(normals, dtype=np.float64).reshape(-1, 3))
     t = None if tangents is None else np.ascontiguousarray(np.asarray(tangents, dtype=np.float64).reshape(-1, 3))
@@ -161,5 +172,7 @@ def object_wrench_space(
 ) -> npt.NDArray[np.float64]:
     """Seed 004's object wrench space: the pyramid-edge wrenches (same mu, k and torque model as
     grasp contacts) of ``samples`` surface points drawn by area with ``seed``: (samples * k, 6)."""
+    import numpy as np
+
     c = [float(x) for x in np.asarray(center, dtype=np.float64).reshape(3)]
     return _core.object_wrench_space(mesh._core, c, float(torque_radius), float(mu), int(cone_edges), int(samples), int(seed))

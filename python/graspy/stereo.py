@@ -15,17 +15,21 @@ import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
-
-import numpy as np
-import numpy.typing as npt
+from typing import TYPE_CHECKING, Any
 
 from graspy import __version__, _core
 from graspy.errors import InputError
 from graspy.io import read_json, write_atomic
 from graspy.mesh import Mesh
 
-FloatArray = npt.NDArray[np.float64]
+# numpy is imported where it is used: the CLI imports this module for its option defaults, and
+# `graspy plan --json` never needs numpy (about 60 ms of its start).
+if TYPE_CHECKING:
+    import numpy as np
+    import numpy.typing as npt
+
+    FloatArray = npt.NDArray[np.float64]
+
 CALIBRATION_SCHEMA = "graspy.calibration"
 #: Seed 003's minContrast (notes/stereo-cns.md 1.1): sigma of the cns image, grey levels.
 DEFAULT_MIN_CONTRAST = 10.0
@@ -66,6 +70,8 @@ def load_calibration(path: str | os.PathLike[str]) -> Calibration:
     """A calibration file: ``{"cameras": [{"name", "width", "height", "fx", "fy", "cx", "cy",
     "T_world_camera": 4x4}, ...]}``; distortion coefficients, if given as ``dist``, must be zero
     (undistort the images first)."""
+    import numpy as np
+
     name = os.fspath(path)
     data = read_json(name)
     cams = data.get("cameras") if isinstance(data, dict) else None
@@ -96,6 +102,8 @@ def from_opencv(k1: npt.ArrayLike, k2: npt.ArrayLike, r: npt.ArrayLike, t: npt.A
     """A calibration from OpenCV's ``stereoCalibrate`` output: camera matrices K1, K2, the
     rotation R and translation T (m) taking points from the first camera's frame to the second's,
     image size (width, height). The world is the first camera's frame. Distortion must be zero."""
+    import numpy as np
+
     for d in (d1, d2):
         if d is not None and np.any(np.asarray(d, dtype=float) != 0):
             raise InputError("distorted cameras are not supported; undistort first (cv2.stereoRectify / undistort)")
@@ -115,6 +123,7 @@ def from_opencv(k1: npt.ArrayLike, k2: npt.ArrayLike, r: npt.ArrayLike, t: npt.A
 
 def load_grey(path: str | os.PathLike[str], size: tuple[int, int] | None = None) -> npt.NDArray[np.float32]:
     """An 8-bit greyscale image (PNG, JPEG, ...; colour by luminance) as float32 grey levels."""
+    import numpy as np
     from PIL import Image, UnidentifiedImageError
 
     name = os.fspath(path)
@@ -133,6 +142,8 @@ def load_grey(path: str | os.PathLike[str], size: tuple[int, int] | None = None)
 def cns_image(grey: npt.ArrayLike, min_contrast: float = DEFAULT_MIN_CONTRAST, *, fixed: bool = False) -> npt.NDArray[np.float32]:
     """Seed 003's contrast-normalised Sobel image (h, w, 2); with `fixed`, the detector's 8-bit
     fixed-point image decoded (within 1/128 of the float one)."""
+    import numpy as np
+
     out: npt.NDArray[np.float32] = _core.stereo_cns(np.ascontiguousarray(np.asarray(grey, dtype=np.float32)), float(min_contrast),
                                                     bool(fixed))
     return out
@@ -143,6 +154,8 @@ def orientations(*, tilt_deg: float = 0.0, tilt_step_deg: float = 10.0, yaw_step
     """The global search's orientations for an upright object (z up in the world): its z axis
     within `tilt_deg` of the world's on a `tilt_step_deg` grid, each with `yaw_steps` yaws about
     it (one when the object is symmetric about z): (k, 4) quaternions x, y, z, w."""
+    import numpy as np
+
     yaws = 1 if symmetric in ("z", "full") else max(1, yaw_steps)
     tilts = [(0.0, 0.0)]
     if tilt_deg > 0:
@@ -174,6 +187,8 @@ def _quat_mul(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, flo
 
 def quat_xyzw(pose: FloatArray) -> list[float]:
     """The rotation of a 4x4 pose as a unit quaternion (x, y, z, w), w >= 0."""
+    import numpy as np
+
     m = pose[:3, :3]
     w = math.sqrt(max(0.0, 1 + m[0, 0] + m[1, 1] + m[2, 2])) / 2
     x = math.copysign(math.sqrt(max(0.0, 1 + m[0, 0] - m[1, 1] - m[2, 2])) / 2, m[2, 1] - m[1, 2])
@@ -208,6 +223,8 @@ class DetectOptions:
 def detect(mesh: Mesh, calibration: Calibration, images: Sequence[npt.ArrayLike], options: DetectOptions | None = None) -> list[dict[str, Any]]:
     """The best poses of `mesh` in the images (one per camera), best first: each with
     ``T_world_object``, ``position``, ``quat_xyzw`` and the re-measured stereo ``response``."""
+    import numpy as np
+
     o = options or DetectOptions()
     grey = [np.ascontiguousarray(np.asarray(g, dtype=np.float32)) for g in images]
     found = _core.stereo_detect(
@@ -226,6 +243,8 @@ def detect(mesh: Mesh, calibration: Calibration, images: Sequence[npt.ArrayLike]
 def render(mesh: Mesh, calibration: Calibration, pose: npt.ArrayLike, *, clutter: tuple[int, int, int] = (8, 4, 3),
            distance: float = 1.2, noise: float = 3.0, seed: int = 0, with_object: bool = True) -> list[npt.NDArray[np.uint8]]:
     """One synthetic 8-bit image per camera of `mesh` at `pose` (4x4, world) over seeded clutter."""
+    import numpy as np
+
     p = np.ascontiguousarray(np.asarray(pose, dtype=np.float64))
     images: list[npt.NDArray[np.uint8]] = _core.stereo_render(mesh._core, calibration.to_json(), p, list(clutter), float(distance),
                                                               float(noise), int(seed), bool(with_object))
@@ -236,6 +255,8 @@ def contours(mesh: Mesh, calibration: Calibration, pose: npt.ArrayLike, spacing:
              occlusion: bool = True, crease_deg: float = DEFAULT_CREASE_DEG) -> list[tuple[Any, Any, int]]:
     """The mesh's contour at `pose` in each camera: (points (k, 2), normals (k, 2), clipped);
     with `occlusion`, samples hidden behind nearer faces are left out."""
+    import numpy as np
+
     out: list[tuple[Any, Any, int]] = _core.stereo_contours(mesh._core, calibration.to_json(),
                                                             np.ascontiguousarray(np.asarray(pose, dtype=np.float64)), float(spacing),
                                                             occlusion=bool(occlusion), crease_deg=float(crease_deg))
@@ -245,6 +266,7 @@ def contours(mesh: Mesh, calibration: Calibration, pose: npt.ArrayLike, spacing:
 def png_bytes(image: npt.ArrayLike) -> bytes:
     import io
 
+    import numpy as np
     from PIL import Image
 
     buffer = io.BytesIO()
@@ -254,6 +276,8 @@ def png_bytes(image: npt.ArrayLike) -> bytes:
 
 def overlay_png(grey: npt.ArrayLike, points: npt.ArrayLike) -> bytes:
     """The image in grey with the contour points drawn in red."""
+    import numpy as np
+
     g = np.clip(np.asarray(grey, dtype=np.float64), 0, 255).astype(np.uint8)
     rgb = np.stack([g, g, g], axis=2)
     p = np.asarray(points, dtype=int).reshape(-1, 2)
@@ -285,6 +309,8 @@ def default_calibration(width: int = 320, height: int = 240, f: float = 272.0, b
     """The notes' test rig (section 6.1): two parallel NAO-like cameras `baseline` apart at
     x = -+b/2, looking along the world's +y and pitched down 25 degrees, 0.45 m behind and 0.25 m
     above the world origin."""
+    import numpy as np
+
     pitch = math.radians(25.0)
     # Camera axes in the world: x right = world x; z forward = (0, cos p, -sin p); y down.
     z = np.array([0.0, math.cos(pitch), -math.sin(pitch)])
