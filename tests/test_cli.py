@@ -182,3 +182,28 @@ def test_plan_json_imports_no_numpy_nor_rich(tmp_path: Path) -> None:
         document = json.loads(out.read_text(encoding="utf-8") if "-o" in args else proc.stdout)
         assert document["schema"] == "graspy.grasps" and document["grasps"]
 
+
+def test_lazy_names_are_the_api() -> None:
+    """graspy's names imported when first used (graspy/__init__.py) are the same objects as
+    before, listed by dir(), and graspy.plan stays the function after `import graspy.plan`."""
+    import subprocess
+    import sys
+
+    probe = (
+        "import sys, types, graspy, graspy.plan, graspy.analysis\n"
+        "assert isinstance(graspy.plan, types.FunctionType) and graspy.plan.__module__ == 'graspy.plan'\n"
+        "assert graspy.analyze is graspy.analysis.analyze and graspy.Analysis is graspy.analysis.Analysis\n"
+        "assert graspy.cip_responses is graspy.analysis.cip_responses\n"
+        "from graspy import analyze, quality, Mesh\n"
+        "assert set(graspy.__all__) <= set(dir(graspy)) and all(getattr(graspy, n) is not None for n in graspy.__all__)\n"
+        "try:\n"
+        "    graspy.no_such_name\n"
+        "except AttributeError as e:\n"
+        "    print(e)\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "module 'graspy' has no attribute 'no_such_name'"
+    fresh = subprocess.run([sys.executable, "-c", "import graspy; print(sorted(set(graspy.__all__) - set(dir(graspy))))"],
+                           capture_output=True, text=True, timeout=60)
+    assert fresh.stdout.strip() == "[]", fresh.stderr

@@ -11,6 +11,7 @@ the ``graspy`` command line (:mod:`graspy.cli`).
 
 import os as _os
 import sys as _sys
+from typing import TYPE_CHECKING
 
 # numpy's OpenBLAS starts a thread per core when numpy is imported, and each spins for about
 # 0.1 s (2^28 cycles) waiting for work before it sleeps. graspy's core then runs its own threads
@@ -26,12 +27,47 @@ _cpu.check()
 
 from graspy._core import __version__  # noqa: E402
 from graspy import quality
-from graspy.analysis import Analysis, analyze, cip_responses
 from graspy.errors import GraspyError, HandError, InputError, MeshError
 from graspy.exit_codes import ExitCode
 from graspy.hands import Hand, hand_presets, load_hand
 from graspy.mesh import Mesh, MeshReport, MeshWarning, load_mesh
+
+# Imported here, not when first used: `graspy.plan` is the function, and importing the submodule
+# after the package would set the package's attribute `plan` to the module instead.
 from graspy.plan import PlanOptions, plan
+
+# These modules (and the CLI's) import numpy only in the functions that use it, so neither
+# `import graspy` nor `graspy plan --json` pays its 50-70 ms. graspy.analysis is imported when one
+# of its names is first used (PEP 562); type checkers see the names here.
+if TYPE_CHECKING:
+    from graspy import analysis
+    from graspy.analysis import Analysis, analyze, cip_responses
+
+#: name -> (module, attribute; None: the module itself).
+_LAZY: dict[str, tuple[str, str | None]] = {
+    "analysis": ("graspy.analysis", None),
+    "Analysis": ("graspy.analysis", "Analysis"),
+    "analyze": ("graspy.analysis", "analyze"),
+    "cip_responses": ("graspy.analysis", "cip_responses"),
+}
+
+
+def __getattr__(name: str) -> object:
+    try:
+        module_name, attribute = _LAZY[name]
+    except KeyError:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
+    import importlib
+
+    module = importlib.import_module(module_name)
+    value = module if attribute is None else getattr(module, attribute)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
+
 
 __all__ = [
     "Analysis",
