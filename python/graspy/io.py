@@ -87,13 +87,9 @@ def write_atomic(
     directory = target.parent if str(target.parent) else Path(".")
     if not directory.is_dir():
         raise InputError(f"{target}: output directory {directory} does not exist")
-    import tempfile  # here: it imports shutil, random, bz2 and lzma, 10 ms of every command's start
-
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=directory)
+    data = text.encode("utf-8") if isinstance(text, str) else text
+    fd, tmp = _create_beside(target, directory)
     try:
-        # mkstemp makes the file private (0600); an output gets the mode a plain open() would give.
-        os.fchmod(fd, 0o666 & ~_umask())
-        data = text.encode("utf-8") if isinstance(text, str) else text
         with os.fdopen(fd, "wb") as handle:
             handle.write(data)
             handle.flush()
@@ -107,10 +103,18 @@ def write_atomic(
         raise
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
+def _create_beside(target: Path, directory: Path) -> tuple[int, str]:
+    """A new file in `directory` for `target`'s content, created exclusively, with the mode a
+    plain open() gives (0666 less the umask). Not tempfile.mkstemp: importing tempfile (shutil,
+    random, bz2, lzma) took 10 ms of every command's start, and its files are private (0600)."""
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
+    for _ in range(100):
+        name = os.path.join(directory, f".{target.name}.{os.getpid()}.{os.urandom(6).hex()}.tmp")
+        try:
+            return os.open(name, flags, 0o666), name
+        except FileExistsError:
+            continue
+    raise FileExistsError(f"{directory}: no free temporary name for {target.name}")
 
 
 __all__ = ["same_file", "write_atomic"]
