@@ -357,6 +357,18 @@ def machine_line() -> str:
             f"load average at start {load:.2f}")
 
 
+def ensure_bytecode(package: Path) -> str:
+    """Compiles graspy's modules to bytecode, as installing a wheel does (pip compiles at install
+    time). An editable install gets its bytecode on first import, unless PYTHONDONTWRITEBYTECODE
+    is set (it is on the benchmark machine): then every `graspy plan` would compile graspy's
+    sources again, 30-80 ms that no installed graspy pays."""
+    import compileall
+
+    ok = compileall.compile_dir(str(package), quiet=1)
+    env = " (PYTHONDONTWRITEBYTECODE is set here)" if os.environ.get("PYTHONDONTWRITEBYTECODE") else ""
+    return f"graspy's modules compiled in {package}{env}" if ok else f"compiling {package} failed; graspy's timings include compiling"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--triangles", type=int, default=100_000)
@@ -393,6 +405,7 @@ def main() -> None:
 
     hand = load_hand("generic")
     print(f"machine : {machine_line()}")
+    print(f"bytecode: {ensure_bytecode(Path(graspy.__file__).parent)}")
     print(f"packages: graspy {graspy.__version__}, trimesh {trimesh.__version__}, numpy {np.__version__}, "
           f"scipy {scipy.__version__}; {ensure_rtree(args.deps)}")
 
