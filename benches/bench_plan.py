@@ -13,7 +13,9 @@ What it does:
    outward), its radius modulated by 2 % with a normalised sum of six seeded sines, so it is not a
    perfect primitive. Written as an ASCII OBJ into a temporary directory.
 2. Runs `graspy plan MESH -n N --rotations R --top 0 --json -o OUT -q` as a subprocess, --repeats
-   times (wall time from outside, the child's peak RSS and CPU time from os.wait4), and reads the
+   times, half of them before the reference and half after it (the machine's speed drifts over
+   the reference's ~10 s), after compiling graspy's modules to bytecode as an installed wheel
+   has them (wall time from outside, the child's peak RSS and CPU time from os.wait4), and reads the
    number of candidates evaluated from the output's planning.stats. One more fresh interpreter
    times the phases inside (imports, load_mesh, plan, JSON) to show where the time goes.
 3. Runs the reference in this process on the same file (times exclude imports): trimesh.load,
@@ -159,6 +161,7 @@ def _phases_child(mesh: str, samples: int, rotations: int) -> None:
     """Fresh interpreter: the plan command's phases, timed from inside."""
     t0 = time.perf_counter()
     import graspy
+    from graspy.io import dumps
     from graspy.plan import PlanOptions, plan
 
     t1 = time.perf_counter()
@@ -168,7 +171,7 @@ def _phases_child(mesh: str, samples: int, rotations: int) -> None:
     t3 = time.perf_counter()
     doc = plan(m, options=PlanOptions(samples=samples, rotations=rotations, top=0))
     t4 = time.perf_counter()
-    text = json.dumps(doc, indent=2)
+    text = dumps(doc)  # what the command writes (orjson, indented)
     t5 = time.perf_counter()
     del a, text
     print(json.dumps({"import_s": t1 - t0, "load_s": t2 - t1, "analyze_s": t3 - t2,
@@ -420,28 +423,23 @@ def main() -> None:
           f"torsion {hand.contact_torsion} m")
 
     # ---- graspy ----
+    # Half of the runs before the reference and half after it: the machine's speed drifts over
+    # the reference's ~10 s, and the median of runs on both sides of it is the fair comparison.
     out_json = out_dir / "plan.json"
     runs = []
-    for rep in range(args.repeats):
-        rec = run_graspy(mesh, args.samples, args.rotations, out_json)
-        runs.append(rec)
-        print(f"  graspy plan run {rep + 1}: {rec['wall_s']:.3f} s wall, {rec['cpu_s']:.2f} s CPU, "
-              f"peak {rec['peak_mb']:.0f} MB", flush=True)
+
+    def time_graspy(count: int, memory: bool = True) -> None:
+        for _ in range(count):
+            rec = run_graspy(mesh, args.samples, args.rotations, out_json)
+            rec["memory_valid"] = memory
+            runs.append(rec)
+            peak_text = f"peak {rec['peak_mb']:.0f} MB" if memory else "(peak RSS not measured)"
+            print(f"  graspy plan run {len(runs)}: {rec['wall_s']:.3f} s wall, {rec['cpu_s']:.2f} s CPU, {peak_text}", flush=True)
+
+    after = args.repeats // 2
+    time_graspy(args.repeats - after)
     doc = json.loads(out_json.read_text())
     stats = doc["planning"]["stats"]
-    walls = [r["wall_s"] for r in runs]
-    best, median = min(walls), statistics.median(walls)
-    peak = max(r["peak_mb"] for r in runs)
-    cpu = statistics.median(r["cpu_s"] for r in runs)
-    print(f"  command: {runs[0]['command']}")
-    print(f"  candidates evaluated {stats['candidates']} (antipodal {stats['antipodal']}, rule {stats['rule']}, "
-          f"strategy {stats['strategy']}); feasible {stats['feasible']}, hit the object {stats['collides_object']}, "
-          f"the support {stats['collides_support']}, missed {stats['missed']}, too wide {stats['too_wide']}")
-    phases = None if args.no_phases else run_phases(mesh, args.samples, args.rotations)
-    if phases:
-        print(f"  phases (one fresh interpreter, API calls): imports {phases['import_s']:.3f} s, load_mesh "
-              f"{phases['load_s']:.3f} s, analyze {phases['analyze_s']:.3f} s, plan {phases['plan_s']:.3f} s "
-              f"(analysis inside it again), JSON {phases['json_s']:.3f} s")
 
     # ---- the reference ----
     print("reference (plain Python: numpy sampling, trimesh rays, scipy epsilon) ...", flush=True)
@@ -455,6 +453,24 @@ def main() -> None:
     print(f"  {ref['hits']} rays hit, {ref['pairs']} antipodal pairs (graspy: {stats['antipodal'] // args.rotations}), {ref['candidates']} candidates "
           f"({ref['fc_share'] * 100:.0f} % in force closure, median epsilon {ref['median_epsilon']:.4f})")
     dedup = ref["total_s"] - rt["quality"] + ref["quality_per_candidate_s"] * ref["pairs"]
+    if after:
+        # The child's ru_maxrss then counts the pages it shared with this process (grown to
+        # ~1.4 GB by the reference) until its exec, so these runs give wall and CPU time only.
+        print("graspy again, after the reference:", flush=True)
+        time_graspy(after, memory=False)
+    walls = [r["wall_s"] for r in runs]
+    best, median = min(walls), statistics.median(walls)
+    peak = max(r["peak_mb"] for r in runs if r["memory_valid"])
+    cpu = statistics.median(r["cpu_s"] for r in runs)
+    print(f"  command: {runs[0]['command']}")
+    print(f"  candidates evaluated {stats['candidates']} (antipodal {stats['antipodal']}, rule {stats['rule']}, "
+          f"strategy {stats['strategy']}); feasible {stats['feasible']}, hit the object {stats['collides_object']}, "
+          f"the support {stats['collides_support']}, missed {stats['missed']}, too wide {stats['too_wide']}")
+    phases = None if args.no_phases else run_phases(mesh, args.samples, args.rotations)
+    if phases:
+        print(f"  phases (one fresh interpreter, API calls): imports {phases['import_s']:.3f} s, load_mesh "
+              f"{phases['load_s']:.3f} s, analyze {phases['analyze_s']:.3f} s, plan {phases['plan_s']:.3f} s "
+              f"(analysis inside it again), JSON {phases['json_s']:.3f} s")
 
     agree = check_wrench_model(doc)
 
