@@ -764,6 +764,62 @@ mod tests {
     }
 
     #[test]
+    fn the_binned_occlusion_test_hides_what_every_face_against_every_sample_hides() {
+        // The bumpy sphere is not convex: its bumps hide parts of its contour. Samples spread
+        // over the image at the depths of its surface, every front face tested against every
+        // sample with the same predicate, no grid.
+        let mesh = bumpy();
+        assert!(!mesh.convex);
+        let camera = Camera { width: 640, height: 480, fx: 500.0, fy: 500.0, cx: 319.5, cy: 239.5, world_camera: Isometry3::identity() };
+        let mut total_hidden = 0;
+        for i in 0..40 {
+            let a = i as f64 * 0.61;
+            let pose = Isometry3::from_parts(Translation3::new(0.2 * a.sin(), 0.15 * a.cos(), 4.0 + a.sin()), UnitQuaternion::from_euler_angles(a, 0.7 * a, 0.3 * a));
+            let camera_object = camera.world_camera.inverse() * pose;
+            let to_camera: ToCamera = (*camera_object.rotation.to_rotation_matrix().matrix(), camera_object.translation.vector);
+            let mut front = Vec::new();
+            mesh.front_faces(&(camera_object.inverse() * Point3::origin()), &mut front);
+            let mut projected = Projected::default();
+            project_vertices(&mesh, &to_camera, &camera, &mut projected);
+            let mut samples = Samples::default();
+            for k in 0..600 {
+                let (u, v) = (200.0 + (k * 37 % 240) as f64 + 0.3, 120.0 + (k * 53 % 240) as f64 + 0.7);
+                let ray = camera.direction(u, v);
+                samples.u.push(u);
+                samples.v.push(v);
+                samples.limit.push(camera_object.translation.vector.z + 0.6 * ((k % 7) as f64 / 3.0 - 1.0));
+                samples.ray_x.push(ray.x);
+                samples.ray_y.push(ray.y);
+            }
+            let (m, t) = &to_camera;
+            let expected: Vec<bool> = (0..samples.u.len())
+                .map(|j| {
+                    let (x, y, limit) = (samples.u[j], samples.v[j], samples.limit[j]);
+                    mesh.triangles.iter().zip(&front).zip(&mesh.planes).filter(|((_, &f), _)| f != 0).any(|((tri, _), (n, d))| {
+                        let p = tri.map(|i| projected.at(i));
+                        if p.iter().any(|q| q[2] <= 0.0) || p.iter().map(|q| q[2]).fold(f64::INFINITY, f64::min) >= limit {
+                            return false;
+                        }
+                        let side = |a: [f64; 3], b: [f64; 3]| (b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0]);
+                        let (s0, s1, s2) = (side(p[0], p[1]), side(p[1], p[2]), side(p[2], p[0]));
+                        if !((s0 > 0.0 && s1 > 0.0 && s2 > 0.0) || (s0 < 0.0 && s1 < 0.0 && s2 < 0.0)) {
+                            return false;
+                        }
+                        let nc = m * Vector3::new(n[0], n[1], n[2]);
+                        let denominator = nc.x * samples.ray_x[j] + nc.y * samples.ray_y[j] + nc.z;
+                        let z_face = (d + nc.dot(t)) / denominator;
+                        denominator.abs() > 1e-12 && z_face > 0.0 && z_face < limit
+                    })
+                })
+                .collect();
+            let hidden = hidden_samples(&mesh, &front, &projected, &to_camera, &samples);
+            assert_eq!(hidden, expected, "pose {i}");
+            total_hidden += expected.iter().filter(|&&h| h).count();
+        }
+        assert!(total_hidden > 1000, "the poses must hide samples ({total_hidden})");
+    }
+
+    #[test]
     fn an_edge_reaching_the_camera_plane_is_clipped_without_sampling_it() {
         // One triangle, seen from its front, with a vertex 2e-9 m in front of the camera (the
         // projection's cut-off is 1e-9): it projects ~10^11 px away, and its two long edges
