@@ -85,10 +85,17 @@ pub struct Camera {
 impl Camera {
     /// The pixel of a point in camera coordinates (None behind the camera).
     pub fn project_camera(&self, p: &Point3<f64>) -> Option<[f64; 2]> {
-        if p.z <= 1e-9 {
-            return None;
-        }
-        Some([self.fx * p.x / p.z + self.cx, self.fy * p.y / p.z + self.cy])
+        let [u, v, z] = self.pixel_and_depth(p.x, p.y, p.z);
+        (z > 0.0).then_some([u, v])
+    }
+
+    /// The pixel (u, v) and depth z of a point in camera coordinates, or [0, 0, -1] when it is
+    /// not in front of the camera (depth 1e-9 or less). Without branches, so that a loop over
+    /// many points vectorises.
+    #[inline(always)]
+    pub fn pixel_and_depth(&self, x: f64, y: f64, z: f64) -> [f64; 3] {
+        let ahead = z > 1e-9;
+        [if ahead { self.fx * x / z + self.cx } else { 0.0 }, if ahead { self.fy * y / z + self.cy } else { 0.0 }, if ahead { z } else { -1.0 }]
     }
 
     /// The unit ray (camera coordinates) through pixel (u, v).
@@ -120,10 +127,8 @@ pub struct ContourMesh {
     pub centre: Point3<f64>,
     pub radius: f64,
     /// Per face: its (unnormalised) normal n and n . p0, so that a viewpoint e sees the front
-    /// of the face when n . e > n . p0.
-    planes: Vec<([f64; 3], f64)>,
-    /// The same planes by component (n.x, n.y, n.z, n . p0), so that the front test is one
-    /// vector loop.
+    /// of the face when n . e > n . p0; by component (n.x, n.y, n.z, n . p0), so that the
+    /// front test is one vector loop (see [`ContourMesh::plane`]).
     plane_components: [Vec<f64>; 4],
     /// The vertices by coordinate (x, y, z), so that projecting them all is one vector loop.
     coordinates: [Vec<f64>; 3],
@@ -196,7 +201,7 @@ impl ContourMesh {
         let never_front = face_index(triangles.len() as u32);
         let edge_faces = [edges.iter().map(|e| face_index(e.2)).collect(), edges.iter().map(|e| if e.3 == u32::MAX { never_front } else { face_index(e.3) }).collect()];
         let plane_components = [0, 1, 2, 3].map(|k| planes.iter().map(|(n, d)| if k < 3 { n[k] } else { *d }).collect());
-        let mut mesh = ContourMesh { vertices, triangles, labels, edges, centre, radius, planes, plane_components, coordinates, edge_faces, edge_sharp: Vec::new(), hide_occluded: true, convex, dihedral, crease: 0.0 };
+        let mut mesh = ContourMesh { vertices, triangles, labels, edges, centre, radius, plane_components, coordinates, edge_faces, edge_sharp: Vec::new(), hide_occluded: true, convex, dihedral, crease: 0.0 };
         mesh.set_crease(DEFAULT_CREASE_DEG);
         mesh
     }
@@ -212,6 +217,12 @@ impl ContourMesh {
             .zip(&self.dihedral)
             .map(|(&(_, _, f0, f1), &bend)| -((f1 != u32::MAX && (self.labels[f0 as usize] != self.labels[f1 as usize] || bend > self.crease)) as i32))
             .collect();
+    }
+
+    /// Face f's plane: its (unnormalised) normal n and n . p0.
+    fn plane(&self, f: usize) -> ([f64; 3], f64) {
+        let [x, y, z, d] = &self.plane_components;
+        ([x[f], y[f], z[f]], d[f])
     }
 
     /// Per face, -1 where it shows its front to `viewpoint` (object coordinates), else 0; and
@@ -356,11 +367,7 @@ fn project_vertices(mesh: &ContourMesh, (m, t): &ToCamera, camera: &Camera, out:
         let qx = m[(0, 0)] * px + m[(0, 1)] * py + m[(0, 2)] * pz + t.x;
         let qy = m[(1, 0)] * px + m[(1, 1)] * py + m[(1, 2)] * pz + t.y;
         let qz = m[(2, 0)] * px + m[(2, 1)] * py + m[(2, 2)] * pz + t.z;
-        // Camera::project_camera's formula, with its cut-off, written out so that it vectorises.
-        let ahead = qz > 1e-9;
-        *u = if ahead { camera.fx * qx / qz + camera.cx } else { 0.0 };
-        *v = if ahead { camera.fy * qy / qz + camera.cy } else { 0.0 };
-        *depth = if ahead { qz } else { -1.0 };
+        [*u, *v, *depth] = camera.pixel_and_depth(qx, qy, qz);
     }
 }
 
@@ -416,7 +423,8 @@ fn hidden_samples(mesh: &ContourMesh, front: &[i32], projected: &Projected, (m, 
     let sorted = |s: &[f64]| -> Vec<f64> { order.iter().map(|&j| s[j as usize]).collect() };
     let (u, v, limit, ray_x, ray_y) = (sorted(&samples.u), sorted(&samples.v), sorted(&samples.limit), sorted(&samples.ray_x), sorted(&samples.ray_y));
     let mut hidden_sorted = vec![false; count];
-    for ((tri, _), (n, d)) in mesh.triangles.iter().zip(front).zip(&mesh.planes).filter(|((_, &f), _)| f != 0) {
+    for (f, tri) in mesh.triangles.iter().enumerate().filter(|&(f, _)| front[f] != 0) {
+        let (n, d) = mesh.plane(f);
         let p = tri.map(|i| projected.at(i));
         if p.iter().any(|q| q[2] <= 0.0) {
             continue;
@@ -712,7 +720,7 @@ mod tests {
             let e = Point3::new(3.0 * a.cos(), 2.5 * (1.3 * a).sin(), 2.0 * (0.7 * a).cos());
             // The rule straight from the edge list, faces' planes, labels and bends.
             let front = |f: u32| {
-                let (n, d) = mesh.planes[f as usize];
+                let (n, d) = mesh.plane(f as usize);
                 n[0] * e.x + n[1] * e.y + n[2] * e.z > d
             };
             let expected: Vec<(u32, u32)> = mesh
@@ -795,7 +803,8 @@ mod tests {
             let expected: Vec<bool> = (0..samples.u.len())
                 .map(|j| {
                     let (x, y, limit) = (samples.u[j], samples.v[j], samples.limit[j]);
-                    mesh.triangles.iter().zip(&front).zip(&mesh.planes).filter(|((_, &f), _)| f != 0).any(|((tri, _), (n, d))| {
+                    mesh.triangles.iter().enumerate().filter(|&(f, _)| front[f] != 0).any(|(f, tri)| {
+                        let (n, d) = mesh.plane(f);
                         let p = tri.map(|i| projected.at(i));
                         if p.iter().any(|q| q[2] <= 0.0) || p.iter().map(|q| q[2]).fold(f64::INFINITY, f64::min) >= limit {
                             return false;
