@@ -316,6 +316,21 @@ pub fn sweep_obb(mesh: &Mesh, o: &Obb, k: usize, sign: f64, max_distance: f64) -
     for leaf in trimesh.bvh().leaves(|node| o.swept(k, sign, best.get()).may_overlap_aabb(node.mins().to_array(), node.maxs().to_array())) {
         let t = trimesh.triangle(leaf);
         let corners = [o.local(t.a.to_array()), o.local(t.b.to_array()), o.local(t.c.to_array())];
+        // Most leaves the BVH lets through miss the box's cross-section or cannot beat the best
+        // hit so far; the clipped polygon lies in the triangle, so its corners' bounds decide
+        // that without clipping (the same hits as clipping every leaf).
+        let range = |i: usize, s: f64| {
+            let v = corners.map(|c| s * c[i]);
+            (v[0].min(v[1]).min(v[2]), v[0].max(v[1]).max(v[2]))
+        };
+        let ((lo1, hi1), (lo2, hi2), (near, far)) = (range(i1, 1.0), range(i2, 1.0), range(k, sign));
+        if lo1 > o.half[i1] || hi1 < -o.half[i1] || lo2 > o.half[i2] || hi2 < -o.half[i2] || far < -o.half[k] {
+            continue;
+        }
+        let least = (near.max(-o.half[k]) - o.half[k]).max(0.0);
+        if least > best.get() || (found.is_some() && least >= best.get()) {
+            continue;
+        }
         a.clear();
         a.extend(corners);
         clip(&a, i1, 1.0, o.half[i1], &mut b);
