@@ -24,7 +24,7 @@ fn main() {
         let load = t.elapsed();
         let t = Instant::now();
         let a = if serial {
-            let built = mesh.trimesh().is_some();
+            let built = mesh.index().is_some();
             println!("  the BVH alone: {:.1} ms ({built})", t.elapsed().as_secs_f64() * 1e3);
             analyze(&mesh, None, &AnalyzeOptions::new(hand.clone())).expect("analyze")
         } else {

@@ -317,7 +317,6 @@ pub enum Obstacle<'a> {
 /// centre.
 pub fn blocked_cells(map: &ReachMap, obstacles: &[Obstacle], clearance: f64) -> Vec<bool> {
     use parry3d_f64::math::{Pose as ParryPose, Rotation, Vector};
-    use parry3d_f64::query::intersection_test;
     use parry3d_f64::shape::Cuboid;
 
     let total = map.cells.pow(3);
@@ -336,14 +335,13 @@ pub fn blocked_cells(map: &ReachMap, obstacles: &[Obstacle], clearance: f64) -> 
                     if mesh.contains(local) {
                         return true;
                     }
-                    let Some(trimesh) = mesh.trimesh() else { return false };
+                    let Some(index) = mesh.index() else { return false };
                     let m = nalgebra::Matrix3::new(r[0][0], r[0][1], r[0][2], r[1][0], r[1][1], r[1][2], r[2][0], r[2][1], r[2][2]);
                     let q = nalgebra::UnitQuaternion::from_matrix(&m);
                     let rotation = Rotation::from_xyzw(q.i, q.j, q.k, q.w).inverse();
                     // The cell as an oriented cuboid in the mesh's frame.
                     let cell_pose = ParryPose::from_parts(Vector::from_array(local), rotation);
-                    matches!(intersection_test(&cell_pose, &Cuboid::new(Vector::splat(half)), &ParryPose::identity(), trimesh),
-                             Ok(hit) if hit.intersecting)
+                    index.intersects_cuboid(&cell_pose, &Cuboid::new(Vector::splat(half)))
                 }
             })
         })

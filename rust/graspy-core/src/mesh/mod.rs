@@ -2,6 +2,7 @@
 
 pub mod clean;
 mod hashing;
+pub mod index;
 pub mod io;
 mod obj_plain;
 pub mod query;
@@ -10,7 +11,6 @@ pub mod sample;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use parry3d_f64::shape::TriMesh;
 
 use crate::error::{Error, Result};
 pub use clean::TopologyReport;
@@ -97,7 +97,7 @@ pub struct Mesh {
     face_labels: Vec<u32>,
     pub report: TopologyReport,
     pub warnings: Vec<Warning>,
-    trimesh: OnceLock<Option<TriMesh>>,
+    index: OnceLock<Option<index::SurfaceIndex>>,
 }
 
 impl std::fmt::Debug for Mesh {
@@ -207,7 +207,7 @@ impl Mesh {
             face_labels,
             report,
             warnings,
-            trimesh: OnceLock::new(),
+            index: OnceLock::new(),
         })
     }
 
@@ -232,11 +232,10 @@ impl Mesh {
         bounds(&self.vertices)
     }
 
-    /// parry's mesh with its BVH, built on first use (queries only; analysis does not need it).
-    pub fn trimesh(&self) -> Option<&TriMesh> {
-        self.trimesh
-            .get_or_init(|| TriMesh::new(self.vertices.clone(), self.triangles.clone()).ok())
-            .as_ref()
+    /// The spatial index for queries (parry's meshes and BVHs), built on first use (analysis
+    /// does not need it). None for a mesh without triangles.
+    pub fn index(&self) -> Option<&index::SurfaceIndex> {
+        self.index.get_or_init(|| index::SurfaceIndex::build(&self.vertices, &self.triangles)).as_ref()
     }
 }
 

@@ -1,7 +1,7 @@
 //! Point and ray queries against a mesh (parry's BVH), batched with rayon: nearest surface
 //! points with their inward normals, and rays that find where a closing finger meets the surface.
 
-use parry3d_f64::query::{PointQueryWithLocation, Ray, RayCast};
+use parry3d_f64::query::Ray;
 use parry3d_f64::shape::FeatureId;
 use rayon::prelude::*;
 
@@ -36,7 +36,7 @@ impl Mesh {
 
     /// The closest surface point to each query point.
     pub fn closest_surface_points(&self, points: &[[f64; 3]]) -> Vec<Option<SurfacePoint>> {
-        let Some(trimesh) = self.trimesh() else {
+        let Some(index) = self.index() else {
             return vec![None; points.len()];
         };
         points
@@ -46,12 +46,12 @@ impl Mesh {
                 if !q.is_finite() {
                     return None;
                 }
-                let (projection, (triangle, _)) = trimesh.project_local_point_and_get_location(q, false);
+                let (point, triangle) = index.project_point(q);
                 Some(SurfacePoint {
-                    point: projection.point.to_array(),
+                    point: point.to_array(),
                     inward_normal: self.inward_normal(triangle),
                     triangle,
-                    distance: (projection.point - q).length(),
+                    distance: (point - q).length(),
                 })
             })
             .collect()
@@ -68,10 +68,10 @@ impl Mesh {
     /// back face (the ray's direction is skewed off the axes, away from edges of axis-aligned
     /// meshes).
     pub fn contains(&self, point: [f64; 3]) -> bool {
-        let Some(trimesh) = self.trimesh() else { return false };
+        let Some(index) = self.index() else { return false };
         let dir = Vector::new(0.812_403_840_463_596, 0.487_442_304_278_157_6, 0.319_755_150_818_451_2).normalize();
         let ray = Ray::new(Vector::from_array(point), dir);
-        match trimesh.cast_local_ray_and_get_normal(&ray, f64::MAX, false) {
+        match index.cast_ray(&ray, f64::MAX) {
             Some(hit) => hit.feature != FeatureId::Face(0),
             None => false,
         }
@@ -79,9 +79,9 @@ impl Mesh {
 
     /// One ray of [`Mesh::cast_rays`].
     pub fn cast_ray(&self, origin: [f64; 3], dir: [f64; 3], max_distance: f64) -> Option<SurfacePoint> {
-        let trimesh = self.trimesh()?;
+        let index = self.index()?;
         let ray = Ray::new(Vector::from_array(origin), Vector::from_array(dir));
-        let hit = trimesh.cast_local_ray_and_get_normal(&ray, max_distance, false)?;
+        let hit = index.cast_ray(&ray, max_distance)?;
         // parry reports the triangle in `subshape` and, in `feature`, which side was hit:
         // Face(0) is the side its counter-clockwise normal faces, i.e. outside.
         let triangle = hit.subshape;

@@ -5,7 +5,7 @@
 //! `palm.size` box behind the fingers' bases.
 
 use parry3d_f64::math::{Pose as ParryPose, Rotation, Vector};
-use parry3d_f64::query::{cast_shapes, intersection_test, ShapeCastOptions};
+use parry3d_f64::query::ShapeCastOptions;
 use parry3d_f64::shape::Cuboid;
 
 use crate::hand::Hand;
@@ -130,7 +130,7 @@ pub fn box_corners(pose: &Pose, b: &HandBox) -> [[f64; 3]; 8] {
 /// first touches the object within `max_distance`: the distance travelled (0 when it already
 /// overlaps the surface), the touching point on the object and its triangle.
 pub fn sweep_box(mesh: &Mesh, pose: &Pose, b: &HandBox, direction: [f64; 3], max_distance: f64) -> Option<BoxHit> {
-    let trimesh = mesh.trimesh()?;
+    let index = mesh.index()?;
     let cuboid = Cuboid::new(Vector::from_array(b.half_extents));
     let box_pose = parry_pose(pose, b.center, b.roll);
     let d = direction;
@@ -142,7 +142,7 @@ pub fn sweep_box(mesh: &Mesh, pose: &Pose, b: &HandBox, direction: [f64; 3], max
     // The mesh is the first shape, so the hit's witness1 and subshape1 are the object's point
     // (in the object frame, the mesh being at the identity) and triangle.
     let options = ShapeCastOptions { max_time_of_impact: max_distance, ..ShapeCastOptions::default() };
-    let hit = cast_shapes(&ParryPose::identity(), Vector::ZERO, trimesh, &box_pose, velocity, &cuboid, options).ok()??;
+    let hit = index.cast_cuboid(&box_pose, velocity, &cuboid, options)?;
     let n = hit.normal1;
     Some(BoxHit {
         distance: hit.time_of_impact,
@@ -273,14 +273,12 @@ fn triangle_overlaps_box(v: [[f64; 3]; 3], h: [f64; 3]) -> bool {
 /// culled with the oriented box itself: its own queries cull with the box's axis-aligned
 /// bounds, which for an oblique box reaching across the object take in most of a fine mesh.
 pub fn obb_hits_mesh(mesh: &Mesh, o: &Obb) -> bool {
-    let Some(trimesh) = mesh.trimesh() else {
+    let Some(index) = mesh.index() else {
         return false;
     };
-    trimesh
-        .bvh()
-        .leaves(|node| o.may_overlap_aabb(node.mins().to_array(), node.maxs().to_array()))
-        .any(|leaf| {
-            let t = trimesh.triangle(leaf);
+    index
+        .leaves(&|node| o.may_overlap_aabb(node.mins().to_array(), node.maxs().to_array()))
+        .any(|(_, t)| {
             triangle_overlaps_box([o.local(t.a.to_array()), o.local(t.b.to_array()), o.local(t.c.to_array())], o.half)
         })
 }
@@ -307,14 +305,13 @@ fn clip(polygon: &[[f64; 3]], k: usize, sign: f64, limit: f64, out: &mut Vec<[f6
 /// already overlaps it). The contact normal is the triangle's where the box's edge meets the
 /// triangle, and the box face's (the motion) where a triangle's vertex meets the box's face.
 pub fn sweep_obb(mesh: &Mesh, o: &Obb, k: usize, sign: f64, max_distance: f64) -> Option<BoxHit> {
-    let trimesh = mesh.trimesh()?;
+    let index = mesh.index()?;
     let best = std::cell::Cell::new(max_distance);
     let mut found: Option<BoxHit> = None;
     let (i1, i2) = ((k + 1) % 3, (k + 2) % 3);
     let (mut a, mut b) = (Vec::with_capacity(9), Vec::with_capacity(9));
     let motion = o.axes[k].map(|x| sign * x);
-    for leaf in trimesh.bvh().leaves(|node| o.swept(k, sign, best.get()).may_overlap_aabb(node.mins().to_array(), node.maxs().to_array())) {
-        let t = trimesh.triangle(leaf);
+    for (leaf, t) in index.leaves(&|node| o.swept(k, sign, best.get()).may_overlap_aabb(node.mins().to_array(), node.maxs().to_array())) {
         let corners = [o.local(t.a.to_array()), o.local(t.b.to_array()), o.local(t.c.to_array())];
         // Most leaves the BVH lets through miss the box's cross-section or cannot beat the best
         // hit so far; the clipped polygon lies in the triangle, so its corners' bounds decide
@@ -358,15 +355,11 @@ pub fn sweep_obb(mesh: &Mesh, o: &Obb, k: usize, sign: f64, max_distance: f64) -
 
 /// Whether a hand box at `pose` overlaps the object's surface.
 pub fn box_hits_mesh(mesh: &Mesh, pose: &Pose, b: &HandBox) -> bool {
-    let Some(trimesh) = mesh.trimesh() else {
+    let Some(index) = mesh.index() else {
         return false;
     };
     let cuboid = Cuboid::new(Vector::from_array(b.half_extents));
-    let box_pose = parry_pose(pose, b.center, b.roll);
-    match intersection_test(&box_pose, &cuboid, &ParryPose::identity(), trimesh) {
-        Ok(hit) => hit.intersecting,
-        Err(_) => false,
-    }
+    index.intersects_cuboid(&parry_pose(pose, b.center, b.roll), &cuboid)
 }
 
 /// How far a hand box at `pose` dips below the support plane {x : x . n = offset}, m (0 if not).
