@@ -158,12 +158,14 @@ def test_openblas_threads_sleep_at_once_unless_the_user_chose() -> None:
 
 #: Libraries a `graspy plan --json` has no use for; importing numpy alone cost 50-70 ms of its start.
 HEAVY_MODULES = ("numpy", "scipy", "trimesh", "rich", "PIL", "matplotlib", "plotly", "jsonschema")
+# graspy's own modules that planning never needs (their option defaults are in graspy.defaults).
+UNNEEDED_FOR_PLAN = ("graspy.analysis", "graspy.stereo", "graspy.score", "graspy.robustness")
 
 
 def test_plan_json_imports_no_numpy_nor_rich(tmp_path: Path) -> None:
     """`graspy plan MESH --json [-o FILE] -q` runs in the Rust core and writes JSON: it imports
-    neither numpy nor rich (nor the other heavy libraries), in a fresh interpreter since this one
-    has numpy loaded."""
+    neither numpy nor rich (nor the other heavy libraries, nor graspy's modules it does not
+    use), in a fresh interpreter since this one has numpy loaded."""
     import subprocess
     import sys
 
@@ -172,7 +174,7 @@ def test_plan_json_imports_no_numpy_nor_rich(tmp_path: Path) -> None:
         "import sys\n"
         "from graspy.cli import run\n"
         "code = run(sys.argv[1:])\n"
-        f"heavy = [m for m in {HEAVY_MODULES!r} if m in sys.modules]\n"
+        f"heavy = [m for m in {HEAVY_MODULES + UNNEEDED_FOR_PLAN!r} if m in sys.modules]\n"
         "print(code, *heavy, file=sys.stderr)\n"
     )
     for args in (["--json", "-o", str(out), "-q"], ["--json"]):

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal
 
 from graspy import _core
+from graspy.defaults import DEFAULT_DENSITY as DEFAULT_DENSITY
 from graspy.hands import Hand, load_hand
 from graspy.mesh import Mesh, MeshReport, MeshWarning
 
@@ -24,8 +25,6 @@ if TYPE_CHECKING:
 ShapeClass = Literal["flat", "elongated", "neutral", "round"]
 Strategy = Literal["alpha", "beta", "gamma", "classical"]
 
-#: kg/m^3 (water).
-DEFAULT_DENSITY = 1000.0
 
 
 @dataclass(frozen=True)

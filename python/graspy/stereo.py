@@ -18,12 +18,19 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from graspy import __version__, _core
+# The defaults live in graspy.defaults (the CLI reads them without importing this module).
+from graspy.defaults import DEFAULT_CLIPPED_WEIGHT as DEFAULT_CLIPPED_WEIGHT
+from graspy.defaults import DEFAULT_CREASE_DEG as DEFAULT_CREASE_DEG
+from graspy.defaults import DEFAULT_ITERATIONS as DEFAULT_ITERATIONS
+from graspy.defaults import DEFAULT_MIN_CONTRAST as DEFAULT_MIN_CONTRAST
+from graspy.defaults import DEFAULT_SPACING as DEFAULT_SPACING
+from graspy.defaults import DEFAULT_THRESHOLD as DEFAULT_THRESHOLD
 from graspy.errors import InputError
 from graspy.io import read_json, write_atomic
 from graspy.mesh import Mesh
 
-# numpy is imported where it is used: the CLI imports this module for its option defaults, and
-# `graspy plan --json` never needs numpy (about 60 ms of its start).
+# numpy is imported where it is used: importing graspy never needs numpy (about 60 ms of a
+# start).
 if TYPE_CHECKING:
     import numpy as np
     import numpy.typing as npt
@@ -31,23 +38,6 @@ if TYPE_CHECKING:
     FloatArray = npt.NDArray[np.float64]
 
 CALIBRATION_SCHEMA = "graspy.calibration"
-#: Seed 003's minContrast (notes/stereo-cns.md 1.1): sigma of the cns image, grey levels.
-DEFAULT_MIN_CONTRAST = 10.0
-#: Contour samples every this many pixels along the image contour (dense, notes 6.4).
-DEFAULT_SPACING = 2.0
-#: Weight of a contour sample outside the image in N_eff (notes 6.4's best setting).
-DEFAULT_CLIPPED_WEIGHT = 1.0
-#: Refinement rounds (steps halve each round: 3, 1.5, 0.75, 0.375, 0.19 px). Five reach issue 6's
-#: 90 % within 5 mm and 5 degrees from 5 mm starts where three did not (tests/test_stereo_trials.py).
-DEFAULT_ITERATIONS = 5
-#: Crease angle, degrees: edges between visible faces bending more than this are contours.
-DEFAULT_CREASE_DEG = 40.0
-#: `graspy detect` exits 1 unless its best pose reaches this stereo response: searched over the
-#: workspace's depths, empty scenes of `graspy render`'s moderate clutter reach 0.15-0.33 at sigma
-#: 10 (tests/test_stereo_trials.py), box_c and cyl_j found on them 0.38-0.73, the cup 0.30-0.55
-#: (its open top shows low-contrast rims); the notes' design (section 6.4) separated at about
-#: 0.45; seed 003 tracks above 0.65, which needs higher contrast.
-DEFAULT_THRESHOLD = 0.4
 CAMERA_KEYS = ("width", "height", "fx", "fy", "cx", "cy", "T_world_camera")
 
 

@@ -7,8 +7,8 @@ from typing import Any
 import click
 
 from graspy import __version__
-from graspy import stereo as _stereo_defaults
-from graspy.analysis import DEFAULT_DENSITY, Analysis, analyze
+from graspy import defaults as _defaults
+from graspy.defaults import DEFAULT_DENSITY
 from graspy.cli.args import vector3 as _vector3
 from graspy.cli.output import dumps, emit_json, emit_text, stderr_console, stdout_console, write_npy_atomic
 from graspy.errors import InputError
@@ -156,11 +156,13 @@ def analyze_command(
       graspy analyze objects/plate.obj --hand ramcip --json
       graspy analyze part.stl --units mm --density 2700
     """
+    from graspy.analysis import analyze
+
     quiet = max(quiet, ctx.obj["quiet"] if ctx.obj else 0)
     normal = _vector3(support_normal, "--support-normal")
     hand = load_hand(hand_spec)
     loaded = load_mesh(mesh, units=units)
-    result: Analysis = analyze(
+    result = analyze(
         loaded,
         hand=hand,
         density=density,
@@ -1129,9 +1131,9 @@ def _pose_arg(text: str, name: str) -> Any:
 @click.option("--right", "right_path", default=None, metavar="RIGHT.png", help="The second camera's image (omit for one camera).")
 @click.option("--units", type=click.Choice(["m", "cm", "mm"]), default=None, help="Units of the mesh file.")
 @click.option("--top", type=int, default=3, show_default=True, help="Poses reported, best first.")
-@click.option("--threshold", type=float, default=_stereo_defaults.DEFAULT_THRESHOLD, show_default=True,
+@click.option("--threshold", type=float, default=_defaults.DEFAULT_THRESHOLD, show_default=True,
               help="Exit 1 unless the best stereo response reaches this (empty synthetic scenes: 0.15-0.33).")
-@click.option("--min-contrast", type=float, default=_stereo_defaults.DEFAULT_MIN_CONTRAST, show_default=True, metavar="GREY",
+@click.option("--min-contrast", type=float, default=_defaults.DEFAULT_MIN_CONTRAST, show_default=True, metavar="GREY",
               help="sigma of the cns image.")
 @click.option("--depth", default="0.25,1.0", show_default=True, metavar="NEAR,FAR",
               help="Search depths along the first camera's axis, m: give the workspace's (far hypotheses can match clutter).")
@@ -1139,9 +1141,9 @@ def _pose_arg(text: str, name: str) -> Any:
 @click.option("--yaw-steps", type=int, default=12, show_default=True, help="Yaws searched (one when --symmetric z).")
 @click.option("--symmetric", type=click.Choice(["none", "z", "full"]), default="none", show_default=True,
               help="The object's symmetry: refinement and search skip the rotations it does not see.")
-@click.option("--iterations", type=int, default=_stereo_defaults.DEFAULT_ITERATIONS, show_default=True, help="Refinement rounds.")
+@click.option("--iterations", type=int, default=_defaults.DEFAULT_ITERATIONS, show_default=True, help="Refinement rounds.")
 @click.option("--no-occlusion", is_flag=True, help="Keep contour samples hidden behind nearer faces (seed 003's rule).")
-@click.option("--crease", "crease_deg", type=float, default=_stereo_defaults.DEFAULT_CREASE_DEG, show_default=True, metavar="DEG",
+@click.option("--crease", "crease_deg", type=float, default=_defaults.DEFAULT_CREASE_DEG, show_default=True, metavar="DEG",
               help="Edges between visible faces bending more than this are contours (180: labels only).")
 @click.option("--init-pose", default=None, metavar="POSE", help="Refine from this pose only (tracking): 4x4 JSON or a file.")
 @click.option("--overlay", "overlay_path", default=None, metavar="FILE.png", help="Draw the best pose's contour over the left image.")

@@ -17,7 +17,7 @@ from click.core import ParameterSource
 if TYPE_CHECKING:
     from rich.console import Console
 
-from graspy.analysis import DEFAULT_DENSITY
+from graspy.defaults import DEFAULT_DENSITY
 from graspy.cli.args import vector3 as _vector3
 from graspy.cli.output import dumps, emit_json, stderr_console, stdout_console
 from graspy.exit_codes import ExitCode, describe
