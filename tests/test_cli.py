@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 from conftest import OBJECTS, REAL, requires_real, run_cli
@@ -209,3 +210,28 @@ def test_lazy_names_are_the_api() -> None:
     fresh = subprocess.run([sys.executable, "-c", "import graspy; print(sorted(set(graspy.__all__) - set(dir(graspy))))"],
                            capture_output=True, text=True, timeout=60)
     assert fresh.stdout.strip() == "[]", fresh.stderr
+
+
+def test_fast_exit_flushes_runs_exit_handlers_and_waits_for_threads() -> None:
+    """The console script ends without Python's finalisation (graspy.cli._exit), but as an
+    ordinary exit would: exit handlers run, piped (fully buffered) output is complete, the
+    status is kept, and a thread still running is waited for."""
+    import subprocess
+    import sys
+
+    probe = (
+        "import atexit, sys, threading, time\n"
+        "from graspy.cli import _exit\n"
+        "atexit.register(lambda: print('handler ran'))\n"
+        "if sys.argv[1] == 'thread':\n"
+        "    threading.Thread(target=lambda: (time.sleep(0.3), print('thread done'))).start()\n"
+        "sys.stdout.write('x' * 100000 + '\\n')\n"
+        "_exit(3)\n"
+    )
+    # Buffered as a user's pipe is (this machine sets PYTHONUNBUFFERED).
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}
+    for mode, tail in (("plain", ["handler ran"]), ("thread", ["thread done", "handler ran"])):
+        proc = subprocess.run([sys.executable, "-c", probe, mode], capture_output=True, text=True, timeout=60, env=env)
+        lines = proc.stdout.splitlines()
+        assert proc.returncode == 3, (mode, proc.stderr)
+        assert lines[0] == "x" * 100000 and lines[1:] == tail, (mode, lines[1:])
