@@ -26,7 +26,6 @@ ShapeClass = Literal["flat", "elongated", "neutral", "round"]
 Strategy = Literal["alpha", "beta", "gamma", "classical"]
 
 
-
 @dataclass(frozen=True)
 class Inhibition:
     """Inhibition terms of one CIP response (seed 000 eqs. 6.1-6.3 / 6.6-6.8)."""
