@@ -246,3 +246,62 @@ fn oriented_box_overlaps_agree_with_parrys_intersection_tests() {
     }
     assert!(hit > 50 && clear > 50, "{hit} {clear}");
 }
+
+/// A cube of side `side`, centred on x = y = 0 and resting on z = 0, each face a grid of
+/// `n` x `n` squares; coordinates are exact binary fractions when side / n is one, so the
+/// faces' shared vertices coincide exactly and weld.
+fn fine_block(side: f64, n: usize) -> Mesh {
+    let h = side / 2.0;
+    let mut vertices = Vec::new();
+    let mut triangles = Vec::new();
+    // Each face: a corner and two edge vectors whose cross product points outward.
+    let faces: [([f64; 3], [f64; 3], [f64; 3]); 6] = [
+        ([-h, -h, 0.0], [0.0, side, 0.0], [side, 0.0, 0.0]),
+        ([-h, -h, side], [side, 0.0, 0.0], [0.0, side, 0.0]),
+        ([-h, -h, 0.0], [side, 0.0, 0.0], [0.0, 0.0, side]),
+        ([-h, h, 0.0], [0.0, 0.0, side], [side, 0.0, 0.0]),
+        ([-h, -h, 0.0], [0.0, 0.0, side], [0.0, side, 0.0]),
+        ([h, -h, 0.0], [0.0, side, 0.0], [0.0, 0.0, side]),
+    ];
+    for (corner, e1, e2) in faces {
+        let base = vertices.len();
+        for i in 0..=n {
+            for j in 0..=n {
+                let (s, t) = (i as f64 / n as f64, j as f64 / n as f64);
+                vertices.push([0, 1, 2].map(|k| corner[k] + s * e1[k] + t * e2[k]));
+            }
+        }
+        let at = |i: usize, j: usize| base + i * (n + 1) + j;
+        for i in 0..n {
+            for j in 0..n {
+                triangles.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
+                triangles.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
+            }
+        }
+    }
+    mesh_from(&vertices, &triangles)
+}
+
+#[test]
+fn planning_on_a_mesh_indexed_in_parts_touches_the_surface() {
+    // 110,592 triangles: the query index cuts it into four parts (mesh::index).
+    let side = 0.09375;
+    let mesh = fine_block(side, 96);
+    assert_eq!(mesh.triangles().len(), 110_592);
+    assert_eq!(mesh.report.boundary_edges, 0);
+    assert_eq!(mesh.index().unwrap().parts(), 4);
+    let hand = Hand::preset("generic").unwrap();
+    let a = analyze(&mesh, None, &AnalyzeOptions::new(hand.clone())).unwrap();
+    let (grasps, stats) = plan(&mesh, &a, &hand, &PlanOptions { samples: 120, ..options(5) }, None);
+    assert!(stats.feasible > 10, "{stats:?}");
+    let h = side / 2.0;
+    for g in &grasps {
+        for c in &g.contacts {
+            let on_face = (c.point[0].abs() - h).abs() < 1e-9 || (c.point[1].abs() - h).abs() < 1e-9 || c.point[2].abs() < 1e-9 || (c.point[2] - side).abs() < 1e-9;
+            assert!(on_face && c.point[0].abs() <= h + 1e-9 && c.point[1].abs() <= h + 1e-9, "{:?}", c.point);
+        }
+    }
+    // Opposite faces 9.4 cm apart in a 10 cm stroke: the best grasp spans them, in force closure.
+    assert!(grasps[0].scores.force_closure);
+    assert!((grasps[0].width - side).abs() < 1e-9, "{}", grasps[0].width);
+}
