@@ -305,3 +305,72 @@ fn planning_on_a_mesh_indexed_in_parts_touches_the_surface() {
     assert!(grasps[0].scores.force_closure);
     assert!((grasps[0].width - side).abs() < 1e-9, "{}", grasps[0].width);
 }
+
+#[test]
+fn closest_points_beyond_an_edge_or_a_corner_take_the_distances_gradient() {
+    // The 4 cm cube on z = 0: x, y in [-2, 2] cm, z in [0, 4] cm.
+    let mesh = block(0.04, 0.04, 0.04);
+    let queries = [
+        [0.005, 0.003, 0.05],   // above the top: the top's normal
+        [0.03, 0.0, 0.04],      // level with the top, beyond the edge at x = 2 cm: the side's
+        [0.03, 0.0, 0.05],      // above and beyond that edge: 45 degrees between them
+        [0.03, 0.03, 0.05],     // beyond the corner (2, 2, 4) cm: along the diagonal
+        [0.015, 0.0, 0.02],     // inside, nearest the side at x = 2 cm: that side's
+        [0.02, 0.0, 0.04],      // on the edge itself: one of its two faces
+    ];
+    let s = 1.0 / 2f64.sqrt();
+    let t = 1.0 / 3f64.sqrt();
+    let expected: [&[[f64; 3]]; 6] = [
+        &[[0.0, 0.0, -1.0]],
+        &[[-1.0, 0.0, 0.0]],
+        &[[-s, 0.0, -s]],
+        &[[-t, -t, -t]],
+        &[[-1.0, 0.0, 0.0]],
+        &[[-1.0, 0.0, 0.0], [0.0, 0.0, -1.0]],
+    ];
+    let hits = mesh.closest_surface_points(&queries);
+    for ((q, hit), allowed) in queries.iter().zip(&hits).zip(expected) {
+        let h = hit.expect("a closest point");
+        assert!(allowed.iter().any(|n| (0..3).all(|k| (h.inward_normal[k] - n[k]).abs() < 1e-12)), "{q:?}: {:?}", h.inward_normal);
+        let d = [0, 1, 2].map(|k| q[k] - h.point[k]);
+        assert!(((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() - h.distance).abs() < 1e-15);
+    }
+}
+
+#[test]
+fn the_margin_is_zero_where_a_pad_reaches_over_an_edge_and_one_inside_a_face() {
+    use graspy_core::quality::contact::{cross3, default_tangent};
+    // A 5 cm cube: every contact is on a flat face; seed 000's margin is the cosine of the
+    // largest normal deviation over the ring of 8 probe points a pad's half width around the
+    // contact: 1 when the ring stays on the face, 0 (the side's normal, 90 degrees) when a
+    // probe point lies beyond an edge.
+    let mesh = block(0.05, 0.05, 0.05);
+    let hand = Hand::preset("generic").unwrap();
+    let a = analyze(&mesh, None, &AnalyzeOptions::new(hand.clone())).unwrap();
+    let (grasps, _) = plan(&mesh, &a, &hand, &PlanOptions { samples: 600, ..options(9) }, None);
+    let radius = 0.5 * hand.finger_width;
+    let (mut near_edges, mut inside) = (0, 0);
+    'grasps: for g in &grasps {
+        let mut expected: f64 = 1.0;
+        for c in &g.contacts {
+            let n = c.inward_normal;
+            let (u, v) = (default_tangent(n), cross3(n, default_tangent(n)));
+            for k in 0..8 {
+                let (s, co) = (std::f64::consts::FRAC_PI_4 * k as f64).sin_cos();
+                let p = [0, 1, 2].map(|i| c.point[i] + radius * (co * u[i] + s * v[i]));
+                // How far the probe point lies beyond the contact's face, in the face's plane.
+                let centre = [0.0, 0.0, 0.025];
+                let outside = (0..3).filter(|&i| n[i].abs() < 0.5).map(|i| (p[i] - centre[i]).abs() - 0.025).fold(f64::NEG_INFINITY, f64::max);
+                if outside.abs() < 1e-9 {
+                    continue 'grasps; // on an edge line itself: either face is right
+                }
+                if outside > 0.0 {
+                    expected = 0.0;
+                }
+            }
+        }
+    assert!((g.scores.margin - expected).abs() < 1e-9, "contacts {:?}: margin {} expected {expected}", g.contacts, g.scores.margin);
+        if expected == 0.0 { near_edges += 1 } else { inside += 1 }
+    }
+    assert!(near_edges > 5 && inside > 5, "{near_edges} grasps near edges, {inside} inside faces");
+}

@@ -12,11 +12,11 @@
 //! may differ from one BVH's; across parts the first part's triangle is kept. The parts depend
 //! only on the mesh, never on the thread count, so every machine gives the same answers.
 
-use parry3d_f64::bounding_volume::Aabb;
+use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::partitioning::BvhNode;
 use parry3d_f64::query::{cast_shapes, intersection_test, PointQuery, PointQueryWithLocation, Ray, RayCast, RayIntersection, ShapeCastHit, ShapeCastOptions};
-use parry3d_f64::shape::{Cuboid, TriMesh, Triangle};
+use parry3d_f64::shape::{Cuboid, TriMesh, Triangle, TrianglePointLocation};
 use rayon::prelude::*;
 
 /// Parts have at least this many triangles (a smaller mesh is one part): below it a BVH builds
@@ -86,28 +86,36 @@ impl SurfaceIndex {
         Some(SurfaceIndex { parts: parts? })
     }
 
+    /// The diagonal of the surface's bounding box.
+    pub fn size(&self) -> f64 {
+        let all = self.parts.iter().fold(self.parts[0].bounds, |b, p| b.merged(&p.bounds));
+        (all.maxs - all.mins).length()
+    }
+
     /// How many parts the surface is split into.
     pub fn parts(&self) -> usize {
         self.parts.len()
     }
 
-    /// The closest surface point to `q` and its triangle.
-    pub fn project_point(&self, q: Vector) -> (Vector, u32) {
+    /// The closest surface point to `q`, its triangle, and whether the point lies inside that
+    /// triangle (not on one of its edges or corners, which other triangles share).
+    pub fn project_point(&self, q: Vector) -> (Vector, u32, bool) {
         let mut order: Vec<(f64, &Part)> = self.parts.iter().map(|p| (p.bounds.distance_to_local_point(q, true), p)).collect();
         order.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let mut best: Option<(f64, Vector, u32)> = None;
+        let mut best: Option<(f64, Vector, u32, bool)> = None;
         for (reach, part) in order {
-            if best.is_some_and(|(d, _, _)| reach > d) {
+            if best.is_some_and(|(d, ..)| reach > d) {
                 break;
             }
-            let (projection, (t, _)) = part.trimesh.project_local_point_and_get_location(q, false);
+            let (projection, (t, location)) = part.trimesh.project_local_point_and_get_location(q, false);
             let d = (projection.point - q).length();
-            if best.is_none_or(|(b, _, _)| d < b) {
-                best = Some((d, projection.point, part.triangles[t as usize]));
+            if best.is_none_or(|(b, ..)| d < b) {
+                let inside = matches!(location, TrianglePointLocation::OnFace(..) | TrianglePointLocation::OnSolid);
+                best = Some((d, projection.point, part.triangles[t as usize], inside));
             }
         }
-        let (_, point, triangle) = best.expect("an index has at least one part");
-        (point, triangle)
+        let (_, point, triangle, inside) = best.expect("an index has at least one part");
+        (point, triangle, inside)
     }
 
     /// The first surface (either side) the ray meets within `max_distance`, with the mesh's
@@ -236,7 +244,7 @@ mod tests {
         let (mut hits, mut inside) = (0, 0);
         for _ in 0..2000 {
             let q = rng.unit() * (0.3 + 1.2 * rng.next());
-            let (p, t) = index.project_point(q);
+            let (p, t, _) = index.project_point(q);
             let (reference, (rt, _)) = whole.project_local_point_and_get_location(q, false);
             assert!(((p - q).length() - (reference.point - q).length()).abs() < 1e-12);
             if (p - reference.point).length() < 1e-12 {

@@ -7,11 +7,12 @@ use rayon::prelude::*;
 
 use super::{Mesh, Vector};
 
-/// A point on the surface with the inward unit normal of its triangle.
+/// A point on the surface with the inward unit normal there.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SurfacePoint {
     pub point: [f64; 3],
-    /// Inward (into the object) unit normal of the triangle.
+    /// Inward (into the object) unit normal: its triangle's, or for the closest point to a query
+    /// on an edge or a corner, the distance's gradient (see [`Mesh::closest_surface_points`]).
     pub inward_normal: [f64; 3],
     pub triangle: u32,
     /// Distance from the query point (closest-point queries) or along the ray (ray casts), m.
@@ -34,11 +35,18 @@ impl Mesh {
         }
     }
 
-    /// The closest surface point to each query point.
+    /// The closest surface point to each query point, with the normal there: its triangle's
+    /// when the point lies inside a triangle; on an edge or a corner, which several triangles
+    /// share, the direction between the query point and the surface (the gradient of the
+    /// distance, turned inward), so that the normal does not depend on which of the triangles
+    /// the search reports: beyond a box's edge, the side's normal for a point level with the top.
+    /// A query point on the surface itself (within 1e-9 of the mesh's size) takes the
+    /// triangle's normal.
     pub fn closest_surface_points(&self, points: &[[f64; 3]]) -> Vec<Option<SurfacePoint>> {
         let Some(index) = self.index() else {
             return vec![None; points.len()];
         };
+        let on_surface = 1e-9 * index.size();
         points
             .par_iter()
             .map(|p| {
@@ -46,13 +54,20 @@ impl Mesh {
                 if !q.is_finite() {
                     return None;
                 }
-                let (point, triangle) = index.project_point(q);
-                Some(SurfacePoint {
-                    point: point.to_array(),
-                    inward_normal: self.inward_normal(triangle),
-                    triangle,
-                    distance: (point - q).length(),
-                })
+                let (point, triangle, inside) = index.project_point(q);
+                let away = q - point;
+                let distance = away.length();
+                let face = self.inward_normal(triangle);
+                let inward_normal = if inside || distance <= on_surface {
+                    face
+                } else {
+                    // Outside the surface (the query on the side the face's outward normal points
+                    // to) the inward normal points from the query to the surface; inside, away.
+                    let outside = away.dot(Vector::from_array(face)) <= 0.0;
+                    let n = if outside { -away / distance } else { away / distance };
+                    n.to_array().map(|x| x + 0.0)
+                };
+                Some(SurfacePoint { point: point.to_array(), inward_normal, triangle, distance })
             })
             .collect()
     }
