@@ -9,8 +9,10 @@
 //!
 //! Where triangles tie exactly (a point nearest to an edge they share, a ray through an edge),
 //! parry reports one of them, which one depending on the BVH's shape, and so the parts' choice
-//! may differ from one BVH's; across parts the first part's triangle is kept. The parts depend
-//! only on the mesh, never on the thread count, so every machine gives the same answers.
+//! may differ from one BVH's; across parts the first part's triangle is kept. The answers that
+//! graspy uses do not depend on that choice: the closest points' normals on edges and corners
+//! are the distance's gradient (`Mesh::closest_surface_points`). The parts depend only on the
+//! mesh, never on the thread count, so every machine gives the same answers.
 
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::math::{Pose, Vector};
