@@ -79,8 +79,26 @@ impl SurfaceIndex {
             .into_par_iter()
             .map(|group| {
                 group.sort_unstable();
-                let own: Vec<[u32; 3]> = group.iter().map(|&t| triangles[t as usize]).collect();
-                let trimesh = TriMesh::new(vertices.to_vec(), own).ok()?;
+                let trimesh = if cuts == 0 {
+                    TriMesh::new(vertices.to_vec(), triangles.to_vec()).ok()?
+                } else {
+                    // Each part keeps only its own vertices (in first-use order), not a copy of all.
+                    let mut renumbered = vec![u32::MAX; vertices.len()];
+                    let mut own_vertices = Vec::new();
+                    let own: Vec<[u32; 3]> = group
+                        .iter()
+                        .map(|&t| {
+                            triangles[t as usize].map(|v| {
+                                if renumbered[v as usize] == u32::MAX {
+                                    renumbered[v as usize] = own_vertices.len() as u32;
+                                    own_vertices.push(vertices[v as usize]);
+                                }
+                                renumbered[v as usize]
+                            })
+                        })
+                        .collect();
+                    TriMesh::new(own_vertices, own).ok()?
+                };
                 let bounds = trimesh.local_aabb();
                 Some(Part { trimesh, triangles: group.to_vec(), bounds })
             })
@@ -227,9 +245,12 @@ mod tests {
         assert_eq!(seen, (0..f.len() as u32).collect::<Vec<_>>());
         for part in &index.parts {
             for (local, &t) in part.triangles.iter().enumerate() {
-                assert_eq!(part.trimesh.indices()[local], f[t as usize]);
+                let corners = part.trimesh.indices()[local].map(|i| part.trimesh.vertices()[i as usize]);
+                assert_eq!(corners, f[t as usize].map(|i| v[i as usize]));
             }
         }
+        let stored: usize = index.parts.iter().map(|p| p.trimesh.vertices().len()).sum();
+        assert!(stored < v.len() + v.len() / 10, "{stored} vertices stored for {}", v.len());
         let (small_v, small_f) = sphere(20);
         assert_eq!(SurfaceIndex::build(&small_v, &small_f).unwrap().parts(), 1);
         assert!(SurfaceIndex::build(&v, &[]).is_none());
