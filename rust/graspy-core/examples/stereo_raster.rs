@@ -1,6 +1,7 @@
 //! Times the stereo contour of a mesh at one pose (the bench_stereo setting: 640 x 480,
 //! f = 544, the NAO-like rig pitched 25 degrees) with and without the occlusion test.
-//! `cargo run --release --example stereo_raster -- objects/cup.obj`
+//! `cargo run --release --example stereo_raster -- [MESH] [1|0 occlusion] [REPEATS] [SPACING px]`;
+//! a SPACING of `inf` is seed 003's sparse contour, one point per edge at its midpoint.
 
 use graspy_core::mesh::{LoadOptions, Mesh};
 use graspy_core::stereo::camera::{rasterize, Camera, ContourMesh};
@@ -19,6 +20,7 @@ fn main() {
     let r = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, y, z])));
     let camera = Camera { width: 640, height: 480, fx: 544.0, fy: 544.0, cx: 319.5, cy: 239.5, world_camera: Isometry3::from_parts(Translation3::new(-0.03, -0.45, 0.25), r) };
     let pose = Isometry3::translation(0.02, 0.03, 0.0);
+    let spacing: f64 = std::env::args().nth(4).map_or(2.0, |a| a.parse().expect("spacing"));
     edges_only(&m);
     for hide in std::env::args().nth(2).map(|a| vec![a == "1"]).unwrap_or(vec![true, false]) {
         m.hide_occluded = hide;
@@ -26,7 +28,7 @@ fn main() {
         let mut n = 0;
         for _ in 0..std::env::args().nth(3).map(|a| a.parse().unwrap()).unwrap_or(2000) {
             let t = Instant::now();
-            let c = rasterize(&m, &pose, &camera, 2.0);
+            let c = rasterize(&m, &pose, &camera, spacing);
             best = best.min(t.elapsed().as_secs_f64());
             n = c.points.len();
         }
