@@ -4,7 +4,7 @@
 //! a SPACING of `inf` is seed 003's sparse contour, one point per edge at its midpoint.
 
 use graspy_core::mesh::{LoadOptions, Mesh};
-use graspy_core::stereo::camera::{rasterize, Camera, ContourMesh};
+use graspy_core::stereo::camera::{rasterize_into, Camera, Contour, ContourMesh};
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use std::time::Instant;
 
@@ -25,13 +25,13 @@ fn main() {
     for hide in std::env::args().nth(2).map(|a| vec![a == "1"]).unwrap_or(vec![true, false]) {
         m.hide_occluded = hide;
         let mut best = f64::INFINITY;
-        let mut n = 0;
+        let mut c = Contour::default();
         for _ in 0..std::env::args().nth(3).map(|a| a.parse().unwrap()).unwrap_or(2000) {
             let t = Instant::now();
-            let c = rasterize(&m, &pose, &camera, spacing);
+            rasterize_into(&m, &pose, &camera, spacing, &mut c);
             best = best.min(t.elapsed().as_secs_f64());
-            n = c.points.len();
         }
+        let n = c.points.len();
         println!("occlusion {hide}: {n} points, best {:.2} us", best * 1e6);
     }
 }

@@ -1666,7 +1666,7 @@ fn arm_reach(arm_json: &str) -> PyResult<f64> {
 
 // ---- seed 003 section 4.1: stereo contour-based pose detection ----
 
-use graspy_core::stereo::camera::{cameras_from_json, isometry_from_rows, quaternions_xyzw, rasterize as stereo_rasterize_core, rows_of, Camera as StereoCamera, ContourMesh};
+use graspy_core::stereo::camera::{cameras_from_json, isometry_from_rows, quaternions_xyzw, rasterize as stereo_rasterize_core, rasterize_into as stereo_rasterize_into, rows_of, Camera as StereoCamera, ContourMesh};
 use graspy_core::stereo::render::{render as render_core, Background};
 use graspy_core::stereo::search::{global_search, refine as refine_core, search_level as search_level_for, Params as StereoParams, Scene, Symmetry};
 
@@ -1890,15 +1890,16 @@ fn stereo_profile<'py>(py: Python<'py>, mesh: &PyMesh, cameras_json: &str, image
         let (w, h) = (cams[0].width, cams[0].height);
         let mut cns = graspy_core::stereo::cns::cns_bytes(&grey[0], w, h, sigma);
         let t_cns = best(&mut || cns = graspy_core::stereo::cns::cns_bytes(&grey[0], w, h, sigma));
+        // Into a reused contour, as the search rasterises.
         let mut contour = stereo_rasterize_core(&m, &p, &cams[0], spacing);
-        let t_raster = best(&mut || contour = stereo_rasterize_core(&m, &p, &cams[0], spacing));
+        let t_raster = best(&mut || stereo_rasterize_into(&m, &p, &cams[0], spacing, &mut contour));
         let mut sink = 0.0;
         let t_block = best(&mut || sink += graspy_core::stereo::response::block(&contour, &cns, -8, -8, 16, 16, 1.0, graspy_core::stereo::response::Sampling::Nearest)[0]);
         std::hint::black_box(sink);
         let mut unoccluded = m.clone();
         unoccluded.hide_occluded = false;
         let mut seed_contour = stereo_rasterize_core(&unoccluded, &p, &cams[0], spacing);
-        let t_seed = best(&mut || seed_contour = stereo_rasterize_core(&unoccluded, &p, &cams[0], spacing));
+        let t_seed = best(&mut || stereo_rasterize_into(&unoccluded, &p, &cams[0], spacing, &mut seed_contour));
         Ok((t_cns, t_raster, t_block, contour.points.len(), contour.clipped, t_seed, seed_contour.points.len()))
     })
 }

@@ -253,22 +253,26 @@ impl ContourMesh {
         let count = f0.len();
         assert!(f1.len() == count && self.edge_sharp.len() == count && count < i32::MAX as usize);
         out.clear();
-        // Room for the vector kernel's last eight-lane store.
-        out.resize(count + 8, 0);
+        // Room for the vector kernel's last eight-lane store; written, not zeroed first (a
+        // fill cost a tenth of the edge test).
+        out.reserve(count + 8);
+        let spare = out.spare_capacity_mut().as_mut_ptr() as *mut u32;
         // SAFETY: AVX2 is compiled in; the indices are below front.len() (ContourMesh::new),
-        // the lengths are checked above, and out has count + 8 elements.
+        // the lengths are checked above, and out has room for count + 8 elements.
         #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
-        let (mut n, done) = unsafe { contour_edges_avx2(f0, f1, &self.edge_sharp, front, out) };
+        let (mut n, done) = unsafe { contour_edges_avx2(f0, f1, &self.edge_sharp, front, spare) };
         #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
         let (mut n, done) = (0, 0);
         // Branch-free: every edge is written and the count advances only for contour edges
         // (most edges are not, and which ones are is unpredictable).
         for e in done..count {
             let (v0, v1) = (front[f0[e] as usize], front[f1[e] as usize]);
-            out[n] = e as u32;
+            // SAFETY: n <= e < count, within the room reserved.
+            unsafe { spare.add(n).write(e as u32) };
             n += ((v0 ^ v1) | (v0 & v1 & self.edge_sharp[e])) as u32 as usize >> 31;
         }
-        out.truncate(n);
+        // SAFETY: the first n elements were written (the kernel's and the loop's n <= count).
+        unsafe { out.set_len(n) };
     }
 }
 
@@ -297,9 +301,10 @@ const PACKED_LANES: [u64; 256] = {
 /// and the edges done (a multiple of 8; the caller does the rest).
 ///
 /// # Safety
-/// f1 and sharp as long as f0; every face index below front.len(); out.len() >= f0.len() + 8.
+/// f1 and sharp as long as f0; every face index below front.len(); out has room for
+/// f0.len() + 8 elements.
 #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
-unsafe fn contour_edges_avx2(f0: &[i32], f1: &[i32], sharp: &[i32], front: &[i32], out: &mut [u32]) -> (usize, usize) {
+unsafe fn contour_edges_avx2(f0: &[i32], f1: &[i32], sharp: &[i32], front: &[i32], out: *mut u32) -> (usize, usize) {
     use std::arch::x86_64::*;
     let (mut n, mut e) = (0, 0);
     unsafe {
@@ -312,7 +317,7 @@ unsafe fn contour_edges_avx2(f0: &[i32], f1: &[i32], sharp: &[i32], front: &[i32
             let mask = _mm256_movemask_ps(_mm256_castsi256_ps(contour)) as usize;
             let shuffle = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(PACKED_LANES[mask] as i64));
             let indices = _mm256_add_epi32(_mm256_set1_epi32(e as i32), lanes);
-            _mm256_storeu_si256(out.as_mut_ptr().add(n) as *mut __m256i, _mm256_permutevar8x32_epi32(indices, shuffle));
+            _mm256_storeu_si256(out.add(n) as *mut __m256i, _mm256_permutevar8x32_epi32(indices, shuffle));
             n += mask.count_ones() as usize;
             e += 8;
         }
@@ -471,17 +476,13 @@ pub struct Contour {
     pub clipped: usize,
 }
 
-/// One projected contour edge to sample: its start, direction (end minus start), the ends'
-/// depths, the sample count and spacing (as a fraction of the edge), the normal of its image
-/// segment, and the samples that fall in the image.
+/// One projected contour edge's samples: its start, direction (end minus start), sample count
+/// and spacing (as a fraction of the edge). Sample k lies at s = (k + 1/2) / count.
 struct Segment {
-    start: [f64; 3],
-    end_depth: f64,
+    start: [f64; 2],
     direction: [f64; 2],
     count: usize,
     step: f64,
-    normal: [f32; 2],
-    shown: std::ops::Range<usize>,
 }
 
 impl Segment {
@@ -489,8 +490,7 @@ impl Segment {
     #[inline(always)]
     fn at(&self, k: usize) -> (f64, [f64; 2]) {
         // Through i64: usize to f64 has no single instruction before AVX-512.
-        let s = (k as i64 as f64 + 0.5) * self.step;
-        (s, [self.start[0] + s * self.direction[0], self.start[1] + s * self.direction[1]])
+        sample_at(self.start, self.direction, self.step, k as i64 as f64)
     }
 
     /// The samples whose rounded pixel lies in the image of size `u_max + 1` x `v_max + 1`: an
@@ -534,17 +534,85 @@ impl Segment {
     }
 }
 
-/// The segments to sample of the contour edges `edges` (indices into `mesh.edges`), skipping
-/// edges with an end behind the camera or of no length, and the number of samples outside the
-/// image. The lengths, divisions and conversions of all edges run in one vector loop (they are
-/// bound by the divider's throughput).
-fn segments_of(mesh: &ContourMesh, edges: &[u32], projected: &Projected, inv_spacing: f64, (u_max, v_max): (f64, f64), segments: &mut Vec<Segment>) -> usize {
+/// Sample k (an integer, as f64) of a segment: its parameter s = (k + 1/2) step along the
+/// segment and its image position. Written once: the vector kernel below computes the same
+/// operations in the same order, so both give the same bits.
+#[inline(always)]
+fn sample_at(start: [f64; 2], direction: [f64; 2], step: f64, k: f64) -> (f64, [f64; 2]) {
+    let s = (k + 0.5) * step;
+    (s, [start[0] + s * direction[0], start[1] + s * direction[1]])
+}
+
+/// Four contour edges' image segments: per edge its start (u, v) and direction (du, dv) as
+/// pairs and the unit normal of its image segment as an f32 pair (what the sample kernel
+/// broadcasts from memory), and by lane the ends' depths, the sample spacing as a fraction of
+/// the edge and the samples shown (`first`, as f64, and `shown` of them; none for an edge that
+/// cannot be sampled and for the padding lanes of the last four).
+#[derive(Default, Clone, Copy)]
+#[repr(C, align(32))]
+struct Segments4 {
+    start: [[f64; 2]; 4],
+    direction: [[f64; 2]; 4],
+    normal: [[f32; 2]; 4],
+    z0: wide::f64x4,
+    z1: wide::f64x4,
+    step: wide::f64x4,
+    first: wide::f64x4,
+    shown: [u64; 4],
+}
+
+impl Segments4 {
+    fn segment(&self, lane: usize) -> (Segment, usize, usize) {
+        (Segment { start: self.start[lane], direction: self.direction[lane], count: 0, step: self.step.as_array()[lane] }, self.first.as_array()[lane] as usize, self.shown[lane] as usize)
+    }
+}
+
+/// Lane by lane, the pairs (a, b).
+#[inline(always)]
+fn pairs(a: wide::f64x4, b: wide::f64x4) -> [[f64; 2]; 4] {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    // SAFETY: AVX2 is compiled in; f64x4 and __m256d are both four f64 in 32 aligned bytes.
+    unsafe {
+        use std::arch::x86_64::*;
+        let (a, b) = (std::mem::transmute::<wide::f64x4, __m256d>(a), std::mem::transmute::<wide::f64x4, __m256d>(b));
+        let (even, odd) = (_mm256_unpacklo_pd(a, b), _mm256_unpackhi_pd(a, b));
+        std::mem::transmute::<[__m256d; 2], [[f64; 2]; 4]>([_mm256_permute2f128_pd::<0x20>(even, odd), _mm256_permute2f128_pd::<0x31>(even, odd)])
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
+    {
+        let (a, b) = (a.to_array(), b.to_array());
+        [0, 1, 2, 3].map(|lane| [a[lane], b[lane]])
+    }
+}
+
+/// Lane by lane, the pairs (a, b) rounded to f32 (as `as f32` rounds).
+#[inline(always)]
+fn pairs_f32(a: wide::f64x4, b: wide::f64x4) -> [[f32; 2]; 4] {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    // SAFETY: as in `pairs`; the conversion rounds to nearest, the default rounding mode.
+    unsafe {
+        use std::arch::x86_64::*;
+        let (a, b) = (_mm256_cvtpd_ps(std::mem::transmute::<wide::f64x4, __m256d>(a)), _mm256_cvtpd_ps(std::mem::transmute::<wide::f64x4, __m256d>(b)));
+        std::mem::transmute::<__m256, [[f32; 2]; 4]>(_mm256_set_m128(_mm_unpackhi_ps(a, b), _mm_unpacklo_ps(a, b)))
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
+    {
+        let (a, b) = (a.to_array(), b.to_array());
+        [0, 1, 2, 3].map(|lane| [a[lane] as f32, b[lane] as f32])
+    }
+}
+
+/// The segments to sample of the contour edges `edges` (indices into `mesh.edges`), four per
+/// [`Segments4`], with the samples shown (edges with an end behind the camera or of no length
+/// show none) and the number of samples outside the image. The lengths, divisions and
+/// conversions of four edges run as vectors (they are bound by the divider's throughput).
+fn segments_of(mesh: &ContourMesh, edges: &[u32], projected: &Projected, inv_spacing: f64, (u_max, v_max): (f64, f64), segments: &mut Vec<Segments4>) -> (usize, usize) {
     use wide::f64x4;
     let (zero, one) = (f64x4::ZERO, f64x4::ONE);
     let within = |u: f64x4, v: f64x4| u.simd_ge(zero) & v.simd_ge(zero) & u.simd_le(f64x4::splat(u_max)) & v.simd_le(f64x4::splat(v_max));
-    let mut clipped = 0usize;
-    segments.clear();
-    for chunk in edges.chunks(4) {
+    let (mut total, mut clipped) = (0usize, 0usize);
+    segments.resize(edges.len().div_ceil(4), Segments4::default());
+    for (chunk, g) in edges.chunks(4).zip(segments.iter_mut()) {
         // Four edges' ends by coordinate (a short last chunk repeats its first edge).
         let ends = [0, 1, 2, 3].map(|lane| mesh.edges[chunk[lane.min(chunk.len() - 1)] as usize]);
         let (a, b) = (ends.map(|e| e.0 as usize), ends.map(|e| e.1 as usize));
@@ -557,25 +625,167 @@ fn segments_of(mesh: &ContourMesh, edges: &[u32], projected: &Projected, inv_spa
         let inv = one / l;
         // max(x, 1) keeps 1 when x is NaN, as f64::max does (only for unusable edges).
         let count = (l * f64x4::splat(inv_spacing)).floor().max(one);
-        let step = one / count;
-        let (nu, nv) = ((-dv * inv).to_array(), (du * inv).to_array());
-        let usable = (az.simd_gt(zero) & bz.simd_gt(zero) & l.simd_gt(f64x4::splat(1e-9))).to_bitmask();
+        *g = Segments4 {
+            start: pairs(au, av),
+            direction: pairs(du, dv),
+            normal: pairs_f32(-dv * inv, du * inv),
+            z0: az,
+            z1: bz,
+            step: one / count,
+            first: zero,
+            shown: [0; 4],
+        };
+        let lanes = (1u32 << chunk.len()) - 1;
+        let usable = (az.simd_gt(zero) & bz.simd_gt(zero) & l.simd_gt(f64x4::splat(1e-9))).to_bitmask() & lanes;
         // A segment inside the image has every sample inside (the image is convex, and
         // rounding stays within it).
-        let inside = (within(au, av) & within(bu, bv)).to_bitmask();
-        let (count, step) = (count.to_array(), step.to_array());
-        let [au, av, az, bz, du, dv] = [au, av, az, bz, du, dv].map(|x| x.to_array());
-        for lane in (0..chunk.len()).filter(|&lane| usable & (1 << lane) != 0) {
-            let count = count[lane] as usize;
-            let mut g = Segment { start: [au[lane], av[lane], az[lane]], end_depth: bz[lane], direction: [du[lane], dv[lane]], count, step: step[lane], normal: [nu[lane] as f32, nv[lane] as f32], shown: 0..count };
-            if inside & (1 << lane) == 0 {
-                g.shown = g.visible_range(u_max, v_max);
-                clipped = clipped.saturating_add(count - g.shown.len());
+        let inside = (within(au, av) & within(bu, bv)).to_bitmask() & usable;
+        let count = count.to_array();
+        for lane in 0..4 {
+            // Branch-free: almost every edge lies inside the image.
+            g.shown[lane] = (count[lane] as u64) & ((inside >> lane) & 1).wrapping_neg() as u64;
+            total += g.shown[lane] as usize;
+        }
+        if usable != inside {
+            let mut first = [0.0; 4];
+            for lane in (0..4).filter(|&lane| (usable & !inside) & (1 << lane) != 0) {
+                let (mut segment, _, _) = g.segment(lane);
+                segment.count = count[lane] as usize;
+                let shown = segment.visible_range(u_max, v_max);
+                clipped = clipped.saturating_add(segment.count - shown.len());
+                (first[lane], g.shown[lane]) = (shown.start as f64, shown.len() as u64);
+                total += shown.len();
             }
-            segments.push(g);
+            g.first = f64x4::new(first);
         }
     }
-    clipped
+    (total, clipped)
+}
+
+/// Writes every shown sample of `segments`, in order: its rounded pixel, its position and its
+/// segment's normal; with the widest kernel the CPU runs (all give the same bits as
+/// [`write_samples_scalar`]).
+///
+/// # Safety
+/// The outputs have room for `total + 4` samples, `total` the sum of `shown`; every shown
+/// sample rounds into (-1/2, 2^31) in both coordinates (it lies in the image).
+unsafe fn write_samples(segments: &[Segments4], points: *mut [i32; 2], positions: *mut [f32; 2], normals: *mut [f32; 2]) {
+    #[cfg(target_arch = "x86_64")]
+    if crate::simd::avx512_available() {
+        // SAFETY: the CPU has AVX-512F and DQ; the caller's promises are the kernel's.
+        return unsafe { write_samples_avx512(segments, points, positions, normals) };
+    }
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    // SAFETY: AVX2 is compiled in; the caller's promises are the kernel's.
+    return unsafe { write_samples_avx2(segments, points, positions, normals) };
+    #[allow(unreachable_code)]
+    // SAFETY: the caller's promises are the kernel's.
+    unsafe {
+        write_samples_scalar(segments, points, positions, normals)
+    }
+}
+
+/// The samples one at a time: the reference the vector kernels are tested against, and the
+/// kernel of builds without AVX2.
+///
+/// # Safety
+/// As [`write_samples`] (room for `total` samples suffices).
+unsafe fn write_samples_scalar(segments: &[Segments4], points: *mut [i32; 2], positions: *mut [f32; 2], normals: *mut [f32; 2]) {
+    let mut j = 0usize;
+    for g in segments {
+        for lane in 0..4 {
+            let (segment, first, shown) = g.segment(lane);
+            for k in first..first + shown {
+                let (_, [u, v]) = segment.at(k);
+                // SAFETY: room for every shown sample, and shown samples lie in the image.
+                unsafe {
+                    points.add(j).write([rounded(u), rounded(v)]);
+                    positions.add(j).write([u as f32, v as f32]);
+                    normals.add(j).write(g.normal[lane]);
+                }
+                j += 1;
+            }
+        }
+    }
+}
+
+/// Four samples of an edge per step, two per vector, interleaved (u, v, u, v): the
+/// conversions then give the outputs' own layout. The writes past an edge's last sample are
+/// overwritten by the next edge's (most edges have one to four samples), so the outputs need
+/// room for `total + 4` samples.
+///
+/// # Safety
+/// As [`write_samples`]; AVX2 is compiled in.
+#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+unsafe fn write_samples_avx2(segments: &[Segments4], points: *mut [i32; 2], positions: *mut [f32; 2], normals: *mut [f32; 2]) {
+    use std::arch::x86_64::*;
+    unsafe {
+        let (half, rounding) = (_mm256_set1_pd(0.5), _mm256_set1_pd(0.49999999999999994));
+        let (pair_a, pair_b) = (_mm256_setr_pd(0.0, 0.0, 1.0, 1.0), _mm256_setr_pd(2.0, 2.0, 3.0, 3.0));
+        let mut j = 0usize;
+        for g in segments {
+            for lane in 0..4 {
+                let (start, direction) = (_mm256_broadcast_pd(&*(g.start[lane].as_ptr() as *const __m128d)), _mm256_broadcast_pd(&*(g.direction[lane].as_ptr() as *const __m128d)));
+                let step = _mm256_set1_pd(g.step.as_array()[lane]);
+                let normal = _mm256_set1_pd(f64::from_bits((g.normal[lane].as_ptr() as *const u64).read_unaligned()));
+                let (first, shown) = (g.first.as_array()[lane], g.shown[lane] as usize);
+                let mut k = 0;
+                loop {
+                    // sample_at's operations in its order: s = (k + 1/2) step, then
+                    // start + s direction (no fused multiply-add).
+                    let base = _mm256_set1_pd(first + k as f64);
+                    let position = |pair| _mm256_add_pd(start, _mm256_mul_pd(_mm256_mul_pd(_mm256_add_pd(_mm256_add_pd(base, pair), half), step), direction));
+                    let (a, b) = (position(pair_a), position(pair_b));
+                    // round(x) as truncate(x + 0.49999999999999994), as `rounded` does.
+                    let pixel = |x| _mm256_cvttpd_epi32(_mm256_add_pd(x, rounding));
+                    _mm256_storeu_si256(points.add(j + k) as *mut __m256i, _mm256_set_m128i(pixel(b), pixel(a)));
+                    _mm256_storeu_ps(positions.add(j + k) as *mut f32, _mm256_set_m128(_mm256_cvtpd_ps(b), _mm256_cvtpd_ps(a)));
+                    _mm256_storeu_pd(normals.add(j + k) as *mut f64, normal);
+                    k += 4;
+                    if k >= shown {
+                        break;
+                    }
+                }
+                j += shown;
+            }
+        }
+    }
+}
+
+/// [`write_samples_avx2`] with the four samples of a step in one eight-lane vector.
+///
+/// # Safety
+/// As [`write_samples`]; the CPU has AVX-512F and DQ.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512dq")]
+unsafe fn write_samples_avx512(segments: &[Segments4], points: *mut [i32; 2], positions: *mut [f32; 2], normals: *mut [f32; 2]) {
+    use std::arch::x86_64::*;
+    unsafe {
+        let (half, rounding) = (_mm512_set1_pd(0.5), _mm512_set1_pd(0.49999999999999994));
+        let pairs = _mm512_setr_pd(0.0, 0.0, 1.0, 1.0, 2.0, 2.0, 3.0, 3.0);
+        let mut j = 0usize;
+        for g in segments {
+            for lane in 0..4 {
+                let (start, direction) = (_mm512_broadcast_f64x2(_mm_loadu_pd(g.start[lane].as_ptr())), _mm512_broadcast_f64x2(_mm_loadu_pd(g.direction[lane].as_ptr())));
+                let step = _mm512_set1_pd(g.step.as_array()[lane]);
+                let normal = _mm256_set1_pd(f64::from_bits((g.normal[lane].as_ptr() as *const u64).read_unaligned()));
+                let (first, shown) = (g.first.as_array()[lane], g.shown[lane] as usize);
+                let mut k = 0;
+                loop {
+                    let s = _mm512_mul_pd(_mm512_add_pd(_mm512_add_pd(_mm512_set1_pd(first + k as f64), pairs), half), step);
+                    let position = _mm512_add_pd(start, _mm512_mul_pd(s, direction));
+                    _mm256_storeu_si256(points.add(j + k) as *mut __m256i, _mm512_cvttpd_epi32(_mm512_add_pd(position, rounding)));
+                    _mm256_storeu_ps(positions.add(j + k) as *mut f32, _mm512_cvtpd_ps(position));
+                    _mm256_storeu_pd(normals.add(j + k) as *mut f64, normal);
+                    k += 4;
+                    if k >= shown {
+                        break;
+                    }
+                }
+                j += shown;
+            }
+        }
+    }
 }
 
 /// The buffers of one rasterisation, kept per thread: allocating them each time cost a tenth
@@ -585,7 +795,7 @@ struct Scratch {
     front: Vec<i32>,
     edges: Vec<u32>,
     projected: Projected,
-    segments: Vec<Segment>,
+    segments: Vec<Segments4>,
 }
 
 thread_local! {
@@ -608,13 +818,20 @@ unsafe fn rounded(x: f64) -> i32 {
 /// dropped (the back rims and inner silhouettes of a cup seen over its front wall); graspy's
 /// addition to seed 003, whose contour is the front/back and label rule only (notes section 2).
 pub fn rasterize(mesh: &ContourMesh, world_object: &Isometry3<f64>, camera: &Camera, spacing: f64) -> Contour {
+    let mut out = Contour::default();
+    rasterize_into(mesh, world_object, camera, spacing, &mut out);
+    out
+}
+
+/// [`rasterize`] into `out`, reusing its buffers (the search rasterises thousands of poses).
+pub fn rasterize_into(mesh: &ContourMesh, world_object: &Isometry3<f64>, camera: &Camera, spacing: f64, out: &mut Contour) {
     SCRATCH.with(|scratch| match scratch.try_borrow_mut() {
-        Ok(mut scratch) => rasterize_with(mesh, world_object, camera, spacing, &mut scratch),
-        Err(_) => rasterize_with(mesh, world_object, camera, spacing, &mut Scratch::default()),
+        Ok(mut scratch) => rasterize_with(mesh, world_object, camera, spacing, &mut scratch, out),
+        Err(_) => rasterize_with(mesh, world_object, camera, spacing, &mut Scratch::default(), out),
     })
 }
 
-fn rasterize_with(mesh: &ContourMesh, world_object: &Isometry3<f64>, camera: &Camera, spacing: f64, scratch: &mut Scratch) -> Contour {
+fn rasterize_with(mesh: &ContourMesh, world_object: &Isometry3<f64>, camera: &Camera, spacing: f64, scratch: &mut Scratch, out: &mut Contour) {
     let camera_object = camera.world_camera.inverse() * world_object;
     let viewpoint = camera_object.inverse() * Point3::origin();
     let to_camera: ToCamera = (*camera_object.rotation.to_rotation_matrix().matrix(), camera_object.translation.vector);
@@ -623,36 +840,41 @@ fn rasterize_with(mesh: &ContourMesh, world_object: &Isometry3<f64>, camera: &Ca
     mesh.front_faces(&viewpoint, front);
     mesh.contour_edges_of(front, edges);
     project_vertices(mesh, &to_camera, camera, projected);
-    let clipped = segments_of(mesh, edges, projected, 1.0 / spacing, image, segments);
-    let total = segments.iter().map(|g| g.shown.len()).sum();
-    let mut out = Contour { points: vec![[0; 2]; total], positions: vec![[0.0; 2]; total], normals: vec![[0.0; 2]; total], clipped };
-    let mut j = 0;
-    for g in segments.iter() {
-        let n = g.shown.len();
-        let (points, positions, normals) = (&mut out.points[j..j + n], &mut out.positions[j..j + n], &mut out.normals[j..j + n]);
-        for (i, k) in g.shown.clone().enumerate() {
-            let (_, [u, v]) = g.at(k);
-            // SAFETY: the samples in `shown` round into the image (Segment::visible_range).
-            points[i] = unsafe { [rounded(u), rounded(v)] };
-            positions[i] = [u as f32, v as f32];
-            normals[i] = g.normal;
-        }
-        j += n;
+    let (total, clipped) = segments_of(mesh, edges, projected, 1.0 / spacing, image, segments);
+    out.clipped = clipped;
+    out.points.clear();
+    out.points.reserve(total + 4);
+    for buffer in [&mut out.positions, &mut out.normals] {
+        buffer.clear();
+        buffer.reserve(total + 4);
+    }
+    // SAFETY: room for total + 4 samples was reserved, the kernel writes the first total of
+    // them (shown samples round into the image, Segment::visible_range), and the element types
+    // need no drop.
+    unsafe {
+        write_samples(segments, out.points.as_mut_ptr(), out.positions.as_mut_ptr(), out.normals.as_mut_ptr());
+        out.points.set_len(total);
+        out.positions.set_len(total);
+        out.normals.set_len(total);
     }
     if mesh.hide_occluded && !mesh.convex {
         let eps = 1e-3 * mesh.radius;
         let mut samples = Samples { u: Vec::with_capacity(total), v: Vec::with_capacity(total), limit: Vec::with_capacity(total), ray_x: Vec::with_capacity(total), ray_y: Vec::with_capacity(total) };
         for g in segments.iter() {
-            for k in g.shown.clone() {
-                let (s, [uf, vf]) = g.at(k);
-                // Perspective-correct depth along the edge: 1/z is linear in the image.
-                let z = 1.0 / ((1.0 - s) / g.start[2] + s / g.end_depth);
-                let ray = camera.direction(uf, vf);
-                samples.u.push(uf);
-                samples.v.push(vf);
-                samples.limit.push(z - eps);
-                samples.ray_x.push(ray.x);
-                samples.ray_y.push(ray.y);
+            for lane in 0..4 {
+                let (segment, first, shown) = g.segment(lane);
+                let (z0, z1) = (g.z0.as_array()[lane], g.z1.as_array()[lane]);
+                for k in first..first + shown {
+                    let (s, [uf, vf]) = segment.at(k);
+                    // Perspective-correct depth along the edge: 1/z is linear in the image.
+                    let z = 1.0 / ((1.0 - s) / z0 + s / z1);
+                    let ray = camera.direction(uf, vf);
+                    samples.u.push(uf);
+                    samples.v.push(vf);
+                    samples.limit.push(z - eps);
+                    samples.ray_x.push(ray.x);
+                    samples.ray_y.push(ray.y);
+                }
             }
         }
         let hidden = hidden_samples(mesh, front, projected, &to_camera, &samples);
@@ -669,7 +891,6 @@ fn rasterize_with(mesh: &ContourMesh, world_object: &Isometry3<f64>, camera: &Ca
         out.positions.truncate(kept);
         out.normals.truncate(kept);
     }
-    out
 }
 
 #[cfg(test)]
@@ -764,11 +985,52 @@ mod tests {
                 b[1] = a[1];
             }
             let (d, count) = ([b[0] - a[0], b[1] - a[1]], 1 + (random() * 1500.0) as usize);
-            let g = Segment { start: [a[0], a[1], 1.0], end_depth: 1.0, direction: d, count, step: 1.0 / count as f64, normal: [0.0, 1.0], shown: 0..count };
+            let g = Segment { start: a, direction: d, count, step: 1.0 / count as f64 };
             let range = g.visible_range(u_max, v_max);
             let expected: Vec<usize> = (0..count).filter(|&k| shows(&g, k)).collect();
             assert_eq!(range.clone().collect::<Vec<_>>(), expected, "segment {a:?} -> {b:?}, {count} samples");
         }
+    }
+
+    #[test]
+    fn the_vector_sample_kernels_write_the_scalar_kernels_samples() {
+        // Poses near and far, partly out of the image, at three spacings (one sample per
+        // edge, a few, many), so that edges with 1 to 4 samples, more than 4, and clipped
+        // edges (first > 0) all occur.
+        let mesh = bumpy();
+        let camera = Camera { width: 640, height: 480, fx: 500.0, fy: 500.0, cx: 319.5, cy: 239.5, world_camera: Isometry3::identity() };
+        let (mut long, mut clipped_edges) = (0, 0);
+        for i in 0..60 {
+            let a = i as f64 * 0.53;
+            let pose = Isometry3::from_parts(Translation3::new(1.5 * a.sin(), 1.2 * a.cos(), 2.5 + 3.0 * (0.5 + 0.5 * (0.7 * a).sin())), UnitQuaternion::from_euler_angles(a, 0.4 * a, 1.1 * a));
+            let camera_object = camera.world_camera.inverse() * pose;
+            let to_camera: ToCamera = (*camera_object.rotation.to_rotation_matrix().matrix(), camera_object.translation.vector);
+            let (mut front, mut edges, mut projected, mut segments) = (Vec::new(), Vec::new(), Projected::default(), Vec::new());
+            mesh.front_faces(&(camera_object.inverse() * Point3::origin()), &mut front);
+            mesh.contour_edges_of(&front, &mut edges);
+            project_vertices(&mesh, &to_camera, &camera, &mut projected);
+            for spacing in [f64::INFINITY, 2.0, 0.3] {
+                let (total, _) = segments_of(&mesh, &edges, &projected, 1.0 / spacing, (639.0, 479.0), &mut segments);
+                long += segments.iter().flat_map(|g| g.shown).filter(|&n| n > 4).count();
+                clipped_edges += segments.iter().filter(|g| g.first.to_array().iter().any(|&f| f > 0.0)).count();
+                let run = |kernel: unsafe fn(&[Segments4], *mut [i32; 2], *mut [f32; 2], *mut [f32; 2])| {
+                    let (mut p, mut x, mut n) = (vec![[0i32; 2]; total + 4], vec![[0f32; 2]; total + 4], vec![[0f32; 2]; total + 4]);
+                    // SAFETY: room for total + 4 samples; shown samples lie in the image.
+                    unsafe { kernel(&segments, p.as_mut_ptr(), x.as_mut_ptr(), n.as_mut_ptr()) };
+                    let bits = |v: &[[f32; 2]]| v[..total].iter().map(|q| q.map(f32::to_bits)).collect::<Vec<_>>();
+                    (p[..total].to_vec(), bits(&x), bits(&n))
+                };
+                let expected = run(write_samples_scalar);
+                assert_eq!(run(write_samples), expected, "pose {i}, spacing {spacing}");
+                #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+                assert_eq!(run(write_samples_avx2), expected, "AVX2, pose {i}, spacing {spacing}");
+                #[cfg(target_arch = "x86_64")]
+                if crate::simd::avx512_available() {
+                    assert_eq!(run(write_samples_avx512), expected, "AVX-512, pose {i}, spacing {spacing}");
+                }
+            }
+        }
+        assert!(long > 100 && clipped_edges > 5, "{long} edges of more than 4 samples, {clipped_edges} clipped");
     }
 
     #[test]

@@ -12,7 +12,7 @@
 use nalgebra::{Isometry3, Point3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
 use rayon::prelude::*;
 
-use super::camera::{rasterize, Camera, ContourMesh};
+use super::camera::{rasterize_into, Camera, Contour, ContourMesh};
 use super::cns::{cns_bytes, half, CnsBytes};
 use super::response::{block, quadric_maximum, Sampling};
 
@@ -112,8 +112,9 @@ impl Scene {
     #[allow(clippy::too_many_arguments)]
     pub fn block_sampled(&self, mesh: &ContourMesh, pose: &Isometry3<f64>, x0: i64, y0: i64, bw: usize, bh: usize, p: &Params, sampling: Sampling) -> Vec<f64> {
         let mut total = vec![0.0; bw * bh];
+        let mut contour = Contour::default();
         for (camera, cns) in self.cameras.iter().zip(&self.cns) {
-            let contour = rasterize(mesh, pose, camera, p.spacing);
+            rasterize_into(mesh, pose, camera, p.spacing, &mut contour);
             for (t, r) in total.iter_mut().zip(block(&contour, cns, x0, y0, bw, bh, p.clipped_weight, sampling)) {
                 *t += r;
             }
