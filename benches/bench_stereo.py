@@ -9,7 +9,8 @@ On a 640 x 480 synthetic pair of the shipped cup (graspy render's clutter, seed 
 * rasterising the cup's contour at one pose in one camera: graspy vs numpy (the same visible-face
   rule, projection and 2 px sampling, vectorised), as seed 003 rasterises it (no occlusion test:
   its contour is the front/back and label rule only, notes section 2), and with graspy's
-  occlusion test (the detector's default for refinement; numpy has no counterpart);
+  occlusion test (the detector's default for refinement; numpy has no counterpart), and
+  sparse as seed 003's figure is (one point per contour edge, at its midpoint: spacing inf);
 * responses: one 16 x 16 block of shifts, per contour point per shift: graspy vs numpy (gather
   and square, vectorised over points and shifts);
 * a full global search of the pair (graspy detect: 64 x 48 blocks, depths 0.3-0.8 m, one upright
@@ -127,6 +128,9 @@ def main() -> None:
     images = [im.astype(np.float32) for im in stereo.render(mesh, calibration, pose, seed=0)]
     t_cns, t_raster, t_block, points, clipped, t_seed_raster, seed_points = _core.stereo_profile(
         mesh._core, calibration.to_json(), images, 10.0, pose, stereo.DEFAULT_SPACING, args.repeats)
+    # Seed 003's sparse contour: one point per contour edge, at its midpoint (spacing inf).
+    *_, t_sparse_raster, sparse_points = _core.stereo_profile(
+        mesh._core, calibration.to_json(), images, 10.0, pose, math.inf, args.repeats)
     # numpy, the same steps on the same data.
     grey = images[0]
     c_np = cns_numpy(grey, 10.0)
@@ -139,6 +143,7 @@ def main() -> None:
     cam = calibration.cameras[0]
     pts, normals, n_clipped = raster_numpy(v, f, edges, pose, cam, stereo.DEFAULT_SPACING)
     n_raster = best_of(lambda: raster_numpy(v, f, edges, pose, cam, stereo.DEFAULT_SPACING), args.repeats)
+    n_sparse_raster = best_of(lambda: raster_numpy(v, f, edges, pose, cam, math.inf), args.repeats)
     core_points, _, core_clipped = stereo.contours(mesh, calibration, pose)[0]
     n_block = best_of(lambda: block_numpy(pts, normals, n_clipped, c_np), max(3, args.repeats // 2))
     options = stereo.DetectOptions(depth=(0.3, 0.8), symmetric="z", top=1)
@@ -158,6 +163,7 @@ def main() -> None:
         ("cns 640x480", t_cns, n_cns, SEED_FIGURES["cns"]),
         (f"rasterise the cup, one camera, seed 003's rule ({seed_points} points)", t_seed_raster, n_raster, SEED_FIGURES["raster"]),
         (f"  with graspy's occlusion test ({points} points, {clipped} clipped)", t_raster, None, SEED_FIGURES["raster"]),
+        (f"  sparse, one point per edge as seed 003 ({sparse_points} points)", t_sparse_raster, n_sparse_raster, SEED_FIGURES["raster"]),
         ("16x16 block of responses", t_block, n_block, None),
         ("  per contour point per shift", t_block / (points * 256), n_block / (len(pts) * 256), None),
         ("  per shifted contour (seed 003: 1 us in 8x8 blocks)", t_block / 256, n_block / 256, SEED_FIGURES["contour_8x8"]),

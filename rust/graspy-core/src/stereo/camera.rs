@@ -130,7 +130,8 @@ pub struct ContourMesh {
     /// of the face when n . e > n . p0; by component (n.x, n.y, n.z, n . p0), so that the
     /// front test is one vector loop (see [`ContourMesh::plane`]).
     plane_components: [Vec<f64>; 4],
-    /// The vertices by coordinate (x, y, z), so that projecting them all is one vector loop.
+    /// The vertices by coordinate (x, y, z), so that projecting them all is one vector loop;
+    /// padded with zeros to a multiple of four.
     coordinates: [Vec<f64>; 3],
     /// Per edge: its first faces, and its second ones, a boundary edge's second one being
     /// `triangles.len()`, a face that never shows its front (so the rule needs no case for
@@ -157,7 +158,8 @@ pub const DEFAULT_CREASE_DEG: f64 = 40.0;
 
 impl ContourMesh {
     pub fn new(vertices: Vec<[f64; 3]>, triangles: Vec<[u32; 3]>, labels: Option<Vec<u32>>) -> ContourMesh {
-        let coordinates = [0, 1, 2].map(|k| vertices.iter().map(|v| v[k]).collect());
+        // Padded with zeros to whole vectors of four (project_vertices).
+        let coordinates = [0, 1, 2].map(|k| vertices.iter().map(|v| v[k]).chain(std::iter::repeat(0.0)).take(vertices.len().div_ceil(4) * 4).collect());
         let vertices: Vec<Point3<f64>> = vertices.iter().map(|v| Point3::new(v[0], v[1], v[2])).collect();
         let labels = labels.unwrap_or_else(|| vec![0; triangles.len()]);
         let mut by_edge: HashMap<(u32, u32), Vec<u32>> = HashMap::new();
@@ -338,41 +340,51 @@ fn is_convex(vertices: &[Point3<f64>], planes: &[([f64; 3], f64)], radius: f64) 
     })
 }
 
-/// Image positions u, v and camera depths z of every vertex, by coordinate (z = -1 for a
-/// vertex behind the camera).
+/// Image positions (u, v) and camera depths z of every vertex (and of the padding after the
+/// last); (NaN, NaN) and z = -1 for a vertex not in front of the camera, so that an edge
+/// reaching one has no length to sample.
 #[derive(Default)]
 struct Projected {
-    u: Vec<f64>,
-    v: Vec<f64>,
+    uv: Vec<[f64; 2]>,
     z: Vec<f64>,
 }
 
 impl Projected {
     fn at(&self, i: u32) -> [f64; 3] {
         let i = i as usize;
-        [self.u[i], self.v[i], self.z[i]]
+        [self.uv[i][0], self.uv[i][1], self.z[i]]
     }
 }
 
 /// The object-to-camera rotation (as a matrix) and translation.
 type ToCamera = (Matrix3<f64>, Vector3<f64>);
 
-/// Every vertex at once: a loop of independent divisions runs at the divider's throughput,
-/// while projecting each contour edge's ends in turn waits on its latency.
+/// Every vertex at once, four per step: a loop of independent divisions runs at the divider's
+/// throughput, while projecting each contour edge's ends in turn waits on its latency. The
+/// positions are written as (u, v) pairs, the layout the segment pass loads.
 fn project_vertices(mesh: &ContourMesh, (m, t): &ToCamera, camera: &Camera, out: &mut Projected) {
+    use wide::f64x4;
     let [x, y, z] = &mesh.coordinates;
+    // The coordinates are padded to whole vectors (ContourMesh::new).
     let n = x.len();
-    for c in [&mut out.u, &mut out.v, &mut out.z] {
-        c.clear();
-        c.resize(n, 0.0);
-    }
-    let outputs = out.u.iter_mut().zip(out.v.iter_mut()).zip(out.z.iter_mut());
-    for (((&px, &py), &pz), ((u, v), depth)) in x.iter().zip(y).zip(z).zip(outputs) {
+    debug_assert!(n % 4 == 0 && y.len() == n && z.len() == n);
+    out.uv.resize(n, [0.0; 2]);
+    out.z.resize(n, 0.0);
+    let e = |r: usize, c: usize| f64x4::splat(m[(r, c)]);
+    let (fx, fy, cx, cy) = (f64x4::splat(camera.fx), f64x4::splat(camera.fy), f64x4::splat(camera.cx), f64x4::splat(camera.cy));
+    let load = |c: &[f64], i: usize| f64x4::new([c[i], c[i + 1], c[i + 2], c[i + 3]]);
+    for ((i, uv), depth) in (0..n).step_by(4).zip(out.uv.chunks_exact_mut(4)).zip(out.z.chunks_exact_mut(4)) {
+        let (px, py, pz) = (load(x, i), load(y, i), load(z, i));
         // m * p + t, in nalgebra's order of operations (row by row, the columns summed in turn).
-        let qx = m[(0, 0)] * px + m[(0, 1)] * py + m[(0, 2)] * pz + t.x;
-        let qy = m[(1, 0)] * px + m[(1, 1)] * py + m[(1, 2)] * pz + t.y;
-        let qz = m[(2, 0)] * px + m[(2, 1)] * py + m[(2, 2)] * pz + t.z;
-        [*u, *v, *depth] = camera.pixel_and_depth(qx, qy, qz);
+        let qx = e(0, 0) * px + e(0, 1) * py + e(0, 2) * pz + f64x4::splat(t.x);
+        let qy = e(1, 0) * px + e(1, 1) * py + e(1, 2) * pz + f64x4::splat(t.y);
+        let qz = e(2, 0) * px + e(2, 1) * py + e(2, 2) * pz + f64x4::splat(t.z);
+        // As Camera::pixel_and_depth: fx x / z + cx, ahead beyond 1e-9.
+        let ahead = qz.simd_gt(f64x4::splat(1e-9));
+        let nan = f64x4::splat(f64::NAN);
+        let (u, v) = (ahead.bitselect(fx * qx / qz + cx, nan), ahead.bitselect(fy * qy / qz + cy, nan));
+        uv.copy_from_slice(&pairs(u, v));
+        depth.copy_from_slice(&ahead.bitselect(qz, f64x4::splat(-1.0)).to_array());
     }
 }
 
@@ -544,18 +556,15 @@ fn sample_at(start: [f64; 2], direction: [f64; 2], step: f64, k: f64) -> (f64, [
 }
 
 /// Four contour edges' image segments: per edge its start (u, v) and direction (du, dv) as
-/// pairs and the unit normal of its image segment as an f32 pair (what the sample kernel
-/// broadcasts from memory), and by lane the ends' depths, the sample spacing as a fraction of
+/// pairs (two edges per vector) and the unit normal of its image segment as an f32 pair (what
+/// the sample kernels broadcast from memory), and by lane the sample spacing as a fraction of
 /// the edge and the samples shown (`first`, as f64, and `shown` of them; none for an edge that
 /// cannot be sampled and for the padding lanes of the last four).
 #[derive(Default, Clone, Copy)]
-#[repr(C, align(32))]
 struct Segments4 {
-    start: [[f64; 2]; 4],
-    direction: [[f64; 2]; 4],
+    start: [wide::f64x4; 2],
+    direction: [wide::f64x4; 2],
     normal: [[f32; 2]; 4],
-    z0: wide::f64x4,
-    z1: wide::f64x4,
     step: wide::f64x4,
     first: wide::f64x4,
     shown: [u64; 4],
@@ -563,7 +572,40 @@ struct Segments4 {
 
 impl Segments4 {
     fn segment(&self, lane: usize) -> (Segment, usize, usize) {
-        (Segment { start: self.start[lane], direction: self.direction[lane], count: 0, step: self.step.as_array()[lane] }, self.first.as_array()[lane] as usize, self.shown[lane] as usize)
+        let pair = |p: &[wide::f64x4; 2]| {
+            let x = p[lane / 2].to_array();
+            [x[2 * (lane % 2)], x[2 * (lane % 2) + 1]]
+        };
+        (Segment { start: pair(&self.start), direction: pair(&self.direction), count: 0, step: self.step.as_array()[lane] }, self.first.as_array()[lane] as usize, self.shown[lane] as usize)
+    }
+
+    /// Lane `lane`'s start and direction pairs in memory, for the kernels' broadcasts.
+    #[cfg(target_arch = "x86_64")]
+    fn pairs_of(&self, lane: usize) -> (*const f64, *const f64) {
+        // SAFETY: each array holds four pairs of f64, contiguous.
+        unsafe { ((self.start.as_ptr() as *const f64).add(2 * lane), (self.direction.as_ptr() as *const f64).add(2 * lane)) }
+    }
+}
+
+/// The (u, v) pairs of four vertices, two per vector, and their u and v by lane.
+#[inline(always)]
+fn load_pairs(uv: &[[f64; 2]], i: [usize; 4]) -> ([wide::f64x4; 2], wide::f64x4, wide::f64x4) {
+    let p = [uv[i[0]], uv[i[1]], uv[i[2]], uv[i[3]]];
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    // SAFETY: AVX2 is compiled in; f64x4 and __m256d are both four f64 in 32 aligned bytes.
+    unsafe {
+        use std::arch::x86_64::*;
+        let two = |a: [f64; 2], b: [f64; 2]| _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(_mm_loadu_pd(a.as_ptr())), _mm_loadu_pd(b.as_ptr()));
+        let (p01, p23) = (two(p[0], p[1]), two(p[2], p[3]));
+        // (u0, u2, u1, u3) and (v0, v2, v1, v3), reordered.
+        let (u, v) = (_mm256_permute4x64_pd::<0xD8>(_mm256_unpacklo_pd(p01, p23)), _mm256_permute4x64_pd::<0xD8>(_mm256_unpackhi_pd(p01, p23)));
+        let f = |x: __m256d| std::mem::transmute::<__m256d, wide::f64x4>(x);
+        ([f(p01), f(p23)], f(u), f(v))
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
+    {
+        let f = wide::f64x4::new;
+        ([f([p[0][0], p[0][1], p[1][0], p[1][1]]), f([p[2][0], p[2][1], p[3][0], p[3][1]])], f(p.map(|q| q[0])), f(p.map(|q| q[1])))
     }
 }
 
@@ -602,52 +644,74 @@ fn pairs_f32(a: wide::f64x4, b: wide::f64x4) -> [[f32; 2]; 4] {
     }
 }
 
+/// Whole numbers in [0, 2^31) as u64.
+#[inline(always)]
+fn whole_u64(x: wide::f64x4) -> [u64; 4] {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    // SAFETY: AVX2 is compiled in; f64x4 and __m256d are both four f64 in 32 aligned bytes.
+    unsafe {
+        use std::arch::x86_64::*;
+        std::mem::transmute::<__m256i, [u64; 4]>(_mm256_cvtepu32_epi64(_mm256_cvttpd_epi32(std::mem::transmute::<wide::f64x4, __m256d>(x))))
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
+    x.to_array().map(|v| v as u64)
+}
+
+/// Four edges between the passes of [`segments_of`]: their directions, squared lengths, and as
+/// masks the lanes in use and those inside the image.
+#[derive(Default, Clone, Copy)]
+struct Pending {
+    du: wide::f64x4,
+    dv: wide::f64x4,
+    length2: wide::f64x4,
+    lanes: wide::f64x4,
+    inside: wide::f64x4,
+}
+
 /// The segments to sample of the contour edges `edges` (indices into `mesh.edges`), four per
 /// [`Segments4`], with the samples shown (edges with an end behind the camera or of no length
-/// show none) and the number of samples outside the image. The lengths, divisions and
-/// conversions of four edges run as vectors (they are bound by the divider's throughput).
-fn segments_of(mesh: &ContourMesh, edges: &[u32], projected: &Projected, inv_spacing: f64, (u_max, v_max): (f64, f64), segments: &mut Vec<Segments4>) -> (usize, usize) {
+/// show none), and the number of samples outside the image. Four edges per vector, in two
+/// passes: the loads and differences, then the square roots, divisions and counts.
+fn segments_of(mesh: &ContourMesh, edges: &[u32], projected: &Projected, inv_spacing: f64, (u_max, v_max): (f64, f64), segments: &mut Vec<Segments4>, pending: &mut Vec<Pending>) -> (usize, usize) {
     use wide::f64x4;
     let (zero, one) = (f64x4::ZERO, f64x4::ONE);
     let within = |u: f64x4, v: f64x4| u.simd_ge(zero) & v.simd_ge(zero) & u.simd_le(f64x4::splat(u_max)) & v.simd_le(f64x4::splat(v_max));
     let (mut total, mut clipped) = (0usize, 0usize);
     segments.resize(edges.len().div_ceil(4), Segments4::default());
-    for (chunk, g) in edges.chunks(4).zip(segments.iter_mut()) {
-        // Four edges' ends by coordinate (a short last chunk repeats its first edge).
+    pending.resize(segments.len(), Pending::default());
+    // Two passes: in one, each square root waited on its edge's loads and the next edges'
+    // loads on it (too few edges in flight to hide the latency); split, 0.3 us faster.
+    for ((chunk, g), w) in edges.chunks(4).zip(segments.iter_mut()).zip(pending.iter_mut()) {
+        // Four edges' ends (a short last chunk repeats its first edge).
         let ends = [0, 1, 2, 3].map(|lane| mesh.edges[chunk[lane.min(chunk.len() - 1)] as usize]);
-        let (a, b) = (ends.map(|e| e.0 as usize), ends.map(|e| e.1 as usize));
-        let gather = |c: &[f64], i: [usize; 4]| f64x4::new([c[i[0]], c[i[1]], c[i[2]], c[i[3]]]);
-        let (au, av, az) = (gather(&projected.u, a), gather(&projected.v, a), gather(&projected.z, a));
-        let (bu, bv, bz) = (gather(&projected.u, b), gather(&projected.v, b), gather(&projected.z, b));
+        let (a_pairs, au, av) = load_pairs(&projected.uv, ends.map(|e| e.0 as usize));
+        let (b_pairs, bu, bv) = load_pairs(&projected.uv, ends.map(|e| e.1 as usize));
         let (du, dv) = (bu - au, bv - av);
+        (g.start, g.direction) = (a_pairs, [b_pairs[0] - a_pairs[0], b_pairs[1] - a_pairs[1]]);
+        // A segment inside the image has every sample inside (the image is convex, and
+        // rounding stays within it).
+        let lanes = f64x4::new([0, 1, 2, 3].map(|lane| if lane < chunk.len() { f64::from_bits(u64::MAX) } else { 0.0 }));
+        *w = Pending { du, dv, length2: du * du + dv * dv, lanes, inside: within(au, av) & within(bu, bv) & lanes };
+    }
+    let mut totals = zero;
+    for (g, w) in segments.iter_mut().zip(pending.iter()) {
+        let Pending { du, dv, length2, lanes, inside } = *w;
         // Not hypot: glibc's costs a third of a rasterisation, and these lengths cannot overflow.
-        let l = (du * du + dv * dv).sqrt();
+        let l = length2.sqrt();
         let inv = one / l;
         // max(x, 1) keeps 1 when x is NaN, as f64::max does (only for unusable edges).
         let count = (l * f64x4::splat(inv_spacing)).floor().max(one);
-        *g = Segments4 {
-            start: pairs(au, av),
-            direction: pairs(du, dv),
-            normal: pairs_f32(-dv * inv, du * inv),
-            z0: az,
-            z1: bz,
-            step: one / count,
-            first: zero,
-            shown: [0; 4],
-        };
-        let lanes = (1u32 << chunk.len()) - 1;
-        let usable = (az.simd_gt(zero) & bz.simd_gt(zero) & l.simd_gt(f64x4::splat(1e-9))).to_bitmask() & lanes;
-        // A segment inside the image has every sample inside (the image is convex, and
-        // rounding stays within it).
-        let inside = (within(au, av) & within(bu, bv)).to_bitmask() & usable;
-        let count = count.to_array();
-        for lane in 0..4 {
-            // Branch-free: almost every edge lies inside the image.
-            g.shown[lane] = (count[lane] as u64) & ((inside >> lane) & 1).wrapping_neg() as u64;
-            total += g.shown[lane] as usize;
-        }
+        (g.normal, g.step, g.first) = (pairs_f32(-dv * inv, du * inv), one / count, zero);
+        // An end behind the camera makes the length NaN (Projected).
+        let usable = l.simd_gt(f64x4::splat(1e-9)) & lanes;
+        // Branch-free: almost every edge lies inside the image; counts of 2^30 or more go
+        // the clipped edges' way (as integers they would not fit the conversion).
+        let inside = inside & usable & count.simd_lt(f64x4::splat(1073741824.0));
+        let shown = inside & count;
+        (g.shown, totals) = (whole_u64(shown), totals + shown);
+        let (usable, inside) = (usable.to_bitmask(), inside.to_bitmask());
         if usable != inside {
-            let mut first = [0.0; 4];
+            let (mut first, count) = ([0.0; 4], count.to_array());
             for lane in (0..4).filter(|&lane| (usable & !inside) & (1 << lane) != 0) {
                 let (mut segment, _, _) = g.segment(lane);
                 segment.count = count[lane] as usize;
@@ -659,7 +723,8 @@ fn segments_of(mesh: &ContourMesh, edges: &[u32], projected: &Projected, inv_spa
             g.first = f64x4::new(first);
         }
     }
-    (total, clipped)
+    // Whole numbers below 2^30 each: the sum is exact.
+    (total + totals.reduce_add() as usize, clipped)
 }
 
 /// Writes every shown sample of `segments`, in order: its rounded pixel, its position and its
@@ -725,7 +790,8 @@ unsafe fn write_samples_avx2(segments: &[Segments4], points: *mut [i32; 2], posi
         let mut j = 0usize;
         for g in segments {
             for lane in 0..4 {
-                let (start, direction) = (_mm256_broadcast_pd(&*(g.start[lane].as_ptr() as *const __m128d)), _mm256_broadcast_pd(&*(g.direction[lane].as_ptr() as *const __m128d)));
+                let (start, direction) = g.pairs_of(lane);
+                let (start, direction) = (_mm256_broadcast_pd(&*(start as *const __m128d)), _mm256_broadcast_pd(&*(direction as *const __m128d)));
                 let step = _mm256_set1_pd(g.step.as_array()[lane]);
                 let normal = _mm256_set1_pd(f64::from_bits((g.normal[lane].as_ptr() as *const u64).read_unaligned()));
                 let (first, shown) = (g.first.as_array()[lane], g.shown[lane] as usize);
@@ -766,7 +832,8 @@ unsafe fn write_samples_avx512(segments: &[Segments4], points: *mut [i32; 2], po
         let mut j = 0usize;
         for g in segments {
             for lane in 0..4 {
-                let (start, direction) = (_mm512_broadcast_f64x2(_mm_loadu_pd(g.start[lane].as_ptr())), _mm512_broadcast_f64x2(_mm_loadu_pd(g.direction[lane].as_ptr())));
+                let (start, direction) = g.pairs_of(lane);
+                let (start, direction) = (_mm512_broadcast_f64x2(_mm_loadu_pd(start)), _mm512_broadcast_f64x2(_mm_loadu_pd(direction)));
                 let step = _mm512_set1_pd(g.step.as_array()[lane]);
                 let normal = _mm256_set1_pd(f64::from_bits((g.normal[lane].as_ptr() as *const u64).read_unaligned()));
                 let (first, shown) = (g.first.as_array()[lane], g.shown[lane] as usize);
@@ -796,6 +863,7 @@ struct Scratch {
     edges: Vec<u32>,
     projected: Projected,
     segments: Vec<Segments4>,
+    pending: Vec<Pending>,
 }
 
 thread_local! {
@@ -836,11 +904,11 @@ fn rasterize_with(mesh: &ContourMesh, world_object: &Isometry3<f64>, camera: &Ca
     let viewpoint = camera_object.inverse() * Point3::origin();
     let to_camera: ToCamera = (*camera_object.rotation.to_rotation_matrix().matrix(), camera_object.translation.vector);
     let image = ((camera.width - 1) as f64, (camera.height - 1) as f64);
-    let Scratch { front, edges, projected, segments } = scratch;
+    let Scratch { front, edges, projected, segments, pending } = scratch;
     mesh.front_faces(&viewpoint, front);
     mesh.contour_edges_of(front, edges);
     project_vertices(mesh, &to_camera, camera, projected);
-    let (total, clipped) = segments_of(mesh, edges, projected, 1.0 / spacing, image, segments);
+    let (total, clipped) = segments_of(mesh, edges, projected, 1.0 / spacing, image, segments, pending);
     out.clipped = clipped;
     out.points.clear();
     out.points.reserve(total + 4);
@@ -860,10 +928,11 @@ fn rasterize_with(mesh: &ContourMesh, world_object: &Isometry3<f64>, camera: &Ca
     if mesh.hide_occluded && !mesh.convex {
         let eps = 1e-3 * mesh.radius;
         let mut samples = Samples { u: Vec::with_capacity(total), v: Vec::with_capacity(total), limit: Vec::with_capacity(total), ray_x: Vec::with_capacity(total), ray_y: Vec::with_capacity(total) };
-        for g in segments.iter() {
-            for lane in 0..4 {
+        for (i, g) in segments.iter().enumerate() {
+            for lane in (0..4).filter(|&lane| g.shown[lane] > 0) {
                 let (segment, first, shown) = g.segment(lane);
-                let (z0, z1) = (g.z0.as_array()[lane], g.z1.as_array()[lane]);
+                let edge = mesh.edges[edges[4 * i + lane] as usize];
+                let (z0, z1) = (projected.z[edge.0 as usize], projected.z[edge.1 as usize]);
                 for k in first..first + shown {
                     let (s, [uf, vf]) = segment.at(k);
                     // Perspective-correct depth along the edge: 1/z is linear in the image.
@@ -1010,7 +1079,7 @@ mod tests {
             mesh.contour_edges_of(&front, &mut edges);
             project_vertices(&mesh, &to_camera, &camera, &mut projected);
             for spacing in [f64::INFINITY, 2.0, 0.3] {
-                let (total, _) = segments_of(&mesh, &edges, &projected, 1.0 / spacing, (639.0, 479.0), &mut segments);
+                let (total, _) = segments_of(&mesh, &edges, &projected, 1.0 / spacing, (639.0, 479.0), &mut segments, &mut Vec::new());
                 long += segments.iter().flat_map(|g| g.shown).filter(|&n| n > 4).count();
                 clipped_edges += segments.iter().filter(|g| g.first.to_array().iter().any(|&f| f > 0.0)).count();
                 let run = |kernel: unsafe fn(&[Segments4], *mut [i32; 2], *mut [f32; 2], *mut [f32; 2])| {
