@@ -579,8 +579,8 @@ impl Segments4 {
         (Segment { start: pair(&self.start), direction: pair(&self.direction), count: 0, step: self.step.as_array()[lane] }, self.first.as_array()[lane] as usize, self.shown[lane] as usize)
     }
 
-    /// Lane `lane`'s start and direction pairs in memory, for the kernels' broadcasts.
-    #[cfg(target_arch = "x86_64")]
+    /// Lane `lane`'s start and direction pairs in memory, for the kernel's broadcasts.
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
     fn pairs_of(&self, lane: usize) -> (*const f64, *const f64) {
         // SAFETY: each array holds four pairs of f64, contiguous.
         unsafe { ((self.start.as_ptr() as *const f64).add(2 * lane), (self.direction.as_ptr() as *const f64).add(2 * lane)) }
@@ -728,22 +728,19 @@ fn segments_of(mesh: &ContourMesh, edges: &[u32], projected: &Projected, inv_spa
 }
 
 /// Writes every shown sample of `segments`, in order: its rounded pixel, its position and its
-/// segment's normal; with the widest kernel the CPU runs (all give the same bits as
-/// [`write_samples_scalar`]).
+/// segment's normal; with the vector kernel where AVX2 is compiled in (it gives the same bits
+/// as [`write_samples_scalar`]).
 ///
 /// # Safety
-/// The outputs have room for `total + 4` samples, `total` the sum of `shown`; every shown
+/// The outputs have room for `total + 2` samples, `total` the sum of `shown`; every shown
 /// sample rounds into (-1/2, 2^31) in both coordinates (it lies in the image).
 unsafe fn write_samples(segments: &[Segments4], points: *mut [i32; 2], positions: *mut [f32; 2], normals: *mut [f32; 2]) {
-    #[cfg(target_arch = "x86_64")]
-    if crate::simd::avx512_available() {
-        // SAFETY: the CPU has AVX-512F and DQ; the caller's promises are the kernel's.
-        return unsafe { write_samples_avx512(segments, points, positions, normals) };
-    }
     #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
     // SAFETY: AVX2 is compiled in; the caller's promises are the kernel's.
-    return unsafe { write_samples_avx2(segments, points, positions, normals) };
-    #[allow(unreachable_code)]
+    unsafe {
+        write_samples_avx2(segments, points, positions, normals)
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
     // SAFETY: the caller's promises are the kernel's.
     unsafe {
         write_samples_scalar(segments, points, positions, normals)
@@ -755,6 +752,7 @@ unsafe fn write_samples(segments: &[Segments4], points: *mut [i32; 2], positions
 ///
 /// # Safety
 /// As [`write_samples`] (room for `total` samples suffices).
+#[cfg_attr(all(target_arch = "x86_64", target_feature = "avx2"), allow(dead_code))]
 unsafe fn write_samples_scalar(segments: &[Segments4], points: *mut [i32; 2], positions: *mut [f32; 2], normals: *mut [f32; 2]) {
     let mut j = 0usize;
     for g in segments {
@@ -774,10 +772,11 @@ unsafe fn write_samples_scalar(segments: &[Segments4], points: *mut [i32; 2], po
     }
 }
 
-/// Four samples of an edge per step, two per vector, interleaved (u, v, u, v): the
-/// conversions then give the outputs' own layout. The writes past an edge's last sample are
-/// overwritten by the next edge's (most edges have one to four samples), so the outputs need
-/// room for `total + 4` samples.
+/// Two samples of an edge per step, in one vector, interleaved (u, v, u, v): the conversions
+/// then give the outputs' own layout. The write past an edge's last sample (when it has an odd
+/// number) is overwritten by the next edge's, so the outputs need room for `total + 2`
+/// samples. (Four samples per step, in two vectors or in one AVX-512 vector, measured slower:
+/// most edges have one to three samples.)
 ///
 /// # Safety
 /// As [`write_samples`]; AVX2 is compiled in.
@@ -786,65 +785,26 @@ unsafe fn write_samples_avx2(segments: &[Segments4], points: *mut [i32; 2], posi
     use std::arch::x86_64::*;
     unsafe {
         let (half, rounding) = (_mm256_set1_pd(0.5), _mm256_set1_pd(0.49999999999999994));
-        let (pair_a, pair_b) = (_mm256_setr_pd(0.0, 0.0, 1.0, 1.0), _mm256_setr_pd(2.0, 2.0, 3.0, 3.0));
+        let pair = _mm256_setr_pd(0.0, 0.0, 1.0, 1.0);
         let mut j = 0usize;
         for g in segments {
             for lane in 0..4 {
                 let (start, direction) = g.pairs_of(lane);
                 let (start, direction) = (_mm256_broadcast_pd(&*(start as *const __m128d)), _mm256_broadcast_pd(&*(direction as *const __m128d)));
                 let step = _mm256_set1_pd(g.step.as_array()[lane]);
-                let normal = _mm256_set1_pd(f64::from_bits((g.normal[lane].as_ptr() as *const u64).read_unaligned()));
+                let normal = _mm_set1_pd(f64::from_bits((g.normal[lane].as_ptr() as *const u64).read_unaligned()));
                 let (first, shown) = (g.first.as_array()[lane], g.shown[lane] as usize);
                 let mut k = 0;
                 loop {
                     // sample_at's operations in its order: s = (k + 1/2) step, then
                     // start + s direction (no fused multiply-add).
                     let base = _mm256_set1_pd(first + k as f64);
-                    let position = |pair| _mm256_add_pd(start, _mm256_mul_pd(_mm256_mul_pd(_mm256_add_pd(_mm256_add_pd(base, pair), half), step), direction));
-                    let (a, b) = (position(pair_a), position(pair_b));
+                    let position = _mm256_add_pd(start, _mm256_mul_pd(_mm256_mul_pd(_mm256_add_pd(_mm256_add_pd(base, pair), half), step), direction));
                     // round(x) as truncate(x + 0.49999999999999994), as `rounded` does.
-                    let pixel = |x| _mm256_cvttpd_epi32(_mm256_add_pd(x, rounding));
-                    _mm256_storeu_si256(points.add(j + k) as *mut __m256i, _mm256_set_m128i(pixel(b), pixel(a)));
-                    _mm256_storeu_ps(positions.add(j + k) as *mut f32, _mm256_set_m128(_mm256_cvtpd_ps(b), _mm256_cvtpd_ps(a)));
-                    _mm256_storeu_pd(normals.add(j + k) as *mut f64, normal);
-                    k += 4;
-                    if k >= shown {
-                        break;
-                    }
-                }
-                j += shown;
-            }
-        }
-    }
-}
-
-/// [`write_samples_avx2`] with the four samples of a step in one eight-lane vector.
-///
-/// # Safety
-/// As [`write_samples`]; the CPU has AVX-512F and DQ.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512dq")]
-unsafe fn write_samples_avx512(segments: &[Segments4], points: *mut [i32; 2], positions: *mut [f32; 2], normals: *mut [f32; 2]) {
-    use std::arch::x86_64::*;
-    unsafe {
-        let (half, rounding) = (_mm512_set1_pd(0.5), _mm512_set1_pd(0.49999999999999994));
-        let pairs = _mm512_setr_pd(0.0, 0.0, 1.0, 1.0, 2.0, 2.0, 3.0, 3.0);
-        let mut j = 0usize;
-        for g in segments {
-            for lane in 0..4 {
-                let (start, direction) = g.pairs_of(lane);
-                let (start, direction) = (_mm512_broadcast_f64x2(_mm_loadu_pd(start)), _mm512_broadcast_f64x2(_mm_loadu_pd(direction)));
-                let step = _mm512_set1_pd(g.step.as_array()[lane]);
-                let normal = _mm256_set1_pd(f64::from_bits((g.normal[lane].as_ptr() as *const u64).read_unaligned()));
-                let (first, shown) = (g.first.as_array()[lane], g.shown[lane] as usize);
-                let mut k = 0;
-                loop {
-                    let s = _mm512_mul_pd(_mm512_add_pd(_mm512_add_pd(_mm512_set1_pd(first + k as f64), pairs), half), step);
-                    let position = _mm512_add_pd(start, _mm512_mul_pd(s, direction));
-                    _mm256_storeu_si256(points.add(j + k) as *mut __m256i, _mm512_cvttpd_epi32(_mm512_add_pd(position, rounding)));
-                    _mm256_storeu_ps(positions.add(j + k) as *mut f32, _mm512_cvtpd_ps(position));
-                    _mm256_storeu_pd(normals.add(j + k) as *mut f64, normal);
-                    k += 4;
+                    _mm_storeu_si128(points.add(j + k) as *mut __m128i, _mm256_cvttpd_epi32(_mm256_add_pd(position, rounding)));
+                    _mm_storeu_ps(positions.add(j + k) as *mut f32, _mm256_cvtpd_ps(position));
+                    _mm_storeu_pd(normals.add(j + k) as *mut f64, normal);
+                    k += 2;
                     if k >= shown {
                         break;
                     }
@@ -876,6 +836,7 @@ thread_local! {
 /// # Safety
 /// x must lie in that range (the samples in the image do: their rounded pixel is in it).
 #[inline(always)]
+#[cfg_attr(all(target_arch = "x86_64", target_feature = "avx2"), allow(dead_code))]
 unsafe fn rounded(x: f64) -> i32 {
     unsafe { (x + 0.49999999999999994).to_int_unchecked::<i32>() }
 }
@@ -911,12 +872,12 @@ fn rasterize_with(mesh: &ContourMesh, world_object: &Isometry3<f64>, camera: &Ca
     let (total, clipped) = segments_of(mesh, edges, projected, 1.0 / spacing, image, segments, pending);
     out.clipped = clipped;
     out.points.clear();
-    out.points.reserve(total + 4);
+    out.points.reserve(total + 2);
     for buffer in [&mut out.positions, &mut out.normals] {
         buffer.clear();
-        buffer.reserve(total + 4);
+        buffer.reserve(total + 2);
     }
-    // SAFETY: room for total + 4 samples was reserved, the kernel writes the first total of
+    // SAFETY: room for total + 2 samples was reserved, the kernel writes the first total of
     // them (shown samples round into the image, Segment::visible_range), and the element types
     // need no drop.
     unsafe {
@@ -1062,10 +1023,10 @@ mod tests {
     }
 
     #[test]
-    fn the_vector_sample_kernels_write_the_scalar_kernels_samples() {
+    fn the_vector_sample_kernel_writes_the_scalar_kernels_samples() {
         // Poses near and far, partly out of the image, at three spacings (one sample per
-        // edge, a few, many), so that edges with 1 to 4 samples, more than 4, and clipped
-        // edges (first > 0) all occur.
+        // edge, a few, many), so that edges with odd and even numbers of samples, more than
+        // 4, and clipped edges (first > 0) all occur.
         let mesh = bumpy();
         let camera = Camera { width: 640, height: 480, fx: 500.0, fy: 500.0, cx: 319.5, cy: 239.5, world_camera: Isometry3::identity() };
         let (mut long, mut clipped_edges) = (0, 0);
@@ -1083,8 +1044,8 @@ mod tests {
                 long += segments.iter().flat_map(|g| g.shown).filter(|&n| n > 4).count();
                 clipped_edges += segments.iter().filter(|g| g.first.to_array().iter().any(|&f| f > 0.0)).count();
                 let run = |kernel: unsafe fn(&[Segments4], *mut [i32; 2], *mut [f32; 2], *mut [f32; 2])| {
-                    let (mut p, mut x, mut n) = (vec![[0i32; 2]; total + 4], vec![[0f32; 2]; total + 4], vec![[0f32; 2]; total + 4]);
-                    // SAFETY: room for total + 4 samples; shown samples lie in the image.
+                    let (mut p, mut x, mut n) = (vec![[0i32; 2]; total + 2], vec![[0f32; 2]; total + 2], vec![[0f32; 2]; total + 2]);
+                    // SAFETY: room for total + 2 samples; shown samples lie in the image.
                     unsafe { kernel(&segments, p.as_mut_ptr(), x.as_mut_ptr(), n.as_mut_ptr()) };
                     let bits = |v: &[[f32; 2]]| v[..total].iter().map(|q| q.map(f32::to_bits)).collect::<Vec<_>>();
                     (p[..total].to_vec(), bits(&x), bits(&n))
@@ -1093,10 +1054,6 @@ mod tests {
                 assert_eq!(run(write_samples), expected, "pose {i}, spacing {spacing}");
                 #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
                 assert_eq!(run(write_samples_avx2), expected, "AVX2, pose {i}, spacing {spacing}");
-                #[cfg(target_arch = "x86_64")]
-                if crate::simd::avx512_available() {
-                    assert_eq!(run(write_samples_avx512), expected, "AVX-512, pose {i}, spacing {spacing}");
-                }
             }
         }
         assert!(long > 100 && clipped_edges > 5, "{long} edges of more than 4 samples, {clipped_edges} clipped");

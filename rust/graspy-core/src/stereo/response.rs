@@ -32,6 +32,7 @@ const NORMAL_LENGTH: f32 = 64.0;
 /// Points summed in 16-bit lanes before widening. |cns| <= 1 (the formula; + 0.04 % for the
 /// rsqrt) and byte rounding give |c| <= 128.8, and |n| <= 64 + 0.71, so |v| <= 8,335 and
 /// floor(v^2 / 2^16) <= 1,060: 60 points stay below 65,536.
+#[cfg_attr(not(all(target_arch = "x86_64", target_feature = "avx2")), allow(dead_code))]
 const FLUSH: usize = 60;
 
 /// One contour point ready for the kernel: its pixel, its normal as the byte pair (nx, ny)
@@ -90,6 +91,7 @@ pub fn block(contour: &Contour, cns: &CnsBytes, x0: i64, y0: i64, bw: usize, bh:
     let inside = points.iter().all(|p| p.u >= 0 && p.v >= 0 && p.u < w && p.v < h);
     let pad = PAD as i64;
     let shifts_inside = x0 >= -pad && x0 + bw as i64 - 1 <= pad && y0 >= -pad && y0 + bh as i64 - 1 <= pad;
+    #[cfg_attr(not(all(target_arch = "x86_64", target_feature = "avx2")), allow(unused_mut))]
     let mut done = false;
     #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
     if inside && shifts_inside && bw % 16 == 0 && bh % 8 == 0 {
