@@ -39,6 +39,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "tests"))
 
 from graspy import _core, load_mesh, stereo  # noqa: E402
+from graspy.defaults import DEFAULT_CREASE_DEG as CREASE_DEG  # noqa: E402
 
 SEED_FIGURES = {"cns": 1.2e-3, "raster": 28e-6, "contour_8x8": 1e-6, "search": 0.320}
 
@@ -74,11 +75,19 @@ def raster_numpy(v: np.ndarray, f: np.ndarray, edges: np.ndarray, pose: np.ndarr
     camera_object = np.linalg.inv(np.asarray(cam["T_world_camera"])) @ pose
     viewpoint = np.linalg.inv(camera_object)[:3, 3]
     p0, p1, p2 = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
-    visible = np.einsum("ij,ij->i", np.cross(p1 - p0, p2 - p0), viewpoint - p0) > 0
+    n = np.cross(p1 - p0, p2 - p0)
+    visible = n @ viewpoint > np.einsum("ij,ij->i", n, p0)
     f0, f1 = edges[:, 2], edges[:, 3]
+    inner = f1 >= 0
     v0 = visible[f0]
-    v1 = np.where(f1 >= 0, visible[np.maximum(f1, 0)], ~v0)
-    e = edges[v0 != v1][:, :2]
+    v1 = inner & visible[np.maximum(f1, 0)]
+    # graspy's rule (notes section 2 plus creases): front/back edges, boundary edges of front
+    # faces, and edges between front faces bent by more than the crease angle (the cup has one
+    # label).
+    n0, n1 = n[f0], n[np.maximum(f1, 0)]
+    cos = np.einsum("ij,ij->i", n0, n1) / (np.linalg.norm(n0, axis=1) * np.linalg.norm(n1, axis=1))
+    sharp = inner & (np.arccos(np.clip(cos, -1.0, 1.0)) > math.radians(CREASE_DEG))
+    e = edges[(v0 != v1) | (v0 & v1 & sharp)][:, :2]
     pc = v @ camera_object[:3, :3].T + camera_object[:3, 3]
     uv = np.c_[cam["fx"] * pc[:, 0] / pc[:, 2] + cam["cx"], cam["fy"] * pc[:, 1] / pc[:, 2] + cam["cy"]]
     a, b = uv[e[:, 0]], uv[e[:, 1]]
@@ -145,6 +154,8 @@ def main() -> None:
     n_raster = best_of(lambda: raster_numpy(v, f, edges, pose, cam, stereo.DEFAULT_SPACING), args.repeats)
     n_sparse_raster = best_of(lambda: raster_numpy(v, f, edges, pose, cam, math.inf), args.repeats)
     core_points, _, core_clipped = stereo.contours(mesh, calibration, pose)[0]
+    seed_rule_points = stereo.contours(mesh, calibration, pose, occlusion=False)[0][0]
+    same = len(seed_rule_points) == len(pts) and bool(np.all(np.asarray(seed_rule_points) == pts))
     n_block = best_of(lambda: block_numpy(pts, normals, n_clipped, c_np), max(3, args.repeats // 2))
     options = stereo.DetectOptions(depth=(0.3, 0.8), symmetric="z", top=1)
     found = stereo.detect(mesh, calibration, images, options)
@@ -170,8 +181,10 @@ def main() -> None:
         ("  per whole 8x8 block (64 shifted contours)", t_block / 4, n_block / 4, None),
         (f"global search of the pair (best within {error * 1000:.1f} mm)", t_search, n_search_scaled, SEED_FIGURES["search"]),
     ]
-    print(f"cns agreement with numpy: max difference {agree_cns:.1e}; contour points graspy {len(core_points)} "
-          f"(+{core_clipped} clipped) vs numpy {len(pts)} (+{n_clipped})")
+    print(f"cns agreement with numpy: max difference {agree_cns:.1e}; seed 003's contour (no occlusion test): "
+          f"graspy {len(seed_rule_points)} points, numpy {len(pts)} (+{n_clipped} clipped), "
+          f"{'the same points' if same else 'DIFFERENT points'}; with graspy's occlusion test "
+          f"{len(core_points)} (+{core_clipped} clipped)")
     print(f"{'step':58s} {'graspy':>11s} {'numpy':>11s} {'ratio':>7s} {'seed 003':>10s} {'10x seed?':>9s}")
     for name, g, n, seed in rows:
         met = "-" if seed is None else ("yes" if g <= seed / 10 else "no")

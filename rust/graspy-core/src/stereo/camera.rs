@@ -137,6 +137,8 @@ pub struct ContourMesh {
     /// `triangles.len()`, a face that never shows its front (so the rule needs no case for
     /// boundaries). As i32: the vector kernel's gather indices.
     edge_faces: [Vec<i32>; 2],
+    /// Per edge: its two vertices (what the segment pass reads of `edges`, half the bytes).
+    edge_ends: Vec<[u32; 2]>,
     /// Per edge: -1 where it is a contour whenever both its faces show their front (different
     /// labels, or bent more than the crease angle), else 0.
     edge_sharp: Vec<i32>,
@@ -203,7 +205,8 @@ impl ContourMesh {
         let never_front = face_index(triangles.len() as u32);
         let edge_faces = [edges.iter().map(|e| face_index(e.2)).collect(), edges.iter().map(|e| if e.3 == u32::MAX { never_front } else { face_index(e.3) }).collect()];
         let plane_components = [0, 1, 2, 3].map(|k| planes.iter().map(|(n, d)| if k < 3 { n[k] } else { *d }).collect());
-        let mut mesh = ContourMesh { vertices, triangles, labels, edges, centre, radius, plane_components, coordinates, edge_faces, edge_sharp: Vec::new(), hide_occluded: true, convex, dihedral, crease: 0.0 };
+        let edge_ends = edges.iter().map(|e| [e.0, e.1]).collect();
+        let mut mesh = ContourMesh { vertices, triangles, labels, edges, centre, radius, plane_components, coordinates, edge_faces, edge_ends, edge_sharp: Vec::new(), hide_occluded: true, convex, dihedral, crease: 0.0 };
         mesh.set_crease(DEFAULT_CREASE_DEG);
         mesh
     }
@@ -683,9 +686,9 @@ fn segments_of(mesh: &ContourMesh, edges: &[u32], projected: &Projected, inv_spa
     // loads on it (too few edges in flight to hide the latency); split, 0.3 us faster.
     for ((chunk, g), w) in edges.chunks(4).zip(segments.iter_mut()).zip(pending.iter_mut()) {
         // Four edges' ends (a short last chunk repeats its first edge).
-        let ends = [0, 1, 2, 3].map(|lane| mesh.edges[chunk[lane.min(chunk.len() - 1)] as usize]);
-        let (a_pairs, au, av) = load_pairs(&projected.uv, ends.map(|e| e.0 as usize));
-        let (b_pairs, bu, bv) = load_pairs(&projected.uv, ends.map(|e| e.1 as usize));
+        let ends = [0, 1, 2, 3].map(|lane| mesh.edge_ends[chunk[lane.min(chunk.len() - 1)] as usize]);
+        let (a_pairs, au, av) = load_pairs(&projected.uv, ends.map(|e| e[0] as usize));
+        let (b_pairs, bu, bv) = load_pairs(&projected.uv, ends.map(|e| e[1] as usize));
         let (du, dv) = (bu - au, bv - av);
         (g.start, g.direction) = (a_pairs, [b_pairs[0] - a_pairs[0], b_pairs[1] - a_pairs[1]]);
         // A segment inside the image has every sample inside (the image is convex, and
