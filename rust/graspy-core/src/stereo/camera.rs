@@ -85,17 +85,21 @@ pub struct Camera {
 impl Camera {
     /// The pixel of a point in camera coordinates (None behind the camera).
     pub fn project_camera(&self, p: &Point3<f64>) -> Option<[f64; 2]> {
-        let [u, v, z] = self.pixel_and_depth(p.x, p.y, p.z);
+        use wide::f64x4;
+        let [u, v, z] = self.pixels_and_depths(f64x4::splat(p.x), f64x4::splat(p.y), f64x4::splat(p.z)).map(|c| c.to_array()[0]);
         (z > 0.0).then_some([u, v])
     }
 
-    /// The pixel (u, v) and depth z of a point in camera coordinates, or [0, 0, -1] when it is
-    /// not in front of the camera (depth 1e-9 or less). Without branches, so that a loop over
-    /// many points vectorises.
+    /// The pixels (u, v) and depths z of four points in camera coordinates, by coordinate:
+    /// u = fx x / z + cx, v = fy y / z + cy; (NaN, NaN) and z = -1 for a point not in front of
+    /// the camera (depth 1e-9 or less).
     #[inline(always)]
-    pub fn pixel_and_depth(&self, x: f64, y: f64, z: f64) -> [f64; 3] {
-        let ahead = z > 1e-9;
-        [if ahead { self.fx * x / z + self.cx } else { 0.0 }, if ahead { self.fy * y / z + self.cy } else { 0.0 }, if ahead { z } else { -1.0 }]
+    pub fn pixels_and_depths(&self, x: wide::f64x4, y: wide::f64x4, z: wide::f64x4) -> [wide::f64x4; 3] {
+        use wide::f64x4;
+        let ahead = z.simd_gt(f64x4::splat(1e-9));
+        let nan = f64x4::splat(f64::NAN);
+        let (fx, fy, cx, cy) = (f64x4::splat(self.fx), f64x4::splat(self.fy), f64x4::splat(self.cx), f64x4::splat(self.cy));
+        [ahead.bitselect(fx * x / z + cx, nan), ahead.bitselect(fy * y / z + cy, nan), ahead.bitselect(z, f64x4::splat(-1.0))]
     }
 
     /// The unit ray (camera coordinates) through pixel (u, v).
@@ -137,7 +141,7 @@ pub struct ContourMesh {
     /// `triangles.len()`, a face that never shows its front (so the rule needs no case for
     /// boundaries). As i32: the vector kernel's gather indices.
     edge_faces: [Vec<i32>; 2],
-    /// Per edge: its two vertices (what the segment pass reads of `edges`, half the bytes).
+    /// Per edge: its two vertices (what rasterising reads of `edges`, half the bytes).
     edge_ends: Vec<[u32; 2]>,
     /// Per edge: -1 where it is a contour whenever both its faces show their front (different
     /// labels, or bent more than the crease angle), else 0.
@@ -374,7 +378,6 @@ fn project_vertices(mesh: &ContourMesh, (m, t): &ToCamera, camera: &Camera, out:
     out.uv.resize(n, [0.0; 2]);
     out.z.resize(n, 0.0);
     let e = |r: usize, c: usize| f64x4::splat(m[(r, c)]);
-    let (fx, fy, cx, cy) = (f64x4::splat(camera.fx), f64x4::splat(camera.fy), f64x4::splat(camera.cx), f64x4::splat(camera.cy));
     let load = |c: &[f64], i: usize| f64x4::new([c[i], c[i + 1], c[i + 2], c[i + 3]]);
     for ((i, uv), depth) in (0..n).step_by(4).zip(out.uv.chunks_exact_mut(4)).zip(out.z.chunks_exact_mut(4)) {
         let (px, py, pz) = (load(x, i), load(y, i), load(z, i));
@@ -382,12 +385,9 @@ fn project_vertices(mesh: &ContourMesh, (m, t): &ToCamera, camera: &Camera, out:
         let qx = e(0, 0) * px + e(0, 1) * py + e(0, 2) * pz + f64x4::splat(t.x);
         let qy = e(1, 0) * px + e(1, 1) * py + e(1, 2) * pz + f64x4::splat(t.y);
         let qz = e(2, 0) * px + e(2, 1) * py + e(2, 2) * pz + f64x4::splat(t.z);
-        // As Camera::pixel_and_depth: fx x / z + cx, ahead beyond 1e-9.
-        let ahead = qz.simd_gt(f64x4::splat(1e-9));
-        let nan = f64x4::splat(f64::NAN);
-        let (u, v) = (ahead.bitselect(fx * qx / qz + cx, nan), ahead.bitselect(fy * qy / qz + cy, nan));
+        let [u, v, z] = camera.pixels_and_depths(qx, qy, qz);
         uv.copy_from_slice(&pairs(u, v));
-        depth.copy_from_slice(&ahead.bitselect(qz, f64x4::splat(-1.0)).to_array());
+        depth.copy_from_slice(&z.to_array());
     }
 }
 
@@ -895,8 +895,8 @@ fn rasterize_with(mesh: &ContourMesh, world_object: &Isometry3<f64>, camera: &Ca
         for (i, g) in segments.iter().enumerate() {
             for lane in (0..4).filter(|&lane| g.shown[lane] > 0) {
                 let (segment, first, shown) = g.segment(lane);
-                let edge = mesh.edges[edges[4 * i + lane] as usize];
-                let (z0, z1) = (projected.z[edge.0 as usize], projected.z[edge.1 as usize]);
+                let [a, b] = mesh.edge_ends[edges[4 * i + lane] as usize];
+                let (z0, z1) = (projected.z[a as usize], projected.z[b as usize]);
                 for k in first..first + shown {
                     let (s, [uf, vf]) = segment.at(k);
                     // Perspective-correct depth along the edge: 1/z is linear in the image.
