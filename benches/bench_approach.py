@@ -91,8 +91,7 @@ def machine_line() -> str:
     except OSError:
         pass
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    return (f"{os.cpu_count()} CPUs ({cpu}), Python {platform.python_version()} on {platform.platform()}; "
-            f"load average at start {load:.2f}")
+    return f"{os.cpu_count()} CPUs ({cpu}), Python {platform.python_version()} on {platform.platform()}; load average at start {load:.2f}"
 
 
 def ms(x: float) -> str:
@@ -137,15 +136,19 @@ def main() -> None:
 
     so = Path(_core.__file__)
     print(f"machine : {machine_line()}")
-    print(f"packages: graspy {graspy.__version__} (core {so.name}, built "
-          f"{time.strftime('%Y-%m-%d %H:%M', time.localtime(so.stat().st_mtime))}), numpy {np.__version__}; "
-          f"RAYON_NUM_THREADS={os.environ.get('RAYON_NUM_THREADS', 'unset')}")
+    print(
+        f"packages: graspy {graspy.__version__} (core {so.name}, built "
+        f"{time.strftime('%Y-%m-%d %H:%M', time.localtime(so.stat().st_mtime))}), numpy {np.__version__}; "
+        f"RAYON_NUM_THREADS={os.environ.get('RAYON_NUM_THREADS', 'unset')}"
+    )
     arm = A.load_arm("ur5")
     joints = list(arm.joints)
     half = arm.reach * 1.02
     cells, bins, samples = args.cells, args.bins, args.samples
-    print(f"arm     : {arm.name}, {len(joints)} joints, reach {arm.reach:.4f} m; map {cells}^3 cells of "
-          f"{2 * half / cells * 100:.2f} cm (+-{half:.4f} m), {bins} bins, {samples:,} samples, seed 0")
+    print(
+        f"arm     : {arm.name}, {len(joints)} joints, reach {arm.reach:.4f} m; map {cells}^3 cells of "
+        f"{2 * half / cells * 100:.2f} cm (+-{half:.4f} m), {bins} bins, {samples:,} samples, seed 0"
+    )
     ok = True
     rec: dict = {"cells": cells, "bins": bins, "samples": samples, "python_samples": args.python_samples}
 
@@ -154,9 +157,11 @@ def main() -> None:
     g_best, g_median, reach_map = timed(lambda: A.build_map(arm, cells=cells, bins=bins, samples=samples, seed=0), args.repeats)
     bits = reach_map.core.bits()
     r = reach_map.reachability()
-    print(f"\nmap: graspy build_map          best {g_best:8.3f} s   median {g_median:8.3f} s   "
-          f"({samples / g_best / 1e6:.1f} M samples/s; {int((r > 0).sum()):,} reachable cells, "
-          f"mean reachability {r[r > 0].mean():.3f})")
+    print(
+        f"\nmap: graspy build_map          best {g_best:8.3f} s   median {g_median:8.3f} s   "
+        f"({samples / g_best / 1e6:.1f} M samples/s; {int((r > 0).sum()):,} reachable cells, "
+        f"mean reachability {r[r > 0].mean():.3f})"
+    )
 
     t = time.perf_counter()
     q = ref.joint_samples(joints, samples, 0)
@@ -165,8 +170,10 @@ def main() -> None:
     numpy_total = q_s + n_best
     same_numpy = bool(np.array_equal(want, bits))
     ok &= same_numpy
-    print(f"map: numpy reference           best {numpy_total:8.3f} s   (samples {q_s:.3f} s + map best {n_best:.3f} s, "
-          f"median {n_median:.3f} s); same bits as graspy: {'yes' if same_numpy else 'NO'}")
+    print(
+        f"map: numpy reference           best {numpy_total:8.3f} s   (samples {q_s:.3f} s + map best {n_best:.3f} s, "
+        f"median {n_median:.3f} s); same bits as graspy: {'yes' if same_numpy else 'NO'}"
+    )
 
     k = min(args.python_samples, samples)
     t = time.perf_counter()
@@ -177,12 +184,23 @@ def main() -> None:
     small = A.build_map(arm, cells=cells, bins=bins, samples=k, seed=0).core.bits()
     same_python = bool(np.array_equal(p_build, small))
     ok &= same_python
-    print(f"map: plain Python reference    {py_s:8.3f} s for {k:,} samples (stream + FK + bins) -> SCALED to "
-          f"{samples:,}: {py_scaled:8.1f} s; same bits as graspy's {k:,}-sample map: {'yes' if same_python else 'NO'}")
+    print(
+        f"map: plain Python reference    {py_s:8.3f} s for {k:,} samples (stream + FK + bins) -> SCALED to "
+        f"{samples:,}: {py_scaled:8.1f} s; same bits as graspy's {k:,}-sample map: {'yes' if same_python else 'NO'}"
+    )
     print(f"map ratios: numpy / graspy {numpy_total / g_best:.1f}x, plain Python (scaled) / graspy {py_scaled / g_best:.0f}x")
-    rec.update(build_best_s=g_best, build_median_s=g_median, numpy_samples_s=q_s, numpy_map_best_s=n_best,
-               numpy_map_median_s=n_median, numpy_same_bits=same_numpy, python_s=py_s, python_scaled_s=py_scaled,
-               python_same_bits=same_python, reachable_cells=int((r > 0).sum()))
+    rec.update(
+        build_best_s=g_best,
+        build_median_s=g_median,
+        numpy_samples_s=q_s,
+        numpy_map_best_s=n_best,
+        numpy_map_median_s=n_median,
+        numpy_same_bits=same_numpy,
+        python_s=py_s,
+        python_scaled_s=py_scaled,
+        python_same_bits=same_python,
+        reachable_cells=int((r > 0).sum()),
+    )
 
     # ---- the plan and the fit ----
     core = reach_map.core
@@ -191,9 +209,11 @@ def main() -> None:
     directions = core.bins()
     plans = {}
     for name, boxes in (("around a box", BOX), ("free", np.zeros((0, 6)))):
+
         def api(boxes=boxes):
-            path = A.plan_path(reach_map, START, GOAL, DIRECTION, boxes=boxes if len(boxes) else None, clearance=CLEARANCE,
-                               turn_weight=TURN_WEIGHT)
+            path = A.plan_path(
+                reach_map, START, GOAL, DIRECTION, boxes=boxes if len(boxes) else None, clearance=CLEARANCE, turn_weight=TURN_WEIGHT
+            )
             return path, A.fit_trajectory(path.waypoints)
 
         api()
@@ -206,11 +226,11 @@ def main() -> None:
             return found, _core.bezier_fit(found[0])
 
         r_best, r_median, (found, (control, _)) = timed(raw, args.plan_repeats)
-        s_best, _, _ = timed(lambda b=blocked: core.plan(list(START), list(NEAR_GOAL), list(DIRECTION), b, TURN_WEIGHT),
-                             args.plan_repeats)
+        s_best, _, _ = timed(lambda b=blocked: core.plan(list(START), list(NEAR_GOAL), list(DIRECTION), b, TURN_WEIGHT), args.plan_repeats)
         f_best, _, _ = timed(lambda w=found[0]: _core.bezier_fit(w), args.plan_repeats)
-        ref_best, ref_median, out = timed(lambda b=boxes: reference_plan(ref, bits, directions, cells, size, low, centres, b,
-                                                                         START, GOAL), args.reference_repeats)
+        ref_best, ref_median, out = timed(
+            lambda b=boxes: reference_plan(ref, bits, directions, cells, size, low, centres, b, START, GOAL), args.reference_repeats
+        )
         w_ref, cost_ref, _, grid, blocked_ref = out
         cells_got = [cell_index(p, low, size, cells) for p in found[0]]
         cost_got = grid.path_cost(cells_got, TURN_WEIGHT)
@@ -222,38 +242,70 @@ def main() -> None:
         lsq = ref.fit_cubic(found[0])
         lsq_s = time.perf_counter() - t
         del lsq
-        plans[name] = {"api_best_s": a_best, "api_median_s": a_median, "raw_best_s": r_best, "raw_median_s": r_median,
-                       "blocked_best_s": b_best, "near_plan_best_s": s_best, "fit_best_s": f_best,
-                       "reference_best_s": ref_best, "reference_median_s": ref_median, "reference_fit_s": lsq_s,
-                       "waypoints": len(found[0]), "reference_waypoints": len(w_ref), "cost": cost_got,
-                       "reference_cost": cost_ref, "fit_max_diff": fit_diff, "blocked_cells": int(blocked.sum()),
-                       "length_m": trajectory.length, "rms_mm": trajectory.rms_error() * 1e3}
+        plans[name] = {
+            "api_best_s": a_best,
+            "api_median_s": a_median,
+            "raw_best_s": r_best,
+            "raw_median_s": r_median,
+            "blocked_best_s": b_best,
+            "near_plan_best_s": s_best,
+            "fit_best_s": f_best,
+            "reference_best_s": ref_best,
+            "reference_median_s": ref_median,
+            "reference_fit_s": lsq_s,
+            "waypoints": len(found[0]),
+            "reference_waypoints": len(w_ref),
+            "cost": cost_got,
+            "reference_cost": cost_ref,
+            "fit_max_diff": fit_diff,
+            "blocked_cells": int(blocked.sum()),
+            "length_m": trajectory.length,
+            "rms_mm": trajectory.rms_error() * 1e3,
+        }
         p = plans[name]
-        print(f"\nplan {name}: {p['waypoints']} waypoints, {p['blocked_cells']} blocked cells, cost {cost_got:.6f} "
-              f"(reference {cost_ref:.6f}, {p['reference_waypoints']} waypoints): {'same' if same_cost else 'DIFFERENT'}; "
-              f"Bezier {trajectory.length:.3f} m, rms {p['rms_mm']:.1f} mm; fits differ by {fit_diff:.1e}")
+        print(
+            f"\nplan {name}: {p['waypoints']} waypoints, {p['blocked_cells']} blocked cells, cost {cost_got:.6f} "
+            f"(reference {cost_ref:.6f}, {p['reference_waypoints']} waypoints): {'same' if same_cost else 'DIFFERENT'}; "
+            f"Bezier {trajectory.length:.3f} m, rms {p['rms_mm']:.1f} mm; fits differ by {fit_diff:.1e}"
+        )
         print(f"  graspy API plan_path + fit_trajectory  best {ms(a_best):>11}   median {ms(a_median):>11}")
         print(f"  graspy A* + bezier_fit (cells known)   best {ms(r_best):>11}   median {ms(r_median):>11}")
-        print(f"    of which: obstacle cells alone {ms(b_best)}; a 2-cell plan (fixed cost of a call) {ms(s_best)}; "
-              f"bezier_fit alone {ms(f_best)}")
-        print(f"  reference (numpy cells + heapq A* + lstsq) best {ref_best * 1e3:9.1f} ms   median {ref_median * 1e3:9.1f} ms "
-              f"(lstsq fit alone {ms(lsq_s)})")
+        print(
+            f"    of which: obstacle cells alone {ms(b_best)}; a 2-cell plan (fixed cost of a call) {ms(s_best)}; "
+            f"bezier_fit alone {ms(f_best)}"
+        )
+        print(
+            f"  reference (numpy cells + heapq A* + lstsq) best {ref_best * 1e3:9.1f} ms   median {ref_median * 1e3:9.1f} ms "
+            f"(lstsq fit alone {ms(lsq_s)})"
+        )
         print(f"  ratio reference / graspy: {ref_best / a_best:.0f}x (API), {ref_best / r_best:.0f}x (A* + fit)")
     rec["plans"] = plans
 
     print()
     goals = []
     for name, p in plans.items():
-        goals.append((f"plan + fit < {GOAL_PLAN_MS:g} ms, {name}", p["api_best_s"] * 1e3 < GOAL_PLAN_MS,
-                      (f"API best {p['api_best_s'] * 1e3:.2f} ms (median {p['api_median_s'] * 1e3:.2f}), "
-                       f"A* + fit best {p['raw_best_s'] * 1e3:.2f} ms")))
+        goals.append(
+            (
+                f"plan + fit < {GOAL_PLAN_MS:g} ms, {name}",
+                p["api_best_s"] * 1e3 < GOAL_PLAN_MS,
+                (
+                    f"API best {p['api_best_s'] * 1e3:.2f} ms (median {p['api_median_s'] * 1e3:.2f}), "
+                    f"A* + fit best {p['raw_best_s'] * 1e3:.2f} ms"
+                ),
+            )
+        )
     for name, met, figure in goals:
         print(f"goal {name:34s} {'MET' if met else 'NOT MET'} ({figure})")
-    print(f"maps, costs and fits agree: {'yes' if ok else 'NO'}; load average at the end {os.getloadavg()[0]:.2f} "
-          + "(a busy machine inflates every figure)")
+    print(
+        f"maps, costs and fits agree: {'yes' if ok else 'NO'}; load average at the end {os.getloadavg()[0]:.2f} "
+        + "(a busy machine inflates every figure)"
+    )
     if args.json:
-        args.json.write_text(json.dumps({"machine": machine_line(), "record": rec,
-                                         "goals": [{"goal": g, "met": m, "figure": f} for g, m, f in goals]}, indent=2))
+        args.json.write_text(
+            json.dumps(
+                {"machine": machine_line(), "record": rec, "goals": [{"goal": g, "met": m, "figure": f} for g, m, f in goals]}, indent=2
+            )
+        )
         print(f"raw figures: {args.json}")
     if not ok:
         sys.exit(1)

@@ -86,16 +86,24 @@ def setup(path: Path, n: int):
 def raw_args(result) -> tuple:
     """The arguments of `_core.cops_map` for the set-up of a PenaltyMap."""
     c = result.contour
-    return (c.points, c.normals, result.nga, result.mass, [float(x) for x in result.barycenter],
-            [float(x) for x in result.start], result.options.rules_json())
+    return (
+        c.points,
+        c.normals,
+        result.nga,
+        result.mass,
+        [float(x) for x in result.barycenter],
+        [float(x) for x in result.start],
+        result.options.rules_json(),
+    )
 
 
 def reference_map(result, block: int) -> np.ndarray:
     import cops_reference as ref
 
     c = result.contour
-    return ref.penalty_map(c.points, c.normals, result.nga, result.mass, result.barycenter, result.start,
-                           ref.SEED_LAWS, result.options.rules, block=block)
+    return ref.penalty_map(
+        c.points, c.normals, result.nga, result.mass, result.barycenter, result.start, ref.SEED_LAWS, result.options.rules, block=block
+    )
 
 
 def compare(result, want: np.ndarray) -> tuple[float, int, bool]:
@@ -166,7 +174,7 @@ def child(kind: str, path: str, n: int, repeats: int, block: int) -> None:
 
     contour, options = setup(Path(path), n)
     warm_contour, _ = setup(Path(path), 64)
-    warm = penalty_map(warm_contour, options)       # starts rayon's pool, loads everything
+    warm = penalty_map(warm_contour, options)  # starts rayon's pool, loads everything
     warm.best(5)
     warm.quality_index(warm.best(1))
     reference_map(warm, block)
@@ -204,9 +212,15 @@ def child(kind: str, path: str, n: int, repeats: int, block: int) -> None:
     _, traced_peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     hwm1 = _status("VmHWM")
-    out.update(peak_growth_bytes=hwm1 - (rss0 if reset else hwm0), rss_before=rss0, hwm_before=hwm0,
-               hwm_after=hwm1, traced_peak_bytes=traced_peak, peak_reset=reset,
-               kept_bytes=int(getattr(keep, "nbytes", 0)))
+    out.update(
+        peak_growth_bytes=hwm1 - (rss0 if reset else hwm0),
+        rss_before=rss0,
+        hwm_before=hwm0,
+        hwm_after=hwm1,
+        traced_peak_bytes=traced_peak,
+        peak_reset=reset,
+        kept_bytes=int(getattr(keep, "nbytes", 0)),
+    )
     print(json.dumps(out))
 
 
@@ -214,8 +228,13 @@ def run_child(kind: str, path: Path, n: int, repeats: int, block: int, threads: 
     env = dict(os.environ)
     if threads:
         env["RAYON_NUM_THREADS"] = str(threads)
-    proc = subprocess.run([sys.executable, __file__, "--child", kind, str(path), str(n), str(repeats), str(block)],
-                          capture_output=True, text=True, env=env, check=True)
+    proc = subprocess.run(
+        [sys.executable, __file__, "--child", kind, str(path), str(n), str(repeats), str(block)],
+        capture_output=True,
+        text=True,
+        env=env,
+        check=True,
+    )
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
@@ -232,8 +251,7 @@ def machine_line() -> str:
     except OSError:
         pass
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    return (f"{os.cpu_count()} CPUs ({cpu}), Python {platform.python_version()} on {platform.platform()}; "
-            f"load average at start {load:.2f}")
+    return f"{os.cpu_count()} CPUs ({cpu}), Python {platform.python_version()} on {platform.platform()}; load average at start {load:.2f}"
 
 
 def mib(x: float) -> str:
@@ -261,10 +279,14 @@ def main() -> None:
     so = Path(_core.__file__)
     print(f"machine : {machine_line()}")
     print(f"kernel  : {_core.cops_kernel_width()} (the widest SIMD kernel this CPU runs; graspy picks it at run time)")
-    print(f"packages: graspy {graspy.__version__} (core {so.name}, built {time.strftime('%Y-%m-%d %H:%M', time.localtime(so.stat().st_mtime))}), "
-          f"numpy {np.__version__}; RAYON_NUM_THREADS={os.environ.get('RAYON_NUM_THREADS', 'unset')}")
-    print(f"contour : seed 001 Experiment 2 ellipse 10 x 5 cm, {MASS * 1e3:g} g, barycenter {BARYCENTER} m, "
-          f"NGA {NGA_DEG:g} deg, rules gamma,alpha,tau,lambda, resampled from a {DENSE}-point JSON contour")
+    print(
+        f"packages: graspy {graspy.__version__} (core {so.name}, built {time.strftime('%Y-%m-%d %H:%M', time.localtime(so.stat().st_mtime))}), "
+        f"numpy {np.__version__}; RAYON_NUM_THREADS={os.environ.get('RAYON_NUM_THREADS', 'unset')}"
+    )
+    print(
+        f"contour : seed 001 Experiment 2 ellipse 10 x 5 cm, {MASS * 1e3:g} g, barycenter {BARYCENTER} m, "
+        f"NGA {NGA_DEG:g} deg, rules gamma,alpha,tau,lambda, resampled from a {DENSE}-point JSON contour"
+    )
 
     tmp = tempfile.TemporaryDirectory(prefix="graspy-bench-cops-")
     path = write_ellipse(Path(tmp.name))
@@ -273,7 +295,7 @@ def main() -> None:
     ok = True
     for n in sizes:
         contour, options = setup(path, n)
-        result = penalty_map(contour, options)            # warm-up
+        result = penalty_map(contour, options)  # warm-up
         args_raw = raw_args(result)
         api_best, api_median = timed(lambda c=contour, o=options: penalty_map(c, o), args.repeats)
         raw_best, raw_median = timed(lambda a=args_raw: _core.cops_map(*a), args.repeats)
@@ -281,61 +303,102 @@ def main() -> None:
         if block is None:
             sweep = {b: timed(lambda r=result, b=b: reference_map(r, b), args.reference_repeats)[0] for b in (32, 64, 128)}
             block = min(sweep, key=lambda b: sweep[b])
-            print(f"reference row block at N = {n:,}: " + ", ".join(f"{b}: {t * 1e3:.0f} ms" for b, t in sweep.items())
-                  + f" -> {block}")
+            print(f"reference row block at N = {n:,}: " + ", ".join(f"{b}: {t * 1e3:.0f} ms" for b, t in sweep.items()) + f" -> {block}")
         want = reference_map(result, block)
         ref_best, ref_median = timed(lambda r=result, b=block: reference_map(r, b), args.reference_repeats)
         rel, seam, agree = compare(result, want)
         ok &= agree
         memory = {kind: run_child(kind, path, n, 1, block) for kind in ("api", "raw", "reference", "document")}
-        rec = {"n": n, "api_best_s": api_best, "api_median_s": api_median, "raw_best_s": raw_best,
-               "raw_median_s": raw_median, "raw_one_core_best_s": one["best_s"], "reference_best_s": ref_best,
-               "reference_median_s": ref_median, "reference_block": block, "max_rel_diff": rel, "agree": agree,
-               "seam_entries": seam,
-               "memory": memory}
+        rec = {
+            "n": n,
+            "api_best_s": api_best,
+            "api_median_s": api_median,
+            "raw_best_s": raw_best,
+            "raw_median_s": raw_median,
+            "raw_one_core_best_s": one["best_s"],
+            "reference_best_s": ref_best,
+            "reference_median_s": ref_median,
+            "reference_block": block,
+            "max_rel_diff": rel,
+            "agree": agree,
+            "seam_entries": seam,
+            "memory": memory,
+        }
         records.append(rec)
         print(f"\nN = {n:,} ({n * n:,} grasps, map {mib(n * n * 8)})")
         print(f"  graspy.cops.penalty_map     best {api_best * 1e3:9.2f} ms   median {api_median * 1e3:9.2f} ms")
-        print(f"  graspy._core.cops_map       best {raw_best * 1e3:9.2f} ms   median {raw_median * 1e3:9.2f} ms "
-              f"  ({n * n / raw_best / 1e6:.0f} M grasps/s)")
-        print(f"  _core.cops_map, one core    best {one['best_s'] * 1e3:9.2f} ms   median {one['median_s'] * 1e3:9.2f} ms "
-              f"  (parallel speed-up {one['best_s'] / raw_best:.2f}x)")
+        print(
+            f"  graspy._core.cops_map       best {raw_best * 1e3:9.2f} ms   median {raw_median * 1e3:9.2f} ms "
+            f"  ({n * n / raw_best / 1e6:.0f} M grasps/s)"
+        )
+        print(
+            f"  _core.cops_map, one core    best {one['best_s'] * 1e3:9.2f} ms   median {one['median_s'] * 1e3:9.2f} ms "
+            f"  (parallel speed-up {one['best_s'] / raw_best:.2f}x)"
+        )
         print(f"  numpy reference (block {block:3d}) best {ref_best * 1e3:9.1f} ms   median {ref_median * 1e3:9.1f} ms")
         print(f"  ratio numpy / graspy: {ref_best / api_best:.1f}x (API), {ref_best / raw_best:.1f}x (raw core call)")
-        print(f"  agreement: max relative difference {rel:.1e} off the diagonal and off the alpha = +-pi seam, "
-              f"diagonal +inf: {'OK' if agree else 'FAIL'}; {seam} entries on the seam (not compared: see compare())")
+        print(
+            f"  agreement: max relative difference {rel:.1e} off the diagonal and off the alpha = +-pi seam, "
+            f"diagonal +inf: {'OK' if agree else 'FAIL'}; {seam} entries on the seam (not compared: see compare())"
+        )
         for kind, m in memory.items():
             extra = m["peak_growth_bytes"] - m["map_bytes"]
-            print(f"  memory {kind:9s}: peak RSS growth {mib(m['peak_growth_bytes'])} = map {'+' if extra >= 0 else '-'} "
-                  f"{mib(abs(extra))}; tracemalloc peak {mib(m['traced_peak_bytes'])}"
-                  + ("" if m["peak_reset"] else " (VmHWM not reset: growth over the previous peak)"))
+            print(
+                f"  memory {kind:9s}: peak RSS growth {mib(m['peak_growth_bytes'])} = map {'+' if extra >= 0 else '-'} "
+                f"{mib(abs(extra))}; tracemalloc peak {mib(m['traced_peak_bytes'])}"
+                + ("" if m["peak_reset"] else " (VmHWM not reset: growth over the previous peak)")
+            )
 
     print()
     goals = []
     by_n = {r["n"]: r for r in records}
     if 1000 in by_n:
         r = by_n[1000]
-        goals.append((f"N = 1,000 in <= {GOAL_MS_1000:g} ms", r["api_best_s"] * 1e3 <= GOAL_MS_1000,
-                      (f"API best {r['api_best_s'] * 1e3:.2f} ms, median {r['api_median_s'] * 1e3:.2f} ms; "
-                       f"raw best {r['raw_best_s'] * 1e3:.2f} ms")))
+        goals.append(
+            (
+                f"N = 1,000 in <= {GOAL_MS_1000:g} ms",
+                r["api_best_s"] * 1e3 <= GOAL_MS_1000,
+                (
+                    f"API best {r['api_best_s'] * 1e3:.2f} ms, median {r['api_median_s'] * 1e3:.2f} ms; "
+                    f"raw best {r['raw_best_s'] * 1e3:.2f} ms"
+                ),
+            )
+        )
     for r in records:
         ratio = r["reference_best_s"] / r["api_best_s"]
-        goals.append((f">= {GOAL_SPEEDUP:g}x numpy at N = {r['n']:,}", ratio >= GOAL_SPEEDUP,
-                      f"{ratio:.1f}x (raw call {r['reference_best_s'] / r['raw_best_s']:.1f}x)"))
+        goals.append(
+            (
+                f">= {GOAL_SPEEDUP:g}x numpy at N = {r['n']:,}",
+                ratio >= GOAL_SPEEDUP,
+                f"{ratio:.1f}x (raw call {r['reference_best_s'] / r['raw_best_s']:.1f}x)",
+            )
+        )
     for r in records:
         m = r["memory"]["api"]
         extra = m["peak_growth_bytes"] - m["map_bytes"]
         allowed = SLACK_BYTES + SLACK_PER_POINT * r["n"]
-        goals.append((f"memory <= map + O(N) at N = {r['n']:,}", extra <= allowed,
-                      (f"growth {mib(m['peak_growth_bytes'])}, map {mib(m['map_bytes'])}, extra {mib(extra)} "
-                       f"(allowed {mib(allowed)})")))
+        goals.append(
+            (
+                f"memory <= map + O(N) at N = {r['n']:,}",
+                extra <= allowed,
+                (f"growth {mib(m['peak_growth_bytes'])}, map {mib(m['map_bytes'])}, extra {mib(extra)} (allowed {mib(allowed)})"),
+            )
+        )
     for name, met, figure in goals:
         print(f"goal {name:34s} {'MET' if met else 'NOT MET'} ({figure})")
-    print(f"maps agree: {'yes' if ok else 'NO'}; load average at the end {os.getloadavg()[0]:.2f} "
-          "(a busy machine inflates every figure)")
+    print(f"maps agree: {'yes' if ok else 'NO'}; load average at the end {os.getloadavg()[0]:.2f} (a busy machine inflates every figure)")
     if args.json:
-        args.json.write_text(json.dumps({"machine": machine_line(), "kernel": _core.cops_kernel_width(), "records": records,
-                                         "goals": [{"goal": g, "met": m, "figure": f} for g, m, f in goals]}, indent=2))
+        args.json.write_text(
+            json.dumps(
+                {
+                    "machine": machine_line(),
+                    "kernel": _core.cops_kernel_width(),
+                    "records": records,
+                    "goals": [{"goal": g, "met": m, "figure": f} for g, m, f in goals],
+                },
+                indent=2,
+            )
+        )
         print(f"raw figures: {args.json}")
     tmp.cleanup()
     if not ok:

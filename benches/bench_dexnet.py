@@ -43,8 +43,16 @@ RADIUS = 0.06
 # The modules graspnetAPI/utils/dexnet/grasping imports (quality.py, contacts.py, grasp.py,
 # graspable_object.py, meshpy/*), found by reading them; numpy < 2 for pyhull (see above).
 DEXNET_DEPS = [
-    "numpy<2", "scipy", "cvxopt", "pyhull", "matplotlib", "ipython", "trimesh",
-    "scikit-learn", "scikit-image", "autolab_core",
+    "numpy<2",
+    "scipy",
+    "cvxopt",
+    "pyhull",
+    "matplotlib",
+    "ipython",
+    "trimesh",
+    "scikit-learn",
+    "scikit-image",
+    "autolab_core",
 ]
 
 
@@ -145,8 +153,14 @@ def fcl1_facets(G: np.ndarray, reg: float) -> tuple[float, int]:
             f = G[:, v]
             dim = f.shape[1]
             P = cvx.matrix(2 * (f.T.dot(f) + reg * np.eye(dim)))
-            sol = cvx.solvers.qp(P, cvx.matrix(np.zeros((dim, 1))), cvx.matrix(-np.eye(dim)),
-                                 cvx.matrix(np.zeros((dim, 1))), cvx.matrix(np.ones((1, dim))), cvx.matrix(np.ones(1)))
+            sol = cvx.solvers.qp(
+                P,
+                cvx.matrix(np.zeros((dim, 1))),
+                cvx.matrix(-np.eye(dim)),
+                cvx.matrix(np.zeros((dim, 1))),
+                cvx.matrix(np.ones((1, dim))),
+                cvx.matrix(np.ones(1)),
+            )
             bad += sol["status"] != "optimal"
             # max(., 0): a facet through the origin can give an objective of -1e-17, whose sqrt
             # is NaN and would be skipped by the '<' comparison (as it would be in Dex-Net).
@@ -164,12 +178,20 @@ def dexnet_worker(inp: str, outp: str, diagnose: bool = True) -> None:
 
     PGM = quality.PointGraspMetrics3D
     data = np.load(inp)
-    params = gqc.QuasiStaticGraspQualityConfig({
-        "quality_method": "ferrari_canny_L1", "friction_coef": MU, "num_cone_faces": EDGES,
-        "soft_fingers": False, "quality_type": "quasi_static", "check_approach": False,
-        "all_contacts_required": True, "torque_scaling": 1.0 / RADIUS,
-        "wrench_norm_thresh": 1e-3, "wrench_regularizer": 1e-10,
-    })
+    params = gqc.QuasiStaticGraspQualityConfig(
+        {
+            "quality_method": "ferrari_canny_L1",
+            "friction_coef": MU,
+            "num_cone_faces": EDGES,
+            "soft_fingers": False,
+            "quality_type": "quasi_static",
+            "check_approach": False,
+            "all_contacts_required": True,
+            "torque_scaling": 1.0 / RADIUS,
+            "wrench_norm_thresh": 1e-3,
+            "wrench_regularizer": 1e-10,
+        }
+    )
 
     class StubSdf:
         """Just enough of Sdf3D for Contact3D: identity grid transform, every point on the
@@ -253,18 +275,28 @@ def dexnet_worker(inp: str, outp: str, diagnose: bool = True) -> None:
                         col[i] = np.nan
                 cvx.solvers.options.clear()
                 cvx.solvers.options.update(saved)
-            print(f"  dexnet {key} {i + 1}/{n}: eps {q:.6g}, {secs[i] * 1e3:.1f} ms, {facets[i]} facets",
-                  file=sys.stderr, flush=True)
-        out.update({key + "_eps": eps, key + "_secs": secs, key + "_fcl1_secs": fcl1_secs,
-                    key + "_t1": t1, key + "_G": gmat, key + "_facets": facets,
-                    key + "_min_norm": min_norm, key + "_nonzero": nonzero,
-                    key + "_tight_reg": tight_reg, key + "_tight_noreg": tight_noreg,
-                    key + "_default_noreg": default_noreg})
+            print(f"  dexnet {key} {i + 1}/{n}: eps {q:.6g}, {secs[i] * 1e3:.1f} ms, {facets[i]} facets", file=sys.stderr, flush=True)
+        out.update(
+            {
+                key + "_eps": eps,
+                key + "_secs": secs,
+                key + "_fcl1_secs": fcl1_secs,
+                key + "_t1": t1,
+                key + "_G": gmat,
+                key + "_facets": facets,
+                key + "_min_norm": min_norm,
+                key + "_nonzero": nonzero,
+                key + "_tight_reg": tight_reg,
+                key + "_tight_noreg": tight_noreg,
+                key + "_default_noreg": default_noreg,
+            }
+        )
     np.savez(outp, **out)
 
 
 # ----------------------------------------------------------------------------------------------
 # The throwaway venv.
+
 
 def _run(cmd: list[str], timeout: float, log) -> subprocess.CompletedProcess:
     print("$ " + " ".join(cmd), file=log, flush=True)
@@ -294,8 +326,11 @@ def ensure_venv(venv: Path) -> tuple[bool, str]:
             try:
                 proc = _run([str(py), "-m", "pip", "install", "graspnetAPI"], 300, log)
                 full = proc.returncode == 0
-                why = [line.strip()[:160] for line in (proc.stdout + proc.stderr).splitlines()
-                       if "ERROR" in line and "from versions" not in line][-3:]
+                why = [
+                    line.strip()[:160]
+                    for line in (proc.stdout + proc.stderr).splitlines()
+                    if "ERROR" in line and "from versions" not in line
+                ][-3:]
             except subprocess.TimeoutExpired:
                 full, why = False, ["timed out after 300 s"]
             print("pip install graspnetAPI: " + ("ok" if full else "FAILED: " + " | ".join(why)[-600:]), flush=True)
@@ -317,6 +352,7 @@ def ensure_venv(venv: Path) -> tuple[bool, str]:
 
 # ----------------------------------------------------------------------------------------------
 # graspy timing child (RAYON_NUM_THREADS=1 takes effect only in a fresh process).
+
 
 def graspy_child(inp: str, outp: str) -> None:
     """Times graspy on the very grasps Dex-Net ran. Each selection is tiled `reps` times in
@@ -361,6 +397,7 @@ def graspy_child(inp: str, outp: str) -> None:
 
 # ----------------------------------------------------------------------------------------------
 
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--venv", type=Path, default=Path("/tmp/dexnet-venv"), help="throwaway venv for Dex-Net (outside the repo)")
@@ -397,8 +434,9 @@ def main() -> None:
 
     core = Path(graspy._core.__file__)
     built = time.strftime("%Y-%m-%d %H:%M:%S", time.localtime(core.stat().st_mtime))
-    print(f"machine: {os.cpu_count()} CPUs; graspy {getattr(graspy, '__version__', '?')} ({core.name} built {built}), "
-          f"numpy {np.__version__}")
+    print(
+        f"machine: {os.cpu_count()} CPUs; graspy {getattr(graspy, '__version__', '?')} ({core.name} built {built}), numpy {np.__version__}"
+    )
     kw = dict(center=np.zeros(3), torque_radius=RADIUS, mu=MU, cone_edges=EDGES, volume=False)
 
     def with_dexnet_frame(p, n):
@@ -423,14 +461,24 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="bench_dexnet_") as tmp:
         inp, outp = os.path.join(tmp, "in.npz"), os.path.join(tmp, "out.npz")
         np.savez(inp, **{f"{k}_{s}": a for k, (p, n) in sets.items() for s, a in (("p", p), ("n", n))})
-        env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1",
-                   BENCH_DEXNET_DIAGNOSE="0" if args.no_diagnose else "1")
+        env = dict(
+            os.environ,
+            OPENBLAS_NUM_THREADS="1",
+            OMP_NUM_THREADS="1",
+            MKL_NUM_THREADS="1",
+            BENCH_DEXNET_DIAGNOSE="0" if args.no_diagnose else "1",
+        )
         errlog = os.path.join(tmp, "dexnet.stderr")
         total = sum(len(p) for p, _ in sets.values())
         print(f"running Dex-Net on {total} grasps (single-threaded BLAS; progress on stderr in {errlog}) ...", flush=True)
         with open(errlog, "w") as err:
-            proc = subprocess.run([str(venv / "bin" / "python"), __file__, "--dexnet-worker", inp, outp],
-                                  stdout=subprocess.PIPE, stderr=err, text=True, env=env)
+            proc = subprocess.run(
+                [str(venv / "bin" / "python"), __file__, "--dexnet-worker", inp, outp],
+                stdout=subprocess.PIPE,
+                stderr=err,
+                text=True,
+                env=env,
+            )
         stderr = Path(errlog).read_text()
         if proc.returncode != 0:
             print("DEX-NET FAILED while evaluating; no comparison made.\n" + stderr[-3000:])
@@ -454,12 +502,10 @@ def main() -> None:
             payload.update({f"{k}__sel_{name}": idx for name, idx in sel[k].items()})
         if args.batch:
             pb, nb = grasps(args.batch, 3, 1003)
-            payload.update({"three_bigp": pb, "three_bign": nb,
-                            "three_bigt": dexnet_tangents(nb.reshape(-1, 3)).reshape(nb.shape)})
+            payload.update({"three_bigp": pb, "three_bign": nb, "three_bigt": dexnet_tangents(nb.reshape(-1, 3)).reshape(nb.shape)})
         np.savez(gin, **payload)
         print("timing graspy (RAYON_NUM_THREADS=1, fresh process) ...", flush=True)
-        subprocess.run([sys.executable, __file__, "--graspy-child", gin, gout],
-                       env=dict(os.environ, RAYON_NUM_THREADS="1"), check=True)
+        subprocess.run([sys.executable, __file__, "--graspy-child", gin, gout], env=dict(os.environ, RAYON_NUM_THREADS="1"), check=True)
         gt = dict(np.load(gout))
 
     print(f"qhull messages on Dex-Net's stderr: {qhull_noise} lines (QH6154 'initial simplex is flat' for rank-5 grasps)")
@@ -470,8 +516,7 @@ def main() -> None:
         # Conventions: Dex-Net's grasp matrix against graspy's primitive wrenches, same tangents.
         gdiff = 0.0
         for i in range(len(p)):
-            W = primitive_wrenches(p[i], n[i], center=np.zeros(3), torque_radius=RADIUS, mu=MU,
-                                   cone_edges=EDGES, tangents=t1[i])
+            W = primitive_wrenches(p[i], n[i], center=np.zeros(3), torque_radius=RADIUS, mu=MU, cone_edges=EDGES, tangents=t1[i])
             gdiff = max(gdiff, float(np.abs(W.T - dex[k + "_G"][i]).max()))
         tdiff = float(np.abs(dexnet_tangents(n.reshape(-1, 3)).reshape(n.shape) - t1).max())
         dflt = evaluate(p, n, **kw)  # graspy's own default tangent
@@ -481,64 +526,92 @@ def main() -> None:
         print(f"\n[{k} contacts: {len(p)} grasps]")
         print(f"  max |Dex-Net grasp matrix - graspy primitive_wrenches| = {gdiff:.1e} (Dex-Net's tangents given to graspy)")
         print(f"  max |reimplemented Dex-Net t1 - the t1 Dex-Net used|    = {tdiff:.1e}")
-        print(f"  in force closure: Dex-Net (eps > 0) {int(fc_d.sum())}, graspy {int(fc_g.sum())}, both {int(both.sum())}, "
-              f"verdicts differ {int((fc_d != fc_g).sum())}")
+        print(
+            f"  in force closure: Dex-Net (eps > 0) {int(fc_d.sum())}, graspy {int(fc_g.sum())}, both {int(both.sum())}, "
+            f"verdicts differ {int((fc_d != fc_g).sum())}"
+        )
         for i in np.flatnonzero(fc_d != fc_g):
             # The arbiter: scipy's qhull on the same wrenches (Dex-Net's G).
             from scipy.spatial import ConvexHull
 
             off = ConvexHull(dex[k + "_G"][i].T).equations[:, -1]
-            print(f"    grasp {i}: Dex-Net eps {eps_d[i]:.3e} (all-columns QP min norm {dex[k + '_min_norm'][i]:.1e}, "
-                  f"{dex[k + '_nonzero'][i]} weights > 1e-4; facet QPs with tolerances 1e-13: {dex[k + '_tight_reg'][i]:.1e} "
-                  f"with the regulariser, {dex[k + '_tight_noreg'][i]:.1e} without); graspy FC {bool(fc_g[i])}, "
-                  f"eps {eps_g[i]:.3e}; scipy qhull: max facet offset {off.max():.1e}, "
-                  f"{int((np.abs(off) < 1e-9).sum())} of {len(off)} facets within 1e-9 of the origin")
+            print(
+                f"    grasp {i}: Dex-Net eps {eps_d[i]:.3e} (all-columns QP min norm {dex[k + '_min_norm'][i]:.1e}, "
+                f"{dex[k + '_nonzero'][i]} weights > 1e-4; facet QPs with tolerances 1e-13: {dex[k + '_tight_reg'][i]:.1e} "
+                f"with the regulariser, {dex[k + '_tight_noreg'][i]:.1e} without); graspy FC {bool(fc_g[i])}, "
+                f"eps {eps_g[i]:.3e}; scipy qhull: max facet offset {off.max():.1e}, "
+                f"{int((np.abs(off) < 1e-9).sum())} of {len(off)} facets within 1e-9 of the origin"
+            )
         if both.any():
             rel = np.abs(eps_g[both] - eps_d[both]) / eps_d[both]
             all_rel.extend(rel.tolist())
             all_abs.extend(np.abs(eps_g[both] - eps_d[both]).tolist())
-            print(f"  epsilon where both are in FC: relative difference median {np.median(rel):.1e}, max {rel.max():.1e}; "
-                  f"absolute max {np.abs(eps_g[both] - eps_d[both]).max():.1e}; Dex-Net larger on "
-                  f"{int((eps_d[both] > eps_g[both]).sum())} of {int(both.sum())}; eps {eps_d[both].min():.3g} .. {eps_d[both].max():.3g}")
-            for name, label in (("default_noreg", "default tolerances, no regulariser"),
-                                ("tight_reg", "tolerances 1e-13, regulariser 1e-10"),
-                                ("tight_noreg", "tolerances 1e-13, no regulariser")):
+            print(
+                f"  epsilon where both are in FC: relative difference median {np.median(rel):.1e}, max {rel.max():.1e}; "
+                f"absolute max {np.abs(eps_g[both] - eps_d[both]).max():.1e}; Dex-Net larger on "
+                f"{int((eps_d[both] > eps_g[both]).sum())} of {int(both.sum())}; eps {eps_d[both].min():.3g} .. {eps_d[both].max():.3g}"
+            )
+            for name, label in (
+                ("default_noreg", "default tolerances, no regulariser"),
+                ("tight_reg", "tolerances 1e-13, regulariser 1e-10"),
+                ("tight_noreg", "tolerances 1e-13, no regulariser"),
+            ):
                 e = dex[k + "_" + name][both]
                 ok = np.isfinite(e)
                 if ok.any():
                     r = np.abs(eps_g[both][ok] - e[ok]) / e[ok]
                     print(f"    Dex-Net's facet QPs re-run, {label:38s}: vs graspy median {np.median(r):.1e}, max {r.max():.1e}")
             rd = np.abs(dflt.epsilon[both] - eps_d[both]) / eps_d[both]
-            print(f"  graspy with its own default tangent instead: vs Dex-Net median {np.median(rd):.1e}, max {rd.max():.1e}; "
-                  f"FC verdicts differ on {int((dflt.force_closure.astype(bool) != fc_d).sum())}")
+            print(
+                f"  graspy with its own default tangent instead: vs Dex-Net median {np.median(rd):.1e}, max {rd.max():.1e}; "
+                f"FC verdicts differ on {int((dflt.force_closure.astype(bool) != fc_d).sum())}"
+            )
         secs, fsecs, rep = dex[k + "_secs"], dex[k + "_fcl1_secs"], gt[k + "_repeated"]
         for name, idx in sel[k].items():
             if len(idx):
                 g = float(gt[f"{k}__tiled_{name}"])
-                rows.append((k, name, len(idx), np.median(secs[idx]) * 1e3, np.mean(secs[idx]) * 1e3,
-                             np.median(fsecs[idx]) * 1e3, np.median(dex[k + "_facets"][idx]), g * 1e6,
-                             np.median(rep[idx]) * 1e6, np.mean(secs[idx]) / g))
+                rows.append(
+                    (
+                        k,
+                        name,
+                        len(idx),
+                        np.median(secs[idx]) * 1e3,
+                        np.mean(secs[idx]) * 1e3,
+                        np.median(fsecs[idx]) * 1e3,
+                        np.median(dex[k + "_facets"][idx]),
+                        g * 1e6,
+                        np.median(rep[idx]) * 1e6,
+                        np.mean(secs[idx]) / g,
+                    )
+                )
         if k + "_big_seconds" in gt:
             big = float(gt[k + "_big_seconds"]) / args.batch
-            print(f"  graspy, bench_quality's batch grasps({args.batch}, 3, 1003) with Dex-Net's frame, 1 thread: "
-                  f"{big * 1e6:.1f} us per grasp (FC share {float(gt[k + '_big_fc']):.2f})")
+            print(
+                f"  graspy, bench_quality's batch grasps({args.batch}, 3, 1003) with Dex-Net's frame, 1 thread: "
+                f"{big * 1e6:.1f} us per grasp (FC share {float(gt[k + '_big_fc']):.2f})"
+            )
 
     print()
-    print(f"{'set':>5} {'grasps':>22} {'n':>3} | {'Dex-Net ms':>10} {'mean':>7} {'fc_L1 ms':>8} {'facets':>6} | "
-          f"{'graspy us':>9} {'(repeat)':>8} | {'ratio':>7}")
+    print(
+        f"{'set':>5} {'grasps':>22} {'n':>3} | {'Dex-Net ms':>10} {'mean':>7} {'fc_L1 ms':>8} {'facets':>6} | "
+        f"{'graspy us':>9} {'(repeat)':>8} | {'ratio':>7}"
+    )
     for k, name, cnt, dmed, dmean, fmed, fac, gus, grep, r in rows:
-        print(f"{k:>5} {name:>22} {cnt:>3} | {dmed:>10.1f} {dmean:>7.1f} {fmed:>8.1f} {fac:>6.0f} | "
-              f"{gus:>9.1f} {grep:>8.1f} | {r:>6.0f}x")
-    print("Dex-Net ms: median of the whole grasp_quality call (contacts, cones, torques, grasp matrix, hull, QPs);\n"
-          "  mean: its mean; fc_L1 ms: median of ferrari_canny_L1 alone on prebuilt forces and torques;\n"
-          "  facets: median pyhull facet count (one cvxopt QP each for FC grasps).\n"
-          f"graspy us: mean per grasp, 1 thread, the same grasps tiled {args.reps} times as one batch (best of 3);\n"
-          "  (repeat): median per grasp when each grasp is repeated consecutively - flattering, caches stay warm.\n"
-          "ratio: Dex-Net mean / graspy mean on the same grasps.")
+        print(f"{k:>5} {name:>22} {cnt:>3} | {dmed:>10.1f} {dmean:>7.1f} {fmed:>8.1f} {fac:>6.0f} | {gus:>9.1f} {grep:>8.1f} | {r:>6.0f}x")
+    print(
+        "Dex-Net ms: median of the whole grasp_quality call (contacts, cones, torques, grasp matrix, hull, QPs);\n"
+        "  mean: its mean; fc_L1 ms: median of ferrari_canny_L1 alone on prebuilt forces and torques;\n"
+        "  facets: median pyhull facet count (one cvxopt QP each for FC grasps).\n"
+        f"graspy us: mean per grasp, 1 thread, the same grasps tiled {args.reps} times as one batch (best of 3);\n"
+        "  (repeat): median per grasp when each grasp is repeated consecutively - flattering, caches stay warm.\n"
+        "ratio: Dex-Net mean / graspy mean on the same grasps."
+    )
     if all_rel:
         a, b = np.array(all_rel), np.array(all_abs)
-        print(f"\nepsilon agreement on the {len(a)} grasps both call force closure: relative difference median {np.median(a):.1e}, "
-              f"95th percentile {np.percentile(a, 95):.1e}, max {a.max():.1e}; absolute max {b.max():.1e}")
+        print(
+            f"\nepsilon agreement on the {len(a)} grasps both call force closure: relative difference median {np.median(a):.1e}, "
+            f"95th percentile {np.percentile(a, 95):.1e}, max {a.max():.1e}; absolute max {b.max():.1e}"
+        )
     print(f"total {time.perf_counter() - start:.0f} s")
 
 

@@ -85,8 +85,7 @@ def rounded_box(triangles: int, seed: int = SEED) -> tuple[np.ndarray, np.ndarra
     phi = np.linspace(0.0, 2.0 * np.pi, nlon, endpoint=False)
     st, ct = np.sin(theta)[:, None], np.cos(theta)[:, None]
     ring = np.stack(
-        [(st * np.cos(phi)[None, :]).ravel(), (st * np.sin(phi)[None, :]).ravel(),
-         np.broadcast_to(ct, (nlat - 1, nlon)).ravel()],
+        [(st * np.cos(phi)[None, :]).ravel(), (st * np.sin(phi)[None, :]).ravel(), np.broadcast_to(ct, (nlat - 1, nlon)).ravel()],
         axis=1,
     )
     d = np.vstack([[0.0, 0.0, 1.0], ring, [0.0, 0.0, -1.0]])
@@ -103,12 +102,14 @@ def rounded_box(triangles: int, seed: int = SEED) -> tuple[np.ndarray, np.ndarra
     north, south = 0, len(d) - 1
     idx = 1 + np.arange((nlat - 1) * nlon).reshape(nlat - 1, nlon)
     nxt = np.roll(idx, -1, axis=1)
-    f = np.vstack([
-        np.stack([np.full(nlon, north), idx[0], nxt[0]], axis=1),
-        np.stack([idx[:-1], idx[1:], nxt[1:]], axis=-1).reshape(-1, 3),
-        np.stack([idx[:-1], nxt[1:], nxt[:-1]], axis=-1).reshape(-1, 3),
-        np.stack([np.full(nlon, south), nxt[-1], idx[-1]], axis=1),
-    ]).astype(np.int64)
+    f = np.vstack(
+        [
+            np.stack([np.full(nlon, north), idx[0], nxt[0]], axis=1),
+            np.stack([idx[:-1], idx[1:], nxt[1:]], axis=-1).reshape(-1, 3),
+            np.stack([idx[:-1], nxt[1:], nxt[:-1]], axis=-1).reshape(-1, 3),
+            np.stack([np.full(nlon, south), nxt[-1], idx[-1]], axis=1),
+        ]
+    ).astype(np.int64)
     p0, p1, p2 = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
     assert np.einsum("ij,ij->i", p0, np.cross(p1, p2)).sum() > 0, "faces are wound inward"
     return v, f
@@ -136,8 +137,21 @@ def graspy_command() -> list[str]:
 
 def run_graspy(mesh: Path, samples: int, rotations: int, out: Path, retries: int = 3) -> dict:
     """One `graspy plan` subprocess: wall time, peak RSS and CPU of that child (os.wait4)."""
-    cmd = [*graspy_command(), "plan", str(mesh), "-n", str(samples), "--rotations", str(rotations),
-           "--top", "0", "--json", "-o", str(out), "-q"]
+    cmd = [
+        *graspy_command(),
+        "plan",
+        str(mesh),
+        "-n",
+        str(samples),
+        "--rotations",
+        str(rotations),
+        "--top",
+        "0",
+        "--json",
+        "-o",
+        str(out),
+        "-q",
+    ]
     last = ""
     for attempt in range(retries):
         with tempfile.TemporaryFile("w+") as err:
@@ -149,8 +163,7 @@ def run_graspy(mesh: Path, samples: int, rotations: int, out: Path, retries: int
             err.seek(0)
             last = err.read()
         if os.waitstatus_to_exitcode(status) == 0:
-            return {"wall_s": wall, "peak_mb": ru.ru_maxrss / 1024, "cpu_s": ru.ru_utime + ru.ru_stime,
-                    "command": " ".join(cmd)}
+            return {"wall_s": wall, "peak_mb": ru.ru_maxrss / 1024, "cpu_s": ru.ru_utime + ru.ru_stime, "command": " ".join(cmd)}
         # Another engineer may be rebuilding graspy's extension: wait and retry.
         print(f"  (graspy plan failed, attempt {attempt + 1}/{retries}; retrying in 10 s)", file=sys.stderr)
         time.sleep(10)
@@ -174,13 +187,24 @@ def _phases_child(mesh: str, samples: int, rotations: int) -> None:
     text = dumps(doc)  # what the command writes (orjson, indented)
     t5 = time.perf_counter()
     del a, text
-    print(json.dumps({"import_s": t1 - t0, "load_s": t2 - t1, "analyze_s": t3 - t2,
-                      "plan_s": t4 - t3, "json_s": t5 - t4, "stats": doc["planning"]["stats"]}))
+    print(
+        json.dumps(
+            {
+                "import_s": t1 - t0,
+                "load_s": t2 - t1,
+                "analyze_s": t3 - t2,
+                "plan_s": t4 - t3,
+                "json_s": t5 - t4,
+                "stats": doc["planning"]["stats"],
+            }
+        )
+    )
 
 
 def run_phases(mesh: Path, samples: int, rotations: int) -> dict | None:
-    p = subprocess.run([sys.executable, __file__, "--phases-child", str(mesh), str(samples), str(rotations)],
-                       capture_output=True, text=True)
+    p = subprocess.run(
+        [sys.executable, __file__, "--phases-child", str(mesh), str(samples), str(rotations)], capture_output=True, text=True
+    )
     if p.returncode != 0:
         print(f"  (phase run failed: {p.stderr.strip()[-300:]})", file=sys.stderr)
         return None
@@ -297,8 +321,7 @@ def reference_plan(path: Path, samples: int, rotations: int, hand, seed: int, sc
     eps = []
     for pair_index, _x in candidates[:scored]:
         p1, n1, p2, n2 = pairs[pair_index]
-        ok, e, _vol = ref.hull_metrics(ref.wrenches([p1, p2], [n1, n2], MU, com, radius, k=CONE_EDGES,
-                                                    torsion=hand.contact_torsion))
+        ok, e, _vol = ref.hull_metrics(ref.wrenches([p1, p2], [n1, n2], MU, com, radius, k=CONE_EDGES, torsion=hand.contact_torsion))
         fc += ok
         if ok:
             eps.append(e)
@@ -331,8 +354,9 @@ def check_wrench_model(doc: dict, limit: int = 200) -> dict:
     com, r, torsion = np.asarray(scoring["center"]), scoring["torque_radius"], scoring["torsion"]
     worst, mismatches, n = 0.0, 0, 0
     for g in doc["grasps"][:limit]:
-        ok, e, _ = ref.hull_metrics(ref.wrenches(g["contacts"], g["normals"], scoring["mu"], com, r,
-                                                 k=scoring["cone_edges"], torsion=torsion))
+        ok, e, _ = ref.hull_metrics(
+            ref.wrenches(g["contacts"], g["normals"], scoring["mu"], com, r, k=scoring["cone_edges"], torsion=torsion)
+        )
         mine = g["scores"]["epsilon"]
         n += 1
         if ok and e < 1e-12:
@@ -356,8 +380,7 @@ def machine_line() -> str:
     except OSError:
         pass
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    return (f"{os.cpu_count()} CPUs ({cpu}), Python {platform.python_version()} on {platform.platform()}; "
-            f"load average at start {load:.2f}")
+    return f"{os.cpu_count()} CPUs ({cpu}), Python {platform.python_version()} on {platform.platform()}; load average at start {load:.2f}"
 
 
 def ensure_bytecode(package: Path) -> str:
@@ -379,8 +402,9 @@ def main() -> None:
     ap.add_argument("--rotations", type=int, default=4)
     ap.add_argument("--seed", type=int, default=0, help="the reference's sampling seed")
     ap.add_argument("--repeats", type=int, default=3, help="graspy plan subprocess runs")
-    ap.add_argument("--reference-candidates", type=int, default=0,
-                    help="score only this many candidates with the scipy reference and scale (0: all)")
+    ap.add_argument(
+        "--reference-candidates", type=int, default=0, help="score only this many candidates with the scipy reference and scale (0: all)"
+    )
     ap.add_argument("--no-phases", action="store_true", help="skip the extra run that times graspy's phases")
     ap.add_argument("--deps", type=Path, default=Path("/tmp/graspy-bench-deps"), help="where to pip-install rtree if missing")
     ap.add_argument("--out", type=Path, default=None, help="write the mesh and graspy's output here and keep them")
@@ -400,27 +424,29 @@ def main() -> None:
         out_dir = args.out
         out_dir.mkdir(parents=True, exist_ok=True)
 
+    import graspy
     import scipy
     import trimesh
-
-    import graspy
     from graspy.hands import load_hand
 
     hand = load_hand("generic")
     print(f"machine : {machine_line()}")
     print(f"bytecode: {ensure_bytecode(Path(graspy.__file__).parent)}")
-    print(f"packages: graspy {graspy.__version__}, trimesh {trimesh.__version__}, numpy {np.__version__}, "
-          f"scipy {scipy.__version__}; {ensure_rtree(args.deps)}")
+    print(
+        f"packages: graspy {graspy.__version__}, trimesh {trimesh.__version__}, numpy {np.__version__}, "
+        f"scipy {scipy.__version__}; {ensure_rtree(args.deps)}"
+    )
 
     v, f = rounded_box(args.triangles)
     mesh = out_dir / f"rounded_box_{len(f)}.obj"
     write_obj(mesh, v, f)
     extent = v.max(axis=0) - v.min(axis=0)
-    print(f"mesh    : rounded box (superellipsoid, exponent {EXPONENT:g}, bumps {100 * AMPLITUDE:g} %), seed {SEED}: "
-          f"{len(v):,} vertices, {len(f):,} triangles, {extent[0] * 100:.1f} x {extent[1] * 100:.1f} x "
-          f"{extent[2] * 100:.1f} cm, closed; {mesh} ({mesh.stat().st_size / 2**20:.1f} MiB)")
-    print(f"hand    : {hand.name}, stroke {hand.max_opening * 100:g} cm, mu {MU}, k = {CONE_EDGES}, "
-          f"torsion {hand.contact_torsion} m")
+    print(
+        f"mesh    : rounded box (superellipsoid, exponent {EXPONENT:g}, bumps {100 * AMPLITUDE:g} %), seed {SEED}: "
+        f"{len(v):,} vertices, {len(f):,} triangles, {extent[0] * 100:.1f} x {extent[1] * 100:.1f} x "
+        f"{extent[2] * 100:.1f} cm, closed; {mesh} ({mesh.stat().st_size / 2**20:.1f} MiB)"
+    )
+    print(f"hand    : {hand.name}, stroke {hand.max_opening * 100:g} cm, mu {MU}, k = {CONE_EDGES}, torsion {hand.contact_torsion} m")
 
     # ---- graspy ----
     # Half of the runs before the reference and half after it: the machine's speed drifts over
@@ -446,12 +472,17 @@ def main() -> None:
     ref = reference_plan(mesh, args.samples, args.rotations, hand, args.seed, args.reference_candidates)
     rt = ref["times"]
     scaled = ref["scored"] < ref["candidates"]
-    print(f"  trimesh.load {rt['load']:.3f} s, mass properties {rt['mass']:.3f} s, sampling {rt['sample']:.3f} s, "
-          f"{ref['samples']} rays {rt['rays']:.3f} s, antipodal checks {rt['antipodal']:.3f} s, "
-          f"epsilon {rt['quality']:.3f} s ({ref['quality_per_candidate_s'] * 1e3:.2f} ms per candidate"
-          + (f", timed on {ref['scored']} of {ref['candidates']} and SCALED" if scaled else "") + ")")
-    print(f"  {ref['hits']} rays hit, {ref['pairs']} antipodal pairs (graspy: {stats['antipodal'] // args.rotations}), {ref['candidates']} candidates "
-          f"({ref['fc_share'] * 100:.0f} % in force closure, median epsilon {ref['median_epsilon']:.4f})")
+    print(
+        f"  trimesh.load {rt['load']:.3f} s, mass properties {rt['mass']:.3f} s, sampling {rt['sample']:.3f} s, "
+        f"{ref['samples']} rays {rt['rays']:.3f} s, antipodal checks {rt['antipodal']:.3f} s, "
+        f"epsilon {rt['quality']:.3f} s ({ref['quality_per_candidate_s'] * 1e3:.2f} ms per candidate"
+        + (f", timed on {ref['scored']} of {ref['candidates']} and SCALED" if scaled else "")
+        + ")"
+    )
+    print(
+        f"  {ref['hits']} rays hit, {ref['pairs']} antipodal pairs (graspy: {stats['antipodal'] // args.rotations}), {ref['candidates']} candidates "
+        f"({ref['fc_share'] * 100:.0f} % in force closure, median epsilon {ref['median_epsilon']:.4f})"
+    )
     dedup = ref["total_s"] - rt["quality"] + ref["quality_per_candidate_s"] * ref["pairs"]
     if after:
         # The child's ru_maxrss then counts the pages it shared with this process (grown to
@@ -463,14 +494,18 @@ def main() -> None:
     peak = max(r["peak_mb"] for r in runs if r["memory_valid"])
     cpu = statistics.median(r["cpu_s"] for r in runs)
     print(f"  command: {runs[0]['command']}")
-    print(f"  candidates evaluated {stats['candidates']} (antipodal {stats['antipodal']}, rule {stats['rule']}, "
-          f"strategy {stats['strategy']}); feasible {stats['feasible']}, hit the object {stats['collides_object']}, "
-          f"the support {stats['collides_support']}, missed {stats['missed']}, too wide {stats['too_wide']}")
+    print(
+        f"  candidates evaluated {stats['candidates']} (antipodal {stats['antipodal']}, rule {stats['rule']}, "
+        f"strategy {stats['strategy']}); feasible {stats['feasible']}, hit the object {stats['collides_object']}, "
+        f"the support {stats['collides_support']}, missed {stats['missed']}, too wide {stats['too_wide']}"
+    )
     phases = None if args.no_phases else run_phases(mesh, args.samples, args.rotations)
     if phases:
-        print(f"  phases (one fresh interpreter, API calls): imports {phases['import_s']:.3f} s, load_mesh "
-              f"{phases['load_s']:.3f} s, analyze {phases['analyze_s']:.3f} s, plan {phases['plan_s']:.3f} s "
-              f"(analysis inside it again), JSON {phases['json_s']:.3f} s")
+        print(
+            f"  phases (one fresh interpreter, API calls): imports {phases['import_s']:.3f} s, load_mesh "
+            f"{phases['load_s']:.3f} s, analyze {phases['analyze_s']:.3f} s, plan {phases['plan_s']:.3f} s "
+            f"(analysis inside it again), JSON {phases['json_s']:.3f} s"
+        )
 
     agree = check_wrench_model(doc)
 
@@ -478,21 +513,31 @@ def main() -> None:
     ratio = ref["total_s"] / median
     print()
     print(f"{'':28s} {'wall s':>9s} {'candidates':>11s} {'per candidate':>14s} {'peak MB':>8s} {'CPU s':>7s}")
-    print(f"{'graspy plan (median)':28s} {median:9.3f} {stats['candidates']:11d} {median / stats['candidates'] * 1e3:11.2f} ms "
-          f"{peak:8.0f} {cpu:7.2f}")
+    print(
+        f"{'graspy plan (median)':28s} {median:9.3f} {stats['candidates']:11d} {median / stats['candidates'] * 1e3:11.2f} ms "
+        f"{peak:8.0f} {cpu:7.2f}"
+    )
     print(f"{'graspy plan (best)':28s} {best:9.3f}")
-    print(f"{'reference' + (' (scaled)' if scaled else ''):28s} {ref['total_s']:9.3f} {ref['candidates']:11d} "
-          f"{ref['total_s'] / ref['candidates'] * 1e3:11.2f} ms")
-    print(f"ratio reference / graspy (median wall): {ratio:.1f}x; with the reference's epsilon computed once per "
-          f"contact pair instead of per candidate ({ref['pairs']} pairs): {dedup / median:.1f}x")
+    print(
+        f"{'reference' + (' (scaled)' if scaled else ''):28s} {ref['total_s']:9.3f} {ref['candidates']:11d} "
+        f"{ref['total_s'] / ref['candidates'] * 1e3:11.2f} ms"
+    )
+    print(
+        f"ratio reference / graspy (median wall): {ratio:.1f}x; with the reference's epsilon computed once per "
+        f"contact pair instead of per candidate ({ref['pairs']} pairs): {dedup / median:.1f}x"
+    )
     inproc = None
     if phases:
         inproc = phases["load_s"] + phases["plan_s"]
-        print(f"ratio reference / graspy in-process (load_mesh + plan = {inproc:.3f} s; imports excluded on both sides): "
-              f"{ref['total_s'] / inproc:.1f}x")
-    print(f"wrench model check: the reference's epsilon on {agree['grasps']} of graspy's feasible grasps: "
-          f"{agree['fc_mismatches']} force-closure mismatches, worst relative epsilon difference "
-          f"{agree['worst_rel_epsilon']:.1e}")
+        print(
+            f"ratio reference / graspy in-process (load_mesh + plan = {inproc:.3f} s; imports excluded on both sides): "
+            f"{ref['total_s'] / inproc:.1f}x"
+        )
+    print(
+        f"wrench model check: the reference's epsilon on {agree['grasps']} of graspy's feasible grasps: "
+        f"{agree['fc_mismatches']} force-closure mismatches, worst relative epsilon difference "
+        f"{agree['worst_rel_epsilon']:.1e}"
+    )
     print()
     goals = [
         (f"whole command < {GOAL_SECONDS:g} s", median < GOAL_SECONDS, f"median {median:.3f} s, best {best:.3f} s"),
@@ -501,13 +546,28 @@ def main() -> None:
     ]
     for name, met, figure in goals:
         print(f"goal {name:28s} {'MET' if met else 'NOT MET'} ({figure})")
-    print(f"benchmark wall time {time.perf_counter() - bench_start:.0f} s; load average at the end "
-          f"{os.getloadavg()[0]:.2f} (a busy machine inflates every figure)")
+    print(
+        f"benchmark wall time {time.perf_counter() - bench_start:.0f} s; load average at the end "
+        f"{os.getloadavg()[0]:.2f} (a busy machine inflates every figure)"
+    )
     if args.json:
-        args.json.write_text(json.dumps({"machine": machine_line(), "samples": args.samples, "rotations": args.rotations,
-                                         "graspy_runs": runs, "stats": stats, "phases": phases, "reference": ref,
-                                         "wrench_model_check": agree, "ratio": ratio,
-                                         "in_process_ratio": None if inproc is None else ref["total_s"] / inproc}, indent=2))
+        args.json.write_text(
+            json.dumps(
+                {
+                    "machine": machine_line(),
+                    "samples": args.samples,
+                    "rotations": args.rotations,
+                    "graspy_runs": runs,
+                    "stats": stats,
+                    "phases": phases,
+                    "reference": ref,
+                    "wrench_model_check": agree,
+                    "ratio": ratio,
+                    "in_process_ratio": None if inproc is None else ref["total_s"] / inproc,
+                },
+                indent=2,
+            )
+        )
         print(f"raw figures: {args.json}")
     if tmp is not None:
         tmp.cleanup()

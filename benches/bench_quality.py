@@ -50,7 +50,10 @@ def run_graspy(n: int, contacts: int, seed: int, threads: int | None) -> dict:
         env["RAYON_NUM_THREADS"] = str(threads)
     proc = subprocess.run(
         [sys.executable, __file__, "--child", str(n), str(contacts), str(seed)],
-        capture_output=True, text=True, env=env, check=True,
+        capture_output=True,
+        text=True,
+        env=env,
+        check=True,
     )
     return json.loads(proc.stdout)
 
@@ -88,9 +91,13 @@ def main() -> None:
         per_one = one["seconds"] / args.grasps
         per_all = allt["seconds"] / args.grasps
         rows.append((contacts, per_one, per_all, ref_dt, mismatches, worst, one["fc"]))
-    print(f"{'contacts':>8} {'graspy 1 thread':>16} {'graspy all':>11} {'scipy ref':>10} {'ratio (1 thread)':>17} {'FC mismatches':>14} {'worst rel eps':>14} {'FC share':>9}")
+    print(
+        f"{'contacts':>8} {'graspy 1 thread':>16} {'graspy all':>11} {'scipy ref':>10} {'ratio (1 thread)':>17} {'FC mismatches':>14} {'worst rel eps':>14} {'FC share':>9}"
+    )
     for c, one, allt, r, mm, worst, fc in rows:
-        print(f"{c:>8} {one * 1e6:>13.1f} us {allt * 1e6:>8.1f} us {r * 1e3:>7.2f} ms {r / one:>16.1f}x {mm:>14d} {worst:>14.1e} {fc:>9.2f}")
+        print(
+            f"{c:>8} {one * 1e6:>13.1f} us {allt * 1e6:>8.1f} us {r * 1e3:>7.2f} ms {r / one:>16.1f}x {mm:>14d} {worst:>14.1e} {fc:>9.2f}"
+        )
 
 
 if __name__ == "__main__":

@@ -73,7 +73,7 @@ def feature_setup(object_path: str, count: int):
     poses = np.tile(grid, (copies, 1))[:count].copy()
     rest = len(poses) - len(grid)
     if rest > 0:
-        poses[len(grid):, :3] += rng.normal(0.0, [0.002, 0.002, 0.01], (rest, 3))
+        poses[len(grid) :, :3] += rng.normal(0.0, [0.002, 0.002, 0.01], (rest, 3))
     return contour, hand, np.ascontiguousarray(poses), len(grid)
 
 
@@ -116,15 +116,13 @@ def child(kind: str, args: argparse.Namespace) -> None:
         train, labels, query = knn_setup(args.experiences, args.queries)
         scales = np.ones(9)
         _core.knn_posteriors(train, labels, query[:10], scales, args.k, args.t)
-        best, median = timed(lambda: _core.knn_posteriors(train, labels, query, scales, args.k, args.t),
-                             max(1, args.repeats // 2))
+        best, median = timed(lambda: _core.knn_posteriors(train, labels, query, scales, args.k, args.t), max(1, args.repeats // 2))
     print(json.dumps({"best_s": best, "median_s": median, "threads": os.environ.get("RAYON_NUM_THREADS")}))
 
 
 def run_child(kind: str, argv: list[str]) -> dict:
     env = dict(os.environ, RAYON_NUM_THREADS="1")
-    proc = subprocess.run([sys.executable, __file__, "--child", kind, *argv], capture_output=True, text=True, env=env,
-                          check=True)
+    proc = subprocess.run([sys.executable, __file__, "--child", kind, *argv], capture_output=True, text=True, env=env, check=True)
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
@@ -141,8 +139,7 @@ def machine_line() -> str:
     except OSError:
         pass
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    return (f"{os.cpu_count()} CPUs ({cpu}), Python {platform.python_version()} on {platform.platform()}; "
-            f"load average at start {load:.2f}")
+    return f"{os.cpu_count()} CPUs ({cpu}), Python {platform.python_version()} on {platform.platform()}; load average at start {load:.2f}"
 
 
 def features_bench(args: argparse.Namespace, argv: list[str]) -> dict:
@@ -185,13 +182,27 @@ def features_bench(args: argparse.Namespace, argv: list[str]) -> dict:
     agree = same_status and worst <= 1e-9 and worst_ill_exact <= 1e-9 and ill_ok
     counts = np.bincount(got.status, minlength=5)
     return {
-        "object": args.object, "contour_points": len(contour.points), "poses": len(poses), "grid": grid,
-        "feasible": int(counts[0]), "status_counts": counts.tolist(), "ill_conditioned": int(ill.sum()),
+        "object": args.object,
+        "contour_points": len(contour.points),
+        "poses": len(poses),
+        "grid": grid,
+        "feasible": int(counts[0]),
+        "status_counts": counts.tolist(),
+        "ill_conditioned": int(ill.sum()),
         "pinches_feasible": int((ok & (poses[:, 3] == 0)).sum()),
-        "api_best_s": api_best, "api_median_s": api_median, "raw_best_s": raw_best, "raw_median_s": raw_median,
-        "raw_one_core_best_s": one["best_s"], "reference_best_s": ref_best, "reference_times_s": ref_times,
-        "same_status": same_status, "max_rel_diff": worst, "max_rel_diff_ill_exact": worst_ill_exact,
-        "max_rel_diff_ill_q2_q5": worst_ill_focus, "ill_q2_q5_within_condition": ill_ok, "agree": bool(agree),
+        "api_best_s": api_best,
+        "api_median_s": api_median,
+        "raw_best_s": raw_best,
+        "raw_median_s": raw_median,
+        "raw_one_core_best_s": one["best_s"],
+        "reference_best_s": ref_best,
+        "reference_times_s": ref_times,
+        "same_status": same_status,
+        "max_rel_diff": worst,
+        "max_rel_diff_ill_exact": worst_ill_exact,
+        "max_rel_diff_ill_q2_q5": worst_ill_focus,
+        "ill_q2_q5_within_condition": ill_ok,
+        "agree": bool(agree),
     }
 
 
@@ -228,10 +239,19 @@ def knn_bench(args: argparse.Namespace, argv: list[str]) -> dict:
     same_classes = bool(np.array_equal(got.least_risk, want[1]) and np.array_equal(got.most_probable, want[2]))
     expand_diff = float(np.max(np.abs(fast[0] - want[0])))
     return {
-        "experiences": len(train), "queries": len(query), "k": args.k, "t": args.t,
-        "api_best_s": api_best, "api_median_s": api_median, "raw_best_s": raw_best, "raw_median_s": raw_median,
-        "raw_one_core_best_s": one["best_s"], "reference_best_s": min(exact_times),
-        "reference_expand_best_s": min(expand_times), "max_posterior_diff": post_diff, "same_classes": same_classes,
+        "experiences": len(train),
+        "queries": len(query),
+        "k": args.k,
+        "t": args.t,
+        "api_best_s": api_best,
+        "api_median_s": api_median,
+        "raw_best_s": raw_best,
+        "raw_median_s": raw_median,
+        "raw_one_core_best_s": one["best_s"],
+        "reference_best_s": min(exact_times),
+        "reference_expand_best_s": min(expand_times),
+        "max_posterior_diff": post_diff,
+        "same_classes": same_classes,
         "expand_max_posterior_diff": expand_diff,
         "expand_same_classes": float(np.mean(fast[1] == want[1])),
         "agree": bool(post_diff <= 1e-12 and same_classes),
@@ -254,63 +274,97 @@ def main() -> None:
     if args.child:
         child(args.child, args)
         return
-    child_argv = ["--poses", str(args.poses), "--object", args.object, "--experiences", str(args.experiences),
-                  "--queries", str(args.queries), "--k", str(args.k), "--t", str(args.t),
-                  "--repeats", str(args.repeats)]
+    child_argv = [
+        "--poses",
+        str(args.poses),
+        "--object",
+        args.object,
+        "--experiences",
+        str(args.experiences),
+        "--queries",
+        str(args.queries),
+        "--k",
+        str(args.k),
+        "--t",
+        str(args.t),
+        "--repeats",
+        str(args.repeats),
+    ]
 
     import graspy
     from graspy import _core
 
     so = Path(_core.__file__)
     print(f"machine : {machine_line()}")
-    print(f"packages: graspy {graspy.__version__} (core {so.name}, built "
-          f"{time.strftime('%Y-%m-%d %H:%M', time.localtime(so.stat().st_mtime))}), numpy {np.__version__}; "
-          f"RAYON_NUM_THREADS={os.environ.get('RAYON_NUM_THREADS', 'unset')}")
+    print(
+        f"packages: graspy {graspy.__version__} (core {so.name}, built "
+        f"{time.strftime('%Y-%m-%d %H:%M', time.localtime(so.stat().st_mtime))}), numpy {np.__version__}; "
+        f"RAYON_NUM_THREADS={os.environ.get('RAYON_NUM_THREADS', 'unset')}"
+    )
 
     f = features_bench(args, child_argv)
     n = f["poses"]
-    print(f"\nfeatures: {n:,} barrett poses on {Path(f['object']).name} ({f['contour_points']} contour points; "
-          f"the {f['grid']:,}-pose candidate grid, repeated and perturbed): {f['feasible']:,} grasps, "
-          f"status counts {f['status_counts']}")
-    print(f"  graspy.reliability.evaluate    best {ms(f['api_best_s'])}   median {ms(f['api_median_s'])}"
-          f"   ({f['api_best_s'] / n * 1e6:.2f} us per pose)")
+    print(
+        f"\nfeatures: {n:,} barrett poses on {Path(f['object']).name} ({f['contour_points']} contour points; "
+        f"the {f['grid']:,}-pose candidate grid, repeated and perturbed): {f['feasible']:,} grasps, "
+        f"status counts {f['status_counts']}"
+    )
+    print(
+        f"  graspy.reliability.evaluate    best {ms(f['api_best_s'])}   median {ms(f['api_median_s'])}"
+        f"   ({f['api_best_s'] / n * 1e6:.2f} us per pose)"
+    )
     print(f"  _core.planar_evaluate          best {ms(f['raw_best_s'])}   median {ms(f['raw_median_s'])}")
-    print(f"  _core.planar_evaluate, 1 core  best {ms(f['raw_one_core_best_s'])}"
-          f"   (parallel speed-up {f['raw_one_core_best_s'] / f['raw_best_s']:.2f}x)")
-    print(f"  numpy reference                best {ms(f['reference_best_s'])}"
-          f"   ({f['reference_best_s'] / n * 1e6:.1f} us per pose)")
-    print(f"  ratio numpy / graspy: {f['reference_best_s'] / f['api_best_s']:.1f}x (API, all cores), "
-          f"{f['reference_best_s'] / f['raw_one_core_best_s']:.1f}x (one core)")
+    print(
+        f"  _core.planar_evaluate, 1 core  best {ms(f['raw_one_core_best_s'])}"
+        f"   (parallel speed-up {f['raw_one_core_best_s'] / f['raw_best_s']:.2f}x)"
+    )
+    print(f"  numpy reference                best {ms(f['reference_best_s'])}   ({f['reference_best_s'] / n * 1e6:.1f} us per pose)")
+    print(
+        f"  ratio numpy / graspy: {f['reference_best_s'] / f['api_best_s']:.1f}x (API, all cores), "
+        f"{f['reference_best_s'] / f['raw_one_core_best_s']:.1f}x (one core)"
+    )
     well = f["feasible"] - f["ill_conditioned"]
-    print(f"  agreement: same status {'yes' if f['same_status'] else 'NO'}; features max relative difference "
-          f"{f['max_rel_diff']:.1e} on the {well:,} grasps with well-conditioned foci;")
+    print(
+        f"  agreement: same status {'yes' if f['same_status'] else 'NO'}; features max relative difference "
+        f"{f['max_rel_diff']:.1e} on the {well:,} grasps with well-conditioned foci;"
+    )
     within = "within" if f["ill_q2_q5_within_condition"] else "NOT within"
-    print(f"             {f['ill_conditioned']:,} grasps ({f['pinches_feasible']:,} pinches) with nearly parallel "
-          f"lines (focus condition number >= 1e5): q2/q5 {f['max_rel_diff_ill_q2_q5']:.1e} ({within} rounding x "
-          f"condition), the other features {f['max_rel_diff_ill_exact']:.1e}: {'OK' if f['agree'] else 'FAIL'}")
+    print(
+        f"             {f['ill_conditioned']:,} grasps ({f['pinches_feasible']:,} pinches) with nearly parallel "
+        f"lines (focus condition number >= 1e5): q2/q5 {f['max_rel_diff_ill_q2_q5']:.1e} ({within} rounding x "
+        f"condition), the other features {f['max_rel_diff_ill_exact']:.1e}: {'OK' if f['agree'] else 'FAIL'}"
+    )
 
     k = knn_bench(args, child_argv)
     m = k["queries"]
-    print(f"\nKNN: {m:,} queries against {k['experiences']:,} experiences (9 random features), "
-          f"K = {k['k']}, T = {k['t']:g}, table 2a")
-    print(f"  Model.predict                  best {ms(k['api_best_s'])}   median {ms(k['api_median_s'])}"
-          f"   ({k['api_best_s'] / m * 1e6:.1f} us per query)")
+    print(f"\nKNN: {m:,} queries against {k['experiences']:,} experiences (9 random features), K = {k['k']}, T = {k['t']:g}, table 2a")
+    print(
+        f"  Model.predict                  best {ms(k['api_best_s'])}   median {ms(k['api_median_s'])}"
+        f"   ({k['api_best_s'] / m * 1e6:.1f} us per query)"
+    )
     print(f"  _core.knn_posteriors           best {ms(k['raw_best_s'])}   median {ms(k['raw_median_s'])}")
-    print(f"  _core.knn_posteriors, 1 core   best {ms(k['raw_one_core_best_s'])}"
-          f"   (parallel speed-up {k['raw_one_core_best_s'] / k['raw_best_s']:.2f}x)")
+    print(
+        f"  _core.knn_posteriors, 1 core   best {ms(k['raw_one_core_best_s'])}"
+        f"   (parallel speed-up {k['raw_one_core_best_s'] / k['raw_best_s']:.2f}x)"
+    )
     print(f"  numpy reference (exact)        best {ms(k['reference_best_s'])}")
-    print(f"  numpy, |q|^2 + |x|^2 - 2 q.x   best {ms(k['reference_expand_best_s'])}   (posteriors within "
-          f"{k['expand_max_posterior_diff']:.0e} of the exact ones, {100 * k['expand_same_classes']:.2f} % same class)")
+    print(
+        f"  numpy, |q|^2 + |x|^2 - 2 q.x   best {ms(k['reference_expand_best_s'])}   (posteriors within "
+        f"{k['expand_max_posterior_diff']:.0e} of the exact ones, {100 * k['expand_same_classes']:.2f} % same class)"
+    )
     exact_api, expand_api = k["reference_best_s"] / k["api_best_s"], k["reference_expand_best_s"] / k["api_best_s"]
     one = k["raw_one_core_best_s"]
-    print(f"  ratio numpy / graspy: {exact_api:.1f}x exact, {expand_api:.1f}x expanded (API, all cores); "
-          f"{k['reference_best_s'] / one:.1f}x / {k['reference_expand_best_s'] / one:.1f}x (one core)")
-    print(f"  agreement: posteriors max difference {k['max_posterior_diff']:.1e}, classes "
-          f"{'identical' if k['same_classes'] else 'DIFFERENT'}: {'OK' if k['agree'] else 'FAIL'}")
+    print(
+        f"  ratio numpy / graspy: {exact_api:.1f}x exact, {expand_api:.1f}x expanded (API, all cores); "
+        f"{k['reference_best_s'] / one:.1f}x / {k['reference_expand_best_s'] / one:.1f}x (one core)"
+    )
+    print(
+        f"  agreement: posteriors max difference {k['max_posterior_diff']:.1e}, classes "
+        f"{'identical' if k['same_classes'] else 'DIFFERENT'}: {'OK' if k['agree'] else 'FAIL'}"
+    )
 
     ok = f["agree"] and k["agree"]
-    print(f"\nall agree: {'yes' if ok else 'NO'}; load average at the end {os.getloadavg()[0]:.2f} "
-          "(a busy machine inflates every figure)")
+    print(f"\nall agree: {'yes' if ok else 'NO'}; load average at the end {os.getloadavg()[0]:.2f} (a busy machine inflates every figure)")
     if args.json:
         args.json.write_text(json.dumps({"machine": machine_line(), "features": f, "knn": k}, indent=2))
         print(f"raw figures: {args.json}")

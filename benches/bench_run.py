@@ -70,12 +70,21 @@ def child(config: dict[str, Any], run_dir: str, samples: int, top: int) -> None:
     objects = benchrun.discover(sources())
     result = benchrun.run_bench(objects, run_dir, settings, workers=config["workers"], executor=config["executor"])
     busy = result.wall_time - result.startup_time
-    print(json.dumps({
-        "objects": len(objects), "ran": len(result.ran), "failed": len(result.failed), "wall": result.wall_time,
-        "startup": result.startup_time, "busy": busy, "objects_per_second": len(result.ran) / busy,
-        "cpu_seconds_per_object": sum(r["timings"]["total"] for r in result.records) / len(result.records),
-        "records": [benchrun.comparable(r) for r in result.records],
-    }))
+    print(
+        json.dumps(
+            {
+                "objects": len(objects),
+                "ran": len(result.ran),
+                "failed": len(result.failed),
+                "wall": result.wall_time,
+                "startup": result.startup_time,
+                "busy": busy,
+                "objects_per_second": len(result.ran) / busy,
+                "cpu_seconds_per_object": sum(r["timings"]["total"] for r in result.records) / len(result.records),
+                "records": [benchrun.comparable(r) for r in result.records],
+            }
+        )
+    )
 
 
 def run_config(name: str, samples: int, top: int, work: Path, repeat: int) -> dict[str, Any]:
@@ -85,8 +94,14 @@ def run_config(name: str, samples: int, top: int, work: Path, repeat: int) -> di
     if config["rayon"]:
         env["RAYON_NUM_THREADS"] = config["rayon"]
     run_dir = work / f"{name.replace(' ', '_')}-{repeat}"
-    proc = subprocess.run([sys.executable, __file__, "--child", json.dumps(config), str(run_dir), str(samples), str(top)],
-                          capture_output=True, text=True, env=env, cwd=REPO, timeout=1800)
+    proc = subprocess.run(
+        [sys.executable, __file__, "--child", json.dumps(config), str(run_dir), str(samples), str(top)],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=REPO,
+        timeout=1800,
+    )
     if proc.returncode != 0:
         raise SystemExit(f"{name}: the child failed:\n{proc.stderr}")
     result: dict[str, Any] = json.loads(proc.stdout.strip().splitlines()[-1])
@@ -122,9 +137,11 @@ def main() -> None:
         print("dask.distributed is not installed: the Dask configurations are skipped (pip install 'dask[distributed]')")
     if not REAL.is_dir():
         print(f"{REAL} is not present: only the shipped objects are run")
-    print(f"graspy {graspy.__version__}, Python {platform.python_version()}, {os.cpu_count()} CPUs, "
-          f"{platform.processor() or platform.machine()}; sets: {', '.join(sources())}; "
-          f"-n {args.samples} --top {args.top}, {args.repeats} repeats")
+    print(
+        f"graspy {graspy.__version__}, Python {platform.python_version()}, {os.cpu_count()} CPUs, "
+        f"{platform.processor() or platform.machine()}; sets: {', '.join(sources())}; "
+        f"-n {args.samples} --top {args.top}, {args.repeats} repeats"
+    )
 
     raw: dict[str, list[dict[str, Any]]] = {n: [] for n in names}
     with tempfile.TemporaryDirectory(prefix="graspy-bench-run-") as tmp:
@@ -146,16 +163,28 @@ def main() -> None:
         workers = CONFIGS[name]["workers"]
         efficiency = rate / (workers * base)
         startup = statistics.median(r["startup"] for r in runs)
-        summary[name] = {"objects_per_second": rate, "range": [min(rates), max(rates)], "startup": startup,
-                         "efficiency": efficiency, "speedup": rate / base, "same_records": same[name],
-                         "objects": runs[0]["objects"], "failed": runs[0]["failed"],
-                         "wall": statistics.median(r["wall"] for r in runs)}
-        print(f"| {name} | {runs[0]['objects']} | {rate:.2f} | {min(rates):.2f}-{max(rates):.2f} | {startup:.2f} | "
-              f"{efficiency:.2f} ({rate / base:.2f}x) | {'yes' if same[name] else 'NO'} |")
+        summary[name] = {
+            "objects_per_second": rate,
+            "range": [min(rates), max(rates)],
+            "startup": startup,
+            "efficiency": efficiency,
+            "speedup": rate / base,
+            "same_records": same[name],
+            "objects": runs[0]["objects"],
+            "failed": runs[0]["failed"],
+            "wall": statistics.median(r["wall"] for r in runs),
+        }
+        print(
+            f"| {name} | {runs[0]['objects']} | {rate:.2f} | {min(rates):.2f}-{max(rates):.2f} | {startup:.2f} | "
+            f"{efficiency:.2f} ({rate / base:.2f}x) | {'yes' if same[name] else 'NO'} |"
+        )
     if args.json is not None:
-        args.json.write_text(json.dumps({"summary": summary, "raw": {n: [{k: v for k, v in r.items() if k != "records"}
-                                                                          for r in runs] for n, runs in raw.items()}},
-                                        indent=2))
+        args.json.write_text(
+            json.dumps(
+                {"summary": summary, "raw": {n: [{k: v for k, v in r.items() if k != "records"} for r in runs] for n, runs in raw.items()}},
+                indent=2,
+            )
+        )
     if not all(same.values()):
         raise SystemExit("some configuration gave other records than the serial run")
 

@@ -56,11 +56,11 @@ def best_of(f, repeats: int) -> float:
 def cns_numpy(grey: np.ndarray, sigma: float) -> np.ndarray:
     g = grey.astype(np.float64)
     a, b, c = g[:-2], g[1:-1], g[2:]
-    col = a + 2 * b + c                       # [1 2 1] down the rows
+    col = a + 2 * b + c  # [1 2 1] down the rows
     sx = col[:, 2:] - col[:, :-2]
     rd = c - a
     sy = rd[:, :-2] + 2 * rd[:, 1:-1] + rd[:, 2:]
-    blur = lambda x: (x[:-2] + 2 * x[1:-1] + x[2:])  # noqa: E731
+    blur = lambda x: x[:-2] + 2 * x[1:-1] + x[2:]  # noqa: E731
     mu = blur(blur(g).T).T[:, :] / 16.0
     m2 = blur(blur(g * g).T).T / 16.0
     var = np.maximum(m2 - mu * mu, 0.0)
@@ -136,10 +136,10 @@ def main() -> None:
     pose[:3, 3] = (0.02, 0.03, 0.0)
     images = [im.astype(np.float32) for im in stereo.render(mesh, calibration, pose, seed=0)]
     t_cns, t_raster, t_block, points, clipped, t_seed_raster, seed_points = _core.stereo_profile(
-        mesh._core, calibration.to_json(), images, 10.0, pose, stereo.DEFAULT_SPACING, args.repeats)
+        mesh._core, calibration.to_json(), images, 10.0, pose, stereo.DEFAULT_SPACING, args.repeats
+    )
     # Seed 003's sparse contour: one point per contour edge, at its midpoint (spacing inf).
-    *_, t_sparse_raster, sparse_points = _core.stereo_profile(
-        mesh._core, calibration.to_json(), images, 10.0, pose, math.inf, args.repeats)
+    *_, t_sparse_raster, sparse_points = _core.stereo_profile(mesh._core, calibration.to_json(), images, 10.0, pose, math.inf, args.repeats)
     # numpy, the same steps on the same data.
     grey = images[0]
     c_np = cns_numpy(grey, 10.0)
@@ -181,10 +181,12 @@ def main() -> None:
         ("  per whole 8x8 block (64 shifted contours)", t_block / 4, n_block / 4, None),
         (f"global search of the pair (best within {error * 1000:.1f} mm)", t_search, n_search_scaled, SEED_FIGURES["search"]),
     ]
-    print(f"cns agreement with numpy: max difference {agree_cns:.1e}; seed 003's contour (no occlusion test): "
-          f"graspy {len(seed_rule_points)} points, numpy {len(pts)} (+{n_clipped} clipped), "
-          f"{'the same points' if same else 'DIFFERENT points'}; with graspy's occlusion test "
-          f"{len(core_points)} (+{core_clipped} clipped)")
+    print(
+        f"cns agreement with numpy: max difference {agree_cns:.1e}; seed 003's contour (no occlusion test): "
+        f"graspy {len(seed_rule_points)} points, numpy {len(pts)} (+{n_clipped} clipped), "
+        f"{'the same points' if same else 'DIFFERENT points'}; with graspy's occlusion test "
+        f"{len(core_points)} (+{core_clipped} clipped)"
+    )
     print(f"{'step':58s} {'graspy':>11s} {'numpy':>11s} {'ratio':>7s} {'seed 003':>10s} {'10x seed?':>9s}")
     for name, g, n, seed in rows:
         met = "-" if seed is None else ("yes" if g <= seed / 10 else "no")
@@ -192,8 +194,10 @@ def main() -> None:
         fmt = (lambda x: f"{x * 1e9:9.3f}ns") if g < 1e-7 else (lambda x: f"{x * 1e6:9.2f}us")
         numpy_text, ratio = ("-", "-") if n is None else (fmt(n), f"{n / g:6.0f}x")
         print(f"{name:58s} {fmt(g):>11s} {numpy_text:>11s} {ratio:>7s} {seed_text:>10s} {met:>9s}")
-    print(f"(the numpy global search is SCALED: {blocks_16} 16x16 block evaluations over {depths} depths, not run;"
-          f" image radius about {r_img:.0f} px)")
+    print(
+        f"(the numpy global search is SCALED: {blocks_16} 16x16 block evaluations over {depths} depths, not run;"
+        f" image radius about {r_img:.0f} px)"
+    )
     print(f"load average at the end {os.getloadavg()[0]:.2f} (a busy machine inflates every figure)")
 
 

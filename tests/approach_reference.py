@@ -71,8 +71,7 @@ def fit_cubic(points: np.ndarray, ts: np.ndarray | None = None) -> np.ndarray:
     return c
 
 
-def fit_cubic_fixed_start(points: np.ndarray, c0: Sequence[float], c1: Sequence[float],
-                          ts: np.ndarray | None = None) -> np.ndarray:
+def fit_cubic_fixed_start(points: np.ndarray, c0: Sequence[float], c1: Sequence[float], ts: np.ndarray | None = None) -> np.ndarray:
     """eq. (4) with c0 and c1 given: lstsq for c2, c3 of B[:, 2:] X = P - b0 c0 - b1 c1."""
     p = np.asarray(points, dtype=float)
     t = chord_parameters(p) if ts is None else np.asarray(ts, dtype=float)
@@ -239,7 +238,7 @@ def joint_samples(joints: Sequence[dict], samples: int, seed: int) -> np.ndarray
         v = (raw >> np.uint64(12)).astype(np.float64) * 2.0**-52
         for col, k in enumerate(free):
             lo, hi = float(joints[k]["lower"]), float(joints[k]["upper"])
-            q[c * CHUNK:c * CHUNK + count, k] = v[:, col] * (hi - lo) + lo
+            q[c * CHUNK : c * CHUNK + count, k] = v[:, col] * (hi - lo) + lo
     return q
 
 
@@ -314,15 +313,14 @@ def build_map(joints: Sequence[dict], cells: int, half: float, bins: int, config
     return bits
 
 
-def build_map_numpy(joints: Sequence[dict], cells: int, half: float, bins: int, q: np.ndarray,
-                    batch: int = 200_000) -> np.ndarray:
+def build_map_numpy(joints: Sequence[dict], cells: int, half: float, bins: int, q: np.ndarray, batch: int = 200_000) -> np.ndarray:
     """:func:`build_map` vectorised with numpy (batched 4x4 products, argmax over the bins)."""
     directions = sphere_bins(bins)
     words = -(-bins // 64)
     flat = np.zeros(cells**3 * words, dtype=np.uint64)
     size = 2.0 * half / cells
     for start in range(0, len(q), batch):
-        p, z = forward_batch(joints, q[start:start + batch])
+        p, z = forward_batch(joints, q[start : start + batch])
         f = np.floor((p + half) / size)
         inside = np.all((f >= 0) & (f < cells), axis=1)
         ijk = f[inside].astype(np.int64)
@@ -343,8 +341,9 @@ def reachability(bits: np.ndarray, bins: int) -> np.ndarray:
     return counts / bins
 
 
-def reachable(bits: np.ndarray, bins: np.ndarray, cells: int, half: float, p: Sequence[float], d: Sequence[float],
-              tolerance: float) -> bool:
+def reachable(
+    bits: np.ndarray, bins: np.ndarray, cells: int, half: float, p: Sequence[float], d: Sequence[float], tolerance: float
+) -> bool:
     """A set bin within `tolerance` rad of direction `d` in the cell of `p`."""
     ijk = cell_ijk(p, cells, half)
     if ijk is None:
@@ -366,8 +365,9 @@ class Grid:
     direction, the last one on a tie, as Rust's ``max_by``) or None when no bin is set, worked out
     the first time a cell is looked at."""
 
-    def __init__(self, bits: np.ndarray, bins: np.ndarray, cells: int, cell: float, low: Sequence[float],
-                 goal_direction: Sequence[float]) -> None:
+    def __init__(
+        self, bits: np.ndarray, bins: np.ndarray, cells: int, cell: float, low: Sequence[float], goal_direction: Sequence[float]
+    ) -> None:
         self.cells, self.cell, self.low = cells, cell, np.asarray(low, dtype=float)
         self.bits = np.ascontiguousarray(bits, dtype=np.uint64)
         self.bins = np.asarray(bins, dtype=float)
@@ -412,9 +412,11 @@ def blocked_by_boxes(centres: np.ndarray, cell: float, boxes: np.ndarray, cleara
     return out
 
 
-def astar(grid: Grid, blocked: np.ndarray, start: int, goal: int, turn_weight: float,
-          heuristic: bool = True) -> tuple[list[int], float] | None:
+def astar(
+    grid: Grid, blocked: np.ndarray, start: int, goal: int, turn_weight: float, heuristic: bool = True
+) -> tuple[list[int], float] | None:
     """The cheapest path of cells from `start` to `goal` and its cost, or None."""
+
     def usable(c: int) -> bool:
         return not blocked[c] and grid.direction(c) is not None
 
@@ -456,8 +458,7 @@ def astar(grid: Grid, blocked: np.ndarray, start: int, goal: int, turn_weight: f
                         continue
                     # No cutting corners: every cell a diagonal step sweeps past must be free.
                     steps = [(x, y, z) for x in {0, di} for y in {0, dj} for z in {0, dk}]
-                    if any(blocked[grid.index(i + x, j + y, k + z)] for x, y, z in steps
-                           if (x, y, z) not in ((0, 0, 0), (di, dj, dk))):
+                    if any(blocked[grid.index(i + x, j + y, k + z)] for x, y, z in steps if (x, y, z) not in ((0, 0, 0), (di, dj, dk))):
                         continue
                     g = cost[c] + grid.step_cost(c, m, turn_weight)
                     if g < cost.get(m, math.inf) - 1e-15:
@@ -481,6 +482,7 @@ def correction(e: Sequence[float], inter_finger: float) -> tuple[float, float]:
 
 def _to_hand(points: np.ndarray, obj: Sequence[float], hand: Sequence[float]) -> np.ndarray:
     """Object-frame points seen in the hand frame (poses x, y, angle)."""
+
     def rot(a: float) -> np.ndarray:
         return np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
 
@@ -511,8 +513,14 @@ def close_fingers(polygon: np.ndarray, obj: Sequence[float], hand: Sequence[floa
     return out
 
 
-def simulate(polygon: np.ndarray, obj: Sequence[float], start: Sequence[float], inter_finger: float,
-             thresholds: tuple[float, float] = (ALPHA_THRESHOLD, Z_THRESHOLD), max_corrections: int = 10) -> tuple[list[dict], str]:
+def simulate(
+    polygon: np.ndarray,
+    obj: Sequence[float],
+    start: Sequence[float],
+    inter_finger: float,
+    thresholds: tuple[float, float] = (ALPHA_THRESHOLD, Z_THRESHOLD),
+    max_corrections: int = 10,
+) -> tuple[list[dict], str]:
     """The seed's loop: close, compute (6.12) and (6.13), correct while either is above its
     threshold, close again."""
     hand = [float(v) for v in start]

@@ -34,8 +34,11 @@ SEED_LAWS: dict[str, tuple[float, float]] = {
 ALL_RULES = ("gamma", "alpha", "tau", "lambda")
 
 
-def laws_with(weights: Mapping[str, float] | None = None, exponents: Mapping[str, float] | None = None,
-              base: Mapping[str, tuple[float, float]] | None = None) -> dict[str, tuple[float, float]]:
+def laws_with(
+    weights: Mapping[str, float] | None = None,
+    exponents: Mapping[str, float] | None = None,
+    base: Mapping[str, tuple[float, float]] | None = None,
+) -> dict[str, tuple[float, float]]:
     """The seed's laws (or `base`) with some weights and exponents replaced."""
     out = dict(base or SEED_LAWS)
     for name, a in (weights or {}).items():
@@ -62,14 +65,15 @@ def wrap(x: np.ndarray) -> np.ndarray:
     return x - 2 * np.pi * np.ceil((x - np.pi) / (2 * np.pi))
 
 
-def terms_block(points: np.ndarray, normals: np.ndarray, rows: np.ndarray, nga: float, mass: float,
-                barycenter: np.ndarray, start: np.ndarray) -> dict[str, np.ndarray]:
+def terms_block(
+    points: np.ndarray, normals: np.ndarray, rows: np.ndarray, nga: float, mass: float, barycenter: np.ndarray, start: np.ndarray
+) -> dict[str, np.ndarray]:
     """gamma, alpha, tau, lambda of every grasp with the thumb at one of `rows` (len(rows), N)."""
     p = np.asarray(points, dtype=float)
     n = np.asarray(normals, dtype=float)
-    thumb = p[rows][:, None, :]            # (R, 1, 2)
-    finger = p[None, :, :]                 # (1, N, 2)
-    axis = finger - thumb                  # thumb -> index finger, (R, N, 2)
+    thumb = p[rows][:, None, :]  # (R, 1, 2)
+    finger = p[None, :, :]  # (1, N, 2)
+    axis = finger - thumb  # thumb -> index finger, (R, N, 2)
     with np.errstate(invalid="ignore", divide="ignore"):
         gamma = _angle_between(n[rows][:, None, :], axis) + _angle_between(n[None, :, :], -axis)
         # The issue's definition literally: the axis's direction minus the NGA, wrapped. (A signed
@@ -87,8 +91,9 @@ def terms_block(points: np.ndarray, normals: np.ndarray, rows: np.ndarray, nga: 
     return {"gamma": gamma, "alpha": alpha, "tau": tau, "lambda": lam}
 
 
-def penalties_from_terms(t: Mapping[str, np.ndarray], laws: Mapping[str, tuple[float, float]],
-                         rules: Iterable[str]) -> dict[str, np.ndarray]:
+def penalties_from_terms(
+    t: Mapping[str, np.ndarray], laws: Mapping[str, tuple[float, float]], rules: Iterable[str]
+) -> dict[str, np.ndarray]:
     """Each switched-on rule's penalty (seed 001 eq. 1's summands)."""
     rules = set(rules)
     out: dict[str, np.ndarray] = {}
@@ -104,9 +109,17 @@ def penalties_from_terms(t: Mapping[str, np.ndarray], laws: Mapping[str, tuple[f
     return out
 
 
-def penalty_map(points: np.ndarray, normals: np.ndarray, nga: float, mass: float, barycenter, start,
-                laws: Mapping[str, tuple[float, float]] | None = None, rules: Iterable[str] = ALL_RULES,
-                block: int = 128) -> np.ndarray:
+def penalty_map(
+    points: np.ndarray,
+    normals: np.ndarray,
+    nga: float,
+    mass: float,
+    barycenter,
+    start,
+    laws: Mapping[str, tuple[float, float]] | None = None,
+    rules: Iterable[str] = ALL_RULES,
+    block: int = 128,
+) -> np.ndarray:
     """The N x N map p[i, j] (thumb i, index finger j), +inf on the diagonal; computed `block`
     thumb rows at a time so that memory stays a few N x block arrays beside the map."""
     laws = dict(laws or SEED_LAWS)

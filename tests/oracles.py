@@ -202,7 +202,7 @@ def write_obj(path, vertices, faces):
             fh.write("f %d %d %d\n" % tuple(int(i) + 1 for i in t))
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def trimesh_load(path):
     """trimesh's reading of a file (vertices merged by position, visuals dropped).
 

@@ -180,8 +180,7 @@ def finger_lines(hand: Any, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     fx, fy = hand.finger_base
     local_base = np.array([[fx, fy], [-fx, fy], list(hand.thumb_base)], dtype=float)
     s, c = np.sin(theta), np.cos(theta)
-    local_force = np.stack([np.stack([-s, -c], -1), np.stack([s, -c], -1),
-                            np.stack([np.zeros_like(s), np.ones_like(s)], -1)], axis=1)
+    local_force = np.stack([np.stack([-s, -c], -1), np.stack([s, -c], -1), np.stack([np.zeros_like(s), np.ones_like(s)], -1)], axis=1)
     angle = poses[:, 2][:, None]
     bases = poses[:, None, :2] + _rot(np.broadcast_to(local_base, local_force.shape), angle)
     forces = _rot(local_force, angle)
@@ -256,7 +255,7 @@ def evaluate(points: Any, hand: Any, poses: Any, chunk: int = 1024) -> dict[str,
     grasp, else 1 starts inside, 2 misses, 3 collinear, 4 bad spread."""
     o = outline(points)
     poses = np.atleast_2d(np.asarray(poses, dtype=float))
-    parts = [_evaluate_chunk(o, hand, poses[i:i + chunk]) for i in range(0, len(poses), chunk)]
+    parts = [_evaluate_chunk(o, hand, poses[i : i + chunk]) for i in range(0, len(poses), chunk)]
     if not parts:
         parts = [_evaluate_chunk(o, hand, poses)]
     return {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
@@ -322,17 +321,22 @@ def _evaluate_chunk(o: Outline, hand: Any, poses: np.ndarray) -> dict[str, np.nd
     mu, eta, lam, psi = hand.friction, hand.optimal_extension, hand.positioning_error, hand.curvature_threshold
     q = np.full((m, FEATURE_COUNT), np.nan)
     with np.errstate(invalid="ignore", divide="ignore"):
-        q[:, 0] = 4.0 / 3.0 * (deviations ** 2).sum(axis=1) / math.atan(mu) ** 2
+        q[:, 0] = 4.0 / 3.0 * (deviations**2).sum(axis=1) / math.atan(mu) ** 2
         q[:, 1] = 2.0 * np.hypot(*(real_focus - ideal_focus).T) / (eta * mu)
         e1, e2, e3 = e[:, 0], e[:, 1], e[:, 2]
-        q[:, 2] = ((e1 - e2) ** 2 + (e2 - e3) ** 2 + (e3 - e1) ** 2) / eta ** 2
+        q[:, 2] = ((e1 - e2) ** 2 + (e2 - e3) ** 2 + (e3 - e1) ** 2) / eta**2
         theta = poses[:, 3]
         q[:, 3] = np.where(theta > math.pi / 3, (math.pi / 6) / (math.pi / 2 - theta) - 1.0, 0.0)
         q[:, 4] = 4.0 * np.hypot(*(real_focus - o.centroid).T) / (o.major_length + o.minor_length)
         q[:, 5] = np.where(e > eta, ((e - eta) / lam) ** 2, 0.0).sum(axis=1)
-        angles = np.stack([_angle(contact[:, 1] - contact[:, 0], contact[:, 2] - contact[:, 0]),
-                           _angle(contact[:, 2] - contact[:, 1], contact[:, 0] - contact[:, 1]),
-                           _angle(contact[:, 0] - contact[:, 2], contact[:, 1] - contact[:, 2])], axis=1)
+        angles = np.stack(
+            [
+                _angle(contact[:, 1] - contact[:, 0], contact[:, 2] - contact[:, 0]),
+                _angle(contact[:, 2] - contact[:, 1], contact[:, 0] - contact[:, 1]),
+                _angle(contact[:, 0] - contact[:, 2], contact[:, 1] - contact[:, 2]),
+            ],
+            axis=1,
+        )
         q[:, 6] = 3.0 / (2.0 * math.pi) * np.abs(angles - math.pi / 3).sum(axis=1)
         q[:, 7] = o.area / (4.0 * tri)
         q[:, 8] = 3.0 * psi - np.minimum(rho, psi).sum(axis=1)
@@ -367,8 +371,9 @@ def kernel(d: Any, t: float) -> np.ndarray:
     return 1.0 / (1.0 + np.asarray(d, dtype=float) / t)
 
 
-def neighbours(train: Any, queries: Any, scales: Any, k: int, train_groups: Any = None, query_groups: Any = None,
-               chunk: int = 64, expand: bool = False) -> tuple[np.ndarray, np.ndarray]:
+def neighbours(
+    train: Any, queries: Any, scales: Any, k: int, train_groups: Any = None, query_groups: Any = None, chunk: int = 64, expand: bool = False
+) -> tuple[np.ndarray, np.ndarray]:
     """The k nearest training rows of each query (Euclidean in x / scales), nearest first, ties
     to the lower index; a training row of the query's own group is skipped. Returns (index,
     distance), (m, k), padded with -1 and inf.
@@ -429,8 +434,9 @@ def posteriors_from(index: np.ndarray, distance: np.ndarray, labels: Any, k: int
     return p
 
 
-def posteriors(train: Any, labels: Any, queries: Any, k: int, t: float, scales: Any = None,
-               train_groups: Any = None, query_groups: Any = None) -> np.ndarray:
+def posteriors(
+    train: Any, labels: Any, queries: Any, k: int, t: float, scales: Any = None, train_groups: Any = None, query_groups: Any = None
+) -> np.ndarray:
     """P(class, query) (m, 5) of section 4.1."""
     dim = np.asarray(train).shape[1]
     s = np.ones(dim) if scales is None else scales
@@ -506,16 +512,16 @@ def leave_one_grasp_out(features: Any, labels: Any, groups: Any, k: int, t: floa
     return posteriors(features, labels, features, k, t, scales, g, g)
 
 
-def leave_one_out_choice(features: Any, labels: Any, ks: Any, ts: Any, table: str,
-                         scales: Any = None) -> tuple[int, float, float]:
+def leave_one_out_choice(features: Any, labels: Any, ks: Any, ts: Any, table: str, scales: Any = None) -> tuple[int, float, float]:
     """Section 4.3's K and T: least mean error of plain leave-one-out (each sample held out
     alone) under `table`, by brute force; ties to the first pair in (K, then T) order."""
     n = len(labels)
     own = np.arange(n)
     best = (int(ks[0]), float(ts[0]), math.inf)
     for k in ks:
-        index, distance = neighbours(features, features, np.ones(np.asarray(features).shape[1])
-                                     if scales is None else scales, int(k), own, own)
+        index, distance = neighbours(
+            features, features, np.ones(np.asarray(features).shape[1]) if scales is None else scales, int(k), own, own
+        )
         for t in ts:
             p = posteriors_from(index, distance, labels, int(k), float(t))
             err = mean_error(least_risk(p, table), labels, table)

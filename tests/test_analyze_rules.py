@@ -3,12 +3,10 @@ the shipped objects, checked against values worked out from the seeds' definitio
 
 from __future__ import annotations
 
+import graspy
 import numpy as np
 import pytest
-
 from conftest import OBJECTS
-
-import graspy
 
 
 def analyse(name: str, **kwargs: object) -> graspy.Analysis:
@@ -46,10 +44,26 @@ def test_wide_flat_box_is_gamma_and_a_wide_hand_makes_it_alpha() -> None:
 
 def test_two_dimensional_objects_need_permission_to_deform(tmp_path) -> None:
     sheet = graspy.Mesh.from_arrays(
-        np.array([[0, 0, 0], [0.2, 0, 0], [0, 0.3, 0], [0.2, 0.3, 0],
-                  [0, 0, 0.002], [0.2, 0, 0.002], [0, 0.3, 0.002], [0.2, 0.3, 0.002]], dtype=float),
-        np.array([[0, 2, 3], [0, 3, 1], [4, 5, 7], [4, 7, 6], [0, 1, 5], [0, 5, 4],
-                  [2, 6, 7], [2, 7, 3], [0, 4, 6], [0, 6, 2], [1, 3, 7], [1, 7, 5]]),
+        np.array(
+            [[0, 0, 0], [0.2, 0, 0], [0, 0.3, 0], [0.2, 0.3, 0], [0, 0, 0.002], [0.2, 0, 0.002], [0, 0.3, 0.002], [0.2, 0.3, 0.002]],
+            dtype=float,
+        ),
+        np.array(
+            [
+                [0, 2, 3],
+                [0, 3, 1],
+                [4, 5, 7],
+                [4, 7, 6],
+                [0, 1, 5],
+                [0, 5, 4],
+                [2, 6, 7],
+                [2, 7, 3],
+                [0, 4, 6],
+                [0, 6, 2],
+                [1, 3, 7],
+                [1, 7, 5],
+            ]
+        ),
     )
     plain = graspy.analyze(sheet)
     assert plain.support.two_dimensional and not plain.support.flat

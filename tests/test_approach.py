@@ -23,10 +23,13 @@ RNG_SEED = 20030580
 PRESETS = {name: json.loads(text) for name, text in _core.arm_presets()}
 #: A planar two-link arm (links 0.3 and 0.2 m, both joints all the way round): its hand reaches
 #: exactly the annulus 0.1 <= r <= 0.5 of the plane z = 0, always with direction +z.
-PLANAR = {"name": "planar2", "joints": [
-    {"a": 0.3, "alpha": 0.0, "d": 0.0, "lower": -math.pi, "upper": math.pi},
-    {"a": 0.2, "alpha": 0.0, "d": 0.0, "lower": -math.pi, "upper": math.pi},
-]}
+PLANAR = {
+    "name": "planar2",
+    "joints": [
+        {"a": 0.3, "alpha": 0.0, "d": 0.0, "lower": -math.pi, "upper": math.pi},
+        {"a": 0.2, "alpha": 0.0, "d": 0.0, "lower": -math.pi, "upper": math.pi},
+    ],
+}
 
 
 def assert_one_line_error(result, name: str, expected: str = "") -> None:
@@ -170,7 +173,11 @@ def test_replanning_keeps_c1_continuity_at_the_joint() -> None:
         joint = be[0]
         # a new plan from the joint to a goal that moved
         goal = waypoints[-1] + np.array([0.03, -0.02, 0.01])
-        new_pts = joint + np.linspace(0, 1, 12)[:, None] * (goal - joint) + np.c_[np.zeros(12), 0.01 * np.sin(np.linspace(0, np.pi, 12)), np.zeros(12)]
+        new_pts = (
+            joint
+            + np.linspace(0, 1, 12)[:, None] * (goal - joint)
+            + np.c_[np.zeros(12), 0.01 * np.sin(np.linspace(0, np.pi, 12)), np.zeros(12)]
+        )
         remaining = (1 - t_star) * trajectory.duration
         result = A.replan(trajectory, t_star, new_pts, remaining)
         new = result.remaining
@@ -268,7 +275,7 @@ def test_astar_goes_around_a_wall_and_never_enters_a_blocked_cell() -> None:
     m, bits, bins = full_map(n)
     grid = ref.Grid(bits, bins, n, m.cell, [-0.35] * 3, [0, 0, -1])
     blocked = np.zeros(n**3, bool)
-    for j in range(n - 1):       # a wall at i = 3 with one gap at j = 6
+    for j in range(n - 1):  # a wall at i = 3 with one gap at j = 6
         for k in range(n):
             blocked[grid.index(3, j, k)] = True
     s, g = grid.index(0, 0, 3), grid.index(6, 0, 3)
@@ -364,10 +371,12 @@ def core_point(joints, tail: float = 0.0) -> np.ndarray:
     lo, hi = np.full(3, -4.0), np.full(3, 4.0)
     for _ in range(56):
         s = (lo + hi) / 2
-        prefix = [{"a": float(s[0]), "alpha": 0.0, "d": 0.0, "lower": 0.0, "upper": 0.0},
-                  {"a": float(s[1]), "alpha": 0.0, "d": 0.0, "offset": math.pi / 2, "lower": 0.0, "upper": 0.0},
-                  {"a": 0.0, "alpha": 0.0, "d": 0.0, "offset": -math.pi / 2, "lower": 0.0, "upper": 0.0},
-                  {"a": 0.0, "alpha": 0.0, "d": float(s[2]), "lower": 0.0, "upper": 0.0}]
+        prefix = [
+            {"a": float(s[0]), "alpha": 0.0, "d": 0.0, "lower": 0.0, "upper": 0.0},
+            {"a": float(s[1]), "alpha": 0.0, "d": 0.0, "offset": math.pi / 2, "lower": 0.0, "upper": 0.0},
+            {"a": 0.0, "alpha": 0.0, "d": 0.0, "offset": -math.pi / 2, "lower": 0.0, "upper": 0.0},
+            {"a": 0.0, "alpha": 0.0, "d": float(s[2]), "lower": 0.0, "upper": 0.0},
+        ]
         suffix = [{"a": 0.0, "alpha": 0.0, "d": tail, "lower": 0.0, "upper": 0.0}] if tail else []
         m = _core.reach_build(json.dumps({"name": "probe", "joints": prefix + list(joints) + suffix}), 2, 8.0, 1, 1, 0)
         cell = int(np.flatnonzero(m.bits()[:, 0])[0])
@@ -377,8 +386,17 @@ def core_point(joints, tail: float = 0.0) -> np.ndarray:
 
 
 def random_arm(rng: np.random.Generator, joints: int) -> list[dict]:
-    return [{"a": float(rng.uniform(-0.4, 0.4)), "alpha": float(rng.uniform(-math.pi, math.pi)), "d": float(rng.uniform(-0.3, 0.3)),
-             "offset": float(rng.uniform(-1, 1)), "lower": -math.pi, "upper": math.pi} for _ in range(joints)]
+    return [
+        {
+            "a": float(rng.uniform(-0.4, 0.4)),
+            "alpha": float(rng.uniform(-math.pi, math.pi)),
+            "d": float(rng.uniform(-0.3, 0.3)),
+            "offset": float(rng.uniform(-1, 1)),
+            "lower": -math.pi,
+            "upper": math.pi,
+        }
+        for _ in range(joints)
+    ]
 
 
 def test_dh_forward_kinematics_matches_reference() -> None:
@@ -402,9 +420,14 @@ def test_reference_reproduces_the_core_joint_stream() -> None:
     assert np.array_equal(np.array(ref.joint_samples_python(joints, 17_000, 5)), ref.joint_samples(joints, 17_000, 5))
 
 
-@pytest.mark.parametrize(("arm", "cells", "bins", "samples", "seed"), [
-    ("planar2", 9, 16, 20_000, 3), ("nao_left", 10, 100, 20_000, 1), ("ur5", 8, 64, 40_000, 11),
-])
+@pytest.mark.parametrize(
+    ("arm", "cells", "bins", "samples", "seed"),
+    [
+        ("planar2", 9, 16, 20_000, 3),
+        ("nao_left", 10, 100, 20_000, 1),
+        ("ur5", 8, 64, 40_000, 11),
+    ],
+)
 def test_map_bit_for_bit_against_reference(arm: str, cells: int, bins: int, samples: int, seed: int) -> None:
     """Same joint samples (the core's PCG stream reproduced), same cells and bins: the same bits.
     The planar arm through the plain-Python builder, the others through its numpy twin."""
@@ -438,7 +461,7 @@ def test_planar_arm_map_fills_exactly_its_annulus() -> None:
     r = m.reachability()
     size = m.cell
     mid = cells // 2
-    assert (r[:, :, :mid] == 0).all() and (r[:, :, mid + 1:] == 0).all()
+    assert (r[:, :, :mid] == 0).all() and (r[:, :, mid + 1 :] == 0).all()
     top = ref.nearest_bin(ref.sphere_bins(bins), [0, 0, 1])
     bits = m.core.bits()
     inside = 0
@@ -464,8 +487,14 @@ def test_map_save_load_round_trip(tmp_path: Path) -> None:
     m.save(path)
     back = A.load_map(path)
     assert np.array_equal(back.core.bits(), m.core.bits()) and np.array_equal(back.core.bins(), m.core.bins())
-    assert (back.cells, back.cell, list(back.core.low), back.core.samples, back.arm, back.seed) == \
-           (12, m.cell, list(m.core.low), 30_000, "nao_left", 9)
+    assert (back.cells, back.cell, list(back.core.low), back.core.samples, back.arm, back.seed) == (
+        12,
+        m.cell,
+        list(m.core.low),
+        30_000,
+        "nao_left",
+        9,
+    )
     with np.load(path) as data:
         header = json.loads(str(data["header"]))
         assert data["bits"].dtype == np.uint64 and data["bits"].shape == (12**3, 2)
@@ -582,12 +611,15 @@ def test_plan_reach_with_body_offsets(tmp_path: Path) -> None:
 # ---- tactile corrections (seed 000 eqs. 6.12, 6.13) ---------------------------------------------
 
 
-@pytest.mark.parametrize(("e", "i", "alpha", "z"), [
-    ((0.03, 0.0475, 0.0525), 0.05, math.atan(0.1), 0.01),      # 5 mm over 5 cm; thumb 2 cm short
-    ((0.04, 0.04, 0.04), 0.05, 0.0, 0.0),                      # the expected, symmetric grasp
-    ((0.05, 0.06, 0.03), 0.03, -math.pi / 4, -0.0025),         # finger 3 shorter: turn the other way
-    ((0.02, 0.03, 0.03), 0.04, 0.0, 0.005),                    # a pure translation of 5 mm
-])
+@pytest.mark.parametrize(
+    ("e", "i", "alpha", "z"),
+    [
+        ((0.03, 0.0475, 0.0525), 0.05, math.atan(0.1), 0.01),  # 5 mm over 5 cm; thumb 2 cm short
+        ((0.04, 0.04, 0.04), 0.05, 0.0, 0.0),  # the expected, symmetric grasp
+        ((0.05, 0.06, 0.03), 0.03, -math.pi / 4, -0.0025),  # finger 3 shorter: turn the other way
+        ((0.02, 0.03, 0.03), 0.04, 0.0, 0.005),  # a pure translation of 5 mm
+    ],
+)
 def test_tactile_correction_worked_examples(e, i, alpha, z) -> None:
     got = A.tactile_correction(e, i)
     want = ref.correction(e, i)
@@ -724,8 +756,25 @@ def test_cli_reach_build_matches_the_library_bit_for_bit(small_map: Path, tmp_pa
     arm_file = tmp_path / "planar.json"
     arm_file.write_text(json.dumps(PLANAR))
     out = tmp_path / "planar.npz"
-    result = run_cli("reach", "build", "--arm", str(arm_file), "--cells", "9", "--size", "0.6", "--bins", "16",
-                     "--samples", "5000", "--seed", "3", "-o", str(out), "-q")
+    result = run_cli(
+        "reach",
+        "build",
+        "--arm",
+        str(arm_file),
+        "--cells",
+        "9",
+        "--size",
+        "0.6",
+        "--bins",
+        "16",
+        "--samples",
+        "5000",
+        "--seed",
+        "3",
+        "-o",
+        str(out),
+        "-q",
+    )
     assert result.code == 0 and result.stderr == "", result.stderr
     want = ref.build_map(PLANAR["joints"], 9, 0.6, 16, ref.joint_samples_python(PLANAR["joints"], 5000, 3))
     assert np.array_equal(A.load_map(out).core.bits(), want)
@@ -820,21 +869,20 @@ BAD_ARMS = [
 def test_bad_arm_files(tmp_path: Path, name: str, content: str, expected: str) -> None:
     path = tmp_path / name
     path.write_text(content)
-    assert_one_line_error(run_cli("reach", "build", "--arm", str(path), "-o", str(tmp_path / "m.npz"), "--samples", "100"),
-                          name, expected)
+    assert_one_line_error(run_cli("reach", "build", "--arm", str(path), "-o", str(tmp_path / "m.npz"), "--samples", "100"), name, expected)
     assert not (tmp_path / "m.npz").exists()
 
 
 def test_missing_arm_file(tmp_path: Path) -> None:
-    assert_one_line_error(run_cli("reach", "build", "--arm", "no_such_arm.json", "-o", str(tmp_path / "m.npz")),
-                          "no_such_arm.json", "no such file")
+    assert_one_line_error(
+        run_cli("reach", "build", "--arm", "no_such_arm.json", "-o", str(tmp_path / "m.npz")), "no_such_arm.json", "no such file"
+    )
 
 
 def test_arm_with_overflowing_joint_range(tmp_path: Path) -> None:
     path = tmp_path / "huge.json"
     path.write_text('{"name": "x", "joints": [{"a": 0.3, "alpha": 0, "d": 0, "lower": -1e308, "upper": 1e308}]}')
-    assert_one_line_error(run_cli("reach", "build", "--arm", str(path), "-o", str(tmp_path / "m.npz"), "--samples", "10"),
-                          "huge.json")
+    assert_one_line_error(run_cli("reach", "build", "--arm", str(path), "-o", str(tmp_path / "m.npz"), "--samples", "10"), "huge.json")
 
 
 def _npz(path: Path, **arrays) -> Path:
@@ -851,11 +899,21 @@ def _header(**changes) -> np.ndarray:
 BAD_MAPS = [
     ("garbage.npz", lambda p: p.write_bytes(bytes(range(256)) * 20), "not a graspy reachability map"),
     ("words.npz", lambda p: p.write_text("hello, I am no map\n"), "not a graspy reachability map"),
-    ("schema.npz", lambda p: _npz(p, bits=np.zeros((8, 1), np.uint64), bins=np.eye(3),
-                                  header=np.array(json.dumps({"schema": "graspy.grasps", "schema_version": 1}))),
-     "not a graspy reachability map"),
-    ("version.npz", lambda p: _npz(p, bits=np.zeros((8, 1), np.uint64), bins=np.eye(3), header=_header(schema_version=7)),
-     "schema_version"),
+    (
+        "schema.npz",
+        lambda p: _npz(
+            p,
+            bits=np.zeros((8, 1), np.uint64),
+            bins=np.eye(3),
+            header=np.array(json.dumps({"schema": "graspy.grasps", "schema_version": 1})),
+        ),
+        "not a graspy reachability map",
+    ),
+    (
+        "version.npz",
+        lambda p: _npz(p, bits=np.zeros((8, 1), np.uint64), bins=np.eye(3), header=_header(schema_version=7)),
+        "schema_version",
+    ),
     ("noheader.npz", lambda p: _npz(p, bits=np.zeros((8, 1), np.uint64), bins=np.eye(3)), "header"),
     ("shape.npz", lambda p: _npz(p, bits=np.zeros((7, 1), np.uint64), bins=np.eye(3), header=_header()), "shape"),
     ("bins.npz", lambda p: _npz(p, bits=np.zeros((8, 1), np.uint64), bins=np.zeros((3, 2)), header=_header()), "bins"),
@@ -873,8 +931,9 @@ def test_bad_map_file_for_path_and_plan(tmp_path: Path) -> None:
     path = tmp_path / "garbage.npz"
     path.write_bytes(b"\0\1\2 not an archive")
     assert_one_line_error(run_cli("path", str(path), "--start", "0,0,0", "--goal", "0.1,0,0"), "garbage.npz")
-    assert_one_line_error(run_cli("plan", str(OBJECTS / "block.obj"), "--json", "--reach", str(path), "--object-pose", "0,0,0"),
-                          "garbage.npz")
+    assert_one_line_error(
+        run_cli("plan", str(OBJECTS / "block.obj"), "--json", "--reach", str(path), "--object-pose", "0,0,0"), "garbage.npz"
+    )
     assert_one_line_error(run_cli("reach", "show", "no_such_map.npz"), "no_such_map.npz", "no such file")
 
 

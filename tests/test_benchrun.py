@@ -16,10 +16,9 @@ import time
 from pathlib import Path
 from typing import Any
 
+import graspy
 import pytest
 from conftest import OBJECTS, REPO
-
-import graspy
 from graspy import benchrun
 from graspy.benchrun import BenchSettings, compare, discover, records_equal, run_bench
 from graspy.errors import InputError
@@ -58,8 +57,9 @@ def object_set(tmp_path: Path, names: tuple[str, ...] = NAMES) -> Path:
 
 def bench_cli(*args: str, cwd: Path | None = None, timeout: float = 120) -> subprocess.CompletedProcess[str]:
     env = dict(os.environ, COLUMNS="160", NO_COLOR="1")
-    return subprocess.run([sys.executable, "-c", CLI, "bench", *args], capture_output=True, text=True, cwd=cwd or REPO,
-                          env=env, timeout=timeout)
+    return subprocess.run(
+        [sys.executable, "-c", CLI, "bench", *args], capture_output=True, text=True, cwd=cwd or REPO, env=env, timeout=timeout
+    )
 
 
 @pytest.fixture(scope="module")
@@ -162,8 +162,13 @@ def test_resume_skips_finished_objects(tmp_path: Path) -> None:
 
 def test_ctrl_c_keeps_finished_objects_and_exits_130(tmp_path: Path) -> None:
     run_dir = tmp_path / "run"
-    proc = subprocess.Popen([sys.executable, "-c", CLI, "bench", str(OBJECTS), "-o", str(run_dir), "-n", "3000", "-w", "1"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=REPO)
+    proc = subprocess.Popen(
+        [sys.executable, "-c", CLI, "bench", str(OBJECTS), "-o", str(run_dir), "-n", "3000", "-w", "1"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=REPO,
+    )
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and proc.poll() is None:
         if (run_dir / "records").is_dir() and len(list((run_dir / "records").glob("*.json"))) >= 3:
@@ -245,8 +250,9 @@ def test_compare_two_runs(serial_run: benchrun.BenchResult, shared_set: Path, tm
 def test_run_file_and_command_line(tmp_path: Path) -> None:
     object_set(tmp_path, ("cup.obj", "block.obj"))
     run_file = tmp_path / "bench.toml"
-    run_file.write_text('objects = "set"\noutput = "out"\nhand = "panda"\nseed = 3\nworkers = 2\n'
-                        '[plan]\nsamples = 200\ntop = 4\n[score]\nvolume = false\n')
+    run_file.write_text(
+        'objects = "set"\noutput = "out"\nhand = "panda"\nseed = 3\nworkers = 2\n[plan]\nsamples = 200\ntop = 4\n[score]\nvolume = false\n'
+    )
     result = bench_cli("--run-file", str(run_file), "--top", "2", "--png")
     assert result.returncode == 0, result.stderr
     assert "cup.obj" in result.stdout and "panda" in result.stdout
@@ -330,8 +336,7 @@ def test_dask_local_cluster_gives_the_local_records(serial_run: benchrun.BenchRe
 
 
 @pytest.mark.skipif(not _has("ray"), reason="ray is not installed (pip install ray)")
-@pytest.mark.filterwarnings("ignore::DeprecationWarning", "ignore::ResourceWarning", "ignore::UserWarning",
-                            "ignore::FutureWarning")
+@pytest.mark.filterwarnings("ignore::DeprecationWarning", "ignore::ResourceWarning", "ignore::UserWarning", "ignore::FutureWarning")
 def test_ray_local_cluster_gives_the_local_records(serial_run: benchrun.BenchResult, shared_set: Path, tmp_path: Path) -> None:
     result = run_bench(discover([shared_set]), tmp_path / "run", small_settings(), workers=2, executor="ray")
     assert result.manifest["executor"] == "ray" and len(result.ran) == len(NAMES)

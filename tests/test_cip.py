@@ -6,10 +6,9 @@ e1 >= e2 >= e3: SOS uses (a, b, c) = (e1, e2, e3); AOS uses c = e1 (long), a = e
 
 from __future__ import annotations
 
+import graspy
 import numpy as np
 import pytest
-
-import graspy
 from oracles import box_mesh
 
 H = 150.0

@@ -6,9 +6,8 @@ import json
 import os
 from pathlib import Path
 
-from conftest import OBJECTS, REAL, requires_real, run_cli
-
 import graspy
+from conftest import OBJECTS, REAL, requires_real, run_cli
 
 
 def test_analyze_json_is_one_object_on_stdout_only() -> None:
@@ -18,8 +17,18 @@ def test_analyze_json_is_one_object_on_stdout_only() -> None:
     record = json.loads(result.stdout)
     assert record["schema"] == "graspy.analysis" and record["schema_version"] == 1
     for key in (
-        "volume", "mass", "center_of_mass", "inertia", "principal_axes", "extents", "watertight",
-        "sos", "aos", "shape_class", "grip", "support",
+        "volume",
+        "mass",
+        "center_of_mass",
+        "inertia",
+        "principal_axes",
+        "extents",
+        "watertight",
+        "sos",
+        "aos",
+        "shape_class",
+        "grip",
+        "support",
     ):
         assert key in record
     for key in ("height", "spread", "flat", "two_dimensional", "directly_graspable", "non_convex_with_surface", "strategy"):
@@ -148,8 +157,9 @@ def test_openblas_threads_sleep_at_once_unless_the_user_chose() -> None:
 
     def timeout(first: str, env: dict[str, str]) -> str:
         clean = {k: v for k, v in os.environ.items() if k != "OPENBLAS_THREAD_TIMEOUT"}
-        out = subprocess.run([sys.executable, "-c", probe.format(first=first)], env={**clean, **env},
-                             capture_output=True, text=True, check=True)
+        out = subprocess.run(
+            [sys.executable, "-c", probe.format(first=first)], env={**clean, **env}, capture_output=True, text=True, check=True
+        )
         return out.stdout.strip()
 
     assert timeout("graspy", {}) == "4"
@@ -179,8 +189,9 @@ def test_plan_json_imports_no_numpy_nor_rich(tmp_path: Path) -> None:
         "print(code, *heavy, file=sys.stderr)\n"
     )
     for args in (["--json", "-o", str(out), "-q"], ["--json"]):
-        proc = subprocess.run([sys.executable, "-c", probe, "plan", str(OBJECTS / "cup.obj"), *args],
-                              capture_output=True, text=True, timeout=120)
+        proc = subprocess.run(
+            [sys.executable, "-c", probe, "plan", str(OBJECTS / "cup.obj"), *args], capture_output=True, text=True, timeout=120
+        )
         assert proc.stderr.split() == ["0"], (args, proc.stderr)
         document = json.loads(out.read_text(encoding="utf-8") if "-o" in args else proc.stdout)
         assert document["schema"] == "graspy.grasps" and document["grasps"]
@@ -207,8 +218,12 @@ def test_lazy_names_are_the_api() -> None:
     proc = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == "module 'graspy' has no attribute 'no_such_name'"
-    fresh = subprocess.run([sys.executable, "-c", "import graspy; print(sorted(set(graspy.__all__) - set(dir(graspy))))"],
-                           capture_output=True, text=True, timeout=60)
+    fresh = subprocess.run(
+        [sys.executable, "-c", "import graspy; print(sorted(set(graspy.__all__) - set(dir(graspy))))"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert fresh.stdout.strip() == "[]", fresh.stderr
 
 

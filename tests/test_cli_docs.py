@@ -4,7 +4,6 @@ must be current (regenerate with `python -m graspy.cli.docs cli/`)."""
 from __future__ import annotations
 
 from conftest import REPO
-
 from graspy.cli.docs import generated_files
 
 

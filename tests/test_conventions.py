@@ -5,18 +5,15 @@ from __future__ import annotations
 
 import json
 import math
-from pathlib import Path
-
-import numpy as np
-import pytest
-from scipy.spatial import ConvexHull
-
-import quality_reference as ref
-from conftest import OBJECTS
 
 import graspy
+import numpy as np
+import pytest
+import quality_reference as ref
+from conftest import OBJECTS
 from graspy.grasps import parse_grasps
 from graspy.score import ScoreOptions, score_grasps
+from scipy.spatial import ConvexHull
 
 BLOCK = OBJECTS / "block.obj"  # x, y in [-0.025, 0.025], z in [0, 0.05]
 TRIPLE = [[0.025, 0.0, 0.02], [-0.0125, 0.025, 0.02], [-0.0125, -0.025, 0.02]]

@@ -59,9 +59,16 @@ def rotation(theta: float) -> np.ndarray:
 def reference_map(result: cops.PenaltyMap, laws: dict | None = None, rules=None) -> np.ndarray:
     """The reference on the same contour and setup as `result` (laws: the seed's unless given)."""
     c = result.contour
-    return ref.penalty_map(c.points, c.normals, math.radians(result.options.nga_deg), result.mass,
-                           result.barycenter, result.start, laws or ref.SEED_LAWS,
-                           result.options.rules if rules is None else rules)
+    return ref.penalty_map(
+        c.points,
+        c.normals,
+        math.radians(result.options.nga_deg),
+        result.mass,
+        result.barycenter,
+        result.start,
+        laws or ref.SEED_LAWS,
+        result.options.rules if rules is None else rules,
+    )
 
 
 def assert_maps_equal(got: np.ndarray, want: np.ndarray, rtol: float = 1e-9, atol: float = 0.0) -> None:
@@ -106,7 +113,10 @@ def random_setup(rng: np.random.Generator, c: cops.Contour, case: int) -> tuple[
         mass=float(rng.uniform(0.005, 0.3)),
         barycenter=tuple(float(x) for x in c.barycenter + rng.normal(0, 0.005, 2)),
         start=tuple(float(x) for x in c.barycenter + rng.normal(0, 0.3, 2)),
-        rules=rules, symmetric_nga=symmetric, weights=weights, exponents=exponents,
+        rules=rules,
+        symmetric_nga=symmetric,
+        weights=weights,
+        exponents=exponents,
     )
     laws = dict(ref.SEED_LAWS)
     if symmetric:
@@ -160,8 +170,7 @@ def test_the_raw_core_call_and_the_terms_agree_with_the_reference(tmp_path: Path
     rng = np.random.default_rng(RNG_SEED + 7)
     c = load_contour(write_contour(tmp_path / "star.json", star(rng, 90)), points=0)
     result = penalty_map(c, CopsOptions(nga_deg=-20.0, mass=0.04, start=(0.1, -0.2)))
-    raw = _core.cops_map(c.points, c.normals, math.radians(-20.0), 0.04, list(c.barycenter), [0.1, -0.2],
-                         CopsOptions().rules_json())
+    raw = _core.cops_map(c.points, c.normals, math.radians(-20.0), 0.04, list(c.barycenter), [0.1, -0.2], CopsOptions().rules_json())
     assert np.array_equal(raw, result.map)
     pairs = rng.integers(0, 90, size=(40, 2))
     pairs = pairs[pairs[:, 0] != pairs[:, 1]]
@@ -182,10 +191,10 @@ def test_the_seed_laws_and_the_alpha_branches() -> None:
 
     rules = json.dumps({"gamma": None, "tau": None, "lambda": None})
     m = _core.cops_map(p, -p, math.pi / 2, 1.0, [0.0, 0.0], [0.0, 0.0], rules)
-    assert m[0, 2] == 0.0                                                  # along the NGA
+    assert m[0, 2] == 0.0  # along the NGA
     assert m[1, 3] == pytest.approx(0.78 * (math.pi / 2) ** 1.9, rel=1e-14)  # +90: counter-clockwise
     assert m[3, 1] == pytest.approx(1.77 * (math.pi / 2) ** 1.76, rel=1e-14)  # -90: clockwise
-    assert m[2, 0] == pytest.approx(0.78 * math.pi**1.9, rel=1e-14)          # pi, not -pi: (-pi, pi]
+    assert m[2, 0] == pytest.approx(0.78 * math.pi**1.9, rel=1e-14)  # pi, not -pi: (-pi, pi]
     assert_maps_equal(m, ref.penalty_map(p, -p, math.pi / 2, 1.0, [0, 0], [0, 0], rules=("alpha",)), rtol=1e-13, atol=1e-25)
 
 
@@ -227,15 +236,14 @@ def test_disc_map_with_gamma_and_tau_is_circulant(tmp_path: Path) -> None:
     result = penalty_map(c, CopsOptions(mass=0.0294, rules=("gamma", "tau")))
     m = result.map
     for k in (1, 7, 90, 180, 359):
-        shifted = np.roll(np.roll(m, k, axis=0), k, axis=1)   # shifted[i+k, j+k] = m[i, j]
+        shifted = np.roll(np.roll(m, k, axis=0), k, axis=1)  # shifted[i+k, j+k] = m[i, j]
         assert_maps_equal(shifted, m, rtol=1e-9, atol=1e-12)
     # The same for all four rules when the NGA and the start point turn with the shift.
     nga, start = 73.3, np.array([0.36, 0.05])
     base = penalty_map(c, CopsOptions(nga_deg=nga, start=tuple(start), mass=0.0294)).map
     for k in (1, 45, 181):
         theta = 2 * math.pi * k / n
-        turned = penalty_map(c, CopsOptions(nga_deg=nga + math.degrees(theta), start=tuple(rotation(theta) @ start),
-                                            mass=0.0294)).map
+        turned = penalty_map(c, CopsOptions(nga_deg=nga + math.degrees(theta), start=tuple(rotation(theta) @ start), mass=0.0294)).map
         assert_maps_equal(np.roll(np.roll(turned, -k, axis=0), -k, axis=1), base, rtol=1e-9)
 
 
@@ -321,7 +329,7 @@ def test_experiment_2_optimum_moves_toward_the_barycenter(tmp_path: Path, source
     for rules in [("gamma", "alpha", "tau"), ref.ALL_RULES]:
         x0 = optimum(0.0, rules)
         if "lambda" not in rules:
-            assert abs(x0) < 1e-9     # the neutral object: grasped across the minor axis
+            assert abs(x0) < 1e-9  # the neutral object: grasped across the minor axis
         moves = {k: optimum(k, rules) - x0 for k in (-0.02, -0.01, 0.01, 0.02)}
         for k, dx in moves.items():
             # toward the barycenter, a meaningful part of the way but not all of it (gamma resists;
@@ -342,8 +350,12 @@ def square_with_side_normals(edge: float, theta: float, per_side: int) -> tuple[
     its side's inward normal: the seed's block, whose gamma is set by the side a digit touches."""
     h = edge / 2
     s = (np.arange(per_side) + 0.5) / per_side * edge - h
-    sides = [(np.c_[s, -h + 0 * s], (0, 1)), (np.c_[h + 0 * s, s], (-1, 0)),
-             (np.c_[-s, h + 0 * s], (0, -1)), (np.c_[-h + 0 * s, -s], (1, 0))]
+    sides = [
+        (np.c_[s, -h + 0 * s], (0, 1)),
+        (np.c_[h + 0 * s, s], (-1, 0)),
+        (np.c_[-s, h + 0 * s], (0, -1)),
+        (np.c_[-h + 0 * s, -s], (1, 0)),
+    ]
     points = np.vstack([p for p, _ in sides])
     normals = np.vstack([np.tile(nrm, (per_side, 1)) for _, nrm in sides]).astype(float)
     r = rotation(theta)
@@ -356,8 +368,12 @@ def predicted_following(rotation_rad: float) -> float:
     from scipy.optimize import minimize_scalar
 
     w, b = (0.78, 1.9) if rotation_rad > 0 else (1.77, 1.76)
-    res = minimize_scalar(lambda a: (2 * (rotation_rad - a)) ** 2 + w * abs(a) ** b,
-                          bounds=sorted((0.0, rotation_rad)), method="bounded", options={"xatol": 1e-10})
+    res = minimize_scalar(
+        lambda a: (2 * (rotation_rad - a)) ** 2 + w * abs(a) ** b,
+        bounds=sorted((0.0, rotation_rad)),
+        method="bounded",
+        options={"xatol": 1e-10},
+    )
     return float(res.x)
 
 
@@ -440,7 +456,7 @@ def test_resampling_spaces_n_points_evenly_by_arc_length(tmp_path: Path) -> None
     for n in (3, 50, 360, 1001):
         c = load_contour(write_contour(tmp_path / "c.json", p), points=n)
         assert c.points.shape == (n, 2) and c.normals.shape == (n, 2)
-        assert np.array_equal(c.points[0], p[0])      # from the first point (the origin O)
+        assert np.array_equal(c.points[0], p[0])  # from the first point (the origin O)
         s = ref.arc_position(p, c.points)
         np.testing.assert_allclose(s, perimeter * np.arange(n) / n, rtol=0, atol=1e-12 * perimeter)
     # The default is 360 points.
@@ -466,12 +482,12 @@ def test_inward_normals_point_inside(tmp_path: Path) -> None:
     # From a mesh too.
     c = load_contour(OBJECTS / "cops_ellipse.obj", points=200)
     assert ref.inside(c.points, c.points + 1e-5 * c.normals).all()
-    assert c.area == pytest.approx(32 * 0.05 * 0.025 * math.sin(2 * math.pi / 64), rel=1e-4)   # the 64-gon
+    assert c.area == pytest.approx(32 * 0.05 * 0.025 * math.sin(2 * math.pi / 64), rel=1e-4)  # the 64-gon
 
 
 def test_inward_normals_point_inside_at_sharp_unevenly_spaced_vertices(tmp_path: Path) -> None:
     # a central difference p[k+1] - p[k-1] points out of this triangle at two of its vertices
-    p = np.array([[0.0, 0.0], [0.1, 0.0], [0.005, 0.01]])          # a thin triangle, 10 x 1 cm
+    p = np.array([[0.0, 0.0], [0.1, 0.0], [0.005, 0.01]])  # a thin triangle, 10 x 1 cm
     c = load_contour(write_contour(tmp_path / "thin.json", p), points=0)
     assert ref.inside(p, c.points + 1e-5 * c.normals).all(), c.normals
 
@@ -479,7 +495,7 @@ def test_inward_normals_point_inside_at_sharp_unevenly_spaced_vertices(tmp_path:
 def test_clockwise_contours_are_reversed_with_a_warning(tmp_path: Path) -> None:
     rng = np.random.default_rng(RNG_SEED + 25)
     p = star(rng, 40)
-    cw = np.vstack([p[:1], p[1:][::-1]])       # the same polygon clockwise, same first point
+    cw = np.vstack([p[:1], p[1:][::-1]])  # the same polygon clockwise, same first point
     a = load_contour(write_contour(tmp_path / "ccw.json", p), points=0)
     b = load_contour(write_contour(tmp_path / "cw.json", cw), points=0)
     assert a.warnings == ()
@@ -517,7 +533,7 @@ def test_units_scale_the_file_height_not_the_default(tmp_path: Path) -> None:
 
 MID_VERTICES_BOX = """v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 0.5\nv 1 0 0.5\nv 1 1 0.5\nv 0 1 0.5
 v 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\nf 1 4 3 2\nf 9 10 11 12\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8
-f 5 6 10 9\nf 6 7 11 10\nf 7 8 12 11\nf 8 5 9 12\n"""   # a closed 1 m cube with a ring of vertices at mid-height
+f 5 6 10 9\nf 6 7 11 10\nf 7 8 12 11\nf 8 5 9 12\n"""  # a closed 1 m cube with a ring of vertices at mid-height
 
 
 def test_mesh_cut_through_vertices(tmp_path: Path) -> None:
@@ -530,9 +546,15 @@ def test_mesh_cut_through_vertices(tmp_path: Path) -> None:
 
 def test_api_rejects_bad_options(tmp_path: Path) -> None:
     c = load_contour(write_contour(tmp_path / "c.json", circle(30)), points=0)
-    for options in (CopsOptions(mass=-1.0), CopsOptions(rules=("gamma", "torque")), CopsOptions(weights={"gama": 1.0}),
-                    CopsOptions(nga_deg=math.nan), CopsOptions(density=0.0), CopsOptions(exponents={"tau": 0.0}),
-                    CopsOptions(weights={"tau": -1.0})):
+    for options in (
+        CopsOptions(mass=-1.0),
+        CopsOptions(rules=("gamma", "torque")),
+        CopsOptions(weights={"gama": 1.0}),
+        CopsOptions(nga_deg=math.nan),
+        CopsOptions(density=0.0),
+        CopsOptions(exponents={"tau": 0.0}),
+        CopsOptions(weights={"tau": -1.0}),
+    ):
         with pytest.raises(InputError):
             penalty_map(c, options)
     with pytest.raises(InputError):
@@ -542,7 +564,7 @@ def test_api_rejects_bad_options(tmp_path: Path) -> None:
 # ---- bad input: one line, exit 2 -----------------------------------------------------------
 
 OPEN_BOX = """v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 0 0 1\nv 1 0 1\nv 0 1 1\nv 1 1 1
-f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\n"""   # the x = 1 side is missing
+f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\n"""  # the x = 1 side is missing
 
 BAD_FILES: list[tuple[str, str, str]] = [
     ("eight.json", '{"points": [[0, 0], [1, 1], [1, 0], [0, 1]]}', "crosses itself"),
@@ -590,17 +612,21 @@ def test_missing_file_and_given_normals_with_resampling(tmp_path: Path) -> None:
     assert_one_line_error(run_cli("cops", str(path), "--points", "100"), "n.json", "--points 0")
 
 
-@pytest.mark.parametrize(("args", "expected"), [
-    (["--mass", "-1"], "mass"),
-    (["--rules", "gamma,torque"], "torque"),
-    (["--weight", "gamma"], "--weight"),
-    (["--weight", "gamma=abc"], "--weight"),
-    (["--weight", "omega=2"], "omega"),
-    (["--exponent", "tau=-1"], "exponent"),
-    (["--points", "2"], "3 points"),
-    (["--start", "1"], "--start"),
-    (["--nga", "nan"], "--nga"),
-], ids=lambda v: " ".join(v) if isinstance(v, list) else None)
+@pytest.mark.parametrize(
+    ("args", "expected"),
+    [
+        (["--mass", "-1"], "mass"),
+        (["--rules", "gamma,torque"], "torque"),
+        (["--weight", "gamma"], "--weight"),
+        (["--weight", "gamma=abc"], "--weight"),
+        (["--weight", "omega=2"], "omega"),
+        (["--exponent", "tau=-1"], "exponent"),
+        (["--points", "2"], "3 points"),
+        (["--start", "1"], "--start"),
+        (["--nga", "nan"], "--nga"),
+    ],
+    ids=lambda v: " ".join(v) if isinstance(v, list) else None,
+)
 def test_bad_options(tmp_path: Path, args: list[str], expected: str) -> None:
     path = write_contour(tmp_path / "c.json", circle(30))
     assert_one_line_error(run_cli("cops", str(path), *args), expected)
@@ -614,8 +640,7 @@ def ellipse_run(tmp_path_factory: pytest.TempPathFactory) -> dict:
     """One `graspy cops` run on the ellipse mesh: its JSON document and its --npy map."""
     out = tmp_path_factory.mktemp("cops")
     npy = out / "map.npy"
-    result = run_cli("cops", str(OBJECTS / "cops_ellipse.obj"), "--points", "240", "--nga", "80", "--top", "6",
-                     "--json", "--npy", str(npy))
+    result = run_cli("cops", str(OBJECTS / "cops_ellipse.obj"), "--points", "240", "--nga", "80", "--top", "6", "--json", "--npy", str(npy))
     assert result.code == 0, result.stderr
     assert result.stderr == ""
     doc_path = out / "grasps.json"
@@ -671,8 +696,21 @@ def test_cli_json_pipes_into_graspy_score(ellipse_run: dict) -> None:
 def test_cli_observed_quality_index(ellipse_run: dict, tmp_path: Path) -> None:
     m = ellipse_run["map"]
     npy = tmp_path / "again.npy"
-    result = run_cli("cops", str(OBJECTS / "cops_ellipse.obj"), "--points", "240", "--nga", "80", "--top", "2",
-                     "--observed", str(ellipse_run["path"]), "--json", "--npy", str(npy))
+    result = run_cli(
+        "cops",
+        str(OBJECTS / "cops_ellipse.obj"),
+        "--points",
+        "240",
+        "--nga",
+        "80",
+        "--top",
+        "2",
+        "--observed",
+        str(ellipse_run["path"]),
+        "--json",
+        "--npy",
+        str(npy),
+    )
     assert result.code == 0, result.stderr
     assert np.array_equal(np.load(npy), m)
     observed = json.loads(result.stdout)["observed"]
@@ -694,12 +732,38 @@ def test_cli_observed_quality_index(ellipse_run: dict, tmp_path: Path) -> None:
 
 
 def test_cli_table_and_options(tmp_path: Path) -> None:
-    path = write_contour(tmp_path / "e.json", np.c_[0.05 * np.cos(np.linspace(0, 2 * np.pi, 100, endpoint=False)),
-                                                   0.025 * np.sin(np.linspace(0, 2 * np.pi, 100, endpoint=False))])
+    path = write_contour(
+        tmp_path / "e.json",
+        np.c_[
+            0.05 * np.cos(np.linspace(0, 2 * np.pi, 100, endpoint=False)), 0.025 * np.sin(np.linspace(0, 2 * np.pi, 100, endpoint=False))
+        ],
+    )
     npy = tmp_path / "m.npy"
-    result = run_cli("cops", str(path), "--points", "0", "--rules", "gamma,tau", "--weight", "tau=100,gamma=2",
-                     "--exponent", "gamma=3", "--mass", "0.2", "--barycenter", "0.01,0", "--start", "0.1,0.2",
-                     "--nga", "30", "--symmetric-nga", "--top", "3", "--npy", str(npy))
+    result = run_cli(
+        "cops",
+        str(path),
+        "--points",
+        "0",
+        "--rules",
+        "gamma,tau",
+        "--weight",
+        "tau=100,gamma=2",
+        "--exponent",
+        "gamma=3",
+        "--mass",
+        "0.2",
+        "--barycenter",
+        "0.01,0",
+        "--start",
+        "0.1,0.2",
+        "--nga",
+        "30",
+        "--symmetric-nga",
+        "--top",
+        "3",
+        "--npy",
+        str(npy),
+    )
     assert result.code == 0, result.stderr
     assert "penalty" in result.stdout and result.stderr == ""
     c = load_contour(path, points=0)

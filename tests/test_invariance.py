@@ -7,10 +7,9 @@ change, vectors and tensors must transform as the motion predicts.
 
 from __future__ import annotations
 
+import graspy
 import numpy as np
 import pytest
-
-import graspy
 from oracles import OBJECTS, random_rotation, read_obj, solid_properties, write_obj
 
 NAMES = ["cup", "bottle", "pill_box", "bar_lying", "block", "sphere", "cyl_j"]
@@ -62,15 +61,9 @@ def test_rigid_motion(name):
         assert a.volume == pytest.approx(base.volume, rel=1e-9), where
         assert a.mass == pytest.approx(base.mass, rel=1e-9), where
         np.testing.assert_allclose(a.extents, base.extents, rtol=0, atol=1e-7, err_msg=f"{where}: extents")
-        np.testing.assert_allclose(
-            a.principal_moments, base.principal_moments, rtol=1e-9, err_msg=f"{where}: principal moments"
-        )
-        np.testing.assert_allclose(
-            a.center_of_mass, R @ base.center_of_mass + t, rtol=0, atol=1e-12, err_msg=f"{where}: COM"
-        )
-        np.testing.assert_allclose(
-            a.inertia, R @ base.inertia @ R.T, rtol=0, atol=1e-9 * scale_i, err_msg=f"{where}: inertia"
-        )
+        np.testing.assert_allclose(a.principal_moments, base.principal_moments, rtol=1e-9, err_msg=f"{where}: principal moments")
+        np.testing.assert_allclose(a.center_of_mass, R @ base.center_of_mass + t, rtol=0, atol=1e-12, err_msg=f"{where}: COM")
+        np.testing.assert_allclose(a.inertia, R @ base.inertia @ R.T, rtol=0, atol=1e-9 * scale_i, err_msg=f"{where}: inertia")
         # Principal axes (rows) transform as R, up to sign; inside a degenerate group of moments
         # the axes are not unique, but the subspace they span is.
         A0 = R @ np.asarray(base.principal_axes).T  # columns: the moved original axes

@@ -10,11 +10,10 @@ import functools
 import subprocess
 import sys
 
+import graspy
 import numpy as np
 import pytest
 import trimesh
-
-import graspy
 from oracles import (
     OBJECTS,
     REAL_OBJECTS,
@@ -31,11 +30,7 @@ from oracles import (
 )
 
 SHIPPED = sorted(OBJECTS.glob("*.obj"))
-REAL = (
-    sorted(p for p in REAL_OBJECTS.iterdir() if p.suffix.lower() in (".obj", ".ply", ".stl"))
-    if REAL_OBJECTS.is_dir()
-    else []
-)
+REAL = sorted(p for p in REAL_OBJECTS.iterdir() if p.suffix.lower() in (".obj", ".ply", ".stl")) if REAL_OBJECTS.is_dir() else []
 _skip_no_real = pytest.mark.skipif(not REAL_OBJECTS.is_dir(), reason=f"{REAL_OBJECTS} is missing")
 
 
@@ -196,7 +191,7 @@ def test_shipped_against_trimesh(path):
 # --------------------------------------------------------------------------------------------
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _real(path):
     mesh = graspy.load_mesh(path)
     return mesh, graspy.analyze(mesh, density=1000.0)

@@ -11,7 +11,6 @@ import jsonschema
 import numpy as np
 import pytest
 import trimesh
-
 from conftest import OBJECTS, REAL, requires_real, run_cli
 from graspy.export import dexnet_unrotated_axes
 from graspy.grasps import read_grasps
@@ -97,9 +96,13 @@ def test_poses_are_rigid_and_consistent(cup: dict) -> None:
         assert np.allclose(T[:3, 3], g["position"])
         x, y, z, w = g["quat_xyzw"]
         assert w >= 0
-        q = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                      [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                      [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+        q = np.array(
+            [
+                [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+            ]
+        )
         assert np.allclose(q, R, atol=1e-9)
 
 
@@ -115,7 +118,9 @@ def test_the_via_posture_clears_the_object(cup: dict) -> None:
         assert np.allclose(via[:3, :3], T[:3, :3])
         assert np.allclose(T[:3, 3] - via[:3, 3], g["via_posture"]["distance"] * x)
         fingertips = via[:3, 3] @ x + hand.finger_width / 2
-        assert (vertices @ x).min() - fingertips == pytest.approx(hand.safety_margin, abs=1e-9) or (vertices @ x).min() - fingertips > hand.safety_margin
+        assert (vertices @ x).min() - fingertips == pytest.approx(hand.safety_margin, abs=1e-9) or (
+            vertices @ x
+        ).min() - fingertips > hand.safety_margin
 
 
 @pytest.mark.parametrize("name,hand", [("cup", "generic"), ("pill_box", "generic"), ("plate", "ramcip"), ("bar_lying", "panda")])
@@ -128,7 +133,7 @@ def test_only_strategies_touch_the_support(name: str, hand: str) -> None:
         # The approach never comes from under the table.
         assert T[2, 0] <= 0.05
         lowest = [(T[:3, :3] @ c.T).T[:, 2].min() + T[2, 3] for c in hand_box_corners(h, g["opening"])]
-        palm_and_fingers = lowest if g["uses_support"] is False else lowest[len(lowest) - 1:] if h.palm else []
+        palm_and_fingers = lowest if g["uses_support"] is False else lowest[len(lowest) - 1 :] if h.palm else []
         assert min(palm_and_fingers, default=1.0) >= -1e-6, (g["strategy"], lowest)
         if g["uses_support"]:
             # Strategies' fingers may touch the table, not go through it.
@@ -204,9 +209,14 @@ def test_ranking_is_by_the_documented_weighted_score(cup: dict) -> None:
     diagonal = float(np.linalg.norm(np.ptp(load_mesh(str(OBJECTS / "cup.obj")).vertices, axis=0)))
     scores = [g["scores"] for g in cup["grasps"]]
     for s in scores:
-        expected = (weights["force_closure"] * s["force_closure"] + weights["epsilon"] * s["epsilon"]
-                    + weights["com_distance"] * (1 - min(s["com_distance"] / diagonal, 1)) + weights["margin"] * s["margin"]
-                    + weights["concavity"] * np.clip(s["concavity"], -1, 1) + weights["balance"] * s["balance"])
+        expected = (
+            weights["force_closure"] * s["force_closure"]
+            + weights["epsilon"] * s["epsilon"]
+            + weights["com_distance"] * (1 - min(s["com_distance"] / diagonal, 1))
+            + weights["margin"] * s["margin"]
+            + weights["concavity"] * np.clip(s["concavity"], -1, 1)
+            + weights["balance"] * s["balance"]
+        )
         assert s["score"] == pytest.approx(expected, abs=1e-12)
     assert all(a["score"] >= b["score"] for a, b in zip(scores, scores[1:]))
     # Weights move the ranking: with only COM distance counted, the first grasp is the closest.

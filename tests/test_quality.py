@@ -3,12 +3,10 @@ plus invariances and degenerate wrench sets."""
 
 from __future__ import annotations
 
+import graspy
 import numpy as np
 import pytest
-
 import quality_reference as ref
-
-import graspy
 from graspy.quality import evaluate, primitive_wrenches
 
 RNG_SEED = 20261213
@@ -61,8 +59,7 @@ def test_wrenches_match_the_reference_construction() -> None:
     tangents = rng.normal(size=(3, 3))
     for torsion in (0.0, 0.004):
         for t in (None, tangents):
-            got = primitive_wrenches(p[0], n[0], center=[0.01, 0, 0], torque_radius=0.07, mu=0.4,
-                                     cone_edges=6, torsion=torsion, tangents=t)
+            got = primitive_wrenches(p[0], n[0], center=[0.01, 0, 0], torque_radius=0.07, mu=0.4, cone_edges=6, torsion=torsion, tangents=t)
             want = ref.wrenches(p[0], n[0], 0.4, np.array([0.01, 0, 0]), 0.07, k=6, torsion=torsion, tangents=t)
             np.testing.assert_allclose(got, want, rtol=0, atol=1e-14)
 
@@ -134,11 +131,14 @@ def test_rigid_motion_and_units_do_not_change_quality() -> None:
         ("single contact", [[0.05, 0, 0]], [[-1, 0, 0]], 0.5),
         ("two antipodal hard contacts (rank 5)", [[0.05, 0, 0], [-0.05, 0, 0]], [[-1, 0, 0], [1, 0, 0]], 0.5),
         ("duplicate contacts", [[0.05, 0, 0], [0.05, 0, 0], [0.05, 0, 0]], [[-1, 0, 0]] * 3, 0.5),
-        ("frictionless", [[0.05, 0, 0], [-0.05, 0, 0], [0, 0.05, 0], [0, -0.05, 0]],
-         [[-1, 0, 0], [1, 0, 0], [0, -1, 0], [0, 1, 0]], 0.0),
+        ("frictionless", [[0.05, 0, 0], [-0.05, 0, 0], [0, 0.05, 0], [0, -0.05, 0]], [[-1, 0, 0], [1, 0, 0], [0, -1, 0], [0, 1, 0]], 0.0),
         ("collinear", [[0.0, 0, 0], [0.02, 0, 0], [0.04, 0, 0]], [[0, 0, 1]] * 3, 0.5),
-        ("coplanar, normals in the plane", [[0.05, 0, 0], [-0.025, 0.043, 0], [-0.025, -0.043, 0]],
-         [[-1, 0, 0], [0.5, -0.866, 0], [0.5, 0.866, 0]], 0.0),
+        (
+            "coplanar, normals in the plane",
+            [[0.05, 0, 0], [-0.025, 0.043, 0], [-0.025, -0.043, 0]],
+            [[-1, 0, 0], [0.5, -0.866, 0], [0.5, 0.866, 0]],
+            0.0,
+        ),
     ],
 )
 def test_degenerate_sets_give_zero_without_error(name: str, points, normals, mu: float) -> None:

@@ -34,8 +34,11 @@ DESCRIPTORS = ("contacts", "forces", "normals", "extensions", "deviations", "cur
 #: Seed 002 Table 1: grasps per class, in the order E D C B A.
 TABLE_1 = {"light_low": (102, 84, 33, 27, 18), "light_high": (51, 97, 56, 38, 118), "heavy_high": (95, 92, 29, 2, 2)}
 #: Seed 002 Table 5's "Random" column (%), error types 0..4.
-TABLE_5_RANDOM = {"light_low": (28.1, 36.5, 17.9, 12.2, 5.3), "light_high": (23.5, 26.2, 20.3, 20.7, 9.3),
-                  "heavy_high": (37.9, 47.4, 12.4, 1.5, 0.8)}
+TABLE_5_RANDOM = {
+    "light_low": (28.1, 36.5, 17.9, 12.2, 5.3),
+    "light_high": (23.5, 26.2, 20.3, 20.7, 9.3),
+    "heavy_high": (37.9, 47.4, 12.4, 1.5, 0.8),
+}
 
 
 # ---- contours and hands ---------------------------------------------------------------------
@@ -105,8 +108,9 @@ def pose_grid_near(contour, rng: np.random.Generator, m: int) -> np.ndarray:
     cand = reliability.candidate_poses(contour.points, HAND)
     near = cand[rng.choice(len(cand), m)] + rng.normal(0.0, [0.004, 0.004, 0.05, 0.0], (m, 4))
     lo, hi = contour.points.min(axis=0), contour.points.max(axis=0)
-    uniform = np.c_[rng.uniform(lo[0] - 0.03, hi[0] + 0.03, m), rng.uniform(lo[1] - 0.03, hi[1] + 0.03, m),
-                    rng.uniform(0, 2 * np.pi, m), np.zeros(m)]
+    uniform = np.c_[
+        rng.uniform(lo[0] - 0.03, hi[0] + 0.03, m), rng.uniform(lo[1] - 0.03, hi[1] + 0.03, m), rng.uniform(0, 2 * np.pi, m), np.zeros(m)
+    ]
     poses = np.r_[near, uniform]
     spreads = rng.uniform(0.02, PH.spread_max, len(poses))
     spreads[rng.random(len(poses)) < 0.2] = 0.0
@@ -189,9 +193,18 @@ def test_features_equal_the_reference_on_the_candidate_grid_and_for_another_hand
     # of q9's window is a tie (either is right): move the palm by up to a micrometre.
     poses[:, :2] += np.random.default_rng(3).uniform(-1e-6, 1e-6, (len(poses), 2))
     assert_matches_reference(contour, HAND, poses)
-    other = hand_with(tmp_path, thumb_base=(0.01, -0.03), finger_base=(0.03, 0.02), optimal_extension=0.03,
-                      positioning_error=0.006, friction=0.7, curvature_threshold=0.1, region_length=0.004,
-                      min_extension=-0.01, max_extension=0.09)
+    other = hand_with(
+        tmp_path,
+        thumb_base=(0.01, -0.03),
+        finger_base=(0.03, 0.02),
+        optimal_extension=0.03,
+        positioning_error=0.006,
+        friction=0.7,
+        curvature_threshold=0.1,
+        region_length=0.004,
+        min_extension=-0.01,
+        max_extension=0.09,
+    )
     assert other.planar is not None and other.planar.friction == 0.7
     rng = np.random.default_rng(7)
     poses = pose_grid_near(contour, rng, 300)
@@ -201,14 +214,16 @@ def test_features_equal_the_reference_on_the_candidate_grid_and_for_another_hand
 
 def test_status_codes(tmp_path: Path) -> None:
     contour = load_contour(write_contour(tmp_path / "box.json", box(0.12, 0.08)), points=200)
-    poses = np.array([
-        [0.0, 0.0, 0.0, 0.0],            # a pinch: a grasp
-        [0.0, 0.0, 0.0, -0.01],          # spread < 0
-        [0.0, 0.0, 0.0, PH.spread_max + 0.01],
-        [0.5, 0.0, 0.0, 0.3],            # far away: every finger closes on nothing
-        [0.0, -0.15, 0.0, 0.0],          # finger 1 starts at y = -0.15 + 0.025 + 0.12 inside the box
-        [0.0, 0.12, 0.0, 0.0],           # the fingers close above the box, the thumb starts inside it
-    ])
+    poses = np.array(
+        [
+            [0.0, 0.0, 0.0, 0.0],  # a pinch: a grasp
+            [0.0, 0.0, 0.0, -0.01],  # spread < 0
+            [0.0, 0.0, 0.0, PH.spread_max + 0.01],
+            [0.5, 0.0, 0.0, 0.3],  # far away: every finger closes on nothing
+            [0.0, -0.15, 0.0, 0.0],  # finger 1 starts at y = -0.15 + 0.025 + 0.12 inside the box
+            [0.0, 0.12, 0.0, 0.0],  # the fingers close above the box, the thumb starts inside it
+        ]
+    )
     r = reliability.evaluate(contour.points, HAND, poses)
     assert r.status.tolist() == [0, 4, 4, 2, 1, 2]
     assert reliability.INFEASIBLE[1].startswith("a fingertip starts inside")
@@ -241,8 +256,17 @@ def test_pinch_on_box_c_by_hand() -> None:
         # Parallel lines: the focus is the family's point nearest the contacts' centroid.
         np.testing.assert_allclose(r.real_focus[0], [ox, h / 3], atol=1e-12)
         alpha = 2 * math.atan(0.025 / (2 * h))  # the thumb's angle; the other two are (pi - alpha) / 2
-        want = [0.0, 0.0, 0.0, 0.0, 4 * math.hypot(ox, h / 3) / (0.12 + 0.08), 0.0, 1 - 3 * alpha / math.pi,
-                0.0096 / (4 * 0.5 * 0.05 * 2 * h), 3 * PH.curvature_threshold]
+        want = [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            4 * math.hypot(ox, h / 3) / (0.12 + 0.08),
+            0.0,
+            1 - 3 * alpha / math.pi,
+            0.0096 / (4 * 0.5 * 0.05 * 2 * h),
+            3 * PH.curvature_threshold,
+        ]
         np.testing.assert_allclose(r.features[0], want, rtol=1e-12, atol=1e-12)
 
 
@@ -263,8 +287,13 @@ def test_finger_limit_q6(tmp_path: Path) -> None:
     moving the palm by oy lengthens the thumb (or the fingers) by oy."""
     c = load_contour(write_contour(tmp_path / "tall.json", box(0.12, 0.18)), points=300)
     eta, lam = PH.optimal_extension, PH.positioning_error
-    cases = {0.0: 0.0, 0.004: 0.0, 0.01: ((0.075 - eta) / lam) ** 2, 0.02: ((0.085 - eta) / lam) ** 2,
-             -0.01: 2 * ((0.075 - eta) / lam) ** 2}
+    cases = {
+        0.0: 0.0,
+        0.004: 0.0,
+        0.01: ((0.075 - eta) / lam) ** 2,
+        0.02: ((0.085 - eta) / lam) ** 2,
+        -0.01: 2 * ((0.075 - eta) / lam) ** 2,
+    }
     for oy, want in cases.items():
         r = reliability.evaluate(c.points, HAND, [[0.0, oy, 0.0, 0.0]])
         assert r.status.tolist() == [0]
@@ -319,10 +348,18 @@ def test_equilateral_grasp_of_a_disc_gives_q7_zero(tmp_path: Path, equal_extensi
     k = round(hand.planar.positioning_error / step)
     assert k == 29
     e_f, e_t = radius - d_f, radius - d_t
-    want = [0.0, 0.0, 2 * (e_f - e_t) ** 2 / hand.planar.optimal_extension**2, 0.0, 0.0, 0.0, 0.0,
-            area / (4 * 3 * math.sqrt(3) / 4 * radius**2),
-            # every vertex turns by 2 pi / n (convex: negative), and the weights sum to k
-            3 * hand.planar.curvature_threshold + 3 * 2 * math.pi * k / n]
+    want = [
+        0.0,
+        0.0,
+        2 * (e_f - e_t) ** 2 / hand.planar.optimal_extension**2,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        area / (4 * 3 * math.sqrt(3) / 4 * radius**2),
+        # every vertex turns by 2 pi / n (convex: negative), and the weights sum to k
+        3 * hand.planar.curvature_threshold + 3 * 2 * math.pi * k / n,
+    ]
     np.testing.assert_allclose(q, want, rtol=1e-12, atol=1e-12)
     assert q[6] < 1e-13  # q7: the point arrangement of an equilateral triangle
     if equal_extensions:
@@ -333,8 +370,14 @@ def test_equilateral_grasp_of_a_disc_gives_q7_zero(tmp_path: Path, equal_extensi
 
 def test_finger_spread_q4(tmp_path: Path) -> None:
     contour = load_contour(write_contour(tmp_path / "disc.json", ellipse(0.04, 0.04, 200)), points=0)
-    cases = {0.0: 0.0, math.pi / 6: 0.0, math.pi / 3: 0.0, math.radians(70): 0.5, math.radians(75): 1.0,
-             math.pi / 3 + 1e-3: (math.pi / 6) / (math.pi / 6 - 1e-3) - 1}
+    cases = {
+        0.0: 0.0,
+        math.pi / 6: 0.0,
+        math.pi / 3: 0.0,
+        math.radians(70): 0.5,
+        math.radians(75): 1.0,
+        math.pi / 3 + 1e-3: (math.pi / 6) / (math.pi / 6 - 1e-3) - 1,
+    }
     poses = [[0.0, -0.005, 0.3, s] for s in cases]
     r = reliability.evaluate(contour.points, HAND, poses)
     assert r.feasible.all()
@@ -382,19 +425,17 @@ def test_kernel_posterior_and_risk_by_hand() -> None:
     np.testing.assert_allclose(p.risks[0], np.array([2, 4.5 + 2, 9 + 2, 9 + 2, 9]) / 11, rtol=1e-14)
     assert p.least_risk[0] == 0
     # The reference agrees, and K larger than the data uses all four: weights 1, 1/2, 1/3, 1/10.
-    np.testing.assert_allclose(ref.posteriors(nine([0, 1, 3, 10]), [0, 0, 4, 4], nine([1.0]), 3, 1.0)[0],
-                               [9 / 11, 0, 0, 0, 2 / 11], rtol=1e-14)
+    np.testing.assert_allclose(
+        ref.posteriors(nine([0, 1, 3, 10]), [0, 0, 4, 4], nine([1.0]), 3, 1.0)[0], [9 / 11, 0, 0, 0, 2 / 11], rtol=1e-14
+    )
     big = Model(nine([0.0, 1.0, 3.0, 10.0]), np.array([0, 0, 4, 4], dtype=np.uint8), 10, 1.0, np.ones(9))
     total = 1 + 1 / 2 + 1 / 3 + 1 / 10
-    np.testing.assert_allclose(big.predict(nine([1.0])).posteriors[0], [1.5 / total, 0, 0, 0, (1 / 3 + 1 / 10) / total],
-                               rtol=1e-14)
+    np.testing.assert_allclose(big.predict(nine([1.0])).posteriors[0], [1.5 / total, 0, 0, 0, (1 / 3 + 1 / 10) / total], rtol=1e-14)
     # T scales distances: T = 2 gives K(d) = 1, 2/3, 1/2.
     half = Model(nine([0.0, 1.0, 3.0, 10.0]), np.array([0, 0, 4, 4], dtype=np.uint8), 3, 2.0, np.ones(9))
-    np.testing.assert_allclose(half.predict(nine([1.0])).posteriors[0], [(5 / 3) / (13 / 6), 0, 0, 0, 0.5 / (13 / 6)],
-                               rtol=1e-14)
+    np.testing.assert_allclose(half.predict(nine([1.0])).posteriors[0], [(5 / 3) / (13 / 6), 0, 0, 0, 0.5 / (13 / 6)], rtol=1e-14)
     # The feature scales divide before the distance: scale 10 on q1 makes T = 1 act like T = 10 on raw q1.
-    scaled = Model(nine([0.0, 1.0, 3.0, 10.0]), np.array([0, 0, 4, 4], dtype=np.uint8), 3, 0.1,
-                   np.array([10.0] + [1.0] * 8))
+    scaled = Model(nine([0.0, 1.0, 3.0, 10.0]), np.array([0, 0, 4, 4], dtype=np.uint8), 3, 0.1, np.array([10.0] + [1.0] * 8))
     np.testing.assert_allclose(scaled.predict(nine([1.0])).posteriors[0], p.posteriors[0], rtol=1e-14)
 
 
@@ -474,8 +515,13 @@ def test_seed_table_6_random_and_the_knn_error_types_of_table_5() -> None:
     # Table 6's random table is the product of Table 1's rounded percentages (Table 5's random
     # column is that of the counts: 23.5 % from the counts, 23.6 % from the percentages).
     percent = np.array([32.8, 10.6, 15.6, 26.9, 14.2]) / 100  # A..E
-    random_edcba = [[2.0, 3.8, 2.2, 1.5, 4.7], [3.8, 7.2, 4.2, 2.9, 8.8], [2.2, 4.2, 2.4, 1.7, 5.1],
-                    [1.5, 2.9, 1.7, 1.1, 3.9], [4.7, 8.8, 5.1, 3.9, 10.8]]
+    random_edcba = [
+        [2.0, 3.8, 2.2, 1.5, 4.7],
+        [3.8, 7.2, 4.2, 2.9, 8.8],
+        [2.2, 4.2, 2.4, 1.7, 5.1],
+        [1.5, 2.9, 1.7, 1.1, 3.9],
+        [4.7, 8.8, 5.1, 3.9, 10.8],
+    ]
     product = 100 * ref.random_confusion(percent)[::-1, ::-1]  # E..A as printed
     # The seed prints 3.9 % for (B, A) and (A, B), where its priors give 10.6 x 32.8 % = 3.5 %
     # (its row A then sums to 33.3 %, not 32.8 %): an erratum; every other cell is the product.
@@ -483,8 +529,15 @@ def test_seed_table_6_random_and_the_knn_error_types_of_table_5() -> None:
     erratum[3, 4] = erratum[4, 3] = True
     np.testing.assert_allclose(product[~erratum], np.array(random_edcba)[~erratum], atol=0.05 + 1e-9)
     assert product[3, 4] == pytest.approx(3.48, abs=0.01) and random_edcba[3][4] == 3.9
-    knn_edcba = np.array([[8.6, 3.3, 1.4, 0.6, 0.8], [3.1, 14.7, 4.2, 2.8, 3.2], [1.1, 1.1, 0.6, 0.0, 0.3],
-                          [0.0, 0.8, 2.2, 1.1, 1.4], [1.4, 6.9, 7.2, 6.1, 27.2]])
+    knn_edcba = np.array(
+        [
+            [8.6, 3.3, 1.4, 0.6, 0.8],
+            [3.1, 14.7, 4.2, 2.8, 3.2],
+            [1.1, 1.1, 0.6, 0.0, 0.3],
+            [0.0, 0.8, 2.2, 1.1, 1.4],
+            [1.4, 6.9, 7.2, 6.1, 27.2],
+        ]
+    )
     i, j = np.indices((5, 5))
     types = [knn_edcba[np.abs(i - j) == t].sum() for t in range(5)]
     np.testing.assert_allclose(types, [52.2, 21.4, 13.6, 10.6, 2.2], atol=0.15)
@@ -534,9 +587,9 @@ def test_leave_one_grasp_out_never_uses_the_held_out_configuration() -> None:
     x = join(copies(0.0, "A", "x"), copies(0.1, "E", "y"), copies(5.0, "A", "z"))
     p = reliability.leave_one_grasp_out(x, 3, 1.0)
     labels = x.labels
-    np.testing.assert_allclose(p[:6], np.tile([0, 0, 0, 0, 1.0], (6, 1)))   # x: from y
+    np.testing.assert_allclose(p[:6], np.tile([0, 0, 0, 0, 1.0], (6, 1)))  # x: from y
     np.testing.assert_allclose(p[6:12], np.tile([1.0, 0, 0, 0, 0], (6, 1)))  # y: from x
-    np.testing.assert_allclose(p[12:], np.tile([0, 0, 0, 0, 1.0], (6, 1)))   # z: from y (4.9 < 5)
+    np.testing.assert_allclose(p[12:], np.tile([0, 0, 0, 0, 1.0], (6, 1)))  # z: from y (4.9 < 5)
     assert (np.argmax(p, axis=1) != labels).all()
     # Without the groups every sample is its own nearest neighbour.
     own = Model(x.features, x.labels, 3, 1.0, np.ones(9)).predict(x.features)
@@ -581,8 +634,9 @@ def test_size_sensitivity_never_leaks_the_held_out_configuration() -> None:
 
 def test_size_sensitivity_at_the_full_pool_is_leave_one_grasp_out() -> None:
     # x at 0 (A); four configurations tied at q1 = 1 with classes B..E; K = 1 picks one by index.
-    x = join(copies(0.0, "A", "x", 1), copies(1.0, "B", "b", 1), copies(1.0, "C", "c", 1),
-             copies(1.0, "D", "d", 1), copies(1.0, "E", "e", 1))
+    x = join(
+        copies(0.0, "A", "x", 1), copies(1.0, "B", "b", 1), copies(1.0, "C", "c", 1), copies(1.0, "D", "d", 1), copies(1.0, "E", "e", 1)
+    )
     v = reliability.validate(x, k=1, t=1.0, sizes=[4], repeats=20, seed=0)
     logo = v["leave_one_grasp_out"]["error"]["2a"]
     curve = v["size_sensitivity"]["error"]["2a"]
@@ -724,8 +778,7 @@ def test_cli_score_reads_planar_grasps_and_predicts_with_a_model(planned: dict, 
     model = reliability.learn(e)
     model_path = tmp_path / "model.json"
     model_path.write_text(json.dumps(model.to_dict()))
-    with_model = run_cli("score", "-", "--model", str(model_path), "--error-table", "2c", "--json",
-                         stdin=planned["text"])
+    with_model = run_cli("score", "-", "--model", str(model_path), "--error-table", "2c", "--json", stdin=planned["text"])
     assert with_model.code == 0, with_model.stderr
     doc = json.loads(with_model.stdout)
     features = np.array([list(g["planar"]["features"].values()) for g in doc["grasps"]])
@@ -737,8 +790,7 @@ def test_cli_score_reads_planar_grasps_and_predicts_with_a_model(planned: dict, 
         assert sum(rel["posterior"].values()) == pytest.approx(1.0)
     assert doc["reliability_model"]["k"] == model.k
     # plan --planar --model ranks by the least-risk class.
-    ranked = run_cli("plan", str(BOX_C), "--hand", "barrett", "--planar", "--model", str(model_path), "--json",
-                     "--top", "5")
+    ranked = run_cli("plan", str(BOX_C), "--hand", "barrett", "--planar", "--model", str(model_path), "--json", "--top", "5")
     assert ranked.code == 0, ranked.stderr
     classes = [g["reliability"]["class"] for g in json.loads(ranked.stdout)["grasps"]]
     assert classes == sorted(classes)
@@ -746,8 +798,19 @@ def test_cli_score_reads_planar_grasps_and_predicts_with_a_model(planned: dict, 
 
 def test_cli_synth_learn_validate(tmp_path: Path) -> None:
     exp = tmp_path / "exp.jsonl"
-    made = run_cli("synth-experience", str(BOX_C), str(OBJECTS / "cops_ellipse.obj"), "--configurations", "6",
-                   "--trials", "5", "--seed", "3", "-o", str(exp))
+    made = run_cli(
+        "synth-experience",
+        str(BOX_C),
+        str(OBJECTS / "cops_ellipse.obj"),
+        "--configurations",
+        "6",
+        "--trials",
+        "5",
+        "--seed",
+        "3",
+        "-o",
+        str(exp),
+    )
     assert made.code == 0, made.stderr
     lines = exp.read_text().splitlines()
     assert json.loads(lines[0])["schema"] == "graspy.experience" and len(lines) == 1 + 2 * 6 * 5
@@ -768,8 +831,7 @@ def test_cli_synth_learn_validate(tmp_path: Path) -> None:
     np.testing.assert_array_equal(again.predict(queries).posteriors, model.predict(queries).posteriors)
     # validate --json is validate(); --png draws the curve.
     png = tmp_path / "curve.png"
-    validated = run_cli("validate", str(exp), "--json", "--sizes", "5,20,40", "--repeats", "4", "--seed", "2",
-                        "--png", str(png))
+    validated = run_cli("validate", str(exp), "--json", "--sizes", "5,20,40", "--repeats", "4", "--seed", "2", "--png", str(png))
     assert validated.code == 0, validated.stderr
     out = json.loads(validated.stdout)
     want = reliability.validate(e, sizes=[5, 20, 40], repeats=4, seed=2)
@@ -785,8 +847,10 @@ def test_cli_synth_learn_validate(tmp_path: Path) -> None:
 def test_experience_lines_may_give_the_grasp(tmp_path: Path) -> None:
     write_contour(tmp_path / "box.json", box(0.12, 0.08))
     pose = [0.002, 0.001, 0.1, 0.4]
-    lines = [{"configuration": "g", "grasp": {"object": "box.json", "pose": pose}, "outcome": "b"},
-             {"configuration": "h", "features": [0.0] * 9, "outcome": "E", "conditions": {"weight": "light"}}]
+    lines = [
+        {"configuration": "g", "grasp": {"object": "box.json", "pose": pose}, "outcome": "b"},
+        {"configuration": "h", "features": [0.0] * 9, "outcome": "E", "conditions": {"weight": "light"}},
+    ]
     path = tmp_path / "exp.jsonl"
     path.write_text("# a comment\n\n" + "\n".join(json.dumps(r) for r in lines) + "\n")
     e = reliability.read_experience(path)
@@ -815,8 +879,11 @@ BAD_EXPERIENCE = [
     ("eight_features", json.dumps({**GOOD, "features": [0.0] * 8}), "nine numbers"),
     ("malformed_json", json.dumps(GOOD)[:-1], "not valid JSON"),
     ("missing_configuration", json.dumps({k: v for k, v in GOOD.items() if k != "configuration"}), "'configuration'"),
-    ("infeasible_grasp", json.dumps({"configuration": "g", "outcome": "A",
-                                     "grasp": {"object": str(BOX_C), "pose": [1.0, 1.0, 0.0, 0.3]}}), "infeasible"),
+    (
+        "infeasible_grasp",
+        json.dumps({"configuration": "g", "outcome": "A", "grasp": {"object": str(BOX_C), "pose": [1.0, 1.0, 0.0, 0.3]}}),
+        "infeasible",
+    ),
 ]
 
 
@@ -850,17 +917,29 @@ def test_bad_experience_files_and_models(tmp_path: Path, planned: dict) -> None:
     for name, text, expected in [
         ("notjson.json", "{model", "not valid JSON"),
         ("other.json", json.dumps({"schema": "graspy.grasps"}), "not a graspy reliability model"),
-        ("short.json", json.dumps({"schema": "graspy.reliability_model", "schema_version": 1, "k": 3, "t": 1.0,
-                                   "scales": [1] * 9, "data": {"features": [[0.0] * 9], "outcomes": "AB"}}),
-         "inconsistent"),
+        (
+            "short.json",
+            json.dumps(
+                {
+                    "schema": "graspy.reliability_model",
+                    "schema_version": 1,
+                    "k": 3,
+                    "t": 1.0,
+                    "scales": [1] * 9,
+                    "data": {"features": [[0.0] * 9], "outcomes": "AB"},
+                }
+            ),
+            "inconsistent",
+        ),
         ("absent.json", None, "no such file"),
     ]:
         path = tmp_path / name
         if text is not None:
             path.write_text(text)
         assert_one_line_error(run_cli("score", str(plan), "--model", str(path)), name, expected)
-    assert_one_line_error(run_cli("plan", str(BOX_C), "--planar", "--model", str(tmp_path / "notjson.json")),
-                          "notjson.json", "not valid JSON")
+    assert_one_line_error(
+        run_cli("plan", str(BOX_C), "--planar", "--model", str(tmp_path / "notjson.json")), "notjson.json", "not valid JSON"
+    )
 
 
 def test_planar_needs_a_hand_with_a_planar_section(tmp_path: Path) -> None:
@@ -883,15 +962,19 @@ def test_a_clockwise_contour_gives_the_same_grasps_as_its_reverse() -> None:
     np.testing.assert_allclose(cw.features[cw.feasible], ccw.features[ccw.feasible], rtol=1e-9, atol=1e-12)
 
 
-@pytest.mark.parametrize("change, message", [
-    ({"k": 0}, "K must be >= 1"),
-    ({"t": -1.0}, "T > 0"),
-    ({"error_table": "2z"}, "unknown error table"),
-    ({"scales": [1.0] * 8 + [0.0]}, "scales"),
-])
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        ({"k": 0}, "K must be >= 1"),
+        ({"t": -1.0}, "T > 0"),
+        ({"error_table": "2z"}, "unknown error table"),
+        ({"scales": [1.0] * 8 + [0.0]}, "scales"),
+    ],
+)
 def test_a_model_with_bad_parameters_is_rejected_when_loaded(tmp_path: Path, change: dict, message: str) -> None:
-    x = Experience(np.abs(np.random.default_rng(0).normal(size=(6, 9))), np.array([0, 1, 2, 3, 4, 0], dtype=np.uint8),
-                   ["a", "a", "b", "b", "c", "c"])
+    x = Experience(
+        np.abs(np.random.default_rng(0).normal(size=(6, 9))), np.array([0, 1, 2, 3, 4, 0], dtype=np.uint8), ["a", "a", "b", "b", "c", "c"]
+    )
     data = reliability.learn(x, k=1, t=1.0).to_dict()
     data.update(change)
     path = tmp_path / "model.json"

@@ -6,13 +6,11 @@ import json
 import math
 from pathlib import Path
 
+import graspy
 import numpy as np
 import pytest
-
 import quality_reference as ref
 from conftest import OBJECTS, run_cli
-
-import graspy
 from graspy.quality import evaluate, object_wrench_space, torque_radius
 from graspy.robustness import RobustnessOptions, evaluate_robustness, face_diagonal
 
@@ -67,8 +65,18 @@ def options(**kw) -> RobustnessOptions:
 
 def robust(cup, grasp=CUP_GRASP, **kw):
     mesh, a, r = cup
-    return evaluate_robustness(mesh, [grasp], graspy.load_hand("ramcip"), center=a.center_of_mass, torque_radius=r,
-                               extents=a.extents, mu=0.5, cone_edges=8, torsion=0.0, options=options(**kw))[0]
+    return evaluate_robustness(
+        mesh,
+        [grasp],
+        graspy.load_hand("ramcip"),
+        center=a.center_of_mass,
+        torque_radius=r,
+        extents=a.extents,
+        mu=0.5,
+        cone_edges=8,
+        torsion=0.0,
+        options=options(**kw),
+    )[0]
 
 
 def test_no_error_means_no_change(cup) -> None:

@@ -6,13 +6,11 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import graspy
 import jsonschema
 import numpy as np
 import pytest
-
 from conftest import OBJECTS, run_cli
-
-import graspy
 from graspy.grasps import parse_grasps, schema
 from graspy.quality import evaluate, torque_radius
 from graspy.score import score_grasps
@@ -100,8 +98,10 @@ def test_min_epsilon_exit_status(tmp_path: Path) -> None:
 
 
 def test_without_a_mesh_the_frame_must_be_given(tmp_path: Path) -> None:
-    doc = {"object": {"center_of_mass": [0, 0, 0.025], "torque_radius": 0.05},
-           "grasps": [{"contacts": [[0.025, 0, 0.02], [-0.025, 0, 0.02]], "normals": [[-1, 0, 0], [1, 0, 0]]}]}
+    doc = {
+        "object": {"center_of_mass": [0, 0, 0.025], "torque_radius": 0.05},
+        "grasps": [{"contacts": [[0.025, 0, 0.02], [-0.025, 0, 0.02]], "normals": [[-1, 0, 0], [1, 0, 0]]}],
+    }
     result = run_cli("score", str(write(tmp_path, doc)), "--json")
     assert result.code == 0, result.stderr
     missing = run_cli("score", str(write(tmp_path, {"grasps": doc["grasps"]}, "bare.json")), "--json")

@@ -25,7 +25,7 @@ def cns_reference(grey: np.ndarray, sigma: float) -> np.ndarray:
     b = np.array([1.0, 2.0, 1.0])
     for v in range(1, h - 1):
         for u in range(1, w - 1):
-            win = g[v - 1:v + 2, u - 1:u + 2]
+            win = g[v - 1 : v + 2, u - 1 : u + 2]
             sx = (b[:, None] * np.array([-1.0, 0, 1])[None, :] * win).sum()
             sy = (np.array([-1.0, 0, 1])[:, None] * b[None, :] * win).sum()
             gw = np.outer(b, b) / 16
@@ -116,8 +116,21 @@ def test_global_search_finds_the_cup(tmp_path: Path) -> None:
     r = run_cli("render", str(CUP), "--pose", "0.02,0.03,0", "--seed", "1", "-o", str(out))
     assert r.code == 0, r.stderr
     truth = json.loads((out / "truth.json").read_text())
-    r = run_cli("detect", str(CUP), "--calib", str(out / "calib.json"), "--left", str(out / "left.png"), "--right",
-                str(out / "right.png"), "--symmetric", "z", "--json", "--overlay", str(tmp_path / "o.png"))
+    r = run_cli(
+        "detect",
+        str(CUP),
+        "--calib",
+        str(out / "calib.json"),
+        "--left",
+        str(out / "left.png"),
+        "--right",
+        str(out / "right.png"),
+        "--symmetric",
+        "z",
+        "--json",
+        "--overlay",
+        str(tmp_path / "o.png"),
+    )
     assert r.code == 0, r.stderr
     best = json.loads(r.stdout)["detections"][0]
     assert np.linalg.norm(np.asarray(best["position"]) - np.asarray(truth["T_world_object"])[:3, 3]) < 0.01
@@ -129,15 +142,29 @@ def test_global_search_finds_the_cup(tmp_path: Path) -> None:
     assert r.code == 0, r.stderr
     doc = json.loads(r.stdout)
     g = doc["grasps"][0]
-    np.testing.assert_allclose(np.asarray(doc["object"]["T_world_object"]) @ np.asarray(g["T_object_gripper"]),
-                               g["T_world_gripper"], atol=1e-12)
+    np.testing.assert_allclose(
+        np.asarray(doc["object"]["T_world_object"]) @ np.asarray(g["T_object_gripper"]), g["T_world_gripper"], atol=1e-12
+    )
 
 
 def test_an_empty_scene_stays_below_the_threshold(tmp_path: Path) -> None:
     out = tmp_path / "empty"
     assert run_cli("render", str(CUP), "--empty", "--seed", "2", "-o", str(out)).code == 0
-    r = run_cli("detect", str(CUP), "--calib", str(out / "calib.json"), "--left", str(out / "left.png"), "--right",
-                str(out / "right.png"), "--symmetric", "z", "--depth", "0.3,0.65", "--json")
+    r = run_cli(
+        "detect",
+        str(CUP),
+        "--calib",
+        str(out / "calib.json"),
+        "--left",
+        str(out / "left.png"),
+        "--right",
+        str(out / "right.png"),
+        "--symmetric",
+        "z",
+        "--depth",
+        "0.3,0.65",
+        "--json",
+    )
     assert r.code == 1, (r.stdout, r.stderr)
     assert json.loads(r.stdout)["detections"][0]["response"] < stereo.DEFAULT_THRESHOLD
 
@@ -146,8 +173,18 @@ def test_an_empty_scene_stays_below_the_threshold(tmp_path: Path) -> None:
 def test_a_bad_crease_angle_is_an_input_error(tmp_path: Path, crease: str) -> None:
     out = tmp_path / "scene"
     assert run_cli("render", str(CUP), "--seed", "1", "-o", str(out)).code == 0
-    r = run_cli("detect", str(CUP), "--calib", str(out / "calib.json"), "--left", str(out / "left.png"), "--right",
-                str(out / "right.png"), "--crease", crease)
+    r = run_cli(
+        "detect",
+        str(CUP),
+        "--calib",
+        str(out / "calib.json"),
+        "--left",
+        str(out / "left.png"),
+        "--right",
+        str(out / "right.png"),
+        "--crease",
+        crease,
+    )
     assert r.code == 2 and "crease angle" in r.stderr and "Traceback" not in r.stderr, r.stderr
 
 
@@ -189,17 +226,31 @@ def test_bad_inputs_are_one_line_errors(tmp_path: Path) -> None:
     one_line(run_cli("detect", str(CUP), "--calib", str(tmp_path / "scale.json"), *args))
     # garbage image, wrong size, missing image, malformed calibration
     (tmp_path / "garbage.png").write_bytes(b"not an image at all")
-    one_line(run_cli("detect", str(CUP), "--calib", str(out / "calib.json"), "--left", str(tmp_path / "garbage.png"),
-                     "--right", str(out / "right.png")))
+    one_line(
+        run_cli(
+            "detect",
+            str(CUP),
+            "--calib",
+            str(out / "calib.json"),
+            "--left",
+            str(tmp_path / "garbage.png"),
+            "--right",
+            str(out / "right.png"),
+        )
+    )
     from PIL import Image
 
     Image.new("L", (100, 80)).save(tmp_path / "small.png")
-    r = run_cli("detect", str(CUP), "--calib", str(out / "calib.json"), "--left", str(tmp_path / "small.png"),
-                "--right", str(out / "right.png"))
+    r = run_cli(
+        "detect", str(CUP), "--calib", str(out / "calib.json"), "--left", str(tmp_path / "small.png"), "--right", str(out / "right.png")
+    )
     one_line(r)
     assert "100x80" in r.stderr
-    one_line(run_cli("detect", str(CUP), "--calib", str(out / "calib.json"), "--left", str(tmp_path / "none.png"),
-                     "--right", str(out / "right.png")))
+    one_line(
+        run_cli(
+            "detect", str(CUP), "--calib", str(out / "calib.json"), "--left", str(tmp_path / "none.png"), "--right", str(out / "right.png")
+        )
+    )
     (tmp_path / "broken.json").write_text("{not json")
     one_line(run_cli("detect", str(CUP), "--calib", str(tmp_path / "broken.json"), *args))
     one_line(run_cli("detect", str(CUP), "--calib", str(out / "calib.json"), "--left", str(out / "left.png")))

@@ -77,15 +77,19 @@ def rot_axis_angle(axis: np.ndarray, angle: float) -> np.ndarray:
 def project(camera: dict[str, Any], points_world: np.ndarray) -> np.ndarray:
     t = np.asarray(camera["T_world_camera"], dtype=float)
     p = (points_world - t[:3, 3]) @ t[:3, :3]  # into the camera frame
-    return np.stack([camera["fx"] * p[:, 0] / p[:, 2] + camera["cx"], camera["fy"] * p[:, 1] / p[:, 2] + camera["cy"],
-                     p[:, 2]], axis=1)
+    return np.stack([camera["fx"] * p[:, 0] / p[:, 2] + camera["cx"], camera["fy"] * p[:, 1] / p[:, 2] + camera["cy"], p[:, 2]], axis=1)
 
 
 def inside_both(calibration: stereo.Calibration, points_world: np.ndarray) -> bool:
     for cam in calibration.cameras:
         uvz = project(cam, points_world)
-        if not ((uvz[:, 2] > 0.05).all() and (uvz[:, 0] >= MARGIN).all() and (uvz[:, 1] >= MARGIN).all()
-                and (uvz[:, 0] <= cam["width"] - 1 - MARGIN).all() and (uvz[:, 1] <= cam["height"] - 1 - MARGIN).all()):
+        if not (
+            (uvz[:, 2] > 0.05).all()
+            and (uvz[:, 0] >= MARGIN).all()
+            and (uvz[:, 1] >= MARGIN).all()
+            and (uvz[:, 0] <= cam["width"] - 1 - MARGIN).all()
+            and (uvz[:, 1] <= cam["height"] - 1 - MARGIN).all()
+        ):
             return False
     return True
 
@@ -158,12 +162,16 @@ class Trial:
     def describe(self) -> str:
         t = self.truth
         yaw = math.degrees(math.atan2(t[1, 0], t[0, 0]))
-        line = (f"{self.name} {self.kind} trial {self.trial} (render seed {self.render_seed}): truth t="
-                f"{np.round(t[:3, 3], 4).tolist()} yaw={yaw:.1f}deg")
+        line = (
+            f"{self.name} {self.kind} trial {self.trial} (render seed {self.render_seed}): truth t="
+            f"{np.round(t[:3, 3], 4).tolist()} yaw={yaw:.1f}deg"
+        )
         if self.found is not None:
             f = self.found
-            line += (f"; found t={np.round(f[:3, 3], 4).tolist()} z-axis={np.round(f[:3, 2], 3).tolist()} "
-                     f"yaw={math.degrees(math.atan2(f[1, 0], f[0, 0])):.1f}deg")
+            line += (
+                f"; found t={np.round(f[:3, 3], 4).tolist()} z-axis={np.round(f[:3, 2], 3).tolist()} "
+                f"yaw={math.degrees(math.atan2(f[1, 0], f[0, 0])):.1f}deg"
+            )
         return line + f"; error {self.error_mm:.1f} mm {self.error_deg:.1f} deg; responses {np.round(self.responses, 3).tolist()}"
 
 
@@ -187,8 +195,7 @@ def refinement_trial(name: str, kind: str, trial: int) -> Trial:
         about[:3, 3] = centre - about[:3, :3] @ centre  # a rotation about the centre, in object coordinates
         start = truth @ about
     images = scene_images(name, truth, render_seed)
-    found = stereo.detect(mesh, calibration, images,
-                          stereo.DetectOptions(init_pose=start, symmetric=OBJECTS_UNDER_TEST[name]))
+    found = stereo.detect(mesh, calibration, images, stereo.DetectOptions(init_pose=start, symmetric=OBJECTS_UNDER_TEST[name]))
     return Trial(name, kind, trial, render_seed, truth, start).judged(found, modulo_symmetry=False, limits=(5.0, 5.0))
 
 
@@ -198,10 +205,8 @@ def search_trial(name: str, trial: int, depth: str = "workspace") -> Trial:
     render_seed = int(rng.integers(0, 2**31))
     mesh, calibration, _ = setup(name)
     images = scene_images(name, truth, render_seed)
-    found = stereo.detect(mesh, calibration, images,
-                          stereo.DetectOptions(symmetric=OBJECTS_UNDER_TEST[name], depth=SEARCH_DEPTHS[depth]))
-    return Trial(name, f"search ({depth} depths)", trial, render_seed, truth).judged(found, modulo_symmetry=True,
-                                                                                   limits=(10.0, 10.0))
+    found = stereo.detect(mesh, calibration, images, stereo.DetectOptions(symmetric=OBJECTS_UNDER_TEST[name], depth=SEARCH_DEPTHS[depth]))
+    return Trial(name, f"search ({depth} depths)", trial, render_seed, truth).judged(found, modulo_symmetry=True, limits=(10.0, 10.0))
 
 
 def cli_default_threshold() -> float:
@@ -241,8 +246,9 @@ def empty_scene_responses(name: str, depth: str = "workspace") -> dict[int, floa
     best = {}
     for seed in EMPTY_SEEDS:
         images = scene_images(name, np.eye(4), seed, with_object=False)
-        found = stereo.detect(mesh, calibration, images,
-                              stereo.DetectOptions(symmetric=OBJECTS_UNDER_TEST[name], depth=SEARCH_DEPTHS[depth]))
+        found = stereo.detect(
+            mesh, calibration, images, stereo.DetectOptions(symmetric=OBJECTS_UNDER_TEST[name], depth=SEARCH_DEPTHS[depth])
+        )
         best[seed] = round(max(d["response"] for d in found), 3)
     return best
 

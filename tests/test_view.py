@@ -12,7 +12,6 @@ from typing import Any
 
 import numpy as np
 import pytest
-
 from conftest import OBJECTS, run_cli
 from graspy import _core
 from graspy.errors import InputError
@@ -298,8 +297,14 @@ def test_png_of_a_three_finger_hand(tmp_path: Path) -> None:
     pose[:3, 3] = centre
     document = {
         "grasps": [
-            {"T_object_gripper": pose.tolist(), "opening": 0.08, "finger_spread": 0.4, "strategy": "test",
-             "contacts": [centre.tolist()], "scores": {"score": None, "force_closure": False, "epsilon": 0.0}}
+            {
+                "T_object_gripper": pose.tolist(),
+                "opening": 0.08,
+                "finger_spread": 0.4,
+                "strategy": "test",
+                "contacts": [centre.tolist()],
+                "scores": {"score": None, "force_closure": False, "epsilon": 0.0},
+            }
         ]
     }
     drawn = view.drawn_grasps(document, hand)

@@ -25,8 +25,8 @@ from graspy import _cpu  # noqa: E402
 
 _cpu.check()
 
-from graspy._core import __version__  # noqa: E402
 from graspy import quality
+from graspy._core import __version__  # noqa: E402
 from graspy.errors import GraspyError, HandError, InputError, MeshError
 from graspy.exit_codes import ExitCode
 from graspy.hands import Hand, hand_presets, load_hand
@@ -40,7 +40,7 @@ from graspy.plan import PlanOptions, plan
 # `import graspy` nor `graspy plan --json` pays its 50-70 ms. graspy.analysis is imported when one
 # of its names is first used (PEP 562); type checkers see the names here.
 if TYPE_CHECKING:
-    from graspy import analysis
+    from graspy import analysis  # noqa: F401
     from graspy.analysis import Analysis, analyze, cip_responses
 
 #: name -> (module, attribute; None: the module itself).

@@ -230,9 +230,7 @@ def analyze(
     return Analysis._from_record(json.loads(text))
 
 
-def cip_responses(
-    extents: npt.ArrayLike, *, hand_size: float = 0.15, sos_ks: float = 1.0
-) -> npt.NDArray[np.float64]:
+def cip_responses(extents: npt.ArrayLike, *, hand_size: float = 0.15, sos_ks: float = 1.0) -> npt.NDArray[np.float64]:
     """SOS and AOS responses (seed 000 eqs. 6.5, 6.10) for rows of extents in metres.
 
     ``extents`` is ``(n, 3)`` (or ``(3,)``), each row descending; returns ``(n, 2)`` = (SOS, AOS).

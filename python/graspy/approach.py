@@ -63,7 +63,7 @@ def load_arm(path: str | os.PathLike[str]) -> Arm:
     presets = dict(_core.arm_presets())
     data = parse_json(presets[name] if name in presets and not os.path.exists(name) else read_text(name), name)
     if not isinstance(data, dict) or not isinstance(data.get("joints"), list):
-        raise InputError(f"{name}: an arm file is {{\"name\": ..., \"joints\": [...]}}")
+        raise InputError(f'{name}: an arm file is {{"name": ..., "joints": [...]}}')
     arm = Arm(str(data.get("name", Path(name).stem)), tuple(data["joints"]), str(data.get("description", "")))
     try:
         _core.arm_reach(arm.to_json())
@@ -110,10 +110,19 @@ class ReachMap:
         bin b reachable), ``bins`` (B x 3 unit vectors) and ``header`` (JSON text)."""
         import io
 
-        header = {"schema": MAP_SCHEMA, "schema_version": SCHEMA_VERSION, "graspy_version": __version__,
-                  "cells": self.cells, "cell": self.cell, "low": list(self.core.low), "samples": int(self.core.samples),
-                  "arm": self.arm, "seed": self.seed, "frame": "shoulder (the arm's base frame), metres",
-                  "index": "cell (i, j, k) is row (i * cells + j) * cells + k; i along x"}
+        header = {
+            "schema": MAP_SCHEMA,
+            "schema_version": SCHEMA_VERSION,
+            "graspy_version": __version__,
+            "cells": self.cells,
+            "cell": self.cell,
+            "low": list(self.core.low),
+            "samples": int(self.core.samples),
+            "arm": self.arm,
+            "seed": self.seed,
+            "frame": "shoulder (the arm's base frame), metres",
+            "index": "cell (i, j, k) is row (i * cells + j) * cells + k; i along x",
+        }
         buffer = io.BytesIO()
         np.savez_compressed(buffer, bits=self.core.bits(), bins=self.core.bins(), header=np.array(json.dumps(header)))
         write_atomic(path, buffer.getvalue(), inputs=inputs)
@@ -139,8 +148,18 @@ def load_map(path: str | os.PathLike[str]) -> ReachMap:
         samples = int(header.get("samples", 0))
     except (KeyError, TypeError, ValueError, OverflowError):
         raise InputError(f"{not_a_map}: its header lacks cells, cell or low") from None
-    if not (1 <= cells <= 400 and math.isfinite(cell) and cell > 0 and len(low) == 3 and all(map(math.isfinite, low))
-            and bins.ndim == 2 and bins.shape[1] == 3 and len(bins) >= 1 and np.isfinite(bins).all() and samples >= 0):
+    if not (
+        1 <= cells <= 400
+        and math.isfinite(cell)
+        and cell > 0
+        and len(low) == 3
+        and all(map(math.isfinite, low))
+        and bins.ndim == 2
+        and bins.shape[1] == 3
+        and len(bins) >= 1
+        and np.isfinite(bins).all()
+        and samples >= 0
+    ):
         raise InputError(f"{not_a_map}: cells must be 1..400, the cell size positive, low three finite numbers and bins (B >= 1, 3)")
     try:
         core = _core.ReachMap(cells, cell, low, bins, bits, samples)
@@ -149,8 +168,16 @@ def load_map(path: str | os.PathLike[str]) -> ReachMap:
     return ReachMap(core, str(header.get("arm", "")), int(header.get("seed", 0)), name)
 
 
-def build_map(arm: Arm, *, cells: int = 50, half_size: float | None = None, bins: int = 128, samples: int = 1_000_000,
-              seed: int = 0, progress: Callable[[int], None] | None = None) -> ReachMap:
+def build_map(
+    arm: Arm,
+    *,
+    cells: int = 50,
+    half_size: float | None = None,
+    bins: int = 128,
+    samples: int = 1_000_000,
+    seed: int = 0,
+    progress: Callable[[int], None] | None = None,
+) -> ReachMap:
     """Samples `samples` joint configurations (uniform within the limits, seeded) into a map of
     cells^3 cubes spanning +-`half_size` (default: the arm's reach) around the shoulder."""
     half = arm.reach * 1.02 if half_size is None else float(half_size)
@@ -173,9 +200,16 @@ def _pose(value: Any, what: str) -> FloatArray:
     return m
 
 
-def select_grasps(document: dict[str, Any], reach_map: ReachMap, object_pose: npt.ArrayLike, *,
-                  offsets: npt.ArrayLike | str | None = None, regions: int = 4, seed: int = 0,
-                  tolerance: float = math.radians(20.0)) -> dict[str, Any]:
+def select_grasps(
+    document: dict[str, Any],
+    reach_map: ReachMap,
+    object_pose: npt.ArrayLike,
+    *,
+    offsets: npt.ArrayLike | str | None = None,
+    regions: int = 4,
+    seed: int = 0,
+    tolerance: float = math.radians(20.0),
+) -> dict[str, Any]:
     """Seed 003's grasp selection: each grasp's gripper position and approach (the gripper's x
     axis) in the shoulder frame, with the object at `object_pose` (4x4, shoulder frame), is looked
     up in the map; the body is also tried moved by each of `offsets` (k, 3), the first that
@@ -188,7 +222,9 @@ def select_grasps(document: dict[str, Any], reach_map: ReachMap, object_pose: np
     if auto and offsets != "auto":
         raise InputError(f"--body-offsets must be 'auto' or X,Y,Z;..., got {offsets!r}")
     centres = reach_map.core.region_centres(int(regions), int(seed)) if auto else np.zeros((0, 3))
-    shifts = np.zeros((1, 3)) if offsets is None or auto else np.vstack([np.zeros((1, 3)), np.atleast_2d(np.asarray(offsets, dtype=np.float64))])
+    shifts = (
+        np.zeros((1, 3)) if offsets is None or auto else np.vstack([np.zeros((1, 3)), np.atleast_2d(np.asarray(offsets, dtype=np.float64))])
+    )
     grasps = document["grasps"]
     points, dirs, index = [], [], []
     for k, g in enumerate(grasps):
@@ -304,17 +340,27 @@ class Path3:
     extra: dict[str, Any] = field(default_factory=dict)
 
 
-def plan_path(reach_map: ReachMap, start: Sequence[float], goal: Sequence[float], goal_direction: Sequence[float], *,
-              boxes: npt.ArrayLike | None = None, mesh: Any = None, mesh_pose: npt.ArrayLike | None = None,
-              clearance: float = 0.0, turn_weight: float = 0.05) -> Path3 | None:
+def plan_path(
+    reach_map: ReachMap,
+    start: Sequence[float],
+    goal: Sequence[float],
+    goal_direction: Sequence[float],
+    *,
+    boxes: npt.ArrayLike | None = None,
+    mesh: Any = None,
+    mesh_pose: npt.ArrayLike | None = None,
+    clearance: float = 0.0,
+    turn_weight: float = 0.05,
+) -> Path3 | None:
     """Seed 003's A* through the map's cells from `start` to `goal` (shoulder frame, m), ending
     along `goal_direction`, around obstacle `boxes` (b, 6: centre, half extents) and `mesh`
     (placed by `mesh_pose`), cells grown by `clearance`. None when no path exists."""
     b = np.zeros((0, 6)) if boxes is None else np.ascontiguousarray(np.atleast_2d(np.asarray(boxes, dtype=np.float64)))
     pose = None if mesh_pose is None else np.ascontiguousarray(_pose(mesh_pose, "--object-pose"))
     blocked = reach_map.core.blocked(b, float(clearance), None if mesh is None else mesh._core, pose)
-    found = reach_map.core.plan([float(v) for v in start], [float(v) for v in goal], [float(v) for v in goal_direction],
-                                blocked, float(turn_weight))
+    found = reach_map.core.plan(
+        [float(v) for v in start], [float(v) for v in goal], [float(v) for v in goal_direction], blocked, float(turn_weight)
+    )
     if found is None:
         return None
     return Path3(found[0], found[1], int(blocked.sum()))
@@ -329,19 +375,46 @@ def tactile_correction(extensions: Sequence[float], inter_finger: float) -> tupl
     return float(alpha), float(z)
 
 
-def simulate_corrections(polygon: npt.ArrayLike, object_pose: Sequence[float], *, start: Sequence[float] = (0.0, 0.0, 0.0),
-                         inter_finger: float = 0.05, alpha_threshold: float = ALPHA_THRESHOLD,
-                         z_threshold: float = Z_THRESHOLD, max_corrections: int = 10) -> dict[str, Any]:
+def simulate_corrections(
+    polygon: npt.ArrayLike,
+    object_pose: Sequence[float],
+    *,
+    start: Sequence[float] = (0.0, 0.0, 0.0),
+    inter_finger: float = 0.05,
+    alpha_threshold: float = ALPHA_THRESHOLD,
+    z_threshold: float = Z_THRESHOLD,
+    max_corrections: int = 10,
+) -> dict[str, Any]:
     """Closes a three-finger hand at `start` (x, y, angle) on `polygon` (object frame) lying at
     `object_pose`, corrects by eqs. (6.12)-(6.13) and closes again until both are below their
     thresholds (seed 000 section 6.2.4.2)."""
     steps, outcome, finger = _core.tactile_simulate(
-        np.ascontiguousarray(np.asarray(polygon, dtype=np.float64)), [float(v) for v in object_pose], [float(v) for v in start],
-        float(inter_finger), float(alpha_threshold), float(z_threshold), int(max_corrections))
-    rows = [{"hand": {"x": s[0], "y": s[1], "angle": s[2]}, "extensions": [s[3], s[4], s[5]], "alpha": s[6], "z": s[7],
-             "corrected": bool(s[8]), "object_in_hand": {"x": s[9], "y": s[10], "angle": s[11]}} for s in steps.tolist()]
-    return {"outcome": outcome, "missed_finger": None if finger < 0 else int(finger), "steps": rows,
-            "thresholds": {"alpha": alpha_threshold, "z": z_threshold}, "inter_finger": inter_finger}
+        np.ascontiguousarray(np.asarray(polygon, dtype=np.float64)),
+        [float(v) for v in object_pose],
+        [float(v) for v in start],
+        float(inter_finger),
+        float(alpha_threshold),
+        float(z_threshold),
+        int(max_corrections),
+    )
+    rows = [
+        {
+            "hand": {"x": s[0], "y": s[1], "angle": s[2]},
+            "extensions": [s[3], s[4], s[5]],
+            "alpha": s[6],
+            "z": s[7],
+            "corrected": bool(s[8]),
+            "object_in_hand": {"x": s[9], "y": s[10], "angle": s[11]},
+        }
+        for s in steps.tolist()
+    ]
+    return {
+        "outcome": outcome,
+        "missed_finger": None if finger < 0 else int(finger),
+        "steps": rows,
+        "thresholds": {"alpha": alpha_threshold, "z": z_threshold},
+        "inter_finger": inter_finger,
+    }
 
 
 __all__ = [

@@ -48,13 +48,22 @@ def path_png(record: Mapping[str, Any]) -> bytes:
     c = np.asarray(record["bezier"]["control_points"])
     s = np.asarray([p["position"] for p in record["samples"]])
     t = np.linspace(0.0, 1.0, 200)[:, None]
-    curve = (1 - t) ** 3 * c[0] + 3 * t * (1 - t) ** 2 * c[1] + 3 * t ** 2 * (1 - t) * c[2] + t ** 3 * c[3]
+    curve = (1 - t) ** 3 * c[0] + 3 * t * (1 - t) ** 2 * c[1] + 3 * t**2 * (1 - t) * c[2] + t**3 * c[3]
     fig = agg_figure(7.0, 6.0)
     ax = fig.add_subplot(projection="3d")
     ax.plot(w[:, 0], w[:, 1], w[:, 2], "o--", color="red", markersize=3, linewidth=0.8, label="A* waypoints")
     scale = 0.25 * max(float(np.ptp(w, axis=0).max()), 1e-3)
-    ax.quiver(w[:, 0], w[:, 1], w[:, 2], -d[:, 0] * scale, -d[:, 1] * scale, -d[:, 2] * scale, color="0.5", linewidth=0.6,
-              label="lower arm (reverse approach)")
+    ax.quiver(
+        w[:, 0],
+        w[:, 1],
+        w[:, 2],
+        -d[:, 0] * scale,
+        -d[:, 1] * scale,
+        -d[:, 2] * scale,
+        color="0.5",
+        linewidth=0.6,
+        label="lower arm (reverse approach)",
+    )
     ax.plot(curve[:, 0], curve[:, 1], curve[:, 2], color="black", linewidth=1.5, label="Bezier fit")
     ax.plot(c[:, 0], c[:, 1], c[:, 2], ":", color="tab:blue", marker="s", markersize=4, label="control points")
     ax.scatter(s[:, 0], s[:, 1], s[:, 2], color="tab:green", s=10, label="commanded poses")

@@ -48,12 +48,17 @@ def scores_png(run_dir: str | os.PathLike[str], records: Sequence[dict[str, Any]
     positions = list(range(len(records), 0, -1))
     shown = [(d, p) for d, p in zip(data, positions) if d]
     if shown:
-        ax.boxplot([d for d, _ in shown], positions=[p for _, p in shown], orientation="horizontal", widths=0.6,
-                   showfliers=True, flierprops={"markersize": 3})
+        ax.boxplot(
+            [d for d, _ in shown],
+            positions=[p for _, p in shown],
+            orientation="horizontal",
+            widths=0.6,
+            showfliers=True,
+            flierprops={"markersize": 3},
+        )
     for d, p, r in zip(data, positions, records):
         if not d:
-            ax.text(0.0, p, "  " + ("error" if r.get("status") != "ok" else "no grasp"), va="center", fontsize="small",
-                    color="tab:red")
+            ax.text(0.0, p, "  " + ("error" if r.get("status") != "ok" else "no grasp"), va="center", fontsize="small", color="tab:red")
     ax.set_yticks(positions, names, fontsize="small")
     ax.set_ylim(0.3, len(records) + 0.7)
     ax.set_xlabel("epsilon (L1 Ferrari-Canny) of the kept grasps")
@@ -116,8 +121,7 @@ def compare_png(comparison: dict[str, Any]) -> bytes:
     return _png(fig)
 
 
-def write_compare_png(comparison: dict[str, Any], path: str | os.PathLike[str], *,
-                      inputs: Sequence[str | os.PathLike[str]] = ()) -> None:
+def write_compare_png(comparison: dict[str, Any], path: str | os.PathLike[str], *, inputs: Sequence[str | os.PathLike[str]] = ()) -> None:
     write_atomic(path, compare_png(comparison), inputs=inputs)
 
 

@@ -64,9 +64,29 @@ VOLATILE_KEYS = ("timings", "worker")
 QUANTILES = {"min": 0.0, "q25": 0.25, "median": 0.5, "q75": 0.75, "max": 1.0}
 #: Columns of ``summary.csv``.
 SUMMARY_COLUMNS = (
-    "name", "status", "grasps", "force_closure", "best_score", "best_epsilon", "epsilon_median", "epsilon_q25",
-    "epsilon_q75", "best_strategy", "shape_class", "strategy", "candidates", "feasible", "time_load", "time_analyze",
-    "time_plan", "time_score", "time_total", "warnings", "error", "path", "sha256",
+    "name",
+    "status",
+    "grasps",
+    "force_closure",
+    "best_score",
+    "best_epsilon",
+    "epsilon_median",
+    "epsilon_q25",
+    "epsilon_q75",
+    "best_strategy",
+    "shape_class",
+    "strategy",
+    "candidates",
+    "feasible",
+    "time_load",
+    "time_analyze",
+    "time_plan",
+    "time_score",
+    "time_total",
+    "warnings",
+    "error",
+    "path",
+    "sha256",
 )
 
 
@@ -180,12 +200,37 @@ def settings_hash(resolved: dict[str, Any]) -> str:
 
 #: The run file's keys: section -> key -> expected type(s). Values of ``None`` type are optional.
 _RUN_FILE_KEYS: dict[str, dict[str, tuple[type, ...]]] = {
-    "": {"objects": (str, list), "output": (str,), "hand": (str,), "units": (str,), "seed": (int,),
-         "workers": (int,), "executor": (str,), "address": (str,), "retry_errors": (bool,)},
-    "analysis": {"density": (int, float), "hand_size": (int, float), "hand_spread": (int, float), "sos_ks": (int, float),
-                 "support_normal": (list,), "top_reachable": (bool,), "deformable": (bool,), "deformation_allowed": (bool,)},
-    "plan": {"samples": (int,), "rotations": (int,), "top": (int,), "mu": (int, float), "cone_edges": (int,),
-             "torsion": (int, float), "torque_radius": (int, float), "weights": (dict,)},
+    "": {
+        "objects": (str, list),
+        "output": (str,),
+        "hand": (str,),
+        "units": (str,),
+        "seed": (int,),
+        "workers": (int,),
+        "executor": (str,),
+        "address": (str,),
+        "retry_errors": (bool,),
+    },
+    "analysis": {
+        "density": (int, float),
+        "hand_size": (int, float),
+        "hand_spread": (int, float),
+        "sos_ks": (int, float),
+        "support_normal": (list,),
+        "top_reachable": (bool,),
+        "deformable": (bool,),
+        "deformation_allowed": (bool,),
+    },
+    "plan": {
+        "samples": (int,),
+        "rotations": (int,),
+        "top": (int,),
+        "mu": (int, float),
+        "cone_edges": (int,),
+        "torsion": (int, float),
+        "torque_radius": (int, float),
+        "weights": (dict,),
+    },
     "score": {"volume": (bool,), "linf": (bool,), "simox_samples": (int,), "robustness_samples": (int,)},
 }
 
@@ -586,8 +631,9 @@ def run_object(task: ObjectTask) -> ObjectResult:
     try:
         hand = _hand_of(s)
         a = s["analysis"]
-        analysis_kwargs = {k: a[k] for k in ("density", "hand_size", "hand_spread", "sos_ks", "top_reachable",
-                                              "deformable", "deformation_allowed")}
+        analysis_kwargs = {
+            k: a[k] for k in ("density", "hand_size", "hand_spread", "sos_ks", "top_reachable", "deformable", "deformation_allowed")
+        }
         normal = (float(a["support_normal"][0]), float(a["support_normal"][1]), float(a["support_normal"][2]))
         stage = "load"
         clock = time.perf_counter()
@@ -599,15 +645,27 @@ def run_object(task: ObjectTask) -> ObjectResult:
         analysis = analyze(mesh, hand=hand, support_normal=normal, **analysis_kwargs)
         lap("analyze")
         record["warnings"] = [{"code": w.code, "message": w.message} for w in analysis.warnings]
-        record["analysis"] = {"shape_class": analysis.shape_class, "strategy": analysis.support.strategy,
-                              "mass": analysis.mass, "extents": [float(x) for x in analysis.extents],
-                              "mass_source": analysis.mass_source}
+        record["analysis"] = {
+            "shape_class": analysis.shape_class,
+            "strategy": analysis.support.strategy,
+            "mass": analysis.mass,
+            "extents": [float(x) for x in analysis.extents],
+            "mass_source": analysis.mass_source,
+        }
         stage = "plan"
         p = s["plan"]
-        options = PlanOptions(samples=p["samples"], rotations=p["rotations"], mu=p["mu"], cone_edges=p["cone_edges"],
-                              torsion=p["torsion"], seed=s["seed"], top=p["top"], torque_radius=p["torque_radius"],
-                              weights=dict(p["weights"]),
-                              analysis={**analysis_kwargs, "support_normal": list(normal)})
+        options = PlanOptions(
+            samples=p["samples"],
+            rotations=p["rotations"],
+            mu=p["mu"],
+            cone_edges=p["cone_edges"],
+            torsion=p["torsion"],
+            seed=s["seed"],
+            top=p["top"],
+            torque_radius=p["torque_radius"],
+            weights=dict(p["weights"]),
+            analysis={**analysis_kwargs, "support_normal": list(normal)},
+        )
         document = plan(mesh, hand=hand, options=options)
         lap("plan")
         stage = "score"
@@ -623,10 +681,19 @@ def run_object(task: ObjectTask) -> ObjectResult:
             document = score_grasps(
                 GraspSet(document=document, source=task.path),
                 mesh if needs_mesh else None,
-                ScoreOptions(mu=scoring["mu"], cone_edges=scoring["cone_edges"], torsion=scoring["torsion"],
-                             torque_radius=scoring["torque_radius"], center=(float(c[0]), float(c[1]), float(c[2])),
-                             linf=sc["linf"], volume=sc["volume"], hand=hand, simox_samples=sc["simox_samples"],
-                             seed=s["seed"], robustness=robustness),
+                ScoreOptions(
+                    mu=scoring["mu"],
+                    cone_edges=scoring["cone_edges"],
+                    torsion=scoring["torsion"],
+                    torque_radius=scoring["torque_radius"],
+                    center=(float(c[0]), float(c[1]), float(c[2])),
+                    linf=sc["linf"],
+                    volume=sc["volume"],
+                    hand=hand,
+                    simox_samples=sc["simox_samples"],
+                    seed=s["seed"],
+                    robustness=robustness,
+                ),
             )
             # The planner's scoring block (with its convention and seed) stays the document's.
             document["scoring"] = {**scoring, "seed": s["seed"]}
@@ -642,22 +709,33 @@ def run_object(task: ObjectTask) -> ObjectResult:
     for g in grasps:
         strategies[g["strategy"]] = strategies.get(g["strategy"], 0) + 1
     record["status"] = "ok"
-    record["grasps"] = {"count": len(grasps), "force_closure": sum(1 for g in grasps if g["scores"].get("force_closure")),
-                        "candidates": stats.get("candidates"), "feasible": stats.get("feasible"),
-                        "strategies": dict(sorted(strategies.items()))}
+    record["grasps"] = {
+        "count": len(grasps),
+        "force_closure": sum(1 for g in grasps if g["scores"].get("force_closure")),
+        "candidates": stats.get("candidates"),
+        "feasible": stats.get("feasible"),
+        "strategies": dict(sorted(strategies.items())),
+    }
     if grasps:
         top = grasps[0]["scores"]
-        record["best"] = {"strategy": grasps[0]["strategy"], "score": top.get("score"), "epsilon": top.get("epsilon"),
-                          "force_closure": top.get("force_closure"), "volume": top.get("volume")}
+        record["best"] = {
+            "strategy": grasps[0]["strategy"],
+            "score": top.get("score"),
+            "epsilon": top.get("epsilon"),
+            "force_closure": top.get("force_closure"),
+            "volume": top.get("volume"),
+        }
         record["best_epsilon"] = max(float(g["scores"].get("epsilon", 0.0)) for g in grasps)
     else:
-        record["warnings"].append({"code": "no_feasible_grasp",
-                                   "message": f"no feasible grasp for hand '{s['hand']}' among {stats.get('candidates')} candidates"})
+        record["warnings"].append(
+            {"code": "no_feasible_grasp", "message": f"no feasible grasp for hand '{s['hand']}' among {stats.get('candidates')} candidates"}
+        )
     keys = ["score", "epsilon"] + [k for k in ("volume", "epsilon_linf", "simox_quality") if grasps and k in grasps[0]["scores"]]
     scores: dict[str, Any] = {k: _summary([float(g["scores"][k]) for g in grasps if g["scores"].get(k) is not None]) for k in keys}
     if robustness is not None:
         scores["probability_force_closure"] = _summary(
-            [float(g["scores"]["robustness"]["probability_force_closure"]) for g in grasps if g["scores"].get("robustness")])
+            [float(g["scores"]["robustness"]["probability_force_closure"]) for g in grasps if g["scores"].get("robustness")]
+        )
     record["scores"] = scores
     record["grasps_file"] = f"grasps/{file_stem(task.name)}.json"
     timings["total"] = time.perf_counter() - start
@@ -768,16 +846,29 @@ def summary_row(record: dict[str, Any]) -> dict[str, Any]:
     analysis = record.get("analysis") or {}
     error = record.get("error")
     return {
-        "name": record["name"], "status": record["status"], "grasps": g.get("count"), "force_closure": g.get("force_closure"),
-        "best_score": best.get("score"), "best_epsilon": record.get("best_epsilon"), "epsilon_median": eps.get("median"),
-        "epsilon_q25": eps.get("q25"), "epsilon_q75": eps.get("q75"), "best_strategy": best.get("strategy"),
-        "shape_class": analysis.get("shape_class"), "strategy": analysis.get("strategy"),
-        "candidates": g.get("candidates"), "feasible": g.get("feasible"),
-        "time_load": t.get("load"), "time_analyze": t.get("analyze"), "time_plan": t.get("plan"),
-        "time_score": t.get("score"), "time_total": t.get("total"),
+        "name": record["name"],
+        "status": record["status"],
+        "grasps": g.get("count"),
+        "force_closure": g.get("force_closure"),
+        "best_score": best.get("score"),
+        "best_epsilon": record.get("best_epsilon"),
+        "epsilon_median": eps.get("median"),
+        "epsilon_q25": eps.get("q25"),
+        "epsilon_q75": eps.get("q75"),
+        "best_strategy": best.get("strategy"),
+        "shape_class": analysis.get("shape_class"),
+        "strategy": analysis.get("strategy"),
+        "candidates": g.get("candidates"),
+        "feasible": g.get("feasible"),
+        "time_load": t.get("load"),
+        "time_analyze": t.get("analyze"),
+        "time_plan": t.get("plan"),
+        "time_score": t.get("score"),
+        "time_total": t.get("total"),
         "warnings": ";".join(w["code"] for w in record.get("warnings") or []),
         "error": f"{error['stage']}: {error['message']}" if error else None,
-        "path": record.get("path"), "sha256": record.get("sha256"),
+        "path": record.get("path"),
+        "sha256": record.get("sha256"),
     }
 
 
@@ -850,8 +941,7 @@ def _import_optional(module: str, executor: str, hint: str) -> Any:
         raise InputError(f"--executor {executor} needs {hint}") from None
 
 
-def _run_dask(tasks: Sequence[ObjectTask], workers: int, address: str | None, emit: Emit, note: Note,
-              started: Callable[[], None]) -> None:
+def _run_dask(tasks: Sequence[ObjectTask], workers: int, address: str | None, emit: Emit, note: Note, started: Callable[[], None]) -> None:
     distributed = _import_optional("dask.distributed", "dask", "Dask's distributed scheduler: pip install 'dask[distributed]'")
     import logging
 
@@ -861,9 +951,14 @@ def _run_dask(tasks: Sequence[ObjectTask], workers: int, address: str | None, em
             client = distributed.Client(address, timeout="30s")
             threads = None
         else:
-            cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                               dashboard_address=None, silence_logs=logging.ERROR,
-                                               env={"RAYON_NUM_THREADS": os.environ.get("RAYON_NUM_THREADS", "1")})
+            cluster = distributed.LocalCluster(
+                n_workers=workers,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+                silence_logs=logging.ERROR,
+                env={"RAYON_NUM_THREADS": os.environ.get("RAYON_NUM_THREADS", "1")},
+            )
             client = distributed.Client(cluster)
             threads = 1
         # Every worker imports graspy now, so that start-up is counted as such and not as the
@@ -896,8 +991,7 @@ def _run_dask(tasks: Sequence[ObjectTask], workers: int, address: str | None, em
             cluster.close()
 
 
-def _run_ray(tasks: Sequence[ObjectTask], workers: int, address: str | None, emit: Emit, note: Note,
-             started: Callable[[], None]) -> None:
+def _run_ray(tasks: Sequence[ObjectTask], workers: int, address: str | None, emit: Emit, note: Note, started: Callable[[], None]) -> None:
     ray = _import_optional("ray", "ray", "Ray: pip install ray")
     import logging
 
@@ -1014,8 +1108,11 @@ def run_bench(
         raise InputError("--workers must be at least 1")
     if executor != "local":
         # Fail before any work when the package is missing.
-        module, hint = ("ray", "Ray: pip install ray") if executor == "ray" else (
-            "dask.distributed", "Dask's distributed scheduler: pip install 'dask[distributed]'")
+        module, hint = (
+            ("ray", "Ray: pip install ray")
+            if executor == "ray"
+            else ("dask.distributed", "Dask's distributed scheduler: pip install 'dask[distributed]'")
+        )
         _import_optional(module, executor, hint)
     if objects and not isinstance(objects[0], BenchObject):
         objects = discover([os.fspath(o) for o in objects])  # type: ignore[arg-type]
@@ -1034,8 +1131,7 @@ def run_bench(
     kept: dict[str, dict[str, Any]] = {}
     skipped: list[str] = []
     for obj, sha in zip(bench_objects, hashes):
-        task = ObjectTask(name=obj.name, path=obj.path, file=os.path.abspath(obj.path), sha256=sha, settings=resolved,
-                          settings_hash=digest)
+        task = ObjectTask(name=obj.name, path=obj.path, file=os.path.abspath(obj.path), sha256=sha, settings=resolved, settings_hash=digest)
         old = layout.read_record(obj.name)
         if old is not None and old.get("key") == task.key:
             done_ok = old.get("status") == "ok" and (layout.path / str(old.get("grasps_file"))).is_file()
@@ -1046,11 +1142,19 @@ def run_bench(
         tasks.append(task)
 
     manifest: dict[str, Any] = {
-        "schema": RUN_SCHEMA, "schema_version": SCHEMA_VERSION, "graspy_version": __version__,
-        "status": "running", "started": started_at, "finished": None,
+        "schema": RUN_SCHEMA,
+        "schema_version": SCHEMA_VERSION,
+        "graspy_version": __version__,
+        "status": "running",
+        "started": started_at,
+        "finished": None,
         "inputs": list(inputs) if inputs is not None else None,
-        "executor": executor, "address": address, "workers": workers,
-        "objects": len(bench_objects), "settings_hash": digest, "settings": resolved,
+        "executor": executor,
+        "address": address,
+        "workers": workers,
+        "objects": len(bench_objects),
+        "settings_hash": digest,
+        "settings": resolved,
     }
     layout.write_manifest(manifest)
 
@@ -1088,18 +1192,36 @@ def run_bench(
         ordered = [records[o.name] for o in bench_objects if o.name in records]
         failed = [r["name"] for r in ordered if r["status"] != "ok"]
         wall = time.perf_counter() - start
-        manifest.update({
-            "status": "interrupted" if interrupted else "complete",
-            "finished": datetime.now(timezone.utc).isoformat(timespec="seconds"),
-            "counts": {"objects": len(bench_objects), "done": len(ordered), "ran": len(ran), "skipped": len(skipped),
-                       "failed": len(failed), "not_run": len(bench_objects) - len(ordered)},
-            "wall_time": wall, "startup_time": startup[0],
-            "objects_per_second": (len(ran) / (wall - startup[0])) if ran and wall > startup[0] else None,
-        })
+        manifest.update(
+            {
+                "status": "interrupted" if interrupted else "complete",
+                "finished": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+                "counts": {
+                    "objects": len(bench_objects),
+                    "done": len(ordered),
+                    "ran": len(ran),
+                    "skipped": len(skipped),
+                    "failed": len(failed),
+                    "not_run": len(bench_objects) - len(ordered),
+                },
+                "wall_time": wall,
+                "startup_time": startup[0],
+                "objects_per_second": (len(ran) / (wall - startup[0])) if ran and wall > startup[0] else None,
+            }
+        )
         layout.write_tables(ordered)
         layout.write_manifest(manifest)
-    result = BenchResult(run_dir=layout.path, records=ordered, ran=ran, skipped=skipped, failed=failed,
-                         interrupted=interrupted, wall_time=wall, startup_time=startup[0], manifest=manifest)
+    result = BenchResult(
+        run_dir=layout.path,
+        records=ordered,
+        ran=ran,
+        skipped=skipped,
+        failed=failed,
+        interrupted=interrupted,
+        wall_time=wall,
+        startup_time=startup[0],
+        manifest=manifest,
+    )
     if interrupted:
         raise BenchInterrupted(result)
     return result
@@ -1201,11 +1323,15 @@ def compare(run_a: str | os.PathLike[str], run_b: str | os.PathLike[str], *, tol
         ea, eb = a.get("best_epsilon"), b.get("best_epsilon")
         ta, tb = (a.get("timings") or {}).get("total"), (b.get("timings") or {}).get("total")
         row = {
-            "name": a["name"], "name_b": b["name"] if b["name"] != a["name"] else None,
+            "name": a["name"],
+            "name_b": b["name"] if b["name"] != a["name"] else None,
             "status": {"a": a["status"], "b": b["status"]},
             "grasps": {"a": ga.get("count"), "b": gb.get("count"), "diff": _diff(ga.get("count"), gb.get("count"))},
-            "force_closure": {"a": ga.get("force_closure"), "b": gb.get("force_closure"),
-                              "diff": _diff(ga.get("force_closure"), gb.get("force_closure"))},
+            "force_closure": {
+                "a": ga.get("force_closure"),
+                "b": gb.get("force_closure"),
+                "diff": _diff(ga.get("force_closure"), gb.get("force_closure")),
+            },
             "best_epsilon": {"a": ea, "b": eb, "diff": _diff(ea, eb)},
             "time": {"a": ta, "b": tb, "ratio": (tb / ta) if ta and tb is not None else None},
             "same_file": a.get("sha256") == b.get("sha256"),
@@ -1230,23 +1356,40 @@ def compare(run_a: str | os.PathLike[str], run_b: str | os.PathLike[str], *, tol
     eps_a = [r["best_epsilon"]["a"] for r in rows if r["best_epsilon"]["a"] is not None]
     eps_b = [r["best_epsilon"]["b"] for r in rows if r["best_epsilon"]["b"] is not None]
     overall = {
-        "objects": {"a": len(a_records), "b": len(b_records), "matched": len(pairs),
-                    "only_a": [r["name"] for r in still_a], "only_b": sorted(b_by_name)},
+        "objects": {
+            "a": len(a_records),
+            "b": len(b_records),
+            "matched": len(pairs),
+            "only_a": [r["name"] for r in still_a],
+            "only_b": sorted(b_by_name),
+        },
         "failed": {"a": sum(1 for r in a_records if r["status"] != "ok"), "b": sum(1 for r in b_records if r["status"] != "ok")},
         "grasps": {"a": totals["grasps_a"], "b": totals["grasps_b"], "diff": totals["grasps_b"] - totals["grasps_a"]},
         "force_closure": {"a": totals["fc_a"], "b": totals["fc_b"], "diff": totals["fc_b"] - totals["fc_a"]},
         "best_epsilon": {
-            "mean_a": float(np.mean(eps_a)) if eps_a else None, "mean_b": float(np.mean(eps_b)) if eps_b else None,
+            "mean_a": float(np.mean(eps_a)) if eps_a else None,
+            "mean_b": float(np.mean(eps_b)) if eps_b else None,
             "mean_diff": float(np.mean(eps_diffs)) if eps_diffs else None,
             "median_diff": float(np.median(eps_diffs)) if eps_diffs else None,
-            "b_higher": better, "b_lower": worse, "equal": same,
+            "b_higher": better,
+            "b_lower": worse,
+            "equal": same,
         },
-        "time": {"a": totals["time_a"], "b": totals["time_b"],
-                 "ratio": totals["time_b"] / totals["time_a"] if totals["time_a"] > 0 else None},
+        "time": {
+            "a": totals["time_a"],
+            "b": totals["time_b"],
+            "ratio": totals["time_b"] / totals["time_a"] if totals["time_a"] > 0 else None,
+        },
         "settings": settings_diff,
     }
-    return {"schema": COMPARISON_SCHEMA, "schema_version": SCHEMA_VERSION, "a": os.fspath(run_a), "b": os.fspath(run_b),
-            "objects": rows, "overall": overall}
+    return {
+        "schema": COMPARISON_SCHEMA,
+        "schema_version": SCHEMA_VERSION,
+        "a": os.fspath(run_a),
+        "b": os.fspath(run_b),
+        "objects": rows,
+        "overall": overall,
+    }
 
 
 def records_equal(a: Sequence[dict[str, Any]], b: Sequence[dict[str, Any]]) -> bool:
@@ -1255,8 +1398,28 @@ def records_equal(a: Sequence[dict[str, Any]], b: Sequence[dict[str, Any]]) -> b
 
 
 __all__ = [
-    "AnalysisSettings", "BenchInterrupted", "BenchObject", "BenchResult", "BenchSettings", "ObjectResult", "ObjectTask",
-    "PlanSettings", "RunDir", "RunFile", "ScoreSettings", "comparable", "compare", "discover", "file_sha256",
-    "load_records", "load_run_file", "records_equal", "resolve_settings", "run_bench", "run_object", "settings_from_values",
-    "settings_hash", "summary_csv",
+    "AnalysisSettings",
+    "BenchInterrupted",
+    "BenchObject",
+    "BenchResult",
+    "BenchSettings",
+    "ObjectResult",
+    "ObjectTask",
+    "PlanSettings",
+    "RunDir",
+    "RunFile",
+    "ScoreSettings",
+    "comparable",
+    "compare",
+    "discover",
+    "file_sha256",
+    "load_records",
+    "load_run_file",
+    "records_equal",
+    "resolve_settings",
+    "run_bench",
+    "run_object",
+    "settings_from_values",
+    "settings_hash",
+    "summary_csv",
 ]

@@ -176,8 +176,21 @@ def load_contour(
         except InputError as error:
             raise InputError(f"{path}: {error}") from None
         mass = json.loads(_core.mass_properties_json(mesh._core, 1.0))["mass_properties"]
-        return Contour(p, nrm, area, np.asarray(bary), perimeter, str(path), top - base, cut, np.asarray(u), np.asarray(w),
-                       np.asarray(n), volume=float(mass["volume"]), warnings=tuple(warnings))
+        return Contour(
+            p,
+            nrm,
+            area,
+            np.asarray(bary),
+            perimeter,
+            str(path),
+            top - base,
+            cut,
+            np.asarray(u),
+            np.asarray(w),
+            np.asarray(n),
+            volume=float(mass["volume"]),
+            warnings=tuple(warnings),
+        )
     raw_points, raw_normals, extra = _read_contour_file(path)
     raw_points = raw_points * scale
     # A closing point repeating the first is the same polygon.
@@ -187,7 +200,8 @@ def load_contour(
             raw_normals = raw_normals[:-1]
     try:
         p, nrm, area, bary, reversed_, perimeter = _core.cops_prepare(
-            np.ascontiguousarray(raw_points), points, None if raw_normals is None else np.ascontiguousarray(raw_normals))
+            np.ascontiguousarray(raw_points), points, None if raw_normals is None else np.ascontiguousarray(raw_normals)
+        )
     except InputError as error:
         raise InputError(f"{path}: {error}") from None
     if reversed_:
@@ -344,29 +358,33 @@ def to_document(result: PenaltyMap, top: int = 5, separation: float | None = Non
         for k, (i, j) in enumerate(pairs):
             contacts = c.to_3d(c.points[[i, j]])
             normals = c.normals_3d(c.normals[[i, j]])
-            grasps.append({
-                "contacts": contacts.tolist(),
-                "normals": normals.tolist(),
-                "strategy": "cops",
-                "cops": {
-                    "rank": k,
-                    "thumb_index": int(i),
-                    "finger_index": int(j),
-                    "thumb_arc_length": float(arc[i]),
-                    "finger_arc_length": float(arc[j]),
-                    "gamma": float(terms[k, 0]),
-                    "alpha": float(terms[k, 1]),
-                    "tau": float(terms[k, 2]),
-                    "lambda": float(terms[k, 3]),
-                    "penalties": dict(zip(RULES, (float(x) for x in penalties[k, :4]))),
-                    "penalty": float(penalties[k, 4]),
-                    "quality_index": float(q[k]),
-                },
-            })
+            grasps.append(
+                {
+                    "contacts": contacts.tolist(),
+                    "normals": normals.tolist(),
+                    "strategy": "cops",
+                    "cops": {
+                        "rank": k,
+                        "thumb_index": int(i),
+                        "finger_index": int(j),
+                        "thumb_arc_length": float(arc[i]),
+                        "finger_arc_length": float(arc[j]),
+                        "gamma": float(terms[k, 0]),
+                        "alpha": float(terms[k, 1]),
+                        "tau": float(terms[k, 2]),
+                        "lambda": float(terms[k, 3]),
+                        "penalties": dict(zip(RULES, (float(x) for x in penalties[k, :4]))),
+                        "penalty": float(penalties[k, 4]),
+                        "quality_index": float(q[k]),
+                    },
+                }
+            )
     center = c.to_3d(result.barycenter)[0]
     radius = float(np.max(np.linalg.norm(c.points - result.barycenter, axis=1)))
     obj = {
-        "mesh" if Path(c.source).suffix.lower() in MESH_SUFFIXES else "contour": os.path.abspath(c.source) if os.path.exists(c.source) else c.source,
+        "mesh" if Path(c.source).suffix.lower() in MESH_SUFFIXES else "contour": os.path.abspath(c.source)
+        if os.path.exists(c.source)
+        else c.source,
         "center_of_mass": center.tolist(),
         "torque_radius": radius,
         "mass": result.mass,
@@ -410,8 +428,10 @@ def observed_quality(result: PenaltyMap, grasps_path: str) -> dict[str, Any]:
         if i == j:
             raise GraspsFileError(f"{grasps_path}: grasp {k}: both contacts snap to contour point {i}")
         pairs.append((int(i), int(j)))
-        offsets = [float(np.hypot(*(np.array([p @ result.contour.u, p @ result.contour.w]) - result.contour.points[q])))
-                   for p, q in zip(contacts, (i, j))]
+        offsets = [
+            float(np.hypot(*(np.array([p @ result.contour.u, p @ result.contour.w]) - result.contour.points[q])))
+            for p, q in zip(contacts, (i, j))
+        ]
         rows.append({"thumb_index": int(i), "finger_index": int(j), "snap_distance": max(offsets)})
     if not pairs:
         raise GraspsFileError(f"{grasps_path}: no grasps")
@@ -423,4 +443,14 @@ def observed_quality(result: PenaltyMap, grasps_path: str) -> dict[str, Any]:
     return {"grasps": rows, "mean_quality_index": float(np.mean(q))}
 
 
-__all__ = ["Contour", "CopsOptions", "PenaltyMap", "load_contour", "penalty_map", "to_document", "observed_quality", "RULES", "DEFAULT_LAWS"]
+__all__ = [
+    "Contour",
+    "CopsOptions",
+    "PenaltyMap",
+    "load_contour",
+    "penalty_map",
+    "to_document",
+    "observed_quality",
+    "RULES",
+    "DEFAULT_LAWS",
+]

@@ -52,8 +52,7 @@ def seed_layout(result: PenaltyMap) -> tuple[npt.NDArray[np.float64], npt.NDArra
     return x, y, result.map[thumb, finger], drawn
 
 
-def png_bytes(result: PenaltyMap, *, top: int = 5, observed: npt.ArrayLike | None = None,
-              separation: float | None = None) -> bytes:
+def png_bytes(result: PenaltyMap, *, top: int = 5, observed: npt.ArrayLike | None = None, separation: float | None = None) -> bytes:
     """The picture of :func:`write_png` as PNG bytes."""
     colors = optional_module("matplotlib.colors")
 
@@ -68,8 +67,9 @@ def png_bytes(result: PenaltyMap, *, top: int = 5, observed: npt.ArrayLike | Non
 
     fig = agg_figure(12.0, 6.0)
     ax_map, ax_contour = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.25, 1.0]})
-    mesh = ax_map.pcolormesh(x, y, np.ma.masked_invalid(penalty), cmap=cmap, vmin=low, vmax=high if high > low else low + 1.0,
-                             shading="nearest", rasterized=True)
+    mesh = ax_map.pcolormesh(
+        x, y, np.ma.masked_invalid(penalty), cmap=cmap, vmin=low, vmax=high if high > low else low + 1.0, shading="nearest", rasterized=True
+    )
     fig.colorbar(mesh, ax=ax_map, shrink=0.8, label="penalty (low = white, high = black)")
     ax_map.set_xlim(0.0, length)
     ax_map.set_ylim(0.0, length)
@@ -90,16 +90,29 @@ def png_bytes(result: PenaltyMap, *, top: int = 5, observed: npt.ArrayLike | Non
         color = GRASP_COLORS[rank % len(GRASP_COLORS)]
         thumb, finger = c.points[i], c.points[j]
         ax_contour.plot([thumb[0], finger[0]], [thumb[1], finger[1]], color=color, linewidth=1.0, alpha=0.8)
-        ax_contour.plot(*thumb, marker="o", color=color, markersize=8, linestyle="none",
-                        label=f"#{rank} penalty {result.map[i, j]:.3g}")
+        ax_contour.plot(*thumb, marker="o", color=color, markersize=8, linestyle="none", label=f"#{rank} penalty {result.map[i, j]:.3g}")
         ax_contour.plot(*finger, marker="*", color=color, markersize=11, linestyle="none")
-        ax_map.plot(math.fmod(arc[i] - arc[j] + length, length), arc[j], marker="D", markersize=7, color=color,
-                    markeredgecolor="black", linestyle="none")
+        ax_map.plot(
+            math.fmod(arc[i] - arc[j] + length, length),
+            arc[j],
+            marker="D",
+            markersize=7,
+            color=color,
+            markeredgecolor="black",
+            linestyle="none",
+        )
     if observed is not None:
         seen = np.atleast_2d(np.asarray(observed, dtype=np.int64))
         if seen.size:
-            ax_map.plot(np.mod(arc[seen[:, 0]] - arc[seen[:, 1]], length), arc[seen[:, 1]], marker="o", markersize=4,
-                        color="blue", linestyle="none", label="observed")
+            ax_map.plot(
+                np.mod(arc[seen[:, 0]] - arc[seen[:, 1]], length),
+                arc[seen[:, 1]],
+                marker="o",
+                markersize=4,
+                color="blue",
+                linestyle="none",
+                label="observed",
+            )
             ax_map.legend(loc="upper right", fontsize="small")
     # The start point is usually far outside the contour; an arrow towards it keeps the scale.
     centre = result.barycenter
@@ -109,8 +122,14 @@ def png_bytes(result: PenaltyMap, *, top: int = 5, observed: npt.ArrayLike | Non
         radius = float(np.max(np.linalg.norm(c.points - centre, axis=1)))
         tip = centre + towards / reach * min(reach, 1.3 * radius)
         ax_contour.annotate("", tip, centre, arrowprops={"arrowstyle": "->", "color": "0.5"})
-        ax_contour.annotate(f"to start ({result.start[0]:.3f}, {result.start[1]:.3f}) m", tip, textcoords="offset points",
-                            xytext=(-30, 8), fontsize="small", color="0.4")
+        ax_contour.annotate(
+            f"to start ({result.start[0]:.3f}, {result.start[1]:.3f}) m",
+            tip,
+            textcoords="offset points",
+            xytext=(-30, 8),
+            fontsize="small",
+            color="0.4",
+        )
     ax_contour.set_aspect("equal")
     ax_contour.margins(0.25)
     ax_contour.set_xlabel("x (m)")

@@ -18,7 +18,4 @@ class ExitCode(IntEnum):
 
 def describe() -> str:
     """The exit codes as a help-text paragraph."""
-    return (
-        "Exit status: 0 ok; 1 a requested check failed; "
-        "2 usage or input error; 130 interrupted."
-    )
+    return "Exit status: 0 ok; 1 a requested check failed; 2 usage or input error; 130 interrupted."

@@ -117,7 +117,7 @@ def parse_grasps(text: str, source: str, base_dir: Path | None = None) -> GraspS
                     raise GraspsFileError(f"{source}: not valid JSON: {first_error}") from None
                 raise GraspsFileError(f"{source}: line {number}: not valid JSON: {e}") from None
             if not isinstance(item, dict):
-                raise GraspsFileError(f"{source}: line {number}: each line must be one grasp object")
+                raise GraspsFileError(f"{source}: line {number}: each line must be one grasp object") from None
             grasps.append(item)
         data = {"grasps": grasps}
         fmt = "jsonl"

@@ -99,8 +99,11 @@ def _planar_hand(data: dict[str, Any]) -> PlanarHand:
     values = dict(data)
     thumb = values.pop("thumb_base")
     finger = values.pop("finger_base")
-    return PlanarHand(thumb_base=(float(thumb[0]), float(thumb[1])), finger_base=(float(finger[0]), float(finger[1])),
-                      **{k: float(v) for k, v in values.items()})
+    return PlanarHand(
+        thumb_base=(float(thumb[0]), float(thumb[1])),
+        finger_base=(float(finger[0]), float(finger[1])),
+        **{k: float(v) for k, v in values.items()},
+    )
 
 
 def hand_presets() -> list[str]:

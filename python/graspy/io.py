@@ -70,9 +70,7 @@ def same_file(a: str | os.PathLike[str], b: str | os.PathLike[str]) -> bool:
         return Path(a).resolve() == Path(b).resolve()
 
 
-def write_atomic(
-    path: str | os.PathLike[str], text: str | bytes, *, inputs: Sequence[str | os.PathLike[str]] = ()
-) -> None:
+def write_atomic(path: str | os.PathLike[str], text: str | bytes, *, inputs: Sequence[str | os.PathLike[str]] = ()) -> None:
     """Write `text` (UTF-8 when a str) to `path` through a temporary file in the same directory
     and a rename, so a reader never sees a half-written file; refuse to overwrite any of `inputs`.
 

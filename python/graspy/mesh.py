@@ -62,9 +62,7 @@ class Mesh:
         self._core = core
         self.units: Units | None = units
         self.report = MeshReport(**json.loads(core.report_json()))
-        self.warnings: list[MeshWarning] = [
-            MeshWarning(**w) for w in json.loads(core.warnings_json())
-        ]
+        self.warnings: list[MeshWarning] = [MeshWarning(**w) for w in json.loads(core.warnings_json())]
 
     @classmethod
     def from_arrays(

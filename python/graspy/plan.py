@@ -14,8 +14,8 @@ from __future__ import annotations
 import json
 import math
 import os
-from dataclasses import asdict, dataclass, field
 from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import orjson
@@ -121,10 +121,23 @@ def plan(
         grasps,
         obj,
         gripper=hand.name,
-        scoring={"mu": options.mu, "cone_edges": options.cone_edges, "torsion": torsion,
-                 "torque_radius": result["torque_radius"], "center": result["center_of_mass"], "convention": "graspy"},
-        planning={"graspy_version": __version__, "seed": options.seed, "samples": options.samples,
-                  "rotations": options.rotations, "top": options.top,
-                  "weights": result["weights"], "stats": result["stats"], "options": {k: v for k, v in asdict(options).items() if k not in ("weights", "analysis")},
-                  "analysis_options": options.analysis},
+        scoring={
+            "mu": options.mu,
+            "cone_edges": options.cone_edges,
+            "torsion": torsion,
+            "torque_radius": result["torque_radius"],
+            "center": result["center_of_mass"],
+            "convention": "graspy",
+        },
+        planning={
+            "graspy_version": __version__,
+            "seed": options.seed,
+            "samples": options.samples,
+            "rotations": options.rotations,
+            "top": options.top,
+            "weights": result["weights"],
+            "stats": result["stats"],
+            "options": {k: v for k, v in asdict(options).items() if k not in ("weights", "analysis")},
+            "analysis_options": options.analysis,
+        },
     )

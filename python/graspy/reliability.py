@@ -49,8 +49,12 @@ CLASSES = "ABCDE"
 #: Seed 002 Table 2's error tables.
 ERROR_TABLES = ("2a", "2b", "2c")
 #: Why a pose gives no grasp (status codes of the core).
-INFEASIBLE = {1: "a fingertip starts inside the object", 2: "a finger closes on nothing",
-              3: "the contacts are collinear", 4: "the spread is out of range"}
+INFEASIBLE = {
+    1: "a fingertip starts inside the object",
+    2: "a finger closes on nothing",
+    3: "the contacts are collinear",
+    4: "the spread is out of range",
+}
 #: The grids section 4.3's leave-one-out search for K and T runs over.
 DEFAULT_KS = (1, 3, 5, 7, 9, 11, 15, 21, 31)
 DEFAULT_TS = (0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0, 100.0)
@@ -103,8 +107,18 @@ def evaluate(points: npt.ArrayLike, hand: Hand, poses: npt.ArrayLike) -> PlanarG
     status, features, d = _core.planar_evaluate(p, _planar_hand_json(hand), q)
     m = len(q)
     return PlanarGrasps(
-        q, status, features, d[:, 0:6].reshape(m, 3, 2), d[:, 6:12].reshape(m, 3, 2), d[:, 12:18].reshape(m, 3, 2),
-        d[:, 18:21], d[:, 21:23], d[:, 23:25], d[:, 25:28], d[:, 28:31], d[:, 31:34],
+        q,
+        status,
+        features,
+        d[:, 0:6].reshape(m, 3, 2),
+        d[:, 6:12].reshape(m, 3, 2),
+        d[:, 12:18].reshape(m, 3, 2),
+        d[:, 18:21],
+        d[:, 21:23],
+        d[:, 23:25],
+        d[:, 25:28],
+        d[:, 28:31],
+        d[:, 31:34],
     )
 
 
@@ -132,8 +146,9 @@ def feature_dict(q: npt.ArrayLike) -> dict[str, float]:
     return {key: float(v) for key, v in zip(FEATURE_KEYS, np.asarray(q, dtype=float))}
 
 
-def plan_planar(contour: Any, hand: Hand, *, top: int | None = 20, sampling: PlanarSampling | None = None,
-                model: Model | None = None, table: str = "2a") -> dict[str, Any]:
+def plan_planar(
+    contour: Any, hand: Hand, *, top: int | None = 20, sampling: PlanarSampling | None = None, model: Model | None = None, table: str = "2a"
+) -> dict[str, Any]:
     """Feasible three-finger grasps of `hand` on `contour` (a :class:`graspy.cops.Contour`),
     ranked, as a grasps document. Without a model the rank is the sum of the nine features
     (each normalised so that a middle grasp scores 1; lower is better); with one, the class of
@@ -161,16 +176,28 @@ def plan_planar(contour: Any, hand: Hand, *, top: int | None = 20, sampling: Pla
             grasp["reliability"] = prediction.record(int(k))
         grasps.append(grasp)
     counts = {INFEASIBLE[c]: int((result.status == c).sum()) for c in INFEASIBLE}
-    obj = {"mesh" if Path(contour.source).suffix.lower() in (".obj", ".stl", ".ply") else "contour":
-           os.path.abspath(contour.source) if os.path.exists(contour.source) else contour.source,
-           "center_of_mass": contour.to_3d(contour.barycenter)[0].tolist(),
-           "area": contour.area, "height": contour.height}
-    return new_document(grasps, obj, gripper=hand.name, planner={
-        "graspy_version": __version__, "method": "seed 002 planar three-finger grid",
-        "candidates": int(len(poses)), "feasible": int(len(ok)), "rejected": counts,
-        "rank": "least-risk class, then P(A)" if prediction is not None else "sum of the nine features (lower is better)",
-        "plane": {"u": contour.u.tolist(), "w": contour.w.tolist(), "normal": contour.normal.tolist(), "cut": contour.cut},
-    })
+    obj = {
+        "mesh" if Path(contour.source).suffix.lower() in (".obj", ".stl", ".ply") else "contour": os.path.abspath(contour.source)
+        if os.path.exists(contour.source)
+        else contour.source,
+        "center_of_mass": contour.to_3d(contour.barycenter)[0].tolist(),
+        "area": contour.area,
+        "height": contour.height,
+    }
+    return new_document(
+        grasps,
+        obj,
+        gripper=hand.name,
+        planner={
+            "graspy_version": __version__,
+            "method": "seed 002 planar three-finger grid",
+            "candidates": int(len(poses)),
+            "feasible": int(len(ok)),
+            "rejected": counts,
+            "rank": "least-risk class, then P(A)" if prediction is not None else "sum of the nine features (lower is better)",
+            "plane": {"u": contour.u.tolist(), "w": contour.w.tolist(), "normal": contour.normal.tolist(), "cut": contour.cut},
+        },
+    )
 
 
 def _planar_grasp(contour: Any, hand: Hand, r: PlanarGrasps, i: int) -> dict[str, Any]:
@@ -193,8 +220,8 @@ def _planar_grasp(contour: Any, hand: Hand, r: PlanarGrasps, i: int) -> dict[str
             "features": feature_dict(r.features[i]),
             "extensions": r.extensions[i].tolist(),
             "force_directions": contour.normals_3d(r.forces[i]).tolist(),
-            "real_focus": contour.to_3d(r.real_focus[i:i + 1])[0].tolist(),
-            "ideal_focus": contour.to_3d(r.ideal_focus[i:i + 1])[0].tolist(),
+            "real_focus": contour.to_3d(r.real_focus[i : i + 1])[0].tolist(),
+            "ideal_focus": contour.to_3d(r.ideal_focus[i : i + 1])[0].tolist(),
             "deviations": r.deviations[i].tolist(),
             "curvatures": r.curvatures[i].tolist(),
             "fingers": ["finger_1", "finger_2", "thumb"],
@@ -234,13 +261,13 @@ class Experience:
         """
         if not conditions:
             return self
-        keep = [i for i, c in enumerate(self.conditions)
-                if all(str(c.get(k)) == str(v) for k, v in conditions.items())]
+        keep = [i for i, c in enumerate(self.conditions) if all(str(c.get(k)) == str(v) for k, v in conditions.items())]
         if not keep:
             wanted = ", ".join(f"{k}={v}" for k, v in conditions.items())
             raise InputError(f"{self.source}: no executed grasp has conditions {wanted}")
-        return Experience(self.features[keep], self.labels[keep], [self.configurations[i] for i in keep],
-                          [self.conditions[i] for i in keep], self.source)
+        return Experience(
+            self.features[keep], self.labels[keep], [self.configurations[i] for i in keep], [self.conditions[i] for i in keep], self.source
+        )
 
 
 def _features_of(value: Any, where: str) -> list[float]:
@@ -267,7 +294,7 @@ def _grasp_features(grasp: Any, where: str, base: Path, cache: dict[tuple[str, s
     from graspy.hands import load_hand
 
     if not isinstance(grasp, Mapping) or "object" not in grasp or "pose" not in grasp:
-        raise InputError(f"{where}: 'grasp' must be {{\"object\": FILE, \"pose\": [x, y, angle, spread]}}")
+        raise InputError(f'{where}: \'grasp\' must be {{"object": FILE, "pose": [x, y, angle, spread]}}')
     obj = str(grasp["object"])
     path = obj if os.path.isabs(obj) else str(base / obj)
     hand_name = str(grasp.get("hand", "barrett"))
@@ -335,8 +362,7 @@ def read_experience(path: str | os.PathLike[str]) -> Experience:
         conditions.append(cond)
     if not labels:
         raise InputError(f"{name}: no executed grasps in the file")
-    return Experience(np.asarray(features, dtype=np.float64), np.asarray(labels, dtype=np.uint8), configurations,
-                      conditions, name)
+    return Experience(np.asarray(features, dtype=np.float64), np.asarray(labels, dtype=np.uint8), configurations, conditions, name)
 
 
 @dataclass
@@ -379,16 +405,25 @@ class Model:
     def predict(self, features: npt.ArrayLike, table: str | None = None) -> Prediction:
         q = np.ascontiguousarray(np.atleast_2d(np.asarray(features, dtype=np.float64)))
         table = table or self.table
-        p = _core.knn_posteriors(distance_features(self.features, self.cap), self.labels, distance_features(q, self.cap),
-                                 self.scales, self.k, self.t)
+        p = _core.knn_posteriors(
+            distance_features(self.features, self.cap), self.labels, distance_features(q, self.cap), self.scales, self.k, self.t
+        )
         most, least, risks = _core.knn_decide(p, table)
         return Prediction(p, most, least, risks, table)
 
     def to_dict(self) -> dict[str, Any]:
         return {
-            "schema": MODEL_SCHEMA, "schema_version": SCHEMA_VERSION, "graspy_version": __version__,
-            "k": self.k, "t": self.t, "error_table": self.table, "loo_error": self.loo_error,
-            "features": list(FEATURE_KEYS), "scales": self.scales.tolist(), "feature_cap": self.cap, "classes": list(CLASSES),
+            "schema": MODEL_SCHEMA,
+            "schema_version": SCHEMA_VERSION,
+            "graspy_version": __version__,
+            "k": self.k,
+            "t": self.t,
+            "error_table": self.table,
+            "loo_error": self.loo_error,
+            "features": list(FEATURE_KEYS),
+            "scales": self.scales.tolist(),
+            "feature_cap": self.cap,
+            "classes": list(CLASSES),
             "experience": self.source,
             "data": {"features": self.features.tolist(), "outcomes": "".join(CLASSES[c] for c in self.labels)},
         }
@@ -402,9 +437,17 @@ class Model:
                 raise InputError(f"{source}: model schema_version {data.get('schema_version')} is not {SCHEMA_VERSION}")
             features = np.asarray(data["data"]["features"], dtype=np.float64)
             labels = np.array([CLASSES.index(c) for c in data["data"]["outcomes"]], dtype=np.uint8)
-            model = cls(features.reshape(-1, 9), labels, int(data["k"]), float(data["t"]),
-                        np.asarray(data["scales"], dtype=np.float64), str(data.get("error_table", "2a")),
-                        data.get("loo_error"), source, float(data.get("feature_cap", DEFAULT_FEATURE_CAP)))
+            model = cls(
+                features.reshape(-1, 9),
+                labels,
+                int(data["k"]),
+                float(data["t"]),
+                np.asarray(data["scales"], dtype=np.float64),
+                str(data.get("error_table", "2a")),
+                data.get("loo_error"),
+                source,
+                float(data.get("feature_cap", DEFAULT_FEATURE_CAP)),
+            )
         except (KeyError, TypeError, ValueError, AttributeError):
             raise InputError(f"{source}: not a graspy reliability model (write one with graspy learn)") from None
         if len(model.labels) != len(model.features) or not np.isfinite(model.features).all() or len(model.labels) == 0:
@@ -438,9 +481,17 @@ def _scales(scales: npt.ArrayLike | None) -> FloatArray:
     return s
 
 
-def learn(experience: Experience, *, ks: Iterable[int] = DEFAULT_KS, ts: Iterable[float] = DEFAULT_TS,
-          table: str = "2a", scales: Sequence[float] | None = None, k: int | None = None,
-          t: float | None = None, cap: float = DEFAULT_FEATURE_CAP) -> Model:
+def learn(
+    experience: Experience,
+    *,
+    ks: Iterable[int] = DEFAULT_KS,
+    ts: Iterable[float] = DEFAULT_TS,
+    table: str = "2a",
+    scales: Sequence[float] | None = None,
+    k: int | None = None,
+    t: float | None = None,
+    cap: float = DEFAULT_FEATURE_CAP,
+) -> Model:
     """A model from `experience`: K and T by leave-one-out on the full set under `table`
     (seed 002 section 4.3), unless both are given; distances use features capped at `cap`."""
     s = _scales(scales)
@@ -451,23 +502,30 @@ def learn(experience: Experience, *, ks: Iterable[int] = DEFAULT_KS, ts: Iterabl
     kk = [k] if k is not None else [int(v) for v in ks]
     tt = [t] if t is not None else [float(v) for v in ts]
     best_k, best_t, error = _core.knn_choose(distance_features(experience.features, cap), experience.labels, s, kk, tt, table)
-    return Model(experience.features, experience.labels, int(best_k), float(best_t), s, table, float(error),
-                 experience.source, cap)
+    return Model(experience.features, experience.labels, int(best_k), float(best_t), s, table, float(error), experience.source, cap)
 
 
-def leave_one_grasp_out(experience: Experience, k: int, t: float, scales: npt.ArrayLike | None = None,
-                        cap: float = DEFAULT_FEATURE_CAP) -> FloatArray:
+def leave_one_grasp_out(
+    experience: Experience, k: int, t: float, scales: npt.ArrayLike | None = None, cap: float = DEFAULT_FEATURE_CAP
+) -> FloatArray:
     """Posteriors of every sample from the samples of all other configurations."""
     g = experience.groups
     q = distance_features(experience.features, cap)
-    p: FloatArray = _core.knn_posteriors(q, experience.labels, q, _scales(scales),
-                                         k, t, g, g)
+    p: FloatArray = _core.knn_posteriors(q, experience.labels, q, _scales(scales), k, t, g, g)
     return p
 
 
-def validate(experience: Experience, *, sizes: Sequence[int] | None = None, repeats: int = 20, seed: int = 0,
-             table: str = "2a", k: int | None = None, t: float | None = None,
-             scales: Sequence[float] | None = None) -> dict[str, Any]:
+def validate(
+    experience: Experience,
+    *,
+    sizes: Sequence[int] | None = None,
+    repeats: int = 20,
+    seed: int = 0,
+    table: str = "2a",
+    k: int | None = None,
+    t: float | None = None,
+    scales: Sequence[float] | None = None,
+) -> dict[str, Any]:
     """Seed 002 section 4.3 on `experience`: K and T by leave-one-out (unless given), then
     leave-one-grasp-out error rates under tables 2a/2b/2c (Table 3/4), the error-type
     composition against the random baseline from the class priors (Table 5), the detailed table
@@ -491,22 +549,41 @@ def validate(experience: Experience, *, sizes: Sequence[int] | None = None, repe
     sizes = [int(s) for s in sizes]
     if any(s < 1 for s in sizes) or repeats < 1:
         raise InputError("--sizes must be >= 1 and --repeats >= 1")
-    curve = _core.knn_size_sensitivity(distance_features(experience.features, model.cap), experience.labels, g, model.scales,
-                                       sizes, repeats, seed,
-                                       model.k, model.t, list(ERROR_TABLES))
+    curve = _core.knn_size_sensitivity(
+        distance_features(experience.features, model.cap),
+        experience.labels,
+        g,
+        model.scales,
+        sizes,
+        repeats,
+        seed,
+        model.k,
+        model.t,
+        list(ERROR_TABLES),
+    )
     return {
-        "schema": "graspy.validation", "schema_version": SCHEMA_VERSION, "graspy_version": __version__,
-        "experience": experience.source, "samples": n, "configurations": int(len(np.unique(g))),
-        "k": model.k, "t": model.t, "k_t_table": table, "loo_error": model.loo_error, "feature_cap": model.cap,
+        "schema": "graspy.validation",
+        "schema_version": SCHEMA_VERSION,
+        "graspy_version": __version__,
+        "experience": experience.source,
+        "samples": n,
+        "configurations": int(len(np.unique(g))),
+        "k": model.k,
+        "t": model.t,
+        "k_t_table": table,
+        "loo_error": model.loo_error,
+        "feature_cap": model.cap,
         "class_counts": {c: int((experience.labels == i).sum()) for i, c in enumerate(CLASSES)},
         "priors": {c: float(v) for c, v in zip(CLASSES, priors)},
         "leave_one_grasp_out": {"error": rates},
         "error_types": {"table": table, "knn": [float(v) for v in types], "random": [float(v) for v in random_types]},
-        "confusion": {"table": table, "rows": "predicted", "columns": "real", "classes": list(CLASSES),
-                      "fractions": confusion.tolist()},
-        "size_sensitivity": {"sizes": sizes, "repeats": repeats, "seed": seed,
-                             "error": {name: {"mean": curve[:, i, 0].tolist(), "std": curve[:, i, 1].tolist()}
-                                       for i, name in enumerate(ERROR_TABLES)}},
+        "confusion": {"table": table, "rows": "predicted", "columns": "real", "classes": list(CLASSES), "fractions": confusion.tolist()},
+        "size_sensitivity": {
+            "sizes": sizes,
+            "repeats": repeats,
+            "seed": seed,
+            "error": {name: {"mean": curve[:, i, 0].tolist(), "std": curve[:, i, 1].tolist()} for i, name in enumerate(ERROR_TABLES)},
+        },
     }
 
 
@@ -530,8 +607,13 @@ def predict_document(document: dict[str, Any], model_path: str, table: str | Non
     prediction = model.predict(np.asarray(rows), table=table)
     for k, g in enumerate(document["grasps"]):
         g["reliability"] = prediction.record(k)
-    document["reliability_model"] = {"model": os.path.abspath(model_path), "k": model.k, "t": model.t,
-                                     "error_table": prediction.table, "experience_size": int(len(model.labels))}
+    document["reliability_model"] = {
+        "model": os.path.abspath(model_path),
+        "k": model.k,
+        "t": model.t,
+        "error_table": prediction.table,
+        "experience_size": int(len(model.labels)),
+    }
 
 
 def error_table(name: str) -> FloatArray:
@@ -548,8 +630,9 @@ HIDDEN_WEIGHTS = (1.0, 0.4, 0.6, 0.8, 0.8, 0.6, 0.7, 0.5, 0.3)
 HIDDEN_QUANTILES = (0.25, 0.4, 0.55, 0.75)
 
 
-def synthetic_experience(contours: Sequence[Any], hand: Hand, *, configurations: int = 10, trials: int = 12,
-                         noise: float = 0.35, seed: int = 0) -> list[dict[str, Any]]:
+def synthetic_experience(
+    contours: Sequence[Any], hand: Hand, *, configurations: int = 10, trials: int = 12, noise: float = 0.35, seed: int = 0
+) -> list[dict[str, Any]]:
     """Experience lines from a documented hidden rule: for each contour, `configurations`
     feasible grasps drawn at random from the candidate grid, each executed `trials` times with
     the pose perturbed (N(0, 3 mm) in position, N(0, 2 deg) in angle: the object presented
@@ -590,13 +673,39 @@ def synthetic_experience(contours: Sequence[Any], hand: Hand, *, configurations:
     out = []
     for (name, source, q), s in zip(rows, noisy):
         cls = CLASSES[int(np.searchsorted(thresholds, s))]
-        out.append({"configuration": name, "features": feature_dict(q), "outcome": cls,
-                    "conditions": {"object": os.path.basename(source), "synthetic": True}})
+        out.append(
+            {
+                "configuration": name,
+                "features": feature_dict(q),
+                "outcome": cls,
+                "conditions": {"object": os.path.basename(source), "synthetic": True},
+            }
+        )
     return out
 
 
 __all__ = [
-    "CLASSES", "DEFAULT_FEATURE_CAP", "ERROR_TABLES", "FEATURE_KEYS", "FEATURE_NAMES", "Experience", "Model", "PlanarGrasps", "PlanarSampling",
-    "Prediction", "candidate_poses", "distance_features", "error_table", "evaluate", "feature_dict", "leave_one_grasp_out", "learn",
-    "load_model", "plan_planar", "predict_document", "read_experience", "synthetic_experience", "validate",
+    "CLASSES",
+    "DEFAULT_FEATURE_CAP",
+    "ERROR_TABLES",
+    "FEATURE_KEYS",
+    "FEATURE_NAMES",
+    "Experience",
+    "Model",
+    "PlanarGrasps",
+    "PlanarSampling",
+    "Prediction",
+    "candidate_poses",
+    "distance_features",
+    "error_table",
+    "evaluate",
+    "feature_dict",
+    "leave_one_grasp_out",
+    "learn",
+    "load_model",
+    "plan_planar",
+    "predict_document",
+    "read_experience",
+    "synthetic_experience",
+    "validate",
 ]

@@ -26,13 +26,14 @@ def png_bytes(validation: Mapping[str, Any]) -> bytes:
     ax.set_ylim(bottom=0.0)
     ax.grid(alpha=0.3)
     ax.legend()
-    ax.set_title(f"{os.path.basename(str(validation['experience']))}: K = {validation['k']}, T = {validation['t']:g}, "
-                 f"{curve['repeats']} repeats", fontsize="medium")
+    ax.set_title(
+        f"{os.path.basename(str(validation['experience']))}: K = {validation['k']}, T = {validation['t']:g}, {curve['repeats']} repeats",
+        fontsize="medium",
+    )
     return png(fig)
 
 
-def write_size_curve(validation: Mapping[str, Any], path: str | os.PathLike[str], *,
-                     inputs: Sequence[str | os.PathLike[str]]) -> None:
+def write_size_curve(validation: Mapping[str, Any], path: str | os.PathLike[str], *, inputs: Sequence[str | os.PathLike[str]]) -> None:
     """Write the size-sensitivity curve of a :func:`graspy.reliability.validate` result as a PNG."""
     write_atomic(path, png_bytes(validation), inputs=inputs)
 

@@ -113,8 +113,16 @@ def evaluate_robustness(
         fc = np.zeros(len(poses), dtype=bool)
         if found.any():
             idx = np.flatnonzero(found)
-            q = evaluate(contacts[idx].reshape(-1, k, 3), normals[idx].reshape(-1, k, 3), center=c,
-                         torque_radius=torque_radius, mu=mu, cone_edges=cone_edges, torsion=torsion, volume=False)
+            q = evaluate(
+                contacts[idx].reshape(-1, k, 3),
+                normals[idx].reshape(-1, k, 3),
+                center=c,
+                torque_radius=torque_radius,
+                mu=mu,
+                cone_edges=cone_edges,
+                torsion=torsion,
+                volume=False,
+            )
             eps[idx] = q.epsilon
             fc[idx] = q.force_closure
         nominal = float(eps[0])

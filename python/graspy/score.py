@@ -20,7 +20,7 @@ from graspy.errors import InputError
 from graspy.grasps import SCHEMA_NAME, SCHEMA_VERSION, GraspSet
 from graspy.hands import Hand, load_hand
 from graspy.mesh import Mesh
-from graspy.quality import DEFAULT_CONE_EDGES, DEFAULT_MU, evaluate, object_wrench_space, torque_radius
+from graspy.quality import DEFAULT_CONE_EDGES, DEFAULT_MU, evaluate, object_wrench_space
 from graspy.robustness import RobustnessOptions, evaluate_robustness
 
 #: Metric keys written into each grasp's ``scores``.
@@ -139,14 +139,22 @@ def score_grasps(grasp_set: GraspSet, mesh: Mesh | None, options: ScoreOptions |
     if options.convention == "simox":
         if mesh is None:
             raise InputError(f"{source}: the simox convention needs the object's mesh (--object) for its object wrench space")
-        simox_ows_offset = _core.simox_ows_min_offset(mesh._core, [float(x) for x in center], 2.0 * r, options.cone_edges,
-                                                      options.simox_samples or 300, options.seed)
+        simox_ows_offset = _core.simox_ows_min_offset(
+            mesh._core, [float(x) for x in center], 2.0 * r, options.cone_edges, options.simox_samples or 300, options.seed
+        )
     ows = None
     if options.simox_samples > 0 and options.convention == "graspy":
         if mesh is None:
             raise InputError(f"{source}: simox_quality needs the object's mesh (--object)")
-        ows = object_wrench_space(mesh, center=center, torque_radius=r, mu=options.mu, cone_edges=options.cone_edges,
-                                  samples=options.simox_samples, seed=options.seed)
+        ows = object_wrench_space(
+            mesh,
+            center=center,
+            torque_radius=r,
+            mu=options.mu,
+            cone_edges=options.cone_edges,
+            samples=options.simox_samples,
+            seed=options.seed,
+        )
     by_count: dict[int, list[int]] = defaultdict(list)
     for i, g in enumerate(grasps):
         if found[i]:
@@ -164,16 +172,39 @@ def score_grasps(grasp_set: GraspSet, mesh: Mesh | None, options: ScoreOptions |
                 raise InputError(f"{source}: give tangents for all grasps with {count} contacts or for none")
         peer = None
         if options.convention == "graspy":
-            q = evaluate(p, n, center=center, torque_radius=r, mu=mu, cone_edges=options.cone_edges,
-                         torsion=options.torsion, tangents=tangents, linf=options.linf, volume=options.volume, ows=ows)
+            q = evaluate(
+                p,
+                n,
+                center=center,
+                torque_radius=r,
+                mu=mu,
+                cone_edges=options.cone_edges,
+                torsion=options.torsion,
+                tangents=tangents,
+                linf=options.linf,
+                volume=options.volume,
+                ows=ows,
+            )
         else:
             peer = _core.convention_batch(
-                np.ascontiguousarray(p.reshape(-1, 3)), np.ascontiguousarray(n.reshape(-1, 3)), np.ascontiguousarray(mu.reshape(-1)),
-                count, [float(x) for x in center], r, options.convention, options.cone_edges,
-                None if tangents is None else np.ascontiguousarray(tangents.reshape(-1, 3)), simox_ows_offset)
+                np.ascontiguousarray(p.reshape(-1, 3)),
+                np.ascontiguousarray(n.reshape(-1, 3)),
+                np.ascontiguousarray(mu.reshape(-1)),
+                count,
+                [float(x) for x in center],
+                r,
+                options.convention,
+                options.cone_edges,
+                None if tangents is None else np.ascontiguousarray(tangents.reshape(-1, 3)),
+                simox_ows_offset,
+            )
         if analysis is not None:
-            com_d, align = _core.visual_criteria(np.ascontiguousarray(p.reshape(-1, 3)), count, [float(x) for x in analysis.center_of_mass],
-                                                 np.ascontiguousarray(analysis.principal_axes))
+            com_d, align = _core.visual_criteria(
+                np.ascontiguousarray(p.reshape(-1, 3)),
+                count,
+                [float(x) for x in analysis.center_of_mass],
+                np.ascontiguousarray(analysis.principal_axes),
+            )
         else:
             com_d, align = _core.visual_criteria(np.ascontiguousarray(p.reshape(-1, 3)), count, [float(x) for x in center], np.eye(3))
         for k, i in enumerate(members):
@@ -204,16 +235,25 @@ def score_grasps(grasp_set: GraspSet, mesh: Mesh | None, options: ScoreOptions |
             if analysis is not None:
                 s["axis_alignment"] = float(align[k])
             scores[i] = s
-    for i, g in enumerate(grasps):
+    for i in range(len(grasps)):
         if not found[i]:
             scores[i] = {"force_closure": False, "epsilon": 0.0, "rank": 0, "contacts_found": False}
     if options.robustness is not None:
         if mesh is None or analysis is None:
             raise InputError(f"{source}: robustness needs the object's mesh (--object)")
         originals = [copy.deepcopy(g) for g in grasp_set.grasps]
-        records = evaluate_robustness(mesh, originals, hand, center=center, torque_radius=r, extents=analysis.extents,
-                                      mu=options.mu, cone_edges=options.cone_edges, torsion=options.torsion,
-                                      options=options.robustness)
+        records = evaluate_robustness(
+            mesh,
+            originals,
+            hand,
+            center=center,
+            torque_radius=r,
+            extents=analysis.extents,
+            mu=options.mu,
+            cone_edges=options.cone_edges,
+            torsion=options.torsion,
+            options=options.robustness,
+        )
         for i, record in enumerate(records):
             if record is not None:
                 scores[i]["robustness"] = record

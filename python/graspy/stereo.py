@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from graspy import __version__, _core
+
 # The defaults live in graspy.defaults (the CLI reads them without importing this module).
 from graspy.defaults import DEFAULT_CLIPPED_WEIGHT as DEFAULT_CLIPPED_WEIGHT
 from graspy.defaults import DEFAULT_CREASE_DEG as DEFAULT_CREASE_DEG
@@ -66,7 +67,7 @@ def load_calibration(path: str | os.PathLike[str]) -> Calibration:
     data = read_json(name)
     cams = data.get("cameras") if isinstance(data, dict) else None
     if not isinstance(cams, list) or not cams:
-        raise InputError(f"{name}: a calibration is {{\"cameras\": [{{...}}, ...]}}")
+        raise InputError(f'{name}: a calibration is {{"cameras": [{{...}}, ...]}}')
     out = []
     for k, cam in enumerate(cams):
         if not isinstance(cam, dict):
@@ -76,8 +77,10 @@ def load_calibration(path: str | os.PathLike[str]) -> Calibration:
             raise InputError(f"{name}: camera {k} ({cam.get('name', '?')}): missing {', '.join(missing)}")
         dist = cam.get("dist")
         if dist is not None and any(float(d) != 0.0 for d in np.ravel(dist)):
-            raise InputError(f"{name}: camera {k}: distorted cameras are not supported; undistort the images first "
-                             "(cv2.undistort) and give the new camera matrix with zero 'dist'")
+            raise InputError(
+                f"{name}: camera {k}: distorted cameras are not supported; undistort the images first "
+                "(cv2.undistort) and give the new camera matrix with zero 'dist'"
+            )
         out.append({"name": str(cam.get("name", f"camera{k}")), **{key: cam[key] for key in CAMERA_KEYS}})
     calibration = Calibration(tuple(out), name)
     try:
@@ -87,8 +90,16 @@ def load_calibration(path: str | os.PathLike[str]) -> Calibration:
     return calibration
 
 
-def from_opencv(k1: npt.ArrayLike, k2: npt.ArrayLike, r: npt.ArrayLike, t: npt.ArrayLike, size: tuple[int, int], *,
-                d1: npt.ArrayLike | None = None, d2: npt.ArrayLike | None = None) -> Calibration:
+def from_opencv(
+    k1: npt.ArrayLike,
+    k2: npt.ArrayLike,
+    r: npt.ArrayLike,
+    t: npt.ArrayLike,
+    size: tuple[int, int],
+    *,
+    d1: npt.ArrayLike | None = None,
+    d2: npt.ArrayLike | None = None,
+) -> Calibration:
     """A calibration from OpenCV's ``stereoCalibrate`` output: camera matrices K1, K2, the
     rotation R and translation T (m) taking points from the first camera's frame to the second's,
     image size (width, height). The world is the first camera's frame. Distortion must be zero."""
@@ -106,8 +117,18 @@ def from_opencv(k1: npt.ArrayLike, k2: npt.ArrayLike, r: npt.ArrayLike, t: npt.A
     cams = []
     for name, k, pose in (("left", k1, np.eye(4)), ("right", k2, second)):
         kk = np.asarray(k, dtype=float).reshape(3, 3)
-        cams.append({"name": name, "width": int(size[0]), "height": int(size[1]), "fx": float(kk[0, 0]),
-                     "fy": float(kk[1, 1]), "cx": float(kk[0, 2]), "cy": float(kk[1, 2]), "T_world_camera": pose.tolist()})
+        cams.append(
+            {
+                "name": name,
+                "width": int(size[0]),
+                "height": int(size[1]),
+                "fx": float(kk[0, 0]),
+                "fy": float(kk[1, 1]),
+                "cx": float(kk[0, 2]),
+                "cy": float(kk[1, 2]),
+                "T_world_camera": pose.tolist(),
+            }
+        )
     return Calibration(tuple(cams), "opencv")
 
 
@@ -134,13 +155,13 @@ def cns_image(grey: npt.ArrayLike, min_contrast: float = DEFAULT_MIN_CONTRAST, *
     fixed-point image decoded (within 1/128 of the float one)."""
     import numpy as np
 
-    out: npt.NDArray[np.float32] = _core.stereo_cns(np.ascontiguousarray(np.asarray(grey, dtype=np.float32)), float(min_contrast),
-                                                    bool(fixed))
+    out: npt.NDArray[np.float32] = _core.stereo_cns(
+        np.ascontiguousarray(np.asarray(grey, dtype=np.float32)), float(min_contrast), bool(fixed)
+    )
     return out
 
 
-def orientations(*, tilt_deg: float = 0.0, tilt_step_deg: float = 10.0, yaw_steps: int = 12,
-                 symmetric: str = "none") -> FloatArray:
+def orientations(*, tilt_deg: float = 0.0, tilt_step_deg: float = 10.0, yaw_steps: int = 12, symmetric: str = "none") -> FloatArray:
     """The global search's orientations for an upright object (z up in the world): its z axis
     within `tilt_deg` of the world's on a `tilt_step_deg` grid, each with `yaw_steps` yaws about
     it (one when the object is symmetric about z): (k, 4) quaternions x, y, z, w."""
@@ -171,8 +192,12 @@ def _axis_angle(axis: tuple[float, float, float], angle: float) -> tuple[float, 
 def _quat_mul(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, float, float]:
     ax, ay, az, aw = a
     bx, by, bz, bw = b
-    return (aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz)
+    return (
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+        aw * bw - ax * bx - ay * by - az * bz,
+    )
 
 
 def quat_xyzw(pose: FloatArray) -> list[float]:
@@ -210,7 +235,9 @@ class DetectOptions:
     crease_deg: float = DEFAULT_CREASE_DEG
 
 
-def detect(mesh: Mesh, calibration: Calibration, images: Sequence[npt.ArrayLike], options: DetectOptions | None = None) -> list[dict[str, Any]]:
+def detect(
+    mesh: Mesh, calibration: Calibration, images: Sequence[npt.ArrayLike], options: DetectOptions | None = None
+) -> list[dict[str, Any]]:
     """The best poses of `mesh` in the images (one per camera), best first: each with
     ``T_world_object``, ``position``, ``quat_xyzw`` and the re-measured stereo ``response``."""
     import numpy as np
@@ -218,38 +245,73 @@ def detect(mesh: Mesh, calibration: Calibration, images: Sequence[npt.ArrayLike]
     o = options or DetectOptions()
     grey = [np.ascontiguousarray(np.asarray(g, dtype=np.float32)) for g in images]
     found = _core.stereo_detect(
-        mesh._core, calibration.to_json(), grey, float(o.min_contrast),
-        orientations(tilt_deg=o.tilt_deg, yaw_steps=o.yaw_steps, symmetric=o.symmetric), [float(o.depth[0]), float(o.depth[1])],
-        int(o.top), float(o.spacing), float(o.clipped_weight), [float(o.global_step), float(o.refine_step)], int(o.iterations),
-        o.symmetric, None if o.init_pose is None else np.ascontiguousarray(o.init_pose, dtype=np.float64),
-        search_level=o.search_level, occlusion=o.occlusion, crease_deg=float(o.crease_deg))
+        mesh._core,
+        calibration.to_json(),
+        grey,
+        float(o.min_contrast),
+        orientations(tilt_deg=o.tilt_deg, yaw_steps=o.yaw_steps, symmetric=o.symmetric),
+        [float(o.depth[0]), float(o.depth[1])],
+        int(o.top),
+        float(o.spacing),
+        float(o.clipped_weight),
+        [float(o.global_step), float(o.refine_step)],
+        int(o.iterations),
+        o.symmetric,
+        None if o.init_pose is None else np.ascontiguousarray(o.init_pose, dtype=np.float64),
+        search_level=o.search_level,
+        occlusion=o.occlusion,
+        crease_deg=float(o.crease_deg),
+    )
     out = []
     for pose, response in found:
-        out.append({"T_world_object": pose.tolist(), "position": pose[:3, 3].tolist(), "quat_xyzw": quat_xyzw(pose),
-                    "response": float(response)})
+        out.append(
+            {"T_world_object": pose.tolist(), "position": pose[:3, 3].tolist(), "quat_xyzw": quat_xyzw(pose), "response": float(response)}
+        )
     return out
 
 
-def render(mesh: Mesh, calibration: Calibration, pose: npt.ArrayLike, *, clutter: tuple[int, int, int] = (8, 4, 3),
-           distance: float = 1.2, noise: float = 3.0, seed: int = 0, with_object: bool = True) -> list[npt.NDArray[np.uint8]]:
+def render(
+    mesh: Mesh,
+    calibration: Calibration,
+    pose: npt.ArrayLike,
+    *,
+    clutter: tuple[int, int, int] = (8, 4, 3),
+    distance: float = 1.2,
+    noise: float = 3.0,
+    seed: int = 0,
+    with_object: bool = True,
+) -> list[npt.NDArray[np.uint8]]:
     """One synthetic 8-bit image per camera of `mesh` at `pose` (4x4, world) over seeded clutter."""
     import numpy as np
 
     p = np.ascontiguousarray(np.asarray(pose, dtype=np.float64))
-    images: list[npt.NDArray[np.uint8]] = _core.stereo_render(mesh._core, calibration.to_json(), p, list(clutter), float(distance),
-                                                              float(noise), int(seed), bool(with_object))
+    images: list[npt.NDArray[np.uint8]] = _core.stereo_render(
+        mesh._core, calibration.to_json(), p, list(clutter), float(distance), float(noise), int(seed), bool(with_object)
+    )
     return images
 
 
-def contours(mesh: Mesh, calibration: Calibration, pose: npt.ArrayLike, spacing: float = DEFAULT_SPACING, *,
-             occlusion: bool = True, crease_deg: float = DEFAULT_CREASE_DEG) -> list[tuple[Any, Any, int]]:
+def contours(
+    mesh: Mesh,
+    calibration: Calibration,
+    pose: npt.ArrayLike,
+    spacing: float = DEFAULT_SPACING,
+    *,
+    occlusion: bool = True,
+    crease_deg: float = DEFAULT_CREASE_DEG,
+) -> list[tuple[Any, Any, int]]:
     """The mesh's contour at `pose` in each camera: (points (k, 2), normals (k, 2), clipped);
     with `occlusion`, samples hidden behind nearer faces are left out."""
     import numpy as np
 
-    out: list[tuple[Any, Any, int]] = _core.stereo_contours(mesh._core, calibration.to_json(),
-                                                            np.ascontiguousarray(np.asarray(pose, dtype=np.float64)), float(spacing),
-                                                            occlusion=bool(occlusion), crease_deg=float(crease_deg))
+    out: list[tuple[Any, Any, int]] = _core.stereo_contours(
+        mesh._core,
+        calibration.to_json(),
+        np.ascontiguousarray(np.asarray(pose, dtype=np.float64)),
+        float(spacing),
+        occlusion=bool(occlusion),
+        crease_deg=float(crease_deg),
+    )
     return out
 
 
@@ -279,8 +341,9 @@ def overlay_png(grey: npt.ArrayLike, points: npt.ArrayLike) -> bytes:
     return png_bytes(rgb)
 
 
-def write_scene(directory: str | os.PathLike[str], calibration: Calibration, images: Sequence[npt.ArrayLike],
-                truth: dict[str, Any]) -> list[str]:
+def write_scene(
+    directory: str | os.PathLike[str], calibration: Calibration, images: Sequence[npt.ArrayLike], truth: dict[str, Any]
+) -> list[str]:
     """Writes ``left.png``, ``right.png`` (or ``camera{k}.png``), ``calib.json`` and
     ``truth.json`` into `directory` (created), atomically."""
     d = Path(directory)
@@ -311,10 +374,34 @@ def default_calibration(width: int = 320, height: int = 240, f: float = 272.0, b
         pose = np.eye(4)
         pose[:3, 0], pose[:3, 1], pose[:3, 2] = x, y, z
         pose[:3, 3] = (offset, -0.45, 0.25)
-        cams.append({"name": name, "width": width, "height": height, "fx": f, "fy": f, "cx": (width - 1) / 2,
-                     "cy": (height - 1) / 2, "T_world_camera": pose.tolist()})
+        cams.append(
+            {
+                "name": name,
+                "width": width,
+                "height": height,
+                "fx": f,
+                "fy": f,
+                "cx": (width - 1) / 2,
+                "cy": (height - 1) / 2,
+                "T_world_camera": pose.tolist(),
+            }
+        )
     return Calibration(tuple(cams), "default")
 
 
-__all__ = ["Calibration", "DetectOptions", "cns_image", "contours", "default_calibration", "detect", "from_opencv",
-           "load_calibration", "load_grey", "orientations", "overlay_png", "quat_xyzw", "render", "write_scene"]
+__all__ = [
+    "Calibration",
+    "DetectOptions",
+    "cns_image",
+    "contours",
+    "default_calibration",
+    "detect",
+    "from_opencv",
+    "load_calibration",
+    "load_grey",
+    "orientations",
+    "overlay_png",
+    "quat_xyzw",
+    "render",
+    "write_scene",
+]

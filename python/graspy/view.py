@@ -29,8 +29,8 @@ import numpy.typing as npt
 from graspy.errors import InputError
 from graspy.hands import Hand
 from graspy.io import write_atomic
-from graspy.plotting import optional_module as _import
 from graspy.mesh import Mesh
+from graspy.plotting import optional_module as _import
 
 #: Most grasps drawn on the HTML page.
 MAX_HTML_GRASPS = 50
@@ -50,19 +50,23 @@ FloatArray = npt.NDArray[np.float64]
 # The 12 triangles of a box whose corner k sits at (+-x, +-y, +-z) by the bits 1, 2, 4 of k.
 _BOX_TRIANGLES = np.array(
     [
-        [0, 2, 6], [0, 6, 4],  # -x
-        [1, 3, 7], [1, 7, 5],  # +x
-        [0, 1, 5], [0, 5, 4],  # -y
-        [2, 3, 7], [2, 7, 6],  # +y
-        [0, 1, 3], [0, 3, 2],  # -z
-        [4, 5, 7], [4, 7, 6],  # +z
+        [0, 2, 6],
+        [0, 6, 4],  # -x
+        [1, 3, 7],
+        [1, 7, 5],  # +x
+        [0, 1, 5],
+        [0, 5, 4],  # -y
+        [2, 3, 7],
+        [2, 7, 6],  # +y
+        [0, 1, 3],
+        [0, 3, 2],  # -z
+        [4, 5, 7],
+        [4, 7, 6],  # +z
     ],
     dtype=np.int64,
 )
 # The same box as 6 quadrilaterals (for matplotlib's polygons).
-_BOX_QUADS = np.array(
-    [[0, 2, 6, 4], [1, 3, 7, 5], [0, 1, 5, 4], [2, 3, 7, 6], [0, 1, 3, 2], [4, 5, 7, 6]], dtype=np.int64
-)
+_BOX_QUADS = np.array([[0, 2, 6, 4], [1, 3, 7, 5], [0, 1, 5, 4], [2, 3, 7, 6], [0, 1, 3, 2], [4, 5, 7, 6]], dtype=np.int64)
 _CORNER_SIGNS = np.array([[1.0 if k & bit else -1.0 for bit in (1, 2, 4)] for k in range(8)])
 
 
@@ -172,9 +176,7 @@ def _grasp_pose(grasp: Mapping[str, Any], rank: int) -> FloatArray:
     return pose
 
 
-def drawn_grasps(
-    document: Mapping[str, Any], hand: Hand, *, top: int | None = None, limit: int = MAX_HTML_GRASPS
-) -> list[DrawnGrasp]:
+def drawn_grasps(document: Mapping[str, Any], hand: Hand, *, top: int | None = None, limit: int = MAX_HTML_GRASPS) -> list[DrawnGrasp]:
     """The first `top` grasps of `document` (all by default, at most `limit`) as hand boxes in
     the object frame. The document's grasps are taken as ranked best first."""
     if top is not None and top < 0:
@@ -193,9 +195,7 @@ def drawn_grasps(
         boxes = hand_boxes(hand, opening, spread if math.isfinite(spread) else 0.0)
         corners = [box_corners(pose, b) for b in boxes]
         vertices = np.concatenate(corners) if corners else np.zeros((0, 3))
-        triangles = np.concatenate([_BOX_TRIANGLES + 8 * k for k in range(len(boxes))]) if boxes else np.zeros(
-            (0, 3), dtype=np.int64
-        )
+        triangles = np.concatenate([_BOX_TRIANGLES + 8 * k for k in range(len(boxes))]) if boxes else np.zeros((0, 3), dtype=np.int64)
         quads = [c[q] for c in corners for q in _BOX_QUADS]
         contacts = np.asarray(grasp.get("contacts") or np.zeros((0, 3)), dtype=np.float64).reshape(-1, 3)
         scores: Mapping[str, Any] = grasp.get("scores") or {}
@@ -261,9 +261,18 @@ def figure(document: Mapping[str, Any], mesh: Mesh, hand: Hand, *, top: int | No
     f = np.asarray(mesh.faces, dtype=np.int64)
     traces: list[Any] = [
         go.Mesh3d(
-            x=v[:, 0], y=v[:, 1], z=v[:, 2], i=f[:, 0], j=f[:, 1], k=f[:, 2],
-            name="mesh", color="lightgrey", opacity=1.0, flatshading=False,
-            hoverinfo="skip", showlegend=True,
+            x=v[:, 0],
+            y=v[:, 1],
+            z=v[:, 2],
+            i=f[:, 0],
+            j=f[:, 1],
+            k=f[:, 2],
+            name="mesh",
+            color="lightgrey",
+            opacity=1.0,
+            flatshading=False,
+            hoverinfo="skip",
+            showlegend=True,
         )
     ]
     for g in grasps:
@@ -272,20 +281,37 @@ def figure(document: Mapping[str, Any], mesh: Mesh, hand: Hand, *, top: int | No
         group = f"grasp{g.index}"
         traces.append(
             go.Mesh3d(
-                x=g.vertices[:, 0], y=g.vertices[:, 1], z=g.vertices[:, 2],
-                i=g.triangles[:, 0], j=g.triangles[:, 1], k=g.triangles[:, 2],
-                intensity=np.full(len(g.vertices), value), intensitymode="vertex", coloraxis="coloraxis",
-                flatshading=True, opacity=0.75, name=f"grasp #{g.index}", legendgroup=group, showlegend=True,
-                hovertext=text, hoverinfo="text",
+                x=g.vertices[:, 0],
+                y=g.vertices[:, 1],
+                z=g.vertices[:, 2],
+                i=g.triangles[:, 0],
+                j=g.triangles[:, 1],
+                k=g.triangles[:, 2],
+                intensity=np.full(len(g.vertices), value),
+                intensitymode="vertex",
+                coloraxis="coloraxis",
+                flatshading=True,
+                opacity=0.75,
+                name=f"grasp #{g.index}",
+                legendgroup=group,
+                showlegend=True,
+                hovertext=text,
+                hoverinfo="text",
             )
         )
         if len(g.contacts):
             traces.append(
                 go.Scatter3d(
-                    x=g.contacts[:, 0], y=g.contacts[:, 1], z=g.contacts[:, 2], mode="markers",
+                    x=g.contacts[:, 0],
+                    y=g.contacts[:, 1],
+                    z=g.contacts[:, 2],
+                    mode="markers",
                     marker={"size": 4, "color": "black", "symbol": "circle"},
-                    name=f"grasp #{g.index} contacts", legendgroup=group, showlegend=False,
-                    hovertext=text, hoverinfo="text",
+                    name=f"grasp #{g.index} contacts",
+                    legendgroup=group,
+                    showlegend=False,
+                    hovertext=text,
+                    hoverinfo="text",
                 )
             )
     fig = go.Figure(data=traces)
@@ -298,12 +324,13 @@ def figure(document: Mapping[str, Any], mesh: Mesh, hand: Hand, *, top: int | No
             "zaxis": {"title": {"text": "z (m)"}},
         },
         coloraxis={
-            "colorscale": COLORSCALE, "cmin": low, "cmax": high,
+            "colorscale": COLORSCALE,
+            "cmin": low,
+            "cmax": high,
             "colorbar": {"title": {"text": COLORBAR_TITLE, "side": "right"}, "x": 1.0, "xanchor": "left"},
             "showscale": bool(grasps),
         },
-        legend={"itemsizing": "constant", "x": 0.0, "y": 1.0, "xanchor": "left", "yanchor": "top",
-                "bgcolor": "rgba(255,255,255,0.6)"},
+        legend={"itemsizing": "constant", "x": 0.0, "y": 1.0, "xanchor": "left", "yanchor": "top", "bgcolor": "rgba(255,255,255,0.6)"},
         margin={"l": 0, "r": 80, "t": 40, "b": 0},
         template="plotly_white",
     )
@@ -314,7 +341,9 @@ def html_text(document: Mapping[str, Any], mesh: Mesh, hand: Hand, *, top: int |
     """The self-contained HTML page of :func:`write_html` as text."""
     pio = _import("plotly.io", "an HTML view")
     text: str = pio.to_html(
-        figure(document, mesh, hand, top=top), include_plotlyjs=True, full_html=True,
+        figure(document, mesh, hand, top=top),
+        include_plotlyjs=True,
+        full_html=True,
         config={"displaylogo": False, "responsive": True},
     )
     return text
@@ -365,17 +394,11 @@ def png_bytes(document: Mapping[str, Any], mesh: Mesh, hand: Hand, *, top: int |
         f = f[:: math.ceil(len(f) / MAX_PNG_FACES)]
     points = [v]
     if len(f):
-        ax.add_collection3d(
-            art3d.Poly3DCollection(v[f], facecolor=(0.7, 0.7, 0.7, 0.6), edgecolor=(0.45, 0.45, 0.45, 0.25),
-                                   linewidth=0.2)
-        )
+        ax.add_collection3d(art3d.Poly3DCollection(v[f], facecolor=(0.7, 0.7, 0.7, 0.6), edgecolor=(0.45, 0.45, 0.45, 0.25), linewidth=0.2))
     # Worst first, so the best grasp is drawn last (on top).
     for g in reversed(grasps):
         color = cmap(norm(_color_value(g.score, low)))
-        ax.add_collection3d(
-            art3d.Poly3DCollection(g.quads, facecolor=color, edgecolor=(0.1, 0.1, 0.1, 0.8), linewidth=0.4,
-                                   alpha=0.7)
-        )
+        ax.add_collection3d(art3d.Poly3DCollection(g.quads, facecolor=color, edgecolor=(0.1, 0.1, 0.1, 0.8), linewidth=0.4, alpha=0.7))
         if len(g.contacts):
             ax.scatter(g.contacts[:, 0], g.contacts[:, 1], g.contacts[:, 2], color="black", s=8, depthshade=False)
         points.append(g.vertices)

@@ -17,9 +17,9 @@ from click.core import ParameterSource
 if TYPE_CHECKING:
     from rich.console import Console
 
-from graspy.defaults import DEFAULT_DENSITY
 from graspy.cli.args import vector3 as _vector3
 from graspy.cli.output import dumps, emit_json, stderr_console, stdout_console
+from graspy.defaults import DEFAULT_DENSITY
 from graspy.exit_codes import ExitCode, describe
 from graspy.hands import DEFAULT_HAND
 from graspy.quality import DEFAULT_CONE_EDGES, DEFAULT_MU
@@ -56,20 +56,34 @@ def bench() -> None:
     """
 
 
-
-
 #: CLI parameter -> (run-file section, key); "" is the file's top level.
 _RUN_FILE_PLACES: dict[str, tuple[str, str]] = {
-    "run_dir": ("", "output"), "hand_spec": ("", "hand"), "units": ("", "units"), "seed": ("", "seed"),
-    "workers": ("", "workers"), "executor": ("", "executor"), "address": ("", "address"),
+    "run_dir": ("", "output"),
+    "hand_spec": ("", "hand"),
+    "units": ("", "units"),
+    "seed": ("", "seed"),
+    "workers": ("", "workers"),
+    "executor": ("", "executor"),
+    "address": ("", "address"),
     "retry_errors": ("", "retry_errors"),
-    "density": ("analysis", "density"), "hand_size": ("analysis", "hand_size"), "hand_spread": ("analysis", "hand_spread"),
-    "sos_ks": ("analysis", "sos_ks"), "support_normal": ("analysis", "support_normal"),
-    "top_reachable": ("analysis", "top_reachable"), "deformable": ("analysis", "deformable"),
+    "density": ("analysis", "density"),
+    "hand_size": ("analysis", "hand_size"),
+    "hand_spread": ("analysis", "hand_spread"),
+    "sos_ks": ("analysis", "sos_ks"),
+    "support_normal": ("analysis", "support_normal"),
+    "top_reachable": ("analysis", "top_reachable"),
+    "deformable": ("analysis", "deformable"),
     "deformation_allowed": ("analysis", "deformation_allowed"),
-    "samples": ("plan", "samples"), "rotations": ("plan", "rotations"), "top": ("plan", "top"), "mu": ("plan", "mu"),
-    "cone_edges": ("plan", "cone_edges"), "torsion": ("plan", "torsion"), "torque_radius": ("plan", "torque_radius"),
-    "weights": ("plan", "weights"), "no_volume": ("score", "volume"), "linf": ("score", "linf"),
+    "samples": ("plan", "samples"),
+    "rotations": ("plan", "rotations"),
+    "top": ("plan", "top"),
+    "mu": ("plan", "mu"),
+    "cone_edges": ("plan", "cone_edges"),
+    "torsion": ("plan", "torsion"),
+    "torque_radius": ("plan", "torque_radius"),
+    "weights": ("plan", "weights"),
+    "no_volume": ("score", "volume"),
+    "linf": ("score", "linf"),
 }
 
 
@@ -113,15 +127,34 @@ def _merged_values(ctx: click.Context, file_values: dict[str, Any], params: dict
 
 @bench.command("run", context_settings=CONTEXT_SETTINGS, epilog=describe())
 @click.argument("sources", nargs=-1, metavar="DIR_OR_LIST...")
-@click.option("-o", "--output", "run_dir", default=None, metavar="RUN_DIR",
-              help="The run directory (created; re-running into it skips finished objects).")
-@click.option("--run-file", default=None, metavar="FILE.toml",
-              help="A TOML run file with the objects, the output and any option below (docs/bench.md); options given "
-                   "on the command line win.")
-@click.option("--hand", "hand_spec", default=DEFAULT_HAND, show_default=True, metavar="NAME|FILE",
-              help="Hand preset (see 'graspy hands') or a .toml/.json hand file.")
-@click.option("--units", type=click.Choice(["m", "cm", "mm"]), default=None,
-              help="Units of every mesh file [default: m, with a warning if one looks like mm or cm].")
+@click.option(
+    "-o",
+    "--output",
+    "run_dir",
+    default=None,
+    metavar="RUN_DIR",
+    help="The run directory (created; re-running into it skips finished objects).",
+)
+@click.option(
+    "--run-file",
+    default=None,
+    metavar="FILE.toml",
+    help="A TOML run file with the objects, the output and any option below (docs/bench.md); options given on the command line win.",
+)
+@click.option(
+    "--hand",
+    "hand_spec",
+    default=DEFAULT_HAND,
+    show_default=True,
+    metavar="NAME|FILE",
+    help="Hand preset (see 'graspy hands') or a .toml/.json hand file.",
+)
+@click.option(
+    "--units",
+    type=click.Choice(["m", "cm", "mm"]),
+    default=None,
+    help="Units of every mesh file [default: m, with a warning if one looks like mm or cm].",
+)
 @click.option("-n", "--samples", type=int, default=2000, show_default=True, help="Surface points sampled per object (plan).")
 @click.option("--rotations", type=int, default=4, show_default=True, help="Approach directions per antipodal pair (plan).")
 @click.option("--top", type=int, default=20, show_default=True, help="Grasps kept per object, best first (0: all feasible).")
@@ -129,16 +162,22 @@ def _merged_values(ctx: click.Context, file_values: dict[str, Any], params: dict
 @click.option("--mu", type=float, default=DEFAULT_MU, show_default=True, help="Friction coefficient.")
 @click.option("--cone-edges", type=int, default=DEFAULT_CONE_EDGES, show_default=True, help="Edges k of the friction pyramid.")
 @click.option("--torsion", type=float, default=None, metavar="M", help="Soft-finger torsion, m [default: the hand's].")
-@click.option("--torque-radius", type=float, default=None, metavar="M",
-              help="Torque radius r [default: per object, the largest distance from the centre of mass to a vertex].")
+@click.option(
+    "--torque-radius",
+    type=float,
+    default=None,
+    metavar="M",
+    help="Torque radius r [default: per object, the largest distance from the centre of mass to a vertex].",
+)
 @click.option("--weights", default=None, metavar="NAME=X,...", help="Ranking weights (docs/plan.md).")
 @click.option("--density", type=float, default=DEFAULT_DENSITY, show_default=True, help="Density, kg/m^3.")
 @click.option("--hand-size", type=float, default=None, metavar="M", help="Seed 000's comfortable hand opening H, m.")
 @click.option("--hand-spread", type=float, default=None, metavar="M", help="Seed 004's hand spread s_hand, m.")
 @click.option("--sos-ks", type=float, default=1.0, show_default=True, help="Exponent k_s of the SOS symmetry term.")
 @click.option("--support-normal", default="0,0,1", show_default=True, metavar="X,Y,Z", help="Normal of the support plane.")
-@click.option("--top-reachable/--not-top-reachable", default=True, show_default=True,
-              help="Whether the hand can reach the objects from above.")
+@click.option(
+    "--top-reachable/--not-top-reachable", default=True, show_default=True, help="Whether the hand can reach the objects from above."
+)
 @click.option("--deformable", is_flag=True, help="The objects are deformable.")
 @click.option("--deformation-allowed", is_flag=True, help="The task allows deforming the objects.")
 @click.option("--no-volume", is_flag=True, help="Score stage: skip the 6-D wrench-hull volume.")
@@ -147,26 +186,69 @@ def _merged_values(ctx: click.Context, file_values: dict[str, Any], params: dict
 @click.option("--ows-samples", type=int, default=300, show_default=True, help="With --simox: surface samples of the OWS.")
 @click.option("--robustness", is_flag=True, help="Score stage: also robustness to object pose errors.")
 @click.option("--robustness-samples", type=int, default=50, show_default=True, help="With --robustness: pose errors per grasp.")
-@click.option("-w", "--workers", type=int, default=None,
-              help="Objects at once: threads (local) or worker processes of a local Ray or Dask cluster "
-                   "[default: the CPU count].")
-@click.option("--executor", type=click.Choice(["local", "ray", "dask"]), default="local", show_default=True,
-              help="Where objects run: a local thread pool, or a Ray or Dask cluster (optional packages).")
-@click.option("--address", default=None, metavar="ADDRESS",
-              help="Join this Ray or Dask cluster instead of starting a local one (ray: auto or host:port; "
-                   "dask: tcp://host:8786).")
+@click.option(
+    "-w",
+    "--workers",
+    type=int,
+    default=None,
+    help="Objects at once: threads (local) or worker processes of a local Ray or Dask cluster [default: the CPU count].",
+)
+@click.option(
+    "--executor",
+    type=click.Choice(["local", "ray", "dask"]),
+    default="local",
+    show_default=True,
+    help="Where objects run: a local thread pool, or a Ray or Dask cluster (optional packages).",
+)
+@click.option(
+    "--address",
+    default=None,
+    metavar="ADDRESS",
+    help="Join this Ray or Dask cluster instead of starting a local one (ray: auto or host:port; dask: tcp://host:8786).",
+)
 @click.option("--retry-errors", is_flag=True, help="Run again the objects whose record is an error.")
 @click.option("--png", is_flag=True, help="Also write RUN_DIR/scores.png and RUN_DIR/times.png (pip install 'graspy[view]').")
 @click.option("--json", "as_json", is_flag=True, help="Print the run (run.json and every record) as JSON instead of the table.")
 @click.option("-q", "--quiet", count=True, help="-q hides progress and notes; -qq also hides warnings.")
 @click.pass_context
-def run_command(ctx: click.Context, sources: tuple[str, ...], run_dir: str | None, run_file: str | None, hand_spec: str,
-                units: str | None, samples: int, rotations: int, top: int, seed: int, mu: float, cone_edges: int,
-                torsion: float | None, torque_radius: float | None, weights: str | None, density: float,
-                hand_size: float | None, hand_spread: float | None, sos_ks: float, support_normal: str, top_reachable: bool,
-                deformable: bool, deformation_allowed: bool, no_volume: bool, linf: bool, simox: bool, ows_samples: int,
-                robustness: bool, robustness_samples: int, workers: int | None, executor: str, address: str | None,
-                retry_errors: bool, png: bool, as_json: bool, quiet: int) -> int:
+def run_command(
+    ctx: click.Context,
+    sources: tuple[str, ...],
+    run_dir: str | None,
+    run_file: str | None,
+    hand_spec: str,
+    units: str | None,
+    samples: int,
+    rotations: int,
+    top: int,
+    seed: int,
+    mu: float,
+    cone_edges: int,
+    torsion: float | None,
+    torque_radius: float | None,
+    weights: str | None,
+    density: float,
+    hand_size: float | None,
+    hand_spread: float | None,
+    sos_ks: float,
+    support_normal: str,
+    top_reachable: bool,
+    deformable: bool,
+    deformation_allowed: bool,
+    no_volume: bool,
+    linf: bool,
+    simox: bool,
+    ows_samples: int,
+    robustness: bool,
+    robustness_samples: int,
+    workers: int | None,
+    executor: str,
+    address: str | None,
+    retry_errors: bool,
+    png: bool,
+    as_json: bool,
+    quiet: int,
+) -> int:
     """Analyze, plan and score every mesh of DIR_OR_LIST (folders searched recursively for .obj,
     .stl and .ply files, globs, mesh files, or list files with one path per line) and write one
     record per object, each object's grasps, records.jsonl and summary.csv under RUN_DIR.
@@ -217,21 +299,37 @@ def run_command(ctx: click.Context, sources: tuple[str, ...], run_dir: str | Non
         if not show_progress:
             return
         if bar is None:
-            from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn,
-                                       TimeRemainingColumn)
+            from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
-            bar = Progress(TextColumn("bench"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(), TextColumn("eta"),
-                           TimeRemainingColumn(), TextColumn("{task.fields[last]}"), console=err, transient=True)
+            bar = Progress(
+                TextColumn("bench"),
+                BarColumn(),
+                MofNCompleteColumn(),
+                TimeElapsedColumn(),
+                TextColumn("eta"),
+                TimeRemainingColumn(),
+                TextColumn("{task.fields[last]}"),
+                console=err,
+                transient=True,
+            )
             task_id = bar.add_task("bench", total=total or None, last="")
             bar.start()
         bar.update(task_id, completed=done, total=total or None, last="" if record is None else record["name"])
 
     interrupted = False
     try:
-        result = benchrun.run_bench(objects, output, settings, workers=values.get("workers"),
-                                    executor=values.get("executor", "local"), address=values.get("address") or None,
-                                    retry_errors=bool(values.get("retry_errors", False)), progress=progress, note=note,
-                                    inputs=source_list)
+        result = benchrun.run_bench(
+            objects,
+            output,
+            settings,
+            workers=values.get("workers"),
+            executor=values.get("executor", "local"),
+            address=values.get("address") or None,
+            retry_errors=bool(values.get("retry_errors", False)),
+            progress=progress,
+            note=note,
+            inputs=source_list,
+        )
     except benchrun.BenchInterrupted as stop:
         result = stop.result
         interrupted = True
@@ -245,8 +343,11 @@ def run_command(ctx: click.Context, sources: tuple[str, ...], run_dir: str | Non
                 err.print(f"graspy: warning: {record['path']}: {e['stage']}: {_short(e['message'], record)}", markup=False)
     if interrupted:
         counts = result.manifest["counts"]
-        err.print(f"graspy bench: interrupted: {counts['done']} of {counts['objects']} objects done and kept in "
-                  f"{result.run_dir}; run the same command again to resume", markup=False)
+        err.print(
+            f"graspy bench: interrupted: {counts['done']} of {counts['objects']} objects done and kept in "
+            f"{result.run_dir}; run the same command again to resume",
+            markup=False,
+        )
         return ExitCode.INTERRUPTED
     if png:
         from graspy.bench_plot import write_run_pngs
@@ -259,9 +360,13 @@ def run_command(ctx: click.Context, sources: tuple[str, ...], run_dir: str | Non
     if quiet < 1:
         counts = result.manifest["counts"]
         rate = result.manifest["objects_per_second"]
-        err.print(f"graspy bench: {counts['objects']} objects: {counts['ran']} ran, {counts['skipped']} already done, "
-                  f"{counts['failed']} failed, in {result.wall_time:.2f} s"
-                  + (f" ({rate:.2f} objects/s)" if rate else "") + f" -> {result.run_dir}", markup=False)
+        err.print(
+            f"graspy bench: {counts['objects']} objects: {counts['ran']} ran, {counts['skipped']} already done, "
+            f"{counts['failed']} failed, in {result.wall_time:.2f} s"
+            + (f" ({rate:.2f} objects/s)" if rate else "")
+            + f" -> {result.run_dir}",
+            markup=False,
+        )
     return ExitCode.OK
 
 
@@ -275,7 +380,7 @@ def _short(message: str, record: dict[str, Any]) -> str:
     path = str(record.get("path"))
     for prefix in (f"{path}: ", f"{os.path.abspath(path)}: "):
         if message.startswith(prefix):
-            return message[len(prefix):]
+            return message[len(prefix) :]
     return message
 
 
@@ -289,33 +394,57 @@ def print_run(console: Console, manifest: dict[str, Any], records: list[dict[str
 
     s = manifest["settings"]
     counts = manifest["counts"]
-    title = (f"graspy bench: {counts['objects']} objects with {s['hand']}, {manifest['executor']} x {manifest['workers']}: "
-             f"{counts['ran']} ran, {counts['skipped']} already done, {counts['failed']} failed; "
-             "score and epsilon of the best grasp, median epsilon of the kept grasps")
+    title = (
+        f"graspy bench: {counts['objects']} objects with {s['hand']}, {manifest['executor']} x {manifest['workers']}: "
+        f"{counts['ran']} ran, {counts['skipped']} already done, {counts['failed']} failed; "
+        "score and epsilon of the best grasp, median epsilon of the kept grasps"
+    )
     table = Table(title=title, header_style="bold", show_footer=len(records) > 1)
     grasps = sum(int((r.get("grasps") or {}).get("count") or 0) for r in records)
     fc = sum(int((r.get("grasps") or {}).get("force_closure") or 0) for r in records)
     best = [r["best_epsilon"] for r in records if r.get("best_epsilon") is not None]
     time_total = sum(float((r.get("timings") or {}).get("total") or 0.0) for r in records)
-    columns = [("object", "total / mean"), ("grasps", str(grasps)), ("FC", str(fc)), ("score", ""),
-               ("epsilon", _f(sum(best) / len(best) if best else None, 3)), ("median", ""),
-               ("time s", f"{time_total:.3g}"), ("notes", "")]
+    columns = [
+        ("object", "total / mean"),
+        ("grasps", str(grasps)),
+        ("FC", str(fc)),
+        ("score", ""),
+        ("epsilon", _f(sum(best) / len(best) if best else None, 3)),
+        ("median", ""),
+        ("time s", f"{time_total:.3g}"),
+        ("notes", ""),
+    ]
     rows = []
     for r in records:
         g = r.get("grasps") or {}
         eps = (r.get("scores") or {}).get("epsilon") or {}
         error = r.get("error")
-        notes = (f"error: {error['stage']}: {_short(error['message'], r)}" if error
-                 else ", ".join(w["code"] for w in r.get("warnings") or []))
-        rows.append([r["name"], str(g.get("count", "-")), str(g.get("force_closure", "-")),
-                     _f((r.get("best") or {}).get("score"), 3), _f(r.get("best_epsilon"), 3), _f(eps.get("median"), 3),
-                     _f((r.get("timings") or {}).get("total"), 2), notes])
+        notes = (
+            f"error: {error['stage']}: {_short(error['message'], r)}" if error else ", ".join(w["code"] for w in r.get("warnings") or [])
+        )
+        rows.append(
+            [
+                r["name"],
+                str(g.get("count", "-")),
+                str(g.get("force_closure", "-")),
+                _f((r.get("best") or {}).get("score"), 3),
+                _f(r.get("best_epsilon"), 3),
+                _f(eps.get("median"), 3),
+                _f((r.get("timings") or {}).get("total"), 2),
+                notes,
+            ]
+        )
     if not any(row[-1] for row in rows):
         columns.pop()
         rows = [row[:-1] for row in rows]
     for name, footer in columns:
-        table.add_column(name, footer=footer, justify="left" if name in ("object", "notes") else "right",
-                         no_wrap=name not in ("object", "notes"), overflow="fold")
+        table.add_column(
+            name,
+            footer=footer,
+            justify="left" if name in ("object", "notes") else "right",
+            no_wrap=name not in ("object", "notes"),
+            overflow="fold",
+        )
     for row in rows:
         table.add_row(*row)
     console.print(table)
@@ -326,8 +455,13 @@ def print_run(console: Console, manifest: dict[str, Any], records: list[dict[str
 @click.argument("run_b", metavar="RUN_B")
 @click.option("--json", "as_json", is_flag=True, help="Print the comparison as JSON.")
 @click.option("-o", "--output", default=None, metavar="FILE", help="Write the JSON comparison to FILE (atomically).")
-@click.option("--png", "png_path", default=None, metavar="FILE.png",
-              help="Plot best epsilon and time per object, B against A (pip install 'graspy[view]').")
+@click.option(
+    "--png",
+    "png_path",
+    default=None,
+    metavar="FILE.png",
+    help="Plot best epsilon and time per object, B against A (pip install 'graspy[view]').",
+)
 def compare_command(run_a: str, run_b: str, as_json: bool, output: str | None, png_path: str | None) -> int:
     """Per-object and overall differences between two runs (B minus A): grasp counts, grasps
     in force closure, best epsilon and time, and the settings that differ. RUN_A and RUN_B are
@@ -364,8 +498,7 @@ def print_comparison(console: Console, c: dict[str, Any]) -> None:
     from rich.table import Table
 
     table = Table(title=f"graspy bench compare: A = {c['a']}, B = {c['b']}", header_style="bold")
-    for name in ("object", "grasps A", "grasps B", "FC A", "FC B", "best eps A", "best eps B", "diff", "time A s",
-                 "time B s", "B/A"):
+    for name in ("object", "grasps A", "grasps B", "FC A", "FC B", "best eps A", "best eps B", "diff", "time A s", "time B s", "B/A"):
         table.add_column(name, justify="left" if name == "object" else "right", overflow="fold")
     for row in c["objects"]:
         name = row["name"] + (f" = {row['name_b']}" if row["name_b"] else "")
@@ -373,12 +506,19 @@ def print_comparison(console: Console, c: dict[str, Any]) -> None:
         if status["a"] != "ok" or status["b"] != "ok":
             name += f" ({status['a']} / {status['b']})"
         t = row["time"]
-        table.add_row(name, str(row["grasps"]["a"] if row["grasps"]["a"] is not None else "-"),
-                      str(row["grasps"]["b"] if row["grasps"]["b"] is not None else "-"),
-                      str(row["force_closure"]["a"] if row["force_closure"]["a"] is not None else "-"),
-                      str(row["force_closure"]["b"] if row["force_closure"]["b"] is not None else "-"),
-                      _f(row["best_epsilon"]["a"]), _f(row["best_epsilon"]["b"]), _signed(row["best_epsilon"]["diff"], 3),
-                      _f(t["a"], 3), _f(t["b"], 3), "-" if t["ratio"] is None else f"{t['ratio']:.2f}")
+        table.add_row(
+            name,
+            str(row["grasps"]["a"] if row["grasps"]["a"] is not None else "-"),
+            str(row["grasps"]["b"] if row["grasps"]["b"] is not None else "-"),
+            str(row["force_closure"]["a"] if row["force_closure"]["a"] is not None else "-"),
+            str(row["force_closure"]["b"] if row["force_closure"]["b"] is not None else "-"),
+            _f(row["best_epsilon"]["a"]),
+            _f(row["best_epsilon"]["b"]),
+            _signed(row["best_epsilon"]["diff"], 3),
+            _f(t["a"], 3),
+            _f(t["b"], 3),
+            "-" if t["ratio"] is None else f"{t['ratio']:.2f}",
+        )
     console.print(table)
     o = c["overall"]
     n = o["objects"]
@@ -397,8 +537,10 @@ def print_comparison(console: Console, c: dict[str, Any]) -> None:
     if any(k.startswith("hand_definition.") for k in o["settings"]) and "hand" not in differing:
         differing["hand_definition"] = {"a": "(one definition)", "b": "(another)"}
     if differing:
-        lines.append("settings that differ: " + "; ".join(
-            f"{k}: {dumps(v['a'], indent=None)} -> {dumps(v['b'], indent=None)}" for k, v in differing.items()))
+        lines.append(
+            "settings that differ: "
+            + "; ".join(f"{k}: {dumps(v['a'], indent=None)} -> {dumps(v['b'], indent=None)}" for k, v in differing.items())
+        )
     else:
         lines.append("settings: the same")
     for line in lines:

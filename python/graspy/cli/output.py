@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
@@ -28,7 +29,7 @@ def stderr_console() -> Console:
     return Console(file=sys.stderr, soft_wrap=True, highlight=False)
 
 
-def write_npy_atomic(path: str, array: Any, *, inputs: list[str] = []) -> None:
+def write_npy_atomic(path: str, array: Any, *, inputs: Sequence[str] = ()) -> None:
     """A numpy array to a .npy file, through a temporary file and a rename."""
     import io
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-
 from collections.abc import Sequence
 from typing import Any
 
@@ -124,8 +123,7 @@ def print_scores(console: Console, scored: dict[str, Any], top: int) -> None:
         if has_robust:
             r = s.get("robustness") or {}
             drop = r.get("mean_quality_drop_percent")
-            row += [fmt(r.get("expected_epsilon")), fmt(r.get("probability_force_closure"), 3),
-                    "-" if drop is None else f"{drop:.1f}"]
+            row += [fmt(r.get("expected_epsilon")), fmt(r.get("probability_force_closure"), 3), "-" if drop is None else f"{drop:.1f}"]
         table.add_row(*row)
     console.print(table)
 
@@ -134,8 +132,10 @@ def print_plan(console: Console, document: dict[str, Any]) -> None:
     grasps = document["grasps"]
     stats = document.get("planning", {}).get("stats", {})
     obj = document.get("object", {})
-    title = (f"graspy plan: {obj.get('mesh', '')} with {document.get('gripper', '')}: "
-             f"{stats.get('feasible', len(grasps))} feasible of {stats.get('candidates', '?')} candidates, best {len(grasps)}")
+    title = (
+        f"graspy plan: {obj.get('mesh', '')} with {document.get('gripper', '')}: "
+        f"{stats.get('feasible', len(grasps))} feasible of {stats.get('candidates', '?')} candidates, best {len(grasps)}"
+    )
     table = Table(title=title, header_style="bold")
     has_robust = any("robustness" in g["scores"] for g in grasps)
     columns = ["#", "strategy", "score", "FC", "epsilon", "width m", "approach", "COM dist m", "margin"]
@@ -145,32 +145,57 @@ def print_plan(console: Console, document: dict[str, Any]) -> None:
         table.add_column(column, justify="left" if column == "strategy" else "right")
     for i, g in enumerate(grasps):
         s = g["scores"]
-        row = [str(i), g["strategy"], f"{s['score']:.3f}", "yes" if s["force_closure"] else "no", f"{s['epsilon']:.4g}",
-               f"{g['width']:.4f}", _vec(g["approach_axis"], 2), f"{s['com_distance']:.3f}", f"{s['margin']:.2f}"]
+        row = [
+            str(i),
+            g["strategy"],
+            f"{s['score']:.3f}",
+            "yes" if s["force_closure"] else "no",
+            f"{s['epsilon']:.4g}",
+            f"{g['width']:.4f}",
+            _vec(g["approach_axis"], 2),
+            f"{s['com_distance']:.3f}",
+            f"{s['margin']:.2f}",
+        ]
         if has_robust:
             r = s.get("robustness") or {}
             p = r.get("probability_force_closure")
             row.append("-" if p is None else f"{p:.2f}")
         table.add_row(*row)
     console.print(table)
-    notes = (f"rejected: {stats.get('collides_object', 0)} hit the object, {stats.get('collides_support', 0)} the support, "
-             f"{stats.get('from_below', 0)} from below, {stats.get('too_wide', 0)} too wide, {stats.get('missed', 0)} closed on nothing")
+    notes = (
+        f"rejected: {stats.get('collides_object', 0)} hit the object, {stats.get('collides_support', 0)} the support, "
+        f"{stats.get('from_below', 0)} from below, {stats.get('too_wide', 0)} too wide, {stats.get('missed', 0)} closed on nothing"
+    )
     console.print(notes, markup=False)
 
 
 def print_cops(console: Console, document: dict[str, Any]) -> None:
     setup = document["cops"]
     obj = document["object"]
-    title = (f"graspy cops: {obj.get('mesh') or obj.get('contour')}: {setup['points']} points, NGA {setup['nga_deg']:g} deg, "
-             f"mass {setup['mass']:.4g} kg, rules {','.join(setup['rules'])}")
-    table = Table(title=title, header_style="bold",
-                  caption="thumb, index: contour points counter-clockwise from O; gamma, alpha rad; tau kg m; lambda m")
+    title = (
+        f"graspy cops: {obj.get('mesh') or obj.get('contour')}: {setup['points']} points, NGA {setup['nga_deg']:g} deg, "
+        f"mass {setup['mass']:.4g} kg, rules {','.join(setup['rules'])}"
+    )
+    table = Table(
+        title=title,
+        header_style="bold",
+        caption="thumb, index: contour points counter-clockwise from O; gamma, alpha rad; tau kg m; lambda m",
+    )
     for column in ["#", "thumb", "index", "penalty", "gamma", "alpha", "tau", "lambda", "q %"]:
         table.add_column(column, justify="right", no_wrap=True)
     for g in document["grasps"]:
         c = g["cops"]
-        table.add_row(str(c["rank"]), str(c["thumb_index"]), str(c["finger_index"]), f"{c['penalty']:.4g}", f"{c['gamma']:.3f}",
-                      f"{c['alpha']:+.3f}", f"{c['tau']:.3g}", f"{c['lambda']:.3f}", f"{c['quality_index']:.2f}")
+        table.add_row(
+            str(c["rank"]),
+            str(c["thumb_index"]),
+            str(c["finger_index"]),
+            f"{c['penalty']:.4g}",
+            f"{c['gamma']:.3f}",
+            f"{c['alpha']:+.3f}",
+            f"{c['tau']:.3g}",
+            f"{c['lambda']:.3f}",
+            f"{c['quality_index']:.2f}",
+        )
     console.print(table)
     observed = document.get("observed")
     if observed:
@@ -181,10 +206,18 @@ def print_cops(console: Console, document: dict[str, Any]) -> None:
 def print_planar(console: Console, document: dict[str, Any]) -> None:
     planner = document["planner"]
     obj = document["object"]
-    title = (f"graspy plan --planar: {obj.get('mesh') or obj.get('contour')} with {document.get('gripper')}: "
-             f"{planner['feasible']} feasible of {planner['candidates']} poses, ranked by {planner['rank']}")
-    table = Table(title=title, header_style="bold", box=box.SIMPLE_HEAD, padding=(0, 1, 0, 0), pad_edge=False,
-                  caption="angle, spread in deg; q1..q9: seed 002 features (0 best, about 1 a middle grasp)")
+    title = (
+        f"graspy plan --planar: {obj.get('mesh') or obj.get('contour')} with {document.get('gripper')}: "
+        f"{planner['feasible']} feasible of {planner['candidates']} poses, ranked by {planner['rank']}"
+    )
+    table = Table(
+        title=title,
+        header_style="bold",
+        box=box.SIMPLE_HEAD,
+        padding=(0, 1, 0, 0),
+        pad_edge=False,
+        caption="angle, spread in deg; q1..q9: seed 002 features (0 best, about 1 a middle grasp)",
+    )
     has_model = any("reliability" in g for g in document["grasps"])
     columns = ["#", "angle", "spread"] + [f"q{k}" for k in range(1, 10)] + ["sum"]
     if has_model:
@@ -204,9 +237,11 @@ def print_planar(console: Console, document: dict[str, Any]) -> None:
 
 def print_validation(console: Console, v: dict[str, Any]) -> None:
     classes = v["confusion"]["classes"]
-    console.print(f"graspy validate: {v['experience']}: {v['samples']} grasps of {v['configurations']} configurations, "
-                  f"K = {v['k']}, T = {v['t']:g} (leave-one-out error {v['loo_error']:.3f}, table {v['k_t_table']})",
-                  markup=False)
+    console.print(
+        f"graspy validate: {v['experience']}: {v['samples']} grasps of {v['configurations']} configurations, "
+        f"K = {v['k']}, T = {v['t']:g} (leave-one-out error {v['loo_error']:.3f}, table {v['k_t_table']})",
+        markup=False,
+    )
     counts = Table(title="classes (seed 002 Table 1)", header_style="bold")
     for c in classes:
         counts.add_column(c, justify="right")
@@ -231,8 +266,7 @@ def print_validation(console: Console, v: dict[str, Any]) -> None:
         confusion.add_row(c, *[f"{100 * x:.1f}%" for x in row])
     console.print(confusion)
     curve = v["size_sensitivity"]
-    sizes = Table(title=f"error against training-set size ({curve['repeats']} repeats, seed {curve['seed']}; Fig. 9)",
-                  header_style="bold")
+    sizes = Table(title=f"error against training-set size ({curve['repeats']} repeats, seed {curve['seed']}; Fig. 9)", header_style="bold")
     sizes.add_column("size", justify="right")
     for name in curve["error"]:
         sizes.add_column(f"criterion {name}", justify="right")
@@ -243,10 +277,12 @@ def print_validation(console: Console, v: dict[str, Any]) -> None:
 
 def print_path(console: Console, record: dict[str, Any]) -> None:
     b = record["bezier"]
-    console.print(f"graspy path: {len(record['waypoints'])} waypoints through {record['map']} "
-                  f"({record['blocked_cells']} cells blocked); Bezier length {b['length']:.3f} m, "
-                  f"fit rms {b['rms_error'] * 1000:.1f} mm, duration {record['duration']:.2f} s at {record['speed']:g} m/s",
-                  markup=False)
+    console.print(
+        f"graspy path: {len(record['waypoints'])} waypoints through {record['map']} "
+        f"({record['blocked_cells']} cells blocked); Bezier length {b['length']:.3f} m, "
+        f"fit rms {b['rms_error'] * 1000:.1f} mm, duration {record['duration']:.2f} s at {record['speed']:g} m/s",
+        markup=False,
+    )
     table = Table(title="control points (shoulder frame, m)", header_style="bold")
     for column in ["c", "x", "y", "z"]:
         table.add_column(column, justify="right")
@@ -256,27 +292,44 @@ def print_path(console: Console, record: dict[str, Any]) -> None:
 
 
 def print_corrections(console: Console, result: dict[str, Any]) -> None:
-    table = Table(title=f"graspy correct: {result['object']} with {result['hand']}: {result['outcome']}", header_style="bold",
-                  box=box.SIMPLE_HEAD, padding=(0, 1, 0, 0), pad_edge=False,
-                  caption="e: finger extensions (thumb, 2, 3), mm; alpha deg, z mm (eqs. 6.12, 6.13); "
-                          "left: the object's pose error still in the hand frame (x is off the grasping axis)")
+    table = Table(
+        title=f"graspy correct: {result['object']} with {result['hand']}: {result['outcome']}",
+        header_style="bold",
+        box=box.SIMPLE_HEAD,
+        padding=(0, 1, 0, 0),
+        pad_edge=False,
+        caption="e: finger extensions (thumb, 2, 3), mm; alpha deg, z mm (eqs. 6.12, 6.13); "
+        "left: the object's pose error still in the hand frame (x is off the grasping axis)",
+    )
     for column in ["#", "e1", "e2", "e3", "alpha", "z", "corrected", "left x", "left y", "left deg"]:
         table.add_column(column, justify="right", no_wrap=True, min_width=len(column))
     for k, step in enumerate(result["steps"]):
         e = step["extensions"]
         o = step["object_in_hand"]
-        table.add_row(str(k), *[f"{1000 * v:.1f}" for v in e], f"{math.degrees(step['alpha']):.2f}", f"{1000 * step['z']:.1f}",
-                      "yes" if step["corrected"] else "no", f"{1000 * o['x']:.1f}", f"{1000 * o['y']:.1f}",
-                      f"{math.degrees(o['angle']):.2f}")
+        table.add_row(
+            str(k),
+            *[f"{1000 * v:.1f}" for v in e],
+            f"{math.degrees(step['alpha']):.2f}",
+            f"{1000 * step['z']:.1f}",
+            "yes" if step["corrected"] else "no",
+            f"{1000 * o['x']:.1f}",
+            f"{1000 * o['y']:.1f}",
+            f"{math.degrees(o['angle']):.2f}",
+        )
     console.print(table)
     if result["missed_finger"] is not None:
         console.print(f"finger {result['missed_finger'] + 1} closed on nothing", markup=False)
 
 
 def print_detections(console: Console, record: dict[str, Any]) -> None:
-    table = Table(title=f"graspy detect: {record['mesh']} ({record['mode']}), threshold {record['threshold']:g}",
-                  header_style="bold", box=box.SIMPLE_HEAD, padding=(0, 1, 0, 0), pad_edge=False,
-                  caption="position m, quaternion x y z w: T_world_object")
+    table = Table(
+        title=f"graspy detect: {record['mesh']} ({record['mode']}), threshold {record['threshold']:g}",
+        header_style="bold",
+        box=box.SIMPLE_HEAD,
+        padding=(0, 1, 0, 0),
+        pad_edge=False,
+        caption="position m, quaternion x y z w: T_world_object",
+    )
     for column in ["#", "response", "x", "y", "z", "qx", "qy", "qz", "qw"]:
         table.add_column(column, justify="right", no_wrap=True, min_width=len(column))
     for k, d in enumerate(record["detections"]):

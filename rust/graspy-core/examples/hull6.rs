@@ -65,7 +65,12 @@ fn main() {
         }
     }
     let dt2 = t.elapsed().as_secs_f64();
-    println!("expanding (plus hull again for the check): {:.1} us per grasp, {} in force closure, worst rel diff {:.1e}", dt2 * 1e6 / grasps.len() as f64, fc2, worst);
+    println!(
+        "expanding (plus hull again for the check): {:.1} us per grasp, {} in force closure, worst rel diff {:.1e}",
+        dt2 * 1e6 / grasps.len() as f64,
+        fc2,
+        worst
+    );
     let t = Instant::now();
     for w in &grasps {
         std::hint::black_box(graspy_core::quality::metrics::epsilon_l1(w));

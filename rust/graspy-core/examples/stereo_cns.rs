@@ -1,8 +1,8 @@
 //! Times the detector's fixed-point cns of a 640 x 480 image (seeded noise over edges), the
 //! float one, and the allocation alone; the bytes with the widest kernel and with AVX2. `cargo run --release --example stereo_cns`
 
-use graspy_core::KernelWidth;
 use graspy_core::stereo::cns::{cns_bytes, cns_bytes_with, cns_float};
+use graspy_core::KernelWidth;
 use std::time::Instant;
 
 /// Best and median of 200 runs, us.
@@ -19,7 +19,13 @@ fn best(mut f: impl FnMut()) -> String {
 }
 
 fn main() {
-    let (w, h): (usize, usize) = std::env::args().nth(1).map(|a| { let v: Vec<usize> = a.split("x").map(|x| x.parse().unwrap()).collect(); (v[0], v[1]) }).unwrap_or((640, 480));
+    let (w, h): (usize, usize) = std::env::args()
+        .nth(1)
+        .map(|a| {
+            let v: Vec<usize> = a.split("x").map(|x| x.parse().unwrap()).collect();
+            (v[0], v[1])
+        })
+        .unwrap_or((640, 480));
     let mut s = 1u64;
     let grey: Vec<f32> = (0..w * h)
         .map(|k| {

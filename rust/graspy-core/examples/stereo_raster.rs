@@ -18,7 +18,15 @@ fn main() {
     let x = Vector3::x();
     let y = z.cross(&x);
     let r = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, y, z])));
-    let camera = Camera { width: 640, height: 480, fx: 544.0, fy: 544.0, cx: 319.5, cy: 239.5, world_camera: Isometry3::from_parts(Translation3::new(-0.03, -0.45, 0.25), r) };
+    let camera = Camera {
+        width: 640,
+        height: 480,
+        fx: 544.0,
+        fy: 544.0,
+        cx: 319.5,
+        cy: 239.5,
+        world_camera: Isometry3::from_parts(Translation3::new(-0.03, -0.45, 0.25), r),
+    };
     let pose = Isometry3::translation(0.02, 0.03, 0.0);
     let spacing: f64 = std::env::args().nth(4).map_or(2.0, |a| a.parse().expect("spacing"));
     edges_only(&m);

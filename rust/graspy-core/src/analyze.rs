@@ -114,10 +114,7 @@ pub fn analyze(mesh: &Mesh, units: Option<Units>, options: &AnalyzeOptions) -> R
     let cip = cip_responses(frame.extents, hand_size, options.sos_ks);
     // One hull serves the shape class (curvature proxy) and the support test.
     let hull = convex_hull_sampled(points, HULL_SAMPLE_POINTS).ok();
-    let hull_volume = hull
-        .as_ref()
-        .map(|h| enclosed_volume(&h.vertices, &h.triangles).abs())
-        .unwrap_or(mass.volume);
+    let hull_volume = hull.as_ref().map(|h| enclosed_volume(&h.vertices, &h.triangles).abs()).unwrap_or(mass.volume);
     let box_volume = frame.extents.iter().product::<f64>();
     let box_fill = if box_volume > 0.0 { hull_volume / box_volume } else { 0.0 };
     let class = shape_class(&cip, box_fill, frame.extents, &options.shape_thresholds);

@@ -43,14 +43,7 @@ pub fn sos_response(a_mm: f64, b_mm: f64, c_mm: f64, hand_mm: f64, k_s: f64) -> 
     let flatness = c_mm / (a_mm + b_mm);
     let graspability = graspability_sigmoid(c_mm, hand_mm);
     let r = 1.0 - symmetry - W_F * flatness - W_G * graspability;
-    (
-        r,
-        Inhibition {
-            symmetry,
-            proportion: flatness,
-            graspability,
-        },
-    )
+    (r, Inhibition { symmetry, proportion: flatness, graspability })
 }
 
 /// Seed 000 eq. (6.10): R_AOS = 1 - (a-b)/(a+b) - 0.37 a/c - 0.5 sigma(a, H), with c the long
@@ -60,14 +53,7 @@ pub fn aos_response(a_mm: f64, b_mm: f64, c_mm: f64, hand_mm: f64) -> (f64, Inhi
     let length = a_mm / c_mm;
     let graspability = graspability_sigmoid(a_mm, hand_mm);
     let r = 1.0 - symmetry - W_L * length - W_G * graspability;
-    (
-        r,
-        Inhibition {
-            symmetry,
-            proportion: length,
-            graspability,
-        },
-    )
+    (r, Inhibition { symmetry, proportion: length, graspability })
 }
 
 /// SOS and AOS responses for extents in metres (descending).
@@ -76,14 +62,7 @@ pub fn cip_responses(extents_m: [f64; 3], hand_size_m: f64, sos_ks: f64) -> CipR
     let hand = hand_size_m * 1000.0;
     let (sos, sos_terms) = sos_response(e1, e2, e3, hand, sos_ks);
     let (aos, aos_terms) = aos_response(e2, e3, e1, hand);
-    CipResponses {
-        sos,
-        aos,
-        sos_terms,
-        aos_terms,
-        hand_size: hand_size_m,
-        sos_ks,
-    }
+    CipResponses { sos, aos, sos_terms, aos_terms, hand_size: hand_size_m, sos_ks }
 }
 
 #[derive(Debug, Clone, Copy, serde::Serialize)]
@@ -127,11 +106,7 @@ pub struct ShapeThresholds {
 
 impl Default for ShapeThresholds {
     fn default() -> Self {
-        ShapeThresholds {
-            dominance_margin: 0.375,
-            round_extent_ratio: 0.8,
-            round_max_box_fill: 0.57,
-        }
+        ShapeThresholds { dominance_margin: 0.375, round_extent_ratio: 0.8, round_max_box_fill: 0.57 }
     }
 }
 

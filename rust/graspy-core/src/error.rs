@@ -23,11 +23,7 @@ pub enum Error {
 
     /// The file is not a valid file of its format (garbage, truncated, malformed).
     #[error("{}: not a valid {format} file: {reason}", path.display())]
-    Parse {
-        path: PathBuf,
-        format: &'static str,
-        reason: String,
-    },
+    Parse { path: PathBuf, format: &'static str, reason: String },
 
     /// The file parsed, but holds no usable triangles.
     #[error("{}: the mesh is empty: {reason}", path.display())]
@@ -35,11 +31,7 @@ pub enum Error {
 
     /// Some coordinates are NaN or infinite.
     #[error("{}: {count} vertex coordinate(s) are NaN or infinite (first at vertex {first})", path.display())]
-    NonFinite {
-        path: PathBuf,
-        count: usize,
-        first: usize,
-    },
+    NonFinite { path: PathBuf, count: usize, first: usize },
 
     /// The mesh encloses no volume (flat, a single sheet, or collapsed), so no mass properties exist.
     #[error("{}: the mesh has zero volume ({reason})", path.display())]
@@ -83,8 +75,6 @@ pub fn require_positive(name: &str, value: f64) -> Result<f64> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
-        Err(Error::InvalidArgument(format!(
-            "{name} must be a positive finite number, got {value}"
-        )))
+        Err(Error::InvalidArgument(format!("{name} must be a positive finite number, got {value}")))
     }
 }

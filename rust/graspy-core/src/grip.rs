@@ -53,14 +53,7 @@ pub struct Grip {
 
 /// The recommendation for an object with principal frame `frame` and centre of mass `com`
 /// resting on a plane with unit normal `up`.
-pub fn recommend_grip(
-    points: &[Vector],
-    frame: &PrincipalFrame,
-    com: Vector,
-    class: ShapeClass,
-    up: Vector,
-    hand: &Hand,
-) -> Grip {
+pub fn recommend_grip(points: &[Vector], frame: &PrincipalFrame, com: Vector, class: ShapeClass, up: Vector, hand: &Hand) -> Grip {
     let axes = frame.axes.map(Vector::from_array);
     let vertical = |v: Vector| v.dot(up).abs() > VERTICAL_COSINE;
     let horizontal = |v: Vector| {
@@ -87,7 +80,13 @@ pub fn recommend_grip(
             if vertical(axes[0]) {
                 // Standing: the opposition axis crosses the long axis; from the side (Fig. 6.11a).
                 let opposition = horizontal(axes[1]);
-                (GripKind::Opposition, "elongated, standing: about the long axis from the side", opposition, up.cross(opposition).normalize(), "side")
+                (
+                    GripKind::Opposition,
+                    "elongated, standing: about the long axis from the side",
+                    opposition,
+                    up.cross(opposition).normalize(),
+                    "side",
+                )
             } else {
                 // Lying: only from above, toward the centre of mass (Fig. 6.11b).
                 let opposition = up.cross(axes[0]).normalize();
@@ -100,7 +99,13 @@ pub fn recommend_grip(
             // any other across its smallest free dimension from above like an SOS object.
             if vertical(axes[0]) {
                 let opposition = horizontal(axes[2]);
-                (GripKind::Opposition, "neutral, standing: across the smallest dimension from the side", opposition, up.cross(opposition).normalize(), "side")
+                (
+                    GripKind::Opposition,
+                    "neutral, standing: across the smallest dimension from the side",
+                    opposition,
+                    up.cross(opposition).normalize(),
+                    "side",
+                )
             } else {
                 let axis = if vertical(axes[2]) { horizontal(axes[1]) } else { axes[2] };
                 (GripKind::Opposition, "neutral: across the smallest free dimension from above", axis, above, "above")
@@ -159,8 +164,5 @@ pub fn via_posture(points: &[Vector], com: Vector, approach: Vector, hand: &Hand
     let (lo, _) = span(points, approach);
     let near = com.dot(approach) - lo;
     let distance = near + hand.safety_margin + hand.finger_length;
-    ViaPosture {
-        distance,
-        position: (com - approach * distance).to_array(),
-    }
+    ViaPosture { distance, position: (com - approach * distance).to_array() }
 }

@@ -181,41 +181,27 @@ fn default_safety_margin() -> f64 {
 impl Hand {
     /// A built-in hand by name.
     pub fn preset(name: &str) -> Result<Hand> {
-        let text = PRESETS
-            .iter()
-            .find(|(n, _)| *n == name)
-            .map(|(_, t)| *t)
-            .ok_or_else(|| Error::Hand {
-                source_name: name.to_string(),
-                reason: format!(
-                    "no such preset (presets: {})",
-                    PRESETS.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
-                ),
-            })?;
+        let text = PRESETS.iter().find(|(n, _)| *n == name).map(|(_, t)| *t).ok_or_else(|| Error::Hand {
+            source_name: name.to_string(),
+            reason: format!("no such preset (presets: {})", PRESETS.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")),
+        })?;
         Hand::from_toml(name, text)
     }
 
     pub fn from_toml(source_name: &str, text: &str) -> Result<Hand> {
-        let hand: Hand = toml::from_str(text).map_err(|e| Error::Hand {
-            source_name: source_name.to_string(),
-            reason: one_line(&e.to_string()),
-        })?;
+        let hand: Hand =
+            toml::from_str(text).map_err(|e| Error::Hand { source_name: source_name.to_string(), reason: one_line(&e.to_string()) })?;
         hand.validated(source_name)
     }
 
     pub fn from_json(source_name: &str, text: &str) -> Result<Hand> {
-        let hand: Hand = serde_json::from_str(text).map_err(|e| Error::Hand {
-            source_name: source_name.to_string(),
-            reason: one_line(&e.to_string()),
-        })?;
+        let hand: Hand = serde_json::from_str(text)
+            .map_err(|e| Error::Hand { source_name: source_name.to_string(), reason: one_line(&e.to_string()) })?;
         hand.validated(source_name)
     }
 
     fn validated(self, source_name: &str) -> Result<Hand> {
-        let bad = |reason: String| Error::Hand {
-            source_name: source_name.to_string(),
-            reason,
-        };
+        let bad = |reason: String| Error::Hand { source_name: source_name.to_string(), reason };
         let positive = [
             ("max_opening", self.max_opening),
             ("finger_length", self.finger_length),
@@ -247,13 +233,9 @@ impl Hand {
         if self.flat_height_min >= self.flat_height_max {
             return Err(bad("'flat_height_min' (eps1) must be smaller than 'flat_height_max' (eps2)".into()));
         }
-        let largest = [self.max_opening, self.finger_length, self.hand_size]
-            .into_iter()
-            .fold(0.0, f64::max);
+        let largest = [self.max_opening, self.finger_length, self.hand_size].into_iter().fold(0.0, f64::max);
         if largest > 5.0 {
-            return Err(bad(format!(
-                "a length of {largest} m is not plausible for a hand; hand files are in metres"
-            )));
+            return Err(bad(format!("a length of {largest} m is not plausible for a hand; hand files are in metres")));
         }
         if let Some(w) = &self.weights {
             if w.as_pairs().iter().any(|(_, v)| !v.is_finite()) {

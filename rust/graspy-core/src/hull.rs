@@ -54,10 +54,7 @@ fn spans_3d(points: &[Vector]) -> bool {
     if ab.length() <= 1e-12 * scale {
         return false;
     }
-    let c = *points
-        .iter()
-        .max_by(|p, q| ab.cross(**p - a).length_squared().total_cmp(&ab.cross(**q - a).length_squared()))
-        .unwrap();
+    let c = *points.iter().max_by(|p, q| ab.cross(**p - a).length_squared().total_cmp(&ab.cross(**q - a).length_squared())).unwrap();
     let normal = ab.cross(c - a);
     if normal.length() <= 1e-12 * scale * scale {
         return false;
@@ -96,11 +93,7 @@ fn akl_toussaint_filter(points: &[Vector]) -> Vec<Vector> {
         .collect();
     let (lo, hi) = crate::mesh::bounds(points);
     let margin = 1e-9 * (hi - lo).length();
-    let mut kept: Vec<Vector> = points
-        .iter()
-        .copied()
-        .filter(|p| planes.iter().any(|(n, d)| n.dot(*p) >= d - margin))
-        .collect();
+    let mut kept: Vec<Vector> = points.iter().copied().filter(|p| planes.iter().any(|(n, d)| n.dot(*p) >= d - margin)).collect();
     kept.extend_from_slice(&extremes);
     kept
 }
@@ -170,10 +163,7 @@ pub fn convex_hull_2d(points: &[[f64; 2]]) -> Vec<[f64; 2]> {
     if points.len() < 3 {
         return points.to_vec();
     }
-    let pts: Vec<parry2d_f64::math::Vector> = points
-        .iter()
-        .map(|p| parry2d_f64::math::Vector::new(p[0], p[1]))
-        .collect();
+    let pts: Vec<parry2d_f64::math::Vector> = points.iter().map(|p| parry2d_f64::math::Vector::new(p[0], p[1])).collect();
     let hull = std::panic::catch_unwind(|| parry2d_f64::transformation::convex_hull(&pts)).unwrap_or_default();
     hull.into_iter().map(|p| [p.x, p.y]).collect()
 }
@@ -184,11 +174,7 @@ pub fn enclosed_volume(vertices: &[Vector], triangles: &[[u32; 3]]) -> f64 {
     triangles
         .iter()
         .map(|t| {
-            let (a, b, c) = (
-                vertices[t[0] as usize] - origin,
-                vertices[t[1] as usize] - origin,
-                vertices[t[2] as usize] - origin,
-            );
+            let (a, b, c) = (vertices[t[0] as usize] - origin, vertices[t[1] as usize] - origin, vertices[t[2] as usize] - origin);
             a.dot(b.cross(c))
         })
         .sum::<f64>()

@@ -10,10 +10,16 @@
 //! - [`stereo`]: stereo contour-based pose detection, seed 003 section 4.1.
 //! - [`support`]: flat-object properties and strategy taxonomy, seed 004 sections 4.1 and 4.3.
 
+// `!(x > 0.0)` is how this crate rejects NaN along with the out-of-range values: the negation
+// is the point, and `partial_cmp` would hide it.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+// Index loops over small fixed matrices and coordinate triples read as the formulas are written.
+#![allow(clippy::needless_range_loop)]
+
 pub mod analyze;
 pub mod approach;
-pub mod cops;
 pub mod cip;
+pub mod cops;
 pub mod error;
 pub mod grip;
 pub mod hand;

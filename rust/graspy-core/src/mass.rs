@@ -90,16 +90,14 @@ pub fn integrate_solid(vertices: &[Vector], triangles: &[[u32; 3]]) -> (f64, Vec
     };
     // Fixed-size chunks summed in order: the result does not depend on how rayon splits the
     // work, so analyses are bit-for-bit reproducible on any number of threads.
-    let total = triangles
-        .par_chunks(SUM_CHUNK)
-        .map(|chunk| chunk.iter().fold(Sums::default(), add))
-        .collect::<Vec<_>>()
-        .into_iter()
-        .fold(Sums::default(), |x, y| Sums {
+    let total = triangles.par_chunks(SUM_CHUNK).map(|chunk| chunk.iter().fold(Sums::default(), add)).collect::<Vec<_>>().into_iter().fold(
+        Sums::default(),
+        |x, y| Sums {
             volume: x.volume + y.volume,
             moment: [x.moment[0] + y.moment[0], x.moment[1] + y.moment[1], x.moment[2] + y.moment[2]],
             second: std::array::from_fn(|k| x.second[k] + y.second[k]),
-        });
+        },
+    );
     if total.volume == 0.0 {
         return (0.0, reference, Matrix::ZERO);
     }
@@ -111,11 +109,7 @@ pub fn integrate_solid(vertices: &[Vector], triangles: &[[u32; 3]]) -> (f64, Vec
     let (cxx, cyy, czz) = (c(0, 0, xx), c(1, 1, yy), c(2, 2, zz));
     let (cxy, cxz, cyz) = (c(0, 1, xy), c(0, 2, xz), c(1, 2, yz));
     let trace = cxx + cyy + czz;
-    let inertia = Matrix::from_cols_array(&[
-        trace - cxx, -cxy, -cxz,
-        -cxy, trace - cyy, -cyz,
-        -cxz, -cyz, trace - czz,
-    ]);
+    let inertia = Matrix::from_cols_array(&[trace - cxx, -cxy, -cxz, -cxy, trace - cyy, -cyz, -cxz, -cyz, trace - czz]);
     (v, reference + d, inertia)
 }
 
@@ -130,10 +124,7 @@ pub fn mass_properties(mesh: &Mesh, density: f64) -> Result<(MassProperties, Vec
     let (volume, com, inertia, source) = if mesh.report.closed {
         let (volume, com, inertia) = integrate_solid(mesh.vertices(), mesh.triangles());
         if volume.abs() <= zero {
-            return Err(Error::ZeroVolume {
-                path: mesh.source.clone(),
-                reason: "the closed surface encloses no volume".into(),
-            });
+            return Err(Error::ZeroVolume { path: mesh.source.clone(), reason: "the closed surface encloses no volume".into() });
         }
         (volume, com, inertia, MassSource::Mesh)
     } else {
@@ -151,10 +142,7 @@ pub fn mass_properties(mesh: &Mesh, density: f64) -> Result<(MassProperties, Vec
             inertia = -inertia;
         }
         if volume <= zero {
-            return Err(Error::ZeroVolume {
-                path: mesh.source.clone(),
-                reason: "the mesh is open and its convex hull is flat".into(),
-            });
+            return Err(Error::ZeroVolume { path: mesh.source.clone(), reason: "the mesh is open and its convex hull is flat".into() });
         }
         warnings.push(Warning::new(
             "mass_from_convex_hull",
@@ -173,15 +161,5 @@ pub fn mass_properties(mesh: &Mesh, density: f64) -> Result<(MassProperties, Vec
             symmetric[i][j] = 0.5 * (rows[i][j] + rows[j][i]) * density;
         }
     }
-    Ok((
-        MassProperties {
-            volume,
-            density,
-            mass: volume * density,
-            center_of_mass: com.to_array(),
-            inertia: symmetric,
-            source,
-        },
-        warnings,
-    ))
+    Ok((MassProperties { volume, density, mass: volume * density, center_of_mass: com.to_array(), inertia: symmetric, source }, warnings))
 }

@@ -71,26 +71,15 @@ pub fn principal_frame(points: &[Vector], inertia: &[[f64; 3]; 3]) -> PrincipalF
     let mut ordered: Vec<Vector> = measured.iter().map(|m| canonical_sign(m.1)).collect();
     // Right-handed: the third axis follows from the first two.
     ordered[2] = ordered[0].cross(ordered[1]).normalize();
-    let box_center: Vector = measured
-        .iter()
-        .map(|(_, axis, mid)| *axis * *mid)
-        .sum();
+    let box_center: Vector = measured.iter().map(|(_, axis, mid)| *axis * *mid).sum();
     let moment_about = |axis: Vector| {
         let a = Vector3::new(axis.x, axis.y, axis.z);
         (a.transpose() * m * a)[(0, 0)]
     };
     PrincipalFrame {
-        axes: [
-            ordered[0].to_array(),
-            ordered[1].to_array(),
-            ordered[2].to_array(),
-        ],
+        axes: [ordered[0].to_array(), ordered[1].to_array(), ordered[2].to_array()],
         extents: [measured[0].0, measured[1].0, measured[2].0],
-        moments: [
-            moment_about(ordered[0]),
-            moment_about(ordered[1]),
-            moment_about(ordered[2]),
-        ],
+        moments: [moment_about(ordered[0]), moment_about(ordered[1]), moment_about(ordered[2])],
         box_center: box_center.to_array(),
         degenerate_moments: degenerate,
     }
@@ -188,11 +177,7 @@ fn smallest_box_axes(points: &[Vector]) -> [Vector; 3] {
         .triangles
         .iter()
         .filter_map(|t| {
-            let (a, b, c) = (
-                hull.vertices[t[0] as usize],
-                hull.vertices[t[1] as usize],
-                hull.vertices[t[2] as usize],
-            );
+            let (a, b, c) = (hull.vertices[t[0] as usize], hull.vertices[t[1] as usize], hull.vertices[t[2] as usize]);
             let n = (b - a).cross(c - a);
             let area = n.length();
             (area > 0.0).then(|| (area, n / area))

@@ -231,7 +231,9 @@ impl F32Lanes for f32x8 {
                 let w = _mm256_packs_epi32(xi, yi);
                 let b = _mm256_packs_epi16(w, w);
                 // Interleave x and y inside each lane, then gather both lanes' low 8 bytes.
-                let order = _mm256_setr_epi8(0, 4, 1, 5, 2, 6, 3, 7, 8, 12, 9, 13, 10, 14, 11, 15, 0, 4, 1, 5, 2, 6, 3, 7, 8, 12, 9, 13, 10, 14, 11, 15);
+                let order = _mm256_setr_epi8(
+                    0, 4, 1, 5, 2, 6, 3, 7, 8, 12, 9, 13, 10, 14, 11, 15, 0, 4, 1, 5, 2, 6, 3, 7, 8, 12, 9, 13, 10, 14, 11, 15,
+                );
                 let b = _mm256_shuffle_epi8(b, order);
                 let b = _mm256_permute4x64_epi64(b, 0b00_00_10_00);
                 let b = _mm256_xor_si256(b, _mm256_set1_epi8(-128));

@@ -130,14 +130,8 @@ pub fn support_properties(points: &[Vector], hull: Option<&Hull>, volume: f64, i
     let flat = input.eps1 <= height && height < input.eps2;
     let two_dimensional = height < input.eps1;
     let directly_graspable = input.hand_spread > spread;
-    let (strategy, reason) = taxonomy(
-        flat,
-        two_dimensional,
-        input.top_reachable,
-        directly_graspable,
-        non_convex,
-        input.deformable && input.deformation_allowed,
-    );
+    let (strategy, reason) =
+        taxonomy(flat, two_dimensional, input.top_reachable, directly_graspable, non_convex, input.deformable && input.deformation_allowed);
     SupportProperties {
         normal: n.to_array(),
         plane_offset: base,
@@ -222,10 +216,7 @@ pub fn widths(polygon: &[[f64; 2]]) -> (f64, f64) {
         if len == 0.0 {
             continue;
         }
-        let farthest = polygon
-            .iter()
-            .map(|r| ((r[0] - p[0]) * dy - (r[1] - p[1]) * dx).abs() / len)
-            .fold(0.0, f64::max);
+        let farthest = polygon.iter().map(|r| ((r[0] - p[0]) * dy - (r[1] - p[1]) * dx).abs() / len).fold(0.0, f64::max);
         min_width = min_width.min(farthest);
     }
     (if min_width.is_finite() { min_width } else { 0.0 }, diameter)

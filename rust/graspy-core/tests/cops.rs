@@ -4,8 +4,8 @@
 mod common;
 
 use common::*;
-use graspy_core::cops::{mesh_section, prepare, Rules, ALPHA_CLOCKWISE, GAMMA};
 use graspy_core::cops::contour::area_centroid;
+use graspy_core::cops::{mesh_section, prepare, Rules, ALPHA_CLOCKWISE, GAMMA};
 use graspy_core::mesh::{LoadOptions, Mesh, Vector};
 
 fn mesh_from(vertices: &[[f64; 3]], triangles: &[[usize; 3]]) -> Mesh {

@@ -116,7 +116,7 @@ fn a_duplicate_keeps_the_label_of_the_first_copy() {
     assert_eq!(mesh.report.duplicate_faces, 2);
     assert!(mesh.report.watertight);
     assert_eq!(mesh.triangles().len(), 12);
-    let mut expected = vec![1u32; 12];
+    let mut expected = [1u32; 12];
     expected[0] = 0;
     assert_eq!(mesh.face_labels(), &expected[..]);
 }

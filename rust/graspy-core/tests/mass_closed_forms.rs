@@ -1,3 +1,6 @@
+// Index loops over the inertia tensor read as the closed forms are written.
+#![allow(clippy::needless_range_loop)]
+
 //! Mass properties of exact solids against their closed forms.
 
 mod common;
@@ -48,7 +51,7 @@ fn box_matches_closed_form() {
 #[test]
 fn square_bar_extents_do_not_depend_on_rotation() {
     let base = box_vertices(0.3, 0.04, 0.04);
-    for angle in [0.0f64, 0.3, 0.7854, 1.2] {
+    for angle in [0.0f64, 0.3, std::f64::consts::FRAC_PI_4, 1.2] {
         let (s, c) = angle.sin_cos();
         let rotated: Vec<[f64; 3]> = base.iter().map(|p| [p[0], c * p[1] - s * p[2], s * p[1] + c * p[2]]).collect();
         let mesh = mesh_from(&rotated, &box_triangles());

@@ -53,10 +53,7 @@ fn binary_and_ascii_stl_are_welded_to_eight_vertices() {
 fn ascii_and_binary_ply() {
     let s = Scratch::new();
     let v = box_vertices(0.5, 0.25, 0.125);
-    for (name, bytes) in [
-        ("a.ply", ascii_ply(&v, &quads()).into_bytes()),
-        ("b.ply", binary_ply(&v, &quads())),
-    ] {
+    for (name, bytes) in [("a.ply", ascii_ply(&v, &quads()).into_bytes()), ("b.ply", binary_ply(&v, &quads()))] {
         let mesh = load(&s.write(name, &bytes));
         assert!(mesh.report.watertight, "{name}");
         assert!((volume(&mesh) - 0.015625).abs() < 1e-12, "{name}");
@@ -103,10 +100,7 @@ fn open_mesh_uses_its_convex_hull_and_says_so() {
 fn a_nested_shell_is_a_cavity() {
     let s = Scratch::new();
     let mut v = box_vertices(1.0, 1.0, 1.0);
-    let inner: Vec<[f64; 3]> = box_vertices(0.5, 0.5, 0.5)
-        .iter()
-        .map(|p| [p[0] + 0.25, p[1] + 0.25, p[2] + 0.25])
-        .collect();
+    let inner: Vec<[f64; 3]> = box_vertices(0.5, 0.5, 0.5).iter().map(|p| [p[0] + 0.25, p[1] + 0.25, p[2] + 0.25]).collect();
     v.extend(inner);
     let mut faces: Vec<Vec<usize>> = box_triangles().iter().map(|t| t.to_vec()).collect();
     // The inner shell written outward, as modelling tools often do; graspy must turn it inward.
@@ -122,14 +116,7 @@ fn coincident_opposite_faces_cancel() {
     let s = Scratch::new();
     // A tetrahedron plus a zero-thickness fin: the same triangle twice, both orientations.
     let v = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-1.0, -1.0, 0.0]];
-    let faces = vec![
-        vec![0, 2, 1],
-        vec![0, 1, 3],
-        vec![0, 3, 2],
-        vec![1, 2, 3],
-        vec![0, 4, 1],
-        vec![0, 1, 4],
-    ];
+    let faces = vec![vec![0, 2, 1], vec![0, 1, 3], vec![0, 3, 2], vec![1, 2, 3], vec![0, 4, 1], vec![0, 1, 4]];
     let mesh = load(&s.write("fin.obj", obj_text(&v, &faces).as_bytes()));
     assert_eq!(mesh.report.cancelled_face_pairs, 1);
     assert!(mesh.report.watertight);

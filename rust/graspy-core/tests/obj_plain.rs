@@ -52,27 +52,27 @@ fn plain_variants_agree_with_tobj() {
 #[test]
 fn beyond_the_plain_subset_tobj_reads_it() {
     let refused = [
-        format!("{SQUARE}v 0 0 1 2\nf 1 2 5\n"),          // a w coordinate
-        format!("{SQUARE}v 0 0 1 1 0 0\nf 1 2 5\n"),      // a vertex colour
-        format!("{SQUARE}f 1 2 3\nusemtl red\nf 1 3 4\n"), // a material after faces: two models
+        format!("{SQUARE}v 0 0 1 2\nf 1 2 5\n"),               // a w coordinate
+        format!("{SQUARE}v 0 0 1 1 0 0\nf 1 2 5\n"),           // a vertex colour
+        format!("{SQUARE}f 1 2 3\nusemtl red\nf 1 3 4\n"),     // a material after faces: two models
         format!("usemtl red\nusemtl blue\n{SQUARE}f 1 2 3\n"), // two materials
-        format!("usemtl\n{SQUARE}f 1 2 3\n"),              // no name (tobj's error)
-        format!("usemtl\tred\n{SQUARE}f 1 2 3\n"),        // no space before the name (tobj's error)
-        format!("g a\n{SQUARE}f 1 2 3\ng b\nf 1 3 4\n"),  // two models
-        format!("{SQUARE}f 1 2 3\ng late\nf 1 3 4\n"),    // a group after faces: two models
-        format!("{SQUARE}f 1 2 3\nl 1 2\n"),              // a line element
-        format!("{SQUARE}f 1 2\n"),                       // a face of two corners
-        format!("{SQUARE}f 0 1 2\n"),                     // index 0
-        format!("{SQUARE}f +1 2 3\n"),                    // a plus sign
-        format!("{SQUARE}f 1 2 5\n"),                     // out of range
-        format!("{SQUARE}f 1 2 -5\n"),                    // relative, before the first vertex
-        format!("{SQUARE}vt 0 0\nf 1/2 2/1 3/1\n"),       // texture coordinate out of range
-        format!("{SQUARE}vn 0 0 1\nf 1//1 2//-2 3//1\n"), // normal out of range
-        format!("{SQUARE}f 1/1/1/1 2 3\n"),               // four parts
-        format!("{SQUARE}vt 0\nf 1 2 3\n"),               // a short vt line
-        format!("{SQUARE}f 1 2 3x\n"),                    // garbage
-        format!("{SQUARE}f 1\u{a0}2 3\n"),                // a Unicode space in a face
-        "v 1 2\nf 1 1 1\n".to_string(),                   // a short v line
+        format!("usemtl\n{SQUARE}f 1 2 3\n"),                  // no name (tobj's error)
+        format!("usemtl\tred\n{SQUARE}f 1 2 3\n"),             // no space before the name (tobj's error)
+        format!("g a\n{SQUARE}f 1 2 3\ng b\nf 1 3 4\n"),       // two models
+        format!("{SQUARE}f 1 2 3\ng late\nf 1 3 4\n"),         // a group after faces: two models
+        format!("{SQUARE}f 1 2 3\nl 1 2\n"),                   // a line element
+        format!("{SQUARE}f 1 2\n"),                            // a face of two corners
+        format!("{SQUARE}f 0 1 2\n"),                          // index 0
+        format!("{SQUARE}f +1 2 3\n"),                         // a plus sign
+        format!("{SQUARE}f 1 2 5\n"),                          // out of range
+        format!("{SQUARE}f 1 2 -5\n"),                         // relative, before the first vertex
+        format!("{SQUARE}vt 0 0\nf 1/2 2/1 3/1\n"),            // texture coordinate out of range
+        format!("{SQUARE}vn 0 0 1\nf 1//1 2//-2 3//1\n"),      // normal out of range
+        format!("{SQUARE}f 1/1/1/1 2 3\n"),                    // four parts
+        format!("{SQUARE}vt 0\nf 1 2 3\n"),                    // a short vt line
+        format!("{SQUARE}f 1 2 3x\n"),                         // garbage
+        format!("{SQUARE}f 1\u{a0}2 3\n"),                     // a Unicode space in a face
+        "v 1 2\nf 1 1 1\n".to_string(),                        // a short v line
     ];
     for text in &refused {
         assert_refused(text);
@@ -117,9 +117,7 @@ fn many_chunks_with_relative_indices_agree_with_tobj() {
 }
 
 fn obj_files(dir: &Path) -> Vec<PathBuf> {
-    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map(|entries| entries.flatten().map(|e| e.path()).collect())
-        .unwrap_or_default();
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir).map(|entries| entries.flatten().map(|e| e.path()).collect()).unwrap_or_default();
     files.retain(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj")));
     files.sort();
     files

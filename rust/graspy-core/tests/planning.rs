@@ -114,7 +114,10 @@ fn planned_grasps_on_a_block_touch_it_and_fit_the_hand() {
         assert!(g.width <= hand.max_opening + 1e-9);
         for c in &g.contacts {
             // On the surface of the block: one coordinate at a face.
-            let on_face = (c.point[0].abs() - 0.025).abs() < 1e-9 || (c.point[1].abs() - 0.025).abs() < 1e-9 || c.point[2].abs() < 1e-9 || (c.point[2] - 0.05).abs() < 1e-9;
+            let on_face = (c.point[0].abs() - 0.025).abs() < 1e-9
+                || (c.point[1].abs() - 0.025).abs() < 1e-9
+                || c.point[2].abs() < 1e-9
+                || (c.point[2] - 0.05).abs() < 1e-9;
             assert!(on_face, "{:?}", c.point);
             assert!(c.point[0].abs() <= 0.025 + 1e-9 && c.point[1].abs() <= 0.025 + 1e-9);
         }
@@ -136,7 +139,9 @@ fn planning_is_deterministic_for_a_seed() {
     let mesh = block(0.06, 0.04, 0.03);
     let hand = Hand::preset("generic").unwrap();
     let a = analyze(&mesh, None, &AnalyzeOptions::new(hand.clone())).unwrap();
-    let key = |seed| -> Vec<([[f64; 4]; 4], f64)> { plan(&mesh, &a, &hand, &options(seed), None).0.iter().map(|g| (g.candidate.pose, g.scores.score)).collect() };
+    let key = |seed| -> Vec<([[f64; 4]; 4], f64)> {
+        plan(&mesh, &a, &hand, &options(seed), None).0.iter().map(|g| (g.candidate.pose, g.scores.score)).collect()
+    };
     assert_eq!(key(7), key(7));
     assert_ne!(key(7), key(8));
 }
@@ -242,7 +247,11 @@ fn oriented_box_overlaps_agree_with_parrys_intersection_tests() {
         let b = HandBox { center: [0.0, 0.0, 0.0], half_extents: [0.02 * rng.next() + 0.001, 0.005, 0.01], roll: rng.next() };
         let ours = obb_hits_mesh(&mesh, &Obb::of(&pose, &b));
         assert_eq!(ours, box_hits_mesh(&mesh, &pose, &b), "{pose:?} {b:?}");
-        if ours { hit += 1 } else { clear += 1 }
+        if ours {
+            hit += 1
+        } else {
+            clear += 1
+        }
     }
     assert!(hit > 50 && clear > 50, "{hit} {clear}");
 }
@@ -297,7 +306,10 @@ fn planning_on_a_mesh_indexed_in_parts_touches_the_surface() {
     let h = side / 2.0;
     for g in &grasps {
         for c in &g.contacts {
-            let on_face = (c.point[0].abs() - h).abs() < 1e-9 || (c.point[1].abs() - h).abs() < 1e-9 || c.point[2].abs() < 1e-9 || (c.point[2] - side).abs() < 1e-9;
+            let on_face = (c.point[0].abs() - h).abs() < 1e-9
+                || (c.point[1].abs() - h).abs() < 1e-9
+                || c.point[2].abs() < 1e-9
+                || (c.point[2] - side).abs() < 1e-9;
             assert!(on_face && c.point[0].abs() <= h + 1e-9 && c.point[1].abs() <= h + 1e-9, "{:?}", c.point);
         }
     }
@@ -311,12 +323,12 @@ fn closest_points_beyond_an_edge_or_a_corner_take_the_distances_gradient() {
     // The 4 cm cube on z = 0: x, y in [-2, 2] cm, z in [0, 4] cm.
     let mesh = block(0.04, 0.04, 0.04);
     let queries = [
-        [0.005, 0.003, 0.05],   // above the top: the top's normal
-        [0.03, 0.0, 0.04],      // level with the top, beyond the edge at x = 2 cm: the side's
-        [0.03, 0.0, 0.05],      // above and beyond that edge: 45 degrees between them
-        [0.03, 0.03, 0.05],     // beyond the corner (2, 2, 4) cm: along the diagonal
-        [0.015, 0.0, 0.02],     // inside, nearest the side at x = 2 cm: that side's
-        [0.02, 0.0, 0.04],      // on the edge itself: one of its two faces
+        [0.005, 0.003, 0.05], // above the top: the top's normal
+        [0.03, 0.0, 0.04],    // level with the top, beyond the edge at x = 2 cm: the side's
+        [0.03, 0.0, 0.05],    // above and beyond that edge: 45 degrees between them
+        [0.03, 0.03, 0.05],   // beyond the corner (2, 2, 4) cm: along the diagonal
+        [0.015, 0.0, 0.02],   // inside, nearest the side at x = 2 cm: that side's
+        [0.02, 0.0, 0.04],    // on the edge itself: one of its two faces
     ];
     let s = 1.0 / 2f64.sqrt();
     let t = 1.0 / 3f64.sqrt();
@@ -360,7 +372,8 @@ fn the_margin_is_zero_where_a_pad_reaches_over_an_edge_and_one_inside_a_face() {
                 let p = [0, 1, 2].map(|i| c.point[i] + radius * (co * u[i] + s * v[i]));
                 // How far the probe point lies beyond the contact's face, in the face's plane.
                 let centre = [0.0, 0.0, 0.025];
-                let outside = (0..3).filter(|&i| n[i].abs() < 0.5).map(|i| (p[i] - centre[i]).abs() - 0.025).fold(f64::NEG_INFINITY, f64::max);
+                let outside =
+                    (0..3).filter(|&i| n[i].abs() < 0.5).map(|i| (p[i] - centre[i]).abs() - 0.025).fold(f64::NEG_INFINITY, f64::max);
                 if outside.abs() < 1e-9 {
                     continue 'grasps; // on an edge line itself: either face is right
                 }
@@ -369,8 +382,12 @@ fn the_margin_is_zero_where_a_pad_reaches_over_an_edge_and_one_inside_a_face() {
                 }
             }
         }
-    assert!((g.scores.margin - expected).abs() < 1e-9, "contacts {:?}: margin {} expected {expected}", g.contacts, g.scores.margin);
-        if expected == 0.0 { near_edges += 1 } else { inside += 1 }
+        assert!((g.scores.margin - expected).abs() < 1e-9, "contacts {:?}: margin {} expected {expected}", g.contacts, g.scores.margin);
+        if expected == 0.0 {
+            near_edges += 1
+        } else {
+            inside += 1
+        }
     }
     assert!(near_edges > 5 && inside > 5, "{near_edges} grasps near edges, {inside} inside faces");
 }

@@ -39,7 +39,15 @@ fn cameras() -> Vec<Camera> {
         .iter()
         .map(|&x| {
             let centre = Vector3::new(x, -0.45, 0.25);
-            Camera { width: 320, height: 240, fx: 272.0, fy: 272.0, cx: 159.5, cy: 119.5, world_camera: Isometry3::from_parts(Translation3::from(centre), pitch) }
+            Camera {
+                width: 320,
+                height: 240,
+                fx: 272.0,
+                fy: 272.0,
+                cx: 159.5,
+                cy: 119.5,
+                world_camera: Isometry3::from_parts(Translation3::from(centre), pitch),
+            }
         })
         .collect()
 }
@@ -85,7 +93,11 @@ fn two_boxes(a: [f64; 3], b: [f64; 3], h: f64) -> ContourMesh {
     for c in [a, b] {
         let base = v.len() as u32;
         for k in 0..8 {
-            v.push([c[0] + if k & 1 == 0 { -h } else { h }, c[1] + if k & 2 == 0 { -h } else { h }, c[2] + if k & 4 == 0 { -h } else { h }]);
+            v.push([
+                c[0] + if k & 1 == 0 { -h } else { h },
+                c[1] + if k & 2 == 0 { -h } else { h },
+                c[2] + if k & 4 == 0 { -h } else { h },
+            ]);
         }
         for q in [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]] {
             t.push([base + q[0], base + q[1], base + q[2]]);

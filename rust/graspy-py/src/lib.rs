@@ -4,16 +4,20 @@
 //! arrays or JSON text out), releases the GIL around the core call, and maps core errors and
 //! panics to the exception hierarchy `GraspyError` > `MeshError` | `HandError` | `InputError`.
 
+// The pyo3 signatures mirror the Python calls (tuples out, positional lists in) until the typed
+// boundary of issue 21 replaces them.
+#![allow(clippy::type_complexity, clippy::too_many_arguments)]
+
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
 use std::sync::Arc;
 
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
-use pyo3::types::PyDict;
 use pyo3::create_exception;
 use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 use graspy_core::analyze::{analyze as core_analyze, AnalyzeOptions};
 use graspy_core::hand::Hand;
@@ -138,11 +142,7 @@ impl PyMesh {
         let v = vertices.as_array();
         let f = faces.as_array();
         if v.ncols() != 3 || f.ncols() != 3 {
-            return Err(InputError::new_err(format!(
-                "vertices must be (n, 3) and faces (m, 3); got {:?} and {:?}",
-                v.shape(),
-                f.shape()
-            )));
+            return Err(InputError::new_err(format!("vertices must be (n, 3) and faces (m, 3); got {:?} and {:?}", v.shape(), f.shape())));
         }
         if let Some(bad) = f.iter().find(|&&i| i < 0 || i > u32::MAX as i64) {
             return Err(MeshError::new_err(format!("{name}: face index {bad} is out of range")));
@@ -452,7 +452,6 @@ fn cip_responses<'py>(
     Ok(Array2::from_shape_vec((out.len() / 2, 2), out).expect("shape").into_pyarray(py))
 }
 
-
 fn rows3(name: &str, a: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<[f64; 3]>> {
     let v = a.as_array();
     if v.ncols() != 3 {
@@ -496,19 +495,9 @@ fn quality_batch<'py>(
     let normals = rows3("normals", &normals)?;
     let tangents = tangents.map(|t| rows3("tangents", &t)).transpose()?;
     let mu: Vec<f64> = mu.as_array().iter().copied().collect();
-    let options = BatchOptions {
-        model: WrenchModel { center, torque_radius, edges, torsion },
-        volume,
-        linf,
-    };
+    let options = BatchOptions { model: WrenchModel { center, torque_radius, edges, torsion }, volume, linf };
     let out = detached(py, move || {
-        let input = BatchInput {
-            points: &points,
-            normals: &normals,
-            tangents: tangents.as_deref(),
-            mu: &mu,
-            contacts_per_grasp,
-        };
+        let input = BatchInput { points: &points, normals: &normals, tangents: tangents.as_deref(), mu: &mu, contacts_per_grasp };
         quality::evaluate_batch(&input, &options, ows.as_deref())
     })?;
     let dict = PyDict::new(py);
@@ -556,7 +545,6 @@ fn primitive_wrenches<'py>(
     Ok(Array2::from_shape_vec((flat.len() / 6, 6), flat).expect("shape").into_pyarray(py))
 }
 
-
 /// Seed 000 visual criteria per grasp: (com_distance (n,), axis_alignment (n,)) for `contacts`
 /// (n * c, 3) rows with `contacts_per_grasp` c, a centre of mass and principal axes (3, 3 rows).
 #[pyfunction]
@@ -575,16 +563,10 @@ fn visual_criteria<'py>(
     let axes = [axes[0], axes[1], axes[2]];
     let (d, a): (Vec<f64>, Vec<f64>) = points
         .chunks(contacts_per_grasp)
-        .map(|g| {
-            (
-                graspy_core::quality::criteria::com_distance(g, com),
-                graspy_core::quality::criteria::axis_alignment(g, &axes),
-            )
-        })
+        .map(|g| (graspy_core::quality::criteria::com_distance(g, com), graspy_core::quality::criteria::axis_alignment(g, &axes)))
         .unzip();
     Ok((d.into_pyarray(py), a.into_pyarray(py)))
 }
-
 
 fn flat_pose(p: &graspy_core::quality::closing::Pose) -> [f64; 16] {
     let mut out = [0.0; 16];
@@ -604,11 +586,7 @@ fn perturbation_arrays<'py>(
     let deltas: Vec<f64> = list.iter().flat_map(|p| flat_pose(&p.delta)).collect();
     let ep: Vec<f64> = list.iter().map(|p| p.position_error).collect();
     let eo: Vec<f64> = list.iter().map(|p| p.orientation_error).collect();
-    (
-        Array2::from_shape_vec((n, 16), deltas).expect("shape").into_pyarray(py),
-        ep.into_pyarray(py),
-        eo.into_pyarray(py),
-    )
+    (Array2::from_shape_vec((n, 16), deltas).expect("shape").into_pyarray(py), ep.into_pyarray(py), eo.into_pyarray(py))
 }
 
 fn perturb_kind(kind: &str) -> PyResult<graspy_core::quality::robustness::PerturbKind> {
@@ -664,7 +642,11 @@ fn perturbations_from_pairs<'py>(
 
 /// delta_i @ pose for each delta (n, 16) and one pose (16,): (n, 16).
 #[pyfunction]
-fn compose_poses<'py>(py: Python<'py>, deltas: PyReadonlyArray2<'py, f64>, pose: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+fn compose_poses<'py>(
+    py: Python<'py>,
+    deltas: PyReadonlyArray2<'py, f64>,
+    pose: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let deltas = poses_from(&deltas)?;
     let p = pose.as_array();
     if p.len() != 16 {
@@ -676,13 +658,9 @@ fn compose_poses<'py>(py: Python<'py>, deltas: PyReadonlyArray2<'py, f64>, pose:
             g[i][j] = p[4 * i + j];
         }
     }
-    let flat: Vec<f64> = deltas
-        .iter()
-        .flat_map(|d| flat_pose(&graspy_core::quality::robustness::compose(d, &g)))
-        .collect();
+    let flat: Vec<f64> = deltas.iter().flat_map(|d| flat_pose(&graspy_core::quality::robustness::compose(d, &g))).collect();
     Ok(Array2::from_shape_vec((deltas.len(), 16), flat).expect("shape").into_pyarray(py))
 }
-
 
 fn convention_of(name: &str) -> PyResult<graspy_core::quality::convention::Convention> {
     graspy_core::quality::convention::Convention::parse(name)
@@ -706,7 +684,15 @@ fn convention_torque_radius(mesh: &PyMesh, center: [f64; 3], convention: &str) -
 /// Simox's minOffset of its object wrench space (triangle centroids, at most `samples`).
 #[pyfunction]
 #[pyo3(signature = (mesh, center, largest_extent, edges=8, samples=300, seed=0))]
-fn simox_ows_min_offset(py: Python<'_>, mesh: &PyMesh, center: [f64; 3], largest_extent: f64, edges: usize, samples: usize, seed: u64) -> PyResult<f64> {
+fn simox_ows_min_offset(
+    py: Python<'_>,
+    mesh: &PyMesh,
+    center: [f64; 3],
+    largest_extent: f64,
+    edges: usize,
+    samples: usize,
+    seed: u64,
+) -> PyResult<f64> {
     let inner = mesh.inner.clone();
     detached(py, move || {
         let ows = graspy_core::quality::convention::simox_object_wrench_space(&inner, center, largest_extent, edges, samples, seed);
@@ -758,7 +744,6 @@ fn convention_batch<'py>(
     Ok(dict)
 }
 
-
 fn quat_xyzw(pose: &graspy_core::quality::closing::Pose) -> [f64; 4] {
     let m = graspy_core::mesh::Matrix::from_cols_array(&[
         pose[0][0], pose[1][0], pose[2][0], pose[0][1], pose[1][1], pose[2][1], pose[0][2], pose[1][2], pose[2][2],
@@ -793,16 +778,28 @@ fn plan_json(
     let a: serde_json::Value = serde_json::from_str(analysis_options_json).map_err(|e| InputError::new_err(e.to_string()))?;
     let mut options = AnalyzeOptions::new(hand.clone());
     let get = |k: &str| a.get(k).cloned().unwrap_or(serde_json::Value::Null);
-    if let Some(d) = get("density").as_f64() { options.density = d; }
+    if let Some(d) = get("density").as_f64() {
+        options.density = d;
+    }
     options.hand_size = get("hand_size").as_f64();
     options.hand_spread = get("hand_spread").as_f64();
-    if let Some(k) = get("sos_ks").as_f64() { options.sos_ks = k; }
-    if let Some(n) = get("support_normal").as_array() {
-        if n.len() == 3 { options.support_normal = [n[0].as_f64().unwrap_or(0.0), n[1].as_f64().unwrap_or(0.0), n[2].as_f64().unwrap_or(1.0)]; }
+    if let Some(k) = get("sos_ks").as_f64() {
+        options.sos_ks = k;
     }
-    if let Some(b) = get("top_reachable").as_bool() { options.top_reachable = b; }
-    if let Some(b) = get("deformable").as_bool() { options.deformable = b; }
-    if let Some(b) = get("deformation_allowed").as_bool() { options.deformation_allowed = b; }
+    if let Some(n) = get("support_normal").as_array() {
+        if n.len() == 3 {
+            options.support_normal = [n[0].as_f64().unwrap_or(0.0), n[1].as_f64().unwrap_or(0.0), n[2].as_f64().unwrap_or(1.0)];
+        }
+    }
+    if let Some(b) = get("top_reachable").as_bool() {
+        options.top_reachable = b;
+    }
+    if let Some(b) = get("deformable").as_bool() {
+        options.deformable = b;
+    }
+    if let Some(b) = get("deformation_allowed").as_bool() {
+        options.deformation_allowed = b;
+    }
     let overrides: Vec<(String, f64)> = match weights_json {
         Some(text) => serde_json::from_str::<std::collections::BTreeMap<String, f64>>(text)
             .map_err(|e| InputError::new_err(format!("weights: {e}")))?
@@ -830,9 +827,8 @@ fn plan_json(
             Some(r) => return Err(Error::InvalidArgument(format!("the torque radius must be a positive length, got {r}"))),
             None => graspy_core::quality::default_torque_radius(inner.vertices(), analysis.center_of_mass),
         };
-        let plan_options = graspy_core::plan::PlanOptions {
-            samples, rotations, mu, cone_edges, torsion, seed, weights, top, torque_radius: r,
-        };
+        let plan_options =
+            graspy_core::plan::PlanOptions { samples, rotations, mu, cone_edges, torsion, seed, weights, top, torque_radius: r };
         let (grasps, stats) = graspy_core::plan::plan(&inner, &analysis, &hand, &plan_options, Some(counter_ref));
         Ok((analysis, grasps, stats, r, weights))
     };
@@ -915,7 +911,12 @@ type PreparedContour<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>
 /// (0: kept) with inward normals: (points, normals, area, barycenter, reversed, perimeter).
 #[pyfunction]
 #[pyo3(signature = (points, count, normals=None))]
-fn cops_prepare<'py>(py: Python<'py>, points: PyReadonlyArray2<'py, f64>, count: usize, normals: Option<PyReadonlyArray2<'py, f64>>) -> PyResult<PreparedContour<'py>> {
+fn cops_prepare<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+    count: usize,
+    normals: Option<PyReadonlyArray2<'py, f64>>,
+) -> PyResult<PreparedContour<'py>> {
     let p = rows2("points", &points)?;
     let n = normals.as_ref().map(|n| rows2("normals", n)).transpose()?;
     let prepared = detached(py, move || graspy_core::cops::prepare(&p, count, n.as_deref()).map_err(Error::InvalidArgument))?;
@@ -1040,7 +1041,12 @@ fn square_map<'a>(map: &'a PyReadonlyArray2<'_, f64>) -> PyResult<(std::borrow::
 
 /// Local minima of a penalty map on the torus, best first, at most `count`: (k, 2) index pairs.
 #[pyfunction]
-fn cops_local_minima<'py>(py: Python<'py>, map: PyReadonlyArray2<'py, f64>, count: usize, separation: usize) -> PyResult<Bound<'py, PyArray2<i64>>> {
+fn cops_local_minima<'py>(
+    py: Python<'py>,
+    map: PyReadonlyArray2<'py, f64>,
+    count: usize,
+    separation: usize,
+) -> PyResult<Bound<'py, PyArray2<i64>>> {
     let (m, n) = square_map(&map)?;
     let found = detached(py, || Ok(graspy_core::cops::local_minima(&m, n, count, separation)))?;
     let flat: Vec<i64> = found.iter().flat_map(|&(i, j)| [i as i64, j as i64]).collect();
@@ -1049,7 +1055,11 @@ fn cops_local_minima<'py>(py: Python<'py>, map: PyReadonlyArray2<'py, f64>, coun
 
 /// Seed 001's quality index of each grasp `pairs` on the map: % of grasps with a higher penalty.
 #[pyfunction]
-fn cops_quality_index<'py>(py: Python<'py>, map: PyReadonlyArray2<'py, f64>, pairs: PyReadonlyArray2<'py, i64>) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+fn cops_quality_index<'py>(
+    py: Python<'py>,
+    map: PyReadonlyArray2<'py, f64>,
+    pairs: PyReadonlyArray2<'py, i64>,
+) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
     let (m, n) = square_map(&map)?;
     let pairs = index_pairs(&pairs, n)?;
     let q = detached(py, || Ok(pairs.iter().map(|&(i, j)| graspy_core::cops::quality_index(&m, n, i, j)).collect::<Vec<f64>>()))?;
@@ -1113,11 +1123,7 @@ fn planar_candidates<'py>(
     Ok(array2(py, poses.len(), 4, flat))
 }
 
-type PlanarOut<'py> = (
-    Bound<'py, numpy::PyArray1<i8>>,
-    Bound<'py, PyArray2<f64>>,
-    Bound<'py, PyArray2<f64>>,
-);
+type PlanarOut<'py> = (Bound<'py, numpy::PyArray1<i8>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);
 
 /// Seed 002 sections 2.1-2.2 for many poses on one contour: (status (M,): 0 a grasp, 1 a
 /// fingertip starts inside, 2 a finger misses, 3 collinear contacts, 4 bad spread; features
@@ -1172,7 +1178,8 @@ fn planar_evaluate<'py>(
 }
 
 fn table_of(name: &str) -> PyResult<ErrorTable> {
-    knn::error_table(name).ok_or_else(|| InputError::new_err(format!("unknown error table '{name}' (tables: {})", knn::TABLE_NAMES.join(", "))))
+    knn::error_table(name)
+        .ok_or_else(|| InputError::new_err(format!("unknown error table '{name}' (tables: {})", knn::TABLE_NAMES.join(", "))))
 }
 
 /// Seed 002 Table 2 `name` as a 5 x 5 array [predicted, real], classes A..E.
@@ -1340,13 +1347,19 @@ fn knn_size_sensitivity<'py>(
     Ok(numpy::ndarray::Array3::from_shape_vec((ns, nt, 2), flat).expect("shape").into_pyarray(py))
 }
 
-type Summary<'py> = (Bound<'py, numpy::PyArray1<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, numpy::PyArray1<f64>>, Bound<'py, numpy::PyArray1<f64>>, f64);
+type Summary<'py> =
+    (Bound<'py, numpy::PyArray1<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, numpy::PyArray1<f64>>, Bound<'py, numpy::PyArray1<f64>>, f64);
 
 /// Seed 002 Tables 5 and 6 for predictions against real classes: (error types (5,), confusion
 /// [predicted, real] (5, 5), the random baseline's error types from the real classes' priors
 /// (5,), the priors (5,), and the mean error under `table`).
 #[pyfunction]
-fn knn_summary<'py>(py: Python<'py>, predicted: PyReadonlyArray1<'py, u8>, real: PyReadonlyArray1<'py, u8>, table: &str) -> PyResult<Summary<'py>> {
+fn knn_summary<'py>(
+    py: Python<'py>,
+    predicted: PyReadonlyArray1<'py, u8>,
+    real: PyReadonlyArray1<'py, u8>,
+    table: &str,
+) -> PyResult<Summary<'py>> {
     let r: Vec<u8> = real.as_array().iter().copied().collect();
     let p = labels_of(&predicted, r.len())?;
     let r = labels_of(&real, r.len())?;
@@ -1389,7 +1402,10 @@ fn control_array<'py>(py: Python<'py>, c: &bezier::Control) -> Bound<'py, PyArra
 /// Seed 003 eqs. (1)-(4): the least-squares cubic Bezier through `points` (n, 3) at their
 /// cumulative chord-length parameters: (control points (4, 3), parameters (n,)).
 #[pyfunction]
-fn bezier_fit<'py>(py: Python<'py>, points: PyReadonlyArray2<'py, f64>) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, numpy::PyArray1<f64>>)> {
+fn bezier_fit<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, numpy::PyArray1<f64>>)> {
     let pts = finite_rows3("waypoints", &points)?;
     let c = bezier::fit(&pts).map_err(|e| InputError::new_err(e.to_string()))?;
     Ok((control_array(py, &c), bezier::chord_parameters(&pts).into_pyarray(py)))
@@ -1397,7 +1413,12 @@ fn bezier_fit<'py>(py: Python<'py>, points: PyReadonlyArray2<'py, f64>) -> PyRes
 
 /// The least-squares cubic with its first two control points fixed (re-planning, seed 003).
 #[pyfunction]
-fn bezier_fit_fixed<'py>(py: Python<'py>, points: PyReadonlyArray2<'py, f64>, c0: [f64; 3], c1: [f64; 3]) -> PyResult<Bound<'py, PyArray2<f64>>> {
+fn bezier_fit_fixed<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+    c0: [f64; 3],
+    c1: [f64; 3],
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let pts = finite_rows3("waypoints", &points)?;
     let c = bezier::fit_fixed_start(&pts, c0, c1).map_err(|e| InputError::new_err(e.to_string()))?;
     Ok(control_array(py, &c))
@@ -1405,7 +1426,11 @@ fn bezier_fit_fixed<'py>(py: Python<'py>, points: PyReadonlyArray2<'py, f64>, c0
 
 /// B(t, C) (seed 003 eq. 2) at each t: (m, 3).
 #[pyfunction]
-fn bezier_eval<'py>(py: Python<'py>, control: PyReadonlyArray2<'py, f64>, ts: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+fn bezier_eval<'py>(
+    py: Python<'py>,
+    control: PyReadonlyArray2<'py, f64>,
+    ts: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let c = control_of(&control)?;
     let t: Vec<f64> = ts.as_array().iter().copied().collect();
     let flat: Vec<f64> = t.iter().flat_map(|&t| bezier::eval(&c, t)).collect();
@@ -1414,7 +1439,11 @@ fn bezier_eval<'py>(py: Python<'py>, control: PyReadonlyArray2<'py, f64>, ts: Py
 
 /// De Casteljau's split at t: the two halves' control points.
 #[pyfunction]
-fn bezier_split<'py>(py: Python<'py>, control: PyReadonlyArray2<'py, f64>, t: f64) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+fn bezier_split<'py>(
+    py: Python<'py>,
+    control: PyReadonlyArray2<'py, f64>,
+    t: f64,
+) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
     let c = control_of(&control)?;
     if !(0.0..=1.0).contains(&t) {
         return Err(InputError::new_err(format!("the split parameter must be in [0, 1], got {t}")));
@@ -1437,7 +1466,11 @@ fn bezier_duration(previous: f64, old_remaining: PyReadonlyArray2<'_, f64>, repl
 
 /// Parameters t at which the curve's arc length is each fraction of its length.
 #[pyfunction]
-fn bezier_parameters_at<'py>(py: Python<'py>, control: PyReadonlyArray2<'py, f64>, fractions: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+fn bezier_parameters_at<'py>(
+    py: Python<'py>,
+    control: PyReadonlyArray2<'py, f64>,
+    fractions: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
     let c = control_of(&control)?;
     let f: Vec<f64> = fractions.as_array().iter().copied().collect();
     let out = detached(py, move || Ok(f.iter().map(|&x| bezier::parameter_at_length(&c, x)).collect::<Vec<f64>>()))?;
@@ -1481,8 +1514,21 @@ fn tactile_simulate<'py>(
     let flat: Vec<f64> = steps
         .iter()
         .flat_map(|s| {
-            [s.hand.x, s.hand.y, s.hand.angle, s.extensions[0], s.extensions[1], s.extensions[2], s.alpha, s.z,
-             if s.corrected { 1.0 } else { 0.0 }, s.object_in_hand.x, s.object_in_hand.y, s.object_in_hand.angle, 0.0]
+            [
+                s.hand.x,
+                s.hand.y,
+                s.hand.angle,
+                s.extensions[0],
+                s.extensions[1],
+                s.extensions[2],
+                s.alpha,
+                s.z,
+                if s.corrected { 1.0 } else { 0.0 },
+                s.object_in_hand.x,
+                s.object_in_hand.y,
+                s.object_in_hand.angle,
+                0.0,
+            ]
         })
         .collect();
     let (name, finger) = match outcome {
@@ -1503,17 +1549,30 @@ struct PyReachMap {
 impl PyReachMap {
     /// A map from its arrays (as `bits` and `bins` return them).
     #[new]
-    fn new(cells: usize, cell: f64, low: [f64; 3], bins: PyReadonlyArray2<'_, f64>, bits: PyReadonlyArray2<'_, u64>, samples: usize) -> PyResult<Self> {
+    fn new(
+        cells: usize,
+        cell: f64,
+        low: [f64; 3],
+        bins: PyReadonlyArray2<'_, f64>,
+        bits: PyReadonlyArray2<'_, u64>,
+        samples: usize,
+    ) -> PyResult<Self> {
         let b = finite_rows3("bins", &bins)?;
         let words = b.len().div_ceil(64);
         let v = bits.as_array();
         if b.is_empty() || b.len() > 4096 || cells > 400 {
-            return Err(InputError::new_err(format!("a reachability map has 1..4096 bins and 1..400 cells a side, got {} and {cells}", b.len())));
+            return Err(InputError::new_err(format!(
+                "a reachability map has 1..4096 bins and 1..400 cells a side, got {} and {cells}",
+                b.len()
+            )));
         }
         if cells == 0 || !(cell.is_finite() && cell > 0.0) || v.nrows() != cells * cells * cells || v.ncols() != words {
             return Err(InputError::new_err(format!(
                 "a reachability map of {cells}^3 cells and {} bins needs bits of shape ({}, {words}), got {:?}",
-                b.len(), cells * cells * cells, v.shape())));
+                b.len(),
+                cells * cells * cells,
+                v.shape()
+            )));
         }
         let inner = reach::ReachMap { cells, cell, low, bins: b, words, bits: v.iter().copied().collect(), samples };
         Ok(PyReachMap { inner: Arc::new(inner) })
@@ -1559,7 +1618,13 @@ impl PyReachMap {
     }
     /// Whether the hand can be at each point (m, 3) with each approach direction (m, 3), within
     /// `tolerance` rad of a reachable direction of its cell.
-    fn reachable<'py>(&self, py: Python<'py>, points: PyReadonlyArray2<'py, f64>, directions: PyReadonlyArray2<'py, f64>, tolerance: f64) -> PyResult<Bound<'py, numpy::PyArray1<bool>>> {
+    fn reachable<'py>(
+        &self,
+        py: Python<'py>,
+        points: PyReadonlyArray2<'py, f64>,
+        directions: PyReadonlyArray2<'py, f64>,
+        tolerance: f64,
+    ) -> PyResult<Bound<'py, numpy::PyArray1<bool>>> {
         let p = finite_rows3("points", &points)?;
         let d = finite_rows3("directions", &directions)?;
         if p.len() != d.len() {
@@ -1574,8 +1639,15 @@ impl PyReachMap {
     /// and goal points themselves at the ends) and their directions (k, 3); None without a path.
     #[pyo3(signature = (start, goal, goal_direction, blocked, turn_weight))]
     #[allow(clippy::type_complexity)]
-    fn plan<'py>(&self, py: Python<'py>, start: [f64; 3], goal: [f64; 3], goal_direction: [f64; 3], blocked: PyReadonlyArray1<'py, bool>, turn_weight: f64)
-        -> PyResult<Option<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)>> {
+    fn plan<'py>(
+        &self,
+        py: Python<'py>,
+        start: [f64; 3],
+        goal: [f64; 3],
+        goal_direction: [f64; 3],
+        blocked: PyReadonlyArray1<'py, bool>,
+        turn_weight: f64,
+    ) -> PyResult<Option<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)>> {
         let m = self.inner.clone();
         let b: Vec<bool> = blocked.as_array().iter().copied().collect();
         if b.len() != m.cells.pow(3) {
@@ -1595,7 +1667,14 @@ impl PyReachMap {
     /// The cells occupied by obstacles: boxes (b, 6: centre, half extents) and an optional mesh
     /// placed by a 4x4 pose, every cell grown by `clearance`.
     #[pyo3(signature = (boxes, clearance, mesh=None, pose=None))]
-    fn blocked<'py>(&self, py: Python<'py>, boxes: PyReadonlyArray2<'py, f64>, clearance: f64, mesh: Option<&PyMesh>, pose: Option<PyReadonlyArray2<'py, f64>>) -> PyResult<Bound<'py, numpy::PyArray1<bool>>> {
+    fn blocked<'py>(
+        &self,
+        py: Python<'py>,
+        boxes: PyReadonlyArray2<'py, f64>,
+        clearance: f64,
+        mesh: Option<&PyMesh>,
+        pose: Option<PyReadonlyArray2<'py, f64>>,
+    ) -> PyResult<Bound<'py, numpy::PyArray1<bool>>> {
         let v = boxes.as_array();
         if v.ncols() != 6 || v.iter().any(|x| !x.is_finite()) {
             return Err(InputError::new_err("boxes must be (b, 6) finite rows: centre x, y, z and half extents"));
@@ -1607,7 +1686,11 @@ impl PyReachMap {
                 if a.shape() != [4, 4] {
                     return Err(InputError::new_err("the mesh pose must be a 4x4 matrix"));
                 }
-                [[a[[0, 0]], a[[0, 1]], a[[0, 2]], a[[0, 3]]], [a[[1, 0]], a[[1, 1]], a[[1, 2]], a[[1, 3]]], [a[[2, 0]], a[[2, 1]], a[[2, 2]], a[[2, 3]]]]
+                [
+                    [a[[0, 0]], a[[0, 1]], a[[0, 2]], a[[0, 3]]],
+                    [a[[1, 0]], a[[1, 1]], a[[1, 2]], a[[1, 3]]],
+                    [a[[2, 0]], a[[2, 1]], a[[2, 2]], a[[2, 3]]],
+                ]
             }
             None => [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]],
         };
@@ -1630,7 +1713,16 @@ impl PyReachMap {
 #[pyfunction]
 #[pyo3(signature = (arm_json, cells, half_size, bins, samples, seed, progress=None))]
 #[allow(clippy::too_many_arguments)]
-fn reach_build(py: Python<'_>, arm_json: &str, cells: usize, half_size: f64, bins: usize, samples: usize, seed: u64, progress: Option<Py<PyAny>>) -> PyResult<PyReachMap> {
+fn reach_build(
+    py: Python<'_>,
+    arm_json: &str,
+    cells: usize,
+    half_size: f64,
+    bins: usize,
+    samples: usize,
+    seed: u64,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<PyReachMap> {
     use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
     let arm: reach::Arm = serde_json::from_str(arm_json).map_err(|e| InputError::new_err(format!("not a valid arm description: {e}")))?;
     arm.validate().map_err(InputError::new_err)?;
@@ -1666,9 +1758,14 @@ fn arm_reach(arm_json: &str) -> PyResult<f64> {
 
 // ---- seed 003 section 4.1: stereo contour-based pose detection ----
 
-use graspy_core::stereo::camera::{cameras_from_json, isometry_from_rows, quaternions_xyzw, rasterize as stereo_rasterize_core, rasterize_into as stereo_rasterize_into, rows_of, Camera as StereoCamera, ContourMesh};
+use graspy_core::stereo::camera::{
+    cameras_from_json, isometry_from_rows, quaternions_xyzw, rasterize as stereo_rasterize_core, rasterize_into as stereo_rasterize_into,
+    rows_of, Camera as StereoCamera, ContourMesh,
+};
 use graspy_core::stereo::render::{render as render_core, Background};
-use graspy_core::stereo::search::{global_search, refine as refine_core, search_level as search_level_for, Params as StereoParams, Scene, Symmetry};
+use graspy_core::stereo::search::{
+    global_search, refine as refine_core, search_level as search_level_for, Params as StereoParams, Scene, Symmetry,
+};
 
 fn cameras_of(json: &str) -> PyResult<Vec<StereoCamera>> {
     cameras_from_json(json).map_err(InputError::new_err)
@@ -1720,7 +1817,13 @@ fn grey_images(images: &[PyReadonlyArray2<'_, f32>], cams: &[StereoCamera]) -> P
         .map(|(k, (img, c))| {
             let a = img.as_array();
             if a.shape() != [c.height, c.width] {
-                return Err(InputError::new_err(format!("image {k} is {}x{} but its camera is {}x{}", a.shape()[1], a.shape()[0], c.width, c.height)));
+                return Err(InputError::new_err(format!(
+                    "image {k} is {}x{} but its camera is {}x{}",
+                    a.shape()[1],
+                    a.shape()[0],
+                    c.width,
+                    c.height
+                )));
             }
             Ok(a.iter().copied().collect())
         })
@@ -1738,7 +1841,15 @@ fn params_of(sigma_spacing_clip: [f64; 3], steps: [f64; 2], iterations: usize, s
     if !(spacing > 0.0 && clipped >= 0.0 && steps[0] > 0.0 && steps[1] > 0.0) {
         return Err(InputError::new_err("the contour spacing and the steps must be positive"));
     }
-    Ok(StereoParams { spacing, clipped_weight: clipped, global_step: steps[0], refine_step: steps[1], iterations, symmetry, ..StereoParams::default() })
+    Ok(StereoParams {
+        spacing,
+        clipped_weight: clipped,
+        global_step: steps[0],
+        refine_step: steps[1],
+        iterations,
+        symmetry,
+        ..StereoParams::default()
+    })
 }
 
 /// Checks a camera list (JSON) and returns how many cameras it holds.
@@ -1751,14 +1862,24 @@ fn stereo_check_cameras(cameras_json: &str) -> PyResult<usize> {
 /// `fixed`, the detector's fixed-point image decoded ((byte - 128) / 128).
 #[pyfunction]
 #[pyo3(signature = (grey, sigma, fixed=false))]
-fn stereo_cns<'py>(py: Python<'py>, grey: PyReadonlyArray2<'py, f32>, sigma: f32, fixed: bool) -> PyResult<Bound<'py, numpy::PyArray3<f32>>> {
+fn stereo_cns<'py>(
+    py: Python<'py>,
+    grey: PyReadonlyArray2<'py, f32>,
+    sigma: f32,
+    fixed: bool,
+) -> PyResult<Bound<'py, numpy::PyArray3<f32>>> {
     let a = grey.as_array();
     let (h, w) = (a.shape()[0], a.shape()[1]);
     let g: Vec<f32> = a.iter().copied().collect();
     let flat = detached(py, move || {
         Ok(if fixed {
             let c = graspy_core::stereo::cns::cns_bytes(&g, w, h, sigma);
-            (0..h * w).flat_map(|k| { let (x, y) = c.at((k % w) as i64, (k / w) as i64); [x, y] }).collect()
+            (0..h * w)
+                .flat_map(|k| {
+                    let (x, y) = c.at((k % w) as i64, (k / w) as i64);
+                    [x, y]
+                })
+                .collect()
         } else {
             graspy_core::stereo::cns::cns_float(&g, w, h, sigma)
         })
@@ -1771,8 +1892,16 @@ fn stereo_cns<'py>(py: Python<'py>, grey: PyReadonlyArray2<'py, f32>, sigma: f32
 #[pyfunction]
 #[pyo3(signature = (mesh, cameras_json, pose, spacing, labels=None, occlusion=true, crease_deg=40.0))]
 #[allow(clippy::type_complexity)]
-fn stereo_contours<'py>(py: Python<'py>, mesh: &PyMesh, cameras_json: &str, pose: PyReadonlyArray2<'py, f64>, spacing: f64, labels: Option<Vec<u32>>, occlusion: bool, crease_deg: f64)
-    -> PyResult<Vec<(Bound<'py, PyArray2<i32>>, Bound<'py, PyArray2<f32>>, usize)>> {
+fn stereo_contours<'py>(
+    py: Python<'py>,
+    mesh: &PyMesh,
+    cameras_json: &str,
+    pose: PyReadonlyArray2<'py, f64>,
+    spacing: f64,
+    labels: Option<Vec<u32>>,
+    occlusion: bool,
+    crease_deg: f64,
+) -> PyResult<Vec<(Bound<'py, PyArray2<i32>>, Bound<'py, PyArray2<f32>>, usize)>> {
     let cams = cameras_of(cameras_json)?;
     let m = contour_mesh_with(mesh, labels, occlusion, crease_deg)?;
     let p = pose_of(&pose, "the pose")?;
@@ -1781,7 +1910,11 @@ fn stereo_contours<'py>(py: Python<'py>, mesh: &PyMesh, cameras_json: &str, pose
         .map(|c| {
             let k = stereo_rasterize_core(&m, &p, c, spacing);
             let n = k.points.len();
-            (array2(py, n, 2, k.points.iter().flatten().copied().collect()), array2(py, n, 2, k.normals.iter().flatten().copied().collect()), k.clipped)
+            (
+                array2(py, n, 2, k.points.iter().flatten().copied().collect()),
+                array2(py, n, 2, k.normals.iter().flatten().copied().collect()),
+                k.clipped,
+            )
         })
         .collect())
 }
@@ -1791,8 +1924,17 @@ fn stereo_contours<'py>(py: Python<'py>, mesh: &PyMesh, cameras_json: &str, pose
 #[pyfunction]
 #[pyo3(signature = (mesh, cameras_json, pose, clutter, distance, noise, seed, with_object=true))]
 #[allow(clippy::too_many_arguments)]
-fn stereo_render<'py>(py: Python<'py>, mesh: &PyMesh, cameras_json: &str, pose: PyReadonlyArray2<'py, f64>, clutter: [usize; 3], distance: f64, noise: f64, seed: u64, with_object: bool)
-    -> PyResult<Vec<Bound<'py, PyArray2<u8>>>> {
+fn stereo_render<'py>(
+    py: Python<'py>,
+    mesh: &PyMesh,
+    cameras_json: &str,
+    pose: PyReadonlyArray2<'py, f64>,
+    clutter: [usize; 3],
+    distance: f64,
+    noise: f64,
+    seed: u64,
+    with_object: bool,
+) -> PyResult<Vec<Bound<'py, PyArray2<u8>>>> {
     let cams = cameras_of(cameras_json)?;
     let m = contour_mesh(mesh, None)?;
     let p = pose_of(&pose, "the pose")?;
@@ -1802,7 +1944,11 @@ fn stereo_render<'py>(py: Python<'py>, mesh: &PyMesh, cameras_json: &str, pose: 
     let c2 = cams.clone();
     let images = detached(py, move || {
         let bg = Background::new(&c2[0], distance, (clutter[0], clutter[1], clutter[2]), seed);
-        Ok(c2.iter().enumerate().map(|(k, c)| render_core(c, with_object.then_some((&m, &p)), &bg, noise, seed.wrapping_add(k as u64 + 1))).collect::<Vec<_>>())
+        Ok(c2
+            .iter()
+            .enumerate()
+            .map(|(k, c)| render_core(c, with_object.then_some((&m, &p)), &bg, noise, seed.wrapping_add(k as u64 + 1)))
+            .collect::<Vec<_>>())
     })?;
     Ok(images.into_iter().zip(&cams).map(|(img, c)| array2(py, c.height, c.width, img)).collect())
 }
@@ -1859,7 +2005,10 @@ fn stereo_detect<'py>(
             None => {
                 let level = search_level.unwrap_or_else(|| search_level_for(cams[0].width));
                 let coarse = if level == 0 { None } else { Some(Scene::new(&cams, &grey, sigma, level)) };
-                global_search(&scene, coarse.as_ref().unwrap_or(&scene), &m, &quats, (depth[0], depth[1]), top, &params).into_iter().map(|h| (h.pose, h.response)).collect()
+                global_search(&scene, coarse.as_ref().unwrap_or(&scene), &m, &quats, (depth[0], depth[1]), top, &params)
+                    .into_iter()
+                    .map(|h| (h.pose, h.response))
+                    .collect()
             }
         })
     })?;
@@ -1872,7 +2021,16 @@ fn stereo_detect<'py>(
 /// test (seed 003's contour), its points).
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
-fn stereo_profile<'py>(py: Python<'py>, mesh: &PyMesh, cameras_json: &str, images: Vec<PyReadonlyArray2<'py, f32>>, sigma: f32, pose: PyReadonlyArray2<'py, f64>, spacing: f64, repeats: usize) -> PyResult<(f64, f64, f64, usize, usize, f64, usize)> {
+fn stereo_profile<'py>(
+    py: Python<'py>,
+    mesh: &PyMesh,
+    cameras_json: &str,
+    images: Vec<PyReadonlyArray2<'py, f32>>,
+    sigma: f32,
+    pose: PyReadonlyArray2<'py, f64>,
+    spacing: f64,
+    repeats: usize,
+) -> PyResult<(f64, f64, f64, usize, usize, f64, usize)> {
     let cams = cameras_of(cameras_json)?;
     let grey = grey_images(&images, &cams)?;
     let m = contour_mesh(mesh, None)?;
@@ -1894,7 +2052,11 @@ fn stereo_profile<'py>(py: Python<'py>, mesh: &PyMesh, cameras_json: &str, image
         let mut contour = stereo_rasterize_core(&m, &p, &cams[0], spacing);
         let t_raster = best(&mut || stereo_rasterize_into(&m, &p, &cams[0], spacing, &mut contour));
         let mut sink = 0.0;
-        let t_block = best(&mut || sink += graspy_core::stereo::response::block(&contour, &cns, -8, -8, 16, 16, 1.0, graspy_core::stereo::response::Sampling::Nearest)[0]);
+        let t_block = best(&mut || {
+            sink +=
+                graspy_core::stereo::response::block(&contour, &cns, -8, -8, 16, 16, 1.0, graspy_core::stereo::response::Sampling::Nearest)
+                    [0]
+        });
         std::hint::black_box(sink);
         let mut unoccluded = m.clone();
         unoccluded.hide_occluded = false;
@@ -1908,15 +2070,23 @@ fn stereo_profile<'py>(py: Python<'py>, mesh: &PyMesh, cameras_json: &str, image
 #[pyfunction]
 #[pyo3(signature = (mesh, cameras_json, images, sigma, pose, spacing, clipped_weight, labels=None))]
 #[allow(clippy::too_many_arguments)]
-fn stereo_response<'py>(py: Python<'py>, mesh: &PyMesh, cameras_json: &str, images: Vec<PyReadonlyArray2<'py, f32>>, sigma: f32, pose: PyReadonlyArray2<'py, f64>, spacing: f64, clipped_weight: f64, labels: Option<Vec<u32>>) -> PyResult<f64> {
+fn stereo_response<'py>(
+    py: Python<'py>,
+    mesh: &PyMesh,
+    cameras_json: &str,
+    images: Vec<PyReadonlyArray2<'py, f32>>,
+    sigma: f32,
+    pose: PyReadonlyArray2<'py, f64>,
+    spacing: f64,
+    clipped_weight: f64,
+    labels: Option<Vec<u32>>,
+) -> PyResult<f64> {
     let cams = cameras_of(cameras_json)?;
     let grey = grey_images(&images, &cams)?;
     let m = contour_mesh(mesh, labels)?;
     let p = pose_of(&pose, "the pose")?;
     let params = StereoParams { spacing, clipped_weight, ..StereoParams::default() };
-    detached(py, move || {
-        Ok(Scene::new(&cams, &grey, sigma, 0).response(&m, &p, &params))
-    })
+    detached(py, move || Ok(Scene::new(&cams, &grey, sigma, 0).response(&m, &p, &params)))
 }
 
 #[pymodule]

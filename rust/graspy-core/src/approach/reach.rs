@@ -27,7 +27,8 @@ fn norm(a: P3) -> f64 {
 }
 
 /// The built-in arms (`rust/graspy-core/arms/*.json`).
-pub const PRESETS: [(&str, &str); 2] = [("nao_left", include_str!("../../arms/nao_left.json")), ("ur5", include_str!("../../arms/ur5.json"))];
+pub const PRESETS: [(&str, &str); 2] =
+    [("nao_left", include_str!("../../arms/nao_left.json")), ("ur5", include_str!("../../arms/ur5.json"))];
 
 /// One revolute joint in standard Denavit-Hartenberg form: T = Rz(theta + offset) Tz(d) Tx(a)
 /// Rx(alpha), with theta in [lower, upper].
@@ -212,16 +213,22 @@ impl ReachMap {
 
     /// The reachable bin of `cell` nearest `d`, if any.
     pub fn nearest_reachable_bin(&self, cell: usize, d: P3) -> Option<usize> {
-        (0..self.bins.len())
-            .filter(|&b| self.has(cell, b))
-            .max_by(|&a, &b| dot(self.bins[a], d).total_cmp(&dot(self.bins[b], d)))
+        (0..self.bins.len()).filter(|&b| self.has(cell, b)).max_by(|&a, &b| dot(self.bins[a], d).total_cmp(&dot(self.bins[b], d)))
     }
 }
 
 /// Samples `samples` joint configurations uniformly within the limits (seeded) and marks each
 /// one's cell and direction bin; in parallel, chunk by chunk, so that the result does not depend
 /// on the number of threads.
-pub fn build(arm: &Arm, cells: usize, half_size: f64, bins: usize, samples: usize, seed: u64, progress: &(dyn Fn(usize) + Sync)) -> ReachMap {
+pub fn build(
+    arm: &Arm,
+    cells: usize,
+    half_size: f64,
+    bins: usize,
+    samples: usize,
+    seed: u64,
+    progress: &(dyn Fn(usize) + Sync),
+) -> ReachMap {
     let mut map = ReachMap::empty(cells, half_size, bins, samples);
     const CHUNK: usize = 1 << 14;
     let chunks = samples.div_ceil(CHUNK);
@@ -356,7 +363,14 @@ pub fn blocked_cells(map: &ReachMap, obstacles: &[Obstacle], clearance: f64) -> 
 /// cell's own angle to the goal direction: the directions still have to turn that far, so the
 /// path found is optimal). Diagonal steps past a blocked cell are not taken. Returns the cells
 /// and their direction bins, start to goal.
-pub fn astar(map: &ReachMap, blocked: &[bool], start: usize, goal: usize, goal_direction: P3, turn_weight: f64) -> Option<Vec<(usize, usize)>> {
+pub fn astar(
+    map: &ReachMap,
+    blocked: &[bool],
+    start: usize,
+    goal: usize,
+    goal_direction: P3,
+    turn_weight: f64,
+) -> Option<Vec<(usize, usize)>> {
     use std::cmp::Ordering;
     use std::collections::BinaryHeap;
 

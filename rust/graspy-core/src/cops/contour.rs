@@ -250,7 +250,10 @@ pub fn slice_mesh(mesh: &Mesh, n: Vector, offset: f64, basis: (Vector, Vector)) 
         let (from, to) = if count == 1 { (key(a, c), key(a, b)) } else { (key(a, b), key(a, c)) };
         let p_to = if count == 1 { point_on(a, b) } else { point_on(a, c) };
         if next.insert(from, (to, p_to)).is_some() {
-            return Err(Error::InvalidArgument(format!("{}: the cross-section is not a set of closed loops (the mesh is not a closed surface there)", path.display())));
+            return Err(Error::InvalidArgument(format!(
+                "{}: the cross-section is not a set of closed loops (the mesh is not a closed surface there)",
+                path.display()
+            )));
         }
     }
     if next.is_empty() {
@@ -262,7 +265,10 @@ pub fn slice_mesh(mesh: &Mesh, n: Vector, offset: f64, basis: (Vector, Vector)) 
         let mut points = Vec::new();
         loop {
             let Some((to, p)) = next.remove(&current) else {
-                return Err(Error::InvalidArgument(format!("{}: the cross-section is open (the mesh has a hole at that height)", path.display())));
+                return Err(Error::InvalidArgument(format!(
+                    "{}: the cross-section is open (the mesh has a hole at that height)",
+                    path.display()
+                )));
             };
             points.push(p);
             current = to;

@@ -94,7 +94,7 @@ fn some_or_null<'de, D: serde::Deserializer<'de>, T: serde::Deserialize<'de>>(d:
 }
 
 impl Rules {
-    /// Rules from their JSON description (see [`RulesSpec`]), checked: weights finite and
+    /// Rules from their JSON description (see `RulesSpec`), checked: weights finite and
     /// >= 0, exponents finite and > 0.
     pub fn from_json(text: &str) -> crate::Result<Rules> {
         let spec: RulesSpec = serde_json::from_str(text).map_err(|e| crate::Error::InvalidArgument(format!("rules: {e}")))?;
@@ -116,7 +116,10 @@ impl Rules {
                 return Err(crate::Error::InvalidArgument(format!("the {name} rule's weight must be finite and >= 0, got {}", f.weight)));
             }
             if !(f.exponent.is_finite() && f.exponent > 0.0) {
-                return Err(crate::Error::InvalidArgument(format!("the {name} rule's exponent must be finite and > 0, got {}", f.exponent)));
+                return Err(crate::Error::InvalidArgument(format!(
+                    "the {name} rule's exponent must be finite and > 0, got {}",
+                    f.exponent
+                )));
             }
         }
         Ok(rules)
@@ -579,7 +582,16 @@ fn pow_n<V: F64Lanes, const N: usize>(x: [V; N], b: [V; N]) -> [V; N] {
 
 impl Kernel {
     fn new(s: &Setup, rules: &Rules) -> Kernel {
-        Kernel { gamma: rules.gamma, tau: rules.tau, lambda: rules.lambda, alpha: rules.alpha, nga: s.nga, mass: s.mass, barycenter: s.barycenter, start: s.start }
+        Kernel {
+            gamma: rules.gamma,
+            tau: rules.tau,
+            lambda: rules.lambda,
+            alpha: rules.alpha,
+            nga: s.nga,
+            mass: s.mass,
+            barycenter: s.barycenter,
+            start: s.start,
+        }
     }
 
     /// Penalties of the grasps (thumb i, finger j + k) and (thumb j + k, finger i), for
@@ -892,7 +904,21 @@ mod tests {
             let r = 10f64.powi(k % 9 - 4);
             check(r * angle.sin(), r * angle.cos());
         }
-        for (y, x) in [(0.0, 1.0), (0.0, -1.0), (-0.0, -1.0), (-0.0, 1.0), (1.0, 0.0), (-1.0, 0.0), (0.0, 0.0), (-0.0, 0.0), (0.0, -0.0), (-0.0, -0.0), (1e-300, 1.0), (1.0, 1.0), (-3.0, -3.0)] {
+        for (y, x) in [
+            (0.0, 1.0),
+            (0.0, -1.0),
+            (-0.0, -1.0),
+            (-0.0, 1.0),
+            (1.0, 0.0),
+            (-1.0, 0.0),
+            (0.0, 0.0),
+            (-0.0, 0.0),
+            (0.0, -0.0),
+            (-0.0, -0.0),
+            (1e-300, 1.0),
+            (1.0, 1.0),
+            (-3.0, -3.0),
+        ] {
             check(y, x);
         }
         assert!(worst <= 4.0, "worst {worst} ulp");
@@ -917,10 +943,12 @@ mod tests {
     }
 
     fn disc(n: usize, r: f64) -> Contour {
-        let points: Vec<P2> = (0..n).map(|k| {
-            let t = 2.0 * PI * k as f64 / n as f64;
-            [r * t.cos(), r * t.sin()]
-        }).collect();
+        let points: Vec<P2> = (0..n)
+            .map(|k| {
+                let t = 2.0 * PI * k as f64 / n as f64;
+                [r * t.cos(), r * t.sin()]
+            })
+            .collect();
         let normals = contour::normals_from_neighbours(&points);
         Contour::new(points, normals)
     }
@@ -975,8 +1003,10 @@ mod tests {
         // Thumb at 180 deg (4); finger at 135 deg (3): the axis points 22.5 deg above +x
         // rotated... compare the two grasps whose axes deviate by +/- 45 degrees.
         let t = |i: usize, j: usize| terms(&c, &s, i, j).alpha;
-        let (ccw, cw) = ((0..8).flat_map(|i| (0..8).map(move |j| (i, j))).filter(|&(i, j)| i != j && (t(i, j) - PI / 4.0).abs() < 1e-9).next().unwrap(),
-                         (0..8).flat_map(|i| (0..8).map(move |j| (i, j))).filter(|&(i, j)| i != j && (t(i, j) + PI / 4.0).abs() < 1e-9).next().unwrap());
+        let (ccw, cw) = (
+            (0..8).flat_map(|i| (0..8).map(move |j| (i, j))).find(|&(i, j)| i != j && (t(i, j) - PI / 4.0).abs() < 1e-9).unwrap(),
+            (0..8).flat_map(|i| (0..8).map(move |j| (i, j))).find(|&(i, j)| i != j && (t(i, j) + PI / 4.0).abs() < 1e-9).unwrap(),
+        );
         assert!(map[ccw.0 * 8 + ccw.1] < map[cw.0 * 8 + cw.1]);
         assert!((map[cw.0 * 8 + cw.1] - 1.77 * (PI / 4.0).powf(1.76)).abs() < 1e-12);
     }
@@ -1028,7 +1058,13 @@ mod tests {
     #[test]
     fn both_kernel_widths_give_the_same_map() {
         if kernel_width() != KernelWidth::Avx512 {
-            assert!(try_penalty_map_with(&disc(8, 0.02), &Setup { nga: 0.0, mass: 0.1, barycenter: [0.0; 2], start: [0.3, 0.0] }, &Rules::default(), KernelWidth::Avx512).is_err());
+            assert!(try_penalty_map_with(
+                &disc(8, 0.02),
+                &Setup { nga: 0.0, mass: 0.1, barycenter: [0.0; 2], start: [0.3, 0.0] },
+                &Rules::default(),
+                KernelWidth::Avx512
+            )
+            .is_err());
             eprintln!("this CPU has no AVX-512: only the four-lane kernel runs here");
             return;
         }

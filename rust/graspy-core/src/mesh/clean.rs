@@ -92,32 +92,20 @@ pub struct Cleaned {
 /// Runs all cleaning steps. `relative_tolerance` is a fraction of the bounding-box diagonal.
 /// `labels` has one label per triangle, or is empty when all are 0.
 pub fn clean(positions: &[Vector], triangles: &[[u32; 3]], labels: Vec<u32>, relative_tolerance: f64) -> Cleaned {
-    assert!(
-        labels.is_empty() || labels.len() == triangles.len(),
-        "{} face labels for {} triangles",
-        labels.len(),
-        triangles.len()
-    );
+    assert!(labels.is_empty() || labels.len() == triangles.len(), "{} face labels for {} triangles", labels.len(), triangles.len());
     let used = used_vertices(positions.len(), triangles);
     let (lo, hi) = bounds_of_used(positions, used.as_deref());
     let diagonal = if lo.x.is_finite() { (hi - lo).length() } else { 0.0 };
     let tolerance = (relative_tolerance * diagonal).max(f64::MIN_POSITIVE);
-    let mut report = TopologyReport {
-        input_vertices: positions.len(),
-        input_faces: triangles.len(),
-        weld_tolerance: tolerance,
-        ..Default::default()
-    };
+    let mut report =
+        TopologyReport { input_vertices: positions.len(), input_faces: triangles.len(), weld_tolerance: tolerance, ..Default::default() };
 
     let (vertices, remap, unreferenced) = weld(positions, used.as_deref(), lo, tolerance);
     report.unreferenced_vertices = unreferenced;
     report.merged_vertices = positions.len() - unreferenced - vertices.len();
-    let remapped: Vec<[u32; 3]> = triangles
-        .par_iter()
-        .map(|t| [remap[t[0] as usize], remap[t[1] as usize], remap[t[2] as usize]])
-        .collect();
-    let (mut vertices, mut faces, mut labels) =
-        drop_repeated_index_faces(vertices, remapped, labels, &mut report);
+    let remapped: Vec<[u32; 3]> =
+        triangles.par_iter().map(|t| [remap[t[0] as usize], remap[t[1] as usize], remap[t[2] as usize]]).collect();
+    let (mut vertices, mut faces, mut labels) = drop_repeated_index_faces(vertices, remapped, labels, &mut report);
 
     let mut edges = EdgeTable::build(&faces, vertices.len());
     if let Some((kept, kept_labels)) = resolve_duplicates(&faces, &labels, &edges, &mut report) {
@@ -131,10 +119,7 @@ pub fn clean(positions: &[Vector], triangles: &[[u32; 3]], labels: Vec<u32>, rel
             let before = vertices.len();
             let (compacted, compact_remap) = compact(&vertices, &faces, &rep);
             report.merged_vertices += before - compacted.len();
-            let remapped = faces
-                .iter()
-                .map(|t| t.map(|i| compact_remap[i as usize]))
-                .collect();
+            let remapped = faces.iter().map(|t| t.map(|i| compact_remap[i as usize])).collect();
             let cleaned = drop_repeated_index_faces(compacted, remapped, labels, &mut report);
             vertices = cleaned.0;
             faces = cleaned.1;
@@ -157,8 +142,8 @@ pub fn clean(positions: &[Vector], triangles: &[[u32; 3]], labels: Vec<u32>, rel
     report.bodies = orientation.bodies;
     report.flipped_faces = orientation.flipped;
     report.orientation_conflicts = orientation.conflicts;
-    report.overlapping_bodies = orientation.overlapping
-        || (orientation.bodies > 1 && surface_passes_inside_itself(&vertices, &faces, diagonal));
+    report.overlapping_bodies =
+        orientation.overlapping || (orientation.bodies > 1 && surface_passes_inside_itself(&vertices, &faces, diagonal));
 
     let balanced = edges.all_balanced(&orientation.face_flipped);
     report.closed = topology.boundary_edges == 0 && balanced && orientation.conflicts == 0;
@@ -167,12 +152,7 @@ pub fn clean(positions: &[Vector], triangles: &[[u32; 3]], labels: Vec<u32>, rel
     let (vertices, faces, labels) = drop_slivers(vertices, faces, labels, tolerance, &mut report);
     report.vertices = vertices.len();
     report.faces = faces.len();
-    Cleaned {
-        vertices,
-        triangles: faces,
-        labels,
-        report,
-    }
+    Cleaned { vertices, triangles: faces, labels, report }
 }
 
 /// The vertices the triangles refer to, in index order, or `None` when that is all of them
@@ -256,10 +236,8 @@ fn weld(positions: &[Vector], used: Option<&[u32]>, lo: Vector, tolerance: f64) 
         });
         representative.into_par_iter().map(AtomicU32::into_inner).collect()
     } else {
-        let mut keyed: Vec<([i64; 3], u32)> = (0..n_used)
-            .into_par_iter()
-            .map(|k| (cell(positions[vertex(k) as usize]), vertex(k)))
-            .collect();
+        let mut keyed: Vec<([i64; 3], u32)> =
+            (0..n_used).into_par_iter().map(|k| (cell(positions[vertex(k) as usize]), vertex(k))).collect();
         keyed.par_sort_unstable();
         let mut representative = vec![u32::MAX; positions.len()];
         let mut rep = u32::MAX;
@@ -288,11 +266,7 @@ fn weld(positions: &[Vector], used: Option<&[u32]>, lo: Vector, tolerance: f64) 
 /// the 27 neighbouring cells. Returns a union map (vertex -> representative) when anything merged.
 fn merge_close(vertices: &[Vector], candidates: &[u32], tolerance: f64) -> Option<Vec<u32>> {
     let cell = |p: Vector| -> (i64, i64, i64) {
-        (
-            (p.x / tolerance).floor() as i64,
-            (p.y / tolerance).floor() as i64,
-            (p.z / tolerance).floor() as i64,
-        )
+        ((p.x / tolerance).floor() as i64, (p.y / tolerance).floor() as i64, (p.z / tolerance).floor() as i64)
     };
     let mut grid: HashMap<(i64, i64, i64), Vec<u32>> = HashMap::new();
     for &v in candidates {
@@ -354,9 +328,7 @@ fn compact(vertices: &[Vector], faces: &[[u32; 3]], rep: &[u32]) -> (Vec<Vector>
             }
         }
     }
-    let full: Vec<u32> = (0..vertices.len())
-        .map(|i| remap[rep[i] as usize])
-        .collect();
+    let full: Vec<u32> = (0..vertices.len()).map(|i| remap[rep[i] as usize]).collect();
     (out, full)
 }
 
@@ -365,12 +337,7 @@ fn retain_labels(faces: &[[u32; 3]], labels: Vec<u32>, keep: impl Fn(&[u32; 3]) 
     if labels.is_empty() {
         return labels;
     }
-    faces
-        .par_iter()
-        .zip(labels.par_iter())
-        .filter(|(t, _)| keep(t))
-        .map(|(_, &label)| label)
-        .collect()
+    faces.par_iter().zip(labels.par_iter()).filter(|(t, _)| keep(t)).map(|(_, &label)| label).collect()
 }
 
 /// Drops faces that repeat a vertex (and their labels), then any vertex no surviving face uses.
@@ -393,11 +360,7 @@ fn drop_repeated_index_faces(
     (vertices, kept, labels)
 }
 
-fn compact_faces(
-    vertices: Vec<Vector>,
-    kept: Vec<[u32; 3]>,
-    report: &mut TopologyReport,
-) -> (Vec<Vector>, Vec<[u32; 3]>) {
+fn compact_faces(vertices: Vec<Vector>, kept: Vec<[u32; 3]>, report: &mut TopologyReport) -> (Vec<Vector>, Vec<[u32; 3]>) {
     let identity: Vec<u32> = (0..vertices.len() as u32).collect();
     let (compacted, remap) = compact(&vertices, &kept, &identity);
     report.unreferenced_vertices += vertices.len() - compacted.len();
@@ -481,12 +444,7 @@ fn resolve_duplicates(
             }
         }
     }
-    let kept_faces = faces
-        .iter()
-        .zip(&drop)
-        .filter(|(_, &d)| !d)
-        .map(|(t, _)| *t)
-        .collect();
+    let kept_faces = faces.iter().zip(&drop).filter(|(_, &d)| !d).map(|(t, _)| *t).collect();
     let kept_labels = if labels.is_empty() {
         Vec::new()
     } else {
@@ -509,11 +467,7 @@ fn drop_slivers(
     report: &mut TopologyReport,
 ) -> (Vec<Vector>, Vec<[u32; 3]>, Vec<u32>) {
     let is_sliver = |t: &[u32; 3]| {
-        let (a, b, c) = (
-            vertices[t[0] as usize],
-            vertices[t[1] as usize],
-            vertices[t[2] as usize],
-        );
+        let (a, b, c) = (vertices[t[0] as usize], vertices[t[1] as usize], vertices[t[2] as usize]);
         let longest = (b - a).length().max((c - b).length()).max((a - c).length());
         // |cross| is twice the area; over the longest edge it is twice the smallest height.
         (b - a).cross(c - a).length() <= 2.0 * tolerance * longest
@@ -608,15 +562,8 @@ impl EdgeTable {
                 }
             });
         }
-        let mut table = EdgeTable {
-            offsets,
-            half_edges,
-            boundary_edges: 0,
-        };
-        table.boundary_edges = table
-            .map_runs(|| 0usize, |count, run| *count += (run.len() == 1) as usize)
-            .into_iter()
-            .sum();
+        let mut table = EdgeTable { offsets, half_edges, boundary_edges: 0 };
+        table.boundary_edges = table.map_runs(|| 0usize, |count, run| *count += (run.len() == 1) as usize).into_iter().sum();
         table
     }
 
@@ -801,12 +748,7 @@ impl Components {
         for (f, &c) in component.iter().enumerate() {
             members[c as usize].push(f as u32);
         }
-        Components {
-            flip,
-            component,
-            members,
-            conflicts,
-        }
+        Components { flip, component, members, conflicts }
     }
 
     /// A breadth-first walk over manifold edges from each unvisited face in index order, each
@@ -860,12 +802,7 @@ struct Orientation {
 /// Makes winding consistent across manifold edges, then turns each component outward.
 fn orient(vertices: &[Vector], faces: &mut [[u32; 3]], topology: &Topology) -> Orientation {
     let n = faces.len();
-    let Components {
-        flip,
-        component,
-        members: components,
-        conflicts,
-    } = Components::find(topology, n);
+    let Components { flip, component, members: components, conflicts } = Components::find(topology, n);
     for (f, t) in faces.iter_mut().enumerate() {
         if flip[f] {
             t.swap(1, 2);
@@ -873,14 +810,8 @@ fn orient(vertices: &[Vector], faces: &mut [[u32; 3]], topology: &Topology) -> O
     }
 
     // Outward: decide per component from its signed volume (and nesting, for closed ones).
-    let closed: Vec<bool> = components
-        .iter()
-        .map(|members| !members.iter().any(|&f| topology.face_has_boundary[f as usize]))
-        .collect();
-    let signed: Vec<f64> = components
-        .iter()
-        .map(|members| signed_volume_about_centroid(vertices, faces, members))
-        .collect();
+    let closed: Vec<bool> = components.iter().map(|members| !members.iter().any(|&f| topology.face_has_boundary[f as usize])).collect();
+    let signed: Vec<f64> = components.iter().map(|members| signed_volume_about_centroid(vertices, faces, members)).collect();
     let closed_ids: Vec<usize> = (0..components.len()).filter(|&c| closed[c]).collect();
     // Nesting test costs O(probes x components x faces); beyond this many closed pieces every
     // piece is simply turned outward.
@@ -906,10 +837,7 @@ fn orient(vertices: &[Vector], faces: &mut [[u32; 3]], topology: &Topology) -> O
                 if other == c {
                     continue;
                 }
-                let inside = probes
-                    .iter()
-                    .filter(|&&p| contains_by_parity(vertices, faces, &components[other], p))
-                    .count();
+                let inside = probes.iter().filter(|&&p| contains_by_parity(vertices, faces, &components[other], p)).count();
                 if inside == probes.len() {
                     depth[c] += 1;
                 } else if inside > 0 {
@@ -939,20 +867,10 @@ fn orient(vertices: &[Vector], faces: &mut [[u32; 3]], topology: &Topology) -> O
             union(&mut parent, component[w[0] as usize], component[w[1] as usize]);
         }
     }
-    let bodies = (0..components.len() as u32)
-        .filter(|&c| find(&mut parent, c) == c)
-        .count();
-    let face_flipped: Vec<bool> = (0..n)
-        .map(|f| flip[f] ^ flipped_outward[component[f] as usize])
-        .collect();
+    let bodies = (0..components.len() as u32).filter(|&c| find(&mut parent, c) == c).count();
+    let face_flipped: Vec<bool> = (0..n).map(|f| flip[f] ^ flipped_outward[component[f] as usize]).collect();
     let flipped = face_flipped.iter().filter(|&&f| f).count();
-    Orientation {
-        bodies,
-        face_flipped,
-        flipped,
-        conflicts,
-        overlapping,
-    }
+    Orientation { bodies, face_flipped, flipped, conflicts, overlapping }
 }
 
 fn signed_volume_about_centroid(vertices: &[Vector], faces: &[[u32; 3]], members: &[u32]) -> f64 {
@@ -966,11 +884,7 @@ fn signed_volume_about_centroid(vertices: &[Vector], faces: &[[u32; 3]], members
         .iter()
         .map(|&f| {
             let t = faces[f as usize];
-            let (a, b, c) = (
-                vertices[t[0] as usize] - centroid,
-                vertices[t[1] as usize] - centroid,
-                vertices[t[2] as usize] - centroid,
-            );
+            let (a, b, c) = (vertices[t[0] as usize] - centroid, vertices[t[1] as usize] - centroid, vertices[t[2] as usize] - centroid);
             a.dot(b.cross(c))
         })
         .sum::<f64>()

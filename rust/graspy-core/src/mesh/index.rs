@@ -17,7 +17,9 @@
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::partitioning::BvhNode;
-use parry3d_f64::query::{cast_shapes, intersection_test, PointQuery, PointQueryWithLocation, Ray, RayCast, RayIntersection, ShapeCastHit, ShapeCastOptions};
+use parry3d_f64::query::{
+    cast_shapes, intersection_test, PointQuery, PointQueryWithLocation, Ray, RayCast, RayIntersection, ShapeCastHit, ShapeCastOptions,
+};
 use parry3d_f64::shape::{Cuboid, TriMesh, Triangle, TrianglePointLocation};
 use rayon::prelude::*;
 
@@ -66,7 +68,13 @@ impl SurfaceIndex {
                         (lo.min(c), hi.max(c))
                     });
                     let extent = hi - lo;
-                    let axis = if extent.x >= extent.y && extent.x >= extent.z { 0 } else if extent.y >= extent.z { 1 } else { 2 };
+                    let axis = if extent.x >= extent.y && extent.x >= extent.z {
+                        0
+                    } else if extent.y >= extent.z {
+                        1
+                    } else {
+                        2
+                    };
                     let middle = group.len() / 2;
                     // Ties broken by id: the cut is a function of the mesh alone.
                     group.select_nth_unstable_by(middle, |&s, &t| centroid(s)[axis].total_cmp(&centroid(t)[axis]).then(s.cmp(&t)));
@@ -300,10 +308,13 @@ mod tests {
             }
             let (lo, hi) = (q - Vector::splat(0.1), q + Vector::splat(0.1));
             let check = |node: &BvhNode| node.mins().cmple(hi).all() && node.maxs().cmpge(lo).all();
-            let mut found: Vec<u32> = index.leaves(&check).map(|(t, triangle)| {
-                assert_eq!(triangle.a, v[f[t as usize][0] as usize]);
-                t
-            }).collect();
+            let mut found: Vec<u32> = index
+                .leaves(&check)
+                .map(|(t, triangle)| {
+                    assert_eq!(triangle.a, v[f[t as usize][0] as usize]);
+                    t
+                })
+                .collect();
             let mut expected: Vec<u32> = whole.bvh().leaves(&check).collect();
             found.sort_unstable();
             expected.sort_unstable();

@@ -2,7 +2,7 @@
 //!
 //! Each format goes through a maintained crate: `tobj` (OBJ), `stl_io` (STL, binary and ASCII)
 //! and `ply-rs-bw` (PLY, ASCII and binary; the maintained fork of `ply-rs`). Plain OBJ files,
-//! the common case of large meshes, are read by [`super::obj_plain`] in parallel, tested to give
+//! the common case of large meshes, are read by `obj_plain` in parallel, tested to give
 //! tobj's result bit for bit; tobj reads every other OBJ file and gives every OBJ error. This
 //! module only adapts their output to one shape, [`RawMesh`], and turns their failures into
 //! one-line [`Error`]s that name the file. Cleaning (welding, degenerate faces, orientation)
@@ -34,11 +34,7 @@ pub enum MeshFormat {
 impl MeshFormat {
     /// The format named by a file's extension (case-insensitive).
     pub fn from_path(path: &Path) -> Result<Self> {
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(|e| e.to_ascii_lowercase())
-            .unwrap_or_default();
+        let ext = path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).unwrap_or_default();
         match ext.as_str() {
             "obj" => Ok(MeshFormat::Obj),
             "stl" => Ok(MeshFormat::Stl),
@@ -79,16 +75,10 @@ pub fn read_mesh_file(path: &Path) -> Result<RawMesh> {
     let format = MeshFormat::from_path(path)?;
     let meta = std::fs::metadata(path).map_err(|e| io_error(path, &e))?;
     if meta.is_dir() {
-        return Err(Error::Io {
-            path: path.to_path_buf(),
-            reason: "is a directory".into(),
-        });
+        return Err(Error::Io { path: path.to_path_buf(), reason: "is a directory".into() });
     }
     if meta.len() == 0 {
-        return Err(Error::Empty {
-            path: path.to_path_buf(),
-            reason: "the file is empty (0 bytes)".into(),
-        });
+        return Err(Error::Empty { path: path.to_path_buf(), reason: "the file is empty (0 bytes)".into() });
     }
     let raw = match format {
         MeshFormat::Obj => read_obj(path)?,
@@ -110,34 +100,17 @@ fn io_error(path: &Path, e: &std::io::Error) -> Error {
         std::io::ErrorKind::PermissionDenied => "permission denied".to_string(),
         _ => e.to_string(),
     };
-    Error::Io {
-        path: path.to_path_buf(),
-        reason,
-    }
+    Error::Io { path: path.to_path_buf(), reason }
 }
 
 fn parse_error(path: &Path, format: MeshFormat, reason: impl Into<String>) -> Error {
-    Error::Parse {
-        path: path.to_path_buf(),
-        format: format.name(),
-        reason: reason.into(),
-    }
+    Error::Parse { path: path.to_path_buf(), format: format.name(), reason: reason.into() }
 }
 
 /// Appends a polygon as a triangle fan, checking its indices against `n_vertices`.
-fn push_polygon(
-    raw: &mut RawMesh,
-    corners: &[u32],
-    n_vertices: usize,
-    path: &Path,
-    format: MeshFormat,
-) -> Result<()> {
+fn push_polygon(raw: &mut RawMesh, corners: &[u32], n_vertices: usize, path: &Path, format: MeshFormat) -> Result<()> {
     if let Some(bad) = corners.iter().find(|&&i| i as usize >= n_vertices) {
-        return Err(parse_error(
-            path,
-            format,
-            format!("a face refers to vertex {bad}, but the file has only {n_vertices} vertices"),
-        ));
+        return Err(parse_error(path, format, format!("a face refers to vertex {bad}, but the file has only {n_vertices} vertices")));
     }
     match corners.len() {
         0..=2 => {} // points and lines carry no surface
@@ -199,7 +172,6 @@ pub fn read_obj_with_tobj(path: &Path, bytes: &[u8]) -> Result<RawMesh> {
         single_index: false,
         ignore_points: true,
         ignore_lines: true,
-        ..Default::default()
     };
     let material_names = usemtl_names(bytes);
     // tobj consults the material library when it meets `usemtl`, so ours has to be loaded by
@@ -211,15 +183,12 @@ pub fn read_obj_with_tobj(path: &Path, bytes: &[u8]) -> Result<RawMesh> {
         if material_names.is_empty() || served.replace(true) {
             return Ok(Default::default());
         }
-        let materials = material_names
-            .iter()
-            .map(|name| tobj::Material { name: name.clone(), ..Default::default() })
-            .collect();
+        let materials = material_names.iter().map(|name| tobj::Material { name: name.clone(), ..Default::default() }).collect();
         let ids = material_names.iter().enumerate().map(|(i, name)| (name.clone(), i)).collect();
         Ok((materials, ids))
     };
-    let (models, _materials) = tobj::load_obj_buf(&mut reader, &options, material_loader)
-        .map_err(|e| parse_error(path, MeshFormat::Obj, obj_error_text(&e)))?;
+    let (models, _materials) =
+        tobj::load_obj_buf(&mut reader, &options, material_loader).map_err(|e| parse_error(path, MeshFormat::Obj, obj_error_text(&e)))?;
 
     let mut raw = RawMesh::default();
     // Per model, not per face: files rarely have more than a few models.
@@ -234,13 +203,9 @@ pub fn read_obj_with_tobj(path: &Path, bytes: &[u8]) -> Result<RawMesh> {
         if mesh.positions.len() % 3 != 0 {
             return Err(parse_error(path, MeshFormat::Obj, "vertex data is not a multiple of 3"));
         }
-        raw.positions.extend(
-            mesh.positions
-                .chunks_exact(3)
-                .map(|p| Vector::new(p[0], p[1], p[2])),
-        );
+        raw.positions.extend(mesh.positions.chunks_exact(3).map(|p| Vector::new(p[0], p[1], p[2])));
         let n_total = raw.positions.len();
-        let shift = |i: u32| i.checked_add(base as u32).unwrap_or(u32::MAX);
+        let shift = |i: u32| i.saturating_add(base as u32);
         let before = raw.triangles.len();
         if mesh.face_arities.is_empty() {
             // All faces are triangles.
@@ -283,11 +248,7 @@ pub fn read_obj_with_tobj(path: &Path, bytes: &[u8]) -> Result<RawMesh> {
         }
         raw.warnings.push(Warning::new(
             "multiple_objects",
-            format!(
-                "the file holds {} objects ({}); they were merged into one mesh",
-                named.len(),
-                names.join(", ")
-            ),
+            format!("the file holds {} objects ({}); they were merged into one mesh", named.len(), names.join(", ")),
         ));
     }
     Ok(raw)
@@ -328,9 +289,7 @@ fn obj_error_text(e: &tobj::LoadError) -> String {
         TexcoordParseError => "a texture coordinate ('vt' line) is malformed".into(),
         FaceParseError => "a face ('f' line) is malformed".into(),
         FaceVertexOutOfBounds => "a face refers to a vertex that does not exist".into(),
-        FaceTexCoordOutOfBounds | FaceNormalOutOfBounds => {
-            "a face refers to a texture coordinate or normal that does not exist".into()
-        }
+        FaceTexCoordOutOfBounds | FaceNormalOutOfBounds => "a face refers to a texture coordinate or normal that does not exist".into(),
         other => format!("{other}"),
     }
 }
@@ -349,15 +308,10 @@ fn read_stl(path: &Path) -> Result<RawMesh> {
 
     // Decide binary vs ASCII from the size a binary file would have, because binary files that
     // begin with "solid" (SolidWorks and others write that) fool a prefix probe.
-    let announced = (bytes.len() >= STL_BINARY_PREAMBLE)
-        .then(|| u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize);
+    let announced = (bytes.len() >= STL_BINARY_PREAMBLE).then(|| u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize);
     let binary_size = announced.map(|n| STL_BINARY_PREAMBLE + n * STL_BINARY_RECORD);
-    let looks_ascii = bytes
-        .iter()
-        .take(512)
-        .position(|b| !b.is_ascii_whitespace())
-        .map(|start| bytes[start..].starts_with(b"solid"))
-        .unwrap_or(false);
+    let looks_ascii =
+        bytes.iter().take(512).position(|b| !b.is_ascii_whitespace()).map(|start| bytes[start..].starts_with(b"solid")).unwrap_or(false);
     let is_binary = match binary_size {
         Some(size) if size == bytes.len() => true,
         Some(size) if !looks_ascii && size < bytes.len() => {
@@ -406,21 +360,17 @@ fn read_stl(path: &Path) -> Result<RawMesh> {
     }
 
     let mut cursor = Cursor::new(bytes);
-    let reader = stl_io::create_stl_reader(&mut cursor)
-        .map_err(|e| parse_error(path, MeshFormat::Stl, e.to_string()))?;
+    let reader = stl_io::create_stl_reader(&mut cursor).map_err(|e| parse_error(path, MeshFormat::Stl, e.to_string()))?;
     if is_binary {
         let n = announced.unwrap_or(0);
         raw.positions.reserve_exact(3 * n);
         raw.triangles.reserve_exact(n);
     }
     for (index, triangle) in reader.enumerate() {
-        let triangle = triangle.map_err(|e| {
-            parse_error(path, MeshFormat::Stl, format!("triangle {index}: {e}"))
-        })?;
+        let triangle = triangle.map_err(|e| parse_error(path, MeshFormat::Stl, format!("triangle {index}: {e}")))?;
         let base = raw.positions.len() as u32;
         for v in triangle.vertices.iter() {
-            raw.positions
-                .push(Vector::new(v[0] as f64, v[1] as f64, v[2] as f64));
+            raw.positions.push(Vector::new(v[0] as f64, v[1] as f64, v[2] as f64));
         }
         raw.triangles.push([base, base + 1, base + 2]);
     }
@@ -504,50 +454,31 @@ fn read_ply(path: &Path) -> Result<RawMesh> {
     let vertex_parser = Parser::<PlyVertex>::new();
     let face_parser = Parser::<PlyFace>::new();
     let ignored_parser = Parser::<PlyIgnored>::new();
-    let header = vertex_parser
-        .read_header(&mut reader)
-        .map_err(|e| parse_error(path, MeshFormat::Ply, first_line(&e.to_string())))?;
+    let header = vertex_parser.read_header(&mut reader).map_err(|e| parse_error(path, MeshFormat::Ply, first_line(&e.to_string())))?;
 
     let mut raw = RawMesh::default();
     let mut faces: Vec<PlyFace> = Vec::new();
     let mut saw_vertices = false;
     for (_, element) in &header.elements {
         let fail = |e: ply_rs_bw::parser::ParseError| {
-            parse_error(
-                path,
-                MeshFormat::Ply,
-                format!("element '{}': {}", element.name, first_line(&e.to_string())),
-            )
+            parse_error(path, MeshFormat::Ply, format!("element '{}': {}", element.name, first_line(&e.to_string())))
         };
         match element.name.as_str() {
             "vertex" => {
                 for axis in ["x", "y", "z"] {
                     if !element.properties.contains_key(axis) {
-                        return Err(parse_error(
-                            path,
-                            MeshFormat::Ply,
-                            format!("the vertex element has no '{axis}' property"),
-                        ));
+                        return Err(parse_error(path, MeshFormat::Ply, format!("the vertex element has no '{axis}' property")));
                     }
                 }
-                let vertices = vertex_parser
-                    .read_payload_for_element(&mut reader, element, &header)
-                    .map_err(fail)?;
-                raw.positions = vertices
-                    .into_iter()
-                    .map(|v| Vector::new(v.0[0], v.0[1], v.0[2]))
-                    .collect();
+                let vertices = vertex_parser.read_payload_for_element(&mut reader, element, &header).map_err(fail)?;
+                raw.positions = vertices.into_iter().map(|v| Vector::new(v.0[0], v.0[1], v.0[2])).collect();
                 saw_vertices = true;
             }
             "face" => {
-                faces = face_parser
-                    .read_payload_for_element(&mut reader, element, &header)
-                    .map_err(fail)?;
+                faces = face_parser.read_payload_for_element(&mut reader, element, &header).map_err(fail)?;
             }
             _ => {
-                ignored_parser
-                    .read_payload_for_element(&mut reader, element, &header)
-                    .map_err(fail)?;
+                ignored_parser.read_payload_for_element(&mut reader, element, &header).map_err(fail)?;
             }
         }
     }
@@ -557,11 +488,7 @@ fn read_ply(path: &Path) -> Result<RawMesh> {
     let n = raw.positions.len();
     for face in &faces {
         if let Some(bad) = face.corners.iter().find(|&&i| i < 0 || i as usize >= n) {
-            return Err(parse_error(
-                path,
-                MeshFormat::Ply,
-                format!("a face refers to vertex {bad}, but the file has only {n} vertices"),
-            ));
+            return Err(parse_error(path, MeshFormat::Ply, format!("a face refers to vertex {bad}, but the file has only {n} vertices")));
         }
         let corners: Vec<u32> = face.corners.iter().map(|&i| i as u32).collect();
         push_polygon(&mut raw, &corners, n, path, MeshFormat::Ply)?;

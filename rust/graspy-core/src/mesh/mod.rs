@@ -11,12 +11,11 @@ pub mod sample;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-
 use crate::error::{Error, Result};
 pub use clean::TopologyReport;
-pub use parry3d_f64::math::{Matrix, Vector};
-pub use parry3d_f64::glamx::DQuat as Quat;
 pub use io::MeshFormat;
+pub use parry3d_f64::glamx::DQuat as Quat;
+pub use parry3d_f64::math::{Matrix, Vector};
 
 /// A largest extent above this many units, loaded without explicit units, is probably not metres.
 pub const NOT_METRES_EXTENT: f64 = 5.0;
@@ -32,10 +31,7 @@ pub struct Warning {
 
 impl Warning {
     pub fn new(code: &'static str, message: impl Into<String>) -> Self {
-        Warning {
-            code,
-            message: message.into(),
-        }
+        Warning { code, message: message.into() }
     }
 }
 
@@ -54,9 +50,7 @@ impl Units {
             "m" => Ok(Units::M),
             "cm" => Ok(Units::Cm),
             "mm" => Ok(Units::Mm),
-            other => Err(Error::InvalidArgument(format!(
-                "unknown units '{other}' (expected m, cm or mm)"
-            ))),
+            other => Err(Error::InvalidArgument(format!("unknown units '{other}' (expected m, cm or mm)"))),
         }
     }
 
@@ -81,10 +75,7 @@ pub struct LoadOptions {
 
 impl Default for LoadOptions {
     fn default() -> Self {
-        LoadOptions {
-            units: None,
-            relative_weld_tolerance: clean::DEFAULT_RELATIVE_WELD_TOLERANCE,
-        }
+        LoadOptions { units: None, relative_weld_tolerance: clean::DEFAULT_RELATIVE_WELD_TOLERANCE }
     }
 }
 
@@ -118,12 +109,7 @@ impl Mesh {
     }
 
     /// Cleans vertex and index arrays given directly (e.g. from numpy).
-    pub fn from_arrays(
-        name: &str,
-        positions: Vec<Vector>,
-        triangles: Vec<[u32; 3]>,
-        options: &LoadOptions,
-    ) -> Result<Mesh> {
+    pub fn from_arrays(name: &str, positions: Vec<Vector>, triangles: Vec<[u32; 3]>, options: &LoadOptions) -> Result<Mesh> {
         let path = io::memory_path(name);
         let n = positions.len();
         if let Some(bad) = triangles.iter().flatten().find(|&&i| i as usize >= n) {
@@ -134,16 +120,9 @@ impl Mesh {
             });
         }
         if triangles.is_empty() {
-            return Err(Error::Empty {
-                path,
-                reason: "no faces given".into(),
-            });
+            return Err(Error::Empty { path, reason: "no faces given".into() });
         }
-        let raw = io::RawMesh {
-            positions,
-            triangles,
-            ..Default::default()
-        };
+        let raw = io::RawMesh { positions, triangles, ..Default::default() };
         Mesh::from_raw(&path, raw, options)
     }
 
@@ -157,11 +136,7 @@ impl Mesh {
             }
         }
         if non_finite > 0 {
-            return Err(Error::NonFinite {
-                path: path.to_path_buf(),
-                count: non_finite,
-                first,
-            });
+            return Err(Error::NonFinite { path: path.to_path_buf(), count: non_finite, first });
         }
         let scale = options.units.map(Units::scale).unwrap_or(1.0);
         if scale != 1.0 {
@@ -177,10 +152,7 @@ impl Mesh {
         if cleaned.triangles.is_empty() {
             return Err(Error::ZeroVolume {
                 path: path.to_path_buf(),
-                reason: format!(
-                    "all {} faces are degenerate (zero area)",
-                    report.input_faces
-                ),
+                reason: format!("all {} faces are degenerate (zero area)", report.input_faces),
             });
         }
         let mut warnings = raw.warnings;
@@ -195,11 +167,7 @@ impl Mesh {
             ));
         }
         warnings.extend(topology_warnings(&report));
-        let face_labels = if cleaned.labels.is_empty() {
-            vec![0; cleaned.triangles.len()]
-        } else {
-            cleaned.labels
-        };
+        let face_labels = if cleaned.labels.is_empty() { vec![0; cleaned.triangles.len()] } else { cleaned.labels };
         Ok(Mesh {
             source: path.to_path_buf(),
             vertices: cleaned.vertices,
@@ -240,10 +208,7 @@ impl Mesh {
 }
 
 pub(crate) fn bounds(points: &[Vector]) -> (Vector, Vector) {
-    points.iter().fold(
-        (Vector::splat(f64::INFINITY), Vector::splat(f64::NEG_INFINITY)),
-        |(lo, hi), &p| (lo.min(p), hi.max(p)),
-    )
+    points.iter().fold((Vector::splat(f64::INFINITY), Vector::splat(f64::NEG_INFINITY)), |(lo, hi), &p| (lo.min(p), hi.max(p)))
 }
 
 fn bounding_extent(points: &[Vector]) -> Vector {
@@ -254,10 +219,7 @@ fn bounding_extent(points: &[Vector]) -> Vector {
 fn topology_warnings(r: &TopologyReport) -> Vec<Warning> {
     let mut w = Vec::new();
     if r.degenerate_faces > 0 {
-        w.push(Warning::new(
-            "degenerate_faces",
-            format!("dropped {} degenerate (zero-area) faces", r.degenerate_faces),
-        ));
+        w.push(Warning::new("degenerate_faces", format!("dropped {} degenerate (zero-area) faces", r.degenerate_faces)));
     }
     if r.duplicate_faces > 0 {
         w.push(Warning::new(
@@ -273,49 +235,25 @@ fn topology_warnings(r: &TopologyReport) -> Vec<Warning> {
         ));
     }
     if r.boundary_edges > 0 {
-        w.push(Warning::new(
-            "open_mesh",
-            format!(
-                "the mesh is open: {} edges belong to a single face (not watertight)",
-                r.boundary_edges
-            ),
-        ));
+        w.push(Warning::new("open_mesh", format!("the mesh is open: {} edges belong to a single face (not watertight)", r.boundary_edges)));
     }
     if r.non_manifold_edges > 0 {
-        w.push(Warning::new(
-            "non_manifold",
-            format!(
-                "{} edges are shared by more than two faces (non-manifold)",
-                r.non_manifold_edges
-            ),
-        ));
+        w.push(Warning::new("non_manifold", format!("{} edges are shared by more than two faces (non-manifold)", r.non_manifold_edges)));
     }
     if !r.input_winding_consistent {
         w.push(Warning::new(
             "inconsistent_orientation",
-            format!(
-                "face winding was inconsistent; {} faces were flipped to orient the surface consistently",
-                r.flipped_faces
-            ),
+            format!("face winding was inconsistent; {} faces were flipped to orient the surface consistently", r.flipped_faces),
         ));
     } else if r.flipped_faces > 0 && r.flipped_faces == r.faces {
-        w.push(Warning::new(
-            "inverted",
-            "the surface was inside out (normals pointing inward); it was flipped",
-        ));
+        w.push(Warning::new("inverted", "the surface was inside out (normals pointing inward); it was flipped"));
     } else if r.flipped_faces > 0 {
-        w.push(Warning::new(
-            "reoriented",
-            format!("{} faces were flipped so that every piece faces outward", r.flipped_faces),
-        ));
+        w.push(Warning::new("reoriented", format!("{} faces were flipped so that every piece faces outward", r.flipped_faces)));
     }
     if r.orientation_conflicts > 0 {
         w.push(Warning::new(
             "non_orientable",
-            format!(
-                "{} edges could not be oriented consistently (non-orientable surface)",
-                r.orientation_conflicts
-            ),
+            format!("{} edges could not be oriented consistently (non-orientable surface)", r.orientation_conflicts),
         ));
     }
     if r.overlapping_bodies {
@@ -329,10 +267,7 @@ fn topology_warnings(r: &TopologyReport) -> Vec<Warning> {
     } else if r.bodies > 1 {
         w.push(Warning::new(
             "multiple_bodies",
-            format!(
-                "the mesh has {} separate bodies; mass properties treat them as one rigid object",
-                r.bodies
-            ),
+            format!("the mesh has {} separate bodies; mass properties treat them as one rigid object", r.bodies),
         ));
     }
     w

@@ -69,10 +69,7 @@ struct Refs {
 
 impl Default for Refs {
     fn default() -> Self {
-        Refs {
-            max_absolute: -1,
-            min_relative: i64::MAX,
-        }
+        Refs { max_absolute: -1, min_relative: i64::MAX }
     }
 }
 
@@ -87,18 +84,13 @@ impl Refs {
 
     /// tobj checks these indices only when the file has any of the kind (`total > 0`).
     fn in_range(self, offset: usize, total: usize) -> bool {
-        total == 0
-            || (self.max_absolute < total as i64
-                && (self.min_relative == i64::MAX || offset as i64 + self.min_relative >= 0))
+        total == 0 || (self.max_absolute < total as i64 && (self.min_relative == i64::MAX || offset as i64 + self.min_relative >= 0))
     }
 }
 
 /// Reads a plain OBJ file, or returns `None` when it is not plain (see the module docs).
 pub(super) fn read(bytes: &[u8]) -> Option<RawMesh> {
-    let chunks: Vec<Chunk> = split_at_lines(bytes)
-        .into_par_iter()
-        .map(parse_chunk)
-        .collect::<Option<Vec<_>>>()?;
+    let chunks: Vec<Chunk> = split_at_lines(bytes).into_par_iter().map(parse_chunk).collect::<Option<Vec<_>>>()?;
 
     // Where each chunk's vertices, texture coordinates and normals start in the whole file.
     let mut vertex_offsets = Vec::with_capacity(chunks.len());
@@ -122,9 +114,7 @@ pub(super) fn read(bytes: &[u8]) -> Option<RawMesh> {
     }
     let (mut texcoord_offset, mut normal_offset) = (0, 0);
     for chunk in &chunks {
-        if !chunk.texcoord_refs.in_range(texcoord_offset, texcoords)
-            || !chunk.normal_refs.in_range(normal_offset, normals)
-        {
+        if !chunk.texcoord_refs.in_range(texcoord_offset, texcoords) || !chunk.normal_refs.in_range(normal_offset, normals) {
             return None;
         }
         texcoord_offset += chunk.texcoords;
@@ -134,17 +124,14 @@ pub(super) fn read(bytes: &[u8]) -> Option<RawMesh> {
     // Absolute vertex indices, checked.
     let mut chunks = chunks;
     let total = vertices as i64;
-    let all_in_range = chunks
-        .par_iter_mut()
-        .zip(vertex_offsets.par_iter())
-        .all(|(chunk, &offset)| {
-            chunk.corners.iter_mut().all(|c| {
-                if *c < 0 {
-                    *c += RELATIVE + offset as i64;
-                }
-                (0..total).contains(c)
-            })
-        });
+    let all_in_range = chunks.par_iter_mut().zip(vertex_offsets.par_iter()).all(|(chunk, &offset)| {
+        chunk.corners.iter_mut().all(|c| {
+            if *c < 0 {
+                *c += RELATIVE + offset as i64;
+            }
+            (0..total).contains(c)
+        })
+    });
     if !all_in_range {
         return None;
     }
@@ -187,11 +174,7 @@ fn split_at_lines(bytes: &[u8]) -> Vec<&[u8]> {
     let mut start = 0;
     for k in 1..=pieces {
         let target = (bytes.len() * k / pieces).max(start);
-        let end = if k == pieces {
-            bytes.len()
-        } else {
-            memchr::memchr(b'\n', &bytes[target..]).map_or(bytes.len(), |i| target + i + 1)
-        };
+        let end = if k == pieces { bytes.len() } else { memchr::memchr(b'\n', &bytes[target..]).map_or(bytes.len(), |i| target + i + 1) };
         if end > start {
             chunks.push(&bytes[start..end]);
             start = end;
@@ -244,11 +227,7 @@ fn parse_chunk(text: &[u8]) -> Option<Chunk> {
                 for corner in words {
                     let mut parts = corner.split(|&b| b == b'/');
                     let v = parse_index(parts.next()?)?;
-                    chunk.corners.push(if v > 0 {
-                        v - 1
-                    } else {
-                        chunk.positions.len() as i64 + v - RELATIVE
-                    });
+                    chunk.corners.push(if v > 0 { v - 1 } else { chunk.positions.len() as i64 + v - RELATIVE });
                     if let Some(vt) = parts.next() {
                         if !vt.is_empty() {
                             chunk.texcoord_refs.note(parse_index(vt)?, chunk.texcoords);

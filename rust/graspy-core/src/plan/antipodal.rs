@@ -61,12 +61,7 @@ fn orthogonal_part(v: V3, axis: V3) -> Option<V3> {
 /// A gripper pose with its origin at `center`, closing axis `y` and approach `x` (orthonormal).
 pub fn pose_from_axes(center: V3, x: V3, y: V3) -> crate::quality::closing::Pose {
     let z = cross3(x, y);
-    [
-        [x[0], y[0], z[0], center[0]],
-        [x[1], y[1], z[1], center[1]],
-        [x[2], y[2], z[2], center[2]],
-        [0.0, 0.0, 0.0, 1.0],
-    ]
+    [[x[0], y[0], z[0], center[0]], [x[1], y[1], z[1], center[1]], [x[2], y[2], z[2], center[2]], [0.0, 0.0, 0.0, 1.0]]
 }
 
 pub fn antipodal_candidates(mesh: &Mesh, params: &AntipodalParams) -> Vec<Candidate> {

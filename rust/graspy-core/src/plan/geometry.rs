@@ -278,9 +278,7 @@ pub fn obb_hits_mesh(mesh: &Mesh, o: &Obb) -> bool {
     };
     index
         .leaves(&|node| o.may_overlap_aabb(node.mins().to_array(), node.maxs().to_array()))
-        .any(|(_, t)| {
-            triangle_overlaps_box([o.local(t.a.to_array()), o.local(t.b.to_array()), o.local(t.c.to_array())], o.half)
-        })
+        .any(|(_, t)| triangle_overlaps_box([o.local(t.a.to_array()), o.local(t.b.to_array()), o.local(t.c.to_array())], o.half))
 }
 
 /// Clips a convex polygon (box-local) to the half-space `sign * p[k] <= limit`.
@@ -364,8 +362,5 @@ pub fn box_hits_mesh(mesh: &Mesh, pose: &Pose, b: &HandBox) -> bool {
 
 /// How far a hand box at `pose` dips below the support plane {x : x . n = offset}, m (0 if not).
 pub fn box_depth_below(pose: &Pose, b: &HandBox, normal: [f64; 3], offset: f64) -> f64 {
-    box_corners(pose, b)
-        .iter()
-        .map(|c| offset - (c[0] * normal[0] + c[1] * normal[1] + c[2] * normal[2]))
-        .fold(0.0, f64::max)
+    box_corners(pose, b).iter().map(|c| offset - (c[0] * normal[0] + c[1] * normal[1] + c[2] * normal[2])).fold(0.0, f64::max)
 }

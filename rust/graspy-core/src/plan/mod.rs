@@ -88,14 +88,7 @@ impl Weights {
 
 impl Default for Weights {
     fn default() -> Self {
-        Weights {
-            force_closure: 1.0,
-            epsilon: 4.0,
-            com_distance: 1.0,
-            margin: 0.5,
-            concavity: 0.2,
-            balance: 0.5,
-        }
+        Weights { force_closure: 1.0, epsilon: 4.0, com_distance: 1.0, margin: 0.5, concavity: 0.2, balance: 0.5 }
     }
 }
 
@@ -383,7 +376,11 @@ fn probe(mesh: &Mesh, c: &SurfacePoint, radius: f64) -> (f64, f64) {
 /// index's parts and the analysis's parallel steps share the cores: for 100,000 triangles on
 /// this project's 2-core machine both take ~38 ms together, against ~55 ms with one BVH (whose
 /// build is serial) beside the analysis.
-pub fn analyze_while_indexing(mesh: &Mesh, units: Option<crate::Units>, options: &crate::analyze::AnalyzeOptions) -> crate::Result<Analysis> {
+pub fn analyze_while_indexing(
+    mesh: &Mesh,
+    units: Option<crate::Units>,
+    options: &crate::analyze::AnalyzeOptions,
+) -> crate::Result<Analysis> {
     let (analysis, _) = rayon::join(|| crate::analyze::analyze(mesh, units, options), || mesh.index());
     analysis
 }
@@ -420,12 +417,8 @@ pub fn plan(mesh: &Mesh, a: &Analysis, hand: &Hand, options: &PlanOptions, progr
         p.total.store(candidates.len(), Ordering::Relaxed);
     }
 
-    let model = WrenchModel {
-        center: a.center_of_mass,
-        torque_radius: options.torque_radius,
-        edges: options.cone_edges,
-        torsion: options.torsion,
-    };
+    let model =
+        WrenchModel { center: a.center_of_mass, torque_radius: options.torque_radius, edges: options.cone_edges, torsion: options.torsion };
     let diagonal = {
         let (lo, hi) = mesh.bounds();
         (hi - lo).length()
@@ -450,10 +443,8 @@ pub fn plan(mesh: &Mesh, a: &Analysis, hand: &Hand, options: &PlanOptions, progr
                 p.done.fetch_add(1, Ordering::Relaxed);
             }
             let Closed { contacts, travel, via_distance } = outcome?;
-            let grasp: Vec<Contact> = contacts
-                .iter()
-                .map(|p| Contact { point: p.point, normal: p.inward_normal, tangent: None, mu: options.mu })
-                .collect();
+            let grasp: Vec<Contact> =
+                contacts.iter().map(|p| Contact { point: p.point, normal: p.inward_normal, tangent: None, mu: options.mu }).collect();
             let wrenches = crate::quality::contact::primitive_wrenches(&grasp, &model);
             let (rank, epsilon) = metrics::epsilon_l1(&wrenches);
             let points: Vec<V3> = contacts.iter().map(|p| p.point).collect();

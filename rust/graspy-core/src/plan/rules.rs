@@ -120,13 +120,17 @@ pub fn strategy_candidates(a: &Analysis, hand: &Hand, points: &[crate::mesh::Vec
     let mut out = Vec::new();
     match s.strategy {
         Strategy::Alpha => {
-            let ks = if symmetric || horizontal_axes.is_empty() { around(8) } else { horizontal_axes.iter().flat_map(|k| [*k, neg(*k)]).collect() };
+            let ks = if symmetric || horizontal_axes.is_empty() {
+                around(8)
+            } else {
+                horizontal_axes.iter().flat_map(|k| [*k, neg(*k)]).collect()
+            };
             let pad_height = (0.5 * hand.finger_width).min(0.5 * height);
             for k in ks {
                 out.push(Candidate {
                     pose: pose_from_axes(level(pad_height), down, k),
                     width: hand.max_opening,
-                        spread: 0.0,
+                    spread: 0.0,
                     press: false,
                     strategy: "alpha".into(),
                     uses_support: true,
@@ -144,7 +148,11 @@ pub fn strategy_candidates(a: &Analysis, hand: &Hand, points: &[crate::mesh::Vec
             let (t, w) = (hand.finger_thickness, hand.finger_width);
             let palm = hand.palm.as_ref().map(|p| p.size).unwrap_or([0.0; 3]);
             let palm_x = -hand.finger_length + 0.5 * w - 0.5 * palm[0];
-            let directions = if symmetric || horizontal_axes.is_empty() { around(8) } else { horizontal_axes.iter().flat_map(|k| [*k, neg(*k)]).collect() };
+            let directions = if symmetric || horizontal_axes.is_empty() {
+                around(8)
+            } else {
+                horizontal_axes.iter().flat_map(|k| [*k, neg(*k)]).collect()
+            };
             for outward in directions {
                 let reach = points.iter().map(|p| dot3(p.to_array(), outward)).fold(f64::NEG_INFINITY, f64::max);
                 let rim_top = points
@@ -186,7 +194,8 @@ pub fn strategy_candidates(a: &Analysis, hand: &Hand, points: &[crate::mesh::Vec
             }
         }
         Strategy::Gamma => {
-            let directions = if horizontal_axes.is_empty() { around(4) } else { horizontal_axes.iter().flat_map(|k| [*k, neg(*k)]).collect() };
+            let directions =
+                if horizontal_axes.is_empty() { around(4) } else { horizontal_axes.iter().flat_map(|k| [*k, neg(*k)]).collect() };
             let w = hand.finger_width;
             for limit in directions {
                 // The fingers come down on the top face a pad inside its edge toward the

@@ -28,11 +28,7 @@ pub fn fingers(kind: HandKind, width: f64, inter_finger_distance: f64) -> Vec<Fi
         HandKind::ParallelJaw => vec![([0.0, h, 0.0], [0.0, -1.0, 0.0]), ([0.0, -h, 0.0], [0.0, 1.0, 0.0])],
         HandKind::ThreeFinger | HandKind::Tripod => {
             let s = 0.5 * inter_finger_distance;
-            vec![
-                ([0.0, -h, 0.0], [0.0, 1.0, 0.0]),
-                ([0.0, h, s], [0.0, -1.0, 0.0]),
-                ([0.0, h, -s], [0.0, -1.0, 0.0]),
-            ]
+            vec![([0.0, -h, 0.0], [0.0, 1.0, 0.0]), ([0.0, h, s], [0.0, -1.0, 0.0]), ([0.0, h, -s], [0.0, -1.0, 0.0])]
         }
     }
 }
@@ -48,12 +44,8 @@ fn apply(pose: &Pose, p: [f64; 3], w: f64) -> [f64; 3] {
 /// The contacts of each pose's fingers (same finger set for every pose, rays at most `reach`
 /// long), or None for a pose where some finger meets nothing (or starts inside the object).
 pub fn close_fingers(mesh: &Mesh, poses: &[Pose], fingers: &[Finger], reach: f64) -> Vec<Option<Vec<SurfacePoint>>> {
-    let rays: Vec<([f64; 3], [f64; 3])> = poses
-        .iter()
-        .flat_map(|pose| fingers.iter().map(move |(o, d)| (apply(pose, *o, 1.0), apply(pose, *d, 0.0))))
-        .collect();
+    let rays: Vec<([f64; 3], [f64; 3])> =
+        poses.iter().flat_map(|pose| fingers.iter().map(move |(o, d)| (apply(pose, *o, 1.0), apply(pose, *d, 0.0)))).collect();
     let hits = mesh.cast_rays(&rays, reach);
-    hits.par_chunks(fingers.len().max(1))
-        .map(|chunk| chunk.iter().copied().collect::<Option<Vec<_>>>())
-        .collect()
+    hits.par_chunks(fingers.len().max(1)).map(|chunk| chunk.iter().copied().collect::<Option<Vec<_>>>()).collect()
 }

@@ -15,11 +15,7 @@ pub fn dot3(a: V3, b: V3) -> f64 {
 }
 
 pub fn cross3(a: V3, b: V3) -> V3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 }
 
 pub fn sub3(a: V3, b: V3) -> V3 {
@@ -64,11 +60,7 @@ pub fn pyramid_edges(n: V3, u: V3, mu: f64, k: usize) -> Vec<V3> {
         .map(|j| {
             let t = 2.0 * std::f64::consts::PI * j as f64 / k as f64;
             let (s, c) = t.sin_cos();
-            [
-                n[0] + mu * (c * u[0] + s * v[0]),
-                n[1] + mu * (c * u[1] + s * v[1]),
-                n[2] + mu * (c * u[2] + s * v[2]),
-            ]
+            [n[0] + mu * (c * u[0] + s * v[0]), n[1] + mu * (c * u[1] + s * v[1]), n[2] + mu * (c * u[2] + s * v[2])]
         })
         .collect()
 }
@@ -142,10 +134,7 @@ pub fn edge_wrench(arm: V3, f: V3, torque_radius: f64) -> Wrench {
 
 /// The wrenches of each contact separately (for the max-magnitude model).
 pub fn wrenches_per_contact(contacts: &[Contact], model: &WrenchModel) -> Vec<Vec<Wrench>> {
-    contacts
-        .iter()
-        .map(|c| primitive_wrenches(std::slice::from_ref(c), model))
-        .collect()
+    contacts.iter().map(|c| primitive_wrenches(std::slice::from_ref(c), model)).collect()
 }
 
 #[cfg(test)]

@@ -46,11 +46,7 @@ fn minimal_rotation_from_z(n: V3) -> impl Fn(V3) -> V3 {
         // Rodrigues for the minimal rotation: R x = x + v x x + v x (v x x) / (1 + c), v = z x n.
         let vx = cross3(axis, x);
         let vvx = cross3(axis, vx);
-        [
-            x[0] + vx[0] + vvx[0] / (1.0 + c),
-            x[1] + vx[1] + vvx[1] / (1.0 + c),
-            x[2] + vx[2] + vvx[2] / (1.0 + c),
-        ]
+        [x[0] + vx[0] + vvx[0] / (1.0 + c), x[1] + vx[1] + vvx[1] / (1.0 + c), x[2] + vx[2] + vvx[2] / (1.0 + c)]
     }
 }
 
@@ -170,7 +166,14 @@ pub fn simox_min_offset(wrenches: &[Wrench]) -> f64 {
 /// Simox's object wrench space (`calculateOWS` -> `sampleObjectPoints`): triangle centroids with
 /// outward face normals, every triangle when there are at most `samples`, else `samples`
 /// triangles drawn uniformly (by count, not area) with `seed`; wrenches as [`simox_wrenches`].
-pub fn simox_object_wrench_space(mesh: &crate::mesh::Mesh, center: V3, largest_extent: f64, k: usize, samples: usize, seed: u64) -> Vec<Wrench> {
+pub fn simox_object_wrench_space(
+    mesh: &crate::mesh::Mesh,
+    center: V3,
+    largest_extent: f64,
+    k: usize,
+    samples: usize,
+    seed: u64,
+) -> Vec<Wrench> {
     use rand::{RngExt, SeedableRng};
     let n = mesh.triangles().len();
     let chosen: Vec<u32> = if n <= samples {
@@ -185,12 +188,7 @@ pub fn simox_object_wrench_space(mesh: &crate::mesh::Mesh, center: V3, largest_e
         .map(|&t| {
             let tri = mesh.triangles()[t as usize];
             let centroid = (v[tri[0] as usize] + v[tri[1] as usize] + v[tri[2] as usize]) / 3.0;
-            Contact {
-                point: centroid.to_array(),
-                normal: mesh.inward_normal(t),
-                tangent: None,
-                mu: 1.0,
-            }
+            Contact { point: centroid.to_array(), normal: mesh.inward_normal(t), tangent: None, mu: 1.0 }
         })
         .collect();
     simox_wrenches(&contacts, center, largest_extent, k)

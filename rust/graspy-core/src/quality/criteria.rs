@@ -37,10 +37,7 @@ pub fn com_distance(contacts: &[V3], com: V3) -> f64 {
 /// "grasping along the main inertia axes is preferred"). NaN without an axis.
 pub fn axis_alignment(contacts: &[V3], principal_axes: &[V3; 3]) -> f64 {
     match grasp_axis(contacts) {
-        Some((_, direction)) => principal_axes
-            .iter()
-            .map(|a| dot3(*a, direction).abs().min(1.0).acos())
-            .fold(f64::INFINITY, f64::min),
+        Some((_, direction)) => principal_axes.iter().map(|a| dot3(*a, direction).abs().min(1.0).acos()).fold(f64::INFINITY, f64::min),
         None => f64::NAN,
     }
 }

@@ -138,11 +138,7 @@ impl<const D: usize> Hull<D> {
         if points.len() < D + 1 {
             return Err(Degenerate::TooFewPoints);
         }
-        let scale = points
-            .iter()
-            .map(|p| dot(p, p).sqrt())
-            .fold(0.0, f64::max)
-            .max(f64::MIN_POSITIVE);
+        let scale = points.iter().map(|p| dot(p, p).sqrt()).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
         let mut simplex = initial_simplex(points, scale).ok_or(Degenerate::Flat)?;
         let mut interior = [0.0; D];
         for &i in &simplex {
@@ -177,15 +173,7 @@ impl<const D: usize> Hull<D> {
                 }
             }
             let (normal, offset, area_factor) = hull.oriented_hyperplane(points, &corners).ok_or(Degenerate::Flat)?;
-            hull.facets.push(Facet {
-                vertices: corners,
-                normal,
-                offset,
-                area_factor,
-                neighbours,
-                alive: true,
-                outside: Vec::new(),
-            });
+            hull.facets.push(Facet { vertices: corners, normal, offset, area_factor, neighbours, alive: true, outside: Vec::new() });
         }
         hull.stamp.resize(hull.facets.len(), 0);
         let all_facets: Vec<u32> = (0..=D as u32).collect();
@@ -203,9 +191,7 @@ impl<const D: usize> Hull<D> {
                 .outside
                 .iter()
                 .max_by(|&&a, &&b| {
-                    (dot(&normal, &points[a as usize]) - offset)
-                        .total_cmp(&(dot(&normal, &points[b as usize]) - offset))
-                        .then(b.cmp(&a))
+                    (dot(&normal, &points[a as usize]) - offset).total_cmp(&(dot(&normal, &points[b as usize]) - offset)).then(b.cmp(&a))
                 })
                 .expect("non-empty");
             let visible = hull.visible_from(points, p, f);
@@ -426,11 +412,7 @@ impl<const D: usize> Hull<D> {
                     }
                     // cur = K + {exit, other}; the neighbour holds K + {other}; leave it across
                     // the ridge without `other`.
-                    let other = facet
-                        .vertices
-                        .iter()
-                        .copied()
-                        .find(|&x| x != exit && self.vertex_mark[x as usize] != mark)?;
+                    let other = facet.vertices.iter().copied().find(|&x| x != exit && self.vertex_mark[x as usize] != mark)?;
                     cur = nb;
                     exit = other;
                 }
@@ -486,11 +468,7 @@ impl<const D: usize> Hull<D> {
             facet.alive = true;
             facet.outside.clear();
             self.stamp[id as usize] = 0;
-            let back = self.facets[entry.g as usize]
-                .neighbours
-                .iter()
-                .position(|&n| n == entry.f)
-                .expect("neighbour links are symmetric");
+            let back = self.facets[entry.g as usize].neighbours.iter().position(|&n| n == entry.f).expect("neighbour links are symmetric");
             self.facets[entry.g as usize].neighbours[back] = id;
         }
         self.free.extend_from_slice(visible);
@@ -567,32 +545,25 @@ impl<const D: usize> Hull<D> {
 
     /// The facet whose hyperplane is closest to `x` (signed: negative when `x` is outside it).
     pub fn closest_facet(&self, x: &[f64; D]) -> Option<&Facet<D>> {
-        self.facets()
-            .min_by(|a, b| (a.offset - dot(&a.normal, x)).total_cmp(&(b.offset - dot(&b.normal, x))))
+        self.facets().min_by(|a, b| (a.offset - dot(&a.normal, x)).total_cmp(&(b.offset - dot(&b.normal, x))))
     }
 
     /// The smallest of `offset - normal . x` over the facets: for an interior `x`, its distance
     /// to the boundary (negative when `x` is outside).
     pub fn distance_to_boundary(&self, x: &[f64; D]) -> f64 {
-        self.facets()
-            .map(|f| f.offset - dot(&f.normal, x))
-            .fold(f64::INFINITY, f64::min)
+        self.facets().map(|f| f.offset - dot(&f.normal, x)).fold(f64::INFINITY, f64::min)
     }
 
     /// D-dimensional volume: the sum of the simplices joining each facet to the interior point,
     /// each height x (D-1)! area / D!.
     pub fn volume(&self) -> f64 {
-        self.facets()
-            .map(|f| (f.offset - dot(&f.normal, &self.interior)) * f.area_factor)
-            .sum::<f64>()
-            / D as f64
-            / {
-                let mut factorial = 1.0;
-                for i in 2..D {
-                    factorial *= i as f64;
-                }
-                factorial
+        self.facets().map(|f| (f.offset - dot(&f.normal, &self.interior)) * f.area_factor).sum::<f64>() / D as f64 / {
+            let mut factorial = 1.0;
+            for i in 2..D {
+                factorial *= i as f64;
             }
+            factorial
+        }
     }
 }
 

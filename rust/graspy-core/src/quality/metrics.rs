@@ -31,10 +31,7 @@ pub struct WrenchSpaceQuality {
 
 /// Scale of a wrench set: its largest magnitude.
 fn scale(wrenches: &[Wrench]) -> f64 {
-    wrenches
-        .iter()
-        .map(|w| dot(w, w).sqrt())
-        .fold(0.0, f64::max)
+    wrenches.iter().map(|w| dot(w, w).sqrt()).fold(0.0, f64::max)
 }
 
 /// Rank of the 6 x N matrix of `wrenches`, by Gram-Schmidt with pivoting on the largest residual.
@@ -46,11 +43,8 @@ pub fn wrench_rank(wrenches: &[Wrench]) -> usize {
     let mut residual: Vec<Wrench> = wrenches.to_vec();
     let mut rank = 0;
     while rank < 6 {
-        let (best, norm2) = residual
-            .iter()
-            .enumerate()
-            .map(|(i, r)| (i, dot(r, r)))
-            .fold((usize::MAX, 0.0), |acc, x| if x.1 > acc.1 { x } else { acc });
+        let (best, norm2) =
+            residual.iter().enumerate().map(|(i, r)| (i, dot(r, r))).fold((usize::MAX, 0.0), |acc, x| if x.1 > acc.1 { x } else { acc });
         if best == usize::MAX || norm2.sqrt() <= 1e-10 * s {
             break;
         }
@@ -76,11 +70,8 @@ fn span_basis(wrenches: &[Wrench]) -> Vec<Wrench> {
     let mut residual: Vec<Wrench> = wrenches.to_vec();
     let mut basis = Vec::new();
     while basis.len() < 6 {
-        let (best, norm2) = residual
-            .iter()
-            .enumerate()
-            .map(|(i, r)| (i, dot(r, r)))
-            .fold((usize::MAX, 0.0), |acc, x| if x.1 > acc.1 { x } else { acc });
+        let (best, norm2) =
+            residual.iter().enumerate().map(|(i, r)| (i, dot(r, r))).fold((usize::MAX, 0.0), |acc, x| if x.1 > acc.1 { x } else { acc });
         if best == usize::MAX || norm2.sqrt() <= 1e-10 * s {
             break;
         }
@@ -146,12 +137,7 @@ pub fn grasp_wrench_space(wrenches: &[Wrench]) -> Option<Hull<6>> {
 /// Force closure, epsilon and volume of the L1 grasp wrench space conv(wrenches).
 pub fn wrench_space_quality(wrenches: &[Wrench]) -> WrenchSpaceQuality {
     let rank = wrench_rank(wrenches);
-    let zero = WrenchSpaceQuality {
-        rank,
-        force_closure: false,
-        epsilon: 0.0,
-        volume: 0.0,
-    };
+    let zero = WrenchSpaceQuality { rank, force_closure: false, epsilon: 0.0, volume: 0.0 };
     if rank < 6 {
         return zero;
     }
@@ -161,12 +147,7 @@ pub fn wrench_space_quality(wrenches: &[Wrench]) -> WrenchSpaceQuality {
     let s = scale(wrenches);
     let distance = hull.distance_to_boundary(&[0.0; 6]);
     let force_closure = distance > FORCE_CLOSURE_MARGIN * s;
-    WrenchSpaceQuality {
-        rank,
-        force_closure,
-        epsilon: if force_closure { distance } else { 0.0 },
-        volume: hull.volume(),
-    }
+    WrenchSpaceQuality { rank, force_closure, epsilon: if force_closure { distance } else { 0.0 }, volume: hull.volume() }
 }
 
 /// The distance from the origin to the boundary of a convex set given by its support point
@@ -192,7 +173,6 @@ fn expanding_distance(mut points: Vec<Wrench>, support: impl Fn(&[f64; 6]) -> Wr
         points.push(candidate);
         let index = points.len() as u32 - 1;
         if !hull.insert(&points, index) {
-
             // Numerically stuck: the current facet distance is a lower bound within tolerance.
             return if offset > FORCE_CLOSURE_MARGIN * scale { offset } else { 0.0 };
         }
@@ -200,7 +180,7 @@ fn expanding_distance(mut points: Vec<Wrench>, support: impl Fn(&[f64; 6]) -> Wr
     hull.distance_to_boundary(&[0.0; 6]).max(0.0)
 }
 
-/// L1 epsilon (and so force closure) without the whole hull: [`expanding_distance`] over
+/// L1 epsilon (and so force closure) without the whole hull: `expanding_distance` over
 /// conv(wrenches), seeded with an initial simplex. The volume needs the whole hull; this does not.
 pub fn epsilon_l1(wrenches: &[Wrench]) -> (usize, f64) {
     let rank = wrench_rank(wrenches);
@@ -208,12 +188,7 @@ pub fn epsilon_l1(wrenches: &[Wrench]) -> (usize, f64) {
         return (rank, 0.0);
     }
     let s = scale(wrenches);
-    let support = |u: &[f64; 6]| -> Wrench {
-        *wrenches
-            .iter()
-            .max_by(|a, b| dot(a, u).total_cmp(&dot(b, u)))
-            .expect("non-empty")
-    };
+    let support = |u: &[f64; 6]| -> Wrench { *wrenches.iter().max_by(|a, b| dot(a, u).total_cmp(&dot(b, u))).expect("non-empty") };
     // Seed: a greedy full-dimensional simplex; the expansion adds only the points it needs.
     let Some(simplex) = super::hull::initial_simplex(wrenches, s) else {
         return (rank, 0.0);
@@ -225,7 +200,7 @@ pub fn epsilon_l1(wrenches: &[Wrench]) -> (usize, f64) {
 /// L-infinity epsilon: the distance from the origin to the boundary of the Minkowski sum of the
 /// contacts' wrench sets conv({0} u W_c) (each contact's normal force between 0 and 1; the
 /// origin is included as in GraspIt!'s L-infinity GWS with its prod(m_i + 1) points), by
-/// [`expanding_distance`] with the sum's support point h(u) = sum over contacts of
+/// `expanding_distance` with the sum's support point h(u) = sum over contacts of
 /// max(0, max_j u . w_cj): no enumeration of the k^C vertex sums.
 pub fn epsilon_linf(per_contact: &[Vec<Wrench>]) -> f64 {
     if per_contact.is_empty() || per_contact.iter().any(|w| w.is_empty()) {
@@ -238,10 +213,7 @@ pub fn epsilon_linf(per_contact: &[Vec<Wrench>]) -> f64 {
     let support = |u: &[f64; 6]| -> Wrench {
         let mut sum = [0.0; 6];
         for w in per_contact {
-            let best = w
-                .iter()
-                .max_by(|a, b| dot(a, u).total_cmp(&dot(b, u)))
-                .expect("non-empty");
+            let best = w.iter().max_by(|a, b| dot(a, u).total_cmp(&dot(b, u))).expect("non-empty");
             // A contact may also push with zero force.
             if dot(best, u) > 0.0 {
                 for k in 0..6 {

@@ -73,7 +73,7 @@ pub fn batch_contacts(input: &BatchInput<'_>) -> Result<Vec<Contact>> {
     if c == 0 {
         return Err(Error::InvalidArgument("a grasp needs at least one contact".into()));
     }
-    if n % c != 0 || input.normals.len() != n {
+    if !n.is_multiple_of(c) || input.normals.len() != n {
         return Err(Error::InvalidArgument(format!(
             "contacts and normals must have the same shape (grasps, contacts, 3); got {} and {} rows",
             n,
@@ -97,9 +97,9 @@ pub fn batch_contacts(input: &BatchInput<'_>) -> Result<Vec<Contact>> {
         if !finite3(&input.points[i]) {
             return Err(Error::InvalidArgument(format!("grasp {grasp} contact {k}: the point is not finite")));
         }
-        let normal = normalize3(input.normals[i]).filter(finite3).ok_or_else(|| {
-            Error::InvalidArgument(format!("grasp {grasp} contact {k}: the normal is zero or not finite"))
-        })?;
+        let normal = normalize3(input.normals[i])
+            .filter(finite3)
+            .ok_or_else(|| Error::InvalidArgument(format!("grasp {grasp} contact {k}: the normal is zero or not finite")))?;
         let tangent = match input.tangents {
             Some(t) => {
                 if !finite3(&t[i]) {
@@ -109,12 +109,7 @@ pub fn batch_contacts(input: &BatchInput<'_>) -> Result<Vec<Contact>> {
             }
             None => None,
         };
-        contacts.push(Contact {
-            point: input.points[i],
-            normal,
-            tangent,
-            mu: if input.mu.len() == 1 { input.mu[0] } else { input.mu[i] },
-        });
+        contacts.push(Contact { point: input.points[i], normal, tangent, mu: if input.mu.len() == 1 { input.mu[0] } else { input.mu[i] } });
     }
     Ok(contacts)
 }
@@ -125,10 +120,7 @@ pub fn validate_model(model: &WrenchModel) -> Result<()> {
         return Err(Error::InvalidArgument(format!("the friction pyramid needs at least 3 edges, got {}", model.edges)));
     }
     if !(model.torque_radius.is_finite() && model.torque_radius > 0.0) {
-        return Err(Error::InvalidArgument(format!(
-            "the torque radius must be a positive length, got {}",
-            model.torque_radius
-        )));
+        return Err(Error::InvalidArgument(format!("the torque radius must be a positive length, got {}", model.torque_radius)));
     }
     if !(model.torsion.is_finite() && model.torsion >= 0.0) {
         return Err(Error::InvalidArgument(format!("torsion must be a length >= 0, got {}", model.torsion)));
@@ -159,12 +151,7 @@ pub fn evaluate_batch(input: &BatchInput<'_>, options: &BatchOptions, ows: Optio
                 wrench_space_quality(&wrenches)
             } else {
                 let (rank, epsilon) = metrics::epsilon_l1(&wrenches);
-                WrenchSpaceQuality {
-                    rank,
-                    force_closure: epsilon > 0.0,
-                    epsilon,
-                    volume: f64::NAN,
-                }
+                WrenchSpaceQuality { rank, force_closure: epsilon > 0.0, epsilon, volume: f64::NAN }
             };
             let linf = if options.linf {
                 if q.force_closure {
@@ -202,6 +189,8 @@ pub fn evaluate_convention_batch(
     let contacts = batch_contacts(input)?;
     Ok(contacts
         .par_chunks(input.contacts_per_grasp)
-        .map(|grasp| convention::convention_quality(grasp, convention, model.center, model.torque_radius, model.edges, simox_ows_min_offset))
+        .map(|grasp| {
+            convention::convention_quality(grasp, convention, model.center, model.torque_radius, model.edges, simox_ows_min_offset)
+        })
         .collect())
 }

@@ -8,22 +8,14 @@
 //! same units; `simox_quality` is then the largest factor by which the OWS fits inside the GWS
 //! ([`super::metrics::ows_fit`]).
 
-use super::contact::{primitive_wrenches, Contact, WrenchModel, Wrench};
+use super::contact::{primitive_wrenches, Contact, Wrench, WrenchModel};
 use crate::mesh::Mesh;
 
 /// Simox's default number of surface samples (`calculateOWS(300)`).
 pub const DEFAULT_OWS_SAMPLES: usize = 300;
 
 pub fn object_wrench_space(mesh: &Mesh, model: &WrenchModel, mu: f64, samples: usize, seed: u64) -> Vec<Wrench> {
-    let contacts: Vec<Contact> = mesh
-        .sample_surface(samples, seed)
-        .into_iter()
-        .map(|(point, normal)| Contact {
-            point,
-            normal,
-            tangent: None,
-            mu,
-        })
-        .collect();
+    let contacts: Vec<Contact> =
+        mesh.sample_surface(samples, seed).into_iter().map(|(point, normal)| Contact { point, normal, tangent: None, mu }).collect();
     primitive_wrenches(&contacts, model)
 }

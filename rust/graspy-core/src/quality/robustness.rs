@@ -5,7 +5,7 @@
 //! A grasp planned as `T_object_gripper` G on the estimated object pose p_e is executed at
 //! p_e G in the world while the object is really at p_g, so in the true object frame the
 //! gripper is at delta G with delta = p_g^-1 p_e. For a noise model, delta rotates about the
-//! centre of mass by exp([w]x) with w ~ N(0, sigma_r^2 I) and moves it by t ~ N(0, sigma_p^2 I).
+//! centre of mass by exp(\[w\]x) with w ~ N(0, sigma_r^2 I) and moves it by t ~ N(0, sigma_p^2 I).
 
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
@@ -100,7 +100,7 @@ pub fn orientation_error(truth: &Pose, estimate: &Pose) -> f64 {
     norm3(v)
 }
 
-/// Rotation matrix exp([w]x) (Rodrigues).
+/// Rotation matrix exp(\[w\]x) (Rodrigues).
 pub fn rotation_from_vector(w: V3) -> [[f64; 3]; 3] {
     let theta = norm3(w);
     if theta < 1e-300 {
@@ -157,11 +157,7 @@ pub fn sample_perturbations(
                 [w[0] * rotation_sigma, w[1] * rotation_sigma, w[2] * rotation_sigma]
             };
             let delta = about_center(rotation_from_vector(w), t, center);
-            Perturbation {
-                delta,
-                position_error: norm3(t) / l,
-                orientation_error: orientation_error(&identity(), &delta),
-            }
+            Perturbation { delta, position_error: norm3(t) / l, orientation_error: orientation_error(&identity(), &delta) }
         })
         .collect()
 }
@@ -186,11 +182,7 @@ pub fn perturbations_from_pairs(pairs: &[(Pose, Pose)], kind: PerturbKind, l: f6
             }
             Perturbation {
                 delta: compose(&inverse(truth), &e),
-                position_error: position_error(
-                    [truth[0][3], truth[1][3], truth[2][3]],
-                    [e[0][3], e[1][3], e[2][3]],
-                    l,
-                ),
+                position_error: position_error([truth[0][3], truth[1][3], truth[2][3]], [e[0][3], e[1][3], e[2][3]], l),
                 orientation_error: orientation_error(truth, &e),
             }
         })

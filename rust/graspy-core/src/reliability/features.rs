@@ -220,11 +220,7 @@ pub enum Infeasible {
 /// thumb.
 pub fn fingers(hand: &PlanarHand, pose: &PlanarPose) -> [(P2, P2); 3] {
     let (s, c) = pose.spread.sin_cos();
-    let local = [
-        (hand.finger_base, [-s, -c]),
-        ([-hand.finger_base[0], hand.finger_base[1]], [s, -c]),
-        (hand.thumb_base, [0.0, 1.0]),
-    ];
+    let local = [(hand.finger_base, [-s, -c]), ([-hand.finger_base[0], hand.finger_base[1]], [s, -c]), (hand.thumb_base, [0.0, 1.0])];
     let origin = [pose.x, pose.y];
     local.map(|(base, force)| (add(origin, rotate(base, pose.angle)), rotate(force, pose.angle)))
 }

@@ -24,7 +24,7 @@ use rayon::prelude::*;
 pub const CLASSES: [char; 5] = ['A', 'B', 'C', 'D', 'E'];
 pub const NCLASS: usize = 5;
 
-/// An error table E[predicted][real], classes A..E.
+/// An error table E\[predicted\]\[real\], classes A..E.
 pub type ErrorTable = [[f64; NCLASS]; NCLASS];
 
 /// Seed 002 Table 2 as printed (rows predicted, columns real, both in the order E D C B A).

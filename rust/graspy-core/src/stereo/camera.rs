@@ -14,7 +14,8 @@ pub fn isometry_from_rows(m: &[[f64; 4]; 4], what: &str) -> Result<Isometry3<f64
         return Err(format!("{what} holds NaN or infinite values"));
     }
     let r = Matrix3::new(m[0][0], m[0][1], m[0][2], m[1][0], m[1][1], m[1][2], m[2][0], m[2][1], m[2][2]);
-    if (r.determinant() - 1.0).abs() > 1e-3 || (r.transpose() * r - Matrix3::identity()).abs().max() > 1e-3 || m[3] != [0.0, 0.0, 0.0, 1.0] {
+    if (r.determinant() - 1.0).abs() > 1e-3 || (r.transpose() * r - Matrix3::identity()).abs().max() > 1e-3 || m[3] != [0.0, 0.0, 0.0, 1.0]
+    {
         return Err(format!("{what} must be a rigid 4x4 transform (orthonormal rotation, last row 0 0 0 1)"));
     }
     let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
@@ -59,10 +60,23 @@ pub fn cameras_from_json(json: &str) -> Result<Vec<Camera>, String> {
         .iter()
         .map(|c| {
             let what = if c.name.is_empty() { "camera".to_string() } else { format!("camera '{}'", c.name) };
-            if c.width < 3 || c.height < 3 || ![c.fx, c.fy].iter().all(|v| v.is_finite() && *v > 0.0) || !c.cx.is_finite() || !c.cy.is_finite() {
+            if c.width < 3
+                || c.height < 3
+                || ![c.fx, c.fy].iter().all(|v| v.is_finite() && *v > 0.0)
+                || !c.cx.is_finite()
+                || !c.cy.is_finite()
+            {
                 return Err(format!("{what}: width and height must be >= 3 and fx, fy positive, cx, cy finite"));
             }
-            Ok(Camera { width: c.width, height: c.height, fx: c.fx, fy: c.fy, cx: c.cx, cy: c.cy, world_camera: isometry_from_rows(&c.t_world_camera, &format!("{what}: T_world_camera"))? })
+            Ok(Camera {
+                width: c.width,
+                height: c.height,
+                fx: c.fx,
+                fy: c.fy,
+                cx: c.cx,
+                cy: c.cy,
+                world_camera: isometry_from_rows(&c.t_world_camera, &format!("{what}: T_world_camera"))?,
+            })
         })
         .collect()
 }
@@ -165,7 +179,8 @@ pub const DEFAULT_CREASE_DEG: f64 = 40.0;
 impl ContourMesh {
     pub fn new(vertices: Vec<[f64; 3]>, triangles: Vec<[u32; 3]>, labels: Option<Vec<u32>>) -> ContourMesh {
         // Padded with zeros to whole vectors of four (project_vertices).
-        let coordinates = [0, 1, 2].map(|k| vertices.iter().map(|v| v[k]).chain(std::iter::repeat(0.0)).take(vertices.len().div_ceil(4) * 4).collect());
+        let coordinates =
+            [0, 1, 2].map(|k| vertices.iter().map(|v| v[k]).chain(std::iter::repeat(0.0)).take(vertices.len().div_ceil(4) * 4).collect());
         let vertices: Vec<Point3<f64>> = vertices.iter().map(|v| Point3::new(v[0], v[1], v[2])).collect();
         let labels = labels.unwrap_or_else(|| vec![0; triangles.len()]);
         let mut by_edge: HashMap<(u32, u32), Vec<u32>> = HashMap::new();
@@ -175,10 +190,8 @@ impl ContourMesh {
                 by_edge.entry((a.min(b), a.max(b))).or_default().push(f as u32);
             }
         }
-        let mut edges: Vec<(u32, u32, u32, u32)> = by_edge
-            .into_iter()
-            .map(|((a, b), faces)| (a, b, faces[0], faces.get(1).copied().unwrap_or(u32::MAX)))
-            .collect();
+        let mut edges: Vec<(u32, u32, u32, u32)> =
+            by_edge.into_iter().map(|((a, b), faces)| (a, b, faces[0], faces.get(1).copied().unwrap_or(u32::MAX))).collect();
         edges.sort_unstable();
         let planes: Vec<([f64; 3], f64)> = triangles
             .iter()
@@ -200,17 +213,40 @@ impl ContourMesh {
                 }
                 let (a, b) = (planes[f0 as usize].0, planes[f1 as usize].0);
                 let (a, b) = (Vector3::new(a[0], a[1], a[2]), Vector3::new(b[0], b[1], b[2]));
-                if a.norm() == 0.0 || b.norm() == 0.0 { 0.0 } else { a.angle(&b) }
+                if a.norm() == 0.0 || b.norm() == 0.0 {
+                    0.0
+                } else {
+                    a.angle(&b)
+                }
             })
             .collect();
         // Face indices are below 2^31 (the gather's signed indices): a mesh of 2^31 triangles
         // would need 24 GiB for their vertex indices alone.
         let face_index = |f: u32| i32::try_from(f).expect("fewer than 2^31 triangles");
         let never_front = face_index(triangles.len() as u32);
-        let edge_faces = [edges.iter().map(|e| face_index(e.2)).collect(), edges.iter().map(|e| if e.3 == u32::MAX { never_front } else { face_index(e.3) }).collect()];
+        let edge_faces = [
+            edges.iter().map(|e| face_index(e.2)).collect(),
+            edges.iter().map(|e| if e.3 == u32::MAX { never_front } else { face_index(e.3) }).collect(),
+        ];
         let plane_components = [0, 1, 2, 3].map(|k| planes.iter().map(|(n, d)| if k < 3 { n[k] } else { *d }).collect());
         let edge_ends = edges.iter().map(|e| [e.0, e.1]).collect();
-        let mut mesh = ContourMesh { vertices, triangles, labels, edges, centre, radius, plane_components, coordinates, edge_faces, edge_ends, edge_sharp: Vec::new(), hide_occluded: true, convex, dihedral, crease: 0.0 };
+        let mut mesh = ContourMesh {
+            vertices,
+            triangles,
+            labels,
+            edges,
+            centre,
+            radius,
+            plane_components,
+            coordinates,
+            edge_faces,
+            edge_ends,
+            edge_sharp: Vec::new(),
+            hide_occluded: true,
+            convex,
+            dihedral,
+            crease: 0.0,
+        };
         mesh.set_crease(DEFAULT_CREASE_DEG);
         mesh
     }
@@ -224,7 +260,9 @@ impl ContourMesh {
             .edges
             .iter()
             .zip(&self.dihedral)
-            .map(|(&(_, _, f0, f1), &bend)| -((f1 != u32::MAX && (self.labels[f0 as usize] != self.labels[f1 as usize] || bend > self.crease)) as i32))
+            .map(|(&(_, _, f0, f1), &bend)| {
+                -((f1 != u32::MAX && (self.labels[f0 as usize] != self.labels[f1 as usize] || bend > self.crease)) as i32)
+            })
             .collect();
     }
 
@@ -426,7 +464,8 @@ fn hidden_samples(mesh: &ContourMesh, front: &[i32], projected: &Projected, (m, 
     let rows = ((hi[1] - lo[1]) / cell) as usize + 1;
     let cell_of = |x: f64, o: f64, n: usize| (((x - o) / cell).floor().max(0.0) as usize).min(n - 1);
     // Counting sort of the samples by cell.
-    let cells: Vec<usize> = samples.u.iter().zip(&samples.v).map(|(&u, &v)| cell_of(v, lo[1], rows) * cols + cell_of(u, lo[0], cols)).collect();
+    let cells: Vec<usize> =
+        samples.u.iter().zip(&samples.v).map(|(&u, &v)| cell_of(v, lo[1], rows) * cols + cell_of(u, lo[0], cols)).collect();
     let mut start = vec![0u32; cols * rows + 1];
     for &c in &cells {
         start[c + 1] += 1;
@@ -441,7 +480,8 @@ fn hidden_samples(mesh: &ContourMesh, front: &[i32], projected: &Projected, (m, 
         fill[c] += 1;
     }
     let sorted = |s: &[f64]| -> Vec<f64> { order.iter().map(|&j| s[j as usize]).collect() };
-    let (u, v, limit, ray_x, ray_y) = (sorted(&samples.u), sorted(&samples.v), sorted(&samples.limit), sorted(&samples.ray_x), sorted(&samples.ray_y));
+    let (u, v, limit, ray_x, ray_y) =
+        (sorted(&samples.u), sorted(&samples.v), sorted(&samples.limit), sorted(&samples.ray_x), sorted(&samples.ray_y));
     let mut hidden_sorted = vec![false; count];
     for (f, tri) in mesh.triangles.iter().enumerate().filter(|&(f, _)| front[f] != 0) {
         let (n, d) = mesh.plane(f);
@@ -450,7 +490,12 @@ fn hidden_samples(mesh: &ContourMesh, front: &[i32], projected: &Projected, (m, 
             continue;
         }
         let near = p[0][2].min(p[1][2]).min(p[2][2]);
-        let bounds = [p[0][0].min(p[1][0]).min(p[2][0]), p[0][0].max(p[1][0]).max(p[2][0]), p[0][1].min(p[1][1]).min(p[2][1]), p[0][1].max(p[1][1]).max(p[2][1])];
+        let bounds = [
+            p[0][0].min(p[1][0]).min(p[2][0]),
+            p[0][0].max(p[1][0]).max(p[2][0]),
+            p[0][1].min(p[1][1]).min(p[2][1]),
+            p[0][1].max(p[1][1]).max(p[2][1]),
+        ];
         if near >= farthest || bounds[1] <= lo[0] || bounds[0] >= hi[0] || bounds[3] <= lo[1] || bounds[2] >= hi[1] {
             continue;
         }
@@ -460,7 +505,8 @@ fn hidden_samples(mesh: &ContourMesh, front: &[i32], projected: &Projected, (m, 
         let (c0, c1) = (cell_of(bounds[0], lo[0], cols), cell_of(bounds[1], lo[0], cols));
         for row in cell_of(bounds[2], lo[1], rows)..=cell_of(bounds[3], lo[1], rows) {
             let run = start[row * cols + c0] as usize..start[row * cols + c1 + 1] as usize;
-            let (u, v, limit, ray_x, ray_y, hidden) = (&u[run.clone()], &v[run.clone()], &limit[run.clone()], &ray_x[run.clone()], &ray_y[run.clone()], &mut hidden_sorted[run]);
+            let (u, v, limit, ray_x, ray_y, hidden) =
+                (&u[run.clone()], &v[run.clone()], &limit[run.clone()], &ray_x[run.clone()], &ray_y[run.clone()], &mut hidden_sorted[run]);
             for j in 0..hidden.len().min(u.len()).min(v.len()).min(limit.len()).min(ray_x.len()).min(ray_y.len()) {
                 let (x, y, lim) = (u[j], v[j], limit[j]);
                 let side = |p: [f64; 2], q: [f64; 2]| (q[0] - p[0]) * (y - p[1]) - (q[1] - p[1]) * (x - p[0]);
@@ -579,7 +625,11 @@ impl Segments4 {
             let x = p[lane / 2].to_array();
             [x[2 * (lane % 2)], x[2 * (lane % 2) + 1]]
         };
-        (Segment { start: pair(&self.start), direction: pair(&self.direction), count: 0, step: self.step.as_array()[lane] }, self.first.as_array()[lane] as usize, self.shown[lane] as usize)
+        (
+            Segment { start: pair(&self.start), direction: pair(&self.direction), count: 0, step: self.step.as_array()[lane] },
+            self.first.as_array()[lane] as usize,
+            self.shown[lane] as usize,
+        )
     }
 
     /// Lane `lane`'s start and direction pairs in memory, for the kernel's broadcasts.
@@ -598,10 +648,13 @@ fn load_pairs(uv: &[[f64; 2]], i: [usize; 4]) -> ([wide::f64x4; 2], wide::f64x4,
     // SAFETY: AVX2 is compiled in; f64x4 and __m256d are both four f64 in 32 aligned bytes.
     unsafe {
         use std::arch::x86_64::*;
-        let two = |a: [f64; 2], b: [f64; 2]| _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(_mm_loadu_pd(a.as_ptr())), _mm_loadu_pd(b.as_ptr()));
+        let two = |a: [f64; 2], b: [f64; 2]| {
+            _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(_mm_loadu_pd(a.as_ptr())), _mm_loadu_pd(b.as_ptr()))
+        };
         let (p01, p23) = (two(p[0], p[1]), two(p[2], p[3]));
         // (u0, u2, u1, u3) and (v0, v2, v1, v3), reordered.
-        let (u, v) = (_mm256_permute4x64_pd::<0xD8>(_mm256_unpacklo_pd(p01, p23)), _mm256_permute4x64_pd::<0xD8>(_mm256_unpackhi_pd(p01, p23)));
+        let (u, v) =
+            (_mm256_permute4x64_pd::<0xD8>(_mm256_unpacklo_pd(p01, p23)), _mm256_permute4x64_pd::<0xD8>(_mm256_unpackhi_pd(p01, p23)));
         let f = |x: __m256d| std::mem::transmute::<__m256d, wide::f64x4>(x);
         ([f(p01), f(p23)], f(u), f(v))
     }
@@ -621,7 +674,10 @@ fn pairs(a: wide::f64x4, b: wide::f64x4) -> [[f64; 2]; 4] {
         use std::arch::x86_64::*;
         let (a, b) = (std::mem::transmute::<wide::f64x4, __m256d>(a), std::mem::transmute::<wide::f64x4, __m256d>(b));
         let (even, odd) = (_mm256_unpacklo_pd(a, b), _mm256_unpackhi_pd(a, b));
-        std::mem::transmute::<[__m256d; 2], [[f64; 2]; 4]>([_mm256_permute2f128_pd::<0x20>(even, odd), _mm256_permute2f128_pd::<0x31>(even, odd)])
+        std::mem::transmute::<[__m256d; 2], [[f64; 2]; 4]>([
+            _mm256_permute2f128_pd::<0x20>(even, odd),
+            _mm256_permute2f128_pd::<0x31>(even, odd),
+        ])
     }
     #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
     {
@@ -637,7 +693,10 @@ fn pairs_f32(a: wide::f64x4, b: wide::f64x4) -> [[f32; 2]; 4] {
     // SAFETY: as in `pairs`; the conversion rounds to nearest, the default rounding mode.
     unsafe {
         use std::arch::x86_64::*;
-        let (a, b) = (_mm256_cvtpd_ps(std::mem::transmute::<wide::f64x4, __m256d>(a)), _mm256_cvtpd_ps(std::mem::transmute::<wide::f64x4, __m256d>(b)));
+        let (a, b) = (
+            _mm256_cvtpd_ps(std::mem::transmute::<wide::f64x4, __m256d>(a)),
+            _mm256_cvtpd_ps(std::mem::transmute::<wide::f64x4, __m256d>(b)),
+        );
         std::mem::transmute::<__m256, [[f32; 2]; 4]>(_mm256_set_m128(_mm_unpackhi_ps(a, b), _mm_unpacklo_ps(a, b)))
     }
     #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
@@ -675,7 +734,15 @@ struct Pending {
 /// [`Segments4`], with the samples shown (edges with an end behind the camera or of no length
 /// show none), and the number of samples outside the image. Four edges per vector, in two
 /// passes: the loads and differences, then the square roots, divisions and counts.
-fn segments_of(mesh: &ContourMesh, edges: &[u32], projected: &Projected, inv_spacing: f64, (u_max, v_max): (f64, f64), segments: &mut Vec<Segments4>, pending: &mut Vec<Pending>) -> (usize, usize) {
+fn segments_of(
+    mesh: &ContourMesh,
+    edges: &[u32],
+    projected: &Projected,
+    inv_spacing: f64,
+    (u_max, v_max): (f64, f64),
+    segments: &mut Vec<Segments4>,
+    pending: &mut Vec<Pending>,
+) -> (usize, usize) {
     use wide::f64x4;
     let (zero, one) = (f64x4::ZERO, f64x4::ONE);
     let within = |u: f64x4, v: f64x4| u.simd_ge(zero) & v.simd_ge(zero) & u.simd_le(f64x4::splat(u_max)) & v.simd_le(f64x4::splat(v_max));
@@ -793,7 +860,8 @@ unsafe fn write_samples_avx2(segments: &[Segments4], points: *mut [i32; 2], posi
         for g in segments {
             for lane in 0..4 {
                 let (start, direction) = g.pairs_of(lane);
-                let (start, direction) = (_mm256_broadcast_pd(&*(start as *const __m128d)), _mm256_broadcast_pd(&*(direction as *const __m128d)));
+                let (start, direction) =
+                    (_mm256_broadcast_pd(&*(start as *const __m128d)), _mm256_broadcast_pd(&*(direction as *const __m128d)));
                 let step = _mm256_set1_pd(g.step.as_array()[lane]);
                 let normal = _mm_set1_pd(f64::from_bits((g.normal[lane].as_ptr() as *const u64).read_unaligned()));
                 let (first, shown) = (g.first.as_array()[lane], g.shown[lane] as usize);
@@ -802,7 +870,8 @@ unsafe fn write_samples_avx2(segments: &[Segments4], points: *mut [i32; 2], posi
                     // sample_at's operations in its order: s = (k + 1/2) step, then
                     // start + s direction (no fused multiply-add).
                     let base = _mm256_set1_pd(first + k as f64);
-                    let position = _mm256_add_pd(start, _mm256_mul_pd(_mm256_mul_pd(_mm256_add_pd(_mm256_add_pd(base, pair), half), step), direction));
+                    let position =
+                        _mm256_add_pd(start, _mm256_mul_pd(_mm256_mul_pd(_mm256_add_pd(_mm256_add_pd(base, pair), half), step), direction));
                     // round(x) as truncate(x + 0.49999999999999994), as `rounded` does.
                     _mm_storeu_si128(points.add(j + k) as *mut __m128i, _mm256_cvttpd_epi32(_mm256_add_pd(position, rounding)));
                     _mm_storeu_ps(positions.add(j + k) as *mut f32, _mm256_cvtpd_ps(position));
@@ -863,7 +932,14 @@ pub fn rasterize_into(mesh: &ContourMesh, world_object: &Isometry3<f64>, camera:
     })
 }
 
-fn rasterize_with(mesh: &ContourMesh, world_object: &Isometry3<f64>, camera: &Camera, spacing: f64, scratch: &mut Scratch, out: &mut Contour) {
+fn rasterize_with(
+    mesh: &ContourMesh,
+    world_object: &Isometry3<f64>,
+    camera: &Camera,
+    spacing: f64,
+    scratch: &mut Scratch,
+    out: &mut Contour,
+) {
     let camera_object = camera.world_camera.inverse() * world_object;
     let viewpoint = camera_object.inverse() * Point3::origin();
     let to_camera: ToCamera = (*camera_object.rotation.to_rotation_matrix().matrix(), camera_object.translation.vector);
@@ -891,7 +967,13 @@ fn rasterize_with(mesh: &ContourMesh, world_object: &Isometry3<f64>, camera: &Ca
     }
     if mesh.hide_occluded && !mesh.convex {
         let eps = 1e-3 * mesh.radius;
-        let mut samples = Samples { u: Vec::with_capacity(total), v: Vec::with_capacity(total), limit: Vec::with_capacity(total), ray_x: Vec::with_capacity(total), ray_y: Vec::with_capacity(total) };
+        let mut samples = Samples {
+            u: Vec::with_capacity(total),
+            v: Vec::with_capacity(total),
+            limit: Vec::with_capacity(total),
+            ray_x: Vec::with_capacity(total),
+            ray_y: Vec::with_capacity(total),
+        };
         for (i, g) in segments.iter().enumerate() {
             for lane in (0..4).filter(|&lane| g.shown[lane] > 0) {
                 let (segment, first, shown) = g.segment(lane);
@@ -929,6 +1011,9 @@ fn rasterize_with(mesh: &ContourMesh, world_object: &Isometry3<f64>, camera: &Ca
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A sample kernel's signature: segments in, sample pixels, positions and normals out.
+    type SampleKernel = unsafe fn(&[Segments4], *mut [i32; 2], *mut [f32; 2], *mut [f32; 2]);
 
     #[test]
     fn the_default_crease_is_the_bindings_literal() {
@@ -1035,7 +1120,10 @@ mod tests {
         let (mut long, mut clipped_edges) = (0, 0);
         for i in 0..60 {
             let a = i as f64 * 0.53;
-            let pose = Isometry3::from_parts(Translation3::new(1.5 * a.sin(), 1.2 * a.cos(), 2.5 + 3.0 * (0.5 + 0.5 * (0.7 * a).sin())), UnitQuaternion::from_euler_angles(a, 0.4 * a, 1.1 * a));
+            let pose = Isometry3::from_parts(
+                Translation3::new(1.5 * a.sin(), 1.2 * a.cos(), 2.5 + 3.0 * (0.5 + 0.5 * (0.7 * a).sin())),
+                UnitQuaternion::from_euler_angles(a, 0.4 * a, 1.1 * a),
+            );
             let camera_object = camera.world_camera.inverse() * pose;
             let to_camera: ToCamera = (*camera_object.rotation.to_rotation_matrix().matrix(), camera_object.translation.vector);
             let (mut front, mut edges, mut projected, mut segments) = (Vec::new(), Vec::new(), Projected::default(), Vec::new());
@@ -1046,7 +1134,7 @@ mod tests {
                 let (total, _) = segments_of(&mesh, &edges, &projected, 1.0 / spacing, (639.0, 479.0), &mut segments, &mut Vec::new());
                 long += segments.iter().flat_map(|g| g.shown).filter(|&n| n > 4).count();
                 clipped_edges += segments.iter().filter(|g| g.first.to_array().iter().any(|&f| f > 0.0)).count();
-                let run = |kernel: unsafe fn(&[Segments4], *mut [i32; 2], *mut [f32; 2], *mut [f32; 2])| {
+                let run = |kernel: SampleKernel| {
                     let (mut p, mut x, mut n) = (vec![[0i32; 2]; total + 2], vec![[0f32; 2]; total + 2], vec![[0f32; 2]; total + 2]);
                     // SAFETY: room for total + 2 samples; shown samples lie in the image.
                     unsafe { kernel(&segments, p.as_mut_ptr(), x.as_mut_ptr(), n.as_mut_ptr()) };
@@ -1073,7 +1161,10 @@ mod tests {
         let mut total_hidden = 0;
         for i in 0..40 {
             let a = i as f64 * 0.61;
-            let pose = Isometry3::from_parts(Translation3::new(0.2 * a.sin(), 0.15 * a.cos(), 4.0 + a.sin()), UnitQuaternion::from_euler_angles(a, 0.7 * a, 0.3 * a));
+            let pose = Isometry3::from_parts(
+                Translation3::new(0.2 * a.sin(), 0.15 * a.cos(), 4.0 + a.sin()),
+                UnitQuaternion::from_euler_angles(a, 0.7 * a, 0.3 * a),
+            );
             let camera_object = camera.world_camera.inverse() * pose;
             let to_camera: ToCamera = (*camera_object.rotation.to_rotation_matrix().matrix(), camera_object.translation.vector);
             let mut front = Vec::new();
@@ -1128,7 +1219,11 @@ mod tests {
         let mesh = ContourMesh::new(vec![[-0.05, -0.05, 0.5], [0.05, -0.05, 0.5], [0.0, 0.5, 2e-9]], vec![[0, 1, 2]], None);
         let camera = Camera { width: 640, height: 480, fx: 500.0, fy: 500.0, cx: 319.5, cy: 239.5, world_camera: Isometry3::identity() };
         let seen_from = |m: &ContourMesh| m.contour_edges(&Point3::origin()).len();
-        let mesh = if seen_from(&mesh) == 3 { mesh } else { ContourMesh::new(vec![[-0.05, -0.05, 0.5], [0.0, 0.5, 2e-9], [0.05, -0.05, 0.5]], vec![[0, 1, 2]], None) };
+        let mesh = if seen_from(&mesh) == 3 {
+            mesh
+        } else {
+            ContourMesh::new(vec![[-0.05, -0.05, 0.5], [0.0, 0.5, 2e-9], [0.05, -0.05, 0.5]], vec![[0, 1, 2]], None)
+        };
         assert_eq!(seen_from(&mesh), 3);
         let c = rasterize(&mesh, &Isometry3::identity(), &camera, 2.0);
         assert!(c.clipped > 10_000_000_000, "clipped {}", c.clipped);

@@ -10,7 +10,7 @@
 //! binomial B = [1 2 1]^T [1 2 1] and G = B / 16; |cns| <= 1, with equality only on a linear
 //! ramp with sigma = 0. The 1-pixel border is the zero vector.
 //!
-//! One kernel ([`cns_rows`], generic over the SIMD width: eight pixels at a time with AVX2,
+//! One kernel (`cns_rows`, generic over the SIMD width: eight pixels at a time with AVX2,
 //! sixteen with AVX-512 where the CPU has it, chosen at run time) evaluates the formula and feeds
 //! two outputs: the exact float image ([`cns_float`], for users and tests) and the detector's
 //! fixed-point image ([`cns_bytes`]): each component stored as the byte `clamp(round(128 c),
@@ -234,7 +234,14 @@ impl<V: F32Lanes> CnsSink<V> for ByteRows<'_> {
 /// The CPU has AVX-512F and DQ ([`simd::avx512_available`]).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512dq")]
-unsafe fn cns_byte_rows_avx512(grey: &[f32], width: usize, rows: std::ops::Range<usize>, sigma: f32, ring: &mut [RowSums; 3], sink: &mut ByteRows<'_>) {
+unsafe fn cns_byte_rows_avx512(
+    grey: &[f32],
+    width: usize,
+    rows: std::ops::Range<usize>,
+    sigma: f32,
+    ring: &mut [RowSums; 3],
+    sink: &mut ByteRows<'_>,
+) {
     cns_rows::<simd::F32x16, false>(grey, width, rows, sigma, 128.0, ring, sink);
 }
 
@@ -263,37 +270,40 @@ pub fn cns_bytes_with(grey: &[f32], width: usize, height: usize, sigma: f32, ker
     top.fill(zero);
     bottom.fill(zero);
     let computed = width >= 3 && height >= 3;
-    image.par_chunks_mut(row_bytes * ROWS_PER_TASK).enumerate().for_each_init(|| RowSums::ring(width), |ring, (chunk, block)| {
-        let first = chunk * ROWS_PER_TASK;
-        // What the kernel does not write: whole border rows, and elsewhere the margins with the
-        // border pixels 0 and width - 1.
-        for (k, row) in block.chunks_mut(row_bytes).enumerate() {
-            let v = first + k;
-            if !computed || v == 0 || v + 1 == height {
-                row.fill(zero);
-            } else {
-                row[..2 * (PAD + 1)].fill(zero);
-                row[2 * (PAD + width - 1)..].fill(zero);
+    image.par_chunks_mut(row_bytes * ROWS_PER_TASK).enumerate().for_each_init(
+        || RowSums::ring(width),
+        |ring, (chunk, block)| {
+            let first = chunk * ROWS_PER_TASK;
+            // What the kernel does not write: whole border rows, and elsewhere the margins with the
+            // border pixels 0 and width - 1.
+            for (k, row) in block.chunks_mut(row_bytes).enumerate() {
+                let v = first + k;
+                if !computed || v == 0 || v + 1 == height {
+                    row.fill(zero);
+                } else {
+                    row[..2 * (PAD + 1)].fill(zero);
+                    row[2 * (PAD + width - 1)..].fill(zero);
+                }
             }
-        }
-        if !computed {
-            return;
-        }
-        let rows = first.max(1)..(first + ROWS_PER_TASK).min(height - 1);
-        if rows.is_empty() {
-            return;
-        }
-        let mut sink = ByteRows { block, first, row_bytes, width };
-        #[cfg(not(target_arch = "x86_64"))]
-        let _ = wide;
-        #[cfg(target_arch = "x86_64")]
-        if wide {
-            // SAFETY: `wide` only where the CPU has AVX-512 (checked above).
-            unsafe { cns_byte_rows_avx512(grey, width, rows, sigma, ring, &mut sink) };
-            return;
-        }
-        cns_rows::<f32x8, false>(grey, width, rows, sigma, 128.0, ring, &mut sink);
-    });
+            if !computed {
+                return;
+            }
+            let rows = first.max(1)..(first + ROWS_PER_TASK).min(height - 1);
+            if rows.is_empty() {
+                return;
+            }
+            let mut sink = ByteRows { block, first, row_bytes, width };
+            #[cfg(not(target_arch = "x86_64"))]
+            let _ = wide;
+            #[cfg(target_arch = "x86_64")]
+            if wide {
+                // SAFETY: `wide` only where the CPU has AVX-512 (checked above).
+                unsafe { cns_byte_rows_avx512(grey, width, rows, sigma, ring, &mut sink) };
+                return;
+            }
+            cns_rows::<f32x8, false>(grey, width, rows, sigma, 128.0, ring, &mut sink);
+        },
+    );
     // SAFETY: all `total` bytes were written above: both margins of rows, and per image row
     // either all of it or its margins and border pixels plus pixels 1..width - 1 by the kernel
     // (cns_rows emits every one of them).
@@ -345,11 +355,16 @@ mod tests {
             .map(|k| {
                 s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
                 let noise = (s >> 56) as f32 / 8.0;
-                if (k % w) * 3 > w + (k / w) { 200.0 + noise } else { 40.0 + noise }
+                if (k % w) * 3 > w + (k / w) {
+                    200.0 + noise
+                } else {
+                    40.0 + noise
+                }
             })
             .collect();
         // Both kernels: AVX2 and (where the CPU has it) AVX-512, each with its own rsqrt.
-        for (sigma, wide) in [(0.0, KernelWidth::Avx2), (10.0, KernelWidth::Avx2), (0.0, KernelWidth::Avx512), (10.0, KernelWidth::Avx512)] {
+        for (sigma, wide) in [(0.0, KernelWidth::Avx2), (10.0, KernelWidth::Avx2), (0.0, KernelWidth::Avx512), (10.0, KernelWidth::Avx512)]
+        {
             let f = cns_float(&grey, w, h, sigma);
             let b = cns_bytes_with(&grey, w, h, sigma, wide);
             let mut worst = 0.0f32;

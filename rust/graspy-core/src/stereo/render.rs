@@ -46,7 +46,12 @@ impl Background {
         let point = |rng: &mut Pcg64| [rng.random_range(-hx..hx), rng.random_range(-hy..hy)];
         for _ in 0..clutter.0 {
             let c = point(&mut rng);
-            shapes.push(Shape::Rect { c, h: [rng.random_range(0.02..0.12) * distance, rng.random_range(0.02..0.12) * distance], angle: rng.random_range(0.0..std::f64::consts::PI), grey: rng.random_range(20.0..235.0) });
+            shapes.push(Shape::Rect {
+                c,
+                h: [rng.random_range(0.02..0.12) * distance, rng.random_range(0.02..0.12) * distance],
+                angle: rng.random_range(0.0..std::f64::consts::PI),
+                grey: rng.random_range(20.0..235.0),
+            });
         }
         for _ in 0..clutter.1 {
             let (a, b) = (point(&mut rng), point(&mut rng));
@@ -117,7 +122,9 @@ pub fn render(camera: &Camera, mesh: Option<(&ContourMesh, &Isometry3<f64>)>, ba
             if a.z <= 1e-6 || b.z <= 1e-6 || c.z <= 1e-6 {
                 continue;
             }
-            let proj = |p: &Point3<f64>| [(camera.fx * p.x / p.z + camera.cx + 0.5) * SS as f64 - 0.5, (camera.fy * p.y / p.z + camera.cy + 0.5) * SS as f64 - 0.5];
+            let proj = |p: &Point3<f64>| {
+                [(camera.fx * p.x / p.z + camera.cx + 0.5) * SS as f64 - 0.5, (camera.fy * p.y / p.z + camera.cy + 0.5) * SS as f64 - 0.5]
+            };
             let (pa, pb, pc) = (proj(&a), proj(&b), proj(&c));
             let area = (pb[0] - pa[0]) * (pc[1] - pa[1]) - (pb[1] - pa[1]) * (pc[0] - pa[0]);
             if area.abs() < 1e-12 {
@@ -126,7 +133,13 @@ pub fn render(camera: &Camera, mesh: Option<(&ContourMesh, &Isometry3<f64>)>, ba
             let (va, vb, vc) = (m.vertices[t[0] as usize], m.vertices[t[1] as usize], m.vertices[t[2] as usize]);
             let n = (vb - va).cross(&(vc - va)).normalize();
             let up = n.dot(&up_object);
-            let albedo = if up > 0.7 { 235.0 } else if up < -0.7 { 150.0 } else { 200.0 };
+            let albedo = if up > 0.7 {
+                235.0
+            } else if up < -0.7 {
+                150.0
+            } else {
+                200.0
+            };
             let lambert = 0.35 + 0.65 * (-n.dot(&light)).abs();
             let value = albedo * lambert.min(1.0);
             let x0 = pa[0].min(pb[0]).min(pc[0]).floor().max(0.0) as usize;

@@ -14,7 +14,7 @@
 //! byte `c + 128` of [`CnsBytes`], so `v = (cx + 128) nx + (cy + 128) ny - 128 (nx + ny)` is an
 //! exact `pmaddubsw` (|each product pair| <= 255 x 64 x 2 = 32,640, never saturating) and
 //! `floor(v^2 / 2^16)` (`pmulhw`) is 1024 (n . cns)^2 to within 1 / 1024 per point. Sums of at
-//! most [`FLUSH`] points live in 16-bit lanes before they are widened. R is the sum over points
+//! most `FLUSH` points live in 16-bit lanes before they are widened. R is the sum over points
 //! divided by 1024 N_eff. With AVX2 a register holds 16 shifts of one row; a tile of 8 rows x 16
 //! shifts keeps its accumulators in registers while the points stream past. The scalar path
 //! (other blocks, other CPUs) does the same integer arithmetic, so both agree bit for bit.
@@ -61,7 +61,12 @@ fn quantise(contour: &Contour, sampling: Sampling, width: usize, height: usize) 
     let (u_max, v_max) = (width.max(1) as i64 - 1, height.max(1) as i64 - 1);
     let q = |c: f32| (c * NORMAL_LENGTH).round().clamp(-NORMAL_LENGTH, NORMAL_LENGTH) as i32;
     match sampling {
-        Sampling::Nearest => contour.points.iter().zip(&contour.normals).map(|(p, n)| Point { u: p[0] as i64, v: p[1] as i64, nx: q(n[0]), ny: q(n[1]) }).collect(),
+        Sampling::Nearest => contour
+            .points
+            .iter()
+            .zip(&contour.normals)
+            .map(|(p, n)| Point { u: p[0] as i64, v: p[1] as i64, nx: q(n[0]), ny: q(n[1]) })
+            .collect(),
         Sampling::Bilinear => {
             let mut out = Vec::with_capacity(4 * contour.points.len());
             for (x, n) in contour.positions.iter().zip(&contour.normals) {
@@ -84,7 +89,17 @@ fn quantise(contour: &Contour, sampling: Sampling, width: usize, height: usize) 
 }
 
 /// R for shifts dx in x0..x0+bw, dy in y0..y0+bh: a bh x bw row-major block (row = dy).
-pub fn block(contour: &Contour, cns: &CnsBytes, x0: i64, y0: i64, bw: usize, bh: usize, clipped_weight: f64, sampling: Sampling) -> Vec<f64> {
+#[allow(clippy::too_many_arguments)] // the block's origin and size and the image, as the kernel reads them
+pub fn block(
+    contour: &Contour,
+    cns: &CnsBytes,
+    x0: i64,
+    y0: i64,
+    bw: usize,
+    bh: usize,
+    clipped_weight: f64,
+    sampling: Sampling,
+) -> Vec<f64> {
     let points = quantise(contour, sampling, cns.width, cns.height);
     let mut sums = vec![0u32; bw * bh];
     let (w, h) = (cns.width as i64, cns.height as i64);
@@ -94,7 +109,7 @@ pub fn block(contour: &Contour, cns: &CnsBytes, x0: i64, y0: i64, bw: usize, bh:
     #[cfg_attr(not(all(target_arch = "x86_64", target_feature = "avx2")), allow(unused_mut))]
     let mut done = false;
     #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
-    if inside && shifts_inside && bw % 16 == 0 && bh % 8 == 0 {
+    if inside && shifts_inside && bw.is_multiple_of(16) && bh.is_multiple_of(8) {
         // SAFETY: every read is inside the buffer: points are in the image and the shifts within
         // the margin, and each 32-byte load covers 16 pixels of one row starting at a shift.
         unsafe { avx2::block(&points, cns, x0, y0, bw, bh, &mut sums) };
@@ -182,7 +197,7 @@ mod avx2 {
 }
 
 /// The least-squares quadric f = c + b.u + u^T A u on the 3x3x3 grid {-1, 0, 1}^3 around a
-/// maximum (values indexed [x][y][l], x outermost) and its maximum: (offset u clipped to
+/// maximum (values indexed \[x\]\[y\]\[l\], x outermost) and its maximum: (offset u clipped to
 /// [-1, 1]^3, interpolated value), or None when the quadric has no maximum (-A not positive
 /// definite). The fit is the design matrix's pseudo-inverse, which is the notes' FitMatrix.
 pub fn quadric_maximum(values: &[f64; 27]) -> Option<([f64; 3], f64)> {
@@ -206,7 +221,8 @@ pub fn quadric_maximum(values: &[f64; 27]) -> Option<([f64; 3], f64)> {
     let coef = (design.transpose() * design).try_inverse()? * design.transpose() * data;
     let b = Vector3::new(coef[1], coef[2], coef[3]);
     // u^T A u with A symmetric: diagonal a_xx.., off-diagonal half the cross terms.
-    let a = Matrix3::new(coef[4], coef[7] / 2.0, coef[8] / 2.0, coef[7] / 2.0, coef[5], coef[9] / 2.0, coef[8] / 2.0, coef[9] / 2.0, coef[6]);
+    let a =
+        Matrix3::new(coef[4], coef[7] / 2.0, coef[8] / 2.0, coef[7] / 2.0, coef[5], coef[9] / 2.0, coef[8] / 2.0, coef[9] / 2.0, coef[6]);
     let neg = -a;
     let chol = neg.cholesky()?;
     let u = chol.solve(&(b / 2.0)).map(|v| v.clamp(-1.0, 1.0));
@@ -326,7 +342,7 @@ mod tests {
         let bytes = cns_bytes(&grey, w, h, 0.0);
         let mut c = Contour::default();
         for k in 0..200 {
-            c.points.push([(16 + k % 16) as i32, (12 + k / 16) as i32]);
+            c.points.push([16 + k % 16, 12 + k / 16]);
             c.normals.push([0.0, 1.0]);
         }
         let r = block(&c, &bytes, -8, -8, 16, 16, 1.0, Sampling::Nearest);

@@ -39,7 +39,15 @@ pub fn search_level(width: usize) -> usize {
 pub fn scaled_camera(camera: &Camera, level: usize) -> Camera {
     let mut c = camera.clone();
     for _ in 0..level {
-        c = Camera { width: c.width / 2, height: c.height / 2, fx: c.fx / 2.0, fy: c.fy / 2.0, cx: (c.cx - 0.5) / 2.0, cy: (c.cy - 0.5) / 2.0, ..c };
+        c = Camera {
+            width: c.width / 2,
+            height: c.height / 2,
+            fx: c.fx / 2.0,
+            fy: c.fy / 2.0,
+            cx: (c.cx - 0.5) / 2.0,
+            cy: (c.cy - 0.5) / 2.0,
+            ..c
+        };
     }
     c
 }
@@ -91,7 +99,15 @@ pub struct Params {
 
 impl Default for Params {
     fn default() -> Params {
-        Params { spacing: 2.0, clipped_weight: super::response::CLIPPED_WEIGHT, global_step: 6.0, refine_step: 3.0, iterations: 5, symmetry: Symmetry::None, sampling: Sampling::Bilinear }
+        Params {
+            spacing: 2.0,
+            clipped_weight: super::response::CLIPPED_WEIGHT,
+            global_step: 6.0,
+            refine_step: 3.0,
+            iterations: 5,
+            symmetry: Symmetry::None,
+            sampling: Sampling::Bilinear,
+        }
     }
 }
 
@@ -104,13 +120,24 @@ impl Scene {
     }
 
     /// The stereo response block: the mean over cameras of each camera's block.
+    #[allow(clippy::too_many_arguments)] // the block's origin and size, as `response::block` takes them
     pub fn block(&self, mesh: &ContourMesh, pose: &Isometry3<f64>, x0: i64, y0: i64, bw: usize, bh: usize, p: &Params) -> Vec<f64> {
         self.block_sampled(mesh, pose, x0, y0, bw, bh, p, p.sampling)
     }
 
     /// [`Scene::block`] with the contour sampled as `sampling` says.
     #[allow(clippy::too_many_arguments)]
-    pub fn block_sampled(&self, mesh: &ContourMesh, pose: &Isometry3<f64>, x0: i64, y0: i64, bw: usize, bh: usize, p: &Params, sampling: Sampling) -> Vec<f64> {
+    pub fn block_sampled(
+        &self,
+        mesh: &ContourMesh,
+        pose: &Isometry3<f64>,
+        x0: i64,
+        y0: i64,
+        bw: usize,
+        bh: usize,
+        p: &Params,
+        sampling: Sampling,
+    ) -> Vec<f64> {
         let mut total = vec![0.0; bw * bh];
         let mut contour = Contour::default();
         for (camera, cns) in self.cameras.iter().zip(&self.cns) {
@@ -145,7 +172,9 @@ impl Scene {
         let Some(rot_cam) = Rotation3::rotation_between(&from, &to) else { return *pose };
         let rot_world = r.world_camera.rotation * UnitQuaternion::from_rotation_matrix(&rot_cam) * r.world_camera.rotation.inverse();
         let c = r.world_camera.translation.vector;
-        Isometry3::from_parts(Translation3::from(c), rot_world) * Isometry3::from_parts(Translation3::from(-c), UnitQuaternion::identity()) * pose
+        Isometry3::from_parts(Translation3::from(c), rot_world)
+            * Isometry3::from_parts(Translation3::from(-c), UnitQuaternion::identity())
+            * pose
     }
 }
 
@@ -178,8 +207,9 @@ fn turned(mesh: &ContourMesh, pose: &Isometry3<f64>, axis: usize, angle: f64) ->
     let mut a = Vector3::zeros();
     a[axis] = 1.0;
     // In object coordinates: right-multiplied.
-    let about = Isometry3::from_parts(Translation3::from(mesh.centre.coords), UnitQuaternion::from_axis_angle(&Unit::new_normalize(a), angle))
-        * Isometry3::from_parts(Translation3::from(-mesh.centre.coords), UnitQuaternion::identity());
+    let about =
+        Isometry3::from_parts(Translation3::from(mesh.centre.coords), UnitQuaternion::from_axis_angle(&Unit::new_normalize(a), angle))
+            * Isometry3::from_parts(Translation3::from(-mesh.centre.coords), UnitQuaternion::identity());
     pose * about
 }
 
@@ -270,7 +300,15 @@ pub struct Hypothesis {
 /// radius by `global_step` px) and every orientation (object-to-world rotations), the best of
 /// the 64 x 48 shifts; the best `top` hypotheses (at least the object's radius apart) are
 /// refined on `scene`.
-pub fn global_search(scene: &Scene, search: &Scene, mesh: &ContourMesh, orientations: &[UnitQuaternion<f64>], depth: (f64, f64), top: usize, p: &Params) -> Vec<Hypothesis> {
+pub fn global_search(
+    scene: &Scene,
+    search: &Scene,
+    mesh: &ContourMesh,
+    orientations: &[UnitQuaternion<f64>],
+    depth: (f64, f64),
+    top: usize,
+    p: &Params,
+) -> Vec<Hypothesis> {
     let r = search.reference();
     let f = r.focal();
     let mut depths = Vec::new();

@@ -11,9 +11,7 @@ pub struct Scratch {
 
 impl Scratch {
     pub fn new() -> Scratch {
-        Scratch {
-            dir: tempfile::tempdir().expect("temp dir"),
-        }
+        Scratch { dir: tempfile::tempdir().expect("temp dir") }
     }
 
     pub fn write(&self, name: &str, bytes: &[u8]) -> PathBuf {
@@ -49,10 +47,7 @@ pub const BOX_QUADS: [[usize; 4]; 6] = [
 ];
 
 pub fn box_triangles() -> Vec<[usize; 3]> {
-    BOX_QUADS
-        .iter()
-        .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
-        .collect()
+    BOX_QUADS.iter().flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]]).collect()
 }
 
 pub fn obj_text(vertices: &[[f64; 3]], faces: &[Vec<usize>]) -> String {
