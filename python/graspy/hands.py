@@ -66,6 +66,8 @@ class Hand:
     flat_height_max: float
     safety_margin: float
     contact_torsion: float = 0.0
+    #: The force each finger presses with when closed, N (``graspy simulate`` drives the fingers with it).
+    grip_force: float = 20.0
     palm: Palm | None = None
     #: ``plan``'s ranking weights from the hand file (the rest keep their defaults).
     weights: dict[str, float] | None = None

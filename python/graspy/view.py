@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from graspy import _core
 from graspy.errors import InputError
 from graspy.hands import Hand
 from graspy.io import write_atomic
@@ -118,32 +119,8 @@ def hand_boxes(hand: Hand, opening: float, finger_spread: float = 0.0) -> list[H
     y = +opening/2, z = +-inter_finger_distance/2, turned about x by +-finger_spread/2.
     The palm sits behind the fingers' bases.
     """
-    length, thickness, width = hand.finger_length, hand.finger_thickness, hand.finger_width
-    half = 0.5 * opening
-    if hand.kind == "parallel_jaw":
-        fingers = [((half, 0.0), -1.0), ((-half, 0.0), 1.0)]
-    else:
-        s = 0.5 * hand.inter_finger_distance
-        fingers = [((-half, 0.0), 1.0), ((half, s), -1.0), ((half, -s), -1.0)]
-    boxes: list[HandBox] = []
-    cx = -0.5 * length + 0.5 * width
-    for (y, z), direction in fingers:
-        roll = 0.5 * finger_spread if z > 0 else -0.5 * finger_spread if z < 0 else 0.0
-        # The box lies behind the finger's line, on the side away from its closing direction.
-        centre = np.array([cx, y - direction * 0.5 * thickness, z])
-        rolled = _roll_about_x(centre, roll)
-        boxes.append(
-            HandBox(
-                (float(rolled[0]), float(rolled[1]), float(rolled[2])),
-                (0.5 * length, 0.5 * thickness, 0.5 * width),
-                roll,
-            )
-        )
-    if hand.palm is not None:
-        size = hand.palm.size
-        back = -length + 0.5 * width
-        boxes.append(HandBox((back - 0.5 * size[0], 0.0, 0.0), (0.5 * size[0], 0.5 * size[1], 0.5 * size[2])))
-    return boxes
+    rows = _core.hand_boxes(hand.to_json(), float(opening), float(finger_spread))
+    return [HandBox((r[0], r[1], r[2]), (r[3], r[4], r[5]), r[6]) for r in rows.tolist()]
 
 
 def box_corners(pose: FloatArray, box: HandBox) -> FloatArray:

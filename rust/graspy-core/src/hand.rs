@@ -66,6 +66,11 @@ pub struct Hand {
     /// force; 0 for hard point contacts). `plan` scores with it.
     #[serde(default)]
     pub contact_torsion: f64,
+    /// The force each finger presses on the object with when closed, N (a squeeze force:
+    /// the Franka hand's "grasping force" of 70 N continuous). `simulate` drives the fingers
+    /// with it.
+    #[serde(default = "default_grip_force")]
+    pub grip_force: f64,
     #[serde(default)]
     pub palm: Option<Palm>,
     /// `plan`'s ranking weights for this hand (any subset; the rest keep their defaults).
@@ -178,6 +183,12 @@ fn default_safety_margin() -> f64 {
     0.02
 }
 
+/// A hand file without `grip_force`: 20 N, a light gripper's squeeze (graspy's choice, the low
+/// end of common parallel grippers, e.g. the Robotiq 2F-85's 20-235 N).
+fn default_grip_force() -> f64 {
+    20.0
+}
+
 impl Hand {
     /// A built-in hand by name.
     pub fn preset(name: &str) -> Result<Hand> {
@@ -226,6 +237,9 @@ impl Hand {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(bad(format!("'{key}' must be a length >= 0 in metres, got {value}")));
             }
+        }
+        if !(self.grip_force.is_finite() && self.grip_force > 0.0 && self.grip_force <= 10_000.0) {
+            return Err(bad(format!("'grip_force' must be a force in (0, 10000] N, got {}", self.grip_force)));
         }
         if self.min_opening >= self.max_opening {
             return Err(bad("'min_opening' must be smaller than 'max_opening'".into()));

@@ -320,6 +320,22 @@ fn hand_fingers<'py>(py: Python<'py>, hand_json: &str, width: f64) -> PyResult<B
     Ok(Array2::from_shape_vec((f.len(), 6), flat).expect("shape").into_pyarray(py))
 }
 
+/// The hand's boxes opened to `opening` (tripod fingers spread by `spread`), in the gripper
+/// frame: (k, 7) rows of centre, half extents and roll about x; the fingers first, in closing
+/// order, then the palm when the hand has one.
+#[pyfunction]
+#[pyo3(signature = (hand_json, opening, spread=0.0))]
+fn hand_boxes<'py>(py: Python<'py>, hand_json: &str, opening: f64, spread: f64) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let hand = hand_from_canonical_json(hand_json)?;
+    if !(opening.is_finite() && opening >= 0.0 && spread.is_finite()) {
+        return Err(InputError::new_err(format!("the opening must be a length >= 0 and the spread finite, got {opening} and {spread}")));
+    }
+    let placements = graspy_core::plan::geometry::finger_placements(&hand, opening, spread);
+    let boxes = graspy_core::plan::geometry::hand_boxes_at(&hand, &placements, &vec![0.0; placements.len()]);
+    let flat: Vec<f64> = boxes.iter().flat_map(|b| b.center.iter().chain(&b.half_extents).copied().chain([b.roll])).collect();
+    Ok(Array2::from_shape_vec((boxes.len(), 7), flat).expect("shape").into_pyarray(py))
+}
+
 fn parry_vector(x: f64, y: f64, z: f64) -> graspy_core::mesh::Vector {
     graspy_core::mesh::Vector::new(x, y, z)
 }
@@ -2108,6 +2124,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(object_wrench_space, m)?)?;
     m.add_function(wrap_pyfunction!(close_fingers, m)?)?;
     m.add_function(wrap_pyfunction!(hand_fingers, m)?)?;
+    m.add_function(wrap_pyfunction!(hand_boxes, m)?)?;
     m.add_function(wrap_pyfunction!(sample_perturbations, m)?)?;
     m.add_function(wrap_pyfunction!(perturbations_from_pairs, m)?)?;
     m.add_function(wrap_pyfunction!(compose_poses, m)?)?;
