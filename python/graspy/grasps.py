@@ -138,6 +138,25 @@ def parse_grasps(text: str, source: str, base_dir: Path | None = None) -> GraspS
     return GraspSet(document=data, source=source, base_dir=base, format=fmt)
 
 
+def grasp_pose(grasp: dict[str, Any]) -> list[list[float]] | None:
+    """A grasp's ``T_object_gripper`` (``pose`` or its synonym ``T_object_gripper``), or None."""
+    pose = grasp.get("pose", grasp.get("T_object_gripper"))
+    return pose if isinstance(pose, list) else None
+
+
+def grasp_opening(grasp: dict[str, Any], default: float) -> float:
+    """How wide the hand is open when it arrives at the grasp's pose, before closing, m.
+
+    ``opening`` when the grasp has it (graspy plan's files of schema version 1 wrote the
+    contacts' span in ``width``), else ``width`` (GraspNet's and ACRONYM's meaning, and graspy's
+    from schema version 2 on), else `default` (the hand's ``max_opening``)."""
+    for key in ("opening", "width"):
+        value = grasp.get(key)
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            return float(value)
+    return float(default)
+
+
 #: Columns of a GraspNet grasp row (graspnetAPI ``GraspGroup``, ``GRASP_ARRAY_LEN = 17``).
 GRASPNET_COLUMNS = 17
 
