@@ -1693,3 +1693,7 @@ def completion(shell: str) -> int:
 from graspy.cli.bench_cmd import bench  # noqa: E402
 
 app.add_command(bench)
+
+from graspy.cli.simulate_cmd import simulate  # noqa: E402
+
+app.add_command(simulate)

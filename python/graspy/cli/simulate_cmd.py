@@ -1,0 +1,260 @@
+"""``graspy simulate GRASPS``: every grasp with a pose executed in MuJoCo (close, lift, shake).
+
+A thin layer over :mod:`graspy.simulate`: options to :class:`~graspy.simulate.SimOptions`, a
+progress bar on stderr (on a terminal), the grasps document with a ``sim`` record per grasp on
+stdout (JSON, JSON Lines, or a summary table). This module does not import :mod:`graspy.cli.app`,
+so the app can import it at any point to register the command.
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Any
+
+import click
+
+from graspy.cli.output import dumps, emit_json, emit_text, stderr_console, stdout_console
+from graspy.errors import InputError
+from graspy.exit_codes import ExitCode, describe
+from graspy.quality import DEFAULT_MU
+
+CONTEXT_SETTINGS = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
+
+#: SimOptions' defaults, for the help (graspy.simulate imports nothing heavy at module level).
+_DEFAULTS: dict[str, Any] | None = None
+
+
+def _default(name: str) -> Any:
+    global _DEFAULTS
+    if _DEFAULTS is None:
+        from dataclasses import fields
+
+        from graspy.simulate import SimOptions
+
+        _DEFAULTS = {f.name: f.default for f in fields(SimOptions)}
+    return _DEFAULTS[name]
+
+
+def _numbers(text: str | None, count: int, option: str) -> tuple[float, ...] | None:
+    if text is None:
+        return None
+    parts = [p for p in text.replace(" ", ",").split(",") if p]
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        raise InputError(f"{option} must be {count} numbers separated by commas, got '{text}'") from None
+    if len(values) != count:
+        raise InputError(f"{option} must be {count} numbers separated by commas, got '{text}'")
+    return values
+
+
+def _run_with_progress(run: Any, quiet: int) -> dict[str, Any]:
+    """Runs the simulation with a rich progress bar on stderr when stderr is a terminal."""
+    if quiet or not sys.stderr.isatty():
+        return dict(run(None))
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    with Progress(
+        TextColumn("simulating"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(), console=stderr_console(), transient=True
+    ) as bar:
+        task = bar.add_task("simulate", total=None)
+
+        def report(done: int, total: int) -> None:
+            bar.update(task, completed=done, total=total or None)
+
+        return dict(run(report))
+
+
+def _print_table(document: dict[str, Any], source: str, top: int) -> None:
+    from rich.table import Table
+
+    block = document["simulation"]
+    title = (
+        f"graspy simulate: {source} with {block['hand']}: {block['held']} of {block['simulated']} held"
+        f" (mu {block['mu']:g}, mass {block['object']['mass']:.4g} kg, {block['collision']['parts']} {block['collision']['method']} parts)"
+    )
+    table = Table(title=title)
+    for name, justify in (
+        ("#", "right"),
+        ("strategy", "left"),
+        ("held", "center"),
+        ("reason", "left"),
+        ("moved mm", "right"),
+        ("turned deg", "right"),
+        ("sim s", "right"),
+    ):
+        table.add_column(name, justify=justify)  # type: ignore[arg-type]
+    rows = [(i, g) for i, g in enumerate(document["grasps"]) if "sim" in g]
+    shown = rows if top <= 0 else rows[:top]
+    for i, g in shown:
+        sim = g["sim"]
+        moved = "" if sim["displacement"] is None else f"{1000 * sim['displacement']:.2f}"
+        turned = "" if sim["rotation"] is None else f"{sim['rotation'] * 57.29577951308232:.2f}"
+        table.add_row(
+            str(i),
+            str(g.get("strategy", "")),
+            "yes" if sim["held"] else "no",
+            sim["reason"] or "",
+            moved,
+            turned,
+            f"{sim['sim_time']:.2f}",
+        )
+    if len(shown) < len(rows):
+        table.caption = f"{len(rows) - len(shown)} more rows: --top 0 shows all"
+    console = stdout_console()
+    console.print(table)
+    reasons = ", ".join(f"{count} {reason}" for reason, count in block["reasons"].items())
+    skipped = len(document["grasps"]) - block["simulated"]
+    console.print(
+        f"held {block['held']} of {block['simulated']}; not held: {reasons}" + (f"; {skipped} without a pose skipped" if skipped else ""),
+        markup=False,
+    )
+
+
+@click.command(context_settings=CONTEXT_SETTINGS, epilog=describe())
+@click.argument("grasps_file", metavar="GRASPS")
+@click.option("--object", "object_path", default=None, metavar="MESH", help="The object's mesh [default: object.mesh in the grasps file].")
+@click.option("--units", type=click.Choice(["m", "cm", "mm"]), default=None, help="Units of the mesh file.")
+@click.option(
+    "--hand",
+    "hand_spec",
+    default=None,
+    metavar="NAME|FILE",
+    help="Hand preset or file [default: the file's 'gripper', else generic].",
+)
+@click.option("--density", type=float, default=None, metavar="KG/M3", help="Object density [default: 1000].")
+@click.option("--mass", type=float, default=None, metavar="KG", help="Object mass instead of density x volume (scales the inertia).")
+@click.option("--mu", type=float, default=None, help=f"Friction coefficient [default: the file's scoring.mu, else {DEFAULT_MU}].")
+@click.option("--torsion", type=float, default=None, metavar="M", help="Soft-finger torsion, m [default: the hand's contact_torsion].")
+@click.option("--grip-force", type=float, default=None, metavar="N", help="Force per finger, N [default: the hand's grip_force].")
+@click.option("--timestep", type=float, default=None, metavar="S", help="MuJoCo time step [default: 0.002].")
+@click.option("--solref", default=None, metavar="T,ZETA", help="Contact solref: time constant, damping ratio [default: 0.004,1].")
+@click.option("--solimp", default=None, metavar="D0,D1,W,MID,P", help="Contact solimp [default: 0.95,0.99,0.001,0.5,2].")
+@click.option("--impratio", type=float, default=None, help="Frictional-to-normal impedance ratio [default: 10].")
+@click.option("--noslip-iterations", type=int, default=None, help="MuJoCo's no-slip iterations [default: 0].")
+@click.option("--lift-height", type=float, default=None, metavar="M", help="Lift along the object frame's +z [default: 0.1].")
+@click.option("--shake-cycles", type=int, default=None, help="Shake cycles, one per hand axis in turn [default: 3].")
+@click.option("--shake-translation", type=float, default=None, metavar="M", help="Shake amplitude of translation [default: 0.01].")
+@click.option("--shake-rotation", type=float, default=None, metavar="RAD", help="Shake amplitude of rotation [default: 0.12].")
+@click.option("--shake-frequency", type=float, default=None, metavar="HZ", help="Shake frequency [default: 3].")
+@click.option("--max-displacement", type=float, default=None, metavar="M", help="Held: moved less than this in the hand [default: 0.02].")
+@click.option("--max-rotation", type=float, default=None, metavar="RAD", help="Held: turned less than this in the hand [default: 0.35].")
+@click.option("--coacd-threshold", type=float, default=None, help="CoACD concavity threshold [default: 0.05].")
+@click.option("--max-hulls", type=int, default=None, help="Most convex parts (-1: no limit) [default: -1].")
+@click.option(
+    "--preprocess", type=click.Choice(["auto", "on", "off"]), default=None, help="CoACD's manifold preprocessing [default: auto]."
+)
+@click.option("--workers", type=int, default=1, show_default=True, help="Worker processes (outcomes do not depend on it).")
+@click.option("--json", "as_json", is_flag=True, help="Print the grasps document with a 'sim' record per grasp.")
+@click.option("--jsonl", "as_jsonl", is_flag=True, help="Print one grasp per line.")
+@click.option("--top", type=int, default=20, show_default=True, help="Rows of the table (0: all).")
+@click.option("-o", "--output", default=None, metavar="FILE", help="Write the JSON to FILE (atomically).")
+@click.option("-q", "--quiet", count=True, help="-q hides progress and notes; -qq also hides warnings.")
+@click.pass_context
+def simulate(
+    ctx: click.Context,
+    grasps_file: str,
+    object_path: str | None,
+    units: Any,
+    hand_spec: str | None,
+    density: float | None,
+    mass: float | None,
+    mu: float | None,
+    torsion: float | None,
+    grip_force: float | None,
+    timestep: float | None,
+    solref: str | None,
+    solimp: str | None,
+    impratio: float | None,
+    noslip_iterations: int | None,
+    lift_height: float | None,
+    shake_cycles: int | None,
+    shake_translation: float | None,
+    shake_rotation: float | None,
+    shake_frequency: float | None,
+    max_displacement: float | None,
+    max_rotation: float | None,
+    coacd_threshold: float | None,
+    max_hulls: int | None,
+    preprocess: str | None,
+    workers: int,
+    as_json: bool,
+    as_jsonl: bool,
+    top: int,
+    output: str | None,
+    quiet: int,
+) -> int:
+    """Execute every grasp of GRASPS in MuJoCo: close, lift, shake; is the object still held?
+
+    GRASPS is a grasps file (JSON document or JSON Lines; '-' reads standard input) or a
+    GraspNet .npy grasp array; every grasp with a pose is simulated with the hand the planner
+    uses (docs/simulate.md: the protocol, its constants, the outcome reasons open_collision,
+    no_contact, slipped, dropped). Needs the sim extra: pip install 'graspy[sim]'.
+
+    \b
+    Examples:
+      graspy plan objects/cup.obj --hand panda --json | graspy simulate - --jsonl
+      graspy simulate grasps.json --object scan.obj --units mm --mass 0.3 --workers 2 -o sim.json
+    """
+    from graspy.grasps import read_grasps
+    from graspy.mesh import load_mesh
+    from graspy.score import document_defaults
+    from graspy.simulate import SimOptions, available, simulate_document
+
+    quiet = max(quiet, ctx.obj["quiet"] if ctx.obj else 0)
+    if as_json and as_jsonl:
+        raise click.UsageError("choose one of --json and --jsonl")
+    if density is not None and mass is not None:
+        raise click.UsageError("choose one of --density and --mass")
+    given: dict[str, Any] = {
+        "density": density,
+        "mass": mass,
+        "torsion": torsion,
+        "grip_force": grip_force,
+        "timestep": timestep,
+        "solref": _numbers(solref, 2, "--solref"),
+        "solimp": _numbers(solimp, 5, "--solimp"),
+        "impratio": impratio,
+        "noslip_iterations": noslip_iterations,
+        "lift_height": lift_height,
+        "shake_cycles": shake_cycles,
+        "shake_translation": shake_translation,
+        "shake_rotation": shake_rotation,
+        "shake_frequency": shake_frequency,
+        "max_displacement": max_displacement,
+        "max_rotation": max_rotation,
+        "coacd_threshold": coacd_threshold,
+        "max_hulls": max_hulls,
+        "preprocess": preprocess,
+        "workers": workers,
+    }
+    if not available():
+        from graspy.simulate import SIM_EXTRA_MESSAGE
+
+        raise InputError(SIM_EXTRA_MESSAGE)
+    grasp_set = read_grasps(grasps_file)
+    planned = document_defaults(grasp_set)
+    given["mu"] = planned.get("mu", _default("mu")) if mu is None else mu
+    options = SimOptions(**{k: v for k, v in given.items() if v is not None})
+    options.validate()
+    mesh_source = object_path
+    if mesh_source is None and grasp_set.mesh_path() is not None:
+        mesh_source = str(grasp_set.mesh_path())
+        units = units or grasp_set.document.get("object", {}).get("units")
+    if mesh_source is None:
+        raise InputError(f"{grasp_set.source}: no object mesh: pass --object MESH (the file has no object.mesh)")
+    mesh = load_mesh(mesh_source, units=units)
+    if quiet < 2:
+        console = None
+        for w in mesh.warnings:
+            console = console or stderr_console()
+            console.print(f"graspy: warning: {mesh_source}: {w.message}", markup=False)
+    document = _run_with_progress(lambda report: simulate_document(grasp_set, mesh, hand_spec, options, report), quiet)
+    inputs = [grasps_file, mesh_source]
+    if as_jsonl:
+        emit_text("".join(dumps(g, indent=None) + "\n" for g in document["grasps"]), output, inputs)
+    elif as_json or output is not None:
+        emit_json(document, output, inputs=inputs)
+    else:
+        _print_table(document, mesh_source, top)
+    return ExitCode.OK
