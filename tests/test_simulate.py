@@ -132,6 +132,19 @@ def test_a_cylinder_held_through_its_axis_is_held_and_by_a_chord_far_off_it_is_n
     assert off is not None and not off["held"], off
 
 
+def test_a_thumb_against_two_fingers_balances_the_squeeze(cylinder: graspy.Mesh) -> None:
+    """Barrett: the two fingers (z = +-2.5 cm, along the cylinder's axis) close on their own, the
+    thumb follows their mean and pushes with both their forces; the cylinder stays centred."""
+    barrett = graspy.load_hand("barrett")
+    model, _ = model_at(cylinder, barrett, IN_THE_AIR)
+    assert np.asarray(model.actuator_forcerange)[:, 1].tolist() == [30.0, 15.0, 15.0]
+    sim = simulate([{"pose": pose([1, 0, 0], [0, 1, 0], [0, 0, HEIGHT / 2])}], cylinder, barrett)[0]
+    assert sim is not None and sim["held"], sim
+    # each finger travels from 10 cm off the axis to the surface, 2.5 cm off it: 7.5 cm
+    assert sim["finger_travel"] == pytest.approx([0.075, 0.075, 0.075], abs=1e-3)
+    assert sim["displacement"] < 1e-3
+
+
 def test_an_object_ten_times_too_heavy_for_the_grip_slips(cube: tuple[graspy.Mesh, Path]) -> None:
     mu = 0.5
     # the two pads hold at most 2 mu F = 70 N of weight: 7.1 kg

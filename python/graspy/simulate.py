@@ -543,20 +543,37 @@ def model_xml(shape: CollisionShape, body: ObjectBody, hand: Hand, layout: _Hand
         "  <equality>",
         f'    <weld body1="target" body2="hand" relpose="0 0 0 1 0 0 0" solref="{_fmt(options.weld_solref)}" solimp="0.99 0.999 0.001 0.5 2"/>',
     ]
-    if hand.kind == "parallel_jaw" and fingers == 2:
-        # The two jaws move together (the Franka hand's second finger mimics the first in
-        # franka_description; most parallel grippers are coupled): a squeezed object is centred,
-        # not left floating between two independent force sources.
-        lines.append(f'    <joint joint1="finger1" joint2="finger0" polycoef="0 1 0 0 0" solref="{_fmt(options.solref)}"/>')
-    lines += ["  </equality>", "  <actuator>"]
+    sides = sorted(set(layout.sides))
+    if len(sides) == 2:
+        # The two sides of the hand close together: the mean travel of the fingers on one side
+        # equals the other's (a fixed tendon held at zero length). For a parallel jaw that is the
+        # Franka hand's coupling (its second finger mimics the first in franka_description; most
+        # parallel grippers are coupled); for a thumb against two fingers a differential, the two
+        # fingers free to close on their own while the thumb follows their mean. Without it a
+        # squeezed object floats between independent force sources and drifts.
+        lines.append(f'    <tendon tendon1="squeeze" solref="{_fmt(options.solref)}" solimp="0.99 0.999 0.001 0.5 2"/>')
+    lines.append("  </equality>")
+    if len(sides) == 2:
+        lines.append('  <tendon>\n    <fixed name="squeeze">')
+        for side, sign in zip(sides, (1.0, -1.0)):
+            members = [i for i in range(fingers) if layout.sides[i] == side]
+            for i in members:
+                lines.append(f'      <joint joint="finger{i}" coef="{sign / len(members):.17g}"/>')
+        lines.append("    </fixed>\n  </tendon>")
+    lines.append("  <actuator>")
     # Position actuators whose target moves towards fully closed (and force_error beyond): the
     # force limit binds once a finger lags force_error behind its target, a constant squeeze of
     # `force` on whatever the finger touches. Critically damped for the finger's mass.
-    kp = force / options.force_error
-    kv = 2.0 * math.sqrt(kp * options.finger_mass)
+    # A thumb opposing two fingers pushes with both their forces, so that the squeeze balances
+    # (independent force-limited fingers would otherwise push the object and the thumb back to
+    # the thumb's stop).
     for i in range(fingers):
+        same = sum(1 for side in layout.sides if side == layout.sides[i])
+        limit = force * max(1.0, (fingers - same) / same)
+        kp = limit / options.force_error
+        kv = 2.0 * math.sqrt(kp * options.finger_mass)
         lines.append(
-            f'    <position name="finger{i}" joint="finger{i}" kp="{kp:.17g}" kv="{kv:.17g}" forcerange="{-force:.17g} {force:.17g}"'
+            f'    <position name="finger{i}" joint="finger{i}" kp="{kp:.17g}" kv="{kv:.17g}" forcerange="{-limit:.17g} {limit:.17g}"'
             f' ctrlrange="0 {layout.travel[i] + options.force_error:.17g}"/>'
         )
     lines += ["  </actuator>", "</mujoco>"]
@@ -713,13 +730,14 @@ class _Episode:
         # force, or its target has arrived; or the time limit.
         goal = np.asarray(layout.travel, dtype=float) + options.force_error
         arrive = np.maximum(0.0, goal - start_q) / options.close_speed
-        force = float(model.actuator_forcerange[0, 1])
+        force = np.asarray(model.actuator_forcerange[:, 1], dtype=float)
         steps = max(1, round(options.close_time / dt))
+        ctrl = data.ctrl
         done = 0
         while done < steps:
             for _ in range(every):
                 done += 1
-                data.ctrl[:] = np.minimum(start_q + options.close_speed * done * dt, goal)
+                ctrl[:] = np.minimum(start_q + options.close_speed * done * dt, goal)
                 mj.mj_step(model, data)
             settled = (np.abs(data.actuator_force) >= 0.99 * force) | (done * dt >= arrive)
             if np.all(np.abs(data.qvel[self.finger_dof]) < options.stopped_speed) and np.all(settled):
@@ -743,12 +761,15 @@ class _Episode:
         model.opt.gravity[:] = (0.0, 0.0, -9.81)
         pos, quat, shake_from = self._trajectory(p0, r0)
         total = len(pos)
+        # The targets as (1, 3) and (1, 4) rows, looked up once (each attribute access builds a view).
+        target_pos, target_quat = data.mocap_pos[self.target : self.target + 1], data.mocap_quat[self.target : self.target + 1]
+        step = mj.mj_step
         k = 0
         while k < total:
             for _ in range(min(every, total - k)):
-                data.mocap_pos[self.target] = pos[k]
-                data.mocap_quat[self.target] = quat[k]
-                mj.mj_step(model, data)
+                target_pos[0] = pos[k]
+                target_quat[0] = quat[k]
+                step(model, data)
                 k += 1
             failed, m = check()
             if failed:
