@@ -77,11 +77,11 @@ def test_contacts_lie_on_the_surface_and_widths_fit_the_stroke(cup: dict) -> Non
     # and a point off the surface is caught
     assert not on_surface(np.asarray(surface.vertices), np.asarray(surface.faces), points[:1] + 1e-4)[0]
     for g in cup["grasps"]:
-        assert hand.min_opening - 1e-9 <= g["width"] <= hand.max_opening + 1e-9
-        assert g["opening"] <= hand.max_opening + 1e-9
-        # The contacts' span along the closing axis is the width.
+        assert hand.min_opening - 1e-9 <= g["contact_span"] <= hand.max_opening + 1e-9
+        # width is the opening the hand arrives with (GraspNet's meaning), never past the stroke.
+        assert g["contact_span"] - 1e-9 <= g["width"] <= hand.max_opening + 1e-9
         along = np.asarray(g["contacts"]) @ np.asarray(g["closing_axis"])
-        assert along.max() - along.min() == pytest.approx(g["width"], abs=1e-12)
+        assert along.max() - along.min() == pytest.approx(g["contact_span"], abs=1e-12)
         for n in g["normals"]:
             assert np.linalg.norm(n) == pytest.approx(1.0, abs=1e-9)
 
@@ -132,7 +132,7 @@ def test_only_strategies_touch_the_support(name: str, hand: str) -> None:
         T = np.asarray(g["T_object_gripper"])
         # The approach never comes from under the table.
         assert T[2, 0] <= 0.05
-        lowest = [(T[:3, :3] @ c.T).T[:, 2].min() + T[2, 3] for c in hand_box_corners(h, g["opening"])]
+        lowest = [(T[:3, :3] @ c.T).T[:, 2].min() + T[2, 3] for c in hand_box_corners(h, g["width"])]
         palm_and_fingers = lowest if g["uses_support"] is False else lowest[len(lowest) - 1 :] if h.palm else []
         assert min(palm_and_fingers, default=1.0) >= -1e-6, (g["strategy"], lowest)
         if g["uses_support"]:
@@ -176,7 +176,7 @@ def test_a_lying_bar_is_grasped_from_above_across_its_width() -> None:
     assert best["strategy"] == "rule:elongated"
     assert np.allclose(best["approach_axis"], [0, 0, -1], atol=1e-6)
     assert abs(best["closing_axis"][0]) < 1e-6  # across the 30 cm long axis (x)
-    assert best["width"] == pytest.approx(0.04, abs=1e-6)
+    assert best["contact_span"] == pytest.approx(0.04, abs=1e-6)
     assert best["scores"]["force_closure"]
 
 
@@ -216,6 +216,9 @@ def test_ranking_is_by_the_documented_weighted_score(cup: dict) -> None:
             + weights["margin"] * s["margin"]
             + weights["concavity"] * np.clip(s["concavity"], -1, 1)
             + weights["balance"] * s["balance"]
+            + weights["pad_offset"] * (1 - min(s["pad_offset"], 1))
+            + weights["contact_patch"] * s["contact_patch"]
+            + weights["depth"] * np.clip(s["depth"] / (0.5 * load_hand("generic").finger_width), -1, 1)
         )
         assert s["score"] == pytest.approx(expected, abs=1e-12)
     assert all(a["score"] >= b["score"] for a, b in zip(scores, scores[1:]))
@@ -279,7 +282,7 @@ def test_graspnet_rows_carry_the_poses_and_score_reads_them(tmp_path: Path, cup:
     for row, g in zip(rows, document["grasps"]):
         T = np.asarray(g["T_object_gripper"])
         assert np.allclose(row[4:13].reshape(3, 3), T[:3, :3]) and np.allclose(row[13:16], T[:3, 3])
-        assert row[0] == pytest.approx(g["scores"]["score"]) and row[1] == pytest.approx(g["opening"])
+        assert row[0] == pytest.approx(g["scores"]["score"]) and row[1] == pytest.approx(g["width"])
     back = read_grasps(str(out))
     assert np.allclose(np.asarray(back.grasps[0]["pose"]), np.asarray(document["grasps"][0]["T_object_gripper"]))
     scored = run_cli("score", str(out), "--object", mesh, "--json")
@@ -304,7 +307,8 @@ def test_dexnet_vectors_rebuild_the_poses() -> None:
 
 def test_the_table_and_no_grasp_warning() -> None:
     done = run_cli("plan", str(OBJECTS / "cup.obj"), "--top", "3")
-    assert done.code == 0 and "graspy plan" in done.stdout and "rule:neutral" in done.stdout
+    best = json.loads(run_cli("plan", str(OBJECTS / "cup.obj"), "--top", "3", "--json").stdout)["grasps"][0]
+    assert done.code == 0 and "graspy plan" in done.stdout and best["strategy"] in done.stdout
     # A 15 x 12 x 3 cm board lying flat: wider than the 10 cm stroke, and its 3 cm side cannot be
     # pinched without the palm hitting the table: a warning, not an error.
     done = run_cli("plan", str(OBJECTS / "box_flat_b.obj"), "-n", "100")

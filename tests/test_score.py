@@ -43,7 +43,7 @@ def test_score_adds_scores_and_passes_everything_else_through(tmp_path: Path) ->
     assert result.code == 0, result.stderr
     assert result.stderr == ""
     doc = json.loads(result.stdout)
-    assert doc["schema"] == "graspy.grasps" and doc["schema_version"] == 1
+    assert doc["schema"] == "graspy.grasps" and doc["schema_version"] == 2
     g = doc["grasps"]
     assert g[0]["id"] == "pinch" and g[0]["extra"] == {"kept": [1, 2]}
     # Normals from the mesh: the faces' inward normals.
@@ -51,11 +51,13 @@ def test_score_adds_scores_and_passes_everything_else_through(tmp_path: Path) ->
     # Two hard contacts: rank 5, no force closure, epsilon 0 (not -1, not an error).
     assert g[0]["scores"]["rank"] == 5 and not g[0]["scores"]["force_closure"] and g[0]["scores"]["epsilon"] == 0
     assert g[1]["scores"]["force_closure"] and g[1]["scores"]["epsilon"] > 0
-    # A pose closed against the cube: contacts on the y faces, inward normals.
-    np.testing.assert_allclose(g[2]["contacts"], [[0, 0.025, 0.02], [0, -0.025, 0.02]], atol=1e-12)
+    # A pose closed against the cube: contacts on the y faces, inward normals, at the centre of
+    # each pad's patch: the 5 cm fingers reach from their tip at z = 0.01 past the top (z = 0.05),
+    # so the patch is z in [0.01, 0.05].
+    np.testing.assert_allclose(g[2]["contacts"], [[0, 0.025, 0.03], [0, -0.025, 0.03]], atol=1e-12)
     np.testing.assert_allclose(g[2]["normals"], [[0, -1, 0], [0, 1, 0]], atol=1e-12)
     # A pose that misses the object has no contacts.
-    assert g[3]["scores"] == {"force_closure": False, "epsilon": 0.0, "rank": 0, "contacts_found": False}
+    assert g[3]["scores"] == {"force_closure": False, "epsilon": 0.0, "rank": 0, "contacts_found": False, "open_collision": False}
     assert doc["scoring"]["torque_radius"] > 0
 
 
@@ -148,7 +150,8 @@ def test_graspnet_arrays_are_scored_as_they_are(tmp_path: Path) -> None:
     result = run_cli("score", str(path), "--object", str(BLOCK), "--json", "--torsion", "0.005")
     assert result.code == 0, result.stderr
     g = json.loads(result.stdout)["grasps"]
-    np.testing.assert_allclose(g[0]["contacts"], [[0, 0.025, 0.025], [0, -0.025, 0.025]], atol=1e-12)
+    # The patch of each 5 cm finger: from its tip at z = 0.015 to the cube's top at z = 0.05.
+    np.testing.assert_allclose(g[0]["contacts"], [[0, 0.025, 0.0325], [0, -0.025, 0.0325]], atol=1e-12)
     assert g[0]["graspnet"] == {"score": 0.9, "height": 0.02, "depth": 0.02, "object_id": 3}
     assert g[0]["scores"]["force_closure"]  # soft fingers resist the torsion two hard points cannot
     assert g[1]["scores"]["contacts_found"] is False

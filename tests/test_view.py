@@ -108,7 +108,7 @@ def test_boxes_are_placed_by_the_grasp_pose(cup: tuple[dict[str, Any], Any, Any]
     lo, hi = local.min(axis=0), local.max(axis=0)
     assert hi[0] == pytest.approx(hand.finger_width / 2)
     assert lo[0] == pytest.approx(-hand.finger_length + hand.finger_width / 2 - hand.palm.size[0])
-    assert hi[1] == pytest.approx(max(grasp["opening"] / 2 + hand.finger_thickness, hand.palm.size[1] / 2))
+    assert hi[1] == pytest.approx(max(grasp["width"] / 2 + hand.finger_thickness, hand.palm.size[1] / 2))
     assert np.asarray(drawn[0].contacts) == pytest.approx(np.asarray(grasp["contacts"]))
 
 

@@ -69,6 +69,7 @@ def quality_batch(
     linf: bool = False,
     volume: bool = True,
     ows: npt.NDArray[np.float64] | None = None,
+    contact_torsion: npt.NDArray[np.float64] | None = None,
 ) -> dict[str, npt.NDArray[Any]]: ...
 def primitive_wrenches(
     points: npt.NDArray[np.float64],
@@ -81,9 +82,23 @@ def primitive_wrenches(
     tangents: npt.NDArray[np.float64] | None = None,
 ) -> npt.NDArray[np.float64]: ...
 def torque_radius(mesh: Mesh, center: list[float]) -> float: ...
-def close_fingers(
-    mesh: Mesh, poses: npt.NDArray[np.float64], fingers: npt.NDArray[np.float64], reach: float
-) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.bool_]]: ...
+def score_poses(
+    mesh: Mesh,
+    hand_json: str,
+    poses: npt.NDArray[np.float64],
+    openings: npt.NDArray[np.float64],
+    spreads: npt.NDArray[np.float64],
+    *,
+    center: list[float],
+    principal_axes: npt.NDArray[np.float64],
+    torque_radius: float,
+    mu: float,
+    cone_edges: int,
+    torsion: float,
+    weights_json: str | None = None,
+    presses: npt.NDArray[np.bool_] | None = None,
+) -> dict[str, npt.NDArray[Any]]: ...
+def default_weights() -> dict[str, float]: ...
 def hand_fingers(hand_json: str, width: float) -> npt.NDArray[np.float64]: ...
 def hand_boxes(hand_json: str, opening: float, spread: float = 0.0) -> npt.NDArray[np.float64]: ...
 def visual_criteria(

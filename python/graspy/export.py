@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from graspy.grasps import grasp_opening
 from graspy.hands import Hand
 
 FORMATS = ("graspy", "graspnet", "dexnet")
@@ -38,7 +39,7 @@ def to_graspnet(document: dict[str, Any], hand: Hand, object_id: int = -1) -> np
     for g in document["grasps"]:
         pose = _pose(g)
         score = float(g.get("scores", {}).get("score", 0.0))
-        opening = float(g.get("opening", g.get("width", hand.max_opening)))
+        opening = grasp_opening(g, hand.max_opening)
         rows.append([score, opening, hand.finger_width, 0.5 * hand.finger_width, *pose[:3, :3].reshape(-1), *pose[:3, 3], object_id])
     return np.asarray(rows, dtype=float).reshape(-1, 17)
 
@@ -59,7 +60,7 @@ def to_dexnet(document: dict[str, Any], hand: Hand) -> np.ndarray:
         approach, axis = pose[:3, 0], pose[:3, 1]
         x0, z0 = dexnet_unrotated_axes(axis)
         angle = float(np.arctan2(approach @ z0, approach @ x0))
-        opening = float(g.get("opening", g.get("width", hand.max_opening)))
+        opening = grasp_opening(g, hand.max_opening)
         rows.append([*pose[:3, 3], *axis, opening, angle, hand.finger_width, hand.min_opening])
     return np.asarray(rows, dtype=float).reshape(-1, 10)
 

@@ -1,6 +1,6 @@
 """The grasps file: what ``graspy plan`` writes and ``graspy score`` reads.
 
-A JSON document ``{"schema": "graspy.grasps", "schema_version": 1, "object": {...},
+A JSON document ``{"schema": "graspy.grasps", "schema_version": 2, "object": {...},
 "grasps": [...]}`` or JSON Lines with one grasp per line. A grasp needs only ``contacts``
 (metres, object frame) or a gripper ``pose``; every other key is passed through unchanged. The
 JSON Schema is ``python/graspy/schemas/grasps.schema.json`` (documented in ``docs/grasps.md``).
@@ -19,7 +19,7 @@ from typing import Any
 from graspy.errors import GraspsFileError
 
 SCHEMA_NAME = "graspy.grasps"
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 
 
 @lru_cache(maxsize=1)
@@ -125,7 +125,7 @@ def parse_grasps(text: str, source: str, base_dir: Path | None = None) -> GraspS
         data = {"grasps": data}
     if not isinstance(data, dict):
         raise GraspsFileError(f"{source}: expected a grasps document (an object with 'grasps') or a list of grasps")
-    if "grasps" not in data and ("contacts" in data or "pose" in data):
+    if "grasps" not in data and ("contacts" in data or "pose" in data or "T_object_gripper" in data):
         data = {"grasps": [data]}
         fmt = "jsonl"
     validator = jsonschema.Draft202012Validator(schema())

@@ -27,9 +27,9 @@ from graspy.hands import Hand, load_hand
 from graspy.mesh import Mesh
 from graspy.quality import DEFAULT_CONE_EDGES, DEFAULT_MU
 
-#: Ranking weights (docs/plan.md). A hand file's ``[weights]`` table overrides them, and
-#: ``PlanOptions.weights`` (``--weights``) overrides both.
-DEFAULT_WEIGHTS = {"force_closure": 1.0, "epsilon": 4.0, "com_distance": 1.0, "margin": 0.5, "concavity": 0.2, "balance": 0.5}
+#: Ranking weights (docs/plan.md), the core's: a hand file's ``[weights]`` table overrides them,
+#: and ``PlanOptions.weights`` (``--weights``) overrides both.
+DEFAULT_WEIGHTS: dict[str, float] = dict(_core.default_weights())
 
 
 @dataclass

@@ -75,6 +75,7 @@ def evaluate(
     linf: bool = False,
     volume: bool = True,
     ows: npt.ArrayLike | None = None,
+    contact_torsion: npt.ArrayLike | None = None,
 ) -> QualityArrays:
     """Quality of N grasps with C contacts each, in parallel in Rust.
 
@@ -94,6 +95,8 @@ def evaluate(
         faster, and ``volume`` is NaN.
     ows : (M, 6) object wrench space (:func:`object_wrench_space`): adds ``simox_quality``, the
         largest factor q with q * OWS inside the grasp wrench space (seed 004 section 2.1.2).
+    contact_torsion : (N, C) torsion gamma per contact, m, overriding ``torsion`` (a finger's
+        edge contact resists none: see docs/quality.md).
     """
     import numpy as np
 
@@ -127,6 +130,7 @@ def evaluate(
         bool(linf),
         bool(volume),
         None if ows is None else np.ascontiguousarray(np.asarray(ows, dtype=np.float64)),
+        None if contact_torsion is None else np.ascontiguousarray(np.asarray(contact_torsion, dtype=np.float64).reshape(-1)),
     )
     return QualityArrays(
         rank=out["rank"],

@@ -19,9 +19,9 @@ import numpy.typing as npt
 
 from graspy import _core
 from graspy.errors import InputError
+from graspy.grasps import grasp_opening, grasp_pose
 from graspy.hands import Hand
 from graspy.mesh import Mesh
-from graspy.quality import evaluate
 
 
 @dataclass
@@ -77,6 +77,7 @@ def evaluate_robustness(
     cone_edges: int,
     torsion: float,
     options: RobustnessOptions,
+    principal_axes: npt.ArrayLike | None = None,
 ) -> list[dict[str, Any] | None]:
     """One robustness record per grasp (None for grasps without a pose or two contacts)."""
     l = face_diagonal(extents)
@@ -92,39 +93,38 @@ def evaluate_robustness(
             int(options.samples), float(options.position_sigma), float(options.rotation_sigma), options.kind, c, l, int(options.seed)
         )
     out: list[dict[str, Any] | None] = []
+    axes = np.eye(3) if principal_axes is None else np.asarray(principal_axes, dtype=float)
     for g in grasps:
-        pose = g.get("pose", g.get("T_object_gripper"))
-        width = g.get("width")
+        pose = grasp_pose(g)
+        opening = grasp_opening(g, hand.max_opening)
         if pose is None:
             made = jaw_pose_from_contacts(g["contacts"]) if "contacts" in g else None
             if made is None:
                 out.append(None)
                 continue
-            pose_array, made_width = made
-            width = width or made_width
+            pose_array, made_opening = made
+            opening = float(g["width"]) if isinstance(g.get("width"), (int, float)) else made_opening
         else:
             pose_array = np.asarray(pose, dtype=float)
-        width = float(width or hand.max_opening)
-        fingers = _core.hand_fingers(hand.to_json(), width)
         poses = np.vstack([pose_array.reshape(1, 16), _core.compose_poses(deltas, pose_array.reshape(16))])
-        contacts, normals, found = _core.close_fingers(mesh._core, np.ascontiguousarray(poses), fingers, width)
-        k = len(fingers)
-        eps = np.zeros(len(poses))
-        fc = np.zeros(len(poses), dtype=bool)
-        if found.any():
-            idx = np.flatnonzero(found)
-            q = evaluate(
-                contacts[idx].reshape(-1, k, 3),
-                normals[idx].reshape(-1, k, 3),
-                center=c,
-                torque_radius=torque_radius,
-                mu=mu,
-                cone_edges=cone_edges,
-                torsion=torsion,
-                volume=False,
-            )
-            eps[idx] = q.epsilon
-            fc[idx] = q.force_closure
+        # The one closing model (plan's): each perturbed pose closed and scored as plan scores.
+        closed = _core.score_poses(
+            mesh._core,
+            hand.to_json(),
+            np.ascontiguousarray(poses),
+            np.full(len(poses), float(opening)),
+            np.full(len(poses), float(g.get("finger_spread", 0.0) or 0.0)),
+            center=c,
+            principal_axes=np.ascontiguousarray(axes),
+            torque_radius=torque_radius,
+            mu=mu,
+            cone_edges=cone_edges,
+            torsion=torsion,
+            presses=np.full(len(poses), bool(g.get("press", False))),
+        )
+        found = closed["closed"]
+        eps = np.where(found, closed["epsilon"], 0.0)
+        fc = found & (closed["force_closure"] > 0.5)
         nominal = float(eps[0])
         sampled = eps[1:]
         drop = (100.0 * (nominal - sampled) / nominal) if nominal > 0 else np.full(len(sampled), np.nan)

@@ -7,8 +7,9 @@ All geometry and metrics run in the Rust core.
 
 from __future__ import annotations
 
-import copy
+import json
 from collections import defaultdict
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -17,21 +18,42 @@ import numpy as np
 from graspy import _core
 from graspy.analysis import Analysis, analyze
 from graspy.errors import InputError
-from graspy.grasps import SCHEMA_NAME, SCHEMA_VERSION, GraspSet
+from graspy.grasps import SCHEMA_NAME, SCHEMA_VERSION, GraspSet, grasp_opening, grasp_pose
 from graspy.hands import Hand, load_hand
 from graspy.mesh import Mesh
 from graspy.quality import DEFAULT_CONE_EDGES, DEFAULT_MU, evaluate, object_wrench_space
 from graspy.robustness import RobustnessOptions, evaluate_robustness
 
 #: Metric keys written into each grasp's ``scores``.
-METRICS = ("force_closure", "epsilon", "volume", "epsilon_linf", "rank", "com_distance", "axis_alignment")
+METRICS = (
+    "force_closure",
+    "epsilon",
+    "volume",
+    "epsilon_linf",
+    "rank",
+    "com_distance",
+    "axis_alignment",
+    "margin",
+    "concavity",
+    "balance",
+    "pad_offset",
+    "contact_patch",
+    "edge_contacts",
+    "depth",
+    "score",
+)
 
 
 @dataclass
 class ScoreOptions:
     mu: float = DEFAULT_MU
     cone_edges: int = DEFAULT_CONE_EDGES
-    torsion: float = 0.0
+    #: Soft-finger torsion, m; default: the hand's ``contact_torsion`` for grasps the hand closes
+    #: (posed) or when a hand is named (``hand`` or the document's ``gripper``), else 0 (hard
+    #: point contacts of unknown fingers).
+    torsion: float | None = None
+    #: Overrides of the ranking weights, by name (the rest: the hand file's, else the core's).
+    weights: dict[str, float] | None = None
     #: Torque radius r, m; default: the largest distance from the centre of mass to a vertex.
     torque_radius: float | None = None
     #: Torque origin; default: the mesh's centre of mass.
@@ -55,6 +77,9 @@ def document_defaults(grasp_set: GraspSet) -> dict[str, Any]:
     block): ``mu``, ``cone_edges`` and ``torsion``, for the options a user did not set, so that
     ``graspy plan --json | graspy score -`` scores as the planner did."""
     scoring = grasp_set.document.get("scoring")
+    if not isinstance(scoring, dict) and grasp_set.grasps:
+        # JSON Lines carry it on every grasp (graspy score --jsonl).
+        scoring = grasp_set.grasps[0].get("scoring")
     if not isinstance(scoring, dict):
         return {}
     out: dict[str, Any] = {}
@@ -91,35 +116,137 @@ def _frame(grasp_set: GraspSet, mesh: Mesh | None, options: ScoreOptions) -> tup
     return center, r, analysis
 
 
-def score_grasps(grasp_set: GraspSet, mesh: Mesh | None, options: ScoreOptions | None = None) -> dict[str, Any]:
-    """A copy of the grasps document with a ``scores`` map added to every grasp."""
+#: How far given contacts may lie from where the hand closes at the grasp's pose before
+#: score says so, m (docs/grasps.md: the pose wins).
+CONTACT_AGREEMENT = 1e-3
+
+
+def _close_posed(
+    grasps: list[dict[str, Any]],
+    posed: list[int],
+    mesh: Mesh,
+    hand: Hand,
+    analysis: Analysis,
+    center: np.ndarray,
+    r: float,
+    options: ScoreOptions,
+    torsion: float,
+    source: str,
+) -> tuple[dict[int, dict[str, Any]], list[int], int]:
+    """Closes the hand at every posed grasp with the core's one closing model and scores it as
+    plan scores its candidates. Returns the per-grasp pose scores (plan's terms and its ranking
+    ``score``), the grasps where the hand closed on nothing, and how many grasps carried
+    contacts that disagree with the closing by more than CONTACT_AGREEMENT."""
+    poses = np.array([np.asarray(grasp_pose(grasps[i]), float).reshape(16) for i in posed])
+    openings = np.array([grasp_opening(grasps[i], hand.max_opening) for i in posed], float)
+    spreads = np.array([float(grasps[i].get("finger_spread", 0.0) or 0.0) for i in posed], float)
+    if not np.all(np.isfinite(openings) & (openings >= 0)):
+        bad = openings[~(np.isfinite(openings) & (openings >= 0))][0]
+        raise InputError(f"{source}: grasp openings (width) must be lengths >= 0, got {bad}")
+    weights = grasp_weights(options.weights)
+    out = _core.score_poses(
+        mesh._core,
+        hand.to_json(),
+        np.ascontiguousarray(poses),
+        np.ascontiguousarray(openings),
+        np.ascontiguousarray(spreads),
+        center=[float(x) for x in analysis.center_of_mass],
+        principal_axes=np.ascontiguousarray(analysis.principal_axes, dtype=float),
+        torque_radius=r,
+        mu=options.mu,
+        cone_edges=options.cone_edges,
+        torsion=torsion,
+        weights_json=json.dumps(weights) if weights else None,
+        presses=np.array([bool(grasps[i].get("press", False)) for i in posed]),
+    )
+    pose_scores: dict[int, dict[str, Any]] = {}
+    missed: list[int] = []
+    disagree = 0
+    for k, i in enumerate(posed):
+        g = grasps[i]
+        if not out["closed"][k]:
+            missed.append(i)
+            pose_scores[i] = {"open_collision": bool(out["open_collision"][k])}
+            continue
+        contacts = out["contacts"][k]
+        given = g.get("contacts")
+        if given is not None:
+            given_array = np.asarray(given, float)
+            if given_array.shape != contacts.shape or float(np.max(np.linalg.norm(given_array - contacts, axis=-1))) > CONTACT_AGREEMENT:
+                disagree += 1
+        g["contacts"] = contacts.tolist()
+        g["normals"] = out["normals"][k].tolist()
+        g.pop("tangents", None)
+        g["pads"] = [
+            {"position": p.tolist(), "patch_area": float(a), "on_edge": bool(e), "travel": float(t)}
+            for p, a, e, t in zip(out["pad_position"][k], out["patch_area"][k], out["on_edge"][k], out["travel"][k])
+        ]
+        record: dict[str, Any] = {"open_collision": bool(out["open_collision"][k])}
+        for name in POSE_SCORES:
+            value = out[name][k]
+            record[name] = int(value) if name == "edge_contacts" else float(value)
+        pose_scores[i] = record
+    return pose_scores, missed, disagree
+
+
+#: The scores only a grasp with a pose has (the hand closed at it): plan's terms and its ranking.
+POSE_SCORES = ("margin", "concavity", "balance", "pad_offset", "contact_patch", "edge_contacts", "depth", "score")
+
+
+def grasp_weights(overrides: dict[str, float] | None) -> dict[str, float]:
+    """The ranking weights' overrides, checked by name (the defaults are the core's)."""
+    names = _core.default_weights()
+    out = dict(overrides or {})
+    for name in out:
+        if name not in names:
+            raise InputError(f"unknown weight '{name}' (weights: {', '.join(names)})")
+    return out
+
+
+def score_grasps(
+    grasp_set: GraspSet,
+    mesh: Mesh | None,
+    options: ScoreOptions | None = None,
+    *,
+    on_warning: Callable[[str], object] | None = None,
+) -> dict[str, Any]:
+    """A copy of the grasps document with a ``scores`` map added to every grasp.
+
+    A grasp with a pose is closed with the hand (the core's closing model, the one plan uses),
+    whether or not it also carries contacts: the pose is what a robot executes. Where given
+    contacts lie more than 1 mm from where the hand closes, one warning names the count. A grasp
+    with contacts only is scored from them (plan's pad-aware terms and ranking need a pose).
+    Warnings go to `on_warning` (default: Python's ``warnings``)."""
     options = options or ScoreOptions()
     center, r, analysis = _frame(grasp_set, mesh, options)
     hand = options.hand if isinstance(options.hand, Hand) else load_hand(options.hand or grasp_set.document.get("gripper"))
-    grasps = [copy.deepcopy(g) for g in grasp_set.grasps]
+    hand_named = options.hand is not None or grasp_set.document.get("gripper") is not None
+    torsion = hand.contact_torsion if options.torsion is None else float(options.torsion)
+    # Contacts of fingers nobody named are hard points unless the user says otherwise.
+    contacts_torsion = torsion if (hand_named or options.torsion is not None) else 0.0
+    # Shallow copies: every key score changes is replaced, never mutated in place.
+    grasps = [dict(g) for g in grasp_set.grasps]
     found = [True] * len(grasps)
     source = grasp_set.source
+    warnings: list[str] = []
 
-    # Poses without contacts: close the hand's fingers against the mesh.
-    posed = [i for i, g in enumerate(grasps) if "contacts" not in g]
-    if posed:
-        if mesh is None:
-            raise InputError(f"{source}: grasps given as poses need the object's mesh (--object)")
-        by_width: dict[float, list[int]] = defaultdict(list)
-        for i in posed:
-            by_width[float(grasps[i].get("width", hand.max_opening))].append(i)
-        for width, members in by_width.items():
-            if not (np.isfinite(width) and width > 0):
-                raise InputError(f"{source}: grasp widths must be positive lengths, got {width}")
-            fingers = _core.hand_fingers(hand.to_json(), width)
-            poses = np.array([np.asarray(grasps[i].get("pose", grasps[i].get("T_object_gripper")), float).reshape(16) for i in members])
-            contacts, normals, ok = _core.close_fingers(mesh._core, np.ascontiguousarray(poses), fingers, width)
-            for k, i in enumerate(members):
-                if ok[k]:
-                    grasps[i]["contacts"] = contacts[k].reshape(-1, 3).tolist()
-                    grasps[i]["normals"] = normals[k].reshape(-1, 3).tolist()
-                else:
-                    found[i] = False
+    # Seed 002's planar grasps (plan --planar) place curling fingertips, not closing boxes:
+    # their contacts are the planar model's and are kept.
+    posed = [i for i, g in enumerate(grasps) if grasp_pose(g) is not None and not ("planar" in g and "contacts" in g)]
+    pose_scores: dict[int, dict[str, Any]] = {}
+    on_edge: dict[int, list[bool]] = {}
+    if posed and mesh is not None and analysis is not None:
+        pose_scores, missed, disagree = _close_posed(grasps, posed, mesh, hand, analysis, center, r, options, torsion, source)
+        for i in missed:
+            found[i] = False
+        on_edge = {i: [bool(p["on_edge"]) for p in grasps[i]["pads"]] for i in posed if found[i]}
+        if disagree:
+            warnings.append(
+                f"{source}: {disagree} grasp(s) carry contacts more than {CONTACT_AGREEMENT * 1e3:g} mm from where the hand "
+                "closes at their pose; the pose wins (docs/grasps.md)"
+            )
+    elif any("contacts" not in grasps[i] for i in posed):
+        raise InputError(f"{source}: grasps given as poses need the object's mesh (--object)")
     # Contacts without normals: the mesh's normal at the closest surface point.
     unnormalled = [i for i, g in enumerate(grasps) if found[i] and "normals" not in g]
     if unnormalled:
@@ -170,6 +297,12 @@ def score_grasps(grasp_set: GraspSet, mesh: Mesh | None, options: ScoreOptions |
             tangents = np.array([grasps[i].get("tangents", [[np.nan] * 3] * count) for i in members], float)
             if np.isnan(tangents).any():
                 raise InputError(f"{source}: give tangents for all grasps with {count} contacts or for none")
+        # A finger's edge contact resists no torsion (docs/quality.md); contacts without pads, the
+        # model's.
+        contact_torsion = np.array(
+            [[0.0 if edge else torsion for edge in on_edge[i]] if i in on_edge else [contacts_torsion] * count for i in members],
+            float,
+        )
         peer = None
         if options.convention == "graspy":
             q = evaluate(
@@ -179,11 +312,12 @@ def score_grasps(grasp_set: GraspSet, mesh: Mesh | None, options: ScoreOptions |
                 torque_radius=r,
                 mu=mu,
                 cone_edges=options.cone_edges,
-                torsion=options.torsion,
+                torsion=contacts_torsion,
                 tangents=tangents,
                 linf=options.linf,
                 volume=options.volume,
                 ows=ows,
+                contact_torsion=contact_torsion,
             )
         else:
             peer = _core.convention_batch(
@@ -235,24 +369,29 @@ def score_grasps(grasp_set: GraspSet, mesh: Mesh | None, options: ScoreOptions |
             if analysis is not None:
                 s["axis_alignment"] = float(align[k])
             scores[i] = s
+    # GraspIt! scores a grasp without force closure -1; one whose fingers met nothing must not
+    # rank above it.
+    no_grasp = -1.0 if options.convention == "graspit" else 0.0
     for i in range(len(grasps)):
         if not found[i]:
-            scores[i] = {"force_closure": False, "epsilon": 0.0, "rank": 0, "contacts_found": False}
+            scores[i] = {"force_closure": False, "epsilon": no_grasp, "rank": 0, "contacts_found": False}
+        if i in pose_scores:
+            scores[i].update(pose_scores[i])
     if options.robustness is not None:
         if mesh is None or analysis is None:
             raise InputError(f"{source}: robustness needs the object's mesh (--object)")
-        originals = [copy.deepcopy(g) for g in grasp_set.grasps]
         records = evaluate_robustness(
             mesh,
-            originals,
+            grasp_set.grasps,
             hand,
             center=center,
             torque_radius=r,
             extents=analysis.extents,
             mu=options.mu,
             cone_edges=options.cone_edges,
-            torsion=options.torsion,
+            torsion=torsion,
             options=options.robustness,
+            principal_axes=analysis.principal_axes,
         )
         for i, record in enumerate(records):
             if record is not None:
@@ -260,14 +399,23 @@ def score_grasps(grasp_set: GraspSet, mesh: Mesh | None, options: ScoreOptions |
     for i, g in enumerate(grasps):
         g["scores"] = {**g.get("scores", {}), **scores[i]}
 
-    out = copy.deepcopy(grasp_set.document)
+    for message in warnings:
+        if on_warning is not None:
+            on_warning(message)
+        else:
+            import warnings as _warnings
+
+            _warnings.warn(message, UserWarning, stacklevel=2)
+    out = dict(grasp_set.document)
     out["schema"] = SCHEMA_NAME
     out["schema_version"] = SCHEMA_VERSION
     out["grasps"] = grasps
     out["scoring"] = {
         "mu": options.mu,
         "cone_edges": options.cone_edges,
-        "torsion": options.torsion,
+        "torsion": torsion if posed or hand_named else contacts_torsion,
+        "gripper": hand.name,
+        "weights": {**_core.default_weights(), **(hand.weights or {}), **grasp_weights(options.weights)},
         "torque_radius": r,
         "center": [float(x) for x in center],
         "convention": options.convention,

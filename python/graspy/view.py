@@ -28,6 +28,7 @@ import numpy.typing as npt
 
 from graspy import _core
 from graspy.errors import InputError
+from graspy.grasps import grasp_opening
 from graspy.hands import Hand
 from graspy.io import write_atomic
 from graspy.mesh import Mesh
@@ -163,9 +164,7 @@ def drawn_grasps(document: Mapping[str, Any], hand: Hand, *, top: int | None = N
     out: list[DrawnGrasp] = []
     for index, grasp in enumerate(grasps[:count]):
         pose = _grasp_pose(grasp, index)
-        opening = _number(grasp.get("opening"))
-        if not math.isfinite(opening):
-            opening = _number(grasp.get("width"))
+        opening = _number(grasp_opening(dict(grasp), hand.max_opening))
         if not math.isfinite(opening):
             opening = hand.max_opening
         spread = _number(grasp.get("finger_spread", 0.0))

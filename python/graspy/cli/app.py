@@ -371,7 +371,7 @@ def score(
     planned = document_defaults(grasp_set)
     mu = planned.get("mu", DEFAULT_MU) if mu is None else mu
     cone_edges = planned.get("cone_edges", DEFAULT_CONE_EDGES) if cone_edges is None else cone_edges
-    torsion = planned.get("torsion", 0.0) if torsion is None else torsion
+    torsion = planned.get("torsion") if torsion is None else torsion
     mesh = None
     mesh_source = object_path
     if object_path is None and grasp_set.mesh_path() is not None:
@@ -401,13 +401,18 @@ def score(
         robustness=robust,
         convention=convention,
     )
-    scored = score_grasps(grasp_set, mesh, options)
+
+    def warn(message: str) -> None:
+        if quiet < 2:
+            stderr_console().print(f"graspy: warning: {message}", markup=False)
+
+    scored = score_grasps(grasp_set, mesh, options, on_warning=warn)
     if model_path is not None:
         from graspy.reliability import predict_document
 
         predict_document(scored, model_path, error_table, source=grasps_file)
     counts = {len(g.get("contacts", [])) for g in scored["grasps"] if g["scores"].get("contacts_found", True)}
-    if counts == {2} and torsion == 0.0 and convention in ("graspy", "graspit") and quiet < 2:
+    if counts == {2} and scored["scoring"]["torsion"] == 0.0 and convention in ("graspy", "graspit") and quiet < 2:
         stderr_console().print(
             "graspy: note: two hard point contacts can never be in force closure (their wrenches have rank 5); "
             "use --torsion for soft fingers or a three-finger hand",
@@ -415,7 +420,10 @@ def score(
         )
     inputs = [grasps_file] + ([mesh_source] if mesh_source else []) + ([model_path] if model_path else [])
     if as_jsonl:
-        lines = "".join(dumps(g, indent=None) + "\n" for g in scored["grasps"])
+        # Each line carries the scoring block (mu, torsion, weights, ...) and the gripper, so
+        # that a line read back alone is scored again identically.
+        extra = {"gripper": scored["scoring"]["gripper"], "scoring": scored["scoring"]}
+        lines = "".join(dumps({**g, **extra}, indent=None) + "\n" for g in scored["grasps"])
         emit_text(lines, output, inputs)
     elif as_json or output is not None:
         emit_json(scored, output, inputs=inputs)
@@ -464,7 +472,7 @@ def score(
     "--weights",
     default=None,
     metavar="NAME=X,...",
-    help="Ranking weights: force_closure, epsilon, com_distance, margin, concavity, balance "
+    help="Ranking weights: force_closure, epsilon, com_distance, margin, concavity, balance, pad_offset, contact_patch, depth "
     "[default: the hand file's [weights], else docs/plan.md's].",
 )
 @click.option("--robustness", is_flag=True, help="Also score the kept grasps' robustness to object pose errors.")

@@ -87,16 +87,21 @@ def print_hands(console: Console, hands: list[Hand]) -> None:
 
 def print_scores(console: Console, scored: dict[str, Any], top: int) -> None:
     grasps = scored["grasps"]
-    order = sorted(range(len(grasps)), key=lambda i: -grasps[i]["scores"].get("epsilon", 0.0))
+    # plan's ranking score where the grasps have poses (the hand closed at them), else epsilon.
+    has_score = any("score" in g["scores"] for g in grasps)
+    key = "score" if has_score else "epsilon"
+    order = sorted(range(len(grasps)), key=lambda i: -grasps[i]["scores"].get(key, float("-inf") if has_score else 0.0))
     shown = order if top <= 0 else order[:top]
     fc = sum(1 for g in grasps if g["scores"].get("force_closure"))
     title = f"graspy score: {len(grasps)} grasps, {fc} in force closure"
     if len(shown) < len(grasps):
-        title += f" (best {len(shown)} by epsilon)"
+        title += f" (best {len(shown)} by {key})"
     table = Table(title=title, header_style="bold")
     has_simox = any("simox_quality" in g["scores"] for g in grasps)
     has_robust = any("robustness" in g["scores"] for g in grasps)
     columns = ["#", "contacts", "FC", "epsilon", "volume", "COM dist m", "align rad"]
+    if has_score:
+        columns[3:3] = ["score", "pad", "depth m"]
     if has_simox:
         columns.append("simox")
     if has_robust:
@@ -113,6 +118,7 @@ def print_scores(console: Console, scored: dict[str, Any], top: int) -> None:
             str(i),
             str(len(grasps[i].get("contacts", []))),
             "yes" if s.get("force_closure") else ("missed" if s.get("contacts_found") is False else "no"),
+            *([fmt(s.get("score")), fmt(s.get("pad_offset"), 3), fmt(s.get("depth"), 3)] if has_score else []),
             fmt(s.get("epsilon")),
             fmt(s.get("volume")),
             fmt(s.get("com_distance"), 3),

@@ -21,7 +21,7 @@ fn main() {
                 let mut n = [-p[0] / l + rnd() * 0.3, -p[1] / l + rnd() * 0.3, -p[2] / l + rnd() * 0.3];
                 let m = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
                 n = [n[0] / m, n[1] / m, n[2] / m];
-                Contact { point: p, normal: n, tangent: None, mu: 0.5 }
+                Contact { point: p, normal: n, tangent: None, mu: 0.5, torsion: None }
             })
             .collect();
         grasps.push(primitive_wrenches(&contacts, &model));

@@ -111,7 +111,7 @@ fn planned_grasps_on_a_block_touch_it_and_fit_the_hand() {
     assert_eq!(stats.feasible, grasps.len());
     let mut force_closure = 0;
     for g in &grasps {
-        assert!(g.width <= hand.max_opening + 1e-9);
+        assert!(g.contact_span <= hand.max_opening + 1e-9);
         for c in &g.contacts {
             // On the surface of the block: one coordinate at a face.
             let on_face = (c.point[0].abs() - 0.025).abs() < 1e-9
@@ -129,7 +129,9 @@ fn planned_grasps_on_a_block_touch_it_and_fit_the_hand() {
     assert!(force_closure > 5, "{force_closure}");
     let best = &grasps[0];
     assert!(best.scores.force_closure);
-    assert!((best.width - 0.05).abs() < 1e-9, "{}", best.width);
+    // Opposite faces (an antipodal axis may tilt inside the friction cone, so the span along it
+    // is the side's 5 cm to within a millimetre).
+    assert!((best.contact_span - 0.05).abs() < 1e-3, "{}", best.contact_span);
     // Ranked best first.
     assert!(grasps.windows(2).all(|w| w[0].scores.score >= w[1].scores.score));
 }
@@ -315,7 +317,7 @@ fn planning_on_a_mesh_indexed_in_parts_touches_the_surface() {
     }
     // Opposite faces 9.4 cm apart in a 10 cm stroke: the best grasp spans them, in force closure.
     assert!(grasps[0].scores.force_closure);
-    assert!((grasps[0].width - side).abs() < 1e-9, "{}", grasps[0].width);
+    assert!((grasps[0].contact_span - side).abs() < 1e-9, "{}", grasps[0].contact_span);
 }
 
 #[test]

@@ -240,55 +240,138 @@ impl PyMesh {
     }
 }
 
-/// Closes the fingers (f, 6: open position and closing direction in the gripper frame) at each
-/// pose (n, 16: row-major 4x4 T_object_gripper), rays `reach` long: returns (contacts
-/// (n, 3f), inward normals (n, 3f), found (n,) bool), NaN where a finger met nothing.
+/// Closes the hand at each grasp (poses (n, 16) row-major T_object_gripper, openings (n,),
+/// spreads (n,)) with the core's one closing model and scores what it holds, as plan scores its
+/// candidates. Returns a dict of arrays, NaN (or false) where the hand closed on nothing:
+/// `closed`, `open_collision` (n,); `contacts`, `normals` (n, f, 3); `travel`, `patch_area`,
+/// `on_edge` (n, f); `pad_position` (n, f, 2); and one (n,) array per score.
 #[pyfunction]
-fn close_fingers<'py>(
+#[pyo3(signature = (mesh, hand_json, poses, openings, spreads, *, center, principal_axes, torque_radius, mu, cone_edges, torsion, weights_json=None, presses=None))]
+fn score_poses<'py>(
     py: Python<'py>,
     mesh: &PyMesh,
+    hand_json: &str,
     poses: PyReadonlyArray2<'py, f64>,
-    fingers: PyReadonlyArray2<'py, f64>,
-    reach: f64,
-) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, numpy::PyArray1<bool>>)> {
+    openings: PyReadonlyArray1<'py, f64>,
+    spreads: PyReadonlyArray1<'py, f64>,
+    center: [f64; 3],
+    principal_axes: PyReadonlyArray2<'py, f64>,
+    torque_radius: f64,
+    mu: f64,
+    cone_edges: usize,
+    torsion: f64,
+    weights_json: Option<&str>,
+    presses: Option<PyReadonlyArray1<'py, bool>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use graspy_core::quality::closing::GraspPose;
+    let presses: Vec<bool> = match presses {
+        Some(p) => p.as_array().iter().copied().collect(),
+        None => vec![false; poses.as_array().nrows()],
+    };
+    let hand = hand_from_canonical_json(hand_json)?;
     let poses = poses_from(&poses)?;
-    let f = fingers.as_array();
-    if f.ncols() != 6 || f.nrows() == 0 {
-        return Err(InputError::new_err(format!("fingers must be (f, 6), got {:?}", f.shape())));
+    let (openings, spreads) = (openings.as_array(), spreads.as_array());
+    if openings.len() != poses.len() || spreads.len() != poses.len() || presses.len() != poses.len() {
+        return Err(InputError::new_err("poses, openings, spreads and presses must have the same length"));
     }
-    let fingers: Vec<graspy_core::quality::closing::Finger> =
-        f.rows().into_iter().map(|r| ([r[0], r[1], r[2]], [r[3], r[4], r[5]])).collect();
-    if !(reach.is_finite() && reach > 0.0) {
-        return Err(InputError::new_err(format!("the fingers' reach must be a positive length, got {reach}")));
+    let axes = principal_axes.as_array();
+    if axes.shape() != [3, 3] {
+        return Err(InputError::new_err(format!("principal_axes must be (3, 3), got {:?}", axes.shape())));
     }
+    let principal_axes = [0, 1, 2].map(|i| [axes[[i, 0]], axes[[i, 1]], axes[[i, 2]]]);
+    let grasps: Vec<GraspPose> = poses
+        .iter()
+        .zip(openings.iter().zip(spreads.iter()).zip(&presses))
+        .map(|(pose, ((&opening, &spread), &press))| GraspPose { pose: *pose, opening, spread, press })
+        .collect();
+    let overrides = weight_overrides(weights_json)?;
+    let weights = hand.weights.unwrap_or_default().with_overrides(&overrides).map_err(to_py_err)?;
     let inner = mesh.inner.clone();
-    let count = fingers.len();
-    let hits = detached(py, move || Ok(graspy_core::quality::closing::close_fingers(&inner, &poses, &fingers, reach)))?;
-    let mut c = Vec::with_capacity(hits.len() * 3 * count);
-    let mut n = Vec::with_capacity(hits.len() * 3 * count);
-    let mut ok = Vec::with_capacity(hits.len());
-    for h in &hits {
-        match h {
-            Some(points) => {
-                for p in points {
-                    c.extend(p.point);
-                    n.extend(p.inward_normal);
-                }
-                ok.push(true);
+    let fingers = graspy_core::quality::closing::fingers(hand.kind, 1.0, hand.inter_finger_distance).len();
+    let outcomes = detached(py, move || {
+        let model = WrenchModel { center, torque_radius, edges: cone_edges, torsion };
+        graspy_core::quality::validate_model(&model)?;
+        graspy_core::quality::closing::validate_grasps(&grasps)?;
+        if !(mu.is_finite() && mu >= 0.0) {
+            return Err(Error::InvalidArgument(format!("mu must be finite and >= 0, got {mu}")));
+        }
+        let diagonal = {
+            let (lo, hi) = inner.bounds();
+            (hi - lo).length()
+        };
+        let frame = graspy_core::quality::grasp::ObjectFrame { center_of_mass: center, principal_axes, diagonal };
+        let scorer = graspy_core::quality::grasp::Scorer { mesh: &inner, hand: &hand, frame, model, mu, weights };
+        Ok(scorer.score_poses(&grasps))
+    })?;
+    let n = outcomes.len();
+    let nan = f64::NAN;
+    let mut per_contact: [Vec<f64>; 4] = Default::default(); // contacts, normals, pad_position, (travel, patch_area)
+    let (mut travel, mut patch, mut edge) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut closed, mut open_collision) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    let names = graspy_core::quality::grasp::SCORE_NAMES;
+    let mut columns: Vec<Vec<f64>> = vec![Vec::with_capacity(n); names.len()];
+    for o in &outcomes {
+        closed.push(o.scores.is_some());
+        open_collision.push(o.open_collision);
+        if o.contacts.len() == fingers {
+            for c in &o.contacts {
+                per_contact[0].extend(c.point);
+                per_contact[1].extend(c.inward_normal);
+                per_contact[2].extend(c.pad_position);
+                travel.push(c.travel);
+                patch.push(c.patch_area);
+                edge.push(c.on_edge);
             }
-            None => {
-                c.extend(std::iter::repeat_n(f64::NAN, 3 * count));
-                n.extend(std::iter::repeat_n(f64::NAN, 3 * count));
-                ok.push(false);
-            }
+        } else {
+            per_contact[0].extend(std::iter::repeat_n(nan, 3 * fingers));
+            per_contact[1].extend(std::iter::repeat_n(nan, 3 * fingers));
+            per_contact[2].extend(std::iter::repeat_n(nan, 2 * fingers));
+            travel.extend(std::iter::repeat_n(nan, fingers));
+            patch.extend(std::iter::repeat_n(nan, fingers));
+            edge.extend(std::iter::repeat_n(false, fingers));
+        }
+        let values = o.scores.as_ref().map(graspy_core::quality::grasp::score_values);
+        for (k, column) in columns.iter_mut().enumerate() {
+            column.push(values.map_or(nan, |v| v[k]));
         }
     }
-    let rows = hits.len();
-    Ok((
-        Array2::from_shape_vec((rows, 3 * count), c).expect("shape").into_pyarray(py),
-        Array2::from_shape_vec((rows, 3 * count), n).expect("shape").into_pyarray(py),
-        ok.into_pyarray(py),
-    ))
+    let dict = PyDict::new(py);
+    let shaped = |flat: Vec<f64>, last: usize| -> PyResult<Bound<'py, PyAny>> {
+        Ok(numpy::ndarray::Array3::from_shape_vec((n, fingers, last), flat).expect("shape").into_pyarray(py).into_any())
+    };
+    let [points, normals, pads, _] = per_contact;
+    dict.set_item("closed", closed.into_pyarray(py))?;
+    dict.set_item("open_collision", open_collision.into_pyarray(py))?;
+    dict.set_item("contacts", shaped(points, 3)?)?;
+    dict.set_item("normals", shaped(normals, 3)?)?;
+    dict.set_item("pad_position", shaped(pads, 2)?)?;
+    dict.set_item("travel", array2(py, n, fingers, travel))?;
+    dict.set_item("patch_area", array2(py, n, fingers, patch))?;
+    dict.set_item("on_edge", array2(py, n, fingers, edge))?;
+    for (name, column) in names.iter().zip(columns) {
+        dict.set_item(*name, column.into_pyarray(py))?;
+    }
+    Ok(dict)
+}
+
+/// plan's default ranking weights, by name (the core's, which the CLI and Python read).
+#[pyfunction]
+fn default_weights(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let dict = PyDict::new(py);
+    for (name, value) in graspy_core::plan::Weights::default().as_pairs() {
+        dict.set_item(name, value)?;
+    }
+    Ok(dict)
+}
+
+fn weight_overrides(weights_json: Option<&str>) -> PyResult<Vec<(String, f64)>> {
+    match weights_json {
+        Some(text) => Ok(serde_json::from_str::<std::collections::BTreeMap<String, f64>>(text)
+            .map_err(|e| InputError::new_err(format!("weights: {e}")))?
+            .into_iter()
+            .collect()),
+        None => Ok(Vec::new()),
+    }
 }
 
 fn poses_from(poses: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<graspy_core::quality::closing::Pose>> {
@@ -480,7 +563,7 @@ fn rows3(name: &str, a: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<[f64; 3]>> {
 /// (and `tangents`) are (grasps * contacts, 3); `mu` has 1 or grasps * contacts values.
 /// Returns a dict of numpy arrays: rank, force_closure, epsilon, volume, epsilon_linf.
 #[pyfunction]
-#[pyo3(signature = (points, normals, mu, contacts_per_grasp, center, torque_radius, edges=8, torsion=0.0, tangents=None, linf=false, volume=true, ows=None))]
+#[pyo3(signature = (points, normals, mu, contacts_per_grasp, center, torque_radius, edges=8, torsion=0.0, tangents=None, linf=false, volume=true, ows=None, contact_torsion=None))]
 #[allow(clippy::too_many_arguments)]
 fn quality_batch<'py>(
     py: Python<'py>,
@@ -496,7 +579,9 @@ fn quality_batch<'py>(
     linf: bool,
     volume: bool,
     ows: Option<PyReadonlyArray2<'py, f64>>,
+    contact_torsion: Option<PyReadonlyArray1<'py, f64>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let contact_torsion: Option<Vec<f64>> = contact_torsion.map(|t| t.as_array().iter().copied().collect());
     let ows: Option<Vec<[f64; 6]>> = match ows {
         Some(o) => {
             let a = o.as_array();
@@ -513,7 +598,14 @@ fn quality_batch<'py>(
     let mu: Vec<f64> = mu.as_array().iter().copied().collect();
     let options = BatchOptions { model: WrenchModel { center, torque_radius, edges, torsion }, volume, linf };
     let out = detached(py, move || {
-        let input = BatchInput { points: &points, normals: &normals, tangents: tangents.as_deref(), mu: &mu, contacts_per_grasp };
+        let input = BatchInput {
+            points: &points,
+            normals: &normals,
+            tangents: tangents.as_deref(),
+            mu: &mu,
+            torsion: contact_torsion.as_deref(),
+            contacts_per_grasp,
+        };
         quality::evaluate_batch(&input, &options, ows.as_deref())
     })?;
     let dict = PyDict::new(py);
@@ -554,6 +646,7 @@ fn primitive_wrenches<'py>(
             normals: &normals,
             tangents: tangents.as_deref(),
             mu: &mu,
+            torsion: None,
         };
         let contacts = quality::batch_contacts(&input)?;
         Ok(quality::contact::primitive_wrenches(&contacts, &model).concat())
@@ -748,7 +841,8 @@ fn convention_batch<'py>(
     let mu: Vec<f64> = mu.as_array().iter().copied().collect();
     let model = WrenchModel { center, torque_radius, edges, torsion: 0.0 };
     let out = detached(py, move || {
-        let input = BatchInput { points: &points, normals: &normals, tangents: tangents.as_deref(), mu: &mu, contacts_per_grasp };
+        let input =
+            BatchInput { points: &points, normals: &normals, tangents: tangents.as_deref(), mu: &mu, torsion: None, contacts_per_grasp };
         quality::evaluate_convention_batch(&input, &model, convention, simox_ows_min_offset)
     })?;
     let dict = PyDict::new(py);
@@ -816,13 +910,7 @@ fn plan_json(
     if let Some(b) = get("deformation_allowed").as_bool() {
         options.deformation_allowed = b;
     }
-    let overrides: Vec<(String, f64)> = match weights_json {
-        Some(text) => serde_json::from_str::<std::collections::BTreeMap<String, f64>>(text)
-            .map_err(|e| InputError::new_err(format!("weights: {e}")))?
-            .into_iter()
-            .collect(),
-        None => Vec::new(),
-    };
+    let overrides = weight_overrides(weights_json)?;
     let weights = hand.weights.unwrap_or_default().with_overrides(&overrides).map_err(to_py_err)?;
     let inner = mesh.inner.clone();
     let units = mesh.units;
@@ -871,10 +959,13 @@ fn plan_json(
                 "quat_xyzw": quat_xyzw(p),
                 "approach_axis": [p[0][0], p[1][0], p[2][0]],
                 "closing_axis": [p[0][1], p[1][1], p[2][1]],
-                "width": g.width,
-                "opening": g.candidate.width,
+                "width": g.candidate.width,
+                "contact_span": g.contact_span,
                 "contacts": g.contacts.iter().map(|c| c.point).collect::<Vec<_>>(),
                 "normals": g.contacts.iter().map(|c| c.inward_normal).collect::<Vec<_>>(),
+                "pads": g.contacts.iter().map(|c| serde_json::json!({
+                    "position": c.pad_position, "patch_area": c.patch_area, "on_edge": c.on_edge, "travel": c.travel,
+                })).collect::<Vec<_>>(),
                 "strategy": g.candidate.strategy,
                 "uses_support": g.candidate.uses_support,
                 "finger_spread": g.candidate.spread,
@@ -2122,7 +2213,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(quality_batch, m)?)?;
     m.add_function(wrap_pyfunction!(torque_radius, m)?)?;
     m.add_function(wrap_pyfunction!(object_wrench_space, m)?)?;
-    m.add_function(wrap_pyfunction!(close_fingers, m)?)?;
+    m.add_function(wrap_pyfunction!(score_poses, m)?)?;
+    m.add_function(wrap_pyfunction!(default_weights, m)?)?;
     m.add_function(wrap_pyfunction!(hand_fingers, m)?)?;
     m.add_function(wrap_pyfunction!(hand_boxes, m)?)?;
     m.add_function(wrap_pyfunction!(sample_perturbations, m)?)?;

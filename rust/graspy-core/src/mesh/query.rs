@@ -92,6 +92,14 @@ impl Mesh {
         }
     }
 
+    /// How far along the ray the first surface lies, whichever side it faces (from inside the
+    /// object: where the ray leaves it); None when it meets nothing within `max_distance`.
+    pub fn first_surface_distance(&self, origin: [f64; 3], dir: [f64; 3], max_distance: f64) -> Option<f64> {
+        let index = self.index()?;
+        let ray = Ray::new(Vector::from_array(origin), Vector::from_array(dir));
+        index.cast_ray(&ray, max_distance).map(|hit| hit.time_of_impact)
+    }
+
     /// One ray of [`Mesh::cast_rays`].
     pub fn cast_ray(&self, origin: [f64; 3], dir: [f64; 3], max_distance: f64) -> Option<SurfacePoint> {
         let index = self.index()?;

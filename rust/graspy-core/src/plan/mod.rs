@@ -14,11 +14,10 @@ use rayon::prelude::*;
 
 use crate::analyze::Analysis;
 use crate::hand::Hand;
-use crate::mesh::query::SurfacePoint;
 use crate::mesh::Mesh;
-use crate::quality::closing::Pose;
-use crate::quality::contact::{dot3, Contact, WrenchModel, V3};
-use crate::quality::{criteria, metrics};
+use crate::quality::closing::{self, FingerContact, GraspPose, Pose};
+use crate::quality::contact::{dot3, WrenchModel, V3};
+use crate::quality::grasp::{ObjectFrame, Scorer};
 
 /// A candidate grasp before evaluation.
 #[derive(Debug, Clone)]
@@ -47,11 +46,14 @@ pub struct Weights {
     pub margin: f64,
     pub concavity: f64,
     pub balance: f64,
+    pub pad_offset: f64,
+    pub contact_patch: f64,
+    pub depth: f64,
 }
 
 impl Weights {
     /// The weights by name, in the order of the fields.
-    pub fn as_pairs(&self) -> [(&'static str, f64); 6] {
+    pub fn as_pairs(&self) -> [(&'static str, f64); 9] {
         [
             ("force_closure", self.force_closure),
             ("epsilon", self.epsilon),
@@ -59,6 +61,9 @@ impl Weights {
             ("margin", self.margin),
             ("concavity", self.concavity),
             ("balance", self.balance),
+            ("pad_offset", self.pad_offset),
+            ("contact_patch", self.contact_patch),
+            ("depth", self.depth),
         ]
     }
 
@@ -72,6 +77,9 @@ impl Weights {
                 "margin" => &mut self.margin,
                 "concavity" => &mut self.concavity,
                 "balance" => &mut self.balance,
+                "pad_offset" => &mut self.pad_offset,
+                "contact_patch" => &mut self.contact_patch,
+                "depth" => &mut self.depth,
                 _ => {
                     let names: Vec<&str> = self.as_pairs().iter().map(|p| p.0).collect();
                     return Err(crate::Error::InvalidArgument(format!("unknown weight '{name}' (weights: {})", names.join(", "))));
@@ -88,7 +96,17 @@ impl Weights {
 
 impl Default for Weights {
     fn default() -> Self {
-        Weights { force_closure: 1.0, epsilon: 4.0, com_distance: 1.0, margin: 0.5, concavity: 0.2, balance: 0.5 }
+        Weights {
+            force_closure: 1.0,
+            epsilon: 4.0,
+            com_distance: 1.0,
+            margin: 0.5,
+            concavity: 0.2,
+            balance: 0.5,
+            pad_offset: 1.0,
+            contact_patch: 0.5,
+            depth: 1.0,
+        }
     }
 }
 
@@ -114,32 +132,14 @@ pub struct Progress {
     pub cancel: AtomicBool,
 }
 
-/// Scores of one planned grasp.
-#[derive(Debug, Clone, Copy, serde::Serialize)]
-pub struct GraspScores {
-    pub force_closure: bool,
-    pub epsilon: f64,
-    pub rank: usize,
-    pub com_distance: f64,
-    pub axis_alignment: f64,
-    /// Seed 000's grasping margin: the cosine of the largest normal deviation found a pad's
-    /// half width around each contact (1 on a flat face, lower near edges).
-    pub margin: f64,
-    /// Seed 000's curvature criterion: the surface's mean rise over the tangent plane a pad's
-    /// half width around the contacts, over that half width (positive on concave surfaces).
-    pub concavity: f64,
-    /// Seed 000's finger-extension criterion: 1 - (largest - smallest finger travel) / opening.
-    pub balance: f64,
-    /// The weighted rank score.
-    pub score: f64,
-}
+pub use crate::quality::grasp::GraspScores;
 
 #[derive(Debug, Clone)]
 pub struct PlannedGrasp {
     pub candidate: Candidate,
-    pub contacts: Vec<SurfacePoint>,
+    pub contacts: Vec<FingerContact>,
     /// The contacts' span along the closing axis, m.
-    pub width: f64,
+    pub contact_span: f64,
     pub scores: GraspScores,
     /// Seed 000 section 6.2.4.1's via-posture: the pose moved back along the approach until the
     /// fingertips clear the object by the hand's safety margin.
@@ -177,9 +177,6 @@ fn translate(pose: &Pose, by: V3) -> Pose {
 /// How far a finger of a strategy that uses the support may press into it, m.
 const SUPPORT_TOUCH: f64 = 1e-3;
 
-/// How far, as a fraction of its width, a pad is taken to give where it presses on the surface.
-const PAD_COMPLIANCE: f64 = 0.1;
-
 /// Why a candidate was rejected.
 enum Rejection {
     TooWide,
@@ -192,8 +189,8 @@ enum Rejection {
 
 /// A feasible candidate's contacts and how far each finger travelled to reach its contact.
 struct Closed {
-    contacts: Vec<SurfacePoint>,
-    travel: Vec<f64>,
+    contacts: Vec<FingerContact>,
+    span: f64,
     via_distance: f64,
 }
 
@@ -239,136 +236,26 @@ fn execute(mesh: &Mesh, hand: &Hand, c: &Candidate, a: &Analysis, hull_points: &
         return Err(Rejection::CollidesSupport);
     }
     let mut contacts = Vec::with_capacity(finger_set.len());
-    let mut travel = Vec::with_capacity(finger_set.len());
     for (f, b) in finger_set.iter().zip(&open) {
-        if c.press {
-            let reach = 2.0 * rules::PRESS_HOVER + 0.5 * hand.finger_width;
-            let hit = geometry::sweep_obb(mesh, &geometry::Obb::of(&c.pose, b), 0, 1.0, reach).ok_or(Rejection::Missed)?;
-            // Under the pad's centre when the top is flat there; else where the pad touches.
-            let x = apply(&c.pose, [1.0, 0.0, 0.0], 0.0);
-            let centre = mesh.cast_ray(apply(&c.pose, f.origin, 1.0), x, reach + hand.finger_width);
-            contacts.push(match centre {
-                Some(r) if r.distance <= hit.distance + 0.5 * hand.finger_width + PAD_COMPLIANCE * hand.finger_width => r,
-                _ => SurfacePoint { point: hit.point, inward_normal: hit.inward_normal, triangle: hit.triangle, distance: hit.distance },
-            });
-            travel.push(0.0);
-            continue;
-        }
-        // The closing direction is along the finger box's own y axis.
-        let sign = geometry::roll_about_x(f.direction, -f.roll)[1].signum();
-        let hit = geometry::sweep_obb(mesh, &geometry::Obb::of(&c.pose, b), 1, sign, c.width).ok_or(Rejection::Missed)?;
-        // Soft pads press into the surface by a few millimetres: where the centre line meets
-        // the surface that close to the stop (a flat face, a concave wall the pad spans), the
-        // contact is on the centre line; elsewhere, where the pad first touches.
-        let centre = mesh.cast_ray(apply(&c.pose, f.origin, 1.0), apply(&c.pose, f.direction, 0.0), c.width);
-        let contact = match centre {
-            Some(r) if r.distance <= hit.distance + PAD_COMPLIANCE * hand.finger_width => r,
-            _ => pad_contact(mesh, hand, &c.pose, f, hit.distance, c.width).unwrap_or(SurfacePoint {
-                point: hit.point,
-                inward_normal: hit.inward_normal,
-                triangle: hit.triangle,
-                distance: hit.distance,
-            }),
+        let contact = if c.press {
+            closing::press_finger(mesh, hand, &c.pose, f, b)
+        } else {
+            closing::close_finger(mesh, hand, &c.pose, f, b, c.width)
         };
-        contacts.push(contact);
-        travel.push(hit.distance);
+        contacts.push(contact.map_err(|_| Rejection::Missed)?);
     }
+    let travel: Vec<f64> = contacts.iter().map(|k| k.travel).collect();
     if below(&geometry::hand_boxes_at(hand, &finger_set, &travel)) {
         return Err(Rejection::CollidesSupport);
     }
     // The contacts' span along the closing axis must fit the stroke.
     let y = column(&c.pose, 1);
-    let span = span_along(&contacts, y);
+    let points: Vec<V3> = contacts.iter().map(|k| k.point).collect();
+    let span = closing::span_along(&points, y);
     if !c.press && (span > hand.max_opening + 1e-9 || span < hand.min_opening - 1e-9) {
         return Err(Rejection::TooWide);
     }
-    Ok(Closed { contacts, travel, via_distance })
-}
-
-/// The contact of a finger's pad that stopped after travelling `travel`: the centroid of the
-/// pad points (a 3 x 3 grid over the pad) whose line along the closing direction meets the
-/// surface within a twentieth of a pad width of the stop, projected onto the surface, with
-/// their mean normal. On a flat face that is the pad's centre; inside a concave wall, which the
-/// pad touches with both edges, it is still the centre line; on a convex patch off the centre
-/// line, or an edge, it is where the pad touches. None when no grid line touches (a thin
-/// feature between the grid points): the caller then takes the swept box's witness point.
-fn pad_contact(mesh: &Mesh, hand: &Hand, pose: &Pose, f: &geometry::FingerPlacement, travel: f64, reach: f64) -> Option<SurfacePoint> {
-    let w = hand.finger_width;
-    let tolerance = 0.05 * w;
-    let mut sum = [0.0; 3];
-    let mut normal = [0.0; 3];
-    let mut count = 0.0;
-    for along_x in [-0.5 * w, 0.0, 0.5 * w] {
-        for along_z in [-0.5 * w, 0.0, 0.5 * w] {
-            let offset = geometry::roll_about_x([along_x, 0.0, along_z], f.roll);
-            let start = [f.origin[0] + offset[0], f.origin[1] + offset[1], f.origin[2] + offset[2]];
-            let Some(hit) = mesh.cast_ray(apply(pose, start, 1.0), apply(pose, f.direction, 0.0), reach) else { continue };
-            if hit.distance <= travel + tolerance {
-                for i in 0..3 {
-                    sum[i] += hit.point[i];
-                    normal[i] += hit.inward_normal[i];
-                }
-                count += 1.0;
-            }
-        }
-    }
-    if count == 0.0 {
-        return None;
-    }
-    let centroid = [sum[0] / count, sum[1] / count, sum[2] / count];
-    let on_surface = mesh.closest_surface_points(&[centroid]).into_iter().next().flatten()?;
-    Some(SurfacePoint {
-        point: on_surface.point,
-        inward_normal: crate::quality::contact::normalize3(normal).unwrap_or(on_surface.inward_normal),
-        triangle: on_surface.triangle,
-        distance: travel,
-    })
-}
-
-/// The contacts' extent along a unit axis.
-fn span_along(contacts: &[SurfacePoint], axis: V3) -> f64 {
-    let along: Vec<f64> = contacts.iter().map(|p| dot3(p.point, axis)).collect();
-    along.iter().fold(f64::NEG_INFINITY, |m, &v| m.max(v)) - along.iter().fold(f64::INFINITY, |m, &v| m.min(v))
-}
-
-/// A point (w = 1) or a direction (w = 0) of the gripper frame in the object frame.
-fn apply(pose: &Pose, p: V3, w: f64) -> V3 {
-    let mut out = [0.0; 3];
-    for (i, o) in out.iter_mut().enumerate() {
-        *o = pose[i][0] * p[0] + pose[i][1] * p[1] + pose[i][2] * p[2] + w * pose[i][3];
-    }
-    out
-}
-
-/// Local surface probes around a contact: (cos of the largest normal deviation, mean rise of
-/// the surface over the tangent plane / radius), a ring of 8 points `radius` away.
-fn probe(mesh: &Mesh, c: &SurfacePoint, radius: f64) -> (f64, f64) {
-    let n = c.inward_normal;
-    let u = crate::quality::contact::default_tangent(n);
-    let v = crate::quality::contact::cross3(n, u);
-    let ring: Vec<V3> = (0..8)
-        .map(|k| {
-            let t = std::f64::consts::FRAC_PI_4 * k as f64;
-            let (s, co) = t.sin_cos();
-            [
-                c.point[0] + radius * (co * u[0] + s * v[0]),
-                c.point[1] + radius * (co * u[1] + s * v[1]),
-                c.point[2] + radius * (co * u[2] + s * v[2]),
-            ]
-        })
-        .collect();
-    let hits = mesh.closest_surface_points(&ring);
-    let mut worst: f64 = 1.0;
-    let mut rise = 0.0;
-    let mut count = 0.0;
-    for h in hits.into_iter().flatten() {
-        worst = worst.min(dot3(h.inward_normal, n));
-        // Height of the surface above the tangent plane, toward outside (-n): positive when the
-        // surface rises around the contact (concave).
-        rise += -dot3([h.point[0] - c.point[0], h.point[1] - c.point[1], h.point[2] - c.point[2]], n);
-        count += 1.0;
-    }
-    (worst.max(0.0), if count > 0.0 { rise / count / radius } else { 0.0 })
+    Ok(Closed { contacts, span, via_distance })
 }
 
 /// The analysis [`plan`] starts from, computed while the other threads build the mesh's ray and
@@ -423,6 +310,8 @@ pub fn plan(mesh: &Mesh, a: &Analysis, hand: &Hand, options: &PlanOptions, progr
         let (lo, hi) = mesh.bounds();
         (hi - lo).length()
     };
+    let frame = ObjectFrame { center_of_mass: a.center_of_mass, principal_axes: a.principal_axes, diagonal };
+    let scorer = Scorer { mesh, hand, frame, model, mu: options.mu, weights: options.weights };
     // The via-posture only needs the object's extreme points: its hull's vertices, which the
     // analysis kept (all vertices when its hull failed).
     let all_vertices: Vec<V3>;
@@ -442,39 +331,12 @@ pub fn plan(mesh: &Mesh, a: &Analysis, hand: &Hand, options: &PlanOptions, progr
             if let Some(p) = progress {
                 p.done.fetch_add(1, Ordering::Relaxed);
             }
-            let Closed { contacts, travel, via_distance } = outcome?;
-            let grasp: Vec<Contact> =
-                contacts.iter().map(|p| Contact { point: p.point, normal: p.inward_normal, tangent: None, mu: options.mu }).collect();
-            let wrenches = crate::quality::contact::primitive_wrenches(&grasp, &model);
-            let (rank, epsilon) = metrics::epsilon_l1(&wrenches);
-            let points: Vec<V3> = contacts.iter().map(|p| p.point).collect();
-            let com_distance = criteria::com_distance(&points, a.center_of_mass);
-            let axis_alignment = criteria::axis_alignment(&points, &a.principal_axes);
-            let radius = 0.5 * hand.finger_width;
-            let probes: Vec<(f64, f64)> = contacts.iter().map(|p| probe(mesh, p, radius)).collect();
-            let margin = probes.iter().map(|p| p.0).fold(1.0, f64::min);
-            let concavity = probes.iter().map(|p| p.1).sum::<f64>() / probes.len() as f64;
-            let spread = travel.iter().fold(f64::NEG_INFINITY, |m, &t| m.max(t)) - travel.iter().fold(f64::INFINITY, |m, &t| m.min(t));
-            let balance = (1.0 - spread / c.width.max(1e-12)).clamp(0.0, 1.0);
-            let w = &options.weights;
-            let force_closure = epsilon > 0.0;
-            let score = w.force_closure * f64::from(u8::from(force_closure))
-                + w.epsilon * epsilon
-                + w.com_distance * (1.0 - (com_distance / diagonal).min(1.0))
-                + w.margin * margin
-                + w.concavity * concavity.clamp(-1.0, 1.0)
-                + w.balance * balance;
+            let Closed { contacts, span, via_distance } = outcome?;
+            let grasp = GraspPose { pose: c.pose, opening: c.width, spread: c.spread, press: c.press };
+            let scores = scorer.scores(&grasp, &contacts);
             let x = column(&c.pose, 0);
             let via_posture = translate(&c.pose, [-via_distance * x[0], -via_distance * x[1], -via_distance * x[2]]);
-            let width = span_along(&contacts, column(&c.pose, 1));
-            Ok(PlannedGrasp {
-                candidate: c,
-                width,
-                contacts,
-                scores: GraspScores { force_closure, epsilon, rank, com_distance, axis_alignment, margin, concavity, balance, score },
-                via_posture,
-                via_distance,
-            })
+            Ok(PlannedGrasp { candidate: c, contact_span: span, contacts, scores, via_posture, via_distance })
         })
         .collect();
     let mut grasps = Vec::new();

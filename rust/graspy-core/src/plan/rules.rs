@@ -57,8 +57,7 @@ pub fn grip_candidates(a: &Analysis, hand: &Hand) -> Vec<Candidate> {
     out
 }
 
-/// How high above the top face a pressing hand's pads hover before they come down, m.
-pub const PRESS_HOVER: f64 = 0.005;
+pub use crate::quality::closing::PRESS_HOVER;
 
 /// Seed 004 section 4.2's initial grasp poses for the strategy `analyze` picked, as the grasps
 /// they lead to, marked as using the support surface.

@@ -1,23 +1,58 @@
-//! Turning a gripper pose into contacts by closing the fingers against the mesh, so that grasp
-//! sets given only as poses (GraspNet, Dex-Net, ACRONYM) can be scored, and so that a grasp can
-//! be re-executed on a perturbed object (robustness).
+//! How a hand at a pose closes on a mesh: the one closing model that `plan`, `score` (grasps
+//! given as poses), the robustness perturbations, the robust quality and every importer use, so
+//! that they all put the fingers in the same place.
 //!
 //! The gripper frame (graspy's convention, as Dex-Net's and GraspNet's): origin midway between
-//! the fingertips, x the approach direction, y the closing axis, z = x cross y. Each finger is a
-//! ray in that frame: it starts at its open position and moves along its closing direction until
-//! it meets the surface.
+//! the fingertip pads' centres, x the approach direction, y the closing axis, z = x cross y. Each
+//! finger is a box ([`crate::plan::geometry::hand_boxes_at`]) whose inner face is its pad: the
+//! face is `finger_length` long along x, from the tip at x = finger_width / 2 back to the finger's
+//! base, and `finger_width` wide along z. The pad's centre is the point of the inner face at
+//! x = 0, z = 0 (the pose's origin, projected onto the face).
+//!
+//! Closing a finger (the model plan has always used for its candidates):
+//! 1. its box is swept along its closing direction from the open placement, at most `opening`
+//!    far, until it first touches the surface ([`crate::plan::geometry::sweep_obb`], exact);
+//! 2. a grid of points on the inner face at the stop ([`PAD_ROWS`] x [`PAD_COLUMNS`] per
+//!    pad, cells of `finger_width / PAD_COLUMNS`) looks ahead along the closing direction: the
+//!    cells whose surface lies within the pad's give ([`PAD_GIVE`] x `finger_width`) form the
+//!    contact patch, as a soft pad pressed on the surface would;
+//! 3. the contact is the patch's centroid projected onto the surface (the resultant of a uniform
+//!    pressure over the patch), with the surface's normal there; a patch too thin for the grid (a sharp ridge between the cells) takes the sweep's
+//!    touching point and normal;
+//! 4. the contact is an **edge contact** when the finger touches with the tip or a side edge of
+//!    its box rather than with its face: the first touch lies on the face's boundary (within a
+//!    twentieth of the finger's width) and the surface there turns away from the pad by more than [`EDGE_ANGLE_DEG`]. An edge
+//!    contact is a line or a point: it resists no torsion (see [`finger_contact_torsion`]).
 
 use rayon::prelude::*;
 
-use crate::hand::HandKind;
-use crate::mesh::query::SurfacePoint;
+use crate::hand::{Hand, HandKind};
 use crate::mesh::Mesh;
+use crate::plan::geometry::{self, FingerPlacement, HandBox, Obb};
+use crate::quality::contact::{dot3, V3};
 
 /// A 4x4 rigid transform, row-major: `T_object_gripper` maps gripper coordinates to the object's.
 pub type Pose = [[f64; 4]; 4];
 
 /// A finger: open position and unit closing direction, in the gripper frame.
 pub type Finger = ([f64; 3], [f64; 3]);
+
+/// How far a soft pad is taken to give where it presses on the surface, as a fraction of the
+/// finger's width (2 mm for a 2 cm pad: the patch on a 4 cm cylinder is then about 2.5 cm
+/// across, and a flat face under the pad is in contact over the whole overlap).
+pub const PAD_GIVE: f64 = 0.1;
+
+/// Grid cells across a pad (along the finger's width, the gripper's z).
+pub const PAD_COLUMNS: usize = 4;
+
+/// Grid rows per pad length along the approach: the face of a finger `finger_length` long has
+/// `round(finger_length / cell)` rows, with `cell = finger_width / PAD_COLUMNS`.
+pub const PAD_ROWS: usize = PAD_COLUMNS;
+
+/// A touch on the face's boundary is an edge contact when the surface's normal there is more
+/// than this far from the pad's (graspy's choice: a facet of a 64-gon cylinder turns 5.6
+/// degrees; 15 degrees is well clear of tessellation and of a pad's own compliance).
+pub const EDGE_ANGLE_DEG: f64 = 15.0;
 
 /// The fingers of a hand opened to `width`: a parallel jaw's two jaws at y = +/- width/2; a
 /// three-finger hand's thumb at y = -width/2 against two fingers at y = +width/2,
@@ -33,7 +68,57 @@ pub fn fingers(kind: HandKind, width: f64, inter_finger_distance: f64) -> Vec<Fi
     }
 }
 
-fn apply(pose: &Pose, p: [f64; 3], w: f64) -> [f64; 3] {
+/// Where one closed finger touches the object.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct FingerContact {
+    /// The contact, object frame, m.
+    pub point: V3,
+    /// Inward unit normal of the surface there.
+    pub inward_normal: V3,
+    /// The triangle the contact lies on.
+    pub triangle: u32,
+    /// How far the finger moved from its open placement to the touch, m.
+    pub travel: f64,
+    /// The contact on the finger's inner face relative to the pad's centre, m: `[along the
+    /// approach (+ towards the tip, whose edge is at +finger_width / 2), across the finger]`.
+    pub pad_position: [f64; 2],
+    /// Area of the inner face within the pad's give of the surface, m^2 (0 for a touch
+    /// narrower than the grid).
+    pub patch_area: f64,
+    /// The finger touches with the tip or a side edge of its box, not with its face.
+    pub on_edge: bool,
+}
+
+impl FingerContact {
+    /// The contact's distance from its pad's centre as a fraction of half the pad's width,
+    /// the larger of the two directions (1 on the pad's square boundary, the tip's edge
+    /// included; more than 1 deeper along the finger).
+    pub fn pad_offset(&self, finger_width: f64) -> f64 {
+        let half = 0.5 * finger_width;
+        self.pad_position[0].abs().max(self.pad_position[1].abs()) / half
+    }
+}
+
+/// Why a hand at a pose does not close on the object.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CloseFailure {
+    /// A finger meets nothing within the opening.
+    Missed,
+}
+
+/// A grasp to close: the pose, how wide the hand is open when it arrives there, and a
+/// tripod's finger spread (seed 000 eq. 6.11; 0 for parallel fingers).
+#[derive(Debug, Clone, Copy)]
+pub struct GraspPose {
+    pub pose: Pose,
+    pub opening: f64,
+    pub spread: f64,
+    /// The fingers do not close: the hand comes down along the approach until its pads touch
+    /// and presses (seed 004's gamma, a non-prehensile push; [`press_finger`]).
+    pub press: bool,
+}
+
+fn apply(pose: &Pose, p: V3, w: f64) -> V3 {
     let mut out = [0.0; 3];
     for (i, o) in out.iter_mut().enumerate() {
         *o = pose[i][0] * p[0] + pose[i][1] * p[1] + pose[i][2] * p[2] + w * pose[i][3];
@@ -41,11 +126,192 @@ fn apply(pose: &Pose, p: [f64; 3], w: f64) -> [f64; 3] {
     out
 }
 
-/// The contacts of each pose's fingers (same finger set for every pose, rays at most `reach`
-/// long), or None for a pose where some finger meets nothing (or starts inside the object).
-pub fn close_fingers(mesh: &Mesh, poses: &[Pose], fingers: &[Finger], reach: f64) -> Vec<Option<Vec<SurfacePoint>>> {
-    let rays: Vec<([f64; 3], [f64; 3])> =
-        poses.iter().flat_map(|pose| fingers.iter().map(move |(o, d)| (apply(pose, *o, 1.0), apply(pose, *d, 0.0)))).collect();
-    let hits = mesh.cast_rays(&rays, reach);
-    hits.par_chunks(fingers.len().max(1)).map(|chunk| chunk.iter().copied().collect::<Option<Vec<_>>>()).collect()
+/// The hand's finger placements and open boxes for a grasp (fingers first, then the palm).
+pub fn open_hand(hand: &Hand, grasp: &GraspPose) -> (Vec<FingerPlacement>, Vec<HandBox>) {
+    let placements = geometry::finger_placements(hand, grasp.opening, grasp.spread);
+    let boxes = geometry::hand_boxes_at(hand, &placements, &vec![0.0; placements.len()]);
+    (placements, boxes)
+}
+
+/// Whether the open hand at the pose overlaps the object (a grasp that cannot be reached
+/// without going through it). Boxes shrunk by a hair so that a pad resting on a face passes.
+pub fn open_hand_collides(mesh: &Mesh, hand: &Hand, grasp: &GraspPose) -> bool {
+    let (_, boxes) = open_hand(hand, grasp);
+    let hair = 1e-7 * mesh_diagonal(mesh);
+    boxes.iter().any(|b| geometry::obb_hits_mesh(mesh, &Obb::of(&grasp.pose, b).grown(-hair)))
+}
+
+fn mesh_diagonal(mesh: &Mesh) -> f64 {
+    let (lo, hi) = mesh.bounds();
+    (hi - lo).length()
+}
+
+/// Closes every finger of the hand at `grasp` against the mesh (module docs): one contact per
+/// finger, in the order of [`fingers`].
+pub fn close(mesh: &Mesh, hand: &Hand, grasp: &GraspPose) -> Result<Vec<FingerContact>, CloseFailure> {
+    let (placements, boxes) = open_hand(hand, grasp);
+    placements
+        .iter()
+        .zip(&boxes)
+        .map(|(f, b)| {
+            if grasp.press {
+                press_finger(mesh, hand, &grasp.pose, f, b)
+            } else {
+                close_finger(mesh, hand, &grasp.pose, f, b, grasp.opening)
+            }
+        })
+        .collect()
+}
+
+/// How high above the top face a pressing hand's pads hover before they come down, m.
+pub const PRESS_HOVER: f64 = 0.005;
+
+/// A pressing finger (seed 004's gamma): its box comes down along the approach at most twice
+/// the hover plus half a pad; the contact is under the pad's centre when the top is flat there
+/// (within the pad's give), else where the pad touches. The pad pushes with its tip face: no
+/// closing travel, no side patch.
+pub fn press_finger(mesh: &Mesh, hand: &Hand, pose: &Pose, f: &FingerPlacement, b: &HandBox) -> Result<FingerContact, CloseFailure> {
+    let w = hand.finger_width;
+    let reach = 2.0 * PRESS_HOVER + 0.5 * w;
+    let hit = geometry::sweep_obb(mesh, &Obb::of(pose, b), 0, 1.0, reach).ok_or(CloseFailure::Missed)?;
+    let x = apply(pose, [1.0, 0.0, 0.0], 0.0);
+    let centre = mesh.cast_ray(apply(pose, f.origin, 1.0), x, reach + w);
+    let (point, inward_normal, triangle) = match centre {
+        Some(r) if r.distance <= hit.distance + 0.5 * w + PAD_GIVE * w => (r.point, r.inward_normal, r.triangle),
+        _ => (hit.point, hit.inward_normal, hit.triangle),
+    };
+    Ok(FingerContact { point, inward_normal, triangle, travel: 0.0, pad_position: [0.5 * w, 0.0], patch_area: 0.0, on_edge: false })
+}
+
+/// [`close`] for many grasps, in parallel.
+pub fn close_many(mesh: &Mesh, hand: &Hand, grasps: &[GraspPose]) -> Vec<Result<Vec<FingerContact>, CloseFailure>> {
+    grasps.par_iter().map(|g| close(mesh, hand, g)).collect()
+}
+
+/// One finger's box swept from its open placement until it touches, then its patch.
+pub fn close_finger(
+    mesh: &Mesh,
+    hand: &Hand,
+    pose: &Pose,
+    f: &FingerPlacement,
+    b: &HandBox,
+    reach: f64,
+) -> Result<FingerContact, CloseFailure> {
+    // The closing direction is along the finger box's own y axis.
+    let sign = geometry::roll_about_x(f.direction, -f.roll)[1].signum();
+    let open = Obb::of(pose, b);
+    let hit = geometry::sweep_obb(mesh, &open, 1, sign, reach).ok_or(CloseFailure::Missed)?;
+    let w = hand.finger_width;
+    let give = PAD_GIVE * w;
+    let cell = w / PAD_COLUMNS as f64;
+    let rows = ((2.0 * b.half_extents[0] / cell).round() as usize).max(1);
+    let cell_x = 2.0 * b.half_extents[0] / rows as f64;
+    let motion = open.axes[1].map(|a| sign * a);
+    // The face at the stop, in the open box's local frame: y = sign * (half + travel).
+    let face_y = sign * (b.half_extents[1] + hit.distance);
+    // Rays start a little behind the face, so that a surface touching the face is met.
+    let back = 0.25 * give;
+    let mut sum = [0.0; 3];
+    let mut count = 0usize;
+    for i in 0..rows {
+        let lx = -b.half_extents[0] + (i as f64 + 0.5) * cell_x;
+        for j in 0..PAD_COLUMNS {
+            let lz = -b.half_extents[2] + (j as f64 + 0.5) * cell;
+            let local = [lx, face_y - sign * back, lz];
+            let start =
+                [0, 1, 2].map(|k| open.center[k] + local[0] * open.axes[0][k] + local[1] * open.axes[1][k] + local[2] * open.axes[2][k]);
+            let Some(h) = mesh.cast_ray(start, motion, back + give) else { continue };
+            for k in 0..3 {
+                sum[k] += h.point[k];
+            }
+            count += 1;
+        }
+    }
+    let (point, inward_normal, triangle) = if count > 0 {
+        let centroid = sum.map(|s| s / count as f64);
+        match mesh.closest_surface_points(&[centroid]).into_iter().next().flatten() {
+            Some(on) => (on.point, on.inward_normal, on.triangle),
+            None => (hit.point, hit.inward_normal, hit.triangle),
+        }
+    } else {
+        (hit.point, hit.inward_normal, hit.triangle)
+    };
+    // The contact in the finger's frame: along the approach from the pad's centre, and across.
+    let rel = [0, 1, 2].map(|k| point[k] - open.center[k]);
+    let along = dot3(rel, open.axes[0]) - (b.half_extents[0] - 0.5 * w);
+    let across = dot3(rel, open.axes[2]);
+    // Edge contact: the first touch on the face's boundary (tip or sides, within one cell) with
+    // the surface turned away from the pad.
+    let touch = [0, 1, 2].map(|k| hit.point[k] - open.center[k]);
+    let (tx, tz) = (dot3(touch, open.axes[0]), dot3(touch, open.axes[2]));
+    let edge_tolerance = 0.05 * w;
+    let on_boundary = tx >= b.half_extents[0] - edge_tolerance || tz.abs() >= b.half_extents[2] - edge_tolerance;
+    let surface_normal = mesh.inward_normal(hit.triangle);
+    let turned = dot3(surface_normal, motion) < EDGE_ANGLE_DEG.to_radians().cos();
+    Ok(FingerContact {
+        point,
+        inward_normal,
+        triangle,
+        travel: hit.distance,
+        pad_position: [along, across],
+        patch_area: count as f64 * cell * cell_x,
+        on_edge: on_boundary && turned,
+    })
+}
+
+/// The torsion a finger's contact can resist per unit normal force (the soft-finger gamma,
+/// m): the hand's `contact_torsion` on its pad, none at an edge contact (a line or a point).
+pub fn finger_contact_torsion(hand: &Hand, contact: &FingerContact) -> f64 {
+    if contact.on_edge {
+        0.0
+    } else {
+        hand.contact_torsion
+    }
+}
+
+/// The contacts' extent along a unit axis.
+pub fn span_along(points: &[V3], axis: V3) -> f64 {
+    let along: Vec<f64> = points.iter().map(|p| dot3(*p, axis)).collect();
+    along.iter().fold(f64::NEG_INFINITY, |m, &v| m.max(v)) - along.iter().fold(f64::INFINITY, |m, &v| m.min(v))
+}
+
+/// A point (w = 1) or a direction (w = 0) of the gripper frame in the object frame.
+pub fn to_object(pose: &Pose, p: V3, w: f64) -> V3 {
+    apply(pose, p, w)
+}
+
+/// Checks grasps before closing them: each pose a rigid transform (finite, a rotation with
+/// determinant +1 to 1e-6, last row 0 0 0 1), each opening a finite length >= 0, each spread
+/// finite. The error names the grasp.
+pub fn validate_grasps(grasps: &[GraspPose]) -> crate::Result<()> {
+    let bad = |i: usize, what: String| Err(crate::Error::InvalidArgument(format!("grasp {i}: {what}")));
+    for (i, g) in grasps.iter().enumerate() {
+        let p = &g.pose;
+        if p.iter().flatten().any(|v| !v.is_finite()) {
+            return bad(i, "the pose is not finite".into());
+        }
+        if p[3] != [0.0, 0.0, 0.0, 1.0] {
+            return bad(i, "the pose's last row must be 0 0 0 1".into());
+        }
+        for a in 0..3 {
+            for b in 0..3 {
+                let d: f64 = (0..3).map(|k| p[k][a] * p[k][b]).sum();
+                if (d - if a == b { 1.0 } else { 0.0 }).abs() > 1e-6 {
+                    return bad(i, "the pose's rotation is not orthonormal".into());
+                }
+            }
+        }
+        let det = p[0][0] * (p[1][1] * p[2][2] - p[1][2] * p[2][1]) - p[0][1] * (p[1][0] * p[2][2] - p[1][2] * p[2][0])
+            + p[0][2] * (p[1][0] * p[2][1] - p[1][1] * p[2][0]);
+        if det < 0.0 {
+            return bad(i, "the pose is a reflection (determinant -1), not a rotation".into());
+        }
+        if !(g.opening.is_finite() && g.opening >= 0.0) {
+            return bad(i, format!("the opening must be a length >= 0, got {}", g.opening));
+        }
+        if !g.spread.is_finite() {
+            return bad(i, format!("the finger spread must be finite, got {}", g.spread));
+        }
+    }
+    Ok(())
 }

@@ -76,6 +76,9 @@ pub struct Contact {
     pub tangent: Option<V3>,
     /// Friction coefficient.
     pub mu: f64,
+    /// This contact's soft-finger torsion gamma, m, when it differs from the model's (an edge
+    /// contact of a finger resists none); None: the model's.
+    pub torsion: Option<f64>,
 }
 
 /// How contacts become wrenches.
@@ -99,16 +102,17 @@ pub struct WrenchModel {
 /// contact). gamma / r is dimensionless, so the quality does not change with units (Dex-Net's
 /// pi r_f^2 mu lambda n columns do).
 pub fn primitive_wrenches(contacts: &[Contact], model: &WrenchModel) -> Vec<Wrench> {
-    let mut out = Vec::with_capacity(contacts.len() * model.edges * if model.torsion > 0.0 { 2 } else { 1 });
+    let mut out = Vec::with_capacity(contacts.len() * model.edges * 2);
     let inv_r = 1.0 / model.torque_radius;
     for c in contacts {
         let tangent = c.tangent.unwrap_or_else(|| default_tangent(c.normal));
         let arm = sub3(c.point, model.center);
+        let torsion = c.torsion.unwrap_or(model.torsion);
         for f in pyramid_edges(c.normal, tangent, c.mu, model.edges) {
             let tau = cross3(arm, f);
-            if model.torsion > 0.0 {
+            if torsion > 0.0 {
                 for sign in [1.0, -1.0] {
-                    let g = sign * model.torsion;
+                    let g = sign * torsion;
                     out.push([
                         f[0],
                         f[1],

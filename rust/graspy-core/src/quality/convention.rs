@@ -188,7 +188,7 @@ pub fn simox_object_wrench_space(
         .map(|&t| {
             let tri = mesh.triangles()[t as usize];
             let centroid = (v[tri[0] as usize] + v[tri[1] as usize] + v[tri[2] as usize]) / 3.0;
-            Contact { point: centroid.to_array(), normal: mesh.inward_normal(t), tangent: None, mu: 1.0 }
+            Contact { point: centroid.to_array(), normal: mesh.inward_normal(t), tangent: None, mu: 1.0, torsion: None }
         })
         .collect();
     simox_wrenches(&contacts, center, largest_extent, k)

@@ -4,6 +4,7 @@ pub mod closing;
 pub mod contact;
 pub mod convention;
 pub mod criteria;
+pub mod grasp;
 pub mod hull;
 pub mod metrics;
 pub mod ows;
@@ -36,6 +37,9 @@ pub struct BatchInput<'a> {
     pub tangents: Option<&'a [V3]>,
     /// Friction: one value, or one per contact (same layout).
     pub mu: &'a [f64],
+    /// Soft-finger torsion per contact, m (same layout), overriding the model's; None: the
+    /// model's for every contact.
+    pub torsion: Option<&'a [f64]>,
     pub contacts_per_grasp: usize,
 }
 
@@ -85,6 +89,14 @@ pub fn batch_contacts(input: &BatchInput<'_>) -> Result<Vec<Contact>> {
             return Err(Error::InvalidArgument("tangents must have the shape of the contacts".into()));
         }
     }
+    if let Some(t) = input.torsion {
+        if t.len() != n {
+            return Err(Error::InvalidArgument("torsion must have one value per contact".into()));
+        }
+        if let Some(bad) = t.iter().find(|g| !(g.is_finite() && **g >= 0.0)) {
+            return Err(Error::InvalidArgument(format!("torsion must be a length >= 0, got {bad}")));
+        }
+    }
     if input.mu.len() != 1 && input.mu.len() != n {
         return Err(Error::InvalidArgument("mu must be one value or one per contact".into()));
     }
@@ -109,7 +121,13 @@ pub fn batch_contacts(input: &BatchInput<'_>) -> Result<Vec<Contact>> {
             }
             None => None,
         };
-        contacts.push(Contact { point: input.points[i], normal, tangent, mu: if input.mu.len() == 1 { input.mu[0] } else { input.mu[i] } });
+        contacts.push(Contact {
+            point: input.points[i],
+            normal,
+            tangent,
+            mu: if input.mu.len() == 1 { input.mu[0] } else { input.mu[i] },
+            torsion: input.torsion.map(|t| t[i]),
+        });
     }
     Ok(contacts)
 }

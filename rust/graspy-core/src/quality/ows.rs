@@ -15,7 +15,10 @@ use crate::mesh::Mesh;
 pub const DEFAULT_OWS_SAMPLES: usize = 300;
 
 pub fn object_wrench_space(mesh: &Mesh, model: &WrenchModel, mu: f64, samples: usize, seed: u64) -> Vec<Wrench> {
-    let contacts: Vec<Contact> =
-        mesh.sample_surface(samples, seed).into_iter().map(|(point, normal)| Contact { point, normal, tangent: None, mu }).collect();
+    let contacts: Vec<Contact> = mesh
+        .sample_surface(samples, seed)
+        .into_iter()
+        .map(|(point, normal)| Contact { point, normal, tangent: None, mu, torsion: None })
+        .collect();
     primitive_wrenches(&contacts, model)
 }

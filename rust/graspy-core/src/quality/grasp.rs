@@ -1,0 +1,287 @@
+//! The scores of a closed grasp and the ranking score: written once, so that `plan` ranks its
+//! candidates and `score` ranks any grasp given as a pose (another planner's, a dataset's) by
+//! the same numbers.
+//!
+//! A grasp is first closed with [`super::closing::close`]; its contacts then give:
+//! - the wrench-space quality (force closure, L1 epsilon) with the hand's soft-finger torsion on
+//!   pad contacts and none at edge contacts;
+//! - seed 000's criteria: the centre of mass's distance from the grasp axis and the alignment
+//!   with the principal axes (section 6.2.2.1), the grasping margin and curvature around the
+//!   contacts and the fingers' balance (section 6.2.4);
+//! - the pad-aware terms (docs/quality.md): where on its pad each contact lies
+//!   ([`GraspScores::pad_offset`]), the contact patch ([`GraspScores::contact_patch`]), the
+//!   edge contacts, and the grasp's depth: how far the object between the fingers lies inside
+//!   the closing region rather than beyond the fingertips ([`grasp_depth`]).
+//!
+//! The ranking score is a weighted sum of these terms ([`crate::plan::Weights`]).
+
+use serde::Serialize;
+
+use super::closing::{finger_contact_torsion, FingerContact, GraspPose, Pose};
+use super::contact::{default_tangent, dot3, Contact, WrenchModel, V3};
+use super::{criteria, metrics};
+use crate::hand::Hand;
+use crate::mesh::query::SurfacePoint;
+use crate::mesh::Mesh;
+use crate::plan::Weights;
+
+/// What the scores are measured against: the object's centre of mass, principal axes and size.
+#[derive(Debug, Clone, Copy)]
+pub struct ObjectFrame {
+    pub center_of_mass: V3,
+    pub principal_axes: [V3; 3],
+    /// The diagonal of the mesh's bounding box, m (normalises the centre-of-mass distance).
+    pub diagonal: f64,
+}
+
+/// The scores of one closed grasp (keys of a grasps file's `scores`, docs/quality.md).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct GraspScores {
+    pub force_closure: bool,
+    pub epsilon: f64,
+    pub rank: usize,
+    pub com_distance: f64,
+    pub axis_alignment: f64,
+    /// Seed 000's grasping margin: the cosine of the largest normal deviation found a pad's
+    /// half width around each contact (1 on a flat face, lower near edges).
+    pub margin: f64,
+    /// Seed 000's curvature criterion: the surface's mean rise over the tangent plane a pad's
+    /// half width around the contacts, over that half width (positive on concave surfaces).
+    pub concavity: f64,
+    /// Seed 000's finger-extension criterion: 1 - (largest - smallest finger travel) / opening.
+    pub balance: f64,
+    /// The worst contact's offset from its pad's centre, as a fraction of half the pad's width
+    /// (0 at the centre, 1 on the pad's edge, the fingertip's included).
+    pub pad_offset: f64,
+    /// The smallest contact patch of the fingers as a fraction of a square pad (finger_width^2),
+    /// at most 1.
+    pub contact_patch: f64,
+    /// How many fingers touch with an edge or a corner of their box instead of their pad.
+    pub edge_contacts: usize,
+    /// How far behind the fingertips' edge the middle of the object between the fingers lies,
+    /// m ([`grasp_depth`]; negative: the object's middle is beyond the fingertips).
+    pub depth: f64,
+    /// The weighted ranking score.
+    pub score: f64,
+}
+
+/// Local surface probes around a contact: (cos of the largest normal deviation, mean rise of
+/// the surface over the tangent plane / radius), a ring of 8 points `radius` away.
+pub fn probe(mesh: &Mesh, c: &SurfacePoint, radius: f64) -> (f64, f64) {
+    let n = c.inward_normal;
+    let u = default_tangent(n);
+    let v = super::contact::cross3(n, u);
+    let ring: Vec<V3> = (0..8)
+        .map(|k| {
+            let t = std::f64::consts::FRAC_PI_4 * k as f64;
+            let (s, co) = t.sin_cos();
+            [0, 1, 2].map(|i| c.point[i] + radius * (co * u[i] + s * v[i]))
+        })
+        .collect();
+    let hits = mesh.closest_surface_points(&ring);
+    let mut worst: f64 = 1.0;
+    let mut rise = 0.0;
+    let mut count = 0.0;
+    for h in hits.into_iter().flatten() {
+        worst = worst.min(dot3(h.inward_normal, n));
+        // Height of the surface above the tangent plane, toward outside (-n): positive when the
+        // surface rises around the contact (concave).
+        rise += -dot3([h.point[0] - c.point[0], h.point[1] - c.point[1], h.point[2] - c.point[2]], n);
+        count += 1.0;
+    }
+    (worst.max(0.0), if count > 0.0 { rise / count / radius } else { 0.0 })
+}
+
+fn column(pose: &Pose, j: usize) -> V3 {
+    [pose[0][j], pose[1][j], pose[2][j]]
+}
+
+/// How far behind the fingertips' edge (x = finger_width / 2 in the gripper frame) the middle
+/// of the object between the fingers lies, along the approach, m: the object's chord along the
+/// approach through the contacts' midpoint, from where it enters to where it leaves, and its
+/// middle. A grasp on a cylinder whose axis lies beyond the fingertips has a negative depth.
+/// When the midpoint is not inside the object (a ring's hole), the midpoint itself is taken.
+pub fn grasp_depth(mesh: &Mesh, hand: &Hand, pose: &Pose, points: &[V3]) -> f64 {
+    let n = points.len().max(1) as f64;
+    let mid = [0, 1, 2].map(|k| points.iter().map(|p| p[k]).sum::<f64>() / n);
+    let x = column(pose, 0);
+    let origin = [pose[0][3], pose[1][3], pose[2][3]];
+    let mid_x = dot3([mid[0] - origin[0], mid[1] - origin[1], mid[2] - origin[2]], x);
+    let reach = {
+        let (lo, hi) = mesh.bounds();
+        (hi - lo).length()
+    };
+    let middle = if mesh.contains(mid) {
+        let ahead = mesh.first_surface_distance(mid, x, reach).unwrap_or(0.0);
+        let behind = mesh.first_surface_distance(mid, [-x[0], -x[1], -x[2]], reach).unwrap_or(0.0);
+        mid_x + 0.5 * (ahead - behind)
+    } else {
+        mid_x
+    };
+    0.5 * hand.finger_width - middle
+}
+
+/// The wrench-model contacts of a closed grasp (the hand's torsion on its pads, none at edge
+/// contacts), for friction `mu`.
+pub fn wrench_contacts(hand: &Hand, contacts: &[FingerContact], mu: f64) -> Vec<Contact> {
+    contacts
+        .iter()
+        .map(|c| Contact { point: c.point, normal: c.inward_normal, tangent: None, mu, torsion: Some(finger_contact_torsion(hand, c)) })
+        .collect()
+}
+
+/// What grasps are scored with: the object, the hand, the wrench model and friction, and the
+/// ranking weights.
+#[derive(Debug, Clone, Copy)]
+pub struct Scorer<'a> {
+    pub mesh: &'a Mesh,
+    pub hand: &'a Hand,
+    pub frame: ObjectFrame,
+    pub model: WrenchModel,
+    pub mu: f64,
+    pub weights: Weights,
+}
+
+impl Scorer<'_> {
+    /// The scores of a grasp closed at `grasp` with `contacts` ([`super::closing::close`]).
+    pub fn scores(&self, grasp: &GraspPose, contacts: &[FingerContact]) -> GraspScores {
+        grasp_scores(self, grasp, contacts)
+    }
+
+    /// Closes the hand at every pose and scores what it holds, in parallel: what `plan`
+    /// computes for its own candidates, for any grasp set.
+    pub fn score_poses(&self, grasps: &[GraspPose]) -> Vec<PoseOutcome> {
+        use rayon::prelude::*;
+        grasps
+            .par_iter()
+            .map(|g| {
+                let open_collision = super::closing::open_hand_collides(self.mesh, self.hand, g);
+                match super::closing::close(self.mesh, self.hand, g) {
+                    Ok(contacts) => {
+                        let scores = self.scores(g, &contacts);
+                        PoseOutcome { open_collision, contacts, scores: Some(scores) }
+                    }
+                    Err(_) => PoseOutcome { open_collision, contacts: Vec::new(), scores: None },
+                }
+            })
+            .collect()
+    }
+}
+
+fn grasp_scores(scorer: &Scorer<'_>, grasp: &GraspPose, contacts: &[FingerContact]) -> GraspScores {
+    let Scorer { mesh, hand, frame, model, mu, weights } = *scorer;
+    let model = &model;
+    let weights = &weights;
+    let wrenches = super::contact::primitive_wrenches(&wrench_contacts(hand, contacts, mu), model);
+    let (rank, epsilon) = metrics::epsilon_l1(&wrenches);
+    let points: Vec<V3> = contacts.iter().map(|c| c.point).collect();
+    let com_distance = criteria::com_distance(&points, frame.center_of_mass);
+    let axis_alignment = criteria::axis_alignment(&points, &frame.principal_axes);
+    let radius = 0.5 * hand.finger_width;
+    let probes: Vec<(f64, f64)> = contacts
+        .iter()
+        .map(|c| {
+            let p = SurfacePoint { point: c.point, inward_normal: c.inward_normal, triangle: c.triangle, distance: c.travel };
+            probe(mesh, &p, radius)
+        })
+        .collect();
+    let margin = probes.iter().map(|p| p.0).fold(1.0, f64::min);
+    let concavity = probes.iter().map(|p| p.1).sum::<f64>() / probes.len().max(1) as f64;
+    let spread = contacts.iter().map(|c| c.travel).fold(f64::NEG_INFINITY, f64::max)
+        - contacts.iter().map(|c| c.travel).fold(f64::INFINITY, f64::min);
+    let balance = (1.0 - spread / grasp.opening.max(1e-12)).clamp(0.0, 1.0);
+    let w = hand.finger_width;
+    let pad_offset = contacts.iter().map(|c| c.pad_offset(w)).fold(0.0, f64::max);
+    let contact_patch = contacts.iter().map(|c| (c.patch_area / (w * w)).min(1.0)).fold(1.0, f64::min);
+    let edge_contacts = contacts.iter().filter(|c| c.on_edge).count();
+    let depth = grasp_depth(mesh, hand, &grasp.pose, &points);
+    let mut scores = GraspScores {
+        force_closure: epsilon > 0.0,
+        epsilon,
+        rank,
+        com_distance,
+        axis_alignment,
+        margin,
+        concavity,
+        balance,
+        pad_offset,
+        contact_patch,
+        edge_contacts,
+        depth,
+        score: 0.0,
+    };
+    scores.score = ranking_score(&scores, weights, frame.diagonal, w);
+    scores
+}
+
+/// The ranking terms of a grasp's scores, by weight name (docs/plan.md): each is 0 for the
+/// worst grasp and about 1 for the best.
+pub fn ranking_terms(s: &GraspScores, diagonal: f64, finger_width: f64) -> [(&'static str, f64); 9] {
+    let half = 0.5 * finger_width;
+    let com = if s.com_distance.is_finite() { 1.0 - (s.com_distance / diagonal).min(1.0) } else { 0.0 };
+    [
+        ("force_closure", f64::from(u8::from(s.force_closure))),
+        ("epsilon", s.epsilon),
+        ("com_distance", com),
+        ("margin", s.margin),
+        ("concavity", s.concavity.clamp(-1.0, 1.0)),
+        ("balance", s.balance),
+        ("pad_offset", 1.0 - s.pad_offset.min(1.0)),
+        ("contact_patch", s.contact_patch),
+        ("depth", (s.depth / half).clamp(-1.0, 1.0)),
+    ]
+}
+
+/// The weighted sum of [`ranking_terms`].
+pub fn ranking_score(s: &GraspScores, weights: &Weights, diagonal: f64, finger_width: f64) -> f64 {
+    let terms = ranking_terms(s, diagonal, finger_width);
+    let w = weights.as_pairs();
+    terms.iter().map(|(name, value)| w.iter().find(|(n, _)| n == name).map_or(0.0, |(_, wv)| wv * value)).sum()
+}
+
+/// A grasp given as a pose, closed and scored ([`score_poses`]).
+#[derive(Debug, Clone)]
+pub struct PoseOutcome {
+    /// The open hand at the pose already overlaps the object (plan would never propose it).
+    pub open_collision: bool,
+    /// One contact per finger; empty when a finger met nothing.
+    pub contacts: Vec<FingerContact>,
+    /// None when a finger met nothing.
+    pub scores: Option<GraspScores>,
+}
+
+/// The names of [`score_values`], in its order.
+pub const SCORE_NAMES: [&str; 13] = [
+    "force_closure",
+    "epsilon",
+    "rank",
+    "com_distance",
+    "axis_alignment",
+    "margin",
+    "concavity",
+    "balance",
+    "pad_offset",
+    "contact_patch",
+    "edge_contacts",
+    "depth",
+    "score",
+];
+
+/// A grasp's scores as numbers in the order of [`SCORE_NAMES`] (force closure as 0 or 1).
+pub fn score_values(s: &GraspScores) -> [f64; 13] {
+    [
+        f64::from(u8::from(s.force_closure)),
+        s.epsilon,
+        s.rank as f64,
+        s.com_distance,
+        s.axis_alignment,
+        s.margin,
+        s.concavity,
+        s.balance,
+        s.pad_offset,
+        s.contact_patch,
+        s.edge_contacts as f64,
+        s.depth,
+        s.score,
+    ]
+}

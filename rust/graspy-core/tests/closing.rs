@@ -1,0 +1,193 @@
+//! The one closing model (quality::closing) and the pad-aware scores (quality::grasp) against
+//! closed forms: a box taken by the pads on two faces, a box taken at its edge by the fingertips,
+//! a cylinder taken through its axis and by a chord off it, and a cylinder beyond the fingertips.
+
+mod common;
+
+use common::*;
+use graspy_core::hand::Hand;
+use graspy_core::mesh::{LoadOptions, Mesh, Vector};
+use graspy_core::plan::antipodal::pose_from_axes;
+use graspy_core::plan::Weights;
+use graspy_core::quality::closing::{close, open_hand_collides, CloseFailure, GraspPose, PAD_GIVE};
+use graspy_core::quality::contact::WrenchModel;
+use graspy_core::quality::grasp::{ObjectFrame, Scorer};
+
+fn mesh_from(vertices: &[[f64; 3]], triangles: &[[usize; 3]]) -> Mesh {
+    Mesh::from_arrays(
+        "test",
+        vertices.iter().map(|p| Vector::from_array(*p)).collect(),
+        triangles.iter().map(|t| [t[0] as u32, t[1] as u32, t[2] as u32]).collect(),
+        &LoadOptions::default(),
+    )
+    .unwrap()
+}
+
+/// A box of the given size centred on the origin.
+fn centred_box(sx: f64, sy: f64, sz: f64) -> Mesh {
+    let v: Vec<[f64; 3]> = box_vertices(sx, sy, sz).iter().map(|p| [p[0] - sx / 2.0, p[1] - sy / 2.0, p[2] - sz / 2.0]).collect();
+    mesh_from(&v, &box_triangles())
+}
+
+/// A closed cylinder of radius r along z, from z = -h/2 to h/2, with n sides.
+fn cylinder(r: f64, h: f64, n: usize) -> Mesh {
+    let mut v = Vec::new();
+    for k in 0..n {
+        let t = std::f64::consts::TAU * k as f64 / n as f64;
+        v.push([r * t.cos(), r * t.sin(), -h / 2.0]);
+        v.push([r * t.cos(), r * t.sin(), h / 2.0]);
+    }
+    v.push([0.0, 0.0, -h / 2.0]);
+    v.push([0.0, 0.0, h / 2.0]);
+    let (bottom, top) = (2 * n, 2 * n + 1);
+    let mut f = Vec::new();
+    for k in 0..n {
+        let (a, b) = (2 * k, 2 * ((k + 1) % n));
+        f.push([a, b, b + 1]);
+        f.push([a, b + 1, a + 1]);
+        f.push([bottom, b, a]);
+        f.push([top, a + 1, b + 1]);
+    }
+    mesh_from(&v, &f)
+}
+
+fn panda() -> Hand {
+    Hand::preset("panda").unwrap()
+}
+
+fn scorer<'a>(mesh: &'a Mesh, hand: &'a Hand) -> Scorer<'a> {
+    let (lo, hi) = mesh.bounds();
+    Scorer {
+        mesh,
+        hand,
+        frame: ObjectFrame {
+            center_of_mass: [0.0, 0.0, 0.0],
+            principal_axes: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            diagonal: (hi - lo).length(),
+        },
+        model: WrenchModel { center: [0.0, 0.0, 0.0], torque_radius: 0.05, edges: 8, torsion: hand.contact_torsion },
+        mu: 0.5,
+        weights: Weights::default(),
+    }
+}
+
+/// A jaw approaching along -x (from +x) at `origin`, closing along y.
+fn jaw(origin: [f64; 3], opening: f64) -> GraspPose {
+    GraspPose { pose: pose_from_axes(origin, [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]), opening, spread: 0.0, press: false }
+}
+
+#[test]
+fn a_box_held_by_the_pads_touches_their_centres_over_the_whole_overlap() {
+    // A 4 cm cube; the pads' centres on its y faces, the 2 cm wide fingers reaching 1 cm past
+    // the pads' centres towards -x (their tips), inside the cube's extent.
+    let mesh = centred_box(0.04, 0.04, 0.04);
+    let hand = panda();
+    let g = jaw([0.0, 0.0, 0.0], 0.08);
+    let contacts = close(&mesh, &hand, &g).unwrap();
+    assert_eq!(contacts.len(), 2);
+    let w = hand.finger_width;
+    for c in &contacts {
+        // Each finger travels from y = 4 cm to the face at 2 cm.
+        assert!((c.travel - 0.02).abs() < 1e-9, "{}", c.travel);
+        assert!((c.point[1].abs() - 0.02).abs() < 1e-12);
+        assert!(!c.on_edge);
+        // The face covers the finger from its tip (x = -1 cm, inside the cube) back to the
+        // cube's far side (x = +2 cm): 3 cm of the 5.4 cm finger, the whole 2 cm width. The
+        // patch's centroid lies 0.5 cm behind the pad's centre, on the centre line.
+        assert!((c.patch_area - 0.03 * w).abs() < 0.1 * 0.03 * w, "{}", c.patch_area);
+        assert!((c.point[0] - 0.005).abs() < 2.5e-3, "{:?}", c.point);
+        assert!(c.point[2].abs() < 1e-9);
+        assert!((c.pad_position[0] + 0.005).abs() < 2.5e-3 && c.pad_position[1].abs() < 1e-9, "{:?}", c.pad_position);
+    }
+    let s = scorer(&mesh, &hand).scores(&g, &contacts);
+    assert!(s.force_closure && s.edge_contacts == 0);
+    assert!(s.contact_patch > 0.99, "{}", s.contact_patch);
+    // The cube's middle along the approach is at x = 0, the pads' centre: 1 cm behind the tips.
+    assert!((s.depth - 0.5 * w).abs() < 1e-9, "{}", s.depth);
+}
+
+#[test]
+fn a_box_taken_at_its_edge_by_the_fingertips_is_an_edge_contact_and_ranks_below_the_pads() {
+    // The 4 cm cube turned 45 degrees about z: its cross-section is a diamond with corners at
+    // x = 0, y = +-2.83 cm. With the pads' centres at x = 1.5 cm the fingertips (1 cm nearer
+    // along the approach, -x) stop at x = 0.5 cm, short of the corners: each finger's tip edge
+    // meets a face of the cube turned 45 degrees from the pad.
+    let mesh = centred_box(0.04, 0.04, 0.04);
+    let turned = {
+        let (s, c) = std::f64::consts::FRAC_PI_4.sin_cos();
+        let v: Vec<[f64; 3]> = mesh.vertices().iter().map(|p| [c * p.x - s * p.y, s * p.x + c * p.y, p.z]).collect();
+        mesh_from(&v, &mesh.triangles().iter().map(|t| [t[0] as usize, t[1] as usize, t[2] as usize]).collect::<Vec<_>>())
+    };
+    let hand = panda();
+    let w = hand.finger_width;
+    let at_edge = jaw([0.015, 0.0, 0.0], 0.08);
+    let contacts = close(&turned, &hand, &at_edge).unwrap();
+    for c in &contacts {
+        assert!(c.on_edge, "{c:?}");
+        // On the tip's edge, x = +w/2 from the pad's centre, where the tilted face is nearest.
+        assert!((c.pad_position[0] - 0.5 * w).abs() < 1e-9, "{:?}", c.pad_position);
+        assert!((c.point[0] - 0.005).abs() < 1e-9 && (c.point[1].abs() - (0.02 * 2f64.sqrt() - 0.005)).abs() < 1e-9, "{:?}", c.point);
+    }
+    let s_edge = scorer(&turned, &hand).scores(&at_edge, &contacts);
+    assert_eq!(s_edge.edge_contacts, 2);
+    assert!((s_edge.pad_offset - 1.0).abs() < 1e-9);
+    // Edge contacts resist no torsion: two of them are never in force closure.
+    assert!(!s_edge.force_closure);
+    // The same hand on the unturned cube's faces, by the pads, ranks far above.
+    let pads = jaw([0.0, 0.0, 0.0], 0.08);
+    let s_pads = scorer(&mesh, &hand).scores(&pads, &close(&mesh, &hand, &pads).unwrap());
+    assert!(s_pads.score > s_edge.score + 1.0, "pads {} edge {}", s_pads.score, s_edge.score);
+}
+
+#[test]
+fn a_cylinder_through_its_axis_beats_a_chord_off_it_at_the_fingertips() {
+    // A cylinder of radius 3 cm standing along z; the jaw approaches along -x and closes along y.
+    let r = 0.03;
+    let mesh = cylinder(r, 0.1, 96);
+    let hand = panda();
+    let w = hand.finger_width;
+    let sc = scorer(&mesh, &hand);
+    let through = jaw([0.0, 0.0, 0.0], 0.08);
+    let c = close(&mesh, &hand, &through).unwrap();
+    for k in &c {
+        // The flat pads touch the side at x = 0, on their centre lines: not an edge contact.
+        assert!(k.pad_position[0].abs() < 1e-3 && k.pad_position[1].abs() < 1e-9, "{:?}", k.pad_position);
+        assert!(!k.on_edge);
+        // The patch within the pad's give g: a band |x| <= sqrt(2 r g) across the axis (cut at
+        // the tip, x = -1 cm), the pad's whole width along it.
+        let band = (2.0 * r * PAD_GIVE * w).sqrt();
+        let area = (band + band.min(0.5 * w)) * w;
+        assert!((k.patch_area - area).abs() < 0.15 * area, "{} vs {area}", k.patch_area);
+    }
+    let s_through = sc.scores(&through, &c);
+    assert!(s_through.force_closure && s_through.pad_offset < 0.1);
+    // The cylinder's middle along the approach is its axis, at the pads' centres.
+    assert!((s_through.depth - 0.5 * w).abs() < 1e-9, "{}", s_through.depth);
+    // Pads' centres 2 cm beyond the axis: the tips stop 1 cm from it, and each tip's edge meets
+    // the side where it has turned asin(1/3) = 19.5 degrees: a chord 1 cm off the axis.
+    let off = jaw([0.02, 0.0, 0.0], 0.08);
+    let o = close(&mesh, &hand, &off).unwrap();
+    for k in &o {
+        assert!(k.on_edge, "{k:?}");
+        // The patch is the tip's first row of cells (within the give where the side falls away).
+        assert!(k.point[0] >= 0.01 && k.point[0] < 0.01 + 0.25 * w, "{:?}", k.point);
+    }
+    let s_off = sc.scores(&off, &o);
+    // Its axis lies 1 cm beyond the tips: depth -1 cm.
+    assert!((s_off.depth - (0.5 * w - 0.02)).abs() < 1e-9, "{}", s_off.depth);
+    assert!(!s_off.force_closure);
+    assert!(s_through.score > s_off.score + 1.0, "through {} off {}", s_through.score, s_off.score);
+}
+
+#[test]
+fn a_hand_in_the_air_misses_and_an_open_hand_through_the_object_collides() {
+    let mesh = centred_box(0.04, 0.04, 0.04);
+    let hand = panda();
+    let away = jaw([0.5, 0.0, 0.0], 0.08);
+    assert_eq!(close(&mesh, &hand, &away).unwrap_err(), CloseFailure::Missed);
+    assert!(!open_hand_collides(&mesh, &hand, &away));
+    // Opened only 3 cm around a 4 cm cube: the fingers start inside it.
+    let squeezed = jaw([0.0, 0.0, 0.0], 0.03);
+    assert!(open_hand_collides(&mesh, &hand, &squeezed));
+    assert!(!open_hand_collides(&mesh, &hand, &jaw([0.0, 0.0, 0.0], 0.08)));
+}
