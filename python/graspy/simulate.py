@@ -82,7 +82,7 @@ class SimOptions:
     solref: tuple[float, float] = (0.004, 1.0)
     solimp: tuple[float, float, float, float, float] = (0.95, 0.99, 0.001, 0.5, 2.0)
     #: Ratio of frictional to normal constraint impedance (elliptic cones).
-    impratio: float = 10.0
+    impratio: float = 100.0
     #: MuJoCo's post-solve no-slip iterations (0: off).
     noslip_iterations: int = 0
     #: The weld of the hand to its mocap target (time constant, damping ratio).
@@ -233,9 +233,9 @@ def cache_dir() -> Path:
 
 
 #: CoACD's search settings graspy uses (with the threshold, hull limit and preprocessing from
-#: SimOptions). CoACD's defaults (150 MCTS iterations, 20 nodes, depth 3, 2,000 samples) took
-#: 112-188 s of CPU on the 16k-triangle YCB mug; these take 14-15 s for a fit as good at the
-#: threshold (docs/simulate.md, "Collision shape").
+#: SimOptions). On the 16k-triangle YCB mug at threshold 0.05, CoACD's defaults (150 MCTS
+#: iterations of 20 nodes, depth 3, 2,000 samples) took 54 s of CPU for 81 parts adding 19.3 % to
+#: its volume; these take 12-15 s for 131 parts adding 19.8 % (docs/simulate.md, "The scene").
 COACD_SEARCH = {"mcts_iterations": 20, "mcts_nodes": 5, "mcts_max_depth": 2, "resolution": 300, "seed": 0}
 
 

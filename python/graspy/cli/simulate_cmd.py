@@ -130,7 +130,7 @@ def _print_table(document: dict[str, Any], source: str, top: int) -> None:
 @click.option("--timestep", type=float, default=None, metavar="S", help="MuJoCo time step [default: 0.002].")
 @click.option("--solref", default=None, metavar="T,ZETA", help="Contact solref: time constant, damping ratio [default: 0.004,1].")
 @click.option("--solimp", default=None, metavar="D0,D1,W,MID,P", help="Contact solimp [default: 0.95,0.99,0.001,0.5,2].")
-@click.option("--impratio", type=float, default=None, help="Frictional-to-normal impedance ratio [default: 10].")
+@click.option("--impratio", type=float, default=None, help="Frictional-to-normal impedance ratio [default: 100].")
 @click.option("--noslip-iterations", type=int, default=None, help="MuJoCo's no-slip iterations [default: 0].")
 @click.option("--lift-height", type=float, default=None, metavar="M", help="Lift along the object frame's +z [default: 0.1].")
 @click.option("--shake-cycles", type=int, default=None, help="Shake cycles, one per hand axis in turn [default: 3].")
