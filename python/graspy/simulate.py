@@ -594,6 +594,11 @@ class _Episode:
         self.mujoco = _mujoco()
         mj = self.mujoco
         self.model = mj.MjModel.from_xml_string(xml)
+        # Multi-point contacts between flat faces: on by default from MuJoCo 4 (a disable flag),
+        # an enable flag before.
+        multiccd = getattr(mj.mjtEnableBit, "mjENBL_MULTICCD", None)
+        if multiccd is not None:
+            self.model.opt.enableflags |= int(multiccd)
         self.layout = layout
         self.options = options
         model = self.model
