@@ -96,3 +96,29 @@ def test_score_ranks_a_foreign_pose_set_as_plan_ranks_it() -> None:
     scored = score_grasps(parse_grasps(json.dumps({"grasps": foreign}), "foreign.json"), mesh, graspy.score.ScoreOptions(hand="panda"))
     ranked = sorted(range(len(foreign)), key=lambda k: -scored["grasps"][k]["scores"]["score"])
     assert [int(order[k]) for k in ranked] == list(range(len(planned["grasps"])))
+
+
+def test_pad_aware_scores_follow_their_definitions() -> None:
+    # docs/quality.md's definitions, written again in numpy from the grasps' pads records.
+    mesh = graspy.load_mesh(str(OBJECTS / "cyl_j.obj"))
+    hand = load_hand("panda")
+    analysis = graspy.analyze(mesh)
+    planned = graspy.plan(mesh, hand=hand, options=graspy.PlanOptions(samples=300, top=0, seed=4))
+    mu, torsion = planned["scoring"]["mu"], planned["scoring"]["torsion"]
+    half = 0.5 * hand.finger_width
+    assert len(planned["grasps"]) > 20
+    for g in planned["grasps"]:
+        s, pads = g["scores"], g["pads"]
+        positions = np.asarray([p["position"] for p in pads])
+        assert s["pad_offset"] == pytest.approx(np.abs(positions).max() / half, rel=1e-12)
+        assert s["contact_patch"] == pytest.approx(min(min(p["patch_area"] for p in pads) / hand.finger_width**2, 1.0), rel=1e-12)
+        assert s["edge_contacts"] == sum(p["on_edge"] for p in pads)
+        c = np.asarray(g["contacts"])
+        axis = (c[1] - c[0]) / np.linalg.norm(c[1] - c[0])
+        offset = np.asarray(analysis.center_of_mass) - c[0]
+        d = np.linalg.norm(offset - (offset @ axis) * axis)
+        assert s["com_distance"] == pytest.approx(d, rel=1e-9)
+        resisted = sum((0.0 if p["on_edge"] else torsion) + 2 / 3 * mu * np.sqrt(p["patch_area"] / np.pi) for p in pads)
+        weight = analysis.mass * 9.80665
+        expected = max(weight * d / (hand.grip_force * resisted), weight / (mu * hand.grip_force * len(pads)))
+        assert s["load_ratio"] == pytest.approx(expected, rel=1e-9)

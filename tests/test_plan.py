@@ -219,6 +219,7 @@ def test_ranking_is_by_the_documented_weighted_score(cup: dict) -> None:
             + weights["pad_offset"] * (1 - min(s["pad_offset"], 1))
             + weights["contact_patch"] * s["contact_patch"]
             + weights["depth"] * np.clip(s["depth"] / (0.5 * load_hand("generic").finger_width), -1, 1)
+            + weights["load"] * (1 - min(s["load_ratio"], 1))
         )
         assert s["score"] == pytest.approx(expected, abs=1e-12)
     assert all(a["score"] >= b["score"] for a, b in zip(scores, scores[1:]))
@@ -363,3 +364,25 @@ def test_every_real_mesh_gets_a_grasp_set_without_crashing() -> None:
             assert document["planning"]["stats"]["candidates"] > 0
         else:
             assert done.stderr.count("\n") == 1
+
+
+def test_grasps_that_repeat_the_same_contacts_are_collapsed_into_the_best() -> None:
+    mesh = load_mesh(str(OBJECTS / "block.obj"))
+    every = plan(mesh, hand="panda", options=PlanOptions(samples=300, top=0, seed=2, diverse=0.0))
+    default = plan(mesh, hand="panda", options=PlanOptions(samples=300, top=0, seed=2))
+    coarse = plan(mesh, hand="panda", options=PlanOptions(samples=300, top=0, seed=2, diverse=0.01))
+
+    def hausdorff(a: dict, b: dict) -> float:
+        p, q = np.asarray(a["contacts"]), np.asarray(b["contacts"])
+        d = np.linalg.norm(p[:, None] - q[None], axis=-1)
+        return float(max(d.min(axis=1).max(), d.min(axis=0).max()))
+
+    for doc, d in ((default, 0.001), (coarse, 0.01)):
+        kept = doc["grasps"]
+        assert doc["planning"]["stats"]["repeats"] == len(every["grasps"]) - len(kept) > 0
+        # No two kept grasps close on the same contacts, and every collapsed one has a better
+        # kept twin (the first of its kind in the full ranking is kept).
+        for i, a in enumerate(kept):
+            assert all(hausdorff(a, b) > d for b in kept[i + 1 :])
+        assert kept[0]["scores"]["score"] == every["grasps"][0]["scores"]["score"]
+    assert len(coarse["grasps"]) < len(default["grasps"]) < len(every["grasps"])

@@ -218,7 +218,18 @@ def test_the_hand_is_where_graspys_hand_model_puts_it(cube: tuple[graspy.Mesh, P
         assert data.geom_xpos[geom] == pytest.approx(grasp[:3, :3] @ box[:3] + grasp[:3, 3], abs=1e-9), name
         assert data.geom_xmat[geom].reshape(3, 3) == pytest.approx(grasp[:3, :3] @ roll, abs=1e-9), name
         assert model.geom_size[geom] == pytest.approx(box[3:6], abs=1e-12), name
-        assert model.geom_friction[geom][:2] == pytest.approx([0.5, PANDA.contact_torsion])
+        # The boxes resist no torsion (a corner or an edge of a finger); their pads do.
+        assert model.geom_friction[geom][:2] == pytest.approx([0.5, 0.0])
+    for i, box in enumerate(boxes[:2]):
+        pad = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"pad{i}")
+        assert model.geom_friction[pad][:2] == pytest.approx([0.5, PANDA.contact_torsion])
+        # On the inner face (towards the other finger), inset 2.5 mm from the tip and the sides,
+        # 0.5 mm proud: in the gripper frame its face is 0.5 mm nearer the other finger.
+        inner = box[1] - np.sign(box[1]) * box[4]
+        local = np.linalg.solve(grasp[:3, :3], data.geom_xpos[pad] - grasp[:3, 3])
+        assert abs(local[1]) == pytest.approx(abs(inner), abs=1e-9)
+        assert model.geom_size[pad] == pytest.approx([box[3] - 0.00125, 0.0005, box[5] - 0.0025], abs=1e-12)
+        assert local[0] == pytest.approx(box[0] - 0.00125, abs=1e-9)
     # the fingers close along the core's closing directions
     fingers = _core.hand_fingers(PANDA.to_json(), opening)
     for i, finger in enumerate(fingers):

@@ -95,10 +95,31 @@ def score_poses(
     mu: float,
     cone_edges: int,
     torsion: float,
+    mass: float,
     weights_json: str | None = None,
     presses: npt.NDArray[np.bool_] | None = None,
 ) -> dict[str, npt.NDArray[Any]]: ...
 def default_weights() -> dict[str, float]: ...
+def robust_quality(
+    mesh: Mesh,
+    hand_json: str,
+    poses: npt.NDArray[np.float64],
+    openings: npt.NDArray[np.float64],
+    spreads: npt.NDArray[np.float64],
+    *,
+    center: list[float],
+    torque_radius: float,
+    mu: float,
+    cone_edges: int,
+    torsion: float,
+    samples: int = 32,
+    translation: float = 0.003,
+    rotation: float = 0.05235987755982988,
+    friction: float = 0.1,
+    center_of_mass: float = 0.002,
+    seed: int = 0,
+    presses: npt.NDArray[np.bool_] | None = None,
+) -> dict[str, npt.NDArray[np.float64]]: ...
 def hand_fingers(hand_json: str, width: float) -> npt.NDArray[np.float64]: ...
 def hand_boxes(hand_json: str, opening: float, spread: float = 0.0) -> npt.NDArray[np.float64]: ...
 def visual_criteria(
@@ -151,6 +172,7 @@ def plan_json(
     torque_radius: float | None = None,
     weights_json: str | None = None,
     progress: Callable[[int, int], object] | None = None,
+    diverse: float = 0.001,
 ) -> str: ...
 def cops_section(
     mesh: Mesh, normal: tuple[float, float, float] | list[float], fraction: float

@@ -46,6 +46,9 @@ class PlanOptions:
     #: Grasps kept, best first (0: all feasible).
     top: int = 20
     torque_radius: float | None = None
+    #: Grasps whose contacts all lie within this distance of a better grasp's are collapsed
+    #: into it, m (0 keeps every grasp).
+    diverse: float = 0.001
     #: Overrides of the ranking weights, by name.
     weights: dict[str, float] = field(default_factory=dict)
     #: analyze's options that shape the rules: support_normal, top_reachable, deformable, ...
@@ -102,6 +105,7 @@ def plan(
         None if options.torque_radius is None else float(options.torque_radius),
         json.dumps(options.weights),
         progress,
+        float(options.diverse),
     )
     # orjson: twice as fast as json on the core's few hundred kB (every grasp's record).
     result = orjson.loads(text)

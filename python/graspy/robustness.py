@@ -78,6 +78,7 @@ def evaluate_robustness(
     torsion: float,
     options: RobustnessOptions,
     principal_axes: npt.ArrayLike | None = None,
+    mass: float = 0.0,
 ) -> list[dict[str, Any] | None]:
     """One robustness record per grasp (None for grasps without a pose or two contacts)."""
     l = face_diagonal(extents)
@@ -120,6 +121,7 @@ def evaluate_robustness(
             mu=mu,
             cone_edges=cone_edges,
             torsion=torsion,
+            mass=float(mass),
             presses=np.full(len(poses), bool(g.get("press", False))),
         )
         found = closed["closed"]

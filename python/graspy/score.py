@@ -40,6 +40,7 @@ METRICS = (
     "contact_patch",
     "edge_contacts",
     "depth",
+    "load_ratio",
     "score",
 )
 
@@ -156,6 +157,7 @@ def _close_posed(
         mu=options.mu,
         cone_edges=options.cone_edges,
         torsion=torsion,
+        mass=float(analysis.mass),
         weights_json=json.dumps(weights) if weights else None,
         presses=np.array([bool(grasps[i].get("press", False)) for i in posed]),
     )
@@ -190,7 +192,7 @@ def _close_posed(
 
 
 #: The scores only a grasp with a pose has (the hand closed at it): plan's terms and its ranking.
-POSE_SCORES = ("margin", "concavity", "balance", "pad_offset", "contact_patch", "edge_contacts", "depth", "score")
+POSE_SCORES = ("margin", "concavity", "balance", "pad_offset", "contact_patch", "edge_contacts", "depth", "load_ratio", "score")
 
 
 def grasp_weights(overrides: dict[str, float] | None) -> dict[str, float]:
@@ -392,6 +394,7 @@ def score_grasps(
             torsion=torsion,
             options=options.robustness,
             principal_axes=analysis.principal_axes,
+            mass=analysis.mass,
         )
         for i, record in enumerate(records):
             if record is not None:

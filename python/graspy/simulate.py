@@ -69,9 +69,15 @@ class SimOptions:
     density: float = DEFAULT_DENSITY
     #: Object mass, kg; the inertia is scaled with it (None: density x volume).
     mass: float | None = None
-    #: Soft-finger torsion, m: largest torsional moment per unit normal force (None: the hand's
-    #: ``contact_torsion``).
+    #: The pads' torsional friction coefficient, m: the largest torsional moment per unit normal
+    #: force of each contact point on a pad (None: the hand's ``contact_torsion``). Only the pads
+    #: have it: each finger is its box (no torsional friction) with a pad on its inner face, inset
+    #: ``pad_inset`` from the tip and the sides and ``pad_proud`` proud of the box, so that a
+    #: grasp held by a fingertip's corner or edge touches the box and resists no torsion, as the
+    #: scores' edge-contact rule says, and one held by the pads resists it (docs/simulate.md).
     torsion: float | None = None
+    pad_inset: float = 0.0025
+    pad_proud: float = 0.0005
     #: Grip force per finger, N (None: the hand's ``grip_force``).
     grip_force: float | None = None
 
@@ -114,9 +120,9 @@ class SimOptions:
     hold_time: float = 0.2
     #: Shake: cycle k translates along and rotates about the hand's axis k mod 3 (approach,
     #: closing, third), by a sine of these amplitudes, about the point between the pads.
-    shake_translation: float = 0.01
-    shake_rotation: float = 0.12
-    shake_frequency: float = 3.0
+    shake_translation: float = 0.04
+    shake_rotation: float = 0.15
+    shake_frequency: float = 2.0
     shake_cycles: int = 3
     #: Held: the object moved less than these in the hand frame (from just after closing) and
     #: touches both sides of the hand.
@@ -161,7 +167,16 @@ class SimOptions:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise InputError(f"--{name.replace('_', '-')} must be a positive number, got {value}")
-        for name in ("settle_time", "hold_time", "lift_height", "shake_translation", "shake_rotation", "penetration_tolerance"):
+        for name in (
+            "settle_time",
+            "hold_time",
+            "lift_height",
+            "shake_translation",
+            "shake_rotation",
+            "penetration_tolerance",
+            "pad_inset",
+            "pad_proud",
+        ):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0):
                 raise InputError(f"--{name.replace('_', '-')} must be zero or positive, got {value}")
@@ -485,7 +500,10 @@ def model_xml(shape: CollisionShape, body: ObjectBody, hand: Hand, layout: _Hand
     mu = options.mu
     torsion = hand.contact_torsion if options.torsion is None else options.torsion
     force = hand.grip_force if options.grip_force is None else options.grip_force
-    contact = f'condim="4" friction="{mu:.17g} {torsion:.17g} 0" solref="{_fmt(options.solref)}" solimp="{_fmt(options.solimp)}"'
+    soft = f'solref="{_fmt(options.solref)}" solimp="{_fmt(options.solimp)}"'
+    # MuJoCo takes the larger of two geoms' coefficients: only a pad's contacts get torsion.
+    contact = f'condim="4" friction="{mu:.17g} 0 0" {soft}'
+    pad_contact = f'condim="4" friction="{mu:.17g} {torsion:.17g} 0" {soft}'
 
     lines = [
         '<mujoco model="graspy-simulate">',
@@ -517,6 +535,12 @@ def model_xml(shape: CollisionShape, body: ObjectBody, hand: Hand, layout: _Hand
         )
     for i in range(fingers):
         b = boxes[i]
+        # The pad: the inner face (towards the closing direction, the body's y) inset from the tip
+        # (+x) and the sides, pad_proud proud of it, as thick again inside the box.
+        sign = 1.0 if layout.directions[i][1] > 0 else -1.0
+        inset, proud = options.pad_inset, options.pad_proud
+        pad_size = [max(b[3] - 0.5 * inset, 1e-6), proud, max(b[5] - inset, 1e-6)]
+        pad_pos = [-0.5 * inset, sign * b[4], 0.0]
         fm = options.finger_mass
         fi = (fm / 3 * (b[4] ** 2 + b[5] ** 2), fm / 3 * (b[3] ** 2 + b[5] ** 2), fm / 3 * (b[3] ** 2 + b[4] ** 2))
         lines += [
@@ -525,6 +549,7 @@ def model_xml(shape: CollisionShape, body: ObjectBody, hand: Hand, layout: _Hand
             f' solreflimit="{_fmt(options.solref)}" solimplimit="0.99 0.999 0.001 0.5 2"/>',
             f'        <inertial pos="0 0 0" mass="{fm:.17g}" diaginertia="{_fmt(fi)}"/>',
             f'        <geom name="finger{i}" type="box" size="{_fmt(b[3:6])}" contype="1" conaffinity="2" {contact}/>',
+            f'        <geom name="pad{i}" type="box" pos="{_fmt(pad_pos)}" size="{_fmt(pad_size)}" contype="1" conaffinity="2" {pad_contact}/>',
             "      </body>",
         ]
     lines.append("    </body>")
@@ -610,6 +635,8 @@ class _Episode:
         #: geom id -> finger index (-1: the palm or the object).
         self.finger_of = np.full(model.ngeom, -1, dtype=np.int64)
         self.finger_of[self.finger_geoms] = np.arange(fingers)
+        pads = np.array([mj.mj_name2id(model, mj.mjtObj.mjOBJ_GEOM, f"pad{i}") for i in range(fingers)])
+        self.finger_of[pads] = np.arange(fingers)
         joints = [mj.mj_name2id(model, mj.mjtObj.mjOBJ_JOINT, f"finger{i}") for i in range(fingers)]
         self.finger_qpos = np.array([model.jnt_qposadr[j] for j in joints])
         self.finger_dof = np.array([model.jnt_dofadr[j] for j in joints])

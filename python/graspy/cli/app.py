@@ -457,6 +457,14 @@ def score(
     help="Approach directions per antipodal pair, over the half circle that does not come from below.",
 )
 @click.option("--top", type=int, default=20, show_default=True, help="Grasps kept, best first (0: all feasible).")
+@click.option(
+    "--diverse",
+    type=float,
+    default=0.001,
+    show_default=True,
+    metavar="M",
+    help="Collapse grasps whose contacts all lie within M of a better grasp's (0: keep all).",
+)
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the surface samples (recorded in the output).")
 @click.option("--mu", type=float, default=DEFAULT_MU, show_default=True, help="Friction coefficient.")
 @click.option("--cone-edges", type=int, default=DEFAULT_CONE_EDGES, show_default=True, help="Edges k of the friction pyramid.")
@@ -554,6 +562,7 @@ def plan_command(
     samples: int,
     rotations: int,
     top: int,
+    diverse: float,
     seed: int,
     mu: float,
     cone_edges: int,
@@ -617,6 +626,7 @@ def plan_command(
         seed=seed,
         top=top,
         torque_radius=torque_radius,
+        diverse=diverse,
         weights=parse_weights(weights) if weights else {},
         analysis={
             "density": density,

@@ -41,6 +41,7 @@ fn main() {
             weights: Weights::default(),
             top: 0,
             torque_radius: graspy_core::quality::default_torque_radius(mesh.vertices(), a.center_of_mass),
+            diverse: graspy_core::plan::DEFAULT_DIVERSE,
         };
         let t = Instant::now();
         let (grasps, stats) = plan(&mesh, &a, &hand, &options, None);

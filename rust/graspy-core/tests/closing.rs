@@ -64,6 +64,7 @@ fn scorer<'a>(mesh: &'a Mesh, hand: &'a Hand) -> Scorer<'a> {
             center_of_mass: [0.0, 0.0, 0.0],
             principal_axes: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
             diagonal: (hi - lo).length(),
+            mass: 0.1,
         },
         model: WrenchModel { center: [0.0, 0.0, 0.0], torque_radius: 0.05, edges: 8, torsion: hand.contact_torsion },
         mu: 0.5,
@@ -190,4 +191,29 @@ fn a_hand_in_the_air_misses_and_an_open_hand_through_the_object_collides() {
     let squeezed = jaw([0.0, 0.0, 0.0], 0.03);
     assert!(open_hand_collides(&mesh, &hand, &squeezed));
     assert!(!open_hand_collides(&mesh, &hand, &jaw([0.0, 0.0, 0.0], 0.08)));
+}
+
+#[test]
+fn robust_quality_is_the_nominal_without_noise_and_ranks_the_axis_above_the_chord() {
+    use graspy_core::quality::robust::{robust_many, robust_quality, RobustNoise};
+    let mesh = cylinder(0.03, 0.1, 96);
+    let hand = panda();
+    let sc = scorer(&mesh, &hand);
+    let through = jaw([0.0, 0.0, 0.0], 0.08);
+    let off = jaw([0.02, 0.0, 0.0], 0.08);
+    // No noise: every sample is the nominal grasp.
+    let still = RobustNoise { samples: 5, translation: 0.0, rotation: 0.0, friction: 0.0, center_of_mass: 0.0, seed: 1 };
+    let nominal = sc.scores(&through, &close(&mesh, &hand, &through).unwrap());
+    let q = robust_quality(&sc, &through, 0, &still);
+    assert_eq!(q.probability_force_closure, 1.0);
+    assert!((q.mean_epsilon - nominal.epsilon).abs() < 1e-15 && (q.epsilon_p10 - nominal.epsilon).abs() < 1e-15);
+    // With noise: the grasp through the axis stays in force closure far more often than the chord
+    // 1 cm off it at the fingertips, whose edge contacts resist no torsion.
+    let noise = RobustNoise { samples: 64, ..RobustNoise::default() };
+    let both = robust_many(&sc, &[through, off], &noise);
+    assert!(both[0].probability_force_closure > 0.9, "{:?}", both[0]);
+    assert!(both[1].probability_force_closure < 0.2, "{:?}", both[1]);
+    // Seeded per grasp: the same answer alone, in a batch, and run after run.
+    assert_eq!(robust_quality(&sc, &off, 1, &noise), both[1]);
+    assert_eq!(robust_many(&sc, &[through, off], &noise), both);
 }

@@ -39,6 +39,7 @@ fn options(seed: u64) -> PlanOptions {
         weights: Weights::default(),
         top: 0,
         torque_radius: 0.05,
+        diverse: 0.0,
     }
 }
 

@@ -244,9 +244,10 @@ impl PyMesh {
 /// spreads (n,)) with the core's one closing model and scores what it holds, as plan scores its
 /// candidates. Returns a dict of arrays, NaN (or false) where the hand closed on nothing:
 /// `closed`, `open_collision` (n,); `contacts`, `normals` (n, f, 3); `travel`, `patch_area`,
-/// `on_edge` (n, f); `pad_position` (n, f, 2); and one (n,) array per score.
+/// `on_edge` (n, f); `pad_position` (n, f, 2); one (n,) array per score; and `terms` (n, t),
+/// the ranking terms the score weighs, named by `term_names`.
 #[pyfunction]
-#[pyo3(signature = (mesh, hand_json, poses, openings, spreads, *, center, principal_axes, torque_radius, mu, cone_edges, torsion, weights_json=None, presses=None))]
+#[pyo3(signature = (mesh, hand_json, poses, openings, spreads, *, center, principal_axes, torque_radius, mu, cone_edges, torsion, mass, weights_json=None, presses=None))]
 fn score_poses<'py>(
     py: Python<'py>,
     mesh: &PyMesh,
@@ -260,10 +261,14 @@ fn score_poses<'py>(
     mu: f64,
     cone_edges: usize,
     torsion: f64,
+    mass: f64,
     weights_json: Option<&str>,
     presses: Option<PyReadonlyArray1<'py, bool>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use graspy_core::quality::closing::GraspPose;
+    if !(mass.is_finite() && mass >= 0.0) {
+        return Err(InputError::new_err(format!("the object's mass must be finite and >= 0 kg, got {mass}")));
+    }
     let presses: Vec<bool> = match presses {
         Some(p) => p.as_array().iter().copied().collect(),
         None => vec![false; poses.as_array().nrows()],
@@ -288,6 +293,11 @@ fn score_poses<'py>(
     let weights = hand.weights.unwrap_or_default().with_overrides(&overrides).map_err(to_py_err)?;
     let inner = mesh.inner.clone();
     let fingers = graspy_core::quality::closing::fingers(hand.kind, 1.0, hand.inter_finger_distance).len();
+    let hand_width = hand.finger_width;
+    let diagonal = {
+        let (lo, hi) = inner.bounds();
+        (hi - lo).length()
+    };
     let outcomes = detached(py, move || {
         let model = WrenchModel { center, torque_radius, edges: cone_edges, torsion };
         graspy_core::quality::validate_model(&model)?;
@@ -295,11 +305,7 @@ fn score_poses<'py>(
         if !(mu.is_finite() && mu >= 0.0) {
             return Err(Error::InvalidArgument(format!("mu must be finite and >= 0, got {mu}")));
         }
-        let diagonal = {
-            let (lo, hi) = inner.bounds();
-            (hi - lo).length()
-        };
-        let frame = graspy_core::quality::grasp::ObjectFrame { center_of_mass: center, principal_axes, diagonal };
+        let frame = graspy_core::quality::grasp::ObjectFrame { center_of_mass: center, principal_axes, diagonal, mass };
         let scorer = graspy_core::quality::grasp::Scorer { mesh: &inner, hand: &hand, frame, model, mu, weights };
         Ok(scorer.score_poses(&grasps))
     })?;
@@ -310,6 +316,8 @@ fn score_poses<'py>(
     let (mut closed, mut open_collision) = (Vec::with_capacity(n), Vec::with_capacity(n));
     let names = graspy_core::quality::grasp::SCORE_NAMES;
     let mut columns: Vec<Vec<f64>> = vec![Vec::with_capacity(n); names.len()];
+    let term_names: Vec<&str> = graspy_core::quality::grasp::ranking_terms_of(None, diagonal, hand_width).iter().map(|t| t.0).collect();
+    let mut terms: Vec<f64> = Vec::with_capacity(n * term_names.len());
     for o in &outcomes {
         closed.push(o.scores.is_some());
         open_collision.push(o.open_collision);
@@ -330,6 +338,7 @@ fn score_poses<'py>(
             patch.extend(std::iter::repeat_n(nan, fingers));
             edge.extend(std::iter::repeat_n(false, fingers));
         }
+        terms.extend(graspy_core::quality::grasp::ranking_terms_of(o.scores.as_ref(), diagonal, hand_width).iter().map(|t| t.1));
         let values = o.scores.as_ref().map(graspy_core::quality::grasp::score_values);
         for (k, column) in columns.iter_mut().enumerate() {
             column.push(values.map_or(nan, |v| v[k]));
@@ -351,6 +360,9 @@ fn score_poses<'py>(
     for (name, column) in names.iter().zip(columns) {
         dict.set_item(*name, column.into_pyarray(py))?;
     }
+    let t = term_names.len();
+    dict.set_item("terms", array2(py, n, t, terms))?;
+    dict.set_item("term_names", term_names)?;
     Ok(dict)
 }
 
@@ -361,6 +373,85 @@ fn default_weights(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     for (name, value) in graspy_core::plan::Weights::default().as_pairs() {
         dict.set_item(name, value)?;
     }
+    Ok(dict)
+}
+
+/// Dex-Net 2.0's robust quality of each grasp (the core's `quality::robust`): noise on the
+/// gripper pose, friction and centre of mass, every sample re-closed. Returns a dict of (n,)
+/// arrays: `probability_force_closure`, `mean_epsilon`, `epsilon_p10`.
+#[pyfunction]
+#[pyo3(signature = (mesh, hand_json, poses, openings, spreads, *, center, torque_radius, mu, cone_edges, torsion, samples=32, translation=0.003, rotation=0.05235987755982988, friction=0.1, center_of_mass=0.002, seed=0, presses=None))]
+fn robust_quality<'py>(
+    py: Python<'py>,
+    mesh: &PyMesh,
+    hand_json: &str,
+    poses: PyReadonlyArray2<'py, f64>,
+    openings: PyReadonlyArray1<'py, f64>,
+    spreads: PyReadonlyArray1<'py, f64>,
+    center: [f64; 3],
+    torque_radius: f64,
+    mu: f64,
+    cone_edges: usize,
+    torsion: f64,
+    samples: usize,
+    translation: f64,
+    rotation: f64,
+    friction: f64,
+    center_of_mass: f64,
+    seed: u64,
+    presses: Option<PyReadonlyArray1<'py, bool>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use graspy_core::quality::closing::GraspPose;
+    let hand = hand_from_canonical_json(hand_json)?;
+    let poses = poses_from(&poses)?;
+    let (openings, spreads) = (openings.as_array(), spreads.as_array());
+    let presses: Vec<bool> = match presses {
+        Some(p) => p.as_array().iter().copied().collect(),
+        None => vec![false; poses.len()],
+    };
+    if openings.len() != poses.len() || spreads.len() != poses.len() || presses.len() != poses.len() {
+        return Err(InputError::new_err("poses, openings, spreads and presses must have the same length"));
+    }
+    let grasps: Vec<GraspPose> = poses
+        .iter()
+        .zip(openings.iter().zip(spreads.iter()).zip(&presses))
+        .map(|(pose, ((&opening, &spread), &press))| GraspPose { pose: *pose, opening, spread, press })
+        .collect();
+    let noise = graspy_core::quality::robust::RobustNoise { samples, translation, rotation, friction, center_of_mass, seed };
+    let inner = mesh.inner.clone();
+    let out = detached(py, move || {
+        let model = WrenchModel { center, torque_radius, edges: cone_edges, torsion };
+        graspy_core::quality::validate_model(&model)?;
+        graspy_core::quality::closing::validate_grasps(&grasps)?;
+        noise.validate()?;
+        if !(mu.is_finite() && mu >= 0.0) {
+            return Err(Error::InvalidArgument(format!("mu must be finite and >= 0, got {mu}")));
+        }
+        let diagonal = {
+            let (lo, hi) = inner.bounds();
+            (hi - lo).length()
+        };
+        let frame = graspy_core::quality::grasp::ObjectFrame {
+            center_of_mass: center,
+            principal_axes: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            diagonal,
+            // The robust quality does not weigh the load.
+            mass: 0.0,
+        };
+        let scorer = graspy_core::quality::grasp::Scorer {
+            mesh: &inner,
+            hand: &hand,
+            frame,
+            model,
+            mu,
+            weights: graspy_core::plan::Weights::default(),
+        };
+        Ok(graspy_core::quality::robust::robust_many(&scorer, &grasps, &noise))
+    })?;
+    let dict = PyDict::new(py);
+    dict.set_item("probability_force_closure", out.iter().map(|q| q.probability_force_closure).collect::<Vec<_>>().into_pyarray(py))?;
+    dict.set_item("mean_epsilon", out.iter().map(|q| q.mean_epsilon).collect::<Vec<_>>().into_pyarray(py))?;
+    dict.set_item("epsilon_p10", out.iter().map(|q| q.epsilon_p10).collect::<Vec<_>>().into_pyarray(py))?;
     Ok(dict)
 }
 
@@ -866,7 +957,7 @@ fn quat_xyzw(pose: &graspy_core::quality::closing::Pose) -> [f64; 4] {
 
 /// Plans grasps on `mesh` for a hand: returns the planned grasps and statistics as JSON text.
 #[pyfunction]
-#[pyo3(signature = (mesh, hand_json, analysis_options_json, samples=2000, rotations=4, mu=0.5, cone_edges=8, torsion=0.0, seed=0, top=20, torque_radius=None, weights_json=None, progress=None))]
+#[pyo3(signature = (mesh, hand_json, analysis_options_json, samples=2000, rotations=4, mu=0.5, cone_edges=8, torsion=0.0, seed=0, top=20, torque_radius=None, weights_json=None, progress=None, diverse=0.001))]
 #[allow(clippy::too_many_arguments)]
 fn plan_json(
     py: Python<'_>,
@@ -883,6 +974,7 @@ fn plan_json(
     torque_radius: Option<f64>,
     weights_json: Option<&str>,
     progress: Option<Bound<'_, PyAny>>,
+    diverse: f64,
 ) -> PyResult<String> {
     let hand = hand_from_canonical_json(hand_json)?;
     let a: serde_json::Value = serde_json::from_str(analysis_options_json).map_err(|e| InputError::new_err(e.to_string()))?;
@@ -925,6 +1017,9 @@ fn plan_json(
         if cone_edges < 3 {
             return Err(Error::InvalidArgument(format!("the friction pyramid needs at least 3 edges, got {cone_edges}")));
         }
+        if !(diverse.is_finite() && diverse >= 0.0) {
+            return Err(Error::InvalidArgument(format!("the diversity distance must be a length >= 0, got {diverse}")));
+        }
         let analysis = graspy_core::plan::analyze_while_indexing(&inner, units, &options)?;
         let r = match torque_radius {
             Some(r) if r.is_finite() && r > 0.0 => r,
@@ -932,7 +1027,7 @@ fn plan_json(
             None => graspy_core::quality::default_torque_radius(inner.vertices(), analysis.center_of_mass),
         };
         let plan_options =
-            graspy_core::plan::PlanOptions { samples, rotations, mu, cone_edges, torsion, seed, weights, top, torque_radius: r };
+            graspy_core::plan::PlanOptions { samples, rotations, mu, cone_edges, torsion, seed, weights, top, torque_radius: r, diverse };
         let (grasps, stats) = graspy_core::plan::plan(&inner, &analysis, &hand, &plan_options, Some(counter_ref));
         Ok((analysis, grasps, stats, r, weights))
     };
@@ -2215,6 +2310,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(object_wrench_space, m)?)?;
     m.add_function(wrap_pyfunction!(score_poses, m)?)?;
     m.add_function(wrap_pyfunction!(default_weights, m)?)?;
+    m.add_function(wrap_pyfunction!(robust_quality, m)?)?;
     m.add_function(wrap_pyfunction!(hand_fingers, m)?)?;
     m.add_function(wrap_pyfunction!(hand_boxes, m)?)?;
     m.add_function(wrap_pyfunction!(sample_perturbations, m)?)?;

@@ -49,11 +49,12 @@ pub struct Weights {
     pub pad_offset: f64,
     pub contact_patch: f64,
     pub depth: f64,
+    pub load: f64,
 }
 
 impl Weights {
     /// The weights by name, in the order of the fields.
-    pub fn as_pairs(&self) -> [(&'static str, f64); 9] {
+    pub fn as_pairs(&self) -> [(&'static str, f64); 10] {
         [
             ("force_closure", self.force_closure),
             ("epsilon", self.epsilon),
@@ -64,6 +65,7 @@ impl Weights {
             ("pad_offset", self.pad_offset),
             ("contact_patch", self.contact_patch),
             ("depth", self.depth),
+            ("load", self.load),
         ]
     }
 
@@ -80,6 +82,7 @@ impl Weights {
                 "pad_offset" => &mut self.pad_offset,
                 "contact_patch" => &mut self.contact_patch,
                 "depth" => &mut self.depth,
+                "load" => &mut self.load,
                 _ => {
                     let names: Vec<&str> = self.as_pairs().iter().map(|p| p.0).collect();
                     return Err(crate::Error::InvalidArgument(format!("unknown weight '{name}' (weights: {})", names.join(", "))));
@@ -106,6 +109,7 @@ impl Default for Weights {
             pad_offset: 1.0,
             contact_patch: 0.5,
             depth: 1.0,
+            load: 1.0,
         }
     }
 }
@@ -121,6 +125,58 @@ pub struct PlanOptions {
     pub weights: Weights,
     pub top: usize,
     pub torque_radius: f64,
+    /// Grasps whose contacts all lie within this distance of a better grasp's (each contact of
+    /// one near a contact of the other) are collapsed into it, m; 0 keeps every grasp.
+    pub diverse: f64,
+}
+
+/// plan's default for [`PlanOptions::diverse`] (the binding's and the CLI's too): 1 mm, so that candidates that close on the same
+/// contacts (an approach turned about the grasp axis over a flat face, the same rule candidate
+/// met twice) count once.
+pub const DEFAULT_DIVERSE: f64 = 1e-3;
+
+/// Whether every contact of `a` lies within `d` of a contact of `b` and every contact of `b`
+/// within `d` of one of `a` (their Hausdorff distance is at most `d`, whatever the fingers' order).
+fn same_contacts(a: &[FingerContact], b: &[FingerContact], d: f64) -> bool {
+    let near = |p: V3, set: &[FingerContact]| set.iter().any(|q| (0..3).map(|k| (p[k] - q.point[k]).powi(2)).sum::<f64>() <= d * d);
+    a.len() == b.len() && a.iter().all(|c| near(c.point, b)) && b.iter().all(|c| near(c.point, a))
+}
+
+/// Keeps, of grasps sorted best first, each one whose contacts differ from every kept grasp's
+/// (by [`same_contacts`]); returns the kept grasps and how many were collapsed. Grasps are
+/// bucketed by their contacts' centroid in cells of `d`, so each is compared with its neighbours
+/// only.
+fn collapse_repeats(grasps: Vec<PlannedGrasp>, d: f64) -> (Vec<PlannedGrasp>, usize) {
+    if d <= 0.0 {
+        return (grasps, 0);
+    }
+    let cell_of = |g: &PlannedGrasp| -> [i64; 3] {
+        let n = g.contacts.len().max(1) as f64;
+        [0, 1, 2].map(|k| (g.contacts.iter().map(|c| c.point[k]).sum::<f64>() / n / d).floor() as i64)
+    };
+    let mut cells: std::collections::HashMap<[i64; 3], Vec<usize>> = std::collections::HashMap::new();
+    let mut kept: Vec<PlannedGrasp> = Vec::with_capacity(grasps.len());
+    let mut collapsed = 0;
+    for g in grasps {
+        let c = cell_of(&g);
+        // Contacts within d of each other have centroids within d: the 27 cells around suffice.
+        let repeat = (-1..=1).any(|i| {
+            (-1..=1).any(|j| {
+                (-1..=1).any(|k| {
+                    cells
+                        .get(&[c[0] + i, c[1] + j, c[2] + k])
+                        .is_some_and(|v| v.iter().any(|&m| same_contacts(&kept[m].contacts, &g.contacts, d)))
+                })
+            })
+        });
+        if repeat {
+            collapsed += 1;
+        } else {
+            cells.entry(c).or_default().push(kept.len());
+            kept.push(g);
+        }
+    }
+    (kept, collapsed)
 }
 
 /// Progress of a planning run, readable from another thread: candidates evaluated of the total
@@ -160,6 +216,8 @@ pub struct PlanStats {
     pub collides_support: usize,
     pub cancelled: usize,
     pub feasible: usize,
+    /// Feasible grasps collapsed into a better one with the same contacts ([`PlanOptions::diverse`]).
+    pub repeats: usize,
 }
 
 fn column(pose: &Pose, j: usize) -> V3 {
@@ -310,7 +368,7 @@ pub fn plan(mesh: &Mesh, a: &Analysis, hand: &Hand, options: &PlanOptions, progr
         let (lo, hi) = mesh.bounds();
         (hi - lo).length()
     };
-    let frame = ObjectFrame { center_of_mass: a.center_of_mass, principal_axes: a.principal_axes, diagonal };
+    let frame = ObjectFrame { center_of_mass: a.center_of_mass, principal_axes: a.principal_axes, diagonal, mass: a.mass };
     let scorer = Scorer { mesh, hand, frame, model, mu: options.mu, weights: options.weights };
     // The via-posture only needs the object's extreme points: its hull's vertices, which the
     // analysis kept (all vertices when its hull failed).
@@ -354,6 +412,9 @@ pub fn plan(mesh: &Mesh, a: &Analysis, hand: &Hand, options: &PlanOptions, progr
     stats.feasible = grasps.len();
     // Best first; ties keep candidate order (deterministic).
     grasps.sort_by(|p, q| q.scores.score.total_cmp(&p.scores.score));
+    let (grasps, repeats) = collapse_repeats(grasps, options.diverse);
+    stats.repeats = repeats;
+    let mut grasps = grasps;
     if options.top > 0 {
         grasps.truncate(options.top);
     }

@@ -20,9 +20,12 @@
 //!    pressure over the patch), with the surface's normal there; a patch too thin for the grid (a sharp ridge between the cells) takes the sweep's
 //!    touching point and normal;
 //! 4. the contact is an **edge contact** when the finger touches with the tip or a side edge of
-//!    its box rather than with its face: the first touch lies on the face's boundary (within a
-//!    twentieth of the finger's width) and the surface there turns away from the pad by more than [`EDGE_ANGLE_DEG`]. An edge
-//!    contact is a line or a point: it resists no torsion (see [`finger_contact_torsion`]).
+//!    its box rather than with its face: its patch lies wholly in the grid's tip row or in one
+//!    side's column (a flat pad spanning a concave wall touches with both sides and is not one);
+//!    without a patch, when the first touch lies on the face's boundary (within a twentieth of
+//!    the finger's width) and the surface there turns away from the pad by more than
+//!    [`EDGE_ANGLE_DEG`]. An edge contact is a line or a point: it resists no torsion (see
+//!    [`finger_contact_torsion`]).
 
 use rayon::prelude::*;
 
@@ -213,6 +216,9 @@ pub fn close_finger(
     let back = 0.25 * give;
     let mut sum = [0.0; 3];
     let mut count = 0usize;
+    // Which boundary rows and columns of the grid the patch reaches: an edge contact's patch
+    // lies wholly in the tip's row or in one side's column.
+    let (mut off_tip, mut off_left, mut off_right) = (false, false, false);
     for i in 0..rows {
         let lx = -b.half_extents[0] + (i as f64 + 0.5) * cell_x;
         for j in 0..PAD_COLUMNS {
@@ -225,6 +231,9 @@ pub fn close_finger(
                 sum[k] += h.point[k];
             }
             count += 1;
+            off_tip |= i + 1 < rows;
+            off_left |= j > 0;
+            off_right |= j + 1 < PAD_COLUMNS;
         }
     }
     let (point, inward_normal, triangle) = if count > 0 {
@@ -240,8 +249,8 @@ pub fn close_finger(
     let rel = [0, 1, 2].map(|k| point[k] - open.center[k]);
     let along = dot3(rel, open.axes[0]) - (b.half_extents[0] - 0.5 * w);
     let across = dot3(rel, open.axes[2]);
-    // Edge contact: the first touch on the face's boundary (tip or sides, within one cell) with
-    // the surface turned away from the pad.
+    // Edge contact (module docs, step 4). Without a patch: the first touch on the face's
+    // boundary with the surface turned away from the pad.
     let touch = [0, 1, 2].map(|k| hit.point[k] - open.center[k]);
     let (tx, tz) = (dot3(touch, open.axes[0]), dot3(touch, open.axes[2]));
     let edge_tolerance = 0.05 * w;
@@ -255,7 +264,7 @@ pub fn close_finger(
         travel: hit.distance,
         pad_position: [along, across],
         patch_area: count as f64 * cell * cell_x,
-        on_edge: on_boundary && turned,
+        on_edge: if count > 0 { !off_tip || !off_left || !off_right } else { on_boundary && turned },
     })
 }
 

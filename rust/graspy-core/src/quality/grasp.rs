@@ -32,7 +32,12 @@ pub struct ObjectFrame {
     pub principal_axes: [V3; 3],
     /// The diagonal of the mesh's bounding box, m (normalises the centre-of-mass distance).
     pub diagonal: f64,
+    /// The object's mass, kg (the load the grip holds against gravity).
+    pub mass: f64,
 }
+
+/// Standard gravity, m/s^2.
+pub const GRAVITY: f64 = 9.806_65;
 
 /// The scores of one closed grasp (keys of a grasps file's `scores`, docs/quality.md).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -61,6 +66,9 @@ pub struct GraspScores {
     /// How far behind the fingertips' edge the middle of the object between the fingers lies,
     /// m ([`grasp_depth`]; negative: the object's middle is beyond the fingertips).
     pub depth: f64,
+    /// The object's weight against what the grip holds ([`load_ratio`]): above 1 the grip
+    /// cannot hold the object still in its worst orientation.
+    pub load_ratio: f64,
     /// The weighted ranking score.
     pub score: f64,
 }
@@ -119,6 +127,28 @@ pub fn grasp_depth(mesh: &Mesh, hand: &Hand, pose: &Pose, points: &[V3]) -> f64 
         mid_x
     };
     0.5 * hand.finger_width - middle
+}
+
+/// How much of what the grip can hold the object's weight asks for, in the worst orientation of
+/// the grasp (graspy's holding model, docs/quality.md): the larger of
+/// - the torque m g d of gravity about the grasp axis (d the centre of mass's distance from it)
+///   over the torsion the contacts resist, F sum_k (gamma_k + 2/3 mu a_k): each finger pressing
+///   with the hand's grip force F, its pad's soft-finger torsion gamma_k (0 at an edge contact)
+///   and the spread of its patch (a uniform pressure over a disc of the patch's area, radius
+///   a_k = sqrt(A_k / pi), resists 2/3 mu a_k per unit force);
+/// - the weight m g over the friction the fingers hold it with, mu sum_k F (pulled along the
+///   pads).
+///
+/// Above 1 the grip cannot hold the object still; the ratio rises with the object's mass and
+/// with the grasp axis's distance from the centre of mass, and falls with the patches.
+pub fn load_ratio(hand: &Hand, contacts: &[FingerContact], mu: f64, mass: f64, com_distance: f64) -> f64 {
+    let force = hand.grip_force;
+    let weight = mass * GRAVITY;
+    let torsion: f64 =
+        contacts.iter().map(|c| finger_contact_torsion(hand, c) + 2.0 / 3.0 * mu * (c.patch_area / std::f64::consts::PI).sqrt()).sum();
+    let rotating = if com_distance.is_finite() { weight * com_distance / (force * torsion).max(1e-300) } else { f64::INFINITY };
+    let sliding = weight / (mu * force * contacts.len() as f64).max(1e-300);
+    rotating.max(sliding)
 }
 
 /// The wrench-model contacts of a closed grasp (the hand's torsion on its pads, none at edge
@@ -195,6 +225,7 @@ fn grasp_scores(scorer: &Scorer<'_>, grasp: &GraspPose, contacts: &[FingerContac
     let contact_patch = contacts.iter().map(|c| (c.patch_area / (w * w)).min(1.0)).fold(1.0, f64::min);
     let edge_contacts = contacts.iter().filter(|c| c.on_edge).count();
     let depth = grasp_depth(mesh, hand, &grasp.pose, &points);
+    let load_ratio = load_ratio(hand, contacts, mu, frame.mass, com_distance);
     let mut scores = GraspScores {
         force_closure: epsilon > 0.0,
         epsilon,
@@ -208,6 +239,7 @@ fn grasp_scores(scorer: &Scorer<'_>, grasp: &GraspPose, contacts: &[FingerContac
         contact_patch,
         edge_contacts,
         depth,
+        load_ratio,
         score: 0.0,
     };
     scores.score = ranking_score(&scores, weights, frame.diagonal, w);
@@ -216,7 +248,7 @@ fn grasp_scores(scorer: &Scorer<'_>, grasp: &GraspPose, contacts: &[FingerContac
 
 /// The ranking terms of a grasp's scores, by weight name (docs/plan.md): each is 0 for the
 /// worst grasp and about 1 for the best.
-pub fn ranking_terms(s: &GraspScores, diagonal: f64, finger_width: f64) -> [(&'static str, f64); 9] {
+pub fn ranking_terms(s: &GraspScores, diagonal: f64, finger_width: f64) -> [(&'static str, f64); 10] {
     let half = 0.5 * finger_width;
     let com = if s.com_distance.is_finite() { 1.0 - (s.com_distance / diagonal).min(1.0) } else { 0.0 };
     [
@@ -229,7 +261,34 @@ pub fn ranking_terms(s: &GraspScores, diagonal: f64, finger_width: f64) -> [(&'s
         ("pad_offset", 1.0 - s.pad_offset.min(1.0)),
         ("contact_patch", s.contact_patch),
         ("depth", (s.depth / half).clamp(-1.0, 1.0)),
+        ("load", 1.0 - s.load_ratio.min(1.0)),
     ]
+}
+
+/// [`ranking_terms`] of a grasp's scores, NaN for each term of a grasp that did not close.
+pub fn ranking_terms_of(s: Option<&GraspScores>, diagonal: f64, finger_width: f64) -> [(&'static str, f64); 10] {
+    match s {
+        Some(s) => ranking_terms(s, diagonal, finger_width),
+        None => {
+            let placeholder = GraspScores {
+                force_closure: false,
+                epsilon: 0.0,
+                rank: 0,
+                com_distance: f64::NAN,
+                axis_alignment: f64::NAN,
+                margin: 0.0,
+                concavity: 0.0,
+                balance: 0.0,
+                pad_offset: 0.0,
+                contact_patch: 0.0,
+                edge_contacts: 0,
+                depth: 0.0,
+                load_ratio: f64::NAN,
+                score: 0.0,
+            };
+            ranking_terms(&placeholder, diagonal, finger_width).map(|(name, _)| (name, f64::NAN))
+        }
+    }
 }
 
 /// The weighted sum of [`ranking_terms`].
@@ -251,7 +310,7 @@ pub struct PoseOutcome {
 }
 
 /// The names of [`score_values`], in its order.
-pub const SCORE_NAMES: [&str; 13] = [
+pub const SCORE_NAMES: [&str; 14] = [
     "force_closure",
     "epsilon",
     "rank",
@@ -264,11 +323,12 @@ pub const SCORE_NAMES: [&str; 13] = [
     "contact_patch",
     "edge_contacts",
     "depth",
+    "load_ratio",
     "score",
 ];
 
 /// A grasp's scores as numbers in the order of [`SCORE_NAMES`] (force closure as 0 or 1).
-pub fn score_values(s: &GraspScores) -> [f64; 13] {
+pub fn score_values(s: &GraspScores) -> [f64; 14] {
     [
         f64::from(u8::from(s.force_closure)),
         s.epsilon,
@@ -282,6 +342,7 @@ pub fn score_values(s: &GraspScores) -> [f64; 13] {
         s.contact_patch,
         s.edge_contacts as f64,
         s.depth,
+        s.load_ratio,
         s.score,
     ]
 }

@@ -8,6 +8,7 @@ pub mod grasp;
 pub mod hull;
 pub mod metrics;
 pub mod ows;
+pub mod robust;
 pub mod robustness;
 
 pub use contact::{Contact, WrenchModel};
