@@ -66,6 +66,7 @@ FEATURES = [
     ("edge_contacts", -1),
     ("depth", +1),
     ("load_ratio", -1),
+    ("squeeze_angle", -1),
     ("probability_force_closure", +1),
     ("mean_epsilon", +1),
     ("epsilon_p10", +1),
@@ -100,7 +101,6 @@ def perturb(pose: np.ndarray, rng: np.random.Generator, sigma_t: float, sigma_r:
 
 def collect(path: Path, hand_name: str, args: argparse.Namespace) -> dict:
     import graspy
-    from graspy import _core
     from graspy.simulate import SimOptions, simulate
 
     mesh = graspy.load_mesh(str(path))
@@ -123,8 +123,45 @@ def collect(path: Path, hand_name: str, args: argparse.Namespace) -> dict:
         records.append({"kind": "perturbed", "plan_rank": -1, "pose": pose.tolist(), "width": g["width"], "spread": g["finger_spread"]})
     if not records:
         return {"object": path.name, "hand": hand_name, "grasps": [], "feasible": 0}
+    started = time.process_time()
+    t0 = time.perf_counter()
+    sims = simulate(
+        [{"pose": x["pose"], "width": x["width"], "finger_spread": x["spread"]} for x in records],
+        mesh,
+        hand,
+        SimOptions(workers=args.workers, mu=planned["scoring"]["mu"]),
+    )
+    wall = time.perf_counter() - t0
+    for x, s in zip(records, sims):
+        x["held"] = bool(s["held"]) if s else False
+        x["reason"] = s.get("reason") if s else "no_pose"
+    result = {
+        "object": path.name,
+        "hand": hand_name,
+        "feasible": len(grasps),
+        "grasps": records,
+        "sim_wall_s": wall,
+        "sim_cpu_parent_s": time.process_time() - started,
+        "scoring": planned["scoring"],
+    }
+    rescore(result, path, args)
+    return result
+
+
+def rescore(result: dict, path: Path, args: argparse.Namespace) -> None:
+    """Scores every kept grasp of `result` with the core's current closing model and scores (the
+    simulated outcomes stay): a change to a score is measured without simulating again."""
+    import graspy
+    from graspy import _core
+
+    records = result["grasps"]
+    if not records:
+        return
+    mesh = graspy.load_mesh(str(path))
+    hand = graspy.load_hand(result["hand"])
     analysis = graspy.analyze(mesh)
-    r = planned["object"]["torque_radius"]
+    r = float(_core.torque_radius(mesh._core, [float(c) for c in analysis.center_of_mass]))
+    planned = {"scoring": result["scoring"]}
     scored = _core.score_poses(
         mesh._core,
         hand.to_json(),
@@ -154,33 +191,13 @@ def collect(path: Path, hand_name: str, args: argparse.Namespace) -> dict:
         seed=args.seed,
     )
     scored = {**scored, **robust}
-    started = time.process_time()
-    t0 = time.perf_counter()
-    sims = simulate(
-        [{"pose": x["pose"], "width": x["width"], "finger_spread": x["spread"]} for x in records],
-        mesh,
-        hand,
-        SimOptions(workers=args.workers, mu=planned["scoring"]["mu"]),
-    )
-    wall = time.perf_counter() - t0
     names = list(scored["term_names"])
-    for k, (x, s) in enumerate(zip(records, sims)):
+    for k, x in enumerate(records):
         x["closed"] = bool(scored["closed"][k])
         x["open_collision"] = bool(scored["open_collision"][k])
         x["scores"] = {name: float(scored[name][k]) for name, _ in FEATURES}
         x["terms"] = dict(zip(names, (float(v) for v in scored["terms"][k])))
-        x["held"] = bool(s["held"]) if s else False
-        x["reason"] = s.get("reason") if s else "no_pose"
-        del x["pose"]
-    return {
-        "object": path.name,
-        "hand": hand_name,
-        "feasible": len(grasps),
-        "grasps": records,
-        "sim_wall_s": wall,
-        "sim_cpu_parent_s": time.process_time() - started,
-        "term_names": names,
-    }
+    result["term_names"] = names
 
 
 def auc(scores: np.ndarray, labels: np.ndarray) -> float:
@@ -350,6 +367,7 @@ def main() -> int:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--out", type=Path, default=HERE / "out" / "sim")
     parser.add_argument("--analyze-only", action="store_true")
+    parser.add_argument("--rescore", action="store_true", help="score the cached grasps again with the current core (no simulation)")
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
@@ -358,7 +376,11 @@ def main() -> int:
         for hand in args.hands.split(","):
             cache = args.out / f"{path.stem}.{hand}.s{args.seed}.json"
             if cache.exists():
-                results.append(json.loads(cache.read_text()))
+                cached = json.loads(cache.read_text())
+                if args.rescore and cached["grasps"]:
+                    rescore(cached, path, args)
+                    cache.write_text(json.dumps(cached))
+                results.append(cached)
                 continue
             if args.analyze_only:
                 continue

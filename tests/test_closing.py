@@ -122,3 +122,27 @@ def test_pad_aware_scores_follow_their_definitions() -> None:
         weight = analysis.mass * 9.80665
         expected = max(weight * d / (hand.grip_force * resisted), weight / (mu * hand.grip_force * len(pads)))
         assert s["load_ratio"] == pytest.approx(expected, rel=1e-9)
+        # Each jaw pushes along the closing axis: finger 0 (at +y) along -y, finger 1 along +y.
+        y = np.asarray(g["closing_axis"])
+        normals = np.asarray(g["normals"])
+        angles = [np.arccos(np.clip(normals[0] @ -y, -1, 1)), np.arccos(np.clip(normals[1] @ y, -1, 1))]
+        assert s["squeeze_angle"] == pytest.approx(max(angles), abs=1e-12)
+
+
+def test_score_robust_quality_is_the_nominal_without_noise() -> None:
+    from graspy.robustness import RobustQualityOptions
+    from graspy.score import ScoreOptions
+
+    mesh = graspy.load_mesh(str(OBJECTS / "cyl_j.obj"))
+    planned = graspy.plan(mesh, hand="panda", options=graspy.PlanOptions(samples=200, top=15, seed=6))
+    document = parse_grasps(json.dumps(planned), "planned.json")
+    still = RobustQualityOptions(samples=4, translation=0.0, rotation=0.0, friction=0.0, center_of_mass=0.0)
+    nominal = score_grasps(document, mesh, ScoreOptions(hand="panda", robust=still))
+    for g in nominal["grasps"]:
+        r = g["scores"]["robust"]
+        assert r["probability_force_closure"] == float(g["scores"]["force_closure"])
+        assert r["mean_epsilon"] == pytest.approx(g["scores"]["epsilon"], rel=1e-12, abs=1e-15)
+    noisy = score_grasps(document, mesh, ScoreOptions(hand="panda", robust=RobustQualityOptions(samples=16)))
+    again = score_grasps(document, mesh, ScoreOptions(hand="panda", robust=RobustQualityOptions(samples=16)))
+    assert [g["scores"]["robust"] for g in noisy["grasps"]] == [g["scores"]["robust"] for g in again["grasps"]]
+    assert all(0.0 <= g["scores"]["robust"]["probability_force_closure"] <= 1.0 for g in noisy["grasps"])

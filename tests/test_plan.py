@@ -219,7 +219,8 @@ def test_ranking_is_by_the_documented_weighted_score(cup: dict) -> None:
             + weights["pad_offset"] * (1 - min(s["pad_offset"], 1))
             + weights["contact_patch"] * s["contact_patch"]
             + weights["depth"] * np.clip(s["depth"] / (0.5 * load_hand("generic").finger_width), -1, 1)
-            + weights["load"] * (1 - min(s["load_ratio"], 1))
+            + weights["load"] * np.clip(-np.log10(s["load_ratio"]), -1, 2) / 2
+            + weights["squeeze"] * np.clip(1 - s["squeeze_angle"] / np.arctan(cup["scoring"]["mu"]), -1, 1)
         )
         assert s["score"] == pytest.approx(expected, abs=1e-12)
     assert all(a["score"] >= b["score"] for a, b in zip(scores, scores[1:]))
@@ -235,7 +236,10 @@ def test_weights_come_from_the_hand_file_and_the_command_line(tmp_path: Path) ->
     hand_file.write_text(text.replace('name = "generic"', 'name = "mine"') + "\n[weights]\nepsilon = 9.0\n")
     document = planned("block", str(hand_file), samples=100)
     assert document["planning"]["weights"]["epsilon"] == 9.0
-    assert document["planning"]["weights"]["margin"] == 0.5
+    # The rest keep the core's defaults.
+    from graspy import _core
+
+    assert document["planning"]["weights"]["load"] == _core.default_weights()["load"]
     document = planned("block", str(hand_file), samples=100, weights={"epsilon": 2.0})
     assert document["planning"]["weights"]["epsilon"] == 2.0
     assert parse_weights("epsilon=2, margin=0") == {"epsilon": 2.0, "margin": 0.0}

@@ -38,6 +38,23 @@ class RobustnessOptions:
     pairs: list[tuple[Any, Any]] | None = None
 
 
+@dataclass
+class RobustQualityOptions:
+    """Dex-Net 2.0's robust quality (docs/quality.md): the noise on the gripper pose, friction and
+    centre of mass, each sample re-closed with the core's closing model. Defaults: the core's."""
+
+    samples: int = int(_core.robust_defaults()["samples"])
+    #: Standard deviation of the gripper's translation per axis, m.
+    translation: float = float(_core.robust_defaults()["translation"])
+    #: Standard deviation of the gripper's rotation vector per axis, rad.
+    rotation: float = float(_core.robust_defaults()["rotation"])
+    #: Standard deviation of the friction coefficient.
+    friction: float = float(_core.robust_defaults()["friction"])
+    #: Standard deviation of the centre of mass per axis, m.
+    center_of_mass: float = float(_core.robust_defaults()["center_of_mass"])
+    seed: int = 0
+
+
 def face_diagonal(extents: npt.ArrayLike) -> float:
     """Seed 004 eq. (1)'s l: the largest face diagonal of the object's box, sqrt(a^2 + b^2)."""
     e = np.sort(np.asarray(extents, dtype=float))[::-1]

@@ -22,7 +22,7 @@ from graspy.grasps import SCHEMA_NAME, SCHEMA_VERSION, GraspSet, grasp_opening, 
 from graspy.hands import Hand, load_hand
 from graspy.mesh import Mesh
 from graspy.quality import DEFAULT_CONE_EDGES, DEFAULT_MU, evaluate, object_wrench_space
-from graspy.robustness import RobustnessOptions, evaluate_robustness
+from graspy.robustness import RobustnessOptions, RobustQualityOptions, evaluate_robustness
 
 #: Metric keys written into each grasp's ``scores``.
 METRICS = (
@@ -41,6 +41,7 @@ METRICS = (
     "edge_contacts",
     "depth",
     "load_ratio",
+    "squeeze_angle",
     "score",
 )
 
@@ -69,6 +70,8 @@ class ScoreOptions:
     seed: int = 0
     #: Robustness to pose errors (None: not computed).
     robustness: RobustnessOptions | None = None
+    #: Dex-Net 2.0's robust quality of grasps with poses (None: not computed).
+    robust: RobustQualityOptions | None = None
     #: ``graspy`` or a peer's: ``graspit``, ``dexnet``, ``simox`` (see docs/quality.md).
     convention: str = "graspy"
 
@@ -163,12 +166,38 @@ def _close_posed(
     )
     pose_scores: dict[int, dict[str, Any]] = {}
     missed: list[int] = []
+    robust = None
+    if options.robust is not None:
+        noise = options.robust
+        robust = _core.robust_quality(
+            mesh._core,
+            hand.to_json(),
+            np.ascontiguousarray(poses),
+            np.ascontiguousarray(openings),
+            np.ascontiguousarray(spreads),
+            center=[float(x) for x in analysis.center_of_mass],
+            torque_radius=r,
+            mu=options.mu,
+            cone_edges=options.cone_edges,
+            torsion=torsion,
+            samples=int(noise.samples),
+            translation=float(noise.translation),
+            rotation=float(noise.rotation),
+            friction=float(noise.friction),
+            center_of_mass=float(noise.center_of_mass),
+            seed=int(noise.seed),
+            presses=np.array([bool(grasps[i].get("press", False)) for i in posed]),
+        )
     disagree = 0
     for k, i in enumerate(posed):
         g = grasps[i]
         if not out["closed"][k]:
             missed.append(i)
             pose_scores[i] = {"open_collision": bool(out["open_collision"][k])}
+            if robust is not None:
+                pose_scores[i]["robust"] = {
+                    key: float(robust[key][k]) for key in ("probability_force_closure", "mean_epsilon", "epsilon_p10")
+                }
             continue
         contacts = out["contacts"][k]
         given = g.get("contacts")
@@ -187,12 +216,25 @@ def _close_posed(
         for name in POSE_SCORES:
             value = out[name][k]
             record[name] = int(value) if name == "edge_contacts" else float(value)
+        if robust is not None:
+            record["robust"] = {key: float(robust[key][k]) for key in ("probability_force_closure", "mean_epsilon", "epsilon_p10")}
         pose_scores[i] = record
     return pose_scores, missed, disagree
 
 
 #: The scores only a grasp with a pose has (the hand closed at it): plan's terms and its ranking.
-POSE_SCORES = ("margin", "concavity", "balance", "pad_offset", "contact_patch", "edge_contacts", "depth", "load_ratio", "score")
+POSE_SCORES = (
+    "margin",
+    "concavity",
+    "balance",
+    "pad_offset",
+    "contact_patch",
+    "edge_contacts",
+    "depth",
+    "load_ratio",
+    "squeeze_angle",
+    "score",
+)
 
 
 def grasp_weights(overrides: dict[str, float] | None) -> dict[str, float]:
@@ -284,6 +326,7 @@ def score_grasps(
             samples=options.simox_samples,
             seed=options.seed,
         )
+
     by_count: dict[int, list[int]] = defaultdict(list)
     for i, g in enumerate(grasps):
         if found[i]:

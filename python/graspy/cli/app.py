@@ -259,6 +259,13 @@ analyze_command.name = "analyze"
 @click.option("--ows-samples", type=int, default=300, show_default=True, help="Surface samples of the object wrench space.")
 @click.option("--robustness", is_flag=True, help="Robustness to object pose errors (seed 004 section 3.2).")
 @click.option(
+    "--robust",
+    is_flag=True,
+    help="Dex-Net 2.0's robust quality of grasps with poses: P(force closure), mean and lower-decile epsilon "
+    "under gripper pose, friction and centre-of-mass noise (docs/quality.md).",
+)
+@click.option("--robust-samples", type=int, default=32, show_default=True, help="--robust: samples per grasp.")
+@click.option(
     "--pos-sigma",
     type=float,
     default=0.005,
@@ -331,6 +338,8 @@ def score(
     simox: bool,
     ows_samples: int,
     robustness: bool,
+    robust: bool,
+    robust_samples: int,
     pos_sigma: float,
     rot_sigma: float,
     samples: int,
@@ -361,7 +370,7 @@ def score(
       graspy score grasps.json --object m.obj --min-epsilon 0.05 -q
     """
     from graspy.grasps import read_grasps
-    from graspy.robustness import RobustnessOptions
+    from graspy.robustness import RobustnessOptions, RobustQualityOptions
     from graspy.score import ScoreOptions, document_defaults, score_grasps
 
     quiet = max(quiet, ctx.obj["quiet"] if ctx.obj else 0)
@@ -380,10 +389,10 @@ def score(
     if mesh_source is not None:
         mesh = load_mesh(mesh_source, units=units)
         _print_warnings(mesh_source, mesh.warnings, quiet)
-    robust = None
+    robust_options = None
     if robustness:
         pairs = _read_pose_pairs(pose_pairs) if pose_pairs else None
-        robust = RobustnessOptions(
+        robust_options = RobustnessOptions(
             samples=samples, position_sigma=pos_sigma, rotation_sigma=rot_sigma, kind=perturb, seed=seed, pairs=pairs
         )
     if simox and ows_samples < 1:
@@ -398,9 +407,12 @@ def score(
         hand=hand_spec,
         simox_samples=ows_samples if simox else 0,
         seed=seed,
-        robustness=robust,
+        robustness=robust_options,
+        robust=RobustQualityOptions(samples=robust_samples, seed=seed) if robust else None,
         convention=convention,
     )
+    if robust and robust_samples < 1:
+        raise InputError("--robust-samples must be at least 1")
 
     def warn(message: str) -> None:
         if quiet < 2:

@@ -176,7 +176,9 @@ fn a_cylinder_through_its_axis_beats_a_chord_off_it_at_the_fingertips() {
     let s_off = sc.scores(&off, &o);
     // Its axis lies 1 cm beyond the tips: depth -1 cm.
     assert!((s_off.depth - (0.5 * w - 0.02)).abs() < 1e-9, "{}", s_off.depth);
-    assert!(!s_off.force_closure);
+    // The tip's edge meets the side along a line (the patch's support points run along the axis), so
+    // the chord can be in force closure, but with far less margin than the pads through the axis.
+    assert!(s_off.epsilon < 0.2 * s_through.epsilon, "through {} off {}", s_through.epsilon, s_off.epsilon);
     assert!(s_through.score > s_off.score + 1.0, "through {} off {}", s_through.score, s_off.score);
 }
 
@@ -208,12 +210,42 @@ fn robust_quality_is_the_nominal_without_noise_and_ranks_the_axis_above_the_chor
     assert_eq!(q.probability_force_closure, 1.0);
     assert!((q.mean_epsilon - nominal.epsilon).abs() < 1e-15 && (q.epsilon_p10 - nominal.epsilon).abs() < 1e-15);
     // With noise: the grasp through the axis stays in force closure far more often than the chord
-    // 1 cm off it at the fingertips, whose edge contacts resist no torsion.
+    // 1 cm off it at the fingertips, whose edge contacts resist no torsion (only their line's extent
+    // does), and with more margin.
     let noise = RobustNoise { samples: 64, ..RobustNoise::default() };
     let both = robust_many(&sc, &[through, off], &noise);
     assert!(both[0].probability_force_closure > 0.9, "{:?}", both[0]);
-    assert!(both[1].probability_force_closure < 0.2, "{:?}", both[1]);
+    assert!(both[1].probability_force_closure < both[0].probability_force_closure - 0.3, "{:?}", both);
+    assert!(both[1].mean_epsilon < 0.2 * both[0].mean_epsilon, "{:?}", both);
     // Seeded per grasp: the same answer alone, in a batch, and run after run.
     assert_eq!(robust_quality(&sc, &off, 1, &noise), both[1]);
     assert_eq!(robust_many(&sc, &[through, off], &noise), both);
+}
+
+/// Eight contacts in two groups on a box's opposite faces, coplanar within each group with one
+/// normal each, the wrench set on which the hull used to keep a facet that does not support it
+/// (epsilon 0.276). The reference is qhull's, through scipy (tests/quality_reference.py, same
+/// wrenches: k = 8, torsion 0.003 m, torque radius 0.0433 m): 0.282070454464406.
+#[test]
+fn coplanar_pad_support_points_give_qhulls_epsilon() {
+    use graspy_core::quality::contact::{primitive_wrenches, Contact};
+    use graspy_core::quality::metrics::wrench_space_quality;
+    let points = [
+        [0.025, 0.006883010078327364, 0.012102616705012394],
+        [0.025, 0.020766103133382775, 0.006351656203547925],
+        [0.025, 0.02193903593427648, 0.048377517506638434],
+        [0.025, 0.024684730387301314, 0.04192616807261369],
+        [-0.025, 0.0038843519476993776, 0.012721611932875403],
+        [-0.025, 0.01776744500275479, 0.006970651431410933],
+        [-0.025, 0.018940377803648493, 0.04899651273450144],
+        [-0.025, 0.023568075488666965, 0.04707952590067995],
+    ];
+    let contacts: Vec<Contact> = points
+        .iter()
+        .map(|&p| Contact { point: p, normal: [if p[0] > 0.0 { -1.0 } else { 1.0 }, 0.0, 0.0], tangent: None, mu: 0.5, torsion: None })
+        .collect();
+    let model = WrenchModel { center: [0.0, 0.0, 0.025], torque_radius: 0.04330127018922194, edges: 8, torsion: 0.003 };
+    let q = wrench_space_quality(&primitive_wrenches(&contacts, &model));
+    assert!(q.force_closure);
+    assert!((q.epsilon - 0.282070454464406).abs() < 1e-9, "epsilon {}", q.epsilon);
 }

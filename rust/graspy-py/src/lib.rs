@@ -316,7 +316,7 @@ fn score_poses<'py>(
     let (mut closed, mut open_collision) = (Vec::with_capacity(n), Vec::with_capacity(n));
     let names = graspy_core::quality::grasp::SCORE_NAMES;
     let mut columns: Vec<Vec<f64>> = vec![Vec::with_capacity(n); names.len()];
-    let term_names: Vec<&str> = graspy_core::quality::grasp::ranking_terms_of(None, diagonal, hand_width).iter().map(|t| t.0).collect();
+    let term_names: Vec<&str> = graspy_core::quality::grasp::ranking_terms_of(None, diagonal, hand_width, mu).iter().map(|t| t.0).collect();
     let mut terms: Vec<f64> = Vec::with_capacity(n * term_names.len());
     for o in &outcomes {
         closed.push(o.scores.is_some());
@@ -338,7 +338,7 @@ fn score_poses<'py>(
             patch.extend(std::iter::repeat_n(nan, fingers));
             edge.extend(std::iter::repeat_n(false, fingers));
         }
-        terms.extend(graspy_core::quality::grasp::ranking_terms_of(o.scores.as_ref(), diagonal, hand_width).iter().map(|t| t.1));
+        terms.extend(graspy_core::quality::grasp::ranking_terms_of(o.scores.as_ref(), diagonal, hand_width, mu).iter().map(|t| t.1));
         let values = o.scores.as_ref().map(graspy_core::quality::grasp::score_values);
         for (k, column) in columns.iter_mut().enumerate() {
             column.push(values.map_or(nan, |v| v[k]));
@@ -452,6 +452,20 @@ fn robust_quality<'py>(
     dict.set_item("probability_force_closure", out.iter().map(|q| q.probability_force_closure).collect::<Vec<_>>().into_pyarray(py))?;
     dict.set_item("mean_epsilon", out.iter().map(|q| q.mean_epsilon).collect::<Vec<_>>().into_pyarray(py))?;
     dict.set_item("epsilon_p10", out.iter().map(|q| q.epsilon_p10).collect::<Vec<_>>().into_pyarray(py))?;
+    Ok(dict)
+}
+
+/// The robust quality's default noise (the core's `RobustNoise::default`), by name.
+#[pyfunction]
+fn robust_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let n = graspy_core::quality::robust::RobustNoise::default();
+    let dict = PyDict::new(py);
+    dict.set_item("samples", n.samples)?;
+    dict.set_item("translation", n.translation)?;
+    dict.set_item("rotation", n.rotation)?;
+    dict.set_item("friction", n.friction)?;
+    dict.set_item("center_of_mass", n.center_of_mass)?;
+    dict.set_item("seed", n.seed)?;
     Ok(dict)
 }
 
@@ -2311,6 +2325,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(score_poses, m)?)?;
     m.add_function(wrap_pyfunction!(default_weights, m)?)?;
     m.add_function(wrap_pyfunction!(robust_quality, m)?)?;
+    m.add_function(wrap_pyfunction!(robust_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(hand_fingers, m)?)?;
     m.add_function(wrap_pyfunction!(hand_boxes, m)?)?;
     m.add_function(wrap_pyfunction!(sample_perturbations, m)?)?;

@@ -50,11 +50,12 @@ pub struct Weights {
     pub contact_patch: f64,
     pub depth: f64,
     pub load: f64,
+    pub squeeze: f64,
 }
 
 impl Weights {
     /// The weights by name, in the order of the fields.
-    pub fn as_pairs(&self) -> [(&'static str, f64); 10] {
+    pub fn as_pairs(&self) -> [(&'static str, f64); 11] {
         [
             ("force_closure", self.force_closure),
             ("epsilon", self.epsilon),
@@ -66,6 +67,7 @@ impl Weights {
             ("contact_patch", self.contact_patch),
             ("depth", self.depth),
             ("load", self.load),
+            ("squeeze", self.squeeze),
         ]
     }
 
@@ -83,6 +85,7 @@ impl Weights {
                 "contact_patch" => &mut self.contact_patch,
                 "depth" => &mut self.depth,
                 "load" => &mut self.load,
+                "squeeze" => &mut self.squeeze,
                 _ => {
                     let names: Vec<&str> = self.as_pairs().iter().map(|p| p.0).collect();
                     return Err(crate::Error::InvalidArgument(format!("unknown weight '{name}' (weights: {})", names.join(", "))));
@@ -99,17 +102,24 @@ impl Weights {
 
 impl Default for Weights {
     fn default() -> Self {
+        // Fitted on graspy's own physics evidence (benches/bench_sim.py: plan's candidates and
+        // perturbed poses of 30 objects with two hands, simulated in MuJoCo; a logistic
+        // regression with weights >= 0, each object counted equally), rounded; docs/plan.md says
+        // why each term is there. The seed 000 criteria and the wrench-space quality get 0:
+        // once the load, the patches, the depth and the balance are known they predict nothing
+        // more (they stay in `scores`, and any weight can be set).
         Weights {
-            force_closure: 1.0,
-            epsilon: 4.0,
-            com_distance: 1.0,
-            margin: 0.5,
-            concavity: 0.2,
-            balance: 0.5,
-            pad_offset: 1.0,
-            contact_patch: 0.5,
-            depth: 1.0,
-            load: 1.0,
+            force_closure: 0.0,
+            epsilon: 0.0,
+            com_distance: 0.7,
+            margin: 0.0,
+            concavity: 0.0,
+            balance: 1.3,
+            pad_offset: 0.0,
+            contact_patch: 0.95,
+            depth: 1.25,
+            load: 3.8,
+            squeeze: 0.07,
         }
     }
 }

@@ -69,6 +69,12 @@ pub struct GraspScores {
     /// The object's weight against what the grip holds ([`load_ratio`]): above 1 the grip
     /// cannot hold the object still in its worst orientation.
     pub load_ratio: f64,
+    /// The largest angle between a finger's pushing direction (its closing direction; a
+    /// pressing pad's, the approach) and the surface's inward normal at its contact, rad. Beyond
+    /// the friction cone's half angle atan(mu) the squeeze itself makes the contact slip: the
+    /// object is pushed out of the closing hand (Nguyen's antipodal condition, with the force
+    /// the hand actually applies).
+    pub squeeze_angle: f64,
     /// The weighted ranking score.
     pub score: f64,
 }
@@ -151,6 +157,21 @@ pub fn load_ratio(hand: &Hand, contacts: &[FingerContact], mu: f64, mass: f64, c
     rotating.max(sliding)
 }
 
+/// [`GraspScores::squeeze_angle`]: the largest angle between a finger's pushing direction and
+/// the inward normal at its contact, rad.
+pub fn squeeze_angle(hand: &Hand, grasp: &GraspPose, contacts: &[FingerContact]) -> f64 {
+    let placements = crate::plan::geometry::finger_placements(hand, grasp.opening, grasp.spread);
+    let approach = column(&grasp.pose, 0);
+    placements
+        .iter()
+        .zip(contacts)
+        .map(|(f, c)| {
+            let d = if grasp.press { approach } else { super::closing::to_object(&grasp.pose, f.direction, 0.0) };
+            dot3(d, c.inward_normal).clamp(-1.0, 1.0).acos()
+        })
+        .fold(0.0, f64::max)
+}
+
 /// The wrench-model contacts of a closed grasp (the hand's torsion on its pads, none at edge
 /// contacts), for friction `mu`.
 pub fn wrench_contacts(hand: &Hand, contacts: &[FingerContact], mu: f64) -> Vec<Contact> {
@@ -226,6 +247,7 @@ fn grasp_scores(scorer: &Scorer<'_>, grasp: &GraspPose, contacts: &[FingerContac
     let edge_contacts = contacts.iter().filter(|c| c.on_edge).count();
     let depth = grasp_depth(mesh, hand, &grasp.pose, &points);
     let load_ratio = load_ratio(hand, contacts, mu, frame.mass, com_distance);
+    let squeeze_angle = squeeze_angle(hand, grasp, contacts);
     let mut scores = GraspScores {
         force_closure: epsilon > 0.0,
         epsilon,
@@ -240,15 +262,16 @@ fn grasp_scores(scorer: &Scorer<'_>, grasp: &GraspPose, contacts: &[FingerContac
         edge_contacts,
         depth,
         load_ratio,
+        squeeze_angle,
         score: 0.0,
     };
-    scores.score = ranking_score(&scores, weights, frame.diagonal, w);
+    scores.score = ranking_score(&scores, weights, frame.diagonal, w, mu);
     scores
 }
 
 /// The ranking terms of a grasp's scores, by weight name (docs/plan.md): each is 0 for the
 /// worst grasp and about 1 for the best.
-pub fn ranking_terms(s: &GraspScores, diagonal: f64, finger_width: f64) -> [(&'static str, f64); 10] {
+pub fn ranking_terms(s: &GraspScores, diagonal: f64, finger_width: f64, mu: f64) -> [(&'static str, f64); 11] {
     let half = 0.5 * finger_width;
     let com = if s.com_distance.is_finite() { 1.0 - (s.com_distance / diagonal).min(1.0) } else { 0.0 };
     [
@@ -261,14 +284,19 @@ pub fn ranking_terms(s: &GraspScores, diagonal: f64, finger_width: f64) -> [(&'s
         ("pad_offset", 1.0 - s.pad_offset.min(1.0)),
         ("contact_patch", s.contact_patch),
         ("depth", (s.depth / half).clamp(-1.0, 1.0)),
-        ("load", 1.0 - s.load_ratio.min(1.0)),
+        // Decades of headroom: 1 at a hundredth of what the grip holds, 0 at all of it, -0.5 at
+        // ten times (most grasps lie between 0.01 and 1, where a linear term would be flat).
+        ("load", (-s.load_ratio.log10()).clamp(-1.0, 2.0) / 2.0),
+        // 1 where every finger pushes along the normal, 0 at the friction cone's edge, below
+        // beyond it (down to -1).
+        ("squeeze", (1.0 - s.squeeze_angle / mu.atan().max(1e-9)).clamp(-1.0, 1.0)),
     ]
 }
 
 /// [`ranking_terms`] of a grasp's scores, NaN for each term of a grasp that did not close.
-pub fn ranking_terms_of(s: Option<&GraspScores>, diagonal: f64, finger_width: f64) -> [(&'static str, f64); 10] {
+pub fn ranking_terms_of(s: Option<&GraspScores>, diagonal: f64, finger_width: f64, mu: f64) -> [(&'static str, f64); 11] {
     match s {
-        Some(s) => ranking_terms(s, diagonal, finger_width),
+        Some(s) => ranking_terms(s, diagonal, finger_width, mu),
         None => {
             let placeholder = GraspScores {
                 force_closure: false,
@@ -284,21 +312,22 @@ pub fn ranking_terms_of(s: Option<&GraspScores>, diagonal: f64, finger_width: f6
                 edge_contacts: 0,
                 depth: 0.0,
                 load_ratio: f64::NAN,
+                squeeze_angle: f64::NAN,
                 score: 0.0,
             };
-            ranking_terms(&placeholder, diagonal, finger_width).map(|(name, _)| (name, f64::NAN))
+            ranking_terms(&placeholder, diagonal, finger_width, mu).map(|(name, _)| (name, f64::NAN))
         }
     }
 }
 
 /// The weighted sum of [`ranking_terms`].
-pub fn ranking_score(s: &GraspScores, weights: &Weights, diagonal: f64, finger_width: f64) -> f64 {
-    let terms = ranking_terms(s, diagonal, finger_width);
+pub fn ranking_score(s: &GraspScores, weights: &Weights, diagonal: f64, finger_width: f64, mu: f64) -> f64 {
+    let terms = ranking_terms(s, diagonal, finger_width, mu);
     let w = weights.as_pairs();
     terms.iter().map(|(name, value)| w.iter().find(|(n, _)| n == name).map_or(0.0, |(_, wv)| wv * value)).sum()
 }
 
-/// A grasp given as a pose, closed and scored ([`score_poses`]).
+/// A grasp given as a pose, closed and scored ([`Scorer::score_poses`]).
 #[derive(Debug, Clone)]
 pub struct PoseOutcome {
     /// The open hand at the pose already overlaps the object (plan would never propose it).
@@ -310,7 +339,7 @@ pub struct PoseOutcome {
 }
 
 /// The names of [`score_values`], in its order.
-pub const SCORE_NAMES: [&str; 14] = [
+pub const SCORE_NAMES: [&str; 15] = [
     "force_closure",
     "epsilon",
     "rank",
@@ -324,11 +353,12 @@ pub const SCORE_NAMES: [&str; 14] = [
     "edge_contacts",
     "depth",
     "load_ratio",
+    "squeeze_angle",
     "score",
 ];
 
 /// A grasp's scores as numbers in the order of [`SCORE_NAMES`] (force closure as 0 or 1).
-pub fn score_values(s: &GraspScores) -> [f64; 14] {
+pub fn score_values(s: &GraspScores) -> [f64; 15] {
     [
         f64::from(u8::from(s.force_closure)),
         s.epsilon,
@@ -343,6 +373,7 @@ pub fn score_values(s: &GraspScores) -> [f64; 14] {
         s.edge_contacts as f64,
         s.depth,
         s.load_ratio,
+        s.squeeze_angle,
         s.score,
     ]
 }

@@ -123,15 +123,54 @@ pub fn relative_origin_distance(wrenches: &[Wrench]) -> Option<f64> {
 }
 
 /// Builds the L1 grasp wrench space; None when it is not full-dimensional.
+///
+/// The hull is checked: no wrench may lie above a facet by more than 1e-4 of the wrenches'
+/// scale. Sets with many exactly coplanar wrenches (several contacts on one flat face, with one
+/// normal) can make the incremental construction (no facet merging) keep a facet that does not
+/// support the set, which puts the boundary too near the origin: eight such contacts on a box
+/// gave epsilon 0.276 where qhull's is 0.282. Such a hull is built again with a coarser
+/// coplanarity tolerance (there: a few facets 1e-5 off, the distance to the boundary qhull's to
+/// 1e-12), then from the wrenches' coordinates scaled by fixed factors within 1e-9 (1e-7, 1e-5)
+/// of 1, a deterministic joggle like qhull's `QJ`; None when every attempt fails.
 pub fn grasp_wrench_space(wrenches: &[Wrench]) -> Option<Hull<6>> {
     let s = scale(wrenches);
     if !(s > 0.0) || wrench_rank(wrenches) < 6 {
         return None;
     }
+    let supports_all = |hull: &Hull<6>, points: &[Wrench]| {
+        let tolerance = 1e-4 * s;
+        hull.facets().all(|f| points.iter().all(|w| dot(&f.normal, w) - f.offset <= tolerance))
+    };
+    let joggle = |amplitude: f64| -> Vec<Wrench> {
+        wrenches
+            .iter()
+            .enumerate()
+            .map(|(i, w)| {
+                // A fixed pseudo-random factor per coordinate (a Weyl sequence).
+                let mut out = *w;
+                for (k, x) in out.iter_mut().enumerate() {
+                    let u = ((i * 6 + k) as f64 * 0.618_033_988_749_894_9 + 0.5).fract() - 0.5;
+                    *x *= 1.0 + 2.0 * amplitude * u;
+                }
+                out
+            })
+            .collect()
+    };
     match Hull::<6>::build(wrenches, RELATIVE_TOLERANCE * s) {
-        Ok(hull) => Some(hull),
-        Err(Degenerate::Flat) | Err(Degenerate::TooFewPoints) => None,
+        Ok(hull) if supports_all(&hull, wrenches) => return Some(hull),
+        Ok(_) => {}
+        Err(Degenerate::Flat) | Err(Degenerate::TooFewPoints) => return None,
     }
+    if let Some(hull) = Hull::<6>::build(wrenches, 1e-10 * s).ok().filter(|h| supports_all(h, wrenches)) {
+        return Some(hull);
+    }
+    for (amplitude, tolerance) in [(1e-9, 1e-12), (1e-7, 1e-10), (1e-5, 1e-8)] {
+        let joggled = joggle(amplitude);
+        if let Some(hull) = Hull::<6>::build(&joggled, tolerance * s).ok().filter(|h| supports_all(h, &joggled)) {
+            return Some(hull);
+        }
+    }
+    None
 }
 
 /// Force closure, epsilon and volume of the L1 grasp wrench space conv(wrenches).
