@@ -15,7 +15,7 @@ REAL = Path(__file__).resolve().parents[2] / "shared" / "objects-real"
 pytest.importorskip("mujoco")
 
 
-def _top_ten_held_by_the_pads(mesh_path: Path, hand: str) -> None:
+def _top_ten_held_by_the_pads(mesh_path: Path, hand: str, force_closure: bool = False) -> None:
     from graspy.simulate import SimOptions, simulate
 
     mesh = graspy.load_mesh(str(mesh_path))
@@ -29,13 +29,15 @@ def _top_ten_held_by_the_pads(mesh_path: Path, hand: str) -> None:
         assert s["depth"] > 0, s
         assert s["contact_patch"] > 0.05, s
         assert s["load_ratio"] < 0.2, s
+    if force_closure:
+        assert any(g["scores"]["force_closure"] for g in top), [g["scores"]["epsilon"] for g in top]
     sims = simulate([{"pose": g["T_object_gripper"], "width": g["width"]} for g in top], mesh, hand, SimOptions(workers=2))
     held = sum(s["held"] for s in sims)
     assert held >= 9, [s["reason"] for s in sims]
 
 
 def test_the_cups_top_ten_for_the_panda_are_held_by_the_pads() -> None:
-    _top_ten_held_by_the_pads(OBJECTS / "cup.obj", "panda")
+    _top_ten_held_by_the_pads(OBJECTS / "cup.obj", "panda", force_closure=True)
 
 
 @pytest.mark.real
@@ -56,7 +58,8 @@ def test_the_ycb_plate_is_grasped_by_the_hand_that_can_open_over_its_rim() -> No
     assert panda["grasps"] == [] and panda["planning"]["stats"]["collides_support"] + panda["planning"]["stats"]["collides_object"] > 0
     generic = graspy.plan(mesh, hand="generic", options=graspy.PlanOptions(top=10))["grasps"]
     assert generic
-    # Not in force closure (a known limit, docs/plan.md): the rim pinches' contacts are patch
-    # centroids on the two sides of a lip whose section is curved, and the line between them
-    # leaves the friction cones; a distributed-contact wrench model is the next step.
-    assert not any(g["scores"]["force_closure"] for g in generic)
+    # The rim pinches are in force closure where the two pads' patches overlap across the lip
+    # (each contact the centroid of its patch's overlapping cells, docs/quality.md); before that
+    # rule the contacts were the whole patches' centroids, on the two sides of a curved lip at
+    # different heights, and none was.
+    assert any(g["scores"]["force_closure"] and g["scores"]["edge_contacts"] == 0 for g in generic)

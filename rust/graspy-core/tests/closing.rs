@@ -249,3 +249,51 @@ fn coplanar_pad_support_points_give_qhulls_epsilon() {
     assert!(q.force_closure);
     assert!((q.epsilon - 0.282070454464406).abs() < 1e-9, "epsilon {}", q.epsilon);
 }
+
+/// A parallel jaw's contacts sit over the overlap of its two patches. An L-shaped wall 2 cm
+/// thick: its +y face spans x in [-2, 2] cm, its -y face only x in [0, 2] cm (a step at y = 0
+/// covers the rest). The jaw's fingers cover x from -1 cm (their tips) back past the wall: the
+/// +y pad presses over x in [-1, 2] cm, the -y pad over [0, 2] cm, and the object is squeezed
+/// only where both press. Each contact is the centroid of the cells both patches share: the
+/// two lie on one line along the closing axis, while the +y patch's own centroid is 5 mm nearer
+/// the tips.
+#[test]
+fn a_parallel_jaws_contacts_sit_over_the_overlap_of_its_patches() {
+    use graspy_core::plan::geometry::hand_boxes_at;
+    use graspy_core::quality::closing::{close_finger, open_hand};
+    // The L in the xy-plane, counter-clockwise from its reflex corner, extruded over z in [-2, 2] cm.
+    let outline = [[0.0, 0.0], [0.0, -0.01], [0.02, -0.01], [0.02, 0.01], [-0.02, 0.01], [-0.02, 0.0]];
+    let n = outline.len();
+    let mut vertices: Vec<[f64; 3]> = outline.iter().map(|p| [p[0], p[1], -0.02]).collect();
+    vertices.extend(outline.iter().map(|p| [p[0], p[1], 0.02]));
+    let mut triangles = Vec::new();
+    for i in 1..n - 1 {
+        // The reflex corner sees every other vertex: a fan from it covers the L.
+        triangles.push([n, n + i, n + i + 1]);
+        triangles.push([0, i + 1, i]);
+    }
+    for i in 0..n {
+        let j = (i + 1) % n;
+        triangles.push([i, j, n + j]);
+        triangles.push([i, n + j, n + i]);
+    }
+    let mesh = mesh_from(&vertices, &triangles);
+    let hand = panda();
+    let grasp = jaw([0.0, 0.0, 0.0], 0.08);
+    let contacts = close(&mesh, &hand, &grasp).unwrap();
+    let (upper, lower) = (contacts[0].point, contacts[1].point);
+    assert!((upper[1] - 0.01).abs() < 1e-12 && (lower[1] + 0.01).abs() < 1e-12, "{upper:?} {lower:?}");
+    assert!((upper[0] - lower[0]).abs() < 1e-12 && (upper[2] - lower[2]).abs() < 1e-12, "{upper:?} {lower:?}");
+    assert!(lower[0] > 0.0 && lower[0] < 0.02);
+    // Patches are what each pad presses, overlap or not: 3 cm and 2 cm of the pad's length.
+    let w = hand.finger_width;
+    assert!((contacts[0].patch_area - 0.03 * w).abs() < 0.2 * 0.03 * w, "{}", contacts[0].patch_area);
+    assert!((contacts[1].patch_area - 0.02 * w).abs() < 0.2 * 0.02 * w, "{}", contacts[1].patch_area);
+    // The +y finger alone: its whole patch's centroid, nearer the tips.
+    let (placements, _) = open_hand(&hand, &grasp);
+    let boxes = hand_boxes_at(&hand, &placements, &[0.0, 0.0]);
+    let alone = close_finger(&mesh, &hand, &grasp.pose, &placements[0], &boxes[0], grasp.opening).unwrap();
+    assert!(alone.point[0] < upper[0] - 0.003, "{:?} vs {upper:?}", alone.point);
+    let s = scorer(&mesh, &hand).scores(&grasp, &contacts);
+    assert!(s.force_closure && s.squeeze_angle < 1e-9, "{s:?}");
+}

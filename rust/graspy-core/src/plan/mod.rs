@@ -303,15 +303,8 @@ fn execute(mesh: &Mesh, hand: &Hand, c: &Candidate, a: &Analysis, hull_points: &
     if below(&open) {
         return Err(Rejection::CollidesSupport);
     }
-    let mut contacts = Vec::with_capacity(finger_set.len());
-    for (f, b) in finger_set.iter().zip(&open) {
-        let contact = if c.press {
-            closing::press_finger(mesh, hand, &c.pose, f, b)
-        } else {
-            closing::close_finger(mesh, hand, &c.pose, f, b, c.width)
-        };
-        contacts.push(contact.map_err(|_| Rejection::Missed)?);
-    }
+    let contacts = closing::close_fingers(mesh, hand, &c.pose, &finger_set, &open[..finger_set.len()], c.width, c.press)
+        .map_err(|_| Rejection::Missed)?;
     let travel: Vec<f64> = contacts.iter().map(|k| k.travel).collect();
     if below(&geometry::hand_boxes_at(hand, &finger_set, &travel)) {
         return Err(Rejection::CollidesSupport);

@@ -17,8 +17,14 @@
 //!    cells whose surface lies within the pad's give ([`PAD_GIVE`] x `finger_width`) form the
 //!    contact patch, as a soft pad pressed on the surface would;
 //! 3. the contact is the patch's centroid projected onto the surface (the resultant of a uniform
-//!    pressure over the patch), with the surface's normal there; a patch too thin for the grid (a sharp ridge between the cells) takes the sweep's
-//!    touching point and normal;
+//!    pressure over the patch), with the surface's normal there; a patch too thin for the grid (a
+//!    sharp ridge between the cells) takes the sweep's touching point and normal. A parallel
+//!    jaw's two pads squeeze the object between them only where both press: when their patches
+//!    overlap (cells facing each other that both meet the surface), each contact is the centroid
+//!    of its patch's overlapping cells. A thin wall pinched by patches that reach it over
+//!    different extents (a cup's rim: the outer pad meets the wall lower down than the inner)
+//!    is then held along the closing axis, as its pressure is, and not along a slanted line
+//!    between the two patches' centroids;
 //! 4. the contact is an **edge contact** when the finger touches with the tip or a side edge of
 //!    its box rather than with its face: its patch lies wholly in the grid's tip row or in one
 //!    side's column (a flat pad spanning a concave wall touches with both sides and is not one);
@@ -153,17 +159,34 @@ fn mesh_diagonal(mesh: &Mesh) -> f64 {
 /// finger, in the order of [`fingers`].
 pub fn close(mesh: &Mesh, hand: &Hand, grasp: &GraspPose) -> Result<Vec<FingerContact>, CloseFailure> {
     let (placements, boxes) = open_hand(hand, grasp);
-    placements
-        .iter()
-        .zip(&boxes)
-        .map(|(f, b)| {
-            if grasp.press {
-                press_finger(mesh, hand, &grasp.pose, f, b)
-            } else {
-                close_finger(mesh, hand, &grasp.pose, f, b, grasp.opening)
-            }
-        })
-        .collect()
+    close_fingers(mesh, hand, &grasp.pose, &placements, &boxes, grasp.opening, grasp.press)
+}
+
+/// Closes (or presses) the fingers at their open placements and boxes (module docs); a parallel
+/// jaw's two contacts are placed over the overlap of its patches (step 3).
+pub fn close_fingers(
+    mesh: &Mesh,
+    hand: &Hand,
+    pose: &Pose,
+    placements: &[FingerPlacement],
+    boxes: &[HandBox],
+    reach: f64,
+    press: bool,
+) -> Result<Vec<FingerContact>, CloseFailure> {
+    let fingers = placements.iter().zip(boxes);
+    if press {
+        return fingers.map(|(f, b)| press_finger(mesh, hand, pose, f, b)).collect();
+    }
+    let patches: Vec<FingerPatch> = fingers.map(|(f, b)| finger_patch(mesh, hand, pose, f, b, reach)).collect::<Result<_, _>>()?;
+    // The two jaws' boxes share the gripper's axes and extents, so their grids' cells face each
+    // other one for one.
+    let overlap: Option<Vec<bool>> = if hand.kind == HandKind::ParallelJaw && patches.len() == 2 {
+        let both: Vec<bool> = patches[0].cells.iter().zip(&patches[1].cells).map(|(a, b)| a.is_some() && b.is_some()).collect();
+        both.iter().any(|&x| x).then_some(both)
+    } else {
+        None
+    };
+    Ok(patches.iter().map(|p| place_contact(mesh, hand, p, overlap.as_deref())).collect())
 }
 
 /// How high above the top face a pressing hand's pads hover before they come down, m.
@@ -191,7 +214,8 @@ pub fn close_many(mesh: &Mesh, hand: &Hand, grasps: &[GraspPose]) -> Vec<Result<
     grasps.par_iter().map(|g| close(mesh, hand, g)).collect()
 }
 
-/// One finger's box swept from its open placement until it touches, then its patch.
+/// One finger alone: its box swept from its open placement until it touches, then its patch
+/// and its contact at the whole patch's centroid.
 pub fn close_finger(
     mesh: &Mesh,
     hand: &Hand,
@@ -200,6 +224,23 @@ pub fn close_finger(
     b: &HandBox,
     reach: f64,
 ) -> Result<FingerContact, CloseFailure> {
+    Ok(place_contact(mesh, hand, &finger_patch(mesh, hand, pose, f, b, reach)?, None))
+}
+
+/// A finger closed until it touches (steps 1 and 2), before its contact is placed.
+struct FingerPatch {
+    hit: geometry::BoxHit,
+    /// Where each grid cell (row-major from the finger's base, [`PAD_COLUMNS`] per row) meets
+    /// the surface within the pad's give.
+    cells: Vec<Option<V3>>,
+    cell_area: f64,
+    open: Obb,
+    half_extents: [f64; 3],
+    motion: V3,
+    rows: usize,
+}
+
+fn finger_patch(mesh: &Mesh, hand: &Hand, pose: &Pose, f: &FingerPlacement, b: &HandBox, reach: f64) -> Result<FingerPatch, CloseFailure> {
     // The closing direction is along the finger box's own y axis.
     let sign = geometry::roll_about_x(f.direction, -f.roll)[1].signum();
     let open = Obb::of(pose, b);
@@ -214,11 +255,7 @@ pub fn close_finger(
     let face_y = sign * (b.half_extents[1] + hit.distance);
     // Rays start a little behind the face, so that a surface touching the face is met.
     let back = 0.25 * give;
-    let mut sum = [0.0; 3];
-    let mut count = 0usize;
-    // Which boundary rows and columns of the grid the patch reaches: an edge contact's patch
-    // lies wholly in the tip's row or in one side's column.
-    let (mut off_tip, mut off_left, mut off_right) = (false, false, false);
+    let mut cells = Vec::with_capacity(rows * PAD_COLUMNS);
     for i in 0..rows {
         let lx = -b.half_extents[0] + (i as f64 + 0.5) * cell_x;
         for j in 0..PAD_COLUMNS {
@@ -226,18 +263,39 @@ pub fn close_finger(
             let local = [lx, face_y - sign * back, lz];
             let start =
                 [0, 1, 2].map(|k| open.center[k] + local[0] * open.axes[0][k] + local[1] * open.axes[1][k] + local[2] * open.axes[2][k]);
-            let Some(h) = mesh.cast_ray(start, motion, back + give) else { continue };
-            for k in 0..3 {
-                sum[k] += h.point[k];
-            }
-            count += 1;
-            off_tip |= i + 1 < rows;
-            off_left |= j > 0;
-            off_right |= j + 1 < PAD_COLUMNS;
+            cells.push(mesh.cast_ray(start, motion, back + give).map(|h| h.point));
         }
     }
-    let (point, inward_normal, triangle) = if count > 0 {
-        let centroid = sum.map(|s| s / count as f64);
+    Ok(FingerPatch { hit, cells, cell_area: cell * cell_x, open, half_extents: b.half_extents, motion, rows })
+}
+
+/// Step 3 and 4: the contact at the centroid of the patch's cells (of those in `only`, when it
+/// is given), projected onto the surface, and whether it is an edge contact.
+fn place_contact(mesh: &Mesh, hand: &Hand, p: &FingerPatch, only: Option<&[bool]>) -> FingerContact {
+    let w = hand.finger_width;
+    let (rows, open, hit) = (p.rows, &p.open, &p.hit);
+    let mut sum = [0.0; 3];
+    let mut used = 0usize;
+    let mut count = 0usize;
+    // Which boundary rows and columns of the grid the patch reaches: an edge contact's patch
+    // lies wholly in the tip's row or in one side's column.
+    let (mut off_tip, mut off_left, mut off_right) = (false, false, false);
+    for (index, point) in p.cells.iter().enumerate() {
+        let Some(point) = point else { continue };
+        let (i, j) = (index / PAD_COLUMNS, index % PAD_COLUMNS);
+        count += 1;
+        off_tip |= i + 1 < rows;
+        off_left |= j > 0;
+        off_right |= j + 1 < PAD_COLUMNS;
+        if only.is_none_or(|mask| mask[index]) {
+            for k in 0..3 {
+                sum[k] += point[k];
+            }
+            used += 1;
+        }
+    }
+    let (point, inward_normal, triangle) = if used > 0 {
+        let centroid = sum.map(|s| s / used as f64);
         match mesh.closest_surface_points(&[centroid]).into_iter().next().flatten() {
             Some(on) => (on.point, on.inward_normal, on.triangle),
             None => (hit.point, hit.inward_normal, hit.triangle),
@@ -245,27 +303,28 @@ pub fn close_finger(
     } else {
         (hit.point, hit.inward_normal, hit.triangle)
     };
+    let half = p.half_extents;
     // The contact in the finger's frame: along the approach from the pad's centre, and across.
     let rel = [0, 1, 2].map(|k| point[k] - open.center[k]);
-    let along = dot3(rel, open.axes[0]) - (b.half_extents[0] - 0.5 * w);
+    let along = dot3(rel, open.axes[0]) - (half[0] - 0.5 * w);
     let across = dot3(rel, open.axes[2]);
     // Edge contact (module docs, step 4). Without a patch: the first touch on the face's
     // boundary with the surface turned away from the pad.
     let touch = [0, 1, 2].map(|k| hit.point[k] - open.center[k]);
     let (tx, tz) = (dot3(touch, open.axes[0]), dot3(touch, open.axes[2]));
     let edge_tolerance = 0.05 * w;
-    let on_boundary = tx >= b.half_extents[0] - edge_tolerance || tz.abs() >= b.half_extents[2] - edge_tolerance;
+    let on_boundary = tx >= half[0] - edge_tolerance || tz.abs() >= half[2] - edge_tolerance;
     let surface_normal = mesh.inward_normal(hit.triangle);
-    let turned = dot3(surface_normal, motion) < EDGE_ANGLE_DEG.to_radians().cos();
-    Ok(FingerContact {
+    let turned = dot3(surface_normal, p.motion) < EDGE_ANGLE_DEG.to_radians().cos();
+    FingerContact {
         point,
         inward_normal,
         triangle,
         travel: hit.distance,
         pad_position: [along, across],
-        patch_area: count as f64 * cell * cell_x,
+        patch_area: count as f64 * p.cell_area,
         on_edge: if count > 0 { !off_tip || !off_left || !off_right } else { on_boundary && turned },
-    })
+    }
 }
 
 /// The torsion a finger's contact can resist per unit normal force (the soft-finger gamma,
