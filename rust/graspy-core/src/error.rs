@@ -33,6 +33,10 @@ pub enum Error {
     #[error("{}: {count} vertex coordinate(s) are NaN or infinite (first at vertex {first})", path.display())]
     NonFinite { path: PathBuf, count: usize, first: usize },
 
+    /// The input holds more than graspy's limits allow (vertices, faces, bytes: `mesh::io::Limits`).
+    #[error("{}: too large: {reason}", path.display())]
+    TooLarge { path: PathBuf, reason: String },
+
     /// The mesh encloses no volume (flat, a single sheet, or collapsed), so no mass properties exist.
     #[error("{}: the mesh has zero volume ({reason})", path.display())]
     ZeroVolume { path: PathBuf, reason: String },
@@ -55,6 +59,7 @@ impl Error {
             | Error::Parse { .. }
             | Error::Empty { .. }
             | Error::NonFinite { .. }
+            | Error::TooLarge { .. }
             | Error::ZeroVolume { .. } => ErrorKind::Mesh,
             Error::Hand { .. } => ErrorKind::Hand,
             Error::InvalidArgument(_) => ErrorKind::Input,

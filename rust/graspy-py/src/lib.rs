@@ -118,7 +118,8 @@ impl PyMesh {
     #[pyo3(signature = (path, units=None, weld_tolerance=None))]
     fn load(py: Python<'_>, path: &str, units: Option<&str>, weld_tolerance: Option<f64>) -> PyResult<Self> {
         let units = parse_units(units)?;
-        let mut options = LoadOptions { units, ..Default::default() };
+        let limits = graspy_core::mesh::io::Limits::from_env().map_err(to_py_err)?;
+        let mut options = LoadOptions { units, limits, ..Default::default() };
         if let Some(t) = weld_tolerance {
             options.relative_weld_tolerance = t;
         }
@@ -149,7 +150,8 @@ impl PyMesh {
         }
         let positions = v.rows().into_iter().map(|r| parry_vector(r[0], r[1], r[2])).collect();
         let triangles = f.rows().into_iter().map(|r| [r[0] as u32, r[1] as u32, r[2] as u32]).collect();
-        let mut options = LoadOptions { units, ..Default::default() };
+        let limits = graspy_core::mesh::io::Limits::from_env().map_err(to_py_err)?;
+        let mut options = LoadOptions { units, limits, ..Default::default() };
         if let Some(t) = weld_tolerance {
             options.relative_weld_tolerance = t;
         }

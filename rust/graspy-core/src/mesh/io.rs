@@ -12,6 +12,13 @@
 //! one per group or object and material (the rule is in `read_obj`'s docs); STL and PLY files
 //! have none, so all their triangles have label 0. The stereo detector treats edges between
 //! faces of different labels as contours (a painted seam, a lid's edge on a flush surface).
+//!
+//! **Hostile input.** Only regular files are read ([`read_input_file`]: a FIFO, a device or a
+//! socket is refused by name), within [`Limits`] on bytes, vertices and faces. A count a file
+//! announces is checked before memory is reserved for it: a binary STL's triangle count must
+//! match the file's size, a PLY header's element counts must fit in the bytes after the header
+//! (`check_ply_counts`). OBJ files announce nothing: their readers grow with the lines they
+//! actually parse, a few times the file's bytes at most.
 
 use std::cell::Cell;
 use std::collections::{HashMap, HashSet};
@@ -70,21 +77,105 @@ pub struct RawMesh {
     pub warnings: Vec<Warning>,
 }
 
-/// Reads a mesh file, choosing the parser from the extension.
-pub fn read_mesh_file(path: &Path) -> Result<RawMesh> {
-    let format = MeshFormat::from_path(path)?;
-    let meta = std::fs::metadata(path).map_err(|e| io_error(path, &e))?;
-    if meta.is_dir() {
-        return Err(Error::Io { path: path.to_path_buf(), reason: "is a directory".into() });
+/// Vertices a mesh input may hold unless [`Limits`] say otherwise (`GRASPY_MAX_VERTICES`).
+pub const DEFAULT_MAX_VERTICES: usize = 10_000_000;
+/// Triangles a mesh input may hold, after polygons are split (`GRASPY_MAX_FACES`).
+pub const DEFAULT_MAX_FACES: usize = 10_000_000;
+/// Bytes a mesh file may have (`GRASPY_MAX_FILE_BYTES`): 4 GiB.
+pub const DEFAULT_MAX_FILE_BYTES: u64 = 1 << 32;
+
+/// Bounds on a mesh input, checked before memory is reserved for what a file announces.
+///
+/// `max_vertices` counts a file's vertex list (OBJ, PLY, arrays; an STL file has none, its
+/// triangles' corners count as faces do); `max_faces` counts triangles after polygons are
+/// split. The defaults keep a load within a few GB (graspy takes about 220 MB per million triangles to
+/// load and analyse, 380 MB to plan); each can be raised or lowered by its environment variable
+/// ([`Limits::from_env`]), read by the Python binding for every load.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Limits {
+    pub max_vertices: usize,
+    pub max_faces: usize,
+    pub max_file_bytes: u64,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits { max_vertices: DEFAULT_MAX_VERTICES, max_faces: DEFAULT_MAX_FACES, max_file_bytes: DEFAULT_MAX_FILE_BYTES }
     }
-    if meta.len() == 0 {
+}
+
+impl Limits {
+    /// The defaults, each replaced by its environment variable when set: `GRASPY_MAX_VERTICES`,
+    /// `GRASPY_MAX_FACES` (below 2^31), `GRASPY_MAX_FILE_BYTES` (positive integers, `_`
+    /// allowed between digits).
+    pub fn from_env() -> Result<Limits> {
+        fn read(name: &str, default: u64) -> Result<u64> {
+            match std::env::var(name) {
+                Err(std::env::VarError::NotPresent) => Ok(default),
+                Ok(text) => match text.trim().replace('_', "").parse::<u64>() {
+                    Ok(value) if value > 0 => Ok(value),
+                    _ => Err(Error::InvalidArgument(format!("{name} must be a positive whole number, got '{text}'"))),
+                },
+                Err(std::env::VarError::NotUnicode(_)) => Err(Error::InvalidArgument(format!("{name} must be a positive whole number"))),
+            }
+        }
+        let as_usize = |v: u64| usize::try_from(v).unwrap_or(usize::MAX);
+        let max_faces = read("GRASPY_MAX_FACES", DEFAULT_MAX_FACES as u64)?;
+        // The cleaner's edge table packs a face index into 31 bits.
+        if max_faces >= 1 << 31 {
+            return Err(Error::InvalidArgument(format!("GRASPY_MAX_FACES must be below 2^31 (2147483648), got {max_faces}")));
+        }
+        Ok(Limits {
+            max_vertices: as_usize(read("GRASPY_MAX_VERTICES", DEFAULT_MAX_VERTICES as u64)?),
+            max_faces: as_usize(max_faces),
+            max_file_bytes: read("GRASPY_MAX_FILE_BYTES", DEFAULT_MAX_FILE_BYTES)?,
+        })
+    }
+
+    /// The error for a count above `limit`; `head` says what, and ends with "more than".
+    fn exceeded(path: &Path, head: String, limit: usize, variable: &str) -> Error {
+        Error::TooLarge { path: path.to_path_buf(), reason: format!("{head} the limit of {limit} (set {variable} to change it)") }
+    }
+
+    /// Checks the vertex and face counts of a mesh read or announced.
+    pub fn check(&self, path: &Path, vertices: usize, faces: usize) -> Result<()> {
+        if vertices > self.max_vertices {
+            return Err(Self::exceeded(path, format!("{vertices} vertices, more than"), self.max_vertices, "GRASPY_MAX_VERTICES"));
+        }
+        if faces > self.max_faces {
+            return Err(Self::exceeded(path, format!("{faces} triangles, more than"), self.max_faces, "GRASPY_MAX_FACES"));
+        }
+        Ok(())
+    }
+}
+
+/// Reads a mesh file, choosing the parser from the extension, within the default [`Limits`].
+pub fn read_mesh_file(path: &Path) -> Result<RawMesh> {
+    read_mesh_file_within(path, &Limits::default())
+}
+
+/// Reads a mesh file, choosing the parser from the extension, within `limits`.
+pub fn read_mesh_file_within(path: &Path, limits: &Limits) -> Result<RawMesh> {
+    // The file first: a directory or a missing file is named as such, whatever its name.
+    let bytes = read_input_file(path, limits)?;
+    let format = MeshFormat::from_path(path)?;
+    read_mesh_bytes(path, format, bytes, limits)
+}
+
+/// Parses a mesh file's bytes as `format` (the fuzz targets call this), within `limits`.
+pub fn read_mesh_bytes(path: &Path, format: MeshFormat, bytes: Vec<u8>, limits: &Limits) -> Result<RawMesh> {
+    if bytes.is_empty() {
         return Err(Error::Empty { path: path.to_path_buf(), reason: "the file is empty (0 bytes)".into() });
     }
     let raw = match format {
-        MeshFormat::Obj => read_obj(path)?,
-        MeshFormat::Stl => read_stl(path)?,
-        MeshFormat::Ply => read_ply(path)?,
+        MeshFormat::Obj => read_obj(path, &bytes)?,
+        MeshFormat::Stl => read_stl(path, bytes, limits)?,
+        MeshFormat::Ply => read_ply(path, &bytes, limits)?,
     };
+    // An STL file has no vertex list (each triangle has its own three corners), so only its
+    // triangles count.
+    let vertices = if format == MeshFormat::Stl { 0 } else { raw.positions.len() };
+    limits.check(path, vertices, raw.triangles.len())?;
     if raw.triangles.is_empty() {
         return Err(Error::Empty {
             path: path.to_path_buf(),
@@ -94,10 +185,75 @@ pub fn read_mesh_file(path: &Path) -> Result<RawMesh> {
     Ok(raw)
 }
 
+/// The bytes of an input file, which must be a regular file (after symlinks) of at most
+/// `limits.max_file_bytes`.
+///
+/// The file is opened without blocking and checked on the open descriptor, so a FIFO (which
+/// would block until a writer comes), a device (`/dev/zero` never ends) or a socket is refused
+/// by name, also when it replaces a regular file between a check and the read.
+pub fn read_input_file(path: &Path, limits: &Limits) -> Result<Vec<u8>> {
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        options.custom_flags(libc::O_NONBLOCK);
+    }
+    let mut file = options.open(path).map_err(|e| io_error(path, &e))?;
+    let meta = file.metadata().map_err(|e| io_error(path, &e))?;
+    if !meta.is_file() {
+        return Err(Error::Io { path: path.to_path_buf(), reason: not_regular(&meta.file_type()).into() });
+    }
+    if meta.len() > limits.max_file_bytes {
+        return Err(Error::TooLarge {
+            path: path.to_path_buf(),
+            reason: format!(
+                "{} bytes, more than the limit of {} (set GRASPY_MAX_FILE_BYTES to change it)",
+                meta.len(),
+                limits.max_file_bytes
+            ),
+        });
+    }
+    // The size is a hint (the file may grow while it is read); the limit holds either way.
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    (&mut file).take(limits.max_file_bytes.saturating_add(1)).read_to_end(&mut bytes).map_err(|e| io_error(path, &e))?;
+    if bytes.len() as u64 > limits.max_file_bytes {
+        return Err(Error::TooLarge {
+            path: path.to_path_buf(),
+            reason: format!("more than the limit of {} bytes (set GRASPY_MAX_FILE_BYTES to change it)", limits.max_file_bytes),
+        });
+    }
+    Ok(bytes)
+}
+
+/// What a file that is not regular is, for the message refusing it.
+fn not_regular(kind: &std::fs::FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if kind.is_fifo() {
+            return "is a FIFO (named pipe), not a regular file";
+        }
+        if kind.is_char_device() || kind.is_block_device() {
+            return "is a device, not a regular file";
+        }
+        if kind.is_socket() {
+            return "is a socket, not a regular file";
+        }
+    }
+    if kind.is_dir() {
+        return "is a directory";
+    }
+    "is not a regular file"
+}
+
 fn io_error(path: &Path, e: &std::io::Error) -> Error {
     let reason = match e.kind() {
         std::io::ErrorKind::NotFound => "no such file".to_string(),
         std::io::ErrorKind::PermissionDenied => "permission denied".to_string(),
+        std::io::ErrorKind::IsADirectory => "is a directory".to_string(),
+        #[cfg(unix)]
+        _ if e.raw_os_error() == Some(libc::ELOOP) => "too many levels of symbolic links (a symlink loop?)".to_string(),
         _ => e.to_string(),
     };
     Error::Io { path: path.to_path_buf(), reason }
@@ -148,11 +304,10 @@ fn push_polygon(raw: &mut RawMesh, corners: &[u32], n_vertices: usize, path: &Pa
 /// Plain files (one model, at most one material: most large meshes) are read by
 /// [`super::obj_plain`], in parallel, with the same result; tobj reads the rest and produces
 /// every error.
-fn read_obj(path: &Path) -> Result<RawMesh> {
-    let bytes = std::fs::read(path).map_err(|e| io_error(path, &e))?;
-    match super::obj_plain::read(&bytes) {
+fn read_obj(path: &Path, bytes: &[u8]) -> Result<RawMesh> {
+    match super::obj_plain::read(bytes) {
         Some(raw) => Ok(raw),
-        None => read_obj_with_tobj(path, &bytes),
+        None => read_obj_with_tobj(path, bytes),
     }
 }
 
@@ -166,6 +321,9 @@ pub fn read_obj_plain(bytes: &[u8]) -> Option<RawMesh> {
 /// against this.
 #[doc(hidden)]
 pub fn read_obj_with_tobj(path: &Path, bytes: &[u8]) -> Result<RawMesh> {
+    if let Some(reason) = dangling_attribute_references(bytes) {
+        return Err(parse_error(path, MeshFormat::Obj, reason));
+    }
     let options = tobj::LoadOptions {
         // We triangulate ourselves so that we can count polygons; points and lines are not surface.
         triangulate: false,
@@ -254,6 +412,38 @@ pub fn read_obj_with_tobj(path: &Path, bytes: &[u8]) -> Result<RawMesh> {
     Ok(raw)
 }
 
+/// Why a file's faces refer to texture coordinates or normals it does not have, if they do.
+///
+/// tobj checks a face's `vt` and `vn` indices only when the file has lines of that kind, so
+/// `f 1/7 2/7 3/7` in a file without `vt` lines would pass without a word; graspy uses neither,
+/// but such a file is broken and says so. (With some lines of the kind, tobj's own range check
+/// applies.)
+fn dangling_attribute_references(bytes: &[u8]) -> Option<&'static str> {
+    let (mut texcoords, mut normals, mut texcoord_refs, mut normal_refs) = (false, false, false, false);
+    for line in bytes.split(|&b| b == b'\n') {
+        let mut words = line.split(|b| b.is_ascii_whitespace()).filter(|w| !w.is_empty());
+        match words.next() {
+            Some(b"vt") => texcoords = true,
+            Some(b"vn") => normals = true,
+            Some(b"f") => {
+                for corner in words {
+                    let mut parts = corner.split(|&b| b == b'/').skip(1);
+                    texcoord_refs |= parts.next().is_some_and(|p| !p.is_empty());
+                    normal_refs |= parts.next().is_some_and(|p| !p.is_empty());
+                }
+            }
+            _ => {}
+        }
+    }
+    if texcoord_refs && !texcoords {
+        Some("a face refers to a texture coordinate, but the file has none ('vt' lines)")
+    } else if normal_refs && !normals {
+        Some("a face refers to a normal, but the file has none ('vn' lines)")
+    } else {
+        None
+    }
+}
+
 /// The distinct names of an OBJ file's `usemtl` lines, in order of first use, read the way tobj
 /// reads them (first word `usemtl`, the name is the rest of the line after the first space,
 /// trimmed). A byte search for `usemtl`, small beside tobj's parse.
@@ -302,8 +492,7 @@ const STL_BINARY_PREAMBLE: usize = 84;
 /// Size of one binary STL triangle record.
 const STL_BINARY_RECORD: usize = 50;
 
-fn read_stl(path: &Path) -> Result<RawMesh> {
-    let mut bytes = std::fs::read(path).map_err(|e| io_error(path, &e))?;
+fn read_stl(path: &Path, mut bytes: Vec<u8>, limits: &Limits) -> Result<RawMesh> {
     let mut raw = RawMesh::default();
 
     // Decide binary vs ASCII from the size a binary file would have, because binary files that
@@ -362,12 +551,17 @@ fn read_stl(path: &Path) -> Result<RawMesh> {
     let mut cursor = Cursor::new(bytes);
     let reader = stl_io::create_stl_reader(&mut cursor).map_err(|e| parse_error(path, MeshFormat::Stl, e.to_string()))?;
     if is_binary {
+        // The file's size matched the count, so this much memory is about 1.5x its bytes.
         let n = announced.unwrap_or(0);
+        limits.check(path, 0, n)?;
         raw.positions.reserve_exact(3 * n);
         raw.triangles.reserve_exact(n);
     }
     for (index, triangle) in reader.enumerate() {
         let triangle = triangle.map_err(|e| parse_error(path, MeshFormat::Stl, format!("triangle {index}: {e}")))?;
+        if index >= limits.max_faces {
+            return Err(Limits::exceeded(path, "more triangles than".into(), limits.max_faces, "GRASPY_MAX_FACES"));
+        }
         let base = raw.positions.len() as u32;
         for v in triangle.vertices.iter() {
             raw.positions.push(Vector::new(v[0] as f64, v[1] as f64, v[2] as f64));
@@ -448,13 +642,14 @@ impl PropertyAccess for PlyIgnored {
     }
 }
 
-fn read_ply(path: &Path) -> Result<RawMesh> {
-    let file = std::fs::File::open(path).map_err(|e| io_error(path, &e))?;
-    let mut reader = Reader::new(std::io::BufReader::new(file));
+fn read_ply(path: &Path, bytes: &[u8], limits: &Limits) -> Result<RawMesh> {
+    let mut reader = Reader::new(Cursor::new(bytes));
     let vertex_parser = Parser::<PlyVertex>::new();
     let face_parser = Parser::<PlyFace>::new();
     let ignored_parser = Parser::<PlyIgnored>::new();
     let header = vertex_parser.read_header(&mut reader).map_err(|e| parse_error(path, MeshFormat::Ply, first_line(&e.to_string())))?;
+    check_ply_counts(path, &header, bytes.len() as u64 - reader.get_ref().position(), limits)?;
+    let binary = header.encoding != ply_rs_bw::ply::Encoding::Ascii;
 
     let mut raw = RawMesh::default();
     let mut faces: Vec<PlyFace> = Vec::new();
@@ -474,7 +669,16 @@ fn read_ply(path: &Path) -> Result<RawMesh> {
                 raw.positions = vertices.into_iter().map(|v| Vector::new(v.0[0], v.0[1], v.0[2])).collect();
                 saw_vertices = true;
             }
+            // A binary element without properties takes no bytes, and its count only says how
+            // long to loop doing nothing (4294967295 times, for one hostile header).
+            _ if binary && element.properties.is_empty() => {}
             "face" => {
+                if element.count > 0
+                    && !element.properties.contains_key("vertex_indices")
+                    && !element.properties.contains_key("vertex_index")
+                {
+                    return Err(parse_error(path, MeshFormat::Ply, "the face element has no 'vertex_indices' list"));
+                }
                 faces = face_parser.read_payload_for_element(&mut reader, element, &header).map_err(fail)?;
             }
             _ => {
@@ -492,8 +696,79 @@ fn read_ply(path: &Path) -> Result<RawMesh> {
         }
         let corners: Vec<u32> = face.corners.iter().map(|&i| i as u32).collect();
         push_polygon(&mut raw, &corners, n, path, MeshFormat::Ply)?;
+        if raw.triangles.len() > limits.max_faces {
+            return Err(Limits::exceeded(path, "more triangles than".into(), limits.max_faces, "GRASPY_MAX_FACES"));
+        }
     }
     Ok(raw)
+}
+
+/// Checks a PLY header's element counts before anything is read for them: the vertex and face
+/// counts against `limits`, and every count against the `remaining` bytes after the header,
+/// which must hold at least the smallest encoding of that many elements (binary: the sizes of
+/// the scalars and list lengths; ASCII: one character and a separator per value, one line per
+/// element). List lengths need no check here: a list's values are read one by one and the
+/// reader reserves at most a bounded amount ahead, so a list can only be as long as the bytes
+/// that hold it.
+fn check_ply_counts(path: &Path, header: &ply_rs_bw::ply::Header, remaining: u64, limits: &Limits) -> Result<()> {
+    use ply_rs_bw::ply::{Encoding, PropertyType, ScalarType};
+    let size = |t: &ScalarType| -> u64 {
+        match t {
+            ScalarType::Char | ScalarType::UChar => 1,
+            ScalarType::Short | ScalarType::UShort => 2,
+            ScalarType::Int | ScalarType::UInt | ScalarType::Float => 4,
+            ScalarType::Double => 8,
+        }
+    };
+    let binary = header.encoding != Encoding::Ascii;
+    let mut needed: u64 = 0;
+    for (_, element) in &header.elements {
+        let count = element.count as u64;
+        match element.name.as_str() {
+            "vertex" if element.count > limits.max_vertices => {
+                return Err(Limits::exceeded(
+                    path,
+                    format!("the header announces {count} vertices, more than"),
+                    limits.max_vertices,
+                    "GRASPY_MAX_VERTICES",
+                ));
+            }
+            "face" if element.count > limits.max_faces => {
+                return Err(Limits::exceeded(
+                    path,
+                    format!("the header announces {count} faces, more than"),
+                    limits.max_faces,
+                    "GRASPY_MAX_FACES",
+                ));
+            }
+            _ => {}
+        }
+        let per_element: u64 = if binary {
+            element
+                .properties
+                .values()
+                .map(|p| match &p.data_type {
+                    PropertyType::Scalar(t) => size(t),
+                    PropertyType::List(index, _) => size(index),
+                })
+                .sum()
+        } else {
+            (2 * element.properties.len() as u64).max(1)
+        };
+        needed = needed.saturating_add(count.saturating_mul(per_element));
+        // ASCII: the last line may end without a line break.
+        if needed > remaining + u64::from(!binary) {
+            return Err(parse_error(
+                path,
+                MeshFormat::Ply,
+                format!(
+                    "the header announces {count} '{}' elements, but the {remaining} bytes after it cannot hold them (truncated or corrupt)",
+                    element.name
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn first_line(s: &str) -> String {

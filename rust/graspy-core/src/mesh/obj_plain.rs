@@ -82,9 +82,14 @@ impl Refs {
         }
     }
 
-    /// tobj checks these indices only when the file has any of the kind (`total > 0`).
+    /// Whether every index refers to one of the `total` entries. tobj checks them only when the
+    /// file has any of the kind, so a reference with none at all goes to the tobj path, where
+    /// `io::read_obj_with_tobj` refuses it.
     fn in_range(self, offset: usize, total: usize) -> bool {
-        total == 0 || (self.max_absolute < total as i64 && (self.min_relative == i64::MAX || offset as i64 + self.min_relative >= 0))
+        if total == 0 {
+            return self.max_absolute < 0 && self.min_relative == i64::MAX;
+        }
+        self.max_absolute < total as i64 && (self.min_relative == i64::MAX || offset as i64 + self.min_relative >= 0)
     }
 }
 
