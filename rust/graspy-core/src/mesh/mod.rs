@@ -20,6 +20,18 @@ pub use parry3d_f64::math::{Matrix, Vector};
 /// A largest extent above this many units, loaded without explicit units, is probably not metres.
 pub const NOT_METRES_EXTENT: f64 = 5.0;
 
+/// A largest extent above this, in metres without explicit units, is large for an object a
+/// hand grasps; graspy adds a units hint (warning `large_for_metres`).
+pub const LARGE_FOR_METRES_EXTENT: f64 = 2.0;
+
+/// A largest extent below this, in metres, is implausibly small for an object a hand grasps
+/// (5 mm; warning `implausibly_small`, with a units hint).
+pub const IMPLAUSIBLY_SMALL_EXTENT: f64 = 0.005;
+
+/// The largest extent graspy computes with, in metres: beyond it the mass properties (which
+/// grow with the fifth power of the size) and the weld grid leave the range of a double.
+pub const MAX_EXTENT: f64 = 1e12;
+
 /// A non-fatal finding about an input, shown to the user on stderr and kept in JSON output.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Warning {
@@ -71,11 +83,14 @@ pub struct LoadOptions {
     pub units: Option<Units>,
     /// Weld tolerance as a fraction of the bounding-box diagonal.
     pub relative_weld_tolerance: f64,
+    /// Bounds on vertices, faces and file size (the defaults; the Python binding reads them
+    /// from the environment).
+    pub limits: io::Limits,
 }
 
 impl Default for LoadOptions {
     fn default() -> Self {
-        LoadOptions { units: None, relative_weld_tolerance: clean::DEFAULT_RELATIVE_WELD_TOLERANCE }
+        LoadOptions { units: None, relative_weld_tolerance: clean::DEFAULT_RELATIVE_WELD_TOLERANCE, limits: io::Limits::default() }
     }
 }
 
@@ -104,7 +119,7 @@ impl std::fmt::Debug for Mesh {
 impl Mesh {
     /// Reads and cleans a mesh file.
     pub fn load(path: &Path, options: &LoadOptions) -> Result<Mesh> {
-        let raw = io::read_mesh_file(path)?;
+        let raw = io::read_mesh_file_within(path, &options.limits)?;
         Mesh::from_raw(path, raw, options)
     }
 
@@ -122,6 +137,7 @@ impl Mesh {
         if triangles.is_empty() {
             return Err(Error::Empty { path, reason: "no faces given".into() });
         }
+        options.limits.check(&path, positions.len(), triangles.len())?;
         let raw = io::RawMesh { positions, triangles, ..Default::default() };
         Mesh::from_raw(&path, raw, options)
     }
@@ -144,28 +160,19 @@ impl Mesh {
                 *p *= scale;
             }
         }
+        check_extent(path, &raw)?;
         let labels = std::mem::take(&mut raw.labels);
         let cleaned = clean::clean(&raw.positions, &raw.triangles, labels, options.relative_weld_tolerance);
         let mut report = cleaned.report;
         report.polygons_triangulated = raw.polygons_triangulated;
 
         if cleaned.triangles.is_empty() {
-            return Err(Error::ZeroVolume {
-                path: path.to_path_buf(),
-                reason: format!("all {} faces are degenerate (zero area)", report.input_faces),
-            });
+            return Err(why_no_faces_survive(path, &raw, &report, options.relative_weld_tolerance));
         }
         let mut warnings = raw.warnings;
         let extent = bounding_extent(&cleaned.vertices);
         let largest = extent.max_element();
-        if options.units.is_none() && largest > NOT_METRES_EXTENT {
-            warnings.push(Warning::new(
-                "probably_not_metres",
-                format!(
-                    "the largest extent is {largest:.4} units; read as metres that is over {NOT_METRES_EXTENT} m, so the file is probably in mm or cm (pass --units mm or --units cm)"
-                ),
-            ));
-        }
+        warnings.extend(size_warnings(largest, options.units));
         warnings.extend(topology_warnings(&report));
         let face_labels = if cleaned.labels.is_empty() { vec![0; cleaned.triangles.len()] } else { cleaned.labels };
         Ok(Mesh {
@@ -209,6 +216,96 @@ impl Mesh {
 
 pub(crate) fn bounds(points: &[Vector]) -> (Vector, Vector) {
     points.iter().fold((Vector::splat(f64::INFINITY), Vector::splat(f64::NEG_INFINITY)), |(lo, hi), &p| (lo.min(p), hi.max(p)))
+}
+
+/// Refuses a mesh whose referenced vertices span more than [`MAX_EXTENT`] (or overflow).
+fn check_extent(path: &Path, raw: &io::RawMesh) -> Result<()> {
+    let within = |(lo, hi): (Vector, Vector)| (hi - lo).max_element() <= MAX_EXTENT;
+    if within(bounds(&raw.positions)) {
+        return Ok(());
+    }
+    // Only the vertices faces use count (a stray far point is dropped by cleaning).
+    let (lo, hi) = raw.triangles.iter().flatten().fold((Vector::splat(f64::INFINITY), Vector::splat(f64::NEG_INFINITY)), |(lo, hi), &i| {
+        let p = raw.positions[i as usize];
+        (lo.min(p), hi.max(p))
+    });
+    if within((lo, hi)) {
+        return Ok(());
+    }
+    Err(Error::TooLarge {
+        path: path.to_path_buf(),
+        reason: format!(
+            "the mesh spans {:.3e} m, beyond the {MAX_EXTENT:.0e} m graspy computes with (wrong units, or corrupt coordinates)",
+            (hi - lo).max_element()
+        ),
+    })
+}
+
+/// The error for a mesh cleaning left without faces, saying why: the faces had no area in the
+/// file, cancelled in coincident pairs of opposite orientation, or collapsed when the weld
+/// merged vertices closer than its tolerance (a mesh of small pieces far apart).
+fn why_no_faces_survive(path: &Path, raw: &io::RawMesh, report: &TopologyReport, relative_tolerance: f64) -> Error {
+    let n = report.input_faces;
+    let zero_area = raw
+        .triangles
+        .iter()
+        .filter(|t| {
+            let [a, b, c] = t.map(|i| raw.positions[i as usize]);
+            (b - a).cross(c - a) == Vector::ZERO
+        })
+        .count();
+    let path = path.to_path_buf();
+    if zero_area == n {
+        return Error::ZeroVolume { path, reason: format!("all {n} faces are degenerate (zero area)") };
+    }
+    if report.cancelled_face_pairs > 0 && report.degenerate_faces <= zero_area {
+        let pairs = report.cancelled_face_pairs;
+        return Error::ZeroVolume {
+            path,
+            reason: format!("its faces cancel in {pairs} coincident pair(s) of opposite orientation: a zero-thickness sheet"),
+        };
+    }
+    Error::Empty {
+        path,
+        reason: format!(
+            "all {n} faces collapse when vertices closer than the weld tolerance of {:.3e} m ({relative_tolerance:e} of the bounding box's diagonal) are merged; its pieces are tiny beside its extent (small parts far apart?)",
+            report.weld_tolerance
+        ),
+    }
+}
+
+/// Units hints from the largest extent (in metres after `units`).
+fn size_warnings(largest: f64, units: Option<Units>) -> Vec<Warning> {
+    let mut w = Vec::new();
+    if units.is_none() && largest > NOT_METRES_EXTENT {
+        w.push(Warning::new(
+            "probably_not_metres",
+            format!(
+                "the largest extent is {largest:.4} units; read as metres that is over {NOT_METRES_EXTENT} m, so the file is probably in mm or cm (pass --units mm or --units cm)"
+            ),
+        ));
+    } else if units.is_none() && largest > LARGE_FOR_METRES_EXTENT {
+        w.push(Warning::new(
+            "large_for_metres",
+            format!(
+                "the largest extent is {largest:.4} units, read as metres: {largest:.2} m is large for an object a hand grasps; if the file is in other units, pass --units cm or --units mm"
+            ),
+        ));
+    }
+    if largest < IMPLAUSIBLY_SMALL_EXTENT {
+        let hint = match units {
+            Some(u @ (Units::Cm | Units::Mm)) => {
+                let name = if u == Units::Cm { "cm" } else { "mm" };
+                format!("is the file really in {name}? read as metres it would be {:.3} m (leave out --units {name})", largest / u.scale())
+            }
+            _ => "are the file's units right?".to_string(),
+        };
+        w.push(Warning::new(
+            "implausibly_small",
+            format!("the largest extent is {:.3} mm, implausibly small for an object a hand grasps; {hint}", largest * 1000.0),
+        ));
+    }
+    w
 }
 
 fn bounding_extent(points: &[Vector]) -> Vector {
@@ -256,7 +353,13 @@ fn topology_warnings(r: &TopologyReport) -> Vec<Warning> {
             format!("{} edges could not be oriented consistently (non-orientable surface)", r.orientation_conflicts),
         ));
     }
-    if r.overlapping_bodies {
+    if r.overlapping_bodies && r.bodies == 1 {
+        // Pieces joined at non-manifold edges make one body, which can still pass through itself.
+        w.push(Warning::new(
+            "overlapping_bodies",
+            "the mesh's surface passes through itself, so volume, mass and inertia count the overlapping part twice (self-intersecting, or pieces joined at an edge that overlap)",
+        ));
+    } else if r.overlapping_bodies {
         w.push(Warning::new(
             "overlapping_bodies",
             format!(
