@@ -385,30 +385,42 @@ fn resolve_duplicates(
     // Two faces sharing an edge are duplicates exactly when their third vertices agree; the
     // vertex sums compare that without sorting.
     let sum = |f: u32| faces[f as usize].iter().map(|&v| v as u64).sum::<u64>();
-    // Found in parallel (they are rare), grouped in the sequential scan's order.
+    // Found in parallel (they are rare). An edge has a handful of faces in a real mesh, so
+    // each run's pairs are compared directly; a long run (a hostile fan of 100,000 faces on
+    // one edge, or 100,000 copies of one face) is sorted instead, so that the cost stays
+    // n log n and each face is listed once per group rather than once per pair.
+    const DIRECT: usize = 16;
     let duplicate_pairs: Vec<(u32, u32)> = edges
         .map_runs(Vec::new, |found, run| {
-            for i in 0..run.len() {
-                for j in i + 1..run.len() {
-                    let (f, g) = (run[i].face(), run[j].face());
-                    if sum(f) == sum(g) && sorted(f) == sorted(g) {
-                        found.push((f, g));
+            if run.len() <= DIRECT {
+                for i in 0..run.len() {
+                    for j in i + 1..run.len() {
+                        let (f, g) = (run[i].face(), run[j].face());
+                        if sum(f) == sum(g) && sorted(f) == sorted(g) {
+                            found.push((f, g));
+                        }
                     }
                 }
+                return;
+            }
+            let mut keyed: Vec<([u32; 3], u32)> = run.iter().map(|h| (sorted(h.face()), h.face())).collect();
+            keyed.sort_unstable();
+            for group in keyed.chunk_by(|a, b| a.0 == b.0) {
+                found.extend(group[1..].iter().map(|other| (group[0].1, other.1)));
             }
         })
         .concat();
     let mut groups: HashMap<[u32; 3], Vec<u32>> = HashMap::new();
     for (f, g) in duplicate_pairs {
-        let group = groups.entry(sorted(f)).or_default();
-        for h in [f, g] {
-            if !group.contains(&h) {
-                group.push(h);
-            }
-        }
+        groups.entry(sorted(f)).or_default().extend([f, g]);
     }
     if groups.is_empty() {
         return None;
+    }
+    // Each pair was found on each of its three edges; a group is the set of its faces.
+    for members in groups.values_mut() {
+        members.sort_unstable();
+        members.dedup();
     }
     let mut drop = vec![false; faces.len()];
     // (survivor, label of its group's first face), applied once the groups are resolved.
