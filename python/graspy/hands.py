@@ -13,6 +13,8 @@ from pathlib import Path
 from typing import Any, Literal
 
 from graspy import _core
+from graspy.errors import InputError
+from graspy.io import read_text
 
 HandKind = Literal["parallel_jaw", "three_finger", "tripod"]
 
@@ -133,7 +135,7 @@ def load_hand(spec: str | os.PathLike[str] | None = None) -> Hand:
     if suffix not in (".toml", ".json"):
         raise _core.HandError(f"{name}: hand files are .toml or .json, not '{suffix or '(none)'}'")
     try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise _core.HandError(f"{name}: cannot read hand file: {exc}") from None
+        text = read_text(name)  # a regular file only: a FIFO would block, /dev/zero never end
+    except InputError as exc:
+        raise _core.HandError(str(exc).replace("cannot read file", "cannot read hand file", 1)) from None
     return Hand._from_canonical(_core.hand_json(name, text, suffix[1:]))

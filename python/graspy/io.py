@@ -7,8 +7,10 @@ the API does not depend on the CLI.
 
 from __future__ import annotations
 
+import errno
 import json
 import os
+import stat
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -27,11 +29,56 @@ def read_text(path: str | os.PathLike[str]) -> str:
     """
     name = os.fspath(path)
     try:
-        return Path(name).read_text(encoding="utf-8")
+        data = read_regular_file(name)
+        return data.decode("utf-8")
     except FileNotFoundError:
         raise InputError(f"{name}: cannot read file: no such file") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise InputError(f"{name}: cannot read file: {error}") from None
+    except UnicodeDecodeError as error:
+        raise InputError(f"{name}: cannot read file: not UTF-8 text ({error.reason} at byte {error.start})") from None
+    except OSError as error:
+        raise InputError(f"{name}: cannot read file: {_os_reason(error)}") from None
+
+
+def read_regular_file(path: str | os.PathLike[str]) -> bytes:
+    """The bytes of a regular file (after symlinks). Opened without blocking and checked on
+    the descriptor, so a FIFO (which would wait for a writer) or a device (``/dev/zero`` never
+    ends) is refused, as the mesh readers refuse them.
+
+    Raises
+    ------
+    OSError : the file cannot be opened or read, or is not a regular file (``EINVAL``, with
+        the kind of file as its message).
+    """
+    fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0))
+    try:
+        mode = os.fstat(fd).st_mode
+        if not stat.S_ISREG(mode):
+            kind = (
+                "is a directory"
+                if stat.S_ISDIR(mode)
+                else "is a FIFO (named pipe), not a regular file"
+                if stat.S_ISFIFO(mode)
+                else "is a device, not a regular file"
+                if stat.S_ISCHR(mode) or stat.S_ISBLK(mode)
+                else "is not a regular file"
+            )
+            raise OSError(errno.EINVAL, kind)
+        chunks = []
+        while block := os.read(fd, 1 << 20):
+            chunks.append(block)
+        return b"".join(chunks)
+    finally:
+        os.close(fd)
+
+
+def _os_reason(error: OSError) -> str:
+    if error.errno == errno.ELOOP:
+        return "too many levels of symbolic links (a symlink loop?)"
+    if error.errno == errno.EACCES:
+        return "permission denied"
+    if error.errno == errno.EISDIR:
+        return "is a directory"
+    return error.strerror or str(error)
 
 
 def parse_json(text: str, source: str) -> Any:
@@ -70,34 +117,120 @@ def same_file(a: str | os.PathLike[str], b: str | os.PathLike[str]) -> bool:
         return Path(a).resolve() == Path(b).resolve()
 
 
-def write_atomic(path: str | os.PathLike[str], text: str | bytes, *, inputs: Sequence[str | os.PathLike[str]] = ()) -> None:
-    """Write `text` (UTF-8 when a str) to `path` through a temporary file in the same directory
-    and a rename, so a reader never sees a half-written file; refuse to overwrite any of `inputs`.
+def _write_target(path: str | os.PathLike[str]) -> Path:
+    """Where writing `path` puts the data: a symlink's final target (so the link keeps pointing
+    at the file it names, and that file is the one brought up to date; a dangling link's target
+    is created, as open() would), else `path` itself.
 
     Raises
     ------
-    InputError : `path` is one of `inputs`, or its directory does not exist.
+    InputError : a symlink loop.
     """
     target = Path(path)
-    for source in inputs:
-        if target.exists() and same_file(target, source):
-            raise InputError(f"{target}: refusing to overwrite an input file")
+    if not target.is_symlink():
+        return target
+    try:
+        os.stat(target)
+    except OSError as error:
+        if error.errno == errno.ELOOP:
+            raise InputError(f"{target}: cannot write: a symlink loop") from None
+    return Path(os.path.realpath(target))
+
+
+def check_output(path: str | os.PathLike[str]) -> str:
+    """Refuse, before any work is done, an output target that :func:`write_atomic` could not
+    write: an empty name, a directory, something that is not a regular file (a device, a FIFO:
+    a rename would replace it), a missing or unwritable directory (``/proc``, a read-only
+    file system), a symlink loop. The check creates and removes a temporary file beside the
+    target. Returns the path as given.
+
+    Raises
+    ------
+    InputError : one line naming the target and the problem.
+    """
+    name = os.fspath(path)
+    if not name.strip():
+        raise InputError(f"'{name}': an empty file name")
+    target = _write_target(name)
+    if target.is_dir():
+        raise InputError(f"{name}: is a directory")
+    if target.exists() and not target.is_file():
+        raise InputError(f"{name}: not a regular file (a device or a FIFO?); graspy replaces output files, so it writes only to files")
     directory = target.parent if str(target.parent) else Path(".")
     if not directory.is_dir():
-        raise InputError(f"{target}: output directory {directory} does not exist")
+        raise InputError(f"{name}: output directory {directory} does not exist")
+    try:
+        fd, tmp = _create_beside(target, directory)
+        os.close(fd)
+        os.unlink(tmp)
+    except OSError as error:
+        raise InputError(f"{name}: cannot write in {directory}: {error.strerror or error}") from None
+    return name
+
+
+def check_output_dir(path: str | os.PathLike[str]) -> str:
+    """Like :func:`check_output`, for an output directory (created if missing): it must be a
+    directory, or not exist below a writable one. Returns the path as given."""
+    name = os.fspath(path)
+    if not name.strip():
+        raise InputError(f"'{name}': an empty directory name")
+    d = Path(name)
+    if d.exists() and not d.is_dir():
+        raise InputError(f"{name}: not a directory")
+    existing = d
+    while not existing.exists():
+        if existing.is_symlink():  # dangling: mkdir would fail
+            raise InputError(f"{name}: {existing} is a dangling symlink")
+        existing = existing.parent if str(existing.parent) != str(existing) else Path(".")
+    if not existing.is_dir():
+        raise InputError(f"{name}: {existing} is not a directory")
+    try:
+        fd, tmp = _create_beside(Path("probe"), existing)
+        os.close(fd)
+        os.unlink(tmp)
+    except OSError as error:
+        raise InputError(f"{name}: cannot write in {existing}: {error.strerror or error}") from None
+    return name
+
+
+def write_atomic(path: str | os.PathLike[str], text: str | bytes, *, inputs: Sequence[str | os.PathLike[str]] = ()) -> None:
+    """Write `text` (UTF-8 when a str) to `path` through a temporary file in the same directory
+    and a rename, so a reader never sees a half-written file; refuse to overwrite any of `inputs`.
+    A symlink is written through: its target gets the data and the link stays.
+
+    Raises
+    ------
+    InputError : `path` is one of `inputs`, its directory does not exist, or it cannot be
+        written (one line naming it and the reason).
+    """
+    shown = Path(path)
+    target = _write_target(path)
+    for source in inputs:
+        if target.exists() and same_file(target, source):
+            raise InputError(f"{shown}: refusing to overwrite an input file")
+    if target.is_dir():
+        raise InputError(f"{shown}: cannot write: is a directory")
+    directory = target.parent if str(target.parent) else Path(".")
+    if not directory.is_dir():
+        raise InputError(f"{shown}: output directory {directory} does not exist")
     data = text.encode("utf-8") if isinstance(text, str) else text
-    fd, tmp = _create_beside(target, directory)
+    try:
+        fd, tmp = _create_beside(target, directory)
+    except OSError as error:
+        raise InputError(f"{shown}: cannot write in {directory}: {error.strerror or error}") from None
     try:
         with os.fdopen(fd, "wb") as handle:
             handle.write(data)
             handle.flush()
             os.fsync(handle.fileno())
         os.replace(tmp, target)
-    except BaseException:
+    except BaseException as error:
         try:
             os.unlink(tmp)
         except OSError:
             pass
+        if isinstance(error, OSError):
+            raise InputError(f"{shown}: cannot write: {error.strerror or error}") from None
         raise
 
 
@@ -115,4 +248,4 @@ def _create_beside(target: Path, directory: Path) -> tuple[int, str]:
     raise FileExistsError(f"{directory}: no free temporary name for {target.name}")
 
 
-__all__ = ["same_file", "write_atomic"]
+__all__ = ["check_output", "check_output_dir", "same_file", "write_atomic"]

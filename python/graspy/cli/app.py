@@ -8,6 +8,7 @@ import click
 
 from graspy import __version__
 from graspy import defaults as _defaults
+from graspy.cli.args import CONE_EDGES, OUTPUT_DIR, OUTPUT_FILE, OUTPUT_OR_STDOUT, SAMPLES, SEED
 from graspy.cli.args import vector3 as _vector3
 from graspy.cli.output import dumps, emit_json, emit_text, stderr_console, stdout_console, write_npy_atomic
 from graspy.defaults import DEFAULT_DENSITY
@@ -156,7 +157,14 @@ def app(ctx: click.Context, quiet: int) -> None:
 @click.argument("mesh", metavar="MESH")
 @analysis_options
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object (schema graspy.analysis v1).")
-@click.option("-o", "--output", default=None, metavar="FILE", help="Write the JSON record to FILE (atomically) instead of stdout.")
+@click.option(
+    "-o",
+    "--output",
+    type=OUTPUT_OR_STDOUT,
+    default=None,
+    metavar="FILE",
+    help="Write the JSON record to FILE (atomically) instead of stdout.",
+)
 @quiet_option
 @click.pass_context
 def analyze_command(
@@ -227,7 +235,7 @@ analyze_command.name = "analyze"
 )
 @click.option(
     "--cone-edges",
-    type=int,
+    type=CONE_EDGES,
     default=None,
     help=f"Edges k of the friction pyramid [default: the file's scoring.cone_edges, else {DEFAULT_CONE_EDGES}].",
 )
@@ -288,7 +296,7 @@ analyze_command.name = "analyze"
     metavar="FILE",
     help="Robustness: JSON list of {truth, estimate} 4x4 object poses instead of the noise model.",
 )
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the OWS samples and pose errors.")
+@click.option("--seed", type=SEED, default=0, show_default=True, help="Seed of the OWS samples and pose errors.")
 @click.option(
     "--convention",
     type=click.Choice(["graspy", "graspit", "dexnet", "simox"]),
@@ -313,7 +321,7 @@ analyze_command.name = "analyze"
 @click.option("--json", "as_json", is_flag=True, help="Print the scored grasps document.")
 @click.option("--jsonl", "as_jsonl", is_flag=True, help="Print one scored grasp per line (streaming).")
 @click.option("--top", type=int, default=20, show_default=True, help="Rows of the table (0: all).")
-@click.option("-o", "--output", default=None, metavar="FILE", help="Write the JSON to FILE (atomically).")
+@click.option("-o", "--output", type=OUTPUT_OR_STDOUT, default=None, metavar="FILE", help="Write the JSON to FILE (atomically).")
 @quiet_option
 @click.pass_context
 def score(
@@ -370,7 +378,14 @@ def score(
     grasp_set = read_grasps(grasps_file)
     planned = document_defaults(grasp_set)
     mu = planned.get("mu", DEFAULT_MU) if mu is None else mu
-    cone_edges = planned.get("cone_edges", DEFAULT_CONE_EDGES) if cone_edges is None else cone_edges
+    if cone_edges is None:
+        # The file's own value meets the option's bound, or a file could ask for 3,000 edges.
+        cone_edges = planned.get("cone_edges", DEFAULT_CONE_EDGES)
+        if isinstance(cone_edges, int) and cone_edges > CONE_EDGES.bound():
+            raise InputError(
+                f"{grasps_file}: scoring.cone_edges {cone_edges} is more than the limit of {CONE_EDGES.bound()} edges "
+                f"(set {CONE_EDGES.env} to change it, or pass --cone-edges)"
+            )
     torsion = planned.get("torsion", 0.0) if torsion is None else torsion
     mesh = None
     mesh_source = object_path
@@ -436,7 +451,7 @@ def score(
 @click.option(
     "-n",
     "--samples",
-    type=int,
+    type=SAMPLES,
     default=2000,
     show_default=True,
     help="Surface points sampled for antipodal candidates (each gives up to --rotations).",
@@ -449,9 +464,9 @@ def score(
     help="Approach directions per antipodal pair, over the half circle that does not come from below.",
 )
 @click.option("--top", type=int, default=20, show_default=True, help="Grasps kept, best first (0: all feasible).")
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the surface samples (recorded in the output).")
+@click.option("--seed", type=SEED, default=0, show_default=True, help="Seed of the surface samples (recorded in the output).")
 @click.option("--mu", type=float, default=DEFAULT_MU, show_default=True, help="Friction coefficient.")
-@click.option("--cone-edges", type=int, default=DEFAULT_CONE_EDGES, show_default=True, help="Edges k of the friction pyramid.")
+@click.option("--cone-edges", type=CONE_EDGES, default=DEFAULT_CONE_EDGES, show_default=True, help="Edges k of the friction pyramid.")
 @click.option("--torsion", type=float, default=None, metavar="M", help="Soft-finger torsion, m [default: the hand's contact_torsion].")
 @click.option(
     "--torque-radius",
@@ -478,15 +493,16 @@ def score(
     show_default=True,
     help="Output format: graspy's document, GraspNet's 17-value rows or Dex-Net's grasp vectors (.npy with -o FILE.npy, else JSON rows).",
 )
-@click.option("-o", "--output", default=None, metavar="FILE", help="Write the output to FILE (atomically).")
+@click.option("-o", "--output", type=OUTPUT_OR_STDOUT, default=None, metavar="FILE", help="Write the output to FILE (atomically).")
 @click.option(
     "--view",
     "view_path",
+    type=OUTPUT_FILE,
     default=None,
     metavar="FILE.html",
     help="Write a self-contained HTML page with the mesh and the grasps, coloured by score.",
 )
-@click.option("--png", "png_path", default=None, metavar="FILE.png", help="Write a static picture of the grasps.")
+@click.option("--png", "png_path", type=OUTPUT_FILE, default=None, metavar="FILE.png", help="Write a static picture of the grasps.")
 @click.option(
     "--reach",
     "reach_path",
@@ -857,9 +873,13 @@ def _vector2(text: str, name: str) -> tuple[float, float]:
     help="Grasps people chose (thumb first, index second): their quality index q and its mean.",
 )
 @click.option("--json", "as_json", is_flag=True, help="Print the best grasps as a grasps document.")
-@click.option("-o", "--output", default=None, metavar="FILE", help="Write the JSON to FILE (atomically).")
-@click.option("--npy", "npy_path", default=None, metavar="FILE", help="Write the raw N x N map (thumb rows, finger columns).")
-@click.option("--png", "png_path", default=None, metavar="FILE", help="Draw the map in seed 001's layout beside the contour.")
+@click.option("-o", "--output", type=OUTPUT_OR_STDOUT, default=None, metavar="FILE", help="Write the JSON to FILE (atomically).")
+@click.option(
+    "--npy", "npy_path", type=OUTPUT_FILE, default=None, metavar="FILE", help="Write the raw N x N map (thumb rows, finger columns)."
+)
+@click.option(
+    "--png", "png_path", type=OUTPUT_FILE, default=None, metavar="FILE", help="Draw the map in seed 001's layout beside the contour."
+)
 @quiet_option
 @click.pass_context
 def cops(
@@ -974,7 +994,9 @@ def _float_list(text: str | None, name: str) -> list[float] | None:
 
 @app.command(context_settings=CONTEXT_SETTINGS, epilog=describe())
 @click.argument("experience_path", metavar="EXPERIENCE")
-@click.option("-o", "--output", default=None, metavar="MODEL", help="Write the model to MODEL (atomically) [default: stdout].")
+@click.option(
+    "-o", "--output", type=OUTPUT_OR_STDOUT, default=None, metavar="MODEL", help="Write the model to MODEL (atomically) [default: stdout]."
+)
 @click.option(
     "--error-table",
     type=click.Choice(["2a", "2b", "2c"]),
@@ -1052,10 +1074,12 @@ def learn(
 @click.option("--t", "t_value", type=float, default=None, help="Fix T [default: chosen by leave-one-out].")
 @click.option("--sizes", default=None, metavar="N,...", help="Training-set sizes of the size-sensitivity curve.")
 @click.option("--repeats", type=int, default=20, show_default=True, help="Random subsets per size.")
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the random subsets.")
+@click.option("--seed", type=SEED, default=0, show_default=True, help="Seed of the random subsets.")
 @click.option("--json", "as_json", is_flag=True, help="Print the validation as JSON.")
-@click.option("-o", "--output", default=None, metavar="FILE", help="Write the JSON to FILE (atomically).")
-@click.option("--png", "png_path", default=None, metavar="FILE.png", help="Plot the size-sensitivity curve (seed 002 Fig. 9).")
+@click.option("-o", "--output", type=OUTPUT_OR_STDOUT, default=None, metavar="FILE", help="Write the JSON to FILE (atomically).")
+@click.option(
+    "--png", "png_path", type=OUTPUT_FILE, default=None, metavar="FILE.png", help="Plot the size-sensitivity curve (seed 002 Fig. 9)."
+)
 @click.option(
     "--where",
     "where",
@@ -1113,8 +1137,8 @@ def validate(
 @click.option("--configurations", type=int, default=10, show_default=True, help="Grasp configurations per object.")
 @click.option("--trials", type=int, default=12, show_default=True, help="Executions per configuration (seed 002: 12).")
 @click.option("--noise", type=float, default=0.35, show_default=True, help="Outcome noise, in units of the latent score's spread.")
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the choices, perturbations and noise.")
-@click.option("-o", "--output", default=None, metavar="FILE", help="Write the JSON Lines to FILE (atomically).")
+@click.option("--seed", type=SEED, default=0, show_default=True, help="Seed of the choices, perturbations and noise.")
+@click.option("-o", "--output", type=OUTPUT_OR_STDOUT, default=None, metavar="FILE", help="Write the JSON Lines to FILE (atomically).")
 def synth_experience(
     objects: tuple[str, ...], hand_spec: str, configurations: int, trials: int, noise: float, seed: int, output: str | None
 ) -> int:
@@ -1176,12 +1200,12 @@ def reach() -> None:
 
 @reach.command("build", context_settings=CONTEXT_SETTINGS, epilog=describe())
 @click.option("--arm", "arm_spec", required=True, metavar="NAME|FILE", help="An arm preset (nao_left, ur5) or an arm JSON file.")
-@click.option("-o", "--output", required=True, metavar="MAP.npz", help="Write the map here (atomically).")
+@click.option("-o", "--output", type=OUTPUT_FILE, required=True, metavar="MAP.npz", help="Write the map here (atomically).")
 @click.option("--cells", type=int, default=50, show_default=True, help="Cells along each side of the cube.")
 @click.option("--size", "half_size", type=float, default=None, metavar="M", help="Half the cube's side [default: the arm's reach].")
 @click.option("--bins", type=int, default=128, show_default=True, help="Approach directions per cell (a Fibonacci sphere).")
 @click.option("--samples", type=int, default=1_000_000, show_default=True, help="Joint configurations sampled.")
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the samples.")
+@click.option("--seed", type=SEED, default=0, show_default=True, help="Seed of the samples.")
 @quiet_option
 @click.pass_context
 def reach_build(
@@ -1231,7 +1255,7 @@ def reach_build(
 
 @reach.command("show", context_settings=CONTEXT_SETTINGS, epilog=describe())
 @click.argument("map_path", metavar="MAP")
-@click.option("--png", "png_path", default=None, metavar="FILE.png", help="Draw the map as seed 003 Fig. 4(a) does.")
+@click.option("--png", "png_path", type=OUTPUT_FILE, default=None, metavar="FILE.png", help="Draw the map as seed 003 Fig. 4(a) does.")
 @click.option("--json", "as_json", is_flag=True, help="Print the map's summary as JSON.")
 def reach_show(map_path: str, png_path: str | None, as_json: bool) -> int:
     """Summarise a reachability map, or draw it (cells coloured by how reachable they are).
@@ -1291,8 +1315,8 @@ def reach_show(map_path: str, png_path: str | None, as_json: bool) -> int:
 @click.option("--speed", type=float, default=0.2, show_default=True, metavar="M/S", help="Speed along the fitted curve.")
 @click.option("--samples", type=int, default=20, show_default=True, help="Poses sampled along the curve.")
 @click.option("--json", "as_json", is_flag=True, help="Print waypoints, control points, samples and duration as JSON.")
-@click.option("-o", "--output", default=None, metavar="FILE", help="Write the JSON to FILE (atomically).")
-@click.option("--png", "png_path", default=None, metavar="FILE.png", help="Plot waypoints, curve and commanded path.")
+@click.option("-o", "--output", type=OUTPUT_OR_STDOUT, default=None, metavar="FILE", help="Write the JSON to FILE (atomically).")
+@click.option("--png", "png_path", type=OUTPUT_FILE, default=None, metavar="FILE.png", help="Plot waypoints, curve and commanded path.")
 def path(
     map_path: str,
     start: str,
@@ -1512,9 +1536,16 @@ def _pose_arg(text: str, name: str) -> Any:
     help="Edges between visible faces bending more than this are contours (180: labels only).",
 )
 @click.option("--init-pose", default=None, metavar="POSE", help="Refine from this pose only (tracking): 4x4 JSON or a file.")
-@click.option("--overlay", "overlay_path", default=None, metavar="FILE.png", help="Draw the best pose's contour over the left image.")
+@click.option(
+    "--overlay",
+    "overlay_path",
+    type=OUTPUT_FILE,
+    default=None,
+    metavar="FILE.png",
+    help="Draw the best pose's contour over the left image.",
+)
 @click.option("--json", "as_json", is_flag=True, help="Print the poses as JSON.")
-@click.option("-o", "--output", default=None, metavar="FILE", help="Write the JSON to FILE (atomically).")
+@click.option("-o", "--output", type=OUTPUT_OR_STDOUT, default=None, metavar="FILE", help="Write the JSON to FILE (atomically).")
 def detect(
     mesh_path: str,
     calib_path: str,
@@ -1624,8 +1655,16 @@ def detect(
 )
 @click.option("--noise", type=float, default=3.0, show_default=True, metavar="GREY", help="Image noise sigma.")
 @click.option("--empty", is_flag=True, help="Render the background alone (for false-alarm tests).")
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the clutter and the noise.")
-@click.option("-o", "--output", "out_dir", required=True, metavar="DIR", help="Write left.png, right.png, calib.json and truth.json here.")
+@click.option("--seed", type=SEED, default=0, show_default=True, help="Seed of the clutter and the noise.")
+@click.option(
+    "-o",
+    "--output",
+    "out_dir",
+    type=OUTPUT_DIR,
+    required=True,
+    metavar="DIR",
+    help="Write left.png, right.png, calib.json and truth.json here.",
+)
 def render(
     mesh_path: str, calib_path: str | None, pose_text: str, units: Any, clutter: str, noise: float, empty: bool, seed: int, out_dir: str
 ) -> int:

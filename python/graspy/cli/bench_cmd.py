@@ -17,6 +17,7 @@ from click.core import ParameterSource
 if TYPE_CHECKING:
     from rich.console import Console
 
+from graspy.cli.args import CONE_EDGES, OUTPUT_DIR, OUTPUT_OR_STDOUT, SAMPLES, SEED
 from graspy.cli.args import vector3 as _vector3
 from graspy.cli.output import dumps, emit_json, stderr_console, stdout_console
 from graspy.defaults import DEFAULT_DENSITY
@@ -131,6 +132,7 @@ def _merged_values(ctx: click.Context, file_values: dict[str, Any], params: dict
     "-o",
     "--output",
     "run_dir",
+    type=OUTPUT_DIR,
     default=None,
     metavar="RUN_DIR",
     help="The run directory (created; re-running into it skips finished objects).",
@@ -155,12 +157,12 @@ def _merged_values(ctx: click.Context, file_values: dict[str, Any], params: dict
     default=None,
     help="Units of every mesh file [default: m, with a warning if one looks like mm or cm].",
 )
-@click.option("-n", "--samples", type=int, default=2000, show_default=True, help="Surface points sampled per object (plan).")
+@click.option("-n", "--samples", type=SAMPLES, default=2000, show_default=True, help="Surface points sampled per object (plan).")
 @click.option("--rotations", type=int, default=4, show_default=True, help="Approach directions per antipodal pair (plan).")
 @click.option("--top", type=int, default=20, show_default=True, help="Grasps kept per object, best first (0: all feasible).")
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of every object's plan (and score samples).")
+@click.option("--seed", type=SEED, default=0, show_default=True, help="Seed of every object's plan (and score samples).")
 @click.option("--mu", type=float, default=DEFAULT_MU, show_default=True, help="Friction coefficient.")
-@click.option("--cone-edges", type=int, default=DEFAULT_CONE_EDGES, show_default=True, help="Edges k of the friction pyramid.")
+@click.option("--cone-edges", type=CONE_EDGES, default=DEFAULT_CONE_EDGES, show_default=True, help="Edges k of the friction pyramid.")
 @click.option("--torsion", type=float, default=None, metavar="M", help="Soft-finger torsion, m [default: the hand's].")
 @click.option(
     "--torque-radius",
@@ -454,7 +456,7 @@ def print_run(console: Console, manifest: dict[str, Any], records: list[dict[str
 @click.argument("run_a", metavar="RUN_A")
 @click.argument("run_b", metavar="RUN_B")
 @click.option("--json", "as_json", is_flag=True, help="Print the comparison as JSON.")
-@click.option("-o", "--output", default=None, metavar="FILE", help="Write the JSON comparison to FILE (atomically).")
+@click.option("-o", "--output", type=OUTPUT_OR_STDOUT, default=None, metavar="FILE", help="Write the JSON comparison to FILE (atomically).")
 @click.option(
     "--png",
     "png_path",
