@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import json
 import os
+import warnings
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING, Literal, cast
 
 from graspy import _core
 
@@ -77,8 +78,8 @@ class Mesh:
         """Clean a mesh given as vertex ``(n, 3)`` and face ``(m, 3)`` arrays."""
         import numpy as np
 
-        v = np.ascontiguousarray(vertices, dtype=np.float64)
-        f = np.ascontiguousarray(faces, dtype=np.int64)
+        v = cast("npt.NDArray[np.float64]", _numeric_array(vertices, np.float64, name, "vertices"))
+        f = cast("npt.NDArray[np.int64]", _numeric_array(faces, np.int64, name, "faces"))
         if v.ndim != 2 or f.ndim != 2:
             raise _core.InputError("vertices and faces must be 2-D arrays of shape (n, 3) and (m, 3)")
         return cls(_core.Mesh.from_arrays(v, f, name, units, weld_tolerance), units)
@@ -113,6 +114,29 @@ class Mesh:
 
     def __repr__(self) -> str:
         return f"<graspy.Mesh {self.report.vertices} vertices, {self.report.faces} faces from {self.source}>"
+
+
+def _numeric_array(values: npt.ArrayLike, dtype: type, name: str, what: str) -> npt.NDArray[np.generic]:
+    """`values` as a contiguous array of `dtype`, refused with one line (no numpy warning)
+    when they are not real numbers, or, for integer arrays, not whole numbers."""
+    import numpy as np
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # a complex or out-of-range cast is an error, not a note
+            given = np.asarray(values)
+            if given.dtype.kind not in "biuf":
+                raise TypeError(f"dtype {given.dtype}")
+            if np.dtype(dtype).kind == "i" and given.dtype.kind == "f":
+                if not np.all(np.isfinite(given)) or not np.all(given == np.round(given)):
+                    raise ValueError("not whole numbers")
+                if given.size and (given.min() < 0 or given.max() > np.iinfo(np.uint32).max):
+                    raise ValueError("an index out of range")
+            return np.ascontiguousarray(given, dtype=dtype)
+    except (TypeError, ValueError, OverflowError, Warning) as error:
+        raise _core.InputError(
+            f"{name}: {what} must be an array of real numbers{' (indices)' if np.dtype(dtype).kind == 'i' else ''}: {error}"
+        ) from None
 
 
 def load_mesh(

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import sys
+import warnings
 
 import click
 
@@ -20,7 +21,8 @@ __all__ = ["app", "main", "run"]
 
 
 def _error(message: str) -> None:
-    text = " ".join(str(message).split())
+    # One line, and no control character from an input's text can reach the terminal.
+    text = "".join(c if c.isprintable() else repr(c)[1:-1] for c in " ".join(str(message).split()))
     try:
         sys.stderr.write(f"graspy: error: {text}\n")
         sys.stderr.flush()
@@ -30,6 +32,17 @@ def _error(message: str) -> None:
 
 def run(argv: list[str] | None = None) -> int:
     """Run the command line with `argv` and return the exit status (never raises)."""
+    with warnings.catch_warnings():
+        if not sys.warnoptions:
+            # graspy reports its findings as its own one-line warnings, never through Python's
+            # warnings module; what arrives there is numpy's (an overflow in a cast, an empty
+            # slice's mean, np.load's notes), whose lines name graspy's source code, not the
+            # user's input. `python -W ...` or PYTHONWARNINGS still shows them.
+            warnings.simplefilter("ignore")
+        return _run(argv)
+
+
+def _run(argv: list[str] | None) -> int:
     try:
         result = app.main(args=argv, prog_name="graspy", standalone_mode=False)
     except click.exceptions.Exit as exc:
