@@ -425,6 +425,12 @@ def _glob_root(pattern: str) -> Path:
 def _rel(path: Path, root: Path) -> str:
     try:
         return path.resolve().relative_to(root.resolve()).as_posix()
+    except (ValueError, OSError, RuntimeError):
+        pass
+    # A symlink out of the folder (to /dev/zero, say) or a symlink loop (RuntimeError before
+    # Python 3.13): named where it was found; loading it gives its record a one-line error.
+    try:
+        return Path(os.path.abspath(path)).relative_to(os.path.abspath(root)).as_posix()
     except ValueError:
         return path.as_posix()
 
@@ -437,7 +443,9 @@ def _expand(spec: str, *, base: Path | None, source: str, strict: bool) -> list[
     text = str(path)
     if _has_magic(spec):
         matches = sorted(Path(m) for m in glob.glob(text, recursive=True))
-        found = [m for m in matches if m.is_file() and _is_mesh(m)]
+        # Not only regular files: a FIFO or a device named like a mesh gets a record saying
+        # what it is, as it does in a folder.
+        found = [m for m in matches if not m.is_dir() and _is_mesh(m)]
         for m in matches:
             if m.is_dir():
                 found += _walk_dir(m)
@@ -456,6 +464,8 @@ def _expand(spec: str, *, base: Path | None, source: str, strict: bool) -> list[
     if path.exists() or not strict:
         # A mesh file (or, inside a list file, a listed path that is missing: its record says so).
         return [(path.name if base is None else _rel(path, base), path)]
+    if path.is_symlink():
+        raise InputError(f"{source}: a symlink loop, or a symlink to nothing")
     raise InputError(f"{source}: no such file or directory")
 
 
@@ -509,14 +519,28 @@ def discover(sources: Sequence[str | os.PathLike[str]]) -> list[BenchObject]:
 
 
 def file_sha256(path: str | os.PathLike[str]) -> str | None:
-    """The file's SHA-256 (hex), or None when it cannot be read."""
+    """The file's SHA-256 (hex), or None when it cannot be read or is not a regular file.
+
+    Opened without blocking and checked on the descriptor: a FIFO would block the hashing
+    thread until a writer came, and ``/dev/zero`` never ends (the object's load then says
+    what the file is)."""
+    import stat
+
     digest = hashlib.sha256()
     try:
-        with open(path, "rb") as handle:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0))
+    except OSError:
+        return None
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            return None
+        with os.fdopen(fd, "rb", closefd=False) as handle:
             for block in iter(lambda: handle.read(1 << 20), b""):
                 digest.update(block)
     except OSError:
         return None
+    finally:
+        os.close(fd)
     return digest.hexdigest()
 
 
