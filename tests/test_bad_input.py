@@ -34,7 +34,7 @@ CASES: list[tuple[str, bytes, str]] = [
         "hostile.ply",
         b"ply\nformat binary_little_endian 1.0\nelement vertex 2000000000\nproperty float x\n"
         b"property float y\nproperty float z\nend_header\n\0\0\0\0",
-        "not a valid PLY",
+        "2000000000 vertices, more than the limit",
     ),
 ]
 

@@ -1,0 +1,320 @@
+"""Issue 23's hostile inputs, one row each: exit status 2, one line on stderr naming the input
+and the problem, nothing else, no traceback, no Rust panic, and within a time limit (a FIFO or
+/dev/zero used to hang the reader). The outputs' table tries every output option against the
+targets that gave tracebacks. docs/reliability-table.md lists what each input gets."""
+
+from __future__ import annotations
+
+import json
+import os
+import struct
+import subprocess
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+from conftest import OBJECTS, REAL, REPO, Completed, requires_real
+
+CUP = str(OBJECTS / "cup.obj")
+BOX_FACES = "f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n"
+
+
+def run(*args: str, env: dict[str, str] | None = None, cwd: Path | None = None, timeout: float = 60) -> Completed:
+    full = dict(os.environ, COLUMNS="120", NO_COLOR="1", **(env or {}))
+    proc = subprocess.run(
+        [sys.executable, "-m", "graspy", *args], capture_output=True, text=True, cwd=cwd or REPO, env=full, timeout=timeout
+    )
+    return Completed(proc.returncode, proc.stdout, proc.stderr)
+
+
+def assert_one_line(result: Completed, *expected: str) -> str:
+    assert result.code == 2, (result.code, result.stderr)
+    assert "Traceback" not in result.stderr and "panicked" not in result.stderr, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1, result.stderr
+    assert lines[0].startswith("graspy: error: "), lines[0]
+    for text in expected:
+        assert text in lines[0], (text, lines[0])
+    return lines[0]
+
+
+def box(sx: float, sy: float | None = None, sz: float | None = None, offset: float = 0.0) -> list[tuple[float, float, float]]:
+    sy = sx if sy is None else sy
+    sz = sx if sz is None else sz
+    return [(x * sx + offset, y * sy, z * sz) for z in (0, 1) for y in (0, 1) for x in (0, 1)]
+
+
+def obj(vertices: list[tuple[float, float, float]], faces: str = BOX_FACES) -> bytes:
+    return ("".join(f"v {x!r} {y!r} {z!r}\n" for x, y, z in vertices) + faces).encode()
+
+
+def ply_175() -> bytes:
+    """Issue 23's 175-byte PLY: three vertices and `element face 4294967295` without properties."""
+    header = (
+        b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+        b"property float z\nelement face 4294967295\nend_header\n"
+    )
+    return header + struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0)
+
+
+def two_cubes_apart() -> bytes:
+    shifted = "".join("f " + " ".join(str(int(i) + 8) for i in line.split()[1:]) + "\n" for line in BOX_FACES.splitlines())
+    return obj(box(0.05) + box(0.05, offset=50_000.0), BOX_FACES + shifted)
+
+
+@dataclass
+class MeshCase:
+    id: str
+    name: str
+    content: bytes
+    expected: tuple[str, ...]
+    env: dict[str, str] | None = None
+
+
+MESH_CASES = [
+    MeshCase("ply-face-count", "faces.ply", ply_175(), ("faces.ply", "4294967295 faces", "GRASPY_MAX_FACES")),
+    MeshCase(
+        "ply-face-count-unlimited",
+        "faces.ply",
+        ply_175().replace(b"4294967295", b"2000000000"),
+        ("faces.ply", "no triangles"),
+        {"GRASPY_MAX_FACES": "2147483647"},
+    ),
+    MeshCase(
+        "ply-vertex-count",
+        "vertices.ply",
+        ply_175().replace(b"vertex 3", b"vertex 999999").replace(b"element face 4294967295\n", b""),
+        ("vertices.ply", "cannot hold them"),
+    ),
+    MeshCase("cube-1e308", "huge.obj", obj(box(1e308)), ("huge.obj", "beyond the 1e12 m")),
+    MeshCase("cubes-50-km-apart", "far.obj", two_cubes_apart(), ("far.obj", "weld tolerance", "small pieces far apart")),
+    MeshCase(
+        "cancelling-faces",
+        "cancel.obj",
+        b"v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 3 2 1\nf 1 3 4\nf 4 3 1\n",
+        ("cancel.obj", "faces cancel in 2 coincident pair(s)"),
+    ),
+    MeshCase("obj-texcoord-range", "vt.obj", obj(box(0.1)).replace(b"f 1 3 4 2", b"f 1/4 3/4 4/4 2/4"), ("vt.obj", "texture")),
+    MeshCase(
+        "obj-texcoord-index",
+        "vt2.obj",
+        b"vt 0 0\n" + obj(box(0.1)).replace(b"f 1 3 4 2", b"f 1/9 3/1 4/1 2/1"),
+        ("vt2.obj", "texture coordinate"),
+    ),
+    MeshCase("obj-normal-range", "vn.obj", obj(box(0.1)).replace(b"f 1 3 4 2", b"f 1//2 3//2 4//2 2//2"), ("vn.obj", "normal")),
+    MeshCase("face-limit", "cup.obj", (OBJECTS / "cup.obj").read_bytes(), ("cup.obj", "GRASPY_MAX_FACES"), {"GRASPY_MAX_FACES": "100"}),
+    MeshCase(
+        "byte-limit", "cup.obj", (OBJECTS / "cup.obj").read_bytes(), ("cup.obj", "GRASPY_MAX_FILE_BYTES"), {"GRASPY_MAX_FILE_BYTES": "1000"}
+    ),
+    MeshCase(
+        "bad-limit", "cup.obj", (OBJECTS / "cup.obj").read_bytes(), ("GRASPY_MAX_VERTICES", "'many'"), {"GRASPY_MAX_VERTICES": "many"}
+    ),
+]
+
+
+@pytest.mark.parametrize("case", MESH_CASES, ids=[c.id for c in MESH_CASES])
+@pytest.mark.parametrize("command", ["analyze", "plan"])
+def test_hostile_meshes(tmp_path: Path, case: MeshCase, command: str) -> None:
+    (tmp_path / case.name).write_bytes(case.content)
+    assert_one_line(run(command, case.name, env=case.env, cwd=tmp_path), *case.expected)
+
+
+def _special_files(tmp_path: Path) -> None:
+    os.mkfifo(tmp_path / "pipe.obj")
+    (tmp_path / "zero.stl").symlink_to("/dev/zero")
+    (tmp_path / "loop_a.ply").symlink_to(tmp_path / "loop_b.ply")
+    (tmp_path / "loop_b.ply").symlink_to(tmp_path / "loop_a.ply")
+    (tmp_path / "folder.obj").mkdir()
+    (tmp_path / "folder").mkdir()
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="no FIFOs here")
+@pytest.mark.parametrize(
+    ("name", "expected"),
+    [
+        ("pipe.obj", "is a FIFO (named pipe), not a regular file"),
+        ("zero.stl", "is a device, not a regular file"),
+        ("loop_a.ply", "symlink loop"),
+        ("folder.obj", "is a directory"),
+        ("folder", "is a directory"),
+    ],
+)
+def test_only_regular_files_are_read(tmp_path: Path, name: str, expected: str) -> None:
+    _special_files(tmp_path)
+    line = assert_one_line(run("analyze", name, cwd=tmp_path, timeout=20), name, expected)
+    assert "unknown mesh format" not in line
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="no FIFOs here")
+def test_bench_over_a_folder_with_a_fifo_a_device_and_a_loop(tmp_path: Path) -> None:
+    objects = tmp_path / "set"
+    objects.mkdir()
+    _special_files(objects)
+    (objects / "folder.obj").rmdir()
+    (objects / "cube.obj").write_bytes(obj(box(0.05)))
+    result = run("bench", "run", str(objects), "-o", str(tmp_path / "run"), "-n", "50", "--workers", "1", timeout=60)
+    assert "Traceback" not in result.stderr, result.stderr
+    records = {r["name"]: r for r in map(json.loads, (tmp_path / "run" / "records.jsonl").read_text().splitlines())}
+    assert records["cube.obj"]["status"] == "ok"
+    for name, expected in [("pipe.obj", "FIFO"), ("zero.stl", "device"), ("loop_a.ply", "symlink loop")]:
+        assert records[name]["status"] == "error", records[name]
+        assert expected in records[name]["error"]["message"], records[name]["error"]
+
+
+def test_bench_source_that_is_a_symlink_loop(tmp_path: Path) -> None:
+    (tmp_path / "a.obj").symlink_to(tmp_path / "b.obj")
+    (tmp_path / "b.obj").symlink_to(tmp_path / "a.obj")
+    assert_one_line(run("bench", "run", str(tmp_path / "a.obj"), "-o", str(tmp_path / "run")), "a.obj", "symlink loop")
+
+
+OPTION_CASES = [
+    ("plan-seed-negative", ["plan", CUP, "--seed", "-1"], ("--seed", "-1")),
+    ("plan-seed-2-64", ["plan", CUP, "--seed", "18446744073709551616"], ("--seed", "18446744073709551616")),
+    ("plan-samples", ["plan", CUP, "-n", "3000000"], ("--samples", "limit of 1000000", "GRASPY_MAX_SAMPLES")),
+    ("plan-samples-zero", ["plan", CUP, "-n", "0"], ("--samples", "at least 1, got 0")),
+    ("plan-cone-edges", ["plan", CUP, "--cone-edges", "1000"], ("--cone-edges", "limit of 128", "GRASPY_MAX_CONE_EDGES")),
+    ("score-cone-edges", ["score", "g.json", "--cone-edges", "3000"], ("--cone-edges", "limit of 128")),
+    ("score-cone-edges-negative", ["score", "g.json", "--cone-edges", "-1"], ("--cone-edges", "at least 3, got -1")),
+    ("bench-seed", ["bench", "run", str(OBJECTS), "-o", "run", "--seed", "-5"], ("--seed",)),
+    ("validate-seed", ["validate", "exp.jsonl", "--seed", "-1"], ("--seed",)),
+]
+
+
+@pytest.mark.parametrize(("args", "expected"), [c[1:] for c in OPTION_CASES], ids=[c[0] for c in OPTION_CASES])
+def test_bounded_options(tmp_path: Path, args: list[str], expected: tuple[str, ...]) -> None:
+    assert_one_line(run(*args, cwd=tmp_path), *expected)
+
+
+def test_limits_can_be_raised(tmp_path: Path) -> None:
+    result = run("plan", CUP, "-n", "20", "--top", "1", "--json", env={"GRASPY_MAX_SAMPLES": "10"}, cwd=tmp_path)
+    assert_one_line(result, "limit of 10 samples")
+    result = run("plan", CUP, "-n", "20", "--top", "1", "--cone-edges", "200", "--json", env={"GRASPY_MAX_CONE_EDGES": "200"})
+    assert result.code == 0, result.stderr
+    assert json.loads(result.stdout)["scoring"]["cone_edges"] == 200
+
+
+def test_a_grasps_file_asking_for_too_many_cone_edges(tmp_path: Path) -> None:
+    planned = run("plan", CUP, "-n", "50", "--top", "2", "--json")
+    document = json.loads(planned.stdout)
+    document.setdefault("scoring", {})["cone_edges"] = 5000
+    (tmp_path / "g.json").write_text(json.dumps(document))
+    assert_one_line(run("score", "g.json", cwd=tmp_path), "g.json", "cone_edges 5000", "limit of 128")
+
+
+# Every output option, with what it needs before its target is checked (a target is checked
+# when the options are parsed, so the other inputs need not exist).
+OUTPUT_OPTIONS = [
+    ["analyze", CUP, "-o"],
+    ["score", "g.json", "-o"],
+    ["plan", CUP, "-o"],
+    ["plan", CUP, "--view"],
+    ["plan", CUP, "--png"],
+    ["cops", "c.obj", "-o"],
+    ["cops", "c.obj", "--npy"],
+    ["cops", "c.obj", "--png"],
+    ["learn", "exp.jsonl", "-o"],
+    ["validate", "exp.jsonl", "-o"],
+    ["validate", "exp.jsonl", "--png"],
+    ["synth-experience", "c.obj", "-o"],
+    ["reach", "build", "--arm", "ur5", "-o"],
+    ["reach", "show", "map.npz", "--png"],
+    ["path", "map.npz", "--goal", "0,0,0", "-o"],
+    ["path", "map.npz", "--goal", "0,0,0", "--png"],
+    ["detect", "m.obj", "--calib", "c.json", "--left", "l.png", "--overlay"],
+    ["detect", "m.obj", "--calib", "c.json", "--left", "l.png", "-o"],
+    ["bench", "compare", "a", "b", "-o"],
+]
+BAD_TARGETS = [
+    ("proc", "/proc/x.json", "cannot write in /proc"),
+    ("directory", "outdir", "is a directory"),
+    ("empty", "", "an empty file name"),
+    ("missing-directory", "nowhere/x.json", "output directory nowhere does not exist"),
+    ("device", "/dev/null", "not a regular file"),
+]
+
+
+@pytest.mark.parametrize(("target", "expected"), [t[1:] for t in BAD_TARGETS], ids=[t[0] for t in BAD_TARGETS])
+@pytest.mark.parametrize("args", OUTPUT_OPTIONS, ids=[" ".join(a[:1] + a[-1:]) for a in OUTPUT_OPTIONS])
+def test_output_targets_are_checked_first(tmp_path: Path, args: list[str], target: str, expected: str) -> None:
+    (tmp_path / "outdir").mkdir()
+    line = assert_one_line(run(*args, target, cwd=tmp_path), expected)
+    assert args[-1] in line, line  # the option is named
+
+
+@pytest.mark.parametrize(
+    ("args", "expected"),
+    [
+        (["render", CUP, "-o"], "not a directory"),
+        (["bench", "run", str(OBJECTS), "-o"], "not a directory"),
+    ],
+)
+def test_output_directories_are_checked_first(tmp_path: Path, args: list[str], expected: str) -> None:
+    (tmp_path / "file").write_text("x")
+    assert_one_line(run(*args, "file", cwd=tmp_path), "file", expected)
+    assert_one_line(run(*args, "", cwd=tmp_path), "an empty directory name")
+    assert_one_line(run(*args, "/proc/sub/dir", cwd=tmp_path), "cannot write in /proc")
+
+
+def test_output_through_a_symlink_writes_its_target(tmp_path: Path) -> None:
+    (tmp_path / "data").mkdir()
+    target = tmp_path / "data" / "cup.json"
+    target.write_text("stale\n")
+    link = tmp_path / "latest.json"
+    link.symlink_to(target)
+    result = run("analyze", CUP, "-o", str(link))
+    assert result.code == 0, result.stderr
+    assert link.is_symlink() and os.readlink(link) == str(target)
+    assert json.loads(target.read_text())["schema"] == "graspy.analysis"
+    dangling = tmp_path / "new.json"
+    dangling.symlink_to(tmp_path / "data" / "fresh.json")
+    assert run("analyze", CUP, "-o", str(dangling)).code == 0
+    assert dangling.is_symlink() and json.loads((tmp_path / "data" / "fresh.json").read_text())["schema"] == "graspy.analysis"
+    loop = tmp_path / "loop.json"
+    loop.symlink_to(loop)
+    assert_one_line(run("analyze", CUP, "-o", str(loop)), "loop.json", "symlink loop")
+
+
+def test_an_output_never_replaces_an_input(tmp_path: Path) -> None:
+    mesh = tmp_path / "cup.obj"
+    mesh.write_bytes((OBJECTS / "cup.obj").read_bytes())
+    (tmp_path / "alias.json").symlink_to(mesh)
+    assert_one_line(run("analyze", str(mesh), "-o", str(tmp_path / "alias.json")), "refusing to overwrite an input")
+    assert mesh.read_bytes() == (OBJECTS / "cup.obj").read_bytes()
+
+
+def test_size_hints(tmp_path: Path) -> None:
+    (tmp_path / "banana.obj").write_bytes(obj(box(0.178, 0.04, 0.035)))
+    result = run("analyze", "banana.obj", "--units", "mm", "--json", cwd=tmp_path)
+    assert result.code == 0, result.stderr
+    assert "implausibly small" in result.stderr and "leave out --units mm" in result.stderr
+    assert "implausibly_small" in {w["code"] for w in json.loads(result.stdout)["warnings"]}
+    (tmp_path / "genesis.obj").write_bytes(obj(box(4.2, 2.0, 1.0)))
+    result = run("analyze", "genesis.obj", "--json", cwd=tmp_path)
+    assert "large_for_metres" in {w["code"] for w in json.loads(result.stdout)["warnings"]}
+
+
+@requires_real
+def test_a_self_overlapping_body_is_not_called_one_of_several() -> None:
+    result = run("analyze", str(REAL / "ocrtoc_book_1.ply"), "--json")
+    assert result.code == 0, result.stderr
+    assert "1 bodies" not in result.stderr, result.stderr
+    assert "passes through itself" in result.stderr, result.stderr
+
+
+def test_numpy_warnings_do_not_reach_the_terminal(tmp_path: Path) -> None:
+    # A numpy warning raised inside a command (here from a patched load_mesh) is not printed.
+    script = (
+        "import importlib, numpy as np, graspy.cli as cli\n"
+        "app = importlib.import_module('graspy.cli.app')\n"
+        "real = app.load_mesh\n"
+        "def noisy(*a, **k):\n"
+        "    np.float64(1.0) / np.zeros(1)\n"
+        "    np.mean(np.zeros(0))\n"
+        "    return real(*a, **k)\n"
+        "app.load_mesh = noisy\n"
+        f"raise SystemExit(cli.run(['analyze', {CUP!r}, '--json']))\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    assert "Warning" not in proc.stderr, proc.stderr
