@@ -75,11 +75,40 @@ pub enum ErrorKind {
     Input,
 }
 
+/// Text from a parser (which may quote the input) made fit for a one-line message: each run of
+/// whitespace becomes one space and any other control character its escape (`\u{1b}`), so
+/// that an input can neither break the line nor send escape sequences to a terminal.
+pub fn one_line(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for word in text.split_whitespace() {
+        if !out.is_empty() {
+            out.push(' ');
+        }
+        for c in word.chars() {
+            if c.is_control() {
+                out.extend(c.escape_default());
+            } else {
+                out.push(c);
+            }
+        }
+    }
+    out
+}
+
 /// Rejects NaN, infinite and non-positive values of a named parameter.
 pub fn require_positive(name: &str, value: f64) -> Result<f64> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
         Err(Error::InvalidArgument(format!("{name} must be a positive finite number, got {value}")))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn one_line_escapes_what_would_break_a_line_or_drive_a_terminal() {
+        assert_eq!(super::one_line("unknown field `a\n\n b`\tat line 1"), "unknown field `a b` at line 1");
+        assert_eq!(super::one_line("name \u{1b}[31mred\u{7}"), "name \\u{1b}[31mred\\u{7}");
     }
 }

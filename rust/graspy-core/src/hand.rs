@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result};
+use crate::error::{one_line, Error, Result};
 
 /// Built-in hands, embedded from `rust/graspy-core/hands/*.toml`.
 pub const PRESETS: &[(&str, &str)] = &[
@@ -269,10 +269,6 @@ impl Hand {
         }
         Ok(self)
     }
-}
-
-fn one_line(s: &str) -> String {
-    s.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
 #[cfg(test)]

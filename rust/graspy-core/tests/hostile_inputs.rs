@@ -178,7 +178,7 @@ fn faces_that_do_not_survive_cleaning_say_why() {
     let flat = s.write("zero.obj", b"v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\nf 1 1 2\n");
     let options = LoadOptions::default();
     assert_one_line(&load_err(&huge, &options), "huge.obj", "beyond the 1e12 m");
-    assert_one_line(&load_err(&far, &options), "far.obj", "small parts far apart");
+    assert_one_line(&load_err(&far, &options), "far.obj", "small pieces far apart");
     assert_one_line(&load_err(&cancel, &options), "cancel.obj", "faces cancel");
     assert_one_line(&load_err(&flat, &options), "zero.obj", "all 2 faces are degenerate (zero area)");
     // A stray far vertex no face uses does not make a mesh too large.
@@ -197,10 +197,17 @@ fn obj_attribute_indices_must_exist() {
     let textured = format!("f {}", corners.iter().map(|c| format!("{c}/9")).collect::<Vec<_>>().join(" "));
     let normals = format!("f {}", corners.iter().map(|c| format!("{c}//4")).collect::<Vec<_>>().join(" "));
     let both = format!("vt 0 0\nvn 0 0 1\nf {}", corners.iter().map(|c| format!("{c}/5/1")).collect::<Vec<_>>().join(" "));
+    let huge = format!("vt 0 0\nf {}", corners.iter().map(|c| format!("{c}/-9223372036854775808")).collect::<Vec<_>>().join(" "));
+    let zero = format!("vn 0 0 1\nf {}", corners.iter().map(|c| format!("{c}//0")).collect::<Vec<_>>().join(" "));
+    // A relative index reaches back only over the lines before it.
+    let early = format!("f -1 -2 -3\n{box_obj}");
     for (name, text, expected) in [
-        ("vt.obj", with(&first_face, &textured), "texture coordinate"),
-        ("vn.obj", with(&first_face, &normals), "normal"),
-        ("range.obj", with(&first_face, &both), "texture coordinate or normal"),
+        ("vt.obj", with(&first_face, &textured), "no texture coordinates"),
+        ("vn.obj", with(&first_face, &normals), "no normals"),
+        ("range.obj", with(&first_face, &both), "texture coordinate 5, but the file has only 1"),
+        ("huge.obj", with(&first_face, &huge), "texture coordinate -9223372036854775808"),
+        ("zero.obj", with(&first_face, &zero), "normal 0 (OBJ indices start at 1)"),
+        ("early.obj", early, "only 0 vertices ('v' lines) come before it"),
     ] {
         let path = s.write(name, text.as_bytes());
         assert_one_line(&load_err(&path, &LoadOptions::default()), name, expected);

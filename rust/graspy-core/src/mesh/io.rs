@@ -260,7 +260,8 @@ fn io_error(path: &Path, e: &std::io::Error) -> Error {
 }
 
 fn parse_error(path: &Path, format: MeshFormat, reason: impl Into<String>) -> Error {
-    Error::Parse { path: path.to_path_buf(), format: format.name(), reason: reason.into() }
+    // Parsers quote the input in their messages; it must not break the line.
+    Error::Parse { path: path.to_path_buf(), format: format.name(), reason: crate::error::one_line(&reason.into()) }
 }
 
 /// Appends a polygon as a triangle fan, checking its indices against `n_vertices`.
@@ -321,7 +322,7 @@ pub fn read_obj_plain(bytes: &[u8]) -> Option<RawMesh> {
 /// against this.
 #[doc(hidden)]
 pub fn read_obj_with_tobj(path: &Path, bytes: &[u8]) -> Result<RawMesh> {
-    if let Some(reason) = dangling_attribute_references(bytes) {
+    if let Some(reason) = check_face_indices(bytes) {
         return Err(parse_error(path, MeshFormat::Obj, reason));
     }
     let options = tobj::LoadOptions {
@@ -400,7 +401,7 @@ pub fn read_obj_with_tobj(path: &Path, bytes: &[u8]) -> Result<RawMesh> {
         }
     }
     if named.len() > 1 {
-        let mut names: Vec<String> = named.iter().take(5).map(|n| format!("'{n}'")).collect();
+        let mut names: Vec<String> = named.iter().take(5).map(|n| format!("'{}'", crate::error::one_line(n))).collect();
         if named.len() > 5 {
             names.push("...".into());
         }
@@ -412,36 +413,70 @@ pub fn read_obj_with_tobj(path: &Path, bytes: &[u8]) -> Result<RawMesh> {
     Ok(raw)
 }
 
-/// Why a file's faces refer to texture coordinates or normals it does not have, if they do.
+/// Why a file's faces refer to vertices, texture coordinates or normals it does not have, if
+/// they do; tobj gets the file only when this finds nothing (points and lines are not
+/// surface, and are left out).
 ///
 /// tobj checks a face's `vt` and `vn` indices only when the file has lines of that kind, so
-/// `f 1/7 2/7 3/7` in a file without `vt` lines would pass without a word; graspy uses neither,
-/// but such a file is broken and says so. (With some lines of the kind, tobj's own range check
-/// applies.)
-fn dangling_attribute_references(bytes: &[u8]) -> Option<&'static str> {
-    let (mut texcoords, mut normals, mut texcoord_refs, mut normal_refs) = (false, false, false, false);
-    for line in bytes.split(|&b| b == b'\n') {
-        let mut words = line.split(|b| b.is_ascii_whitespace()).filter(|w| !w.is_empty());
+/// `f 1/7 2/7 3/7` in a file without `vt` lines passed without a word (graspy uses neither, but
+/// such a file is broken and says so); and it resolves indices with unchecked arithmetic, so an
+/// index beyond the file's counts (`f 1/-9223372036854775808 ...`, or 0, which OBJ does not
+/// have) overflowed, or was taken as "no index". Here every index must be 1..=n (n: the
+/// file's lines of its kind) or -1..=-m (m: those before it).
+fn check_face_indices(bytes: &[u8]) -> Option<String> {
+    const KINDS: [(&str, &str); 3] = [
+        ("vertex", "vertices ('v' lines)"),
+        ("texture coordinate", "texture coordinates ('vt' lines)"),
+        ("normal", "normals ('vn' lines)"),
+    ];
+    // Split as tobj splits (it refuses text that is not UTF-8 by itself).
+    let text = std::str::from_utf8(bytes).ok()?;
+    let lines = || text.lines().map(str::split_whitespace);
+    let kind_of = |word: &str| match word {
+        "v" => Some(0),
+        "vt" => Some(1),
+        "vn" => Some(2),
+        _ => None,
+    };
+    let mut total = [0i64; 3];
+    for mut words in lines() {
+        if let Some(k) = words.next().and_then(kind_of) {
+            total[k] += 1;
+        }
+    }
+    let mut so_far = [0i64; 3];
+    for mut words in lines() {
         match words.next() {
-            Some(b"vt") => texcoords = true,
-            Some(b"vn") => normals = true,
-            Some(b"f") => {
+            Some(word @ ("v" | "vt" | "vn")) => so_far[kind_of(word).unwrap_or(0)] += 1,
+            Some("f") => {
                 for corner in words {
-                    let mut parts = corner.split(|&b| b == b'/').skip(1);
-                    texcoord_refs |= parts.next().is_some_and(|p| !p.is_empty());
-                    normal_refs |= parts.next().is_some_and(|p| !p.is_empty());
+                    for (k, part) in corner.split('/').take(3).enumerate() {
+                        if part.is_empty() {
+                            continue;
+                        }
+                        // What does not parse is tobj's to refuse (a malformed face).
+                        let Ok(index) = part.parse::<i64>() else { continue };
+                        let (what, plural) = KINDS[k];
+                        let known = if index < 0 { so_far[k] } else { total[k] };
+                        if index == 0 {
+                            return Some(format!("a face refers to {what} 0 (OBJ indices start at 1)"));
+                        }
+                        if index.unsigned_abs() > known as u64 {
+                            return Some(if total[k] == 0 {
+                                format!("a face refers to a {what}, but the file has no {plural}")
+                            } else if index < 0 {
+                                format!("a face refers to {what} {index}, but only {known} {plural} come before it")
+                            } else {
+                                format!("a face refers to {what} {index}, but the file has only {known} {plural}")
+                            });
+                        }
+                    }
                 }
             }
             _ => {}
         }
     }
-    if texcoord_refs && !texcoords {
-        Some("a face refers to a texture coordinate, but the file has none ('vt' lines)")
-    } else if normal_refs && !normals {
-        Some("a face refers to a normal, but the file has none ('vn' lines)")
-    } else {
-        None
-    }
+    None
 }
 
 /// The distinct names of an OBJ file's `usemtl` lines, in order of first use, read the way tobj

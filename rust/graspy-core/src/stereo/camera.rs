@@ -52,14 +52,15 @@ struct CameraSpec {
 /// The cameras of a JSON list `[{"name", "width", "height", "fx", "fy", "cx", "cy",
 /// "T_world_camera"}, ...]`, checked.
 pub fn cameras_from_json(json: &str) -> Result<Vec<Camera>, String> {
-    let specs: Vec<CameraSpec> = serde_json::from_str(json).map_err(|e| format!("not a valid camera list: {e}"))?;
+    let specs: Vec<CameraSpec> =
+        serde_json::from_str(json).map_err(|e| format!("not a valid camera list: {}", crate::error::one_line(&e.to_string())))?;
     if specs.is_empty() {
         return Err("a calibration needs at least one camera".into());
     }
     specs
         .iter()
         .map(|c| {
-            let what = if c.name.is_empty() { "camera".to_string() } else { format!("camera '{}'", c.name) };
+            let what = if c.name.is_empty() { "camera".to_string() } else { format!("camera '{}'", crate::error::one_line(&c.name)) };
             if c.width < 3
                 || c.height < 3
                 || ![c.fx, c.fy].iter().all(|v| v.is_finite() && *v > 0.0)
