@@ -142,7 +142,8 @@ impl Mesh {
         Mesh::from_raw(&path, raw, options)
     }
 
-    fn from_raw(path: &Path, mut raw: io::RawMesh, options: &LoadOptions) -> Result<Mesh> {
+    /// Cleans a mesh as read from a file (the fuzz targets start here too).
+    pub(crate) fn from_raw(path: &Path, mut raw: io::RawMesh, options: &LoadOptions) -> Result<Mesh> {
         let mut non_finite = 0;
         let mut first = usize::MAX;
         for (i, p) in raw.positions.iter().enumerate() {
@@ -268,7 +269,7 @@ fn why_no_faces_survive(path: &Path, raw: &io::RawMesh, report: &TopologyReport,
     Error::Empty {
         path,
         reason: format!(
-            "all {n} faces collapse when vertices closer than the weld tolerance of {:.3e} m ({relative_tolerance:e} of the bounding box's diagonal) are merged; its pieces are tiny beside its extent (small parts far apart?)",
+            "all {n} faces collapse when vertices closer than the weld tolerance of {:.3e} m ({relative_tolerance:e} of the bounding box's diagonal) are merged: the mesh is thinner than that, or made of small pieces far apart",
             report.weld_tolerance
         ),
     }
@@ -302,10 +303,24 @@ fn size_warnings(largest: f64, units: Option<Units>) -> Vec<Warning> {
         };
         w.push(Warning::new(
             "implausibly_small",
-            format!("the largest extent is {:.3} mm, implausibly small for an object a hand grasps; {hint}", largest * 1000.0),
+            format!("the largest extent is {} mm, implausibly small for an object a hand grasps; {hint}", Millimetres(largest)),
         ));
     }
     w
+}
+
+/// A length in metres shown in mm, with significant digits however small it is.
+struct Millimetres(f64);
+
+impl std::fmt::Display for Millimetres {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mm = self.0 * 1000.0;
+        if mm >= 0.01 {
+            write!(f, "{mm:.3}")
+        } else {
+            write!(f, "{mm:.3e}")
+        }
+    }
 }
 
 fn bounding_extent(points: &[Vector]) -> Vector {
