@@ -21,6 +21,8 @@ pub mod approach;
 pub mod cip;
 pub mod cops;
 pub mod error;
+#[doc(hidden)]
+pub mod fuzzing;
 pub mod grip;
 pub mod hand;
 pub mod hull;

@@ -1,0 +1,6 @@
+//! Stereo calibrations' camera lists (graspy_core::fuzzing::calibration_text).
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| graspy_core::fuzzing::calibration_text(data));
