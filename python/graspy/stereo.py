@@ -347,7 +347,10 @@ def write_scene(
     """Writes ``left.png``, ``right.png`` (or ``camera{k}.png``), ``calib.json`` and
     ``truth.json`` into `directory` (created), atomically."""
     d = Path(directory)
-    d.mkdir(parents=True, exist_ok=True)
+    try:
+        d.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise InputError(f"{d}: cannot create the directory: {error.strerror or error}") from None
     names = ["left", "right"] if len(images) == 2 else [f"camera{k}" for k in range(len(images))]
     written = []
     for name, image in zip(names, images):
