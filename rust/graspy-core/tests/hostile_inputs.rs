@@ -249,3 +249,21 @@ fn long_edge_runs_stay_fast() {
     assert_eq!(cleaned.report.duplicate_faces, n as usize - 1);
     assert_eq!(cleaned.report.non_manifold_edges, 1);
 }
+
+/// A weld tolerance of 0 (or 1e-25) asked for no welding and welded everything: grid cells
+/// counted in tolerances left the range of an i64 and saturated into one (the clean target's
+/// second finding, an overflow in the crack search). NaN and negative tolerances are refused.
+#[test]
+fn tiny_weld_tolerances_weld_nothing_extra() {
+    let cup = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../objects/cup.obj");
+    let load = |t: f64| Mesh::load(&cup, &LoadOptions { relative_weld_tolerance: t, ..Default::default() });
+    let reference = load(1e-6).unwrap();
+    for t in [0.0, 1e-19, 1e-25, f64::MIN_POSITIVE] {
+        let mesh = load(t).unwrap();
+        assert_eq!(mesh.vertices().len(), reference.vertices().len(), "tolerance {t}");
+        assert_eq!(mesh.triangles().len(), reference.triangles().len(), "tolerance {t}");
+    }
+    for t in [f64::NAN, -1.0, f64::INFINITY] {
+        assert_one_line(&load(t).unwrap_err().to_string(), "weld tolerance", "fraction >= 0");
+    }
+}

@@ -96,7 +96,10 @@ pub fn clean(positions: &[Vector], triangles: &[[u32; 3]], labels: Vec<u32>, rel
     let used = used_vertices(positions.len(), triangles);
     let (lo, hi) = bounds_of_used(positions, used.as_deref());
     let diagonal = if lo.x.is_finite() { (hi - lo).length() } else { 0.0 };
-    let tolerance = (relative_tolerance * diagonal).max(f64::MIN_POSITIVE);
+    // No finer than 2^-52 of the diagonal (about one ulp of the coordinates): grid cells are
+    // offsets from `lo` in tolerances, and below that they left the range of an i64 and
+    // saturated, so that a tolerance of 0 welded the whole cup into one cell (6 vertices).
+    let tolerance = (relative_tolerance * diagonal).max(diagonal * f64::EPSILON).max(f64::MIN_POSITIVE);
     let mut report =
         TopologyReport { input_vertices: positions.len(), input_faces: triangles.len(), weld_tolerance: tolerance, ..Default::default() };
 
@@ -115,7 +118,7 @@ pub fn clean(positions: &[Vector], triangles: &[[u32; 3]], labels: Vec<u32>, rel
     }
     if edges.boundary_edges > 0 {
         // Close cracks whose sides were quantised into neighbouring cells.
-        if let Some(rep) = merge_close(&vertices, &edges.boundary_vertices(), tolerance) {
+        if let Some(rep) = merge_close(&vertices, &edges.boundary_vertices(), lo, tolerance) {
             let before = vertices.len();
             let (compacted, compact_remap) = compact(&vertices, &faces, &rep);
             report.merged_vertices += before - compacted.len();
@@ -264,9 +267,11 @@ fn weld(positions: &[Vector], used: Option<&[u32]>, lo: Vector, tolerance: f64) 
 
 /// Exact neighbourhood merge of the given vertices (within `tolerance`), by a hash grid over
 /// the 27 neighbouring cells. Returns a union map (vertex -> representative) when anything merged.
-fn merge_close(vertices: &[Vector], candidates: &[u32], tolerance: f64) -> Option<Vec<u32>> {
+fn merge_close(vertices: &[Vector], candidates: &[u32], lo: Vector, tolerance: f64) -> Option<Vec<u32>> {
+    // Offsets from the minimum corner, as in the weld: at most 2^52 cells per axis.
     let cell = |p: Vector| -> (i64, i64, i64) {
-        ((p.x / tolerance).floor() as i64, (p.y / tolerance).floor() as i64, (p.z / tolerance).floor() as i64)
+        let q = (p - lo) / tolerance;
+        (q.x.floor() as i64, q.y.floor() as i64, q.z.floor() as i64)
     };
     let mut grid: HashMap<(i64, i64, i64), Vec<u32>> = HashMap::new();
     for &v in candidates {

@@ -144,6 +144,10 @@ impl Mesh {
 
     /// Cleans a mesh as read from a file (the fuzz targets start here too).
     pub(crate) fn from_raw(path: &Path, mut raw: io::RawMesh, options: &LoadOptions) -> Result<Mesh> {
+        let relative = options.relative_weld_tolerance;
+        if !(relative.is_finite() && relative >= 0.0) {
+            return Err(Error::InvalidArgument(format!("the weld tolerance must be a fraction >= 0 of the diagonal, got {relative}")));
+        }
         let mut non_finite = 0;
         let mut first = usize::MAX;
         for (i, p) in raw.positions.iter().enumerate() {
