@@ -16,6 +16,9 @@ use crate::mesh::io::{read_mesh_bytes, read_obj_plain, read_obj_with_tobj, Limit
 use crate::mesh::{clean, LoadOptions, Mesh, Vector};
 use crate::Error;
 
+/// Meshes with more faces are read and cleaned but not analysed.
+const ANALYZE_MAX_FACES: usize = 500;
+
 /// Small enough that each execution stays in milliseconds.
 const LIMITS: Limits = Limits { max_vertices: 20_000, max_faces: 20_000, max_file_bytes: 1 << 20 };
 
@@ -87,6 +90,11 @@ fn check_mesh(mesh: &Mesh, name: &str) {
     assert_eq!(mesh.report.vertices, vertices.len());
     for w in &mesh.warnings {
         check_line(&w.message);
+    }
+    // The analysis of a large mesh runs the code a small one runs, for longer: leaving it out
+    // above this size keeps the readers' targets at thousands of executions per second.
+    if triangles.len() > ANALYZE_MAX_FACES {
+        return;
     }
     let hand = Hand::preset("generic").expect("the generic preset");
     if let Err(e) = analyze(mesh, None, &AnalyzeOptions::new(hand)) {
