@@ -318,3 +318,56 @@ def test_numpy_warnings_do_not_reach_the_terminal(tmp_path: Path) -> None:
     proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0, proc.stderr
     assert "Warning" not in proc.stderr, proc.stderr
+
+
+def _mutations(seed_text: bytes, count: int, rng_seed: int) -> list[bytes]:
+    """Seeded mutations of a file (not coverage-guided: the contour reader is Python, outside
+    cargo-fuzz): byte flips, truncations, repeats, and tokens readers trip on."""
+    import random
+
+    rng = random.Random(rng_seed)
+    tokens = [b"nan", b"inf", b"-inf", b"1e309", b"-0", b"1" * 400, b"[" * 3000, b"{", b"\xff\xfe", b"\x00", b",", b"\n", b'"', b"\\ud800"]
+    out = []
+    for _ in range(count):
+        data = bytearray(seed_text)
+        for _ in range(rng.randint(1, 4)):
+            op = rng.randrange(4)
+            at = rng.randrange(len(data) + 1)
+            if op == 0 and data:
+                data[min(at, len(data) - 1)] = rng.randrange(256)
+            elif op == 1:
+                data[at:at] = rng.choice(tokens)
+            elif op == 2:
+                del data[at : at + rng.randint(1, 20)]
+            else:
+                data[at:at] = data[at : at + rng.randint(1, 40)] * rng.randint(2, 5)
+        out.append(bytes(data))
+    return out
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".json"])
+def test_contour_files_mutated(tmp_path: Path, suffix: str) -> None:
+    from graspy.cops import load_contour
+    from graspy.errors import GraspyError
+
+    square = [[0.0, 0.0], [0.05, 0.0], [0.05, 0.03], [0.0, 0.03]]
+    seed = (
+        json.dumps({"points": square, "height": 0.01}).encode()
+        if suffix == ".json"
+        else b"x,y\n" + b"".join(f"{x},{y}\n".encode() for x, y in square)
+    )
+    path = tmp_path / f"contour{suffix}"
+    for k, data in enumerate(_mutations(seed, 400, rng_seed=23 if suffix == ".csv" else 24)):
+        path.write_bytes(data)
+        try:
+            load_contour(path, points=0)
+        except GraspyError as error:
+            message = str(error)
+            assert "\n" not in message and str(path) in message, (k, data, message)
+        except Exception as error:  # noqa: BLE001 - any other exception is the finding
+            raise AssertionError(f"mutation {k} {data!r}: {type(error).__name__}: {error}") from None
+
+
+def test_deeply_nested_json_is_one_line(tmp_path: Path) -> None:
+    (tmp_path / "c.json").write_text("[" * 100_000)
+    assert_one_line(run("cops", "c.json", cwd=tmp_path), "c.json", "nested too deeply")

@@ -12,7 +12,6 @@ the map is computed in the Rust core (``rust/graspy-core/src/cops``).
 from __future__ import annotations
 
 import csv
-import io
 import json
 import math
 import os
@@ -112,7 +111,13 @@ def _read_contour_file(path: Path) -> tuple[npt.NDArray[np.float64], npt.NDArray
     else:
         rows = []
         header_seen = False
-        for number, row in enumerate(csv.reader(io.StringIO(text)), start=1):
+        # Lines split as str.splitlines splits them (a lone '\r' too), so csv never meets a
+        # line break inside a field; what else csv refuses is one line below.
+        try:
+            parsed = list(csv.reader(text.splitlines()))
+        except csv.Error as error:
+            raise InputError(f"{path}: not a CSV contour file: {error}") from None
+        for number, row in enumerate(parsed, start=1):
             cells = [c.strip() for c in row if c.strip()]
             if not cells or cells[0].startswith("#"):
                 continue

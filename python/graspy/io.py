@@ -87,6 +87,9 @@ def parse_json(text: str, source: str) -> Any:
         return json.loads(text)
     except ValueError as error:
         raise InputError(f"{source}: not valid JSON: {error}") from None
+    except RecursionError:
+        # '[' * 100000: the decoder recurses once per level.
+        raise InputError(f"{source}: not valid JSON: nested too deeply") from None
 
 
 def read_json(path: str | os.PathLike[str]) -> Any:
