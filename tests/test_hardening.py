@@ -345,22 +345,25 @@ def _mutations(seed_text: bytes, count: int, rng_seed: int) -> list[bytes]:
     return out
 
 
-@pytest.mark.parametrize("suffix", [".csv", ".json"])
-def test_contour_files_mutated(tmp_path: Path, suffix: str) -> None:
+@pytest.mark.parametrize("kind", ["contour.csv", "contour.json", "calibration.json"])
+def test_text_readers_mutated(tmp_path: Path, kind: str) -> None:
     from graspy.cops import load_contour
     from graspy.errors import GraspyError
+    from graspy.stereo import default_calibration, load_calibration
 
     square = [[0.0, 0.0], [0.05, 0.0], [0.05, 0.03], [0.0, 0.03]]
-    seed = (
-        json.dumps({"points": square, "height": 0.01}).encode()
-        if suffix == ".json"
-        else b"x,y\n" + b"".join(f"{x},{y}\n".encode() for x, y in square)
-    )
-    path = tmp_path / f"contour{suffix}"
-    for k, data in enumerate(_mutations(seed, 400, rng_seed=23 if suffix == ".csv" else 24)):
+    calibration = default_calibration().to_dict()
+    calibration["cameras"][0]["dist"] = [0.0, 0.0, 0.0, 0.0, 0.0]
+    seed, read = {
+        "contour.csv": (b"x,y\n" + b"".join(f"{x},{y}\n".encode() for x, y in square), lambda p: load_contour(p, points=0)),
+        "contour.json": (json.dumps({"points": square, "height": 0.01}).encode(), lambda p: load_contour(p, points=0)),
+        "calibration.json": (json.dumps(calibration).encode(), load_calibration),
+    }[kind]
+    path = tmp_path / kind
+    for k, data in enumerate(_mutations(seed, 400, rng_seed=sum(kind.encode()))):
         path.write_bytes(data)
         try:
-            load_contour(path, points=0)
+            read(path)
         except GraspyError as error:
             message = str(error)
             assert "\n" not in message and str(path) in message, (k, data, message)
@@ -371,3 +374,15 @@ def test_contour_files_mutated(tmp_path: Path, suffix: str) -> None:
 def test_deeply_nested_json_is_one_line(tmp_path: Path) -> None:
     (tmp_path / "c.json").write_text("[" * 100_000)
     assert_one_line(run("cops", "c.json", cwd=tmp_path), "c.json", "nested too deeply")
+
+
+@pytest.mark.parametrize("dist", ["abc", [[1, [2]]], {"k1": 0}])
+def test_calibration_with_a_malformed_dist(tmp_path: Path, dist: object) -> None:
+    from graspy.errors import GraspyError
+    from graspy.stereo import default_calibration, load_calibration
+
+    calibration = default_calibration().to_dict()
+    calibration["cameras"][0]["dist"] = dist
+    (tmp_path / "calib.json").write_text(json.dumps(calibration))
+    with pytest.raises(GraspyError, match="'dist' must be a list of numbers"):
+        load_calibration(tmp_path / "calib.json")

@@ -76,7 +76,11 @@ def load_calibration(path: str | os.PathLike[str]) -> Calibration:
         if missing:
             raise InputError(f"{name}: camera {k} ({cam.get('name', '?')}): missing {', '.join(missing)}")
         dist = cam.get("dist")
-        if dist is not None and any(float(d) != 0.0 for d in np.ravel(dist)):
+        try:
+            distorted = dist is not None and any(float(d) != 0.0 for d in np.ravel(np.asarray(dist, dtype=float)))
+        except (TypeError, ValueError):
+            raise InputError(f"{name}: camera {k}: 'dist' must be a list of numbers") from None
+        if distorted:
             raise InputError(
                 f"{name}: camera {k}: distorted cameras are not supported; undistort the images first "
                 "(cv2.undistort) and give the new camera matrix with zero 'dist'"
