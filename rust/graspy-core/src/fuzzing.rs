@@ -12,7 +12,7 @@ use std::path::Path;
 
 use crate::analyze::{analyze, AnalyzeOptions};
 use crate::hand::Hand;
-use crate::mesh::io::{read_mesh_bytes, read_obj_plain, read_obj_with_tobj, Limits, MeshFormat, RawMesh};
+use crate::mesh::io::{read_mesh_bytes, read_obj_plain, read_obj_plain_in_chunks, read_obj_with_tobj, Limits, MeshFormat, RawMesh};
 use crate::mesh::{clean, LoadOptions, Mesh, Vector};
 use crate::Error;
 
@@ -65,14 +65,24 @@ pub fn mesh_file(format: MeshFormat, data: &[u8]) {
     }
 }
 
-/// The plain OBJ reader promises tobj's result bit for bit on every file it accepts.
+/// The plain OBJ reader promises tobj's result bit for bit on every file it accepts, in however
+/// many chunks it reads the file (a few bytes each here, where real files are cut in 256 KB).
 fn obj_readers_agree(path: &Path, data: &[u8]) {
-    let Some(plain) = read_obj_plain(data) else { return };
+    let bits = |raw: &RawMesh| raw.positions.iter().map(|p| p.to_array().map(f64::to_bits)).collect::<Vec<_>>();
+    let whole = read_obj_plain(data);
+    let chunk = 1 + data.first().map_or(0, |&b| b as usize % 64);
+    let chunked = read_obj_plain_in_chunks(data, chunk);
+    assert_eq!(whole.is_some(), chunked.is_some(), "the plain reader's answer depends on its chunks ({chunk} bytes)");
+    if let (Some(a), Some(b)) = (&whole, &chunked) {
+        assert_eq!(bits(a), bits(b), "positions depend on the chunks ({chunk} bytes)");
+        assert_eq!(a.triangles, b.triangles, "triangles depend on the chunks ({chunk} bytes)");
+        assert_eq!(a.polygons_triangulated, b.polygons_triangulated);
+    }
+    let Some(plain) = whole else { return };
     let tobj = match read_obj_with_tobj(path, data) {
         Ok(raw) => raw,
         Err(e) => panic!("the plain reader accepted what tobj refuses: {e}"),
     };
-    let bits = |raw: &RawMesh| raw.positions.iter().map(|p| p.to_array().map(f64::to_bits)).collect::<Vec<_>>();
     assert_eq!(bits(&plain), bits(&tobj), "positions differ between the plain reader and tobj");
     assert_eq!(plain.triangles, tobj.triangles, "triangles differ between the plain reader and tobj");
     assert_eq!(plain.labels, tobj.labels, "labels differ between the plain reader and tobj");

@@ -138,6 +138,9 @@ fn shipped_and_real_files_read_the_same_by_either_reader() {
         if let Some(plain) = read_obj_plain(&bytes) {
             plain_count += 1;
             assert_eq!(plain, by_tobj, "{}", path.display());
+            // Cut in small chunks, as the fuzz target cuts its inputs, the result is the same.
+            let chunked = graspy_core::mesh::io::read_obj_plain_in_chunks(&bytes, 4096);
+            assert_eq!(chunked.as_ref(), Some(&by_tobj), "{} in 4 KB chunks", path.display());
         }
         assert_eq!(graspy_core::mesh::io::read_mesh_file(path).unwrap(), by_tobj, "{}", path.display());
     }

@@ -318,6 +318,13 @@ pub fn read_obj_plain(bytes: &[u8]) -> Option<RawMesh> {
     super::obj_plain::read(bytes)
 }
 
+/// The plain-OBJ reader with chunks of at least `min_chunk_bytes` (the fuzz target's way to
+/// split small files): the same result as [`read_obj_plain`] for any chunk size.
+#[doc(hidden)]
+pub fn read_obj_plain_in_chunks(bytes: &[u8], min_chunk_bytes: usize) -> Option<RawMesh> {
+    super::obj_plain::read_in_chunks(bytes, min_chunk_bytes)
+}
+
 /// Reads OBJ text with tobj alone: the reference for the plain reader, which the tests compare
 /// against this.
 #[doc(hidden)]

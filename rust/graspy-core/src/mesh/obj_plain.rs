@@ -95,7 +95,14 @@ impl Refs {
 
 /// Reads a plain OBJ file, or returns `None` when it is not plain (see the module docs).
 pub(super) fn read(bytes: &[u8]) -> Option<RawMesh> {
-    let chunks: Vec<Chunk> = split_at_lines(bytes).into_par_iter().map(parse_chunk).collect::<Option<Vec<_>>>()?;
+    read_in_chunks(bytes, MIN_CHUNK_BYTES)
+}
+
+/// [`read`] with chunks of at least `min_chunk_bytes`: the fuzz target splits small files into
+/// several chunks this way, so that the joins between chunks (offsets, relative indices) meet
+/// hostile input too; the result must not depend on it.
+pub(super) fn read_in_chunks(bytes: &[u8], min_chunk_bytes: usize) -> Option<RawMesh> {
+    let chunks: Vec<Chunk> = split_at_lines(bytes, min_chunk_bytes.max(1)).into_par_iter().map(parse_chunk).collect::<Option<Vec<_>>>()?;
 
     // Where each chunk's vertices, texture coordinates and normals start in the whole file.
     let mut vertex_offsets = Vec::with_capacity(chunks.len());
@@ -171,10 +178,10 @@ pub(super) fn read(bytes: &[u8]) -> Option<RawMesh> {
     Some(raw)
 }
 
-/// Splits the file into about two chunks per thread (at least [`MIN_CHUNK_BYTES`] each), each
+/// Splits the file into about two chunks per thread (at least `min_chunk_bytes` each), each
 /// ending just after a line break (the last at the end of the file).
-fn split_at_lines(bytes: &[u8]) -> Vec<&[u8]> {
-    let pieces = (2 * rayon::current_num_threads()).min(bytes.len() / MIN_CHUNK_BYTES).max(1);
+fn split_at_lines(bytes: &[u8], min_chunk_bytes: usize) -> Vec<&[u8]> {
+    let pieces = (2 * rayon::current_num_threads()).min(bytes.len() / min_chunk_bytes).max(1);
     let mut chunks = Vec::with_capacity(pieces);
     let mut start = 0;
     for k in 1..=pieces {
