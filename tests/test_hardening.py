@@ -186,6 +186,19 @@ def test_bounded_options(tmp_path: Path, args: list[str], expected: tuple[str, .
     assert_one_line(run(*args, cwd=tmp_path), *expected)
 
 
+@pytest.mark.parametrize(
+    ("section", "expected"),
+    [
+        ("[plan]\nsamples = 3000000\n", "samples 3000000 is more than the limit of 1000000"),
+        ("[plan]\ncone_edges = 5000\n", "cone_edges 5000 is more than the limit of 128"),
+        ("seed = -1\n", "seed must be a whole number in 0..2^64-1"),
+    ],
+)
+def test_bench_run_files_are_bounded_too(tmp_path: Path, section: str, expected: str) -> None:
+    (tmp_path / "run.toml").write_text(f'objects = ["{OBJECTS}"]\noutput = "run"\n{section}')
+    assert_one_line(run("bench", "run", "--run-file", "run.toml", cwd=tmp_path), expected)
+
+
 def test_limits_can_be_raised(tmp_path: Path) -> None:
     result = run("plan", CUP, "-n", "20", "--top", "1", "--json", env={"GRASPY_MAX_SAMPLES": "10"}, cwd=tmp_path)
     assert_one_line(result, "limit of 10 samples")

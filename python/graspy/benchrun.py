@@ -156,6 +156,18 @@ class BenchSettings:
             raise InputError(f"units must be m, cm or mm, got '{self.units}'")
         if p.samples < 1 or p.rotations < 1:
             raise InputError("the number of samples and of rotations must be at least 1")
+        from graspy import limits
+
+        if p.samples > limits.max_samples():
+            raise InputError(
+                f"samples {p.samples} is more than the limit of {limits.max_samples()} (set {limits.SAMPLES_ENV} to change it)"
+            )
+        if p.cone_edges > limits.max_cone_edges():
+            raise InputError(
+                f"cone_edges {p.cone_edges} is more than the limit of {limits.max_cone_edges()} (set {limits.CONE_EDGES_ENV} to change it)"
+            )
+        if not 0 <= self.seed <= limits.MAX_SEED:
+            raise InputError(f"seed must be a whole number in 0..2^64-1, got {self.seed}")
         if p.top < 0:
             raise InputError("top must be >= 0")
         if not (math.isfinite(p.mu) and p.mu >= 0):

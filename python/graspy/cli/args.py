@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING, Any
 
 import click
 
+from graspy import limits
 from graspy.errors import InputError
 from graspy.io import check_output, check_output_dir
 
@@ -72,14 +73,6 @@ OUTPUT_OR_STDOUT = OutputFile(stdout=True)
 OUTPUT_DIR = OutputDir()
 
 
-#: Default upper bounds of counts whose cost grows without limit; each environment variable
-#: overrides its bound (docs/reliability-table.md). ``plan -n``: about 2.2 GB per million
-#: samples. ``--cone-edges``: 256 edges took 2.4 s and 350 MB on 5 grasps, 1,000 took 47 s and
-#: 5.1 GB, 3,000 exhausted 24 GB.
-MAX_SAMPLES = 1_000_000
-MAX_CONE_EDGES = 128
-
-
 class BoundedInt(_IntType):
     """A whole number in [minimum, bound], the bound read from the environment variable `env`
     when set (else `default_max`), checked when the options are parsed: one line naming the
@@ -94,16 +87,10 @@ class BoundedInt(_IntType):
         self.what = what
 
     def bound(self) -> int:
-        text = os.environ.get(self.env)
-        if text is None:
-            return self.default_max
         try:
-            value = int(text.replace("_", ""))
-        except ValueError:
-            value = 0
-        if value < self.minimum:
-            raise click.UsageError(f"{self.env} must be a whole number >= {self.minimum}, got '{text}'")
-        return value
+            return limits.bound(self.env, self.default_max, self.minimum)
+        except InputError as error:
+            raise click.UsageError(str(error)) from None
 
     def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> int:
         if isinstance(value, int):
@@ -122,8 +109,8 @@ class BoundedInt(_IntType):
 
 
 #: ``plan -n/--samples`` (and bench's): at least 1, at most GRASPY_MAX_SAMPLES.
-SAMPLES = BoundedInt(1, MAX_SAMPLES, "GRASPY_MAX_SAMPLES", "samples")
+SAMPLES = BoundedInt(1, limits.MAX_SAMPLES, limits.SAMPLES_ENV, "samples")
 #: ``--cone-edges``: a friction pyramid has at least 3 edges, at most GRASPY_MAX_CONE_EDGES.
-CONE_EDGES = BoundedInt(3, MAX_CONE_EDGES, "GRASPY_MAX_CONE_EDGES", "edges")
+CONE_EDGES = BoundedInt(3, limits.MAX_CONE_EDGES, limits.CONE_EDGES_ENV, "edges")
 #: Seeds are unsigned 64-bit integers (the core's random generators take a u64).
-SEED = click.IntRange(0, 2**64 - 1)
+SEED = click.IntRange(0, limits.MAX_SEED)
