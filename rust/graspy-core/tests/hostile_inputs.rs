@@ -86,6 +86,24 @@ fn element_counts_are_checked_against_the_remaining_bytes() {
             "not a valid PLY",
         ),
         (
+            "floatindices.ply",
+            [
+                ply_header("ascii", &format!("{VERTEX_XYZ}element face 1\nproperty list uchar float vertex_indices\n")),
+                b"0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n".to_vec(),
+            ]
+            .concat(),
+            "must be a list of integers",
+        ),
+        (
+            "listx.ply",
+            [
+                ply_header("ascii", &VERTEX_XYZ.replace("property float x", "property list uchar float x")),
+                b"1 0 0 0\n1 1 0 0\n1 0 1 0\n".to_vec(),
+            ]
+            .concat(),
+            "'x' is a list",
+        ),
+        (
             "noindices.ply",
             [ply_header("ascii", &format!("{VERTEX_XYZ}element face 1\nproperty uchar flags\n")), b"0 0 0\n1 0 0\n0 1 0\n7\n".to_vec()]
                 .concat(),

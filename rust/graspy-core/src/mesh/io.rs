@@ -703,8 +703,16 @@ fn read_ply(path: &Path, bytes: &[u8], limits: &Limits) -> Result<RawMesh> {
         match element.name.as_str() {
             "vertex" => {
                 for axis in ["x", "y", "z"] {
-                    if !element.properties.contains_key(axis) {
-                        return Err(parse_error(path, MeshFormat::Ply, format!("the vertex element has no '{axis}' property")));
+                    match element.properties.get(axis).map(|p| &p.data_type) {
+                        None => return Err(parse_error(path, MeshFormat::Ply, format!("the vertex element has no '{axis}' property"))),
+                        Some(ply_rs_bw::ply::PropertyType::List(..)) => {
+                            return Err(parse_error(
+                                path,
+                                MeshFormat::Ply,
+                                format!("the vertex property '{axis}' is a list, not a number"),
+                            ));
+                        }
+                        Some(_) => {}
                     }
                 }
                 let vertices = vertex_parser.read_payload_for_element(&mut reader, element, &header).map_err(fail)?;
@@ -715,11 +723,16 @@ fn read_ply(path: &Path, bytes: &[u8], limits: &Limits) -> Result<RawMesh> {
             // long to loop doing nothing (4294967295 times, for one hostile header).
             _ if binary && element.properties.is_empty() => {}
             "face" => {
-                if element.count > 0
-                    && !element.properties.contains_key("vertex_indices")
-                    && !element.properties.contains_key("vertex_index")
-                {
-                    return Err(parse_error(path, MeshFormat::Ply, "the face element has no 'vertex_indices' list"));
+                use ply_rs_bw::ply::{PropertyType, ScalarType};
+                let indices = element.properties.get("vertex_indices").or_else(|| element.properties.get("vertex_index"));
+                match indices.map(|p| &p.data_type) {
+                    None if element.count > 0 => {
+                        return Err(parse_error(path, MeshFormat::Ply, "the face element has no 'vertex_indices' list"));
+                    }
+                    Some(PropertyType::List(_, ScalarType::Float | ScalarType::Double)) | Some(PropertyType::Scalar(_)) => {
+                        return Err(parse_error(path, MeshFormat::Ply, "the face element's 'vertex_indices' must be a list of integers"));
+                    }
+                    _ => {}
                 }
                 faces = face_parser.read_payload_for_element(&mut reader, element, &header).map_err(fail)?;
             }
