@@ -399,3 +399,10 @@ def test_calibration_with_a_malformed_dist(tmp_path: Path, dist: object) -> None
     (tmp_path / "calib.json").write_text(json.dumps(calibration))
     with pytest.raises(GraspyError, match="'dist' must be a list of numbers"):
         load_calibration(tmp_path / "calib.json")
+
+
+def test_a_parser_quoting_a_huge_line_is_cut(tmp_path: Path) -> None:
+    # toml quotes the whole offending line: 400 KB on one line.
+    (tmp_path / "deep.toml").write_text("a = " + "[" * 200_000 + "]" * 200_000 + "\n")
+    line = assert_one_line(run("analyze", CUP, "--hand", "deep.toml", cwd=tmp_path), "deep.toml", "invalid hand description", " ... ")
+    assert len(line) < 1100, len(line)

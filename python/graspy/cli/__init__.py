@@ -23,6 +23,9 @@ __all__ = ["app", "main", "run"]
 def _error(message: str) -> None:
     # One line, and no control character from an input's text can reach the terminal.
     text = "".join(c if c.isprintable() else repr(c)[1:-1] for c in " ".join(str(message).split()))
+    if len(text) > 1000:
+        # A message quoting a huge input keeps its start (the file) and its end (the reason).
+        text = f"{text[:495]} ... {text[-495:]}"
     try:
         sys.stderr.write(f"graspy: error: {text}\n")
         sys.stderr.flush()

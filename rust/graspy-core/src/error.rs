@@ -77,9 +77,11 @@ pub enum ErrorKind {
 
 /// Text from a parser (which may quote the input) made fit for a one-line message: each run of
 /// whitespace becomes one space and any other control character its escape (`\u{1b}`), so
-/// that an input can neither break the line nor send escape sequences to a terminal.
+/// that an input can neither break the line nor send escape sequences to a terminal; and text
+/// over [`ONE_LINE_MAX`] characters keeps its start and its end (where parsers put the reason,
+/// after the quoted line), so that a 400 KB line of TOML is not echoed whole.
 pub fn one_line(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
+    let mut out = String::with_capacity(text.len().min(4 * ONE_LINE_MAX));
     for word in text.split_whitespace() {
         if !out.is_empty() {
             out.push(' ');
@@ -92,8 +94,18 @@ pub fn one_line(text: &str) -> String {
             }
         }
     }
-    out
+    let count = out.chars().count();
+    if count <= ONE_LINE_MAX {
+        return out;
+    }
+    let keep = (ONE_LINE_MAX - 5) / 2;
+    let head: String = out.chars().take(keep).collect();
+    let tail: String = out.chars().skip(count - keep).collect();
+    format!("{head} ... {tail}")
 }
+
+/// The longest text [`one_line`] passes on whole, in characters.
+pub const ONE_LINE_MAX: usize = 400;
 
 /// Rejects NaN, infinite and non-positive values of a named parameter.
 pub fn require_positive(name: &str, value: f64) -> Result<f64> {
@@ -110,5 +122,8 @@ mod tests {
     fn one_line_escapes_what_would_break_a_line_or_drive_a_terminal() {
         assert_eq!(super::one_line("unknown field `a\n\n b`\tat line 1"), "unknown field `a b` at line 1");
         assert_eq!(super::one_line("name \u{1b}[31mred\u{7}"), "name \\u{1b}[31mred\\u{7}");
+        let long = super::one_line(&format!("at line 1: {} ^ recursion limit", "[".repeat(100_000)));
+        assert!(long.chars().count() <= super::ONE_LINE_MAX);
+        assert!(long.starts_with("at line 1: [[[") && long.ends_with("[[[ ^ recursion limit") && long.contains(" ... "), "{long}");
     }
 }

@@ -25,6 +25,8 @@ const LIMITS: Limits = Limits { max_vertices: 20_000, max_faces: 20_000, max_fil
 /// A message has no control character: no line break, no terminal escape sequence.
 fn check_line(message: &str) {
     assert!(!message.chars().any(char::is_control), "a message with a line break or control character: {message:?}");
+    // A source name, a reason, and at most one parser excerpt of ONE_LINE_MAX characters.
+    assert!(message.chars().count() <= 2 * crate::error::ONE_LINE_MAX, "a message of {} characters", message.chars().count());
 }
 
 /// An error's message is one line, and names `source` when it has one.

@@ -408,13 +408,18 @@ pub fn read_obj_with_tobj(path: &Path, bytes: &[u8]) -> Result<RawMesh> {
         }
     }
     if named.len() > 1 {
-        let mut names: Vec<String> = named.iter().take(5).map(|n| format!("'{}'", crate::error::one_line(n))).collect();
+        let mut names: Vec<String> = named.iter().take(5).map(|n| format!("'{n}'")).collect();
         if named.len() > 5 {
             names.push("...".into());
         }
         raw.warnings.push(Warning::new(
             "multiple_objects",
-            format!("the file holds {} objects ({}); they were merged into one mesh", named.len(), names.join(", ")),
+            // Names are the file's text: one line, and not a whole file's worth of it.
+            crate::error::one_line(&format!(
+                "the file holds {} objects ({}); they were merged into one mesh",
+                named.len(),
+                names.join(", ")
+            )),
         ));
     }
     Ok(raw)
