@@ -148,3 +148,13 @@ fn shipped_and_real_files_read_the_same_by_either_reader() {
     // comparison above ran on every file.
     assert_eq!(plain_count, files.len(), "some files were not plain");
 }
+
+/// tobj trims a `usemtl` name as a str (a vertical tab is whitespace there) and refuses an empty
+/// one; the plain reader trimmed ASCII whitespace only and accepted the file (a fuzz finding,
+/// kept in fuzz/regressions/obj/).
+#[test]
+fn a_usemtl_name_of_whitespace_is_refused_as_tobj_refuses_it() {
+    let text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl \u{b}\u{b}\u{c}\nf 1 2 3\n";
+    assert_refused(text);
+    assert!(read_obj_with_tobj(Path::new("t.obj"), text.as_bytes()).is_err());
+}

@@ -276,9 +276,11 @@ fn parse_chunk(text: &[u8]) -> Option<Chunk> {
                 chunk.split_after_face |= !chunk.arities.is_empty();
             }
             Some(b"usemtl") => {
-                // tobj takes the name after the first space and fails on an empty one.
-                let name = line.iter().position(|&b| b == b' ').map(|i| line[i + 1..].trim_ascii());
-                if name.is_none_or(<[u8]>::is_empty) {
+                // tobj takes the name after the first space, trimmed as a str (Unicode
+                // whitespace: a vertical tab too, which `trim_ascii` keeps), and fails on an
+                // empty one. The chunk is UTF-8 and the cut is after an ASCII byte.
+                let name = line.iter().position(|&b| b == b' ').and_then(|i| std::str::from_utf8(&line[i + 1..]).ok()).map(str::trim);
+                if name.is_none_or(str::is_empty) {
                     return None;
                 }
                 chunk.materials += 1;
