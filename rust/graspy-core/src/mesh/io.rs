@@ -329,7 +329,12 @@ pub fn read_obj_plain_in_chunks(bytes: &[u8], min_chunk_bytes: usize) -> Option<
 /// against this.
 #[doc(hidden)]
 pub fn read_obj_with_tobj(path: &Path, bytes: &[u8]) -> Result<RawMesh> {
-    if let Some(reason) = check_face_indices(bytes) {
+    // tobj refuses text that is not UTF-8 only when it reaches the bad line, after exporting the
+    // models before it, and the checks below need the whole text.
+    let Ok(text) = std::str::from_utf8(bytes) else {
+        return Err(parse_error(path, MeshFormat::Obj, obj_error_text(&tobj::LoadError::ReadError)));
+    };
+    if let Some(reason) = check_face_indices(text) {
         return Err(parse_error(path, MeshFormat::Obj, reason));
     }
     let options = tobj::LoadOptions {
@@ -435,14 +440,13 @@ pub fn read_obj_with_tobj(path: &Path, bytes: &[u8]) -> Result<RawMesh> {
 /// index beyond the file's counts (`f 1/-9223372036854775808 ...`, or 0, which OBJ does not
 /// have) overflowed, or was taken as "no index". Here every index must be 1..=n (n: the
 /// file's lines of its kind) or -1..=-m (m: those before it).
-fn check_face_indices(bytes: &[u8]) -> Option<String> {
+fn check_face_indices(text: &str) -> Option<String> {
     const KINDS: [(&str, &str); 3] = [
         ("vertex", "vertices ('v' lines)"),
         ("texture coordinate", "texture coordinates ('vt' lines)"),
         ("normal", "normals ('vn' lines)"),
     ];
-    // Split as tobj splits (it refuses text that is not UTF-8 by itself).
-    let text = std::str::from_utf8(bytes).ok()?;
+    // Split as tobj splits.
     let lines = || text.lines().map(str::split_whitespace);
     let kind_of = |word: &str| match word {
         "v" => Some(0),
