@@ -14,8 +14,11 @@ target=${1:?usage: fuzz/run.sh TARGET SECONDS [libFuzzer options]}
 seconds=${2:?usage: fuzz/run.sh TARGET SECONDS [libFuzzer options]}
 shift 2
 
+# OBJ inputs are parsed three times (tobj, the plain reader whole and in chunks), so they are
+# kept shorter than the binary formats' for throughput.
 case "$target" in
-    obj | stl | ply) max_len=32768 ;;
+    obj) max_len=8192 ;;
+    stl | ply) max_len=32768 ;;
     clean) max_len=1024 ;;
     *) max_len=4096 ;;
 esac
