@@ -69,6 +69,7 @@ def quality_batch(
     linf: bool = False,
     volume: bool = True,
     ows: npt.NDArray[np.float64] | None = None,
+    contact_torsion: npt.NDArray[np.float64] | None = None,
 ) -> dict[str, npt.NDArray[Any]]: ...
 def primitive_wrenches(
     points: npt.NDArray[np.float64],
@@ -81,9 +82,45 @@ def primitive_wrenches(
     tangents: npt.NDArray[np.float64] | None = None,
 ) -> npt.NDArray[np.float64]: ...
 def torque_radius(mesh: Mesh, center: list[float]) -> float: ...
-def close_fingers(
-    mesh: Mesh, poses: npt.NDArray[np.float64], fingers: npt.NDArray[np.float64], reach: float
-) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.bool_]]: ...
+def score_poses(
+    mesh: Mesh,
+    hand_json: str,
+    poses: npt.NDArray[np.float64],
+    openings: npt.NDArray[np.float64],
+    spreads: npt.NDArray[np.float64],
+    *,
+    center: list[float],
+    principal_axes: npt.NDArray[np.float64],
+    torque_radius: float,
+    mu: float,
+    cone_edges: int,
+    torsion: float,
+    mass: float,
+    weights_json: str | None = None,
+    presses: npt.NDArray[np.bool_] | None = None,
+) -> dict[str, npt.NDArray[Any]]: ...
+def default_weights() -> dict[str, float]: ...
+def robust_defaults() -> dict[str, float]: ...
+def robust_quality(
+    mesh: Mesh,
+    hand_json: str,
+    poses: npt.NDArray[np.float64],
+    openings: npt.NDArray[np.float64],
+    spreads: npt.NDArray[np.float64],
+    *,
+    center: list[float],
+    torque_radius: float,
+    mu: float,
+    cone_edges: int,
+    torsion: float,
+    samples: int = 32,
+    translation: float = 0.003,
+    rotation: float = 0.05235987755982988,
+    friction: float = 0.1,
+    center_of_mass: float = 0.002,
+    seed: int = 0,
+    presses: npt.NDArray[np.bool_] | None = None,
+) -> dict[str, npt.NDArray[np.float64]]: ...
 def hand_fingers(hand_json: str, width: float) -> npt.NDArray[np.float64]: ...
 def hand_boxes(hand_json: str, opening: float, spread: float = 0.0) -> npt.NDArray[np.float64]: ...
 def visual_criteria(
@@ -136,6 +173,7 @@ def plan_json(
     torque_radius: float | None = None,
     weights_json: str | None = None,
     progress: Callable[[int, int], object] | None = None,
+    diverse: float = 0.001,
 ) -> str: ...
 def cops_section(
     mesh: Mesh, normal: tuple[float, float, float] | list[float], fraction: float

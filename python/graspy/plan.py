@@ -27,9 +27,9 @@ from graspy.hands import Hand, load_hand
 from graspy.mesh import Mesh
 from graspy.quality import DEFAULT_CONE_EDGES, DEFAULT_MU
 
-#: Ranking weights (docs/plan.md). A hand file's ``[weights]`` table overrides them, and
-#: ``PlanOptions.weights`` (``--weights``) overrides both.
-DEFAULT_WEIGHTS = {"force_closure": 1.0, "epsilon": 4.0, "com_distance": 1.0, "margin": 0.5, "concavity": 0.2, "balance": 0.5}
+#: Ranking weights (docs/plan.md), the core's: a hand file's ``[weights]`` table overrides them,
+#: and ``PlanOptions.weights`` (``--weights``) overrides both.
+DEFAULT_WEIGHTS: dict[str, float] = dict(_core.default_weights())
 
 
 @dataclass
@@ -46,6 +46,9 @@ class PlanOptions:
     #: Grasps kept, best first (0: all feasible).
     top: int = 20
     torque_radius: float | None = None
+    #: Grasps whose contacts all lie within this distance of a better grasp's are collapsed
+    #: into it, m (0 keeps every grasp).
+    diverse: float = 0.001
     #: Overrides of the ranking weights, by name.
     weights: dict[str, float] = field(default_factory=dict)
     #: analyze's options that shape the rules: support_normal, top_reachable, deformable, ...
@@ -102,6 +105,7 @@ def plan(
         None if options.torque_radius is None else float(options.torque_radius),
         json.dumps(options.weights),
         progress,
+        float(options.diverse),
     )
     # orjson: twice as fast as json on the core's few hundred kB (every grasp's record).
     result = orjson.loads(text)

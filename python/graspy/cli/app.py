@@ -264,8 +264,15 @@ analyze_command.name = "analyze"
     help="Gripper for grasps given as a pose [default: the file's 'gripper', else generic].",
 )
 @click.option("--simox", is_flag=True, help="Also compute simox_quality: how the object wrench space fits in the GWS.")
-@click.option("--ows-samples", type=int, default=300, show_default=True, help="Surface samples of the object wrench space.")
+@click.option("--ows-samples", type=SAMPLES, default=300, show_default=True, help="Surface samples of the object wrench space.")
 @click.option("--robustness", is_flag=True, help="Robustness to object pose errors (seed 004 section 3.2).")
+@click.option(
+    "--robust",
+    is_flag=True,
+    help="Dex-Net 2.0's robust quality of grasps with poses: P(force closure), mean and lower-decile epsilon "
+    "under gripper pose, friction and centre-of-mass noise (docs/quality.md).",
+)
+@click.option("--robust-samples", type=SAMPLES, default=32, show_default=True, help="--robust: samples per grasp.")
 @click.option(
     "--pos-sigma",
     type=float,
@@ -282,7 +289,7 @@ analyze_command.name = "analyze"
     metavar="RAD",
     help="Robustness: std. dev. of the rotation vector per axis, rad (about the centre of mass).",
 )
-@click.option("--samples", type=int, default=50, show_default=True, help="Robustness: pose errors sampled per grasp.")
+@click.option("--samples", type=SAMPLES, default=50, show_default=True, help="Robustness: pose errors sampled per grasp.")
 @click.option(
     "--perturb",
     type=click.Choice(["both", "position", "orientation"]),
@@ -339,6 +346,8 @@ def score(
     simox: bool,
     ows_samples: int,
     robustness: bool,
+    robust: bool,
+    robust_samples: int,
     pos_sigma: float,
     rot_sigma: float,
     samples: int,
@@ -369,7 +378,7 @@ def score(
       graspy score grasps.json --object m.obj --min-epsilon 0.05 -q
     """
     from graspy.grasps import read_grasps
-    from graspy.robustness import RobustnessOptions
+    from graspy.robustness import RobustnessOptions, RobustQualityOptions
     from graspy.score import ScoreOptions, document_defaults, score_grasps
 
     quiet = max(quiet, ctx.obj["quiet"] if ctx.obj else 0)
@@ -386,7 +395,7 @@ def score(
                 f"{grasps_file}: scoring.cone_edges {cone_edges} is more than the limit of {CONE_EDGES.bound()} edges "
                 f"(set {CONE_EDGES.env} to change it, or pass --cone-edges)"
             )
-    torsion = planned.get("torsion", 0.0) if torsion is None else torsion
+    torsion = planned.get("torsion") if torsion is None else torsion
     mesh = None
     mesh_source = object_path
     if object_path is None and grasp_set.mesh_path() is not None:
@@ -395,10 +404,10 @@ def score(
     if mesh_source is not None:
         mesh = load_mesh(mesh_source, units=units)
         _print_warnings(mesh_source, mesh.warnings, quiet)
-    robust = None
+    robust_options = None
     if robustness:
         pairs = _read_pose_pairs(pose_pairs) if pose_pairs else None
-        robust = RobustnessOptions(
+        robust_options = RobustnessOptions(
             samples=samples, position_sigma=pos_sigma, rotation_sigma=rot_sigma, kind=perturb, seed=seed, pairs=pairs
         )
     if simox and ows_samples < 1:
@@ -413,16 +422,24 @@ def score(
         hand=hand_spec,
         simox_samples=ows_samples if simox else 0,
         seed=seed,
-        robustness=robust,
+        robustness=robust_options,
+        robust=RobustQualityOptions(samples=robust_samples, seed=seed) if robust else None,
         convention=convention,
     )
-    scored = score_grasps(grasp_set, mesh, options)
+    if robust and robust_samples < 1:
+        raise InputError("--robust-samples must be at least 1")
+
+    def warn(message: str) -> None:
+        if quiet < 2:
+            stderr_console().print(f"graspy: warning: {message}", markup=False)
+
+    scored = score_grasps(grasp_set, mesh, options, on_warning=warn)
     if model_path is not None:
         from graspy.reliability import predict_document
 
         predict_document(scored, model_path, error_table, source=grasps_file)
     counts = {len(g.get("contacts", [])) for g in scored["grasps"] if g["scores"].get("contacts_found", True)}
-    if counts == {2} and torsion == 0.0 and convention in ("graspy", "graspit") and quiet < 2:
+    if counts == {2} and scored["scoring"]["torsion"] == 0.0 and convention in ("graspy", "graspit") and quiet < 2:
         stderr_console().print(
             "graspy: note: two hard point contacts can never be in force closure (their wrenches have rank 5); "
             "use --torsion for soft fingers or a three-finger hand",
@@ -430,7 +447,10 @@ def score(
         )
     inputs = [grasps_file] + ([mesh_source] if mesh_source else []) + ([model_path] if model_path else [])
     if as_jsonl:
-        lines = "".join(dumps(g, indent=None) + "\n" for g in scored["grasps"])
+        # Each line carries the scoring block (mu, torsion, weights, ...) and the gripper, so
+        # that a line read back alone is scored again identically.
+        extra = {"gripper": scored["scoring"]["gripper"], "scoring": scored["scoring"]}
+        lines = "".join(dumps({**g, **extra}, indent=None) + "\n" for g in scored["grasps"])
         emit_text(lines, output, inputs)
     elif as_json or output is not None:
         emit_json(scored, output, inputs=inputs)
@@ -464,6 +484,14 @@ def score(
     help="Approach directions per antipodal pair, over the half circle that does not come from below.",
 )
 @click.option("--top", type=int, default=20, show_default=True, help="Grasps kept, best first (0: all feasible).")
+@click.option(
+    "--diverse",
+    type=float,
+    default=0.001,
+    show_default=True,
+    metavar="M",
+    help="Collapse grasps whose contacts all lie within M of a better grasp's (0: keep all).",
+)
 @click.option("--seed", type=SEED, default=0, show_default=True, help="Seed of the surface samples (recorded in the output).")
 @click.option("--mu", type=float, default=DEFAULT_MU, show_default=True, help="Friction coefficient.")
 @click.option("--cone-edges", type=CONE_EDGES, default=DEFAULT_CONE_EDGES, show_default=True, help="Edges k of the friction pyramid.")
@@ -479,7 +507,7 @@ def score(
     "--weights",
     default=None,
     metavar="NAME=X,...",
-    help="Ranking weights: force_closure, epsilon, com_distance, margin, concavity, balance "
+    help="Ranking weights: force_closure, epsilon, com_distance, margin, concavity, balance, pad_offset, contact_patch, depth "
     "[default: the hand file's [weights], else docs/plan.md's].",
 )
 @click.option("--robustness", is_flag=True, help="Also score the kept grasps' robustness to object pose errors.")
@@ -562,6 +590,7 @@ def plan_command(
     samples: int,
     rotations: int,
     top: int,
+    diverse: float,
     seed: int,
     mu: float,
     cone_edges: int,
@@ -625,6 +654,7 @@ def plan_command(
         seed=seed,
         top=top,
         torque_radius=torque_radius,
+        diverse=diverse,
         weights=parse_weights(weights) if weights else {},
         analysis={
             "density": density,
@@ -1732,3 +1762,7 @@ def completion(shell: str) -> int:
 from graspy.cli.bench_cmd import bench  # noqa: E402
 
 app.add_command(bench)
+
+from graspy.cli.simulate_cmd import simulate  # noqa: E402
+
+app.add_command(simulate)
