@@ -76,7 +76,11 @@ def load_calibration(path: str | os.PathLike[str]) -> Calibration:
         if missing:
             raise InputError(f"{name}: camera {k} ({cam.get('name', '?')}): missing {', '.join(missing)}")
         dist = cam.get("dist")
-        if dist is not None and any(float(d) != 0.0 for d in np.ravel(dist)):
+        try:
+            distorted = dist is not None and any(float(d) != 0.0 for d in np.ravel(np.asarray(dist, dtype=float)))
+        except (TypeError, ValueError):
+            raise InputError(f"{name}: camera {k}: 'dist' must be a list of numbers") from None
+        if distorted:
             raise InputError(
                 f"{name}: camera {k}: distorted cameras are not supported; undistort the images first "
                 "(cv2.undistort) and give the new camera matrix with zero 'dist'"
@@ -347,7 +351,10 @@ def write_scene(
     """Writes ``left.png``, ``right.png`` (or ``camera{k}.png``), ``calib.json`` and
     ``truth.json`` into `directory` (created), atomically."""
     d = Path(directory)
-    d.mkdir(parents=True, exist_ok=True)
+    try:
+        d.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise InputError(f"{d}: cannot create the directory: {error.strerror or error}") from None
     names = ["left", "right"] if len(images) == 2 else [f"camera{k}" for k in range(len(images))]
     written = []
     for name, image in zip(names, images):

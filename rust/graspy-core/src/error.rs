@@ -33,6 +33,10 @@ pub enum Error {
     #[error("{}: {count} vertex coordinate(s) are NaN or infinite (first at vertex {first})", path.display())]
     NonFinite { path: PathBuf, count: usize, first: usize },
 
+    /// The input holds more than graspy's limits allow (vertices, faces, bytes: `mesh::io::Limits`).
+    #[error("{}: too large: {reason}", path.display())]
+    TooLarge { path: PathBuf, reason: String },
+
     /// The mesh encloses no volume (flat, a single sheet, or collapsed), so no mass properties exist.
     #[error("{}: the mesh has zero volume ({reason})", path.display())]
     ZeroVolume { path: PathBuf, reason: String },
@@ -55,6 +59,7 @@ impl Error {
             | Error::Parse { .. }
             | Error::Empty { .. }
             | Error::NonFinite { .. }
+            | Error::TooLarge { .. }
             | Error::ZeroVolume { .. } => ErrorKind::Mesh,
             Error::Hand { .. } => ErrorKind::Hand,
             Error::InvalidArgument(_) => ErrorKind::Input,
@@ -70,11 +75,55 @@ pub enum ErrorKind {
     Input,
 }
 
+/// Text from a parser (which may quote the input) made fit for a one-line message: each run of
+/// whitespace becomes one space and any other control character its escape (`\u{1b}`), so
+/// that an input can neither break the line nor send escape sequences to a terminal; and text
+/// over [`ONE_LINE_MAX`] characters keeps its start and its end (where parsers put the reason,
+/// after the quoted line), so that a 400 KB line of TOML is not echoed whole.
+pub fn one_line(text: &str) -> String {
+    let mut out = String::with_capacity(text.len().min(4 * ONE_LINE_MAX));
+    for word in text.split_whitespace() {
+        if !out.is_empty() {
+            out.push(' ');
+        }
+        for c in word.chars() {
+            if c.is_control() {
+                out.extend(c.escape_default());
+            } else {
+                out.push(c);
+            }
+        }
+    }
+    let count = out.chars().count();
+    if count <= ONE_LINE_MAX {
+        return out;
+    }
+    let keep = (ONE_LINE_MAX - 5) / 2;
+    let head: String = out.chars().take(keep).collect();
+    let tail: String = out.chars().skip(count - keep).collect();
+    format!("{head} ... {tail}")
+}
+
+/// The longest text [`one_line`] passes on whole, in characters.
+pub const ONE_LINE_MAX: usize = 400;
+
 /// Rejects NaN, infinite and non-positive values of a named parameter.
 pub fn require_positive(name: &str, value: f64) -> Result<f64> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
         Err(Error::InvalidArgument(format!("{name} must be a positive finite number, got {value}")))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn one_line_escapes_what_would_break_a_line_or_drive_a_terminal() {
+        assert_eq!(super::one_line("unknown field `a\n\n b`\tat line 1"), "unknown field `a b` at line 1");
+        assert_eq!(super::one_line("name \u{1b}[31mred\u{7}"), "name \\u{1b}[31mred\\u{7}");
+        let long = super::one_line(&format!("at line 1: {} ^ recursion limit", "[".repeat(100_000)));
+        assert!(long.chars().count() <= super::ONE_LINE_MAX);
+        assert!(long.starts_with("at line 1: [[[") && long.ends_with("[[[ ^ recursion limit") && long.contains(" ... "), "{long}");
     }
 }

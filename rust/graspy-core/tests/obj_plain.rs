@@ -138,10 +138,23 @@ fn shipped_and_real_files_read_the_same_by_either_reader() {
         if let Some(plain) = read_obj_plain(&bytes) {
             plain_count += 1;
             assert_eq!(plain, by_tobj, "{}", path.display());
+            // Cut in small chunks, as the fuzz target cuts its inputs, the result is the same.
+            let chunked = graspy_core::mesh::io::read_obj_plain_in_chunks(&bytes, 4096);
+            assert_eq!(chunked.as_ref(), Some(&by_tobj), "{} in 4 KB chunks", path.display());
         }
         assert_eq!(graspy_core::mesh::io::read_mesh_file(path).unwrap(), by_tobj, "{}", path.display());
     }
     // All of them are plain (the real YCB scans through their single `usemtl` line), so the
     // comparison above ran on every file.
     assert_eq!(plain_count, files.len(), "some files were not plain");
+}
+
+/// tobj trims a `usemtl` name as a str (a vertical tab is whitespace there) and refuses an empty
+/// one; the plain reader trimmed ASCII whitespace only and accepted the file (a fuzz finding,
+/// kept in fuzz/regressions/obj/).
+#[test]
+fn a_usemtl_name_of_whitespace_is_refused_as_tobj_refuses_it() {
+    let text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl \u{b}\u{b}\u{c}\nf 1 2 3\n";
+    assert_refused(text);
+    assert!(read_obj_with_tobj(Path::new("t.obj"), text.as_bytes()).is_err());
 }

@@ -82,15 +82,27 @@ impl Refs {
         }
     }
 
-    /// tobj checks these indices only when the file has any of the kind (`total > 0`).
+    /// Whether every index refers to one of the `total` entries. tobj checks them only when the
+    /// file has any of the kind, so a reference with none at all goes to the tobj path, where
+    /// `io::read_obj_with_tobj` refuses it.
     fn in_range(self, offset: usize, total: usize) -> bool {
-        total == 0 || (self.max_absolute < total as i64 && (self.min_relative == i64::MAX || offset as i64 + self.min_relative >= 0))
+        if total == 0 {
+            return self.max_absolute < 0 && self.min_relative == i64::MAX;
+        }
+        self.max_absolute < total as i64 && (self.min_relative == i64::MAX || offset as i64 + self.min_relative >= 0)
     }
 }
 
 /// Reads a plain OBJ file, or returns `None` when it is not plain (see the module docs).
 pub(super) fn read(bytes: &[u8]) -> Option<RawMesh> {
-    let chunks: Vec<Chunk> = split_at_lines(bytes).into_par_iter().map(parse_chunk).collect::<Option<Vec<_>>>()?;
+    read_in_chunks(bytes, MIN_CHUNK_BYTES)
+}
+
+/// [`read`] with chunks of at least `min_chunk_bytes`: the fuzz target splits small files into
+/// several chunks this way, so that the joins between chunks (offsets, relative indices) meet
+/// hostile input too; the result must not depend on it.
+pub(super) fn read_in_chunks(bytes: &[u8], min_chunk_bytes: usize) -> Option<RawMesh> {
+    let chunks: Vec<Chunk> = split_at_lines(bytes, min_chunk_bytes.max(1)).into_par_iter().map(parse_chunk).collect::<Option<Vec<_>>>()?;
 
     // Where each chunk's vertices, texture coordinates and normals start in the whole file.
     let mut vertex_offsets = Vec::with_capacity(chunks.len());
@@ -166,10 +178,10 @@ pub(super) fn read(bytes: &[u8]) -> Option<RawMesh> {
     Some(raw)
 }
 
-/// Splits the file into about two chunks per thread (at least [`MIN_CHUNK_BYTES`] each), each
+/// Splits the file into about two chunks per thread (at least `min_chunk_bytes` each), each
 /// ending just after a line break (the last at the end of the file).
-fn split_at_lines(bytes: &[u8]) -> Vec<&[u8]> {
-    let pieces = (2 * rayon::current_num_threads()).min(bytes.len() / MIN_CHUNK_BYTES).max(1);
+fn split_at_lines(bytes: &[u8], min_chunk_bytes: usize) -> Vec<&[u8]> {
+    let pieces = (2 * rayon::current_num_threads()).min(bytes.len() / min_chunk_bytes).max(1);
     let mut chunks = Vec::with_capacity(pieces);
     let mut start = 0;
     for k in 1..=pieces {
@@ -264,9 +276,11 @@ fn parse_chunk(text: &[u8]) -> Option<Chunk> {
                 chunk.split_after_face |= !chunk.arities.is_empty();
             }
             Some(b"usemtl") => {
-                // tobj takes the name after the first space and fails on an empty one.
-                let name = line.iter().position(|&b| b == b' ').map(|i| line[i + 1..].trim_ascii());
-                if name.is_none_or(<[u8]>::is_empty) {
+                // tobj takes the name after the first space, trimmed as a str (Unicode
+                // whitespace: a vertical tab too, which `trim_ascii` keeps), and fails on an
+                // empty one. The chunk is UTF-8 and the cut is after an ASCII byte.
+                let name = line.iter().position(|&b| b == b' ').and_then(|i| std::str::from_utf8(&line[i + 1..]).ok()).map(str::trim);
+                if name.is_none_or(str::is_empty) {
                     return None;
                 }
                 chunk.materials += 1;
