@@ -637,6 +637,11 @@ class _Episode:
         self.finger_of[self.finger_geoms] = np.arange(fingers)
         pads = np.array([mj.mj_name2id(model, mj.mjtObj.mjOBJ_GEOM, f"pad{i}") for i in range(fingers)])
         self.finger_of[pads] = np.arange(fingers)
+        #: geom id -> the bit of its finger (0: the palm or the object); all fingers' bits; the
+        #: bits of each side's fingers (the protocol's "touches both sides").
+        self.finger_bits = np.where(self.finger_of >= 0, np.left_shift(1, np.maximum(self.finger_of, 0)), 0).astype(np.int64)
+        self.all_fingers = (1 << fingers) - 1
+        self.side_masks = [sum(1 << i for i in range(fingers) if layout.sides[i] == side) for side in sorted(set(layout.sides))]
         joints = [mj.mj_name2id(model, mj.mjtObj.mjOBJ_JOINT, f"finger{i}") for i in range(fingers)]
         self.finger_qpos = np.array([model.jnt_qposadr[j] for j in joints])
         self.finger_dof = np.array([model.jnt_dofadr[j] for j in joints])
@@ -704,14 +709,18 @@ class _Episode:
             )
         return pos, quat, settle + lift + hold
 
-    def start(self, pose: list[list[float]], start: list[float]) -> Any:
-        """A fresh MjData with the hand open at `pose` (fingers at `start`), the object at the
-        origin, gravity off, kinematics computed."""
+    def start(self, pose: list[list[float]], start: list[float], data: Any = None) -> Any:
+        """An MjData with the hand open at `pose` (fingers at `start`), the object at the origin,
+        gravity off, kinematics computed: a fresh one, or `data` reset (``mj_resetData`` leaves it
+        exactly as a fresh one: the same records, without the allocation)."""
         import numpy as np
 
         mj = self.mujoco
         model = self.model
-        data = mj.MjData(model)
+        if data is None:
+            data = mj.MjData(model)
+        else:
+            mj.mj_resetData(model, data)
         t_og = np.asarray(pose, dtype=float)
         q0 = np.zeros(4)
         mj.mju_mat2Quat(q0, np.ascontiguousarray(t_og[:3, :3]).reshape(-1))
@@ -728,18 +737,45 @@ class _Episode:
         return data
 
     def run(self, pose: list[list[float]], start: list[float]) -> dict[str, Any]:
+        """One grasp through the protocol: its ``sim`` record.
+
+        The physics is MuJoCo's steps; what Python does between them is kept small (about a fifth
+        of the CPU before this was tuned, benches/bench_sim_speed.py): the close's targets are one
+        precomputed table, the state is read through views made once per MjData, the contacts are
+        reduced to one bit per finger, and the MjData is reused. Every value is computed by the
+        same floating-point operations as before, so the records are the same to the last bit."""
         import numpy as np
 
         mj = self.mujoco
         model, options, layout = self.model, self.options, self.layout
-        data = self.start(pose, start)
+        data = self._data = self.start(pose, start, getattr(self, "_data", None))
         t_og = np.asarray(pose, dtype=float)
         r0 = np.ascontiguousarray(t_og[:3, :3])
         p0 = t_og[:3, 3].copy()
         start_q = np.asarray(start, dtype=float)
+        # Views into the MjData, made once (each attribute access builds a new array object).
+        qpos, qvel, ctrl, actuator_force = data.qpos, data.qvel, data.ctrl, data.actuator_force
+        hand_mat = data.xmat[self.hand_body].reshape(3, 3)
+        hand_pos = data.xpos[self.hand_body]
+        object_mat = data.ximat[self.object_body].reshape(3, 3)
+        object_pos = data.xipos[self.object_body]
+        finger_bits = self.finger_bits
+        step = mj.mj_step
+
+        def relative() -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+            rh = hand_mat
+            return rh.T @ (object_pos - hand_pos), rh.T @ object_mat
+
+        def touching() -> int:
+            """The fingers touching the object, one bit each (only hand-object pairs collide)."""
+            n = data.ncon
+            if n == 0:
+                return 0
+            # data.contact is built anew on each access, sized to the contacts of that moment.
+            return int(np.bitwise_or.reduce(finger_bits[data.contact.geom[:n]], axis=None))
 
         def record(held: bool, reason: str | None, moved: tuple[float, float] | None) -> dict[str, Any]:
-            travel = np.asarray(data.qpos[self.finger_qpos]) - start_q
+            travel = np.asarray(qpos[self.finger_qpos]) - start_q
             return {
                 "held": held,
                 "reason": reason,
@@ -762,31 +798,39 @@ class _Episode:
         # force, or its target has arrived; or the time limit.
         goal = np.asarray(layout.travel, dtype=float) + options.force_error
         arrive = np.maximum(0.0, goal - start_q) / options.close_speed
-        force = np.asarray(model.actuator_forcerange[:, 1], dtype=float)
+        force = 0.99 * np.asarray(model.actuator_forcerange[:, 1], dtype=float)
         steps = max(1, round(options.close_time / dt))
-        ctrl = data.ctrl
+        # The targets of every step at once: start + close_speed * step * dt, capped at the goal
+        # (the same operations, element by element, as one step at a time), for whole rounds of
+        # `every` steps (the last round may run past close_time, as it always has).
+        rounds = -(-steps // every)
+        targets = np.minimum(start_q[None, :] + (options.close_speed * np.arange(1, rounds * every + 1) * dt)[:, None], goal)
+        finger_dof = self.finger_dof
+        stopped_speed = options.stopped_speed
         done = 0
         while done < steps:
-            for _ in range(every):
-                done += 1
-                ctrl[:] = np.minimum(start_q + options.close_speed * done * dt, goal)
-                mj.mj_step(model, data)
-            settled = (np.abs(data.actuator_force) >= 0.99 * force) | (done * dt >= arrive)
-            if np.all(np.abs(data.qvel[self.finger_dof]) < options.stopped_speed) and np.all(settled):
+            for row in targets[done : done + every]:
+                ctrl[:] = row
+                step(model, data)
+            done += every
+            settled = (np.abs(actuator_force) >= force) | (done * dt >= arrive)
+            if settled.all() and (np.abs(qvel[finger_dof]) < stopped_speed).all():
                 break
-        _, touching = self._contacts(data)
-        if len(touching) < len(layout.directions):
+        if touching() != self.all_fingers:
             return record(False, "no_contact", None)
-        p_ref, r_ref = self._relative(data)
-        sides_needed = set(layout.sides)
+        p_ref, r_ref = relative()
+        r_ref_t = r_ref.T
+        max_displacement, max_rotation = options.max_displacement, options.max_rotation
+        side_masks = self.side_masks
 
         def check() -> tuple[bool, tuple[float, float]]:
-            p, r = self._relative(data)
-            cos = (float(np.trace(r_ref.T @ r)) - 1.0) / 2.0
-            m = (float(np.linalg.norm(p - p_ref)), math.acos(max(-1.0, min(1.0, cos))))
-            _, touch = self._contacts(data)
-            sides = {layout.sides[i] for i in touch}
-            return sides != sides_needed or m[0] > options.max_displacement or m[1] > options.max_rotation, m
+            p, r = relative()
+            cos = (float((r_ref_t @ r).trace()) - 1.0) / 2.0
+            d = p - p_ref
+            m = (math.sqrt(float(d.dot(d))), math.acos(max(-1.0, min(1.0, cos))))
+            bits = touching()
+            both = all(bits & mask for mask in side_masks)
+            return not both or m[0] > max_displacement or m[1] > max_rotation, m
 
         # 2. Gravity on (the object frame's -z), settle, lift, hold (a loss: slipped); 3. shake
         # (a loss: dropped). The target follows the precomputed trajectory step by step.
@@ -795,14 +839,14 @@ class _Episode:
         total = len(pos)
         # The targets as (1, 3) and (1, 4) rows, looked up once (each attribute access builds a view).
         target_pos, target_quat = data.mocap_pos[self.target : self.target + 1], data.mocap_quat[self.target : self.target + 1]
-        step = mj.mj_step
         k = 0
         while k < total:
-            for _ in range(min(every, total - k)):
-                target_pos[0] = pos[k]
-                target_quat[0] = quat[k]
+            end = min(k + every, total)
+            for p_k, q_k in zip(pos[k:end], quat[k:end]):
+                target_pos[0] = p_k
+                target_quat[0] = q_k
                 step(model, data)
-                k += 1
+            k = end
             failed, m = check()
             if failed:
                 return record(False, "slipped" if k <= shake_from else "dropped", m)
