@@ -481,16 +481,38 @@ def _finger_start(hand: Hand, layout: _HandLayout, opening: float, spread: float
     if want.shape != have.shape or q < -1e-12:
         return None
     n = len(layout.directions)
-    moved = have.copy()
-    for i in range(n):
-        roll = have[i, 6]
-        c, s = math.cos(roll), math.sin(roll)
-        d = np.asarray(layout.directions[i])
-        world = np.array([d[0], c * d[1] - s * d[2], s * d[1] + c * d[2]])
-        moved[i, :3] += q * world
+    moved = _moved_boxes(have, layout.directions, [q] * n)
     if not np.allclose(moved, want, rtol=0.0, atol=1e-9):
         return None
     return [max(0.0, q)] * n
+
+
+def _moved_boxes(boxes: Any, directions: Sequence[Sequence[float]], travel: Sequence[float]) -> npt.NDArray[np.float64]:
+    """``hand_boxes`` rows with finger i's centre moved `travel[i]` along its closing direction
+    (given in the finger's frame, rolled by the box's roll about the gripper x axis)."""
+    import numpy as np
+
+    moved: npt.NDArray[np.float64] = np.array(boxes, dtype=float)
+    for i, t in enumerate(travel):
+        roll = moved[i, 6]
+        c, s = math.cos(roll), math.sin(roll)
+        d = np.asarray(directions[i], dtype=float)
+        world = np.array([d[0], c * d[1] - s * d[2], s * d[1] + c * d[2]])
+        moved[i, :3] += float(t) * world
+    return moved
+
+
+def final_hand_boxes(hand: Hand, opening: float, spread: float, travel: Sequence[float]) -> npt.NDArray[np.float64]:
+    """The hand's boxes where a ``sim`` record leaves them: ``_core.hand_boxes(hand, opening,
+    spread)`` (gripper frame: centre, half extents, roll about x; the fingers first, then the
+    palm) with each finger moved its ``finger_travel`` along its closing direction."""
+    import numpy as np
+
+    boxes = np.asarray(_core.hand_boxes(hand.to_json(), float(opening), float(spread)), dtype=float)
+    fingers = np.asarray(_core.hand_fingers(hand.to_json(), float(opening)), dtype=float)
+    if len(travel) != len(fingers):
+        raise InputError(f"finger_travel has {len(travel)} values; hand '{hand.name}' has {len(fingers)} fingers")
+    return _moved_boxes(boxes, fingers[:, 3:6].tolist(), travel)
 
 
 def model_xml(shape: CollisionShape, body: ObjectBody, hand: Hand, layout: _HandLayout, options: SimOptions) -> str:
@@ -608,6 +630,13 @@ def model_xml(shape: CollisionShape, body: ObjectBody, hand: Hand, layout: _Hand
 # ------------------------------------------------------------------------------------------------
 # One grasp
 # ------------------------------------------------------------------------------------------------
+
+
+def _pose_rows(position: Any, rotation: Any) -> list[list[float]]:
+    """A 4x4 homogeneous transform as nested lists, from a position and a 3x3 rotation."""
+    r = rotation.tolist()
+    p = position.tolist()
+    return [[*r[0], p[0]], [*r[1], p[1]], [*r[2], p[2]], [0.0, 0.0, 0.0, 1.0]]
 
 
 class _Episode:
@@ -774,8 +803,12 @@ class _Episode:
             # data.contact is built anew on each access, sized to the contacts of that moment.
             return int(np.bitwise_or.reduce(finger_bits[data.contact.geom[:n]], axis=None))
 
+        object_frame_pos, object_frame_mat = data.xpos[self.object_body], data.xmat[self.object_body].reshape(3, 3)
+        closed: list[list[float]] | None = None
+
         def record(held: bool, reason: str | None, moved: tuple[float, float] | None) -> dict[str, Any]:
             travel = np.asarray(qpos[self.finger_qpos]) - start_q
+            n = data.ncon
             return {
                 "held": held,
                 "reason": reason,
@@ -783,6 +816,12 @@ class _Episode:
                 "rotation": None if moved is None else moved[1],
                 "sim_time": float(data.time),
                 "finger_travel": [float(x) for x in travel],
+                # The final state, as the last check saw it, for a picture of it (graspy.sim_view):
+                # both poses in the object's frame at the start (the world), the contacts there too.
+                "object_pose": _pose_rows(object_frame_pos, object_frame_mat),
+                "hand_pose": _pose_rows(hand_pos, hand_mat),
+                "closed_pose": closed,
+                "contact_points": np.asarray(data.contact.pos[:n]).tolist() if n else [],
             }
 
         deepest, _ = self._contacts(data)
@@ -819,6 +858,8 @@ class _Episode:
         if touching() != self.all_fingers:
             return record(False, "no_contact", None)
         p_ref, r_ref = relative()
+        # The object's (mesh) frame in the hand frame now: the reference of every later displacement.
+        closed = _pose_rows(hand_mat.T @ (object_frame_pos - hand_pos), hand_mat.T @ object_frame_mat)
         r_ref_t = r_ref.T
         max_displacement, max_rotation = options.max_displacement, options.max_rotation
         side_masks = self.side_masks
@@ -929,9 +970,20 @@ def _work(job: tuple[int, tuple[list[list[float]], float, float]]) -> tuple[int,
 Progress = Callable[[int, int], None]
 
 
-def _jobs(grasps: Sequence[dict[str, Any]], hand: Hand, source: str) -> list[tuple[int, tuple[list[list[float]], float, float]]]:
+def _jobs(
+    grasps: Sequence[dict[str, Any]], hand: Hand, source: str, indices: Sequence[int] | None = None
+) -> list[tuple[int, tuple[list[list[float]], float, float]]]:
     jobs = []
+    if indices is not None:
+        for i in indices:
+            if not 0 <= i < len(grasps):
+                raise InputError(f"{source}: --index {i}: the file has {len(grasps)} grasps (indices start at 0)")
+            if grasp_pose(grasps[i]) is None:
+                raise InputError(f"{source}: --index {i}: grasps[{i}] has no pose to simulate")
+    chosen = None if indices is None else set(indices)
     for i, g in enumerate(grasps):
+        if chosen is not None and i not in chosen:
+            continue
         pose = grasp_pose(g)
         if pose is None:
             continue
@@ -940,9 +992,14 @@ def _jobs(grasps: Sequence[dict[str, Any]], hand: Hand, source: str) -> list[tup
             raise InputError(
                 f"{source}: grasps[{i}]: opening {opening:g} m is outside the hand's {hand.min_opening:g}-{hand.max_opening:g} m"
             )
-        spread = float(g.get("finger_spread", 0.0) or 0.0)
-        jobs.append((i, ([[float(x) for x in row] for row in pose], min(opening, hand.max_opening), spread)))
+        jobs.append((i, ([[float(x) for x in row] for row in pose], *simulated_opening(g, hand))))
     return jobs
+
+
+def simulated_opening(grasp: dict[str, Any], hand: Hand) -> tuple[float, float]:
+    """The opening the hand arrives with (``grasp_opening``, at most the hand's largest) and the
+    finger spread (``finger_spread``, else 0) that the simulation uses for `grasp`."""
+    return min(grasp_opening(grasp, hand.max_opening), hand.max_opening), float(grasp.get("finger_spread", 0.0) or 0.0)
 
 
 def simulate_document(
@@ -951,10 +1008,12 @@ def simulate_document(
     hand: Hand | str | None = None,
     options: SimOptions | None = None,
     progress: Progress | None = None,
+    indices: Sequence[int] | None = None,
 ) -> dict[str, Any]:
-    """A copy of the grasps document with a ``sim`` record on every grasp that has a pose, and a
-    document-level ``simulation`` block (protocol, friction, mass, collision shape, MuJoCo
-    version, counts)."""
+    """A copy of the grasps document with a ``sim`` record on every grasp that has a pose (or only
+    on the grasps at `indices`, positions in the document's grasps: the others are passed through
+    without one), and a document-level ``simulation`` block (protocol, friction, mass, collision
+    shape, MuJoCo version, counts)."""
     options = options or SimOptions()
     options.validate()
     mujoco = _mujoco()
@@ -968,7 +1027,7 @@ def simulate_document(
         hand_spec = hand
     the_hand = hand_spec if isinstance(hand_spec, Hand) else load_hand(hand_spec)
     items: list[dict[str, Any]] = document["grasps"]
-    jobs = _jobs(items, the_hand, source)
+    jobs = _jobs(items, the_hand, source, indices)
     body, volume, hull_volume = object_body(mesh, options)
     shape = collision_shape(mesh, options, volume=volume, hull_volume=hull_volume)
     results: dict[int, dict[str, Any]] = {}
@@ -1016,6 +1075,7 @@ def simulate_document(
         "collision": {"method": shape.method, "parts": len(shape.parts), "settings": shape.settings, "key": shape.key or None},
         "protocol": options.protocol(),
         "gravity": [0.0, 0.0, -9.81],
+        "indices": None if indices is None else sorted(set(indices)),
         "simulated": total,
         "held": held,
         "reasons": reasons,
@@ -1029,15 +1089,17 @@ def simulate(
     hand: Hand | str | None = None,
     options: SimOptions | None = None,
     progress: Progress | None = None,
+    indices: Sequence[int] | None = None,
 ) -> list[dict[str, Any] | None]:
-    """One ``sim`` record per grasp (None for a grasp without a pose), in order.
+    """One ``sim`` record per grasp (None for a grasp without a pose, or not among `indices`),
+    in order.
 
     Raises
     ------
-    InputError : the sim extra is missing, an option is out of range, or a grasp's opening is
-        outside the hand's.
+    InputError : the sim extra is missing, an option is out of range, a grasp's opening is
+        outside the hand's, or an index is out of range or names a grasp without a pose.
     """
-    document = simulate_document(grasps, mesh, hand, options, progress)
+    document = simulate_document(grasps, mesh, hand, options, progress, indices)
     return [g.get("sim") for g in document["grasps"]]
 
 
@@ -1050,10 +1112,12 @@ __all__ = [
     "available",
     "cache_dir",
     "collision_shape",
+    "final_hand_boxes",
     "mesh_key",
     "model_at",
     "model_xml",
     "object_body",
     "simulate",
     "simulate_document",
+    "simulated_opening",
 ]

@@ -132,6 +132,24 @@ def box_corners(pose: FloatArray, box: HandBox) -> FloatArray:
     return result
 
 
+def box_geometry(pose: FloatArray, boxes: Sequence[HandBox]) -> tuple[FloatArray, npt.NDArray[np.int64], list[FloatArray]]:
+    """`boxes` placed by `pose` (4x4, gripper frame to the drawing's frame): their corners (8 per
+    box), their triangles (12 per box, indices into the corners) for plotly, and their faces as
+    quadrilaterals (6 per box, each a (4, 3) array) for matplotlib."""
+    corners = [box_corners(pose, b) for b in boxes]
+    vertices = np.concatenate(corners) if corners else np.zeros((0, 3))
+    triangles = np.concatenate([_BOX_TRIANGLES + 8 * k for k in range(len(boxes))]) if boxes else np.zeros((0, 3), dtype=np.int64)
+    quads = [c[q] for c in corners for q in _BOX_QUADS]
+    return vertices, triangles, quads
+
+
+def subsample_faces(faces: npt.NDArray[np.int64], limit: int) -> npt.NDArray[np.int64]:
+    """At most about `limit` of `faces`: every k-th (matplotlib draws each as a polygon)."""
+    if limit > 0 and len(faces) > limit:
+        return faces[:: math.ceil(len(faces) / limit)]
+    return faces
+
+
 def _number(value: Any) -> float:
     try:
         out = float(value)
@@ -169,10 +187,7 @@ def drawn_grasps(document: Mapping[str, Any], hand: Hand, *, top: int | None = N
             opening = hand.max_opening
         spread = _number(grasp.get("finger_spread", 0.0))
         boxes = hand_boxes(hand, opening, spread if math.isfinite(spread) else 0.0)
-        corners = [box_corners(pose, b) for b in boxes]
-        vertices = np.concatenate(corners) if corners else np.zeros((0, 3))
-        triangles = np.concatenate([_BOX_TRIANGLES + 8 * k for k in range(len(boxes))]) if boxes else np.zeros((0, 3), dtype=np.int64)
-        quads = [c[q] for c in corners for q in _BOX_QUADS]
+        vertices, triangles, quads = box_geometry(pose, boxes)
         contacts = np.asarray(grasp.get("contacts") or np.zeros((0, 3)), dtype=np.float64).reshape(-1, 3)
         scores: Mapping[str, Any] = grasp.get("scores") or {}
         score = _number(scores.get("score"))
@@ -366,8 +381,7 @@ def png_bytes(document: Mapping[str, Any], mesh: Mesh, hand: Hand, *, top: int |
     ax = fig.add_subplot(projection="3d")
     v = np.asarray(mesh.vertices, dtype=np.float64)
     f = np.asarray(mesh.faces, dtype=np.int64)
-    if len(f) > MAX_PNG_FACES:
-        f = f[:: math.ceil(len(f) / MAX_PNG_FACES)]
+    f = subsample_faces(f, MAX_PNG_FACES)
     points = [v]
     if len(f):
         ax.add_collection3d(art3d.Poly3DCollection(v[f], facecolor=(0.7, 0.7, 0.7, 0.6), edgecolor=(0.45, 0.45, 0.45, 0.25), linewidth=0.2))
@@ -429,11 +443,13 @@ __all__ = [
     "DrawnGrasp",
     "HandBox",
     "box_corners",
+    "box_geometry",
     "drawn_grasps",
     "figure",
     "hand_boxes",
     "html_text",
     "png_bytes",
+    "subsample_faces",
     "write_html",
     "write_png",
 ]
