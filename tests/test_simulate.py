@@ -380,3 +380,147 @@ def test_cli_adds_a_sim_record_to_each_grasp(cube: tuple[graspy.Mesh, Path], tmp
     assert lines.code == 0 and [json.loads(line)["sim"]["held"] for line in lines.stdout.splitlines()] == [True, False]
     table = run_cli("simulate", "-", stdin=text)
     assert table.code == 0 and "held 1 of 2" in table.stdout and "1 no_contact" in table.stdout
+
+
+# -- the final state and its pictures -------------------------------------------------------------
+
+
+def _relative_motion(sim: dict[str, Any], com: np.ndarray) -> tuple[float, float]:
+    """The object's displacement (its centre of mass) and rotation in the hand since the fingers
+    closed, recomputed from the record's poses."""
+    hand, obj, closed = (np.asarray(sim[k]) for k in ("hand_pose", "object_pose", "closed_pose"))
+    in_hand = np.linalg.inv(hand) @ obj
+    moved = np.linalg.norm((in_hand[:3, :3] @ com + in_hand[:3, 3]) - (closed[:3, :3] @ com + closed[:3, 3]))
+    turn = closed[:3, :3].T @ in_hand[:3, :3]
+    return float(moved), math.acos(max(-1.0, min(1.0, (np.trace(turn) - 1.0) / 2.0)))
+
+
+@pytest.fixture(scope="module")
+def cube_document(cube: tuple[graspy.Mesh, Path]) -> dict[str, Any]:
+    """Held, taken at an edge, in the air, refused: with the document's simulation block."""
+    grasps = [{"pose": p} for p in (CUBE_FACES_TOP, CUBE_EDGE_TIPS, IN_THE_AIR, FINGER_INSIDE)]
+    return simulate_document(grasps, cube[0], PANDA)
+
+
+def test_a_held_grasps_final_poses_moved_the_object_with_the_hand(cube_document: dict[str, Any]) -> None:
+    sim = cube_document["grasps"][0]["sim"]
+    assert sim["held"]
+    start = np.asarray(CUBE_FACES_TOP)
+    hand, obj = np.asarray(sim["hand_pose"]), np.asarray(sim["object_pose"])
+    # the hand ends where the lift took it (the shake ends where it began), within the weld's lag
+    lift = SimOptions().lift_height
+    assert hand[:3, 3] - start[:3, 3] == pytest.approx([0.0, 0.0, lift], abs=0.006)
+    # and the object moved with it: the lift height up, the same way as the hand, hardly turned
+    assert obj[:3, 3] == pytest.approx(hand[:3, 3] - start[:3, 3], abs=1e-3)
+    assert obj[2, 3] == pytest.approx(lift, abs=0.006)
+    assert np.linalg.inv(hand) @ obj == pytest.approx(np.linalg.inv(start), abs=0.02)
+    # the record's displacement and rotation are the poses' own
+    com = np.asarray(cube_document["simulation"]["object"]["center_of_mass"])
+    moved, turned = _relative_motion(sim, com)
+    assert moved == pytest.approx(sim["displacement"], abs=1e-9)
+    assert turned == pytest.approx(sim["rotation"], abs=1e-6)
+    # both pads touch the cube's faces at y = +-2.5 cm (in the cube's frame) at the end
+    points = np.asarray(sim["contact_points"])
+    local = (points - obj[:3, 3]) @ obj[:3, :3]
+    assert len(points) >= 2 and set(np.sign(np.round(local[:, 1], 3))) == {-1.0, 1.0}
+    assert np.abs(np.abs(local[:, 1]) - CUBE / 2) == pytest.approx(np.zeros(len(local)), abs=1e-3)
+
+
+def test_failed_grasps_record_where_they_ended(cube_document: dict[str, Any], cube: tuple[graspy.Mesh, Path]) -> None:
+    in_air = cube_document["grasps"][2]["sim"]
+    # closed on nothing, gravity still off: the cube never moved, no contact, no reference
+    assert in_air["reason"] == "no_contact" and in_air["closed_pose"] is None and in_air["contact_points"] == []
+    assert in_air["object_pose"] == np.eye(4).tolist()
+    refused = cube_document["grasps"][3]["sim"]
+    # refused at the start: the hand where the grasp put it, the penetrating contacts recorded
+    assert refused["reason"] == "open_collision" and refused["finger_travel"] == [0.0, 0.0]
+    assert np.asarray(refused["hand_pose"]) == pytest.approx(np.asarray(FINGER_INSIDE), abs=1e-12)
+    assert len(refused["contact_points"]) > 0
+    # too heavy: it slid out of the hand, down, by more than the threshold, as the record says
+    mu = 0.5
+    heavy = simulate([{"pose": CUBE_FACES_TOP}], cube[0], PANDA, SimOptions(mu=mu, mass=20 * mu * PANDA.grip_force / 9.81))[0]
+    assert heavy is not None and heavy["reason"] == "slipped"
+    com = np.zeros(3)  # the cube's centre of mass is its origin
+    moved, _ = _relative_motion(heavy, com)
+    assert moved == pytest.approx(heavy["displacement"], abs=1e-9) and moved > SimOptions().max_displacement
+    hand, obj, closed = (np.asarray(heavy[k]) for k in ("hand_pose", "object_pose", "closed_pose"))
+    carried = hand @ closed  # where the object would be had it stayed in the hand
+    assert obj[2, 3] < carried[2, 3] - SimOptions().max_displacement
+
+
+def test_pictures_of_held_and_failed_grasps(cube_document: dict[str, Any], cube: tuple[graspy.Mesh, Path], tmp_path: Path) -> None:
+    pytest.importorskip("matplotlib")
+    pytest.importorskip("plotly")
+    from graspy import sim_view
+
+    png, page = tmp_path / "sim.png", tmp_path / "sim.html"
+    sim_view.write_png(cube_document, cube[0], PANDA, png, inputs=[cube[1]], indices=[0, 1, 3])
+    sim_view.write_html(cube_document, cube[0], PANDA, page, inputs=[cube[1]], top=0)
+    data = png.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    from PIL import Image
+
+    with Image.open(png) as image:
+        assert image.size[0] > 800 and len(image.convert("RGB").getcolors(1 << 20) or []) > 50  # three panels, not blank
+        pixels = np.asarray(image.convert("RGB"), dtype=int)
+    # coloured by the outcome (the titles and the boxes): a held grasp green, failed ones red
+    assert (np.abs(pixels - [44, 160, 44]).sum(axis=2) < 60).sum() > 500
+    assert (np.abs(pixels - [214, 39, 40]).sum(axis=2) < 60).sum() > 500
+    text = page.read_text(encoding="utf-8")
+    assert "<html>" in text[:100] and "plotly" in text and "<script src=" not in text
+    assert "#0 held" in text and "#3 open_collision" in text and '"scene4"' in text
+    fig = sim_view.figure(cube_document, cube[0], PANDA, indices=[0, 3])
+    names = [t.name for t in fig.data]
+    assert names == ["object #0", "hand #0", "contacts #0", "centre of mass #0", "object #3", "hand #3", "contacts #3", "centre of mass #3"]
+    assert fig.data[1].color == sim_view.HELD_COLOR and fig.data[5].color == sim_view.FAILED_COLOR
+    assert {fig.data[0].scene, fig.data[4].scene} == {"scene", "scene2"}
+    # the object drawn at its final pose: lifted with the hand
+    assert min(fig.data[0].z) == pytest.approx(SimOptions().lift_height - CUBE / 2, abs=0.006)
+    with pytest.raises(InputError, match="grasp #9: out of range"):
+        sim_view.panels(cube_document, cube[0], PANDA, indices=[9])
+    with pytest.raises(InputError, match="refusing to overwrite an input file"):
+        sim_view.write_png(cube_document, cube[0], PANDA, cube[1], inputs=[cube[1]], indices=[0])
+
+
+def test_cli_draws_the_chosen_grasps(cube: tuple[graspy.Mesh, Path], tmp_path: Path) -> None:
+    pytest.importorskip("matplotlib")
+    pytest.importorskip("plotly")
+    document = {
+        "gripper": "panda",
+        "object": {"mesh": str(cube[1])},
+        "grasps": [{"pose": p} for p in (CUBE_FACES_TOP, IN_THE_AIR, CUBE_FACES_SIDE)],
+    }
+    grasps = tmp_path / "g.json"
+    grasps.write_text(json.dumps(document), encoding="utf-8")
+    png, page = tmp_path / "why.png", tmp_path / "why.html"
+    done = run_cli("simulate", str(grasps), "--index", "0,1", "--png", str(png), "--view", str(page), "--json")
+    assert done.code == 0, done.stderr
+    out = json.loads(done.stdout)
+    assert ["sim" in g for g in out["grasps"]] == [True, True, False] and out["simulation"]["indices"] == [0, 1]
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and "#1 no_contact" in page.read_text(encoding="utf-8")
+    table = run_cli("simulate", str(grasps), "--index", "1", "-q")
+    assert table.code == 0 and "1 of 1" not in table.stdout and "2 not chosen by --index skipped" in table.stdout
+
+
+def test_cli_picture_errors_are_one_line(
+    cube: tuple[graspy.Mesh, Path], tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from graspy.cli import run
+
+    grasps = tmp_path / "g.json"
+    grasps.write_text(json.dumps({"grasps": [{"pose": CUBE_FACES_TOP}]}), encoding="utf-8")
+    base = ["simulate", str(grasps), "--object", str(cube[1])]
+    for args, words in (
+        (["--png", str(grasps)], "g.json: refusing to overwrite an input file"),
+        (["--view", str(cube[1])], "cube.obj: refusing to overwrite an input file"),
+        (["--index", "3"], "g.json: --index 3: the file has 1 grasps"),
+        (["--index", "-1"], "--index must be grasp positions"),
+    ):
+        code = run(base + args)
+        err = capsys.readouterr().err
+        assert code == 2 and err.startswith("graspy: error: ") and words in err and err.count("\n") == 1, (args, err)
+    monkeypatch.setitem(sys.modules, "matplotlib.figure", None)
+    code = run(base + ["--png", str(tmp_path / "x.png")])
+    err = capsys.readouterr().err
+    assert code == 2 and err == "graspy: error: a PNG picture needs matplotlib, which is not installed: pip install 'graspy[view]'\n"
+    assert not (tmp_path / "x.png").exists()

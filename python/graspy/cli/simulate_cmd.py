@@ -8,6 +8,7 @@ so the app can import it at any point to register the command.
 
 from __future__ import annotations
 
+import os
 import sys
 from typing import Any
 
@@ -16,6 +17,8 @@ import click
 from graspy.cli.output import dumps, emit_json, emit_text, stderr_console, stdout_console
 from graspy.errors import InputError
 from graspy.exit_codes import ExitCode, describe
+from graspy.io import same_file
+from graspy.plotting import optional_module
 from graspy.quality import DEFAULT_MU
 
 CONTEXT_SETTINGS = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
@@ -106,7 +109,8 @@ def _print_table(document: dict[str, Any], source: str, top: int) -> None:
     reasons = ", ".join(f"{count} {reason}" for reason, count in block["reasons"].items())
     skipped = len(document["grasps"]) - block["simulated"]
     console.print(
-        f"held {block['held']} of {block['simulated']}; not held: {reasons}" + (f"; {skipped} without a pose skipped" if skipped else ""),
+        f"held {block['held']} of {block['simulated']}; not held: {reasons}"
+        + (f"; {skipped} {'not chosen by --index' if block.get('indices') is not None else 'without a pose'} skipped" if skipped else ""),
         markup=False,
     )
 
@@ -147,7 +151,27 @@ def _print_table(document: dict[str, Any], source: str, top: int) -> None:
 @click.option("--workers", type=int, default=1, show_default=True, help="Worker processes (outcomes do not depend on it).")
 @click.option("--json", "as_json", is_flag=True, help="Print the grasps document with a 'sim' record per grasp.")
 @click.option("--jsonl", "as_jsonl", is_flag=True, help="Print one grasp per line.")
-@click.option("--top", type=int, default=20, show_default=True, help="Rows of the table (0: all).")
+@click.option(
+    "--index",
+    "index_text",
+    default=None,
+    metavar="I,J,...",
+    help="Simulate only these grasps (positions in GRASPS, from 0); the others pass through without a sim record.",
+)
+@click.option(
+    "--top",
+    type=int,
+    default=None,
+    help="Rows of the table [default: 20] and grasps in the pictures [default: 9, at most 12] (0: all).",
+)
+@click.option(
+    "--png",
+    "png_path",
+    default=None,
+    metavar="FILE.png",
+    help="Draw the grasps' final states, a grid of the --index grasps or the first --top (pip install 'graspy[view]').",
+)
+@click.option("--view", "view_path", default=None, metavar="FILE.html", help="The same as a self-contained HTML page (3-D, plotly).")
 @click.option("-o", "--output", default=None, metavar="FILE", help="Write the JSON to FILE (atomically).")
 @click.option("-q", "--quiet", count=True, help="-q hides progress and notes; -qq also hides warnings.")
 @click.pass_context
@@ -180,7 +204,10 @@ def simulate(
     workers: int,
     as_json: bool,
     as_jsonl: bool,
-    top: int,
+    index_text: str | None,
+    top: int | None,
+    png_path: str | None,
+    view_path: str | None,
     output: str | None,
     quiet: int,
 ) -> int:
@@ -191,10 +218,15 @@ def simulate(
     uses (docs/simulate.md: the protocol, its constants, the outcome reasons open_collision,
     no_contact, slipped, dropped). Needs the sim extra: pip install 'graspy[sim]'.
 
+    --png and --view draw each chosen grasp as the simulation left it: the object at its final
+    pose, the hand's boxes at the final finger travel, the contacts, and the centre of mass's
+    displacement in the hand, titled with held or the reason, the displacement and rotation.
+
     \b
     Examples:
       graspy plan objects/cup.obj --hand panda --json | graspy simulate - --jsonl
       graspy simulate grasps.json --object scan.obj --units mm --mass 0.3 --workers 2 -o sim.json
+      graspy simulate grasps.json --index 3,17 --png why.png --view why.html
     """
     from graspy.grasps import read_grasps
     from graspy.mesh import load_mesh
@@ -228,10 +260,19 @@ def simulate(
         "preprocess": preprocess,
         "workers": workers,
     }
+    indices = _indices(index_text)
+    if top is not None and top < 0:
+        raise click.UsageError("--top must be 0 or more")
     if not available():
         from graspy.simulate import SIM_EXTRA_MESSAGE
 
         raise InputError(SIM_EXTRA_MESSAGE)
+    # The picture's packages before the simulation, which may take minutes.
+    if png_path is not None:
+        optional_module("matplotlib.figure", "a PNG picture")
+        optional_module("mpl_toolkits.mplot3d.art3d", "a PNG picture")
+    if view_path is not None:
+        optional_module("plotly.subplots", "an HTML view")
     grasp_set = read_grasps(grasps_file)
     planned = document_defaults(grasp_set)
     given["mu"] = planned.get("mu", _default("mu")) if mu is None else mu
@@ -243,18 +284,80 @@ def simulate(
         units = units or grasp_set.document.get("object", {}).get("units")
     if mesh_source is None:
         raise InputError(f"{grasp_set.source}: no object mesh: pass --object MESH (the file has no object.mesh)")
+    inputs = [grasps_file, mesh_source]
+    for picture in (png_path, view_path):
+        if picture is not None and any(same_file(picture, source) for source in inputs if os.path.exists(source)):
+            raise InputError(f"{picture}: refusing to overwrite an input file")
     mesh = load_mesh(mesh_source, units=units)
     if quiet < 2:
         console = None
         for w in mesh.warnings:
             console = console or stderr_console()
             console.print(f"graspy: warning: {mesh_source}: {w.message}", markup=False)
-    document = _run_with_progress(lambda report: simulate_document(grasp_set, mesh, hand_spec, options, report), quiet)
-    inputs = [grasps_file, mesh_source]
+    document = _run_with_progress(lambda report: simulate_document(grasp_set, mesh, hand_spec, options, report, indices), quiet)
+    if png_path is not None or view_path is not None:
+        _draw(document, mesh, hand_spec, grasp_set.document.get("gripper"), png_path, view_path, indices, top, inputs, quiet)
     if as_jsonl:
         emit_text("".join(dumps(g, indent=None) + "\n" for g in document["grasps"]), output, inputs)
     elif as_json or output is not None:
         emit_json(document, output, inputs=inputs)
     else:
-        _print_table(document, mesh_source, top)
+        _print_table(document, mesh_source, 20 if top is None else top)
     return ExitCode.OK
+
+
+def _indices(text: str | None) -> list[int] | None:
+    """--index's grasps: comma-separated integers, 0 or more."""
+    if text is None:
+        return None
+    try:
+        values = [int(p) for p in text.replace(" ", ",").split(",") if p]
+    except ValueError:
+        raise InputError(f"--index must be grasp positions (integers from 0) separated by commas, got '{text}'") from None
+    if not values or any(v < 0 for v in values):
+        raise InputError(f"--index must be grasp positions (integers from 0) separated by commas, got '{text}'")
+    return values
+
+
+def _draw(
+    document: dict[str, Any],
+    mesh: Any,
+    hand_spec: str | None,
+    gripper: Any,
+    png_path: str | None,
+    view_path: str | None,
+    indices: list[int] | None,
+    top: int | None,
+    inputs: list[str],
+    quiet: int,
+) -> None:
+    """The pictures of the chosen grasps' final states (--index, else the first --top)."""
+    from graspy import sim_view
+    from graspy.hands import load_hand
+
+    hand = load_hand(hand_spec if hand_spec is not None else gripper)
+    chosen = [i for i in indices if "sim" in document["grasps"][i]] if indices is not None else None
+    if chosen is not None and len(chosen) > sim_view.MAX_PANELS:
+        if quiet < 1:
+            stderr_console().print(
+                f"graspy simulate: note: the pictures show the first {sim_view.MAX_PANELS} of the {len(chosen)} --index grasps",
+                markup=False,
+            )
+        chosen = chosen[: sim_view.MAX_PANELS]
+    if chosen is None:
+        simulated = sum(1 for g in document["grasps"] if "sim" in g)
+        wanted = sim_view.DEFAULT_PANELS if top is None else (simulated if top == 0 else top)
+        if min(wanted, simulated) > sim_view.MAX_PANELS and quiet < 1:
+            stderr_console().print(
+                f"graspy simulate: note: the pictures show the first {sim_view.MAX_PANELS} of {min(wanted, simulated)} grasps"
+                " (at most 12; --index picks others)",
+                markup=False,
+            )
+    if not any("sim" in g for g in document["grasps"]):
+        if quiet < 2:
+            stderr_console().print("graspy: warning: no grasp was simulated: no picture drawn", markup=False)
+        return
+    if png_path is not None:
+        sim_view.write_png(document, mesh, hand, png_path, inputs=inputs, indices=chosen, top=top)
+    if view_path is not None:
+        sim_view.write_html(document, mesh, hand, view_path, inputs=inputs, indices=chosen, top=top)
