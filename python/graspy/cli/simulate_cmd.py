@@ -51,6 +51,69 @@ def _numbers(text: str | None, count: int, option: str) -> tuple[float, ...] | N
     return values
 
 
+#: The protocol's options, shared by `graspy simulate` and `graspy bench --simulate`: option,
+#: SimOptions field, type (or the count of numbers for a list), metavar, help. The defaults in
+#: the help are SimOptions' own.
+_PROTOCOL: list[tuple[str, str, Any, str | None, str]] = [
+    ("--grip-force", "grip_force", float, "N", "Force per finger, N [default: the hand's grip_force]."),
+    ("--timestep", "timestep", float, "S", "MuJoCo time step"),
+    ("--solref", "solref", 2, "T,ZETA", "Contact solref: time constant, damping ratio"),
+    ("--solimp", "solimp", 5, "D0,D1,W,MID,P", "Contact solimp"),
+    ("--impratio", "impratio", float, None, "Frictional-to-normal impedance ratio"),
+    ("--noslip-iterations", "noslip_iterations", int, None, "MuJoCo's no-slip iterations"),
+    ("--lift-height", "lift_height", float, "M", "Lift along the object frame's +z"),
+    ("--shake-cycles", "shake_cycles", int, None, "Shake cycles, one per hand axis in turn"),
+    ("--shake-translation", "shake_translation", float, "M", "Shake amplitude of translation"),
+    ("--shake-rotation", "shake_rotation", float, "RAD", "Shake amplitude of rotation"),
+    ("--shake-frequency", "shake_frequency", float, "HZ", "Shake frequency"),
+    ("--max-displacement", "max_displacement", float, "M", "Held: moved less than this in the hand"),
+    ("--max-rotation", "max_rotation", float, "RAD", "Held: turned less than this in the hand"),
+    ("--coacd-threshold", "coacd_threshold", float, None, "CoACD concavity threshold"),
+    ("--max-hulls", "max_hulls", int, None, "Most convex parts (-1: no limit)"),
+    ("--preprocess", "preprocess", click.Choice(["auto", "on", "off"]), None, "CoACD's manifold preprocessing"),
+]
+
+#: The SimOptions fields these options set.
+PROTOCOL_FIELDS = tuple(field for _, field, _, _, _ in _PROTOCOL)
+
+
+def _shown(value: Any) -> str:
+    if isinstance(value, (tuple, list)):
+        return ",".join(_shown(v) for v in value)
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+def protocol_options(command: Any) -> Any:
+    """Adds the protocol's options (:data:`_PROTOCOL`) to a click command; each defaults to None
+    (SimOptions' value, shown in the help)."""
+    for option, field, kind, metavar, text in reversed(_PROTOCOL):
+        help_text = text if text.endswith("].") else f"{text} [default: {_shown(_default(field))}]."
+        if isinstance(kind, int) and not isinstance(kind, bool):
+            decorator = click.option(option, field, default=None, metavar=metavar, help=help_text)
+        else:
+            decorator = click.option(option, field, type=kind, default=None, metavar=metavar, help=help_text)
+        command = decorator(command)
+    return command
+
+
+def protocol_values(params: dict[str, Any]) -> dict[str, Any]:
+    """The protocol options given (not None), as SimOptions fields; the lists of numbers parsed.
+
+    Raises
+    ------
+    InputError : a list of numbers has the wrong count or is not numbers.
+    """
+    out: dict[str, Any] = {}
+    for option, field, kind, _, _ in _PROTOCOL:
+        value = params.get(field)
+        if value is None:
+            continue
+        if isinstance(kind, int) and not isinstance(kind, bool) and isinstance(value, str):
+            value = _numbers(value, kind, option)
+        out[field] = value
+    return out
+
+
 def _run_with_progress(run: Any, quiet: int) -> dict[str, Any]:
     """Runs the simulation with a rich progress bar on stderr when stderr is a terminal."""
     if quiet or not sys.stderr.isatty():
@@ -130,24 +193,7 @@ def _print_table(document: dict[str, Any], source: str, top: int) -> None:
 @click.option("--mass", type=float, default=None, metavar="KG", help="Object mass instead of density x volume (scales the inertia).")
 @click.option("--mu", type=float, default=None, help=f"Friction coefficient [default: the file's scoring.mu, else {DEFAULT_MU}].")
 @click.option("--torsion", type=float, default=None, metavar="M", help="Soft-finger torsion, m [default: the hand's contact_torsion].")
-@click.option("--grip-force", type=float, default=None, metavar="N", help="Force per finger, N [default: the hand's grip_force].")
-@click.option("--timestep", type=float, default=None, metavar="S", help="MuJoCo time step [default: 0.002].")
-@click.option("--solref", default=None, metavar="T,ZETA", help="Contact solref: time constant, damping ratio [default: 0.004,1].")
-@click.option("--solimp", default=None, metavar="D0,D1,W,MID,P", help="Contact solimp [default: 0.95,0.99,0.001,0.5,2].")
-@click.option("--impratio", type=float, default=None, help="Frictional-to-normal impedance ratio [default: 100].")
-@click.option("--noslip-iterations", type=int, default=None, help="MuJoCo's no-slip iterations [default: 0].")
-@click.option("--lift-height", type=float, default=None, metavar="M", help="Lift along the object frame's +z [default: 0.1].")
-@click.option("--shake-cycles", type=int, default=None, help="Shake cycles, one per hand axis in turn [default: 3].")
-@click.option("--shake-translation", type=float, default=None, metavar="M", help="Shake amplitude of translation [default: 0.01].")
-@click.option("--shake-rotation", type=float, default=None, metavar="RAD", help="Shake amplitude of rotation [default: 0.12].")
-@click.option("--shake-frequency", type=float, default=None, metavar="HZ", help="Shake frequency [default: 3].")
-@click.option("--max-displacement", type=float, default=None, metavar="M", help="Held: moved less than this in the hand [default: 0.02].")
-@click.option("--max-rotation", type=float, default=None, metavar="RAD", help="Held: turned less than this in the hand [default: 0.35].")
-@click.option("--coacd-threshold", type=float, default=None, help="CoACD concavity threshold [default: 0.05].")
-@click.option("--max-hulls", type=int, default=None, help="Most convex parts (-1: no limit) [default: -1].")
-@click.option(
-    "--preprocess", type=click.Choice(["auto", "on", "off"]), default=None, help="CoACD's manifold preprocessing [default: auto]."
-)
+@protocol_options
 @click.option("--workers", type=int, default=1, show_default=True, help="Worker processes (outcomes do not depend on it).")
 @click.option("--json", "as_json", is_flag=True, help="Print the grasps document with a 'sim' record per grasp.")
 @click.option("--jsonl", "as_jsonl", is_flag=True, help="Print one grasp per line.")
@@ -177,6 +223,7 @@ def _print_table(document: dict[str, Any], source: str, top: int) -> None:
 @click.pass_context
 def simulate(
     ctx: click.Context,
+    /,
     grasps_file: str,
     object_path: str | None,
     units: Any,
@@ -185,22 +232,6 @@ def simulate(
     mass: float | None,
     mu: float | None,
     torsion: float | None,
-    grip_force: float | None,
-    timestep: float | None,
-    solref: str | None,
-    solimp: str | None,
-    impratio: float | None,
-    noslip_iterations: int | None,
-    lift_height: float | None,
-    shake_cycles: int | None,
-    shake_translation: float | None,
-    shake_rotation: float | None,
-    shake_frequency: float | None,
-    max_displacement: float | None,
-    max_rotation: float | None,
-    coacd_threshold: float | None,
-    max_hulls: int | None,
-    preprocess: str | None,
     workers: int,
     as_json: bool,
     as_jsonl: bool,
@@ -210,6 +241,7 @@ def simulate(
     view_path: str | None,
     output: str | None,
     quiet: int,
+    **protocol: Any,
 ) -> int:
     """Execute every grasp of GRASPS in MuJoCo: close, lift, shake; is the object still held?
 
@@ -242,22 +274,7 @@ def simulate(
         "density": density,
         "mass": mass,
         "torsion": torsion,
-        "grip_force": grip_force,
-        "timestep": timestep,
-        "solref": _numbers(solref, 2, "--solref"),
-        "solimp": _numbers(solimp, 5, "--solimp"),
-        "impratio": impratio,
-        "noslip_iterations": noslip_iterations,
-        "lift_height": lift_height,
-        "shake_cycles": shake_cycles,
-        "shake_translation": shake_translation,
-        "shake_rotation": shake_rotation,
-        "shake_frequency": shake_frequency,
-        "max_displacement": max_displacement,
-        "max_rotation": max_rotation,
-        "coacd_threshold": coacd_threshold,
-        "max_hulls": max_hulls,
-        "preprocess": preprocess,
+        **protocol_values(protocol),
         "workers": workers,
     }
     indices = _indices(index_text)
