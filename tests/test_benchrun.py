@@ -353,3 +353,192 @@ def test_a_missing_executor_package_says_how_to_install_it(monkeypatch: pytest.M
     with pytest.raises(InputError, match=r"pip install 'dask\[distributed\]'"):
         run_bench(objects, tmp_path / "run", small_settings(), executor="dask")
     assert not (tmp_path / "run").exists()
+
+
+# -- the simulate stage ---------------------------------------------------------------------------
+
+#: Small and fast to simulate: a box (its own hull), the cup (CoACD, cached once per module) and
+#: an object without a feasible grasp.
+SIM_NAMES = ("block.obj", "box_flat_b.obj", "cup.obj")
+
+
+def sim_settings(**protocol: Any) -> BenchSettings:
+    s = small_settings(top=3)
+    s.hand = "panda"
+    s.simulate = dict(protocol)
+    return s
+
+
+@pytest.fixture(scope="module")
+def sim_cache(tmp_path_factory: pytest.TempPathFactory) -> Any:
+    """Decompositions go to a fresh cache (inherited by Dask's and Ray's worker processes)."""
+    pytest.importorskip("mujoco")
+    mp = pytest.MonkeyPatch()
+    mp.setenv("GRASPY_CACHE_DIR", str(tmp_path_factory.mktemp("cache")))
+    yield
+    mp.undo()
+
+
+@pytest.fixture(scope="module")
+def sim_set(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return object_set(tmp_path_factory.mktemp("sim_objects"), SIM_NAMES)
+
+
+@pytest.fixture(scope="module")
+def sim_serial(sim_cache: Any, sim_set: Path, tmp_path_factory: pytest.TempPathFactory) -> benchrun.BenchResult:
+    return run_bench(discover([sim_set]), tmp_path_factory.mktemp("sim_serial") / "run", sim_settings(), workers=1)
+
+
+def test_simulate_stage_records_held_counts_and_reasons(sim_serial: benchrun.BenchResult) -> None:
+    by_name = {r["name"]: r for r in sim_serial.records}
+    for name in ("block.obj", "cup.obj"):
+        r = by_name[name]
+        assert r["status"] == "ok", r["error"]
+        sim = r["simulation"]
+        assert sim["simulated"] == r["grasps"]["count"] == 3
+        assert sum(sim["reasons"].values()) == sim["simulated"] - sim["held"]
+        assert set(sim["reasons"]) == {"open_collision", "no_contact", "slipped", "dropped"}
+        assert sim["held_share"] == pytest.approx(sim["held"] / 3)
+        assert r["timings"]["simulate"] > 0 and r["settings"]["simulate"]["mujoco_version"]
+        # the grasps file carries every grasp's sim record and the simulation block: the counts' source
+        document = json.loads((sim_serial.run_dir / r["grasps_file"]).read_text())
+        held = [g["sim"]["held"] for g in document["grasps"]]
+        assert len(held) == 3 and sum(held) == sim["held"] == document["simulation"]["held"]
+        assert document["simulation"]["protocol"]["lift_height"] == 0.1 and document["simulation"]["mu"] == 0.5
+        # and they are what graspy simulate gives for the planned grasps
+        mesh = graspy.load_mesh(OBJECTS / name)
+        planned = graspy.plan(mesh, hand="panda", options=graspy.PlanOptions(samples=200, top=3, seed=0))
+        from graspy.simulate import simulate
+
+        assert [g["sim"] for g in document["grasps"]] == simulate(planned["grasps"], mesh, "panda")
+    assert by_name["block.obj"]["simulation"]["collision"] == {"method": "convex_hull", "parts": 1}
+    assert by_name["cup.obj"]["simulation"]["collision"]["method"] == "coacd"
+    # no feasible grasp: nothing simulated, nothing decomposed
+    assert by_name["box_flat_b.obj"]["simulation"] == {
+        "simulated": 0,
+        "held": 0,
+        "held_share": None,
+        "reasons": {"open_collision": 0, "no_contact": 0, "slipped": 0, "dropped": 0},
+        "collision": None,
+    }
+    rows = {row["name"]: row for row in csv.DictReader((sim_serial.run_dir / "summary.csv").read_text().splitlines())}
+    assert rows["cup.obj"]["simulated"] == "3" and int(rows["cup.obj"]["held"]) == by_name["cup.obj"]["simulation"]["held"]
+    assert float(rows["cup.obj"]["time_simulate"]) > 0
+
+
+def test_simulate_stage_two_workers_and_resume(sim_serial: benchrun.BenchResult, sim_set: Path, tmp_path: Path) -> None:
+    run_dir = tmp_path / "run"
+    parallel = run_bench(discover([sim_set]), run_dir, sim_settings(), workers=2)
+    assert_same_records(sim_serial, parallel)
+    again = run_bench(discover([sim_set]), run_dir, sim_settings(), workers=2)
+    assert again.ran == [] and sorted(again.skipped) == list(SIM_NAMES)
+    # a protocol option is part of the key: every object runs again, with it
+    lower = run_bench(discover([sim_set]), run_dir, sim_settings(lift_height=0.05), workers=2)
+    assert sorted(lower.ran) == list(SIM_NAMES)
+    cup = next(r for r in lower.records if r["name"] == "cup.obj")
+    assert cup["settings"]["simulate"]["lift_height"] == 0.05
+    # and a run without the stage is another run (its key is what it was before the stage existed)
+    plain = run_bench(discover([sim_set]), run_dir, small_settings(top=3), workers=2)
+    assert sorted(plain.ran) == list(SIM_NAMES) and all(r["simulation"] is None for r in plain.records)
+    assert "simulate" not in plain.records[0]["settings"]
+
+
+@pytest.mark.skipif(not _has("dask.distributed"), reason="dask[distributed] is not installed (pip install 'dask[distributed]')")
+@pytest.mark.filterwarnings("ignore::DeprecationWarning", "ignore::ResourceWarning", "ignore::UserWarning")
+def test_simulate_stage_on_dask_gives_the_local_records(sim_serial: benchrun.BenchResult, sim_set: Path, tmp_path: Path) -> None:
+    result = run_bench(discover([sim_set]), tmp_path / "run", sim_settings(), workers=2, executor="dask")
+    assert_same_records(sim_serial, result)
+
+
+@pytest.mark.skipif(not _has("ray"), reason="ray is not installed (pip install ray)")
+def test_simulate_stage_on_ray_gives_the_local_records(sim_serial: benchrun.BenchResult, sim_set: Path, tmp_path: Path) -> None:
+    # From the command line, in a fresh process: this one has loaded coacd (the serial run
+    # decomposed the cup here), and Ray's start-up aborts in a process that has (run_bench
+    # refuses, below).
+    done = bench_cli(
+        str(sim_set),
+        "-o",
+        str(tmp_path / "run"),
+        "--hand",
+        "panda",
+        "-n",
+        "200",
+        "--top",
+        "3",
+        "--simulate",
+        "--executor",
+        "ray",
+        "-w",
+        "2",
+        "--json",
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    result = json.loads(done.stdout)
+    assert result["run"]["executor"] == "ray"
+    assert [benchrun.comparable(r) for r in result["records"]] == [benchrun.comparable(r) for r in sim_serial.records]
+    for r, serial in zip(result["records"], sim_serial.records):
+        if r["grasps_file"] is not None:
+            a = json.loads((tmp_path / "run" / r["grasps_file"]).read_text())
+            b = json.loads((sim_serial.run_dir / serial["grasps_file"]).read_text())
+            assert [g["sim"] for g in a["grasps"]] == [g["sim"] for g in b["grasps"]]
+    if "coacd" in sys.modules:
+        with pytest.raises(InputError, match="coacd is loaded in this process"):
+            run_bench(discover([sim_set]), tmp_path / "again", sim_settings(), workers=2, executor="ray")
+
+
+def test_simulate_stage_from_the_command_line(sim_cache: Any, tmp_path: Path) -> None:
+    object_set(tmp_path, ("block.obj",))
+    done = bench_cli(
+        str(tmp_path / "set"),
+        "-o",
+        str(tmp_path / "a"),
+        "--hand",
+        "panda",
+        "-n",
+        "200",
+        "--top",
+        "2",
+        "--simulate",
+        "--grip-force",
+        "30",
+        "--json",
+    )
+    assert done.returncode == 0, done.stderr
+    record = json.loads(done.stdout)["records"][0]
+    assert record["simulation"]["simulated"] == 2 and record["settings"]["simulate"]["grip_force"] == 30.0
+    run_file = tmp_path / "sim.toml"
+    run_file.write_text(
+        'objects = "set"\noutput = "b"\nhand = "panda"\n[plan]\nsamples = 200\ntop = 2\n[simulate]\nlift_height = 0.05\nsolref = [0.004, 1]\n'
+    )
+    table = bench_cli("--run-file", str(run_file))
+    assert table.returncode == 0, table.stderr
+    assert "held" in table.stdout and "2/2" in table.stdout
+    s = benchrun.load_records(tmp_path / "b")[0]["settings"]["simulate"]
+    assert s["lift_height"] == 0.05 and s["solref"] == [0.004, 1.0]
+    off = tmp_path / "off.toml"
+    off.write_text(run_file.read_text().replace('output = "b"', 'output = "c"').replace("[simulate]\n", "[simulate]\nenabled = false\n"))
+    assert bench_cli("--run-file", str(off), "-q").returncode == 0
+    assert benchrun.load_records(tmp_path / "c")[0]["simulation"] is None
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--grip-force", "30"], "--grip-force is an option of the simulate stage: add --simulate"),
+        (["--simulate", "--lift-height", "-1"], "--lift-height must be zero or positive"),
+        (["--simulate", "--solref", "0.004"], "--solref must be 2 numbers"),
+    ],
+)
+def test_simulate_stage_bad_input_is_one_line_and_exit_2(tmp_path: Path, args: list[str], message: str) -> None:
+    result = bench_cli(str(OBJECTS / "block.obj"), "-o", str(tmp_path / "run"), *args)
+    assert result.returncode == 2 and result.stdout == ""
+    lines = result.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("graspy: error: ") and message in lines[0], result.stderr
+
+
+def test_simulate_stage_without_the_extra_stops_before_any_work(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    monkeypatch.setitem(sys.modules, "mujoco", None)
+    with pytest.raises(InputError, match=r"graspy simulate needs the sim extra: pip install 'graspy\[sim\]'"):
+        run_bench(discover([OBJECTS / "block.obj"]), tmp_path / "run", sim_settings())
+    assert not (tmp_path / "run").exists()

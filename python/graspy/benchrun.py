@@ -78,10 +78,13 @@ SUMMARY_COLUMNS = (
     "strategy",
     "candidates",
     "feasible",
+    "simulated",
+    "held",
     "time_load",
     "time_analyze",
     "time_plan",
     "time_score",
+    "time_simulate",
     "time_total",
     "warnings",
     "error",
@@ -138,6 +141,29 @@ class ScoreSettings:
     robustness_samples: int = 0
 
 
+#: The SimOptions fields a run's simulate stage takes (docs/simulate.md); the friction, the
+#: torsion and the density are the run's plan.mu, plan.torsion and analysis.density, and each
+#: object runs on one worker (the run's workers are the objects').
+SIMULATE_KEYS = (
+    "grip_force",
+    "timestep",
+    "solref",
+    "solimp",
+    "impratio",
+    "noslip_iterations",
+    "lift_height",
+    "shake_cycles",
+    "shake_translation",
+    "shake_rotation",
+    "shake_frequency",
+    "max_displacement",
+    "max_rotation",
+    "coacd_threshold",
+    "max_hulls",
+    "preprocess",
+)
+
+
 @dataclass
 class BenchSettings:
     """Everything that decides an object's result: with the mesh file, the resume key."""
@@ -148,6 +174,23 @@ class BenchSettings:
     analysis: AnalysisSettings = field(default_factory=AnalysisSettings)
     plan: PlanSettings = field(default_factory=PlanSettings)
     score: ScoreSettings = field(default_factory=ScoreSettings)
+    #: The simulate stage (``graspy simulate`` on each object's kept grasps): None is off, else
+    #: the SimOptions fields of :data:`SIMULATE_KEYS` that differ from graspy simulate's defaults.
+    simulate: dict[str, Any] | None = None
+
+    def sim_options(self) -> Any:
+        """The SimOptions of the simulate stage (None when it is off)."""
+        if self.simulate is None:
+            return None
+        from graspy.simulate import SimOptions
+
+        unknown = sorted(set(self.simulate) - set(SIMULATE_KEYS))
+        if unknown:
+            raise InputError(f"unknown simulate option '{unknown[0]}' (options: {', '.join(SIMULATE_KEYS)})")
+        values: dict[str, Any] = {k: tuple(v) if k in ("solref", "solimp") else v for k, v in self.simulate.items()}
+        options = SimOptions(mu=self.plan.mu, density=self.analysis.density, torsion=self.plan.torsion, workers=1, **values)
+        options.validate()
+        return options
 
     def check(self) -> None:
         """Raises InputError for a value no object could run with."""
@@ -173,6 +216,7 @@ class BenchSettings:
                 raise InputError(f"unknown weight '{name}' (weights: {', '.join(DEFAULT_WEIGHTS)})")
             if not math.isfinite(value):
                 raise InputError(f"weight '{name}' must be finite")
+        self.sim_options()
 
 
 def resolve_settings(settings: BenchSettings) -> dict[str, Any]:
@@ -180,7 +224,7 @@ def resolve_settings(settings: BenchSettings) -> dict[str, Any]:
     changed hand file changes the key) and graspy's version."""
     settings.check()
     hand = load_hand(settings.hand)
-    return {
+    resolved: dict[str, Any] = {
         "graspy_version": __version__,
         "hand": hand.name,
         "hand_definition": hand.to_dict(),
@@ -190,6 +234,18 @@ def resolve_settings(settings: BenchSettings) -> dict[str, Any]:
         "plan": asdict(settings.plan),
         "score": asdict(settings.score),
     }
+    options = settings.sim_options()
+    if options is not None:
+        # Only a run that simulates has the section, so that the keys of runs without it are
+        # what they were. MuJoCo's version is part of the key: another engine, other outcomes.
+        from graspy.simulate import _mujoco
+
+        resolved["simulate"] = {
+            "mujoco_version": str(_mujoco().__version__),
+            "grip_force": options.grip_force,
+            **{k: list(v) if isinstance(v, tuple) else v for k, v in options.protocol().items()},
+        }
+    return resolved
 
 
 def settings_hash(resolved: dict[str, Any]) -> str:
@@ -232,6 +288,25 @@ _RUN_FILE_KEYS: dict[str, dict[str, tuple[type, ...]]] = {
         "weights": (dict,),
     },
     "score": {"volume": (bool,), "linf": (bool,), "simox_samples": (int,), "robustness_samples": (int,)},
+    "simulate": {
+        "enabled": (bool,),
+        "grip_force": (int, float),
+        "timestep": (int, float),
+        "solref": (list,),
+        "solimp": (list,),
+        "impratio": (int, float),
+        "noslip_iterations": (int,),
+        "lift_height": (int, float),
+        "shake_cycles": (int,),
+        "shake_translation": (int, float),
+        "shake_rotation": (int, float),
+        "shake_frequency": (int, float),
+        "max_displacement": (int, float),
+        "max_rotation": (int, float),
+        "coacd_threshold": (int, float),
+        "max_hulls": (int,),
+        "preprocess": (str,),
+    },
 }
 
 
@@ -307,6 +382,12 @@ def load_run_file(path: str | os.PathLike[str]) -> RunFile:
     normal = values.get("analysis", {}).get("support_normal")
     if normal is not None and (len(normal) != 3 or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in normal)):
         raise InputError(f"{name}: analysis.support_normal must be three numbers")
+    for key, count in (("solref", 2), ("solimp", 5)):
+        numbers = values.get("simulate", {}).get(key)
+        if numbers is not None and (
+            len(numbers) != count or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in numbers)
+        ):
+            raise InputError(f"{name}: simulate.{key} must be {count} numbers")
     weights = values.get("plan", {}).get("weights")
     if weights is not None and not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in weights.values()):
         raise InputError(f"{name}: plan.weights must map weight names to numbers")
@@ -332,7 +413,7 @@ def _check_key(source: str, section: str, key: str, value: Any) -> None:
     where = f"{section}.{key}" if section else key
     allowed = _RUN_FILE_KEYS[section]
     if key not in allowed:
-        known = ", ".join(sorted(allowed)) + ("" if section else "; tables [analysis], [plan], [score]")
+        known = ", ".join(sorted(allowed)) + ("" if section else "; tables [analysis], [plan], [score], [simulate]")
         raise InputError(f"{source}: unknown key '{where}' (known: {known})")
     kinds = allowed[key]
     if isinstance(value, bool) and bool not in kinds:
@@ -352,6 +433,10 @@ def settings_from_values(values: dict[str, Any]) -> BenchSettings:
     for key in ("hand", "units", "seed"):
         if key in values:
             setattr(s, key, values[key])
+    sim = dict(values.get("simulate") or {})
+    if "simulate" in values and sim.pop("enabled", True):
+        # A [simulate] table turns the stage on (enabled = false keeps it off).
+        s.simulate = {k: ([float(x) for x in v] if k in ("solref", "solimp") else v) for k, v in sim.items()}
     for section, target in (("analysis", s.analysis), ("plan", s.plan), ("score", s.score)):
         for key, value in values.get(section, {}).items():
             if key == "support_normal":
@@ -588,6 +673,7 @@ def _base_record(task: ObjectTask) -> dict[str, Any]:
         "best": None,
         "best_epsilon": None,
         "scores": None,
+        "simulation": None,
         "grasps_file": None,
         "timings": {},
         "worker": {"host": socket.gethostname(), "pid": os.getpid(), "thread": threading.current_thread().name},
@@ -698,6 +784,10 @@ def run_object(task: ObjectTask) -> ObjectResult:
             # The planner's scoring block (with its convention and seed) stays the document's.
             document["scoring"] = {**scoring, "seed": s["seed"]}
         lap("score")
+        if s.get("simulate") is not None:
+            stage = "simulate"
+            document, record["simulation"] = _simulate_stage(document, mesh, hand, s, task.path)
+            lap("simulate")
     except Exception as exc:  # noqa: BLE001 - a failing mesh is recorded, never fatal to the run
         record["error"] = _error(stage, exc)
         timings["total"] = time.perf_counter() - start
@@ -740,6 +830,42 @@ def run_object(task: ObjectTask) -> ObjectResult:
     record["grasps_file"] = f"grasps/{file_stem(task.name)}.json"
     timings["total"] = time.perf_counter() - start
     return ObjectResult(record=record, grasps=document)
+
+
+def _simulate_stage(
+    document: dict[str, Any], mesh: Any, hand: Hand, s: dict[str, Any], source: str
+) -> tuple[dict[str, Any], dict[str, Any]]:
+    """The kept grasps executed in MuJoCo (graspy simulate, one worker): the grasps document with
+    a ``sim`` record per grasp and its ``simulation`` block, and the record's ``simulation``:
+    held counts and reasons."""
+    from graspy.grasps import GraspSet
+    from graspy.simulate import REASONS, SimOptions, simulate_document
+
+    sim = s["simulate"]
+    if not document["grasps"]:
+        # Nothing to simulate: no decomposition either.
+        return document, {"simulated": 0, "held": 0, "held_share": None, "reasons": dict.fromkeys(REASONS, 0), "collision": None}
+    protocol: dict[str, Any] = {
+        k: tuple(v) if isinstance(v, list) else v for k, v in sim.items() if k not in ("mujoco_version", "grip_force")
+    }
+    options = SimOptions(
+        mu=s["plan"]["mu"],
+        density=s["analysis"]["density"],
+        torsion=s["plan"]["torsion"],
+        grip_force=sim["grip_force"],
+        workers=1,
+        **protocol,
+    )
+    simulated = simulate_document(GraspSet(document=document, source=source), mesh, hand, options)
+    block = simulated["simulation"]
+    counts = {
+        "simulated": block["simulated"],
+        "held": block["held"],
+        "held_share": block["held"] / block["simulated"] if block["simulated"] else None,
+        "reasons": dict(block["reasons"]),
+        "collision": {"method": block["collision"]["method"], "parts": block["collision"]["parts"]},
+    }
+    return simulated, counts
 
 
 def _remote_run_object(task: ObjectTask, threads: int | None) -> ObjectResult:
@@ -844,6 +970,7 @@ def summary_row(record: dict[str, Any]) -> dict[str, Any]:
     best = record.get("best") or {}
     eps = (record.get("scores") or {}).get("epsilon") or {}
     analysis = record.get("analysis") or {}
+    sim = record.get("simulation") or {}
     error = record.get("error")
     return {
         "name": record["name"],
@@ -860,10 +987,13 @@ def summary_row(record: dict[str, Any]) -> dict[str, Any]:
         "strategy": analysis.get("strategy"),
         "candidates": g.get("candidates"),
         "feasible": g.get("feasible"),
+        "simulated": sim.get("simulated"),
+        "held": sim.get("held"),
         "time_load": t.get("load"),
         "time_analyze": t.get("analyze"),
         "time_plan": t.get("plan"),
         "time_score": t.get("score"),
+        "time_simulate": t.get("simulate"),
         "time_total": t.get("total"),
         "warnings": ";".join(w["code"] for w in record.get("warnings") or []),
         "error": f"{error['stage']}: {error['message']}" if error else None,
@@ -997,6 +1127,14 @@ def _run_ray(tasks: Sequence[ObjectTask], workers: int, address: str | None, emi
 
     ours = False
     if not ray.is_initialized():
+        if "coacd" in sys.modules:
+            # coacd's library, once loaded, makes Ray's start-up in the same process abort
+            # (std::regex_error inside ray.init, coacd 1.0, ray 2.x): refuse rather than crash.
+            # The command line never loads it in the driver; Ray's workers load it after Ray.
+            raise InputError(
+                "--executor ray: coacd is loaded in this process (a convex decomposition ran here), and Ray cannot start"
+                " in a process that has loaded it: start Ray first (ray.init) or run the bench in a fresh process"
+            )
         try:
             if address:
                 ray.init(address=address, logging_level=logging.ERROR, log_to_driver=False)
@@ -1317,11 +1455,21 @@ def compare(run_a: str | os.PathLike[str], run_b: str | os.PathLike[str], *, tol
     rows: list[dict[str, Any]] = []
     eps_diffs: list[float] = []
     better = worse = same = 0
-    totals = {"grasps_a": 0, "grasps_b": 0, "fc_a": 0, "fc_b": 0, "time_a": 0.0, "time_b": 0.0}
+    totals: dict[str, Any] = {
+        "grasps_a": 0,
+        "grasps_b": 0,
+        "fc_a": 0,
+        "fc_b": 0,
+        "time_a": 0.0,
+        "time_b": 0.0,
+        "held_a": None,
+        "held_b": None,
+    }
     for a, b in pairs:
         ga, gb = (a.get("grasps") or {}), (b.get("grasps") or {})
         ea, eb = a.get("best_epsilon"), b.get("best_epsilon")
         ta, tb = (a.get("timings") or {}).get("total"), (b.get("timings") or {}).get("total")
+        ha, hb = (a.get("simulation") or {}).get("held"), (b.get("simulation") or {}).get("held")
         row = {
             "name": a["name"],
             "name_b": b["name"] if b["name"] != a["name"] else None,
@@ -1333,11 +1481,14 @@ def compare(run_a: str | os.PathLike[str], run_b: str | os.PathLike[str], *, tol
                 "diff": _diff(ga.get("force_closure"), gb.get("force_closure")),
             },
             "best_epsilon": {"a": ea, "b": eb, "diff": _diff(ea, eb)},
+            "held": {"a": ha, "b": hb, "diff": _diff(ha, hb)},
             "time": {"a": ta, "b": tb, "ratio": (tb / ta) if ta and tb is not None else None},
             "same_file": a.get("sha256") == b.get("sha256"),
         }
         rows.append(row)
-        for side, g, t in (("a", ga, ta), ("b", gb, tb)):
+        for side, g, t, h in (("a", ga, ta, ha), ("b", gb, tb, hb)):
+            if h is not None:
+                totals[f"held_{side}"] = int(totals.get(f"held_{side}") or 0) + int(h)
             totals[f"grasps_{side}"] += int(g.get("count") or 0)
             totals[f"fc_{side}"] += int(g.get("force_closure") or 0)
             totals[f"time_{side}"] += float(t or 0.0)
@@ -1366,6 +1517,8 @@ def compare(run_a: str | os.PathLike[str], run_b: str | os.PathLike[str], *, tol
         "failed": {"a": sum(1 for r in a_records if r["status"] != "ok"), "b": sum(1 for r in b_records if r["status"] != "ok")},
         "grasps": {"a": totals["grasps_a"], "b": totals["grasps_b"], "diff": totals["grasps_b"] - totals["grasps_a"]},
         "force_closure": {"a": totals["fc_a"], "b": totals["fc_b"], "diff": totals["fc_b"] - totals["fc_a"]},
+        # Grasps held in the simulate stage (null for a run without it).
+        "held": {"a": totals["held_a"], "b": totals["held_b"], "diff": _diff(totals["held_a"], totals["held_b"])},
         "best_epsilon": {
             "mean_a": float(np.mean(eps_a)) if eps_a else None,
             "mean_b": float(np.mean(eps_b)) if eps_b else None,
@@ -1408,6 +1561,7 @@ __all__ = [
     "PlanSettings",
     "RunDir",
     "RunFile",
+    "SIMULATE_KEYS",
     "ScoreSettings",
     "comparable",
     "compare",

@@ -29,6 +29,7 @@ import io
 import json
 import math
 import os
+import threading
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -52,6 +53,9 @@ SIM_EXTRA_MESSAGE = "graspy simulate needs the sim extra: pip install 'graspy[si
 
 #: Reasons a grasp is not held, in the order the protocol can reach them.
 REASONS = ("open_collision", "no_contact", "slipped", "dropped")
+
+#: Held while MuJoCo compiles a model (see _Episode).
+_COMPILE_LOCK = threading.Lock()
 
 #: Version of the decomposition cache's file layout (part of every cache key).
 _CACHE_LAYOUT = 1
@@ -647,7 +651,10 @@ class _Episode:
 
         self.mujoco = _mujoco()
         mj = self.mujoco
-        self.model = mj.MjModel.from_xml_string(xml)
+        # One compile at a time: graspy bench simulates objects on threads, and MuJoCo does not
+        # promise that its XML compiler is safe to run concurrently.
+        with _COMPILE_LOCK:
+            self.model = mj.MjModel.from_xml_string(xml)
         # Multi-point contacts between flat faces: on by default from MuJoCo 4 (a disable flag),
         # an enable flag before.
         multiccd = getattr(mj.mjtEnableBit, "mjENBL_MULTICCD", None)

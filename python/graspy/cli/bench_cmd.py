@@ -19,6 +19,7 @@ if TYPE_CHECKING:
 
 from graspy.cli.args import vector3 as _vector3
 from graspy.cli.output import dumps, emit_json, stderr_console, stdout_console
+from graspy.cli.simulate_cmd import protocol_options, protocol_values
 from graspy.defaults import DEFAULT_DENSITY
 from graspy.exit_codes import ExitCode, describe
 from graspy.hands import DEFAULT_HAND
@@ -42,8 +43,8 @@ class _RunByDefault(click.Group):
 
 @click.group(cls=_RunByDefault, context_settings=CONTEXT_SETTINGS, epilog=describe())
 def bench() -> None:
-    """Benchmark runs over object sets: analyze, plan and score every mesh, in parallel and
-    resumably; compare two runs.
+    """Benchmark runs over object sets: analyze, plan and score every mesh (and with --simulate
+    execute its grasps in MuJoCo), in parallel and resumably; compare two runs.
 
     'graspy bench DIR_OR_LIST ...' is short for 'graspy bench run DIR_OR_LIST ...'.
 
@@ -51,6 +52,7 @@ def bench() -> None:
     Examples:
       graspy bench objects/ --hand panda -o runs/panda
       graspy bench objects/ --hand ramcip -o runs/ramcip --workers 2
+      graspy bench objects/ --hand panda --simulate -o runs/panda-sim
       graspy bench --run-file ycb.toml
       graspy bench compare runs/panda runs/ramcip
     """
@@ -118,6 +120,19 @@ def _merged_values(ctx: click.Context, file_values: dict[str, Any], params: dict
         elif name == "no_volume":
             value = not value
         put(section, key, value)
+    # The simulate stage: on with --simulate or the run file's [simulate] table, its options over
+    # the file's.
+    sim = protocol_values(params)
+    stage = dict(values.get("simulate") or {})
+    if params["simulate_flag"]:
+        stage["enabled"] = True
+    on = params["simulate_flag"] or ("simulate" in values and stage.get("enabled", True))
+    if sim and not on:
+        option = "--" + next(iter(sim)).replace("_", "-")
+        raise click.UsageError(f"{option} is an option of the simulate stage: add --simulate")
+    if on:
+        stage.update({k: (list(v) if isinstance(v, tuple) else v) for k, v in sim.items()})
+        values["simulate"] = stage
     if given("simox") or not known("score", "simox_samples"):
         put("score", "simox_samples", params["ows_samples"] if params["simox"] else 0)
     if given("robustness") or not known("score", "robustness_samples"):
@@ -187,6 +202,13 @@ def _merged_values(ctx: click.Context, file_values: dict[str, Any], params: dict
 @click.option("--robustness", is_flag=True, help="Score stage: also robustness to object pose errors.")
 @click.option("--robustness-samples", type=int, default=50, show_default=True, help="With --robustness: pose errors per grasp.")
 @click.option(
+    "--simulate",
+    "simulate_flag",
+    is_flag=True,
+    help="Simulate stage: execute each object's kept grasps in MuJoCo (graspy simulate; pip install 'graspy[sim]').",
+)
+@protocol_options
+@click.option(
     "-w",
     "--workers",
     type=int,
@@ -213,6 +235,7 @@ def _merged_values(ctx: click.Context, file_values: dict[str, Any], params: dict
 @click.pass_context
 def run_command(
     ctx: click.Context,
+    /,
     sources: tuple[str, ...],
     run_dir: str | None,
     run_file: str | None,
@@ -248,6 +271,8 @@ def run_command(
     png: bool,
     as_json: bool,
     quiet: int,
+    simulate_flag: bool,
+    **protocol: Any,
 ) -> int:
     """Analyze, plan and score every mesh of DIR_OR_LIST (folders searched recursively for .obj,
     .stl and .ply files, globs, mesh files, or list files with one path per line) and write one
@@ -257,9 +282,15 @@ def run_command(
     130) loses nothing finished and running the same command again skips finished objects (same
     file hash and settings). A mesh that fails is recorded with its error; the run goes on.
 
+    --simulate adds a stage: each object's kept grasps (--top; 0: all feasible) executed in
+    MuJoCo as graspy simulate does (close, lift, shake; the protocol options below, the
+    friction --mu, the torsion --torsion, the density --density), and the record counts the
+    held grasps and the reasons of the others.
+
     \b
     Examples:
       graspy bench objects/ -o runs/generic
+      graspy bench objects/ --hand panda --simulate --top 50 -o runs/panda-sim
       graspy bench 'ycb/**/textured.obj' --hand panda -n 500 --top 10 -o runs/ycb-panda --png
       graspy bench objects.txt -o runs/a --executor dask --workers 4
       graspy bench --run-file ycb.toml --workers 8
@@ -398,6 +429,7 @@ def print_run(console: Console, manifest: dict[str, Any], records: list[dict[str
         f"graspy bench: {counts['objects']} objects with {s['hand']}, {manifest['executor']} x {manifest['workers']}: "
         f"{counts['ran']} ran, {counts['skipped']} already done, {counts['failed']} failed; "
         "score and epsilon of the best grasp, median epsilon of the kept grasps"
+        + ("; held in the simulation" if any(r.get("simulation") for r in records) else "")
     )
     table = Table(title=title, header_style="bold", show_footer=len(records) > 1)
     grasps = sum(int((r.get("grasps") or {}).get("count") or 0) for r in records)
@@ -415,6 +447,11 @@ def print_run(console: Console, manifest: dict[str, Any], records: list[dict[str
         ("notes", ""),
     ]
     rows = []
+    simulated = any(r.get("simulation") for r in records)
+    if simulated:
+        held = sum(int((r.get("simulation") or {}).get("held") or 0) for r in records)
+        runs = sum(int((r.get("simulation") or {}).get("simulated") or 0) for r in records)
+        columns.insert(3, ("held", f"{held}/{runs}"))
     for r in records:
         g = r.get("grasps") or {}
         eps = (r.get("scores") or {}).get("epsilon") or {}
@@ -422,11 +459,14 @@ def print_run(console: Console, manifest: dict[str, Any], records: list[dict[str
         notes = (
             f"error: {error['stage']}: {_short(error['message'], r)}" if error else ", ".join(w["code"] for w in r.get("warnings") or [])
         )
+        sim = r.get("simulation")
+        held_cell = [f"{sim['held']}/{sim['simulated']}" if sim else "-"] if simulated else []
         rows.append(
             [
                 r["name"],
                 str(g.get("count", "-")),
                 str(g.get("force_closure", "-")),
+                *held_cell,
                 _f((r.get("best") or {}).get("score"), 3),
                 _f(r.get("best_epsilon"), 3),
                 _f(eps.get("median"), 3),
@@ -489,6 +529,10 @@ def compare_command(run_a: str, run_b: str, as_json: bool, output: str | None, p
 compare_command.name = "compare"
 
 
+def _count(x: Any) -> str:
+    return "-" if x is None else str(x)
+
+
 def _signed(x: Any, digits: int = 4) -> str:
     return "-" if x is None else f"{x:+.{digits}g}"
 
@@ -529,6 +573,11 @@ def print_comparison(console: Console, c: dict[str, Any]) -> None:
         f"failed: {o['failed']['a']} in A, {o['failed']['b']} in B",
         f"grasps: {o['grasps']['a']} -> {o['grasps']['b']} ({o['grasps']['diff']:+d}); "
         f"in force closure: {o['force_closure']['a']} -> {o['force_closure']['b']} ({o['force_closure']['diff']:+d})",
+        *(
+            [f"held in the simulation: {_count(o['held']['a'])} -> {_count(o['held']['b'])}"]
+            if o["held"]["a"] is not None or o["held"]["b"] is not None
+            else []
+        ),
         f"best epsilon: mean {_f(e['mean_a'])} -> {_f(e['mean_b'])} (median difference {_signed(e['median_diff'], 3)}); "
         f"B higher on {e['b_higher']}, lower on {e['b_lower']}, equal on {e['equal']}",
         f"time: {t['a']:.3g} s -> {t['b']:.3g} s" + ("" if t["ratio"] is None else f" (B/A {t['ratio']:.2f})"),
