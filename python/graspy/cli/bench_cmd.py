@@ -345,7 +345,11 @@ def run_command(
             )
             task_id = bar.add_task("bench", total=total or None, last="")
             bar.start()
-        bar.update(task_id, completed=done, total=total or None, last="" if record is None else record["name"])
+        last = "" if record is None else record["name"]
+        sim = None if record is None else record.get("simulation")
+        if sim and sim["simulated"]:
+            last += f": held {sim['held']} of {sim['simulated']}"
+        bar.update(task_id, completed=done, total=total or None, last=last)
 
     interrupted = False
     try:
