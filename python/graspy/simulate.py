@@ -683,6 +683,8 @@ class _Episode:
         self.finger_dof = np.array([model.jnt_dofadr[j] for j in joints])
         self.hand_qpos = int(model.jnt_qposadr[mj.mj_name2id(model, mj.mjtObj.mjOBJ_JOINT, "hand")])
         self.object_qpos = int(model.jnt_qposadr[mj.mj_name2id(model, mj.mjtObj.mjOBJ_JOINT, "object")])
+        #: The MjData of the last grasp, reset for the next (None before the first).
+        self._data: Any = None
 
     def _contacts(self, data: Any) -> tuple[float, set[int]]:
         """The deepest hand-object penetration (m, >= 0) and the fingers touching the object.
@@ -697,14 +699,6 @@ class _Episode:
         deepest = max(0.0, -float(np.min(data.contact.dist[:n])))
         finger = self.finger_of[geoms].max(axis=1)
         return deepest, set(int(f) for f in finger[finger >= 0])
-
-    def _relative(self, data: Any) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
-        """The object's centre of mass and orientation in the hand frame."""
-        rh = data.xmat[self.hand_body].reshape(3, 3)
-        ph = data.xpos[self.hand_body]
-        ro = data.ximat[self.object_body].reshape(3, 3)
-        po = data.xipos[self.object_body]
-        return rh.T @ (po - ph), rh.T @ ro
 
     def _trajectory(self, p0: npt.NDArray[np.float64], r0: npt.NDArray[np.float64]) -> tuple[Any, Any, int]:
         """The mocap target's positions and orientations (w, x, y, z) at every step after closing:
@@ -784,7 +778,7 @@ class _Episode:
 
         mj = self.mujoco
         model, options, layout = self.model, self.options, self.layout
-        data = self._data = self.start(pose, start, getattr(self, "_data", None))
+        data = self._data = self.start(pose, start, self._data)
         t_og = np.asarray(pose, dtype=float)
         r0 = np.ascontiguousarray(t_og[:3, :3])
         p0 = t_og[:3, 3].copy()
