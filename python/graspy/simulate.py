@@ -29,6 +29,7 @@ import io
 import json
 import math
 import os
+import threading
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -52,6 +53,9 @@ SIM_EXTRA_MESSAGE = "graspy simulate needs the sim extra: pip install 'graspy[si
 
 #: Reasons a grasp is not held, in the order the protocol can reach them.
 REASONS = ("open_collision", "no_contact", "slipped", "dropped")
+
+#: Held while MuJoCo compiles a model (see _Episode).
+_COMPILE_LOCK = threading.Lock()
 
 #: Version of the decomposition cache's file layout (part of every cache key).
 _CACHE_LAYOUT = 1
@@ -481,16 +485,38 @@ def _finger_start(hand: Hand, layout: _HandLayout, opening: float, spread: float
     if want.shape != have.shape or q < -1e-12:
         return None
     n = len(layout.directions)
-    moved = have.copy()
-    for i in range(n):
-        roll = have[i, 6]
-        c, s = math.cos(roll), math.sin(roll)
-        d = np.asarray(layout.directions[i])
-        world = np.array([d[0], c * d[1] - s * d[2], s * d[1] + c * d[2]])
-        moved[i, :3] += q * world
+    moved = _moved_boxes(have, layout.directions, [q] * n)
     if not np.allclose(moved, want, rtol=0.0, atol=1e-9):
         return None
     return [max(0.0, q)] * n
+
+
+def _moved_boxes(boxes: Any, directions: Sequence[Sequence[float]], travel: Sequence[float]) -> npt.NDArray[np.float64]:
+    """``hand_boxes`` rows with finger i's centre moved `travel[i]` along its closing direction
+    (given in the finger's frame, rolled by the box's roll about the gripper x axis)."""
+    import numpy as np
+
+    moved: npt.NDArray[np.float64] = np.array(boxes, dtype=float)
+    for i, t in enumerate(travel):
+        roll = moved[i, 6]
+        c, s = math.cos(roll), math.sin(roll)
+        d = np.asarray(directions[i], dtype=float)
+        world = np.array([d[0], c * d[1] - s * d[2], s * d[1] + c * d[2]])
+        moved[i, :3] += float(t) * world
+    return moved
+
+
+def final_hand_boxes(hand: Hand, opening: float, spread: float, travel: Sequence[float]) -> npt.NDArray[np.float64]:
+    """The hand's boxes where a ``sim`` record leaves them: ``_core.hand_boxes(hand, opening,
+    spread)`` (gripper frame: centre, half extents, roll about x; the fingers first, then the
+    palm) with each finger moved its ``finger_travel`` along its closing direction."""
+    import numpy as np
+
+    boxes = np.asarray(_core.hand_boxes(hand.to_json(), float(opening), float(spread)), dtype=float)
+    fingers = np.asarray(_core.hand_fingers(hand.to_json(), float(opening)), dtype=float)
+    if len(travel) != len(fingers):
+        raise InputError(f"finger_travel has {len(travel)} values; hand '{hand.name}' has {len(fingers)} fingers")
+    return _moved_boxes(boxes, fingers[:, 3:6].tolist(), travel)
 
 
 def model_xml(shape: CollisionShape, body: ObjectBody, hand: Hand, layout: _HandLayout, options: SimOptions) -> str:
@@ -610,6 +636,13 @@ def model_xml(shape: CollisionShape, body: ObjectBody, hand: Hand, layout: _Hand
 # ------------------------------------------------------------------------------------------------
 
 
+def _pose_rows(position: Any, rotation: Any) -> list[list[float]]:
+    """A 4x4 homogeneous transform as nested lists, from a position and a 3x3 rotation."""
+    r = rotation.tolist()
+    p = position.tolist()
+    return [[*r[0], p[0]], [*r[1], p[1]], [*r[2], p[2]], [0.0, 0.0, 0.0, 1.0]]
+
+
 class _Episode:
     """A compiled model for one hand layout, run once per grasp with a fresh MjData."""
 
@@ -618,7 +651,10 @@ class _Episode:
 
         self.mujoco = _mujoco()
         mj = self.mujoco
-        self.model = mj.MjModel.from_xml_string(xml)
+        # One compile at a time: graspy bench simulates objects on threads, and MuJoCo does not
+        # promise that its XML compiler is safe to run concurrently.
+        with _COMPILE_LOCK:
+            self.model = mj.MjModel.from_xml_string(xml)
         # Multi-point contacts between flat faces: on by default from MuJoCo 4 (a disable flag),
         # an enable flag before.
         multiccd = getattr(mj.mjtEnableBit, "mjENBL_MULTICCD", None)
@@ -637,11 +673,18 @@ class _Episode:
         self.finger_of[self.finger_geoms] = np.arange(fingers)
         pads = np.array([mj.mj_name2id(model, mj.mjtObj.mjOBJ_GEOM, f"pad{i}") for i in range(fingers)])
         self.finger_of[pads] = np.arange(fingers)
+        #: geom id -> the bit of its finger (0: the palm or the object); all fingers' bits; the
+        #: bits of each side's fingers (the protocol's "touches both sides").
+        self.finger_bits = np.where(self.finger_of >= 0, np.left_shift(1, np.maximum(self.finger_of, 0)), 0).astype(np.int64)
+        self.all_fingers = (1 << fingers) - 1
+        self.side_masks = [sum(1 << i for i in range(fingers) if layout.sides[i] == side) for side in sorted(set(layout.sides))]
         joints = [mj.mj_name2id(model, mj.mjtObj.mjOBJ_JOINT, f"finger{i}") for i in range(fingers)]
         self.finger_qpos = np.array([model.jnt_qposadr[j] for j in joints])
         self.finger_dof = np.array([model.jnt_dofadr[j] for j in joints])
         self.hand_qpos = int(model.jnt_qposadr[mj.mj_name2id(model, mj.mjtObj.mjOBJ_JOINT, "hand")])
         self.object_qpos = int(model.jnt_qposadr[mj.mj_name2id(model, mj.mjtObj.mjOBJ_JOINT, "object")])
+        #: The MjData of the last grasp, reset for the next (None before the first).
+        self._data: Any = None
 
     def _contacts(self, data: Any) -> tuple[float, set[int]]:
         """The deepest hand-object penetration (m, >= 0) and the fingers touching the object.
@@ -656,14 +699,6 @@ class _Episode:
         deepest = max(0.0, -float(np.min(data.contact.dist[:n])))
         finger = self.finger_of[geoms].max(axis=1)
         return deepest, set(int(f) for f in finger[finger >= 0])
-
-    def _relative(self, data: Any) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
-        """The object's centre of mass and orientation in the hand frame."""
-        rh = data.xmat[self.hand_body].reshape(3, 3)
-        ph = data.xpos[self.hand_body]
-        ro = data.ximat[self.object_body].reshape(3, 3)
-        po = data.xipos[self.object_body]
-        return rh.T @ (po - ph), rh.T @ ro
 
     def _trajectory(self, p0: npt.NDArray[np.float64], r0: npt.NDArray[np.float64]) -> tuple[Any, Any, int]:
         """The mocap target's positions and orientations (w, x, y, z) at every step after closing:
@@ -704,14 +739,18 @@ class _Episode:
             )
         return pos, quat, settle + lift + hold
 
-    def start(self, pose: list[list[float]], start: list[float]) -> Any:
-        """A fresh MjData with the hand open at `pose` (fingers at `start`), the object at the
-        origin, gravity off, kinematics computed."""
+    def start(self, pose: list[list[float]], start: list[float], data: Any = None) -> Any:
+        """An MjData with the hand open at `pose` (fingers at `start`), the object at the origin,
+        gravity off, kinematics computed: a fresh one, or `data` reset (``mj_resetData`` leaves it
+        exactly as a fresh one: the same records, without the allocation)."""
         import numpy as np
 
         mj = self.mujoco
         model = self.model
-        data = mj.MjData(model)
+        if data is None:
+            data = mj.MjData(model)
+        else:
+            mj.mj_resetData(model, data)
         t_og = np.asarray(pose, dtype=float)
         q0 = np.zeros(4)
         mj.mju_mat2Quat(q0, np.ascontiguousarray(t_og[:3, :3]).reshape(-1))
@@ -728,18 +767,49 @@ class _Episode:
         return data
 
     def run(self, pose: list[list[float]], start: list[float]) -> dict[str, Any]:
+        """One grasp through the protocol: its ``sim`` record.
+
+        The physics is MuJoCo's steps; what Python does between them is kept small (about a fifth
+        of the CPU before this was tuned, benches/bench_sim_speed.py): the close's targets are one
+        precomputed table, the state is read through views made once per MjData, the contacts are
+        reduced to one bit per finger, and the MjData is reused. Every value is computed by the
+        same floating-point operations as before, so the records are the same to the last bit."""
         import numpy as np
 
         mj = self.mujoco
         model, options, layout = self.model, self.options, self.layout
-        data = self.start(pose, start)
+        data = self._data = self.start(pose, start, self._data)
         t_og = np.asarray(pose, dtype=float)
         r0 = np.ascontiguousarray(t_og[:3, :3])
         p0 = t_og[:3, 3].copy()
         start_q = np.asarray(start, dtype=float)
+        # Views into the MjData, made once (each attribute access builds a new array object).
+        qpos, qvel, ctrl, actuator_force = data.qpos, data.qvel, data.ctrl, data.actuator_force
+        hand_mat = data.xmat[self.hand_body].reshape(3, 3)
+        hand_pos = data.xpos[self.hand_body]
+        object_mat = data.ximat[self.object_body].reshape(3, 3)
+        object_pos = data.xipos[self.object_body]
+        finger_bits = self.finger_bits
+        step = mj.mj_step
+
+        def relative() -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+            rh = hand_mat
+            return rh.T @ (object_pos - hand_pos), rh.T @ object_mat
+
+        def touching() -> int:
+            """The fingers touching the object, one bit each (only hand-object pairs collide)."""
+            n = data.ncon
+            if n == 0:
+                return 0
+            # data.contact is built anew on each access, sized to the contacts of that moment.
+            return int(np.bitwise_or.reduce(finger_bits[data.contact.geom[:n]], axis=None))
+
+        object_frame_pos, object_frame_mat = data.xpos[self.object_body], data.xmat[self.object_body].reshape(3, 3)
+        closed: list[list[float]] | None = None
 
         def record(held: bool, reason: str | None, moved: tuple[float, float] | None) -> dict[str, Any]:
-            travel = np.asarray(data.qpos[self.finger_qpos]) - start_q
+            travel = np.asarray(qpos[self.finger_qpos]) - start_q
+            n = data.ncon
             return {
                 "held": held,
                 "reason": reason,
@@ -747,6 +817,12 @@ class _Episode:
                 "rotation": None if moved is None else moved[1],
                 "sim_time": float(data.time),
                 "finger_travel": [float(x) for x in travel],
+                # The final state, as the last check saw it, for a picture of it (graspy.sim_view):
+                # both poses in the object's frame at the start (the world), the contacts there too.
+                "object_pose": _pose_rows(object_frame_pos, object_frame_mat),
+                "hand_pose": _pose_rows(hand_pos, hand_mat),
+                "closed_pose": closed,
+                "contact_points": np.asarray(data.contact.pos[:n]).tolist() if n else [],
             }
 
         deepest, _ = self._contacts(data)
@@ -762,31 +838,41 @@ class _Episode:
         # force, or its target has arrived; or the time limit.
         goal = np.asarray(layout.travel, dtype=float) + options.force_error
         arrive = np.maximum(0.0, goal - start_q) / options.close_speed
-        force = np.asarray(model.actuator_forcerange[:, 1], dtype=float)
+        force = 0.99 * np.asarray(model.actuator_forcerange[:, 1], dtype=float)
         steps = max(1, round(options.close_time / dt))
-        ctrl = data.ctrl
+        # The targets of every step at once: start + close_speed * step * dt, capped at the goal
+        # (the same operations, element by element, as one step at a time), for whole rounds of
+        # `every` steps (the last round may run past close_time, as it always has).
+        rounds = -(-steps // every)
+        targets = np.minimum(start_q[None, :] + (options.close_speed * np.arange(1, rounds * every + 1) * dt)[:, None], goal)
+        finger_dof = self.finger_dof
+        stopped_speed = options.stopped_speed
         done = 0
         while done < steps:
-            for _ in range(every):
-                done += 1
-                ctrl[:] = np.minimum(start_q + options.close_speed * done * dt, goal)
-                mj.mj_step(model, data)
-            settled = (np.abs(data.actuator_force) >= 0.99 * force) | (done * dt >= arrive)
-            if np.all(np.abs(data.qvel[self.finger_dof]) < options.stopped_speed) and np.all(settled):
+            for row in targets[done : done + every]:
+                ctrl[:] = row
+                step(model, data)
+            done += every
+            settled = (np.abs(actuator_force) >= force) | (done * dt >= arrive)
+            if settled.all() and (np.abs(qvel[finger_dof]) < stopped_speed).all():
                 break
-        _, touching = self._contacts(data)
-        if len(touching) < len(layout.directions):
+        if touching() != self.all_fingers:
             return record(False, "no_contact", None)
-        p_ref, r_ref = self._relative(data)
-        sides_needed = set(layout.sides)
+        p_ref, r_ref = relative()
+        # The object's (mesh) frame in the hand frame now: the reference of every later displacement.
+        closed = _pose_rows(hand_mat.T @ (object_frame_pos - hand_pos), hand_mat.T @ object_frame_mat)
+        r_ref_t = r_ref.T
+        max_displacement, max_rotation = options.max_displacement, options.max_rotation
+        side_masks = self.side_masks
 
         def check() -> tuple[bool, tuple[float, float]]:
-            p, r = self._relative(data)
-            cos = (float(np.trace(r_ref.T @ r)) - 1.0) / 2.0
-            m = (float(np.linalg.norm(p - p_ref)), math.acos(max(-1.0, min(1.0, cos))))
-            _, touch = self._contacts(data)
-            sides = {layout.sides[i] for i in touch}
-            return sides != sides_needed or m[0] > options.max_displacement or m[1] > options.max_rotation, m
+            p, r = relative()
+            cos = (float((r_ref_t @ r).trace()) - 1.0) / 2.0
+            d = p - p_ref
+            m = (math.sqrt(float(d.dot(d))), math.acos(max(-1.0, min(1.0, cos))))
+            bits = touching()
+            both = all(bits & mask for mask in side_masks)
+            return not both or m[0] > max_displacement or m[1] > max_rotation, m
 
         # 2. Gravity on (the object frame's -z), settle, lift, hold (a loss: slipped); 3. shake
         # (a loss: dropped). The target follows the precomputed trajectory step by step.
@@ -795,14 +881,14 @@ class _Episode:
         total = len(pos)
         # The targets as (1, 3) and (1, 4) rows, looked up once (each attribute access builds a view).
         target_pos, target_quat = data.mocap_pos[self.target : self.target + 1], data.mocap_quat[self.target : self.target + 1]
-        step = mj.mj_step
         k = 0
         while k < total:
-            for _ in range(min(every, total - k)):
-                target_pos[0] = pos[k]
-                target_quat[0] = quat[k]
+            end = min(k + every, total)
+            for p_k, q_k in zip(pos[k:end], quat[k:end]):
+                target_pos[0] = p_k
+                target_quat[0] = q_k
                 step(model, data)
-                k += 1
+            k = end
             failed, m = check()
             if failed:
                 return record(False, "slipped" if k <= shake_from else "dropped", m)
@@ -885,9 +971,20 @@ def _work(job: tuple[int, tuple[list[list[float]], float, float]]) -> tuple[int,
 Progress = Callable[[int, int], None]
 
 
-def _jobs(grasps: Sequence[dict[str, Any]], hand: Hand, source: str) -> list[tuple[int, tuple[list[list[float]], float, float]]]:
+def _jobs(
+    grasps: Sequence[dict[str, Any]], hand: Hand, source: str, indices: Sequence[int] | None = None
+) -> list[tuple[int, tuple[list[list[float]], float, float]]]:
     jobs = []
+    if indices is not None:
+        for i in indices:
+            if not 0 <= i < len(grasps):
+                raise InputError(f"{source}: --index {i}: the file has {len(grasps)} grasps (indices start at 0)")
+            if grasp_pose(grasps[i]) is None:
+                raise InputError(f"{source}: --index {i}: grasps[{i}] has no pose to simulate")
+    chosen = None if indices is None else set(indices)
     for i, g in enumerate(grasps):
+        if chosen is not None and i not in chosen:
+            continue
         pose = grasp_pose(g)
         if pose is None:
             continue
@@ -896,9 +993,14 @@ def _jobs(grasps: Sequence[dict[str, Any]], hand: Hand, source: str) -> list[tup
             raise InputError(
                 f"{source}: grasps[{i}]: opening {opening:g} m is outside the hand's {hand.min_opening:g}-{hand.max_opening:g} m"
             )
-        spread = float(g.get("finger_spread", 0.0) or 0.0)
-        jobs.append((i, ([[float(x) for x in row] for row in pose], min(opening, hand.max_opening), spread)))
+        jobs.append((i, ([[float(x) for x in row] for row in pose], *simulated_opening(g, hand))))
     return jobs
+
+
+def simulated_opening(grasp: dict[str, Any], hand: Hand) -> tuple[float, float]:
+    """The opening the hand arrives with (``grasp_opening``, at most the hand's largest) and the
+    finger spread (``finger_spread``, else 0) that the simulation uses for `grasp`."""
+    return min(grasp_opening(grasp, hand.max_opening), hand.max_opening), float(grasp.get("finger_spread", 0.0) or 0.0)
 
 
 def simulate_document(
@@ -907,10 +1009,12 @@ def simulate_document(
     hand: Hand | str | None = None,
     options: SimOptions | None = None,
     progress: Progress | None = None,
+    indices: Sequence[int] | None = None,
 ) -> dict[str, Any]:
-    """A copy of the grasps document with a ``sim`` record on every grasp that has a pose, and a
-    document-level ``simulation`` block (protocol, friction, mass, collision shape, MuJoCo
-    version, counts)."""
+    """A copy of the grasps document with a ``sim`` record on every grasp that has a pose (or only
+    on the grasps at `indices`, positions in the document's grasps: the others are passed through
+    without one), and a document-level ``simulation`` block (protocol, friction, mass, collision
+    shape, MuJoCo version, counts)."""
     options = options or SimOptions()
     options.validate()
     mujoco = _mujoco()
@@ -924,7 +1028,7 @@ def simulate_document(
         hand_spec = hand
     the_hand = hand_spec if isinstance(hand_spec, Hand) else load_hand(hand_spec)
     items: list[dict[str, Any]] = document["grasps"]
-    jobs = _jobs(items, the_hand, source)
+    jobs = _jobs(items, the_hand, source, indices)
     body, volume, hull_volume = object_body(mesh, options)
     shape = collision_shape(mesh, options, volume=volume, hull_volume=hull_volume)
     results: dict[int, dict[str, Any]] = {}
@@ -972,6 +1076,7 @@ def simulate_document(
         "collision": {"method": shape.method, "parts": len(shape.parts), "settings": shape.settings, "key": shape.key or None},
         "protocol": options.protocol(),
         "gravity": [0.0, 0.0, -9.81],
+        "indices": None if indices is None else sorted(set(indices)),
         "simulated": total,
         "held": held,
         "reasons": reasons,
@@ -985,15 +1090,17 @@ def simulate(
     hand: Hand | str | None = None,
     options: SimOptions | None = None,
     progress: Progress | None = None,
+    indices: Sequence[int] | None = None,
 ) -> list[dict[str, Any] | None]:
-    """One ``sim`` record per grasp (None for a grasp without a pose), in order.
+    """One ``sim`` record per grasp (None for a grasp without a pose, or not among `indices`),
+    in order.
 
     Raises
     ------
-    InputError : the sim extra is missing, an option is out of range, or a grasp's opening is
-        outside the hand's.
+    InputError : the sim extra is missing, an option is out of range, a grasp's opening is
+        outside the hand's, or an index is out of range or names a grasp without a pose.
     """
-    document = simulate_document(grasps, mesh, hand, options, progress)
+    document = simulate_document(grasps, mesh, hand, options, progress, indices)
     return [g.get("sim") for g in document["grasps"]]
 
 
@@ -1006,10 +1113,12 @@ __all__ = [
     "available",
     "cache_dir",
     "collision_shape",
+    "final_hand_boxes",
     "mesh_key",
     "model_at",
     "model_xml",
     "object_body",
     "simulate",
     "simulate_document",
+    "simulated_opening",
 ]
