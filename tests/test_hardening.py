@@ -319,13 +319,13 @@ def test_numpy_warnings_do_not_reach_the_terminal(tmp_path: Path) -> None:
     # A numpy warning raised inside a command (here from a patched load_mesh) is not printed.
     script = (
         "import importlib, numpy as np, graspy.cli as cli\n"
-        "app = importlib.import_module('graspy.cli.app')\n"
-        "real = app.load_mesh\n"
+        "command = importlib.import_module('graspy.cli.analyze_cmd')\n"
+        "real = command.load_mesh\n"
         "def noisy(*a, **k):\n"
         "    np.float64(1.0) / np.zeros(1)\n"
         "    np.mean(np.zeros(0))\n"
         "    return real(*a, **k)\n"
-        "app.load_mesh = noisy\n"
+        "command.load_mesh = noisy\n"
         f"raise SystemExit(cli.run(['analyze', {CUP!r}, '--json']))\n"
     )
     proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)

@@ -17,7 +17,7 @@ from click.core import ParameterSource
 if TYPE_CHECKING:
     from rich.console import Console
 
-from graspy.cli.args import CONE_EDGES, OUTPUT_DIR, OUTPUT_OR_STDOUT, SAMPLES, SEED
+from graspy.cli.args import CONE_EDGES, CONTEXT_SETTINGS, OUTPUT_DIR, OUTPUT_OR_STDOUT, SAMPLES, SEED
 from graspy.cli.args import vector3 as _vector3
 from graspy.cli.output import dumps, emit_json, stderr_console, stdout_console
 from graspy.cli.simulate_cmd import protocol_options, protocol_values
@@ -25,8 +25,6 @@ from graspy.defaults import DEFAULT_DENSITY
 from graspy.exit_codes import ExitCode, describe
 from graspy.hands import DEFAULT_HAND
 from graspy.quality import DEFAULT_CONE_EDGES, DEFAULT_MU
-
-CONTEXT_SETTINGS = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
 
 
 class _RunByDefault(click.Group):

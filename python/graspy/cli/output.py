@@ -9,6 +9,8 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     from rich.console import Console
 
+    from graspy.mesh import MeshWarning
+
 # Re-exported: they moved to graspy.io so that the library need not import the CLI.
 from graspy.io import dumps as dumps
 from graspy.io import same_file as same_file
@@ -52,3 +54,20 @@ def emit_text(text: str, output: str | None, inputs: list[str]) -> None:
 def emit_json(record: Any, output: str | None, inputs: list[str]) -> None:
     """A JSON record to stdout, or atomically to `output`."""
     emit_text(dumps(record) + "\n", output, inputs)
+
+
+def table_printers() -> Any:
+    """graspy.cli.tables, imported when a table is printed (rich's tables cost about 20 ms of
+    every command's start, and --json runs print none)."""
+    from graspy.cli import tables
+
+    return tables
+
+
+def print_warnings(source: str, warnings: list[MeshWarning], quiet: int) -> None:
+    # No console (rich, about 15 ms) when there is nothing to print.
+    if quiet >= 2 or not warnings:
+        return
+    console = stderr_console()
+    for w in warnings:
+        console.print(f"graspy: warning: {source}: {w.message}", markup=False)

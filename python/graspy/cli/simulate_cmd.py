@@ -14,14 +14,13 @@ from typing import Any
 
 import click
 
+from graspy.cli.args import CONTEXT_SETTINGS
 from graspy.cli.output import dumps, emit_json, emit_text, stderr_console, stdout_console
 from graspy.errors import InputError
 from graspy.exit_codes import ExitCode, describe
 from graspy.io import same_file
 from graspy.plotting import optional_module
 from graspy.quality import DEFAULT_MU
-
-CONTEXT_SETTINGS = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
 
 #: SimOptions' defaults, for the help (graspy.simulate imports nothing heavy at module level).
 _DEFAULTS: dict[str, Any] | None = None

@@ -1,0 +1,288 @@
+"""``graspy score GRASPS``: force closure, epsilon, volume and the other criteria of every grasp
+in a grasps file (:func:`graspy.score.score_grasps`), optionally with robustness and a
+reliability model's prediction."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import click
+
+from graspy.cli.args import CONE_EDGES, CONTEXT_SETTINGS, OUTPUT_OR_STDOUT, SAMPLES, SEED, quiet_option
+from graspy.cli.output import dumps, emit_json, emit_text, stderr_console, stdout_console
+from graspy.cli.output import print_warnings as _print_warnings
+from graspy.cli.output import table_printers as _tables
+from graspy.errors import InputError
+from graspy.exit_codes import ExitCode, describe
+from graspy.mesh import load_mesh
+from graspy.quality import DEFAULT_CONE_EDGES, DEFAULT_MU
+
+
+def _read_pose_pairs(path: str) -> list[tuple[Any, Any]]:
+    """Reads [{"truth": 4x4, "estimate": 4x4}, ...] object pose pairs."""
+    import json
+
+    import numpy as np
+
+    try:
+        with open(path, encoding="utf-8") as handle:
+            data = json.load(handle)
+    except FileNotFoundError:
+        raise InputError(f"{path}: cannot read file: no such file") from None
+    except (OSError, ValueError) as error:
+        raise InputError(f"{path}: not a valid pose pairs file: {error}") from None
+    if not isinstance(data, list) or not data:
+        raise InputError(f"{path}: expected a non-empty list of {{truth, estimate}} pose pairs")
+    pairs = []
+    for i, item in enumerate(data):
+        try:
+            truth, estimate = np.asarray(item["truth"], float), np.asarray(item["estimate"], float)
+        except (KeyError, TypeError, ValueError):
+            raise InputError(f"{path}: pair {i}: needs 'truth' and 'estimate' 4x4 matrices") from None
+        finite = np.isfinite(truth).all() and np.isfinite(estimate).all()
+        if truth.shape != (4, 4) or estimate.shape != (4, 4) or not finite:
+            raise InputError(f"{path}: pair {i}: 'truth' and 'estimate' must be finite 4x4 matrices")
+        pairs.append((truth, estimate))
+    return pairs
+
+
+@click.command(context_settings=CONTEXT_SETTINGS, epilog=describe())
+@click.argument("grasps_file", metavar="GRASPS")
+@click.option("--object", "object_path", default=None, metavar="MESH", help="The object's mesh [default: object.mesh in the grasps file].")
+@click.option("--units", type=click.Choice(["m", "cm", "mm"]), default=None, help="Units of the mesh file.")
+@click.option(
+    "--mu",
+    type=float,
+    default=None,
+    help=f"Friction coefficient (a grasp's own 'mu' wins) [default: the file's scoring.mu, else {DEFAULT_MU}].",
+)
+@click.option(
+    "--cone-edges",
+    type=CONE_EDGES,
+    default=None,
+    help=f"Edges k of the friction pyramid [default: the file's scoring.cone_edges, else {DEFAULT_CONE_EDGES}].",
+)
+@click.option(
+    "--torsion",
+    type=float,
+    default=None,
+    metavar="M",
+    help="Soft-finger torsion: largest torsional moment per unit normal force, m (0: hard contacts) "
+    "[default: the file's scoring.torsion, else 0].",
+)
+@click.option(
+    "--torque-radius",
+    type=float,
+    default=None,
+    metavar="M",
+    help="Torque radius r [default: largest distance from the centre of mass to a vertex].",
+)
+@click.option("--linf", is_flag=True, help="Also compute the L-infinity (max-magnitude) epsilon.")
+@click.option("--no-volume", is_flag=True, help="Skip the 6-D hull volume (epsilon is then about 3x faster).")
+@click.option(
+    "--hand",
+    "hand_spec",
+    default=None,
+    metavar="NAME|FILE",
+    help="Gripper for grasps given as a pose [default: the file's 'gripper', else generic].",
+)
+@click.option("--simox", is_flag=True, help="Also compute simox_quality: how the object wrench space fits in the GWS.")
+@click.option("--ows-samples", type=SAMPLES, default=300, show_default=True, help="Surface samples of the object wrench space.")
+@click.option("--robustness", is_flag=True, help="Robustness to object pose errors (seed 004 section 3.2).")
+@click.option(
+    "--robust",
+    is_flag=True,
+    help="Dex-Net 2.0's robust quality of grasps with poses: P(force closure), mean and lower-decile epsilon "
+    "under gripper pose, friction and centre-of-mass noise (docs/quality.md).",
+)
+@click.option("--robust-samples", type=SAMPLES, default=32, show_default=True, help="--robust: samples per grasp.")
+@click.option(
+    "--pos-sigma",
+    type=float,
+    default=0.005,
+    show_default=True,
+    metavar="M",
+    help="Robustness: std. dev. of the object's displacement per axis, m.",
+)
+@click.option(
+    "--rot-sigma",
+    type=float,
+    default=0.0873,
+    show_default=True,
+    metavar="RAD",
+    help="Robustness: std. dev. of the rotation vector per axis, rad (about the centre of mass).",
+)
+@click.option("--samples", type=SAMPLES, default=50, show_default=True, help="Robustness: pose errors sampled per grasp.")
+@click.option(
+    "--perturb",
+    type=click.Choice(["both", "position", "orientation"]),
+    default="both",
+    show_default=True,
+    help="Robustness: which part of the pose error to apply.",
+)
+@click.option(
+    "--pose-pairs",
+    default=None,
+    metavar="FILE",
+    help="Robustness: JSON list of {truth, estimate} 4x4 object poses instead of the noise model.",
+)
+@click.option("--seed", type=SEED, default=0, show_default=True, help="Seed of the OWS samples and pose errors.")
+@click.option(
+    "--convention",
+    type=click.Choice(["graspy", "graspit", "dexnet", "simox"]),
+    default="graspy",
+    show_default=True,
+    help="Score as graspy defines the metrics, or reproduce a peer's numbers (docs/quality.md).",
+)
+@click.option(
+    "--model",
+    "model_path",
+    default=None,
+    metavar="MODEL",
+    help="Predict each grasp's reliability class A-E from its seed 002 features with a model from 'graspy learn'.",
+)
+@click.option(
+    "--error-table",
+    type=click.Choice(["2a", "2b", "2c"]),
+    default=None,
+    help="With --model: the error table of the least-risk class [default: the model's].",
+)
+@click.option("--min-epsilon", type=float, default=None, metavar="X", help="Exit with status 1 unless some grasp reaches this epsilon.")
+@click.option("--json", "as_json", is_flag=True, help="Print the scored grasps document.")
+@click.option("--jsonl", "as_jsonl", is_flag=True, help="Print one scored grasp per line (streaming).")
+@click.option("--top", type=int, default=20, show_default=True, help="Rows of the table (0: all).")
+@click.option("-o", "--output", type=OUTPUT_OR_STDOUT, default=None, metavar="FILE", help="Write the JSON to FILE (atomically).")
+@quiet_option
+@click.pass_context
+def score(
+    ctx: click.Context,
+    grasps_file: str,
+    object_path: str | None,
+    units: Any,
+    mu: float | None,
+    cone_edges: int | None,
+    torsion: float | None,
+    torque_radius: float | None,
+    linf: bool,
+    no_volume: bool,
+    hand_spec: str | None,
+    simox: bool,
+    ows_samples: int,
+    robustness: bool,
+    robust: bool,
+    robust_samples: int,
+    pos_sigma: float,
+    rot_sigma: float,
+    samples: int,
+    perturb: str,
+    pose_pairs: str | None,
+    seed: int,
+    convention: str,
+    model_path: str | None,
+    error_table: str | None,
+    min_epsilon: float | None,
+    as_json: bool,
+    as_jsonl: bool,
+    top: int,
+    output: str | None,
+    quiet: int,
+) -> int:
+    """Force closure, epsilon, volume and seed 000 criteria of every grasp in GRASPS.
+
+    GRASPS is a grasps file (JSON document or JSON Lines; '-' reads standard input) or a
+    GraspNet .npy grasp array. A grasp needs 'contacts' (m, object frame) or a gripper 'pose'
+    (4x4 T_object_gripper, closed against the mesh); normals, tangents and mu are optional.
+    Other keys pass through unchanged (docs/grasps.md).
+
+    \b
+    Examples:
+      graspy score grasps.json --object objects/cup.obj
+      graspy plan m.obj --json | graspy score - --object m.obj --jsonl
+      graspy score grasps.json --object m.obj --min-epsilon 0.05 -q
+    """
+    from graspy.grasps import read_grasps
+    from graspy.robustness import RobustnessOptions, RobustQualityOptions
+    from graspy.score import ScoreOptions, document_defaults, score_grasps
+
+    quiet = max(quiet, ctx.obj["quiet"] if ctx.obj else 0)
+    if as_json and as_jsonl:
+        raise click.UsageError("choose one of --json and --jsonl")
+    grasp_set = read_grasps(grasps_file)
+    planned = document_defaults(grasp_set)
+    mu = planned.get("mu", DEFAULT_MU) if mu is None else mu
+    if cone_edges is None:
+        # The file's own value meets the option's bound, or a file could ask for 3,000 edges.
+        cone_edges = planned.get("cone_edges", DEFAULT_CONE_EDGES)
+        if isinstance(cone_edges, int) and cone_edges > CONE_EDGES.bound():
+            raise InputError(
+                f"{grasps_file}: scoring.cone_edges {cone_edges} is more than the limit of {CONE_EDGES.bound()} edges "
+                f"(set {CONE_EDGES.env} to change it, or pass --cone-edges)"
+            )
+    torsion = planned.get("torsion") if torsion is None else torsion
+    mesh = None
+    mesh_source = object_path
+    if object_path is None and grasp_set.mesh_path() is not None:
+        mesh_source = str(grasp_set.mesh_path())
+        units = units or grasp_set.document.get("object", {}).get("units")
+    if mesh_source is not None:
+        mesh = load_mesh(mesh_source, units=units)
+        _print_warnings(mesh_source, mesh.warnings, quiet)
+    robust_options = None
+    if robustness:
+        pairs = _read_pose_pairs(pose_pairs) if pose_pairs else None
+        robust_options = RobustnessOptions(
+            samples=samples, position_sigma=pos_sigma, rotation_sigma=rot_sigma, kind=perturb, seed=seed, pairs=pairs
+        )
+    if simox and ows_samples < 1:
+        raise InputError("--ows-samples must be at least 1")
+    options = ScoreOptions(
+        mu=mu,
+        cone_edges=cone_edges,
+        torsion=torsion,
+        torque_radius=torque_radius,
+        linf=linf,
+        volume=not no_volume,
+        hand=hand_spec,
+        simox_samples=ows_samples if simox else 0,
+        seed=seed,
+        robustness=robust_options,
+        robust=RobustQualityOptions(samples=robust_samples, seed=seed) if robust else None,
+        convention=convention,
+    )
+    if robust and robust_samples < 1:
+        raise InputError("--robust-samples must be at least 1")
+
+    def warn(message: str) -> None:
+        if quiet < 2:
+            stderr_console().print(f"graspy: warning: {message}", markup=False)
+
+    scored = score_grasps(grasp_set, mesh, options, on_warning=warn)
+    if model_path is not None:
+        from graspy.reliability import predict_document
+
+        predict_document(scored, model_path, error_table, source=grasps_file)
+    counts = {len(g.get("contacts", [])) for g in scored["grasps"] if g["scores"].get("contacts_found", True)}
+    if counts == {2} and scored["scoring"]["torsion"] == 0.0 and convention in ("graspy", "graspit") and quiet < 2:
+        stderr_console().print(
+            "graspy: note: two hard point contacts can never be in force closure (their wrenches have rank 5); "
+            "use --torsion for soft fingers or a three-finger hand",
+            markup=False,
+        )
+    inputs = [grasps_file] + ([mesh_source] if mesh_source else []) + ([model_path] if model_path else [])
+    if as_jsonl:
+        # Each line carries the scoring block (mu, torsion, weights, ...) and the gripper, so
+        # that a line read back alone is scored again identically.
+        extra = {"gripper": scored["scoring"]["gripper"], "scoring": scored["scoring"]}
+        lines = "".join(dumps({**g, **extra}, indent=None) + "\n" for g in scored["grasps"])
+        emit_text(lines, output, inputs)
+    elif as_json or output is not None:
+        emit_json(scored, output, inputs=inputs)
+    else:
+        _tables().print_scores(stdout_console(), scored, top)
+    if min_epsilon is not None:
+        best = max((g["scores"]["epsilon"] for g in scored["grasps"]), default=0.0)
+        if best < min_epsilon:
+            if quiet < 2:
+                stderr_console().print(f"graspy: no grasp reaches epsilon {min_epsilon:g} (best {best:.4g})", markup=False)
+            return ExitCode.CHECK_FAILED
+    return ExitCode.OK
