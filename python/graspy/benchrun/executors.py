@@ -1,6 +1,6 @@
 """Where a run's objects run: a local thread pool, a Dask cluster or a Ray cluster. Each calls
-``emit`` with every result as it arrives, in the driver's main thread, so that the run directory
-has one writer."""
+``emit`` with every result as it arrives, from the thread that called :func:`~graspy.benchrun.run_bench`,
+so that one thread writes the run directory."""
 
 from __future__ import annotations
 

@@ -19,7 +19,7 @@ from graspy.benchrun.objects import file_stem
 from graspy.hands import Hand
 
 RECORD_SCHEMA = "graspy.bench.record"
-
+#: The version of the three bench schemas: the record, the run (runs.py) and the comparison.
 SCHEMA_VERSION = 1
 
 #: Record keys that change from run to run of the same settings (left out of comparisons).
