@@ -23,7 +23,10 @@ def completion_script(shell: str) -> str:
 
 
 def _help_text(command: click.Command, path: list[str]) -> str:
-    ctx = click.Context(command, info_name=" ".join(path), terminal_width=100, max_content_width=100)
+    # The command's own context settings (its -h), as a run of the program uses them: without
+    # them the help option depended on whether a command had already run in this process.
+    settings = {k: v for k, v in command.context_settings.items() if k not in ("terminal_width", "max_content_width")}
+    ctx = click.Context(command, info_name=" ".join(path), terminal_width=100, max_content_width=100, **settings)
     return command.get_help(ctx)
 
 
