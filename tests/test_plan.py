@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import trimesh
 from conftest import OBJECTS, REAL, requires_real, run_cli
-from graspy.export import dexnet_unrotated_axes
+from graspy.export import dexnet_unrotated_axes, graspnet_score
 from graspy.grasps import read_grasps
 from graspy.hands import load_hand
 from graspy.mesh import load_mesh
@@ -287,7 +287,9 @@ def test_graspnet_rows_carry_the_poses_and_score_reads_them(tmp_path: Path, cup:
     for row, g in zip(rows, document["grasps"]):
         T = np.asarray(g["T_object_gripper"])
         assert np.allclose(row[4:13].reshape(3, 3), T[:3, :3]) and np.allclose(row[13:16], T[:3, 3])
-        assert row[0] == pytest.approx(g["scores"]["score"]) and row[1] == pytest.approx(g["width"])
+        # The score column in [0, 1], as graspnetAPI expects: the logistic of plan's score.
+        assert row[0] == pytest.approx(graspnet_score(g["scores"]["score"])) and 0 < row[0] < 1
+        assert row[1] == pytest.approx(g["width"])
     back = read_grasps(str(out))
     assert np.allclose(np.asarray(back.grasps[0]["pose"]), np.asarray(document["grasps"][0]["T_object_gripper"]))
     scored = run_cli("score", str(out), "--object", mesh, "--json")

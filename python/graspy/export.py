@@ -4,8 +4,9 @@ Both tools use graspy's gripper frame (x approach, y closing, origin between the
 a grasp's ``T_object_gripper`` maps onto them without a change of frame:
 
 - GraspNet (graspnetAPI ``GraspGroup``): ``[score, width, height, depth, R (9, row-major),
-  t (3), object_id]``. ``score`` is graspy's rank score, ``width`` the hand's opening at the
-  grasp, ``height`` the finger width, ``depth`` how far the pads reach past the origin along the
+  t (3), object_id]``. ``score`` lies in [0, 1] as graspnetAPI expects: the logistic of graspy's
+  rank score plus the intercept of the fit its weights come from (:func:`graspnet_score`: the
+  probability of holding that fit predicts), ``width`` the hand's opening at the grasp, ``height`` the finger width, ``depth`` how far the pads reach past the origin along the
   approach (half a finger width). ``graspy score`` reads these rows back (``.npy``).
 - Dex-Net (``ParallelJawPtGrasp3D.configuration``): ``[center (3), axis (3), width,
   approach_angle, jaw_width, min_width]``. ``axis`` is the closing axis; Dex-Net builds the
@@ -16,6 +17,7 @@ a grasp's ``T_object_gripper`` maps onto them without a change of frame:
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -33,12 +35,45 @@ def _pose(grasp: dict[str, Any]) -> np.ndarray:
     return np.asarray(grasp.get("T_object_gripper", grasp.get("pose")), dtype=float)
 
 
+#: The intercept of the logistic regression of ``held`` on plan's ranking terms whose weights
+#: are plan's defaults (benches/README.md, bench_sim: intercept -1.70 with the weights rounded to
+#: the defaults), so that ``1 / (1 + exp(-(score + intercept)))`` is the probability of holding it
+#: predicts (graspy simulate's protocol; parallel jaws with the default weights).
+GRASPNET_SCORE_INTERCEPT = -1.70
+
+
+def graspnet_score(score: float) -> float:
+    """GraspNet's score column, in [0, 1], for graspy's rank `score`: ``1 / (1 + exp(-(score -
+    1.70)))``, the probability of holding predicted by the logistic fit that plan's default
+    weights come from. Monotone, so GraspNet's ranking is plan's; with other weights (a hand
+    file's ``[weights]``, ``--weights``) still a monotone map to [0, 1], not a calibrated
+    probability. graspy's readers never use the column."""
+    z = float(score) + GRASPNET_SCORE_INTERCEPT
+    if z >= 0:
+        return 1.0 / (1.0 + math.exp(-z))
+    e = math.exp(z)
+    return e / (1.0 + e)
+
+
+def _graspnet_score(grasp: dict[str, Any]) -> float:
+    """The score column for `grasp`: :func:`graspnet_score` of its rank score; without one, the
+    GraspNet score it was read with (already in [0, 1]); else 0."""
+    score = grasp.get("scores", {}).get("score")
+    if isinstance(score, (int, float)) and not isinstance(score, bool) and math.isfinite(score):
+        return graspnet_score(score)
+    kept = (grasp.get("graspnet") or {}).get("score")
+    if isinstance(kept, (int, float)) and not isinstance(kept, bool) and 0.0 <= kept <= 1.0:
+        return float(kept)
+    return 0.0
+
+
 def to_graspnet(document: dict[str, Any], hand: Hand, object_id: int = -1) -> np.ndarray:
-    """The document's grasps as GraspNet's (N, 17) array."""
+    """The document's grasps as GraspNet's (N, 17) array (the score column:
+    :func:`graspnet_score`)."""
     rows = []
     for g in document["grasps"]:
         pose = _pose(g)
-        score = float(g.get("scores", {}).get("score", 0.0))
+        score = _graspnet_score(g)
         opening = grasp_opening(g, hand.max_opening)
         rows.append([score, opening, hand.finger_width, 0.5 * hand.finger_width, *pose[:3, :3].reshape(-1), *pose[:3, 3], object_id])
     return np.asarray(rows, dtype=float).reshape(-1, 17)

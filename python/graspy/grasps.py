@@ -14,9 +14,12 @@ import os
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from graspy.errors import GraspsFileError
+
+if TYPE_CHECKING:
+    from graspy.mesh import Mesh, Units
 
 SCHEMA_NAME = "graspy.grasps"
 SCHEMA_VERSION = 2
@@ -41,7 +44,8 @@ class GraspSet:
     source: str
     #: Directory that relative paths inside it (``object.mesh``) are resolved against.
     base_dir: Path = field(default_factory=Path.cwd)
-    #: ``json`` for a document, ``jsonl`` for one grasp per line.
+    #: ``json`` for a document, ``jsonl`` for one grasp per line; ``graspnet``, ``dexnet`` or
+    #: ``acronym`` for other tools' files (graspy.datasets).
     format: str = "json"
 
     @property
@@ -55,6 +59,51 @@ class GraspSet:
             return None
         path = Path(mesh)
         return path if path.is_absolute() else self.base_dir / path
+
+    @property
+    def scale(self) -> float:
+        """``object.scale``: the factor the mesh file's coordinates are multiplied by to give the
+        object the grasps are on (ACRONYM's ``object/scale``), 1 when absent."""
+        value = self.document.get("object", {}).get("scale", 1.0)
+        return float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else 1.0
+
+
+def object_mesh(grasp_set: GraspSet, mesh: Mesh) -> Mesh:
+    """The object the grasps are on: `mesh` scaled by the document's ``object.scale`` when the
+    mesh is the document's own ``object.mesh`` file loaded without a scale of its own
+    (``load_mesh(..., scale=None)``); otherwise `mesh` as it is (a mesh given in its place, or
+    loaded with an explicit ``scale``, is taken as the object)."""
+    from graspy.io import same_file
+
+    factor = grasp_set.scale
+    path = grasp_set.mesh_path()
+    if factor == 1.0 or mesh.scale is not None or path is None or not path.exists():
+        return mesh
+    source = Path(mesh.source)
+    if not source.exists() or not same_file(source, path):
+        return mesh
+    return mesh.scaled(factor)
+
+
+def load_object_mesh(
+    grasp_set: GraspSet,
+    path: str | os.PathLike[str] | None = None,
+    *,
+    units: Units | None = None,
+    scale: float | None = None,
+) -> Mesh | None:
+    """The mesh the grasps are on: `path` (else the document's ``object.mesh``, None when it has
+    none) in `units` (else the document's ``object.units``), scaled by `scale` (else, for the
+    document's own mesh, its ``object.scale``)."""
+    from graspy.mesh import load_mesh
+
+    source = path if path is not None else grasp_set.mesh_path()
+    if source is None:
+        return None
+    if units is None and path is None:
+        units = grasp_set.document.get("object", {}).get("units")
+    mesh = load_mesh(source, units=units, scale=scale)
+    return mesh if scale is not None else object_mesh(grasp_set, mesh)
 
 
 def _reject_constant(name: str) -> float:
@@ -123,6 +172,10 @@ def parse_grasps(text: str, source: str, base_dir: Path | None = None) -> GraspS
         fmt = "jsonl"
     if isinstance(data, list):
         data = {"grasps": data}
+    if isinstance(data, dict) and "grasps" not in data and data.get("format") in ("graspnet", "dexnet") and "rows" in data:
+        # The JSON record `graspy plan --format graspnet|dexnet` writes to text.
+        fmt = data["format"]
+        data = {"grasps": _rows_as_grasps(data["rows"], fmt, source)}
     if not isinstance(data, dict):
         raise GraspsFileError(f"{source}: expected a grasps document (an object with 'grasps') or a list of grasps")
     if "grasps" not in data and ("contacts" in data or "pose" in data or "T_object_gripper" in data):
@@ -188,22 +241,50 @@ def grasps_from_graspnet(rows: Any, source: str) -> list[dict[str, Any]]:
     return grasps
 
 
+def _rows_as_grasps(rows: Any, fmt: str, source: str) -> list[dict[str, Any]]:
+    """GraspNet (N, 17) or Dex-Net (N, 10) rows as grasps."""
+    if fmt == "dexnet":
+        from graspy.datasets import grasps_from_dexnet
+
+        return grasps_from_dexnet(rows, source)
+    try:
+        return grasps_from_graspnet(rows, source)
+    except (TypeError, ValueError):
+        raise GraspsFileError(f"{source}: GraspNet rows must be numbers") from None
+
+
 def read_grasps(path: str | os.PathLike[str]) -> GraspSet:
-    """Reads a grasps file (``-`` for standard input): a graspy JSON document or JSON Lines, or a
-    GraspNet ``.npy`` grasp array."""
+    """Reads a grasps file (``-`` for standard input): a graspy JSON document or JSON Lines; a
+    ``.npy`` array of GraspNet rows (N x 17) or Dex-Net grasp vectors (N x 10), or the JSON
+    record ``plan --format graspnet|dexnet`` writes; an ACRONYM/GraspGen ``.h5``/``.hdf5`` file
+    (:func:`graspy.datasets.read_acronym`, needs h5py)."""
     name = os.fspath(path)
-    if name.lower().endswith(".npy"):
+    lower = name.lower()
+    if lower.endswith((".h5", ".hdf5")):
+        from graspy.datasets import read_acronym
+
+        return read_acronym(name)
+    if lower.endswith(".npy"):
+        import io
+
         import numpy as np
 
+        from graspy.io import read_regular_file
+
         try:
-            rows = np.load(name, allow_pickle=False)
+            data = read_regular_file(name)
         except FileNotFoundError:
             raise GraspsFileError(f"{name}: cannot read file: no such file") from None
-        except (OSError, ValueError) as error:
+        except OSError as error:
+            raise GraspsFileError(f"{name}: cannot read file: {error.strerror or error}") from None
+        try:
+            rows = np.load(io.BytesIO(data), allow_pickle=False)
+        except (OSError, ValueError, EOFError) as error:
             raise GraspsFileError(f"{name}: not a valid .npy grasp array: {error}") from None
-        document = {"grasps": grasps_from_graspnet(rows, name)}
+        fmt = "dexnet" if getattr(rows, "ndim", 0) == 2 and rows.shape[1] == 10 else "graspnet"
+        document = {"grasps": _rows_as_grasps(rows, fmt, name)}
         grasp_set = parse_grasps(json.dumps(document), name, base_dir=Path(name).resolve().parent)
-        grasp_set.format = "graspnet"
+        grasp_set.format = fmt
         return grasp_set
     if name == "-":
         import sys

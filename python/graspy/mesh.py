@@ -59,9 +59,12 @@ class Mesh:
     float64 in metres; faces are ``(m, 3)`` uint32, wound counter-clockwise seen from outside.
     """
 
-    def __init__(self, core: _core.Mesh, units: Units | None) -> None:
+    def __init__(self, core: _core.Mesh, units: Units | None, scale: float | None = None) -> None:
         self._core = core
         self.units: Units | None = units
+        #: The factor the file's coordinates were multiplied by (after `units`), or None when
+        #: none was asked for (see :meth:`scaled`; a grasps file's ``object.scale`` then applies).
+        self.scale: float | None = scale
         self.report = MeshReport(**json.loads(core.report_json()))
         self.warnings: list[MeshWarning] = [MeshWarning(**w) for w in json.loads(core.warnings_json())]
 
@@ -112,6 +115,24 @@ class Mesh:
         """Every edge has exactly two faces, consistently oriented."""
         return self.report.watertight
 
+    def scaled(self, factor: float) -> Mesh:
+        """This mesh with every vertex multiplied by `factor` (> 0) about the origin of its
+        frame, cleaned again (ACRONYM's ``object/scale``: the mesh file's coordinates times the
+        scale are the object the grasps are on). :attr:`scale` records the product of the
+        factors; face labels are not kept.
+
+        Raises
+        ------
+        InputError : `factor` is not a finite number above 0.
+        """
+        import math
+
+        if isinstance(factor, bool) or not isinstance(factor, (int, float)) or not math.isfinite(factor) or factor <= 0:
+            raise _core.InputError(f"{self.source}: a mesh scale must be a finite number above 0, got {factor!r}")
+        # The vertices are metres already: no units for the core to convert again.
+        core = _core.Mesh.from_arrays(self.vertices * float(factor), self.faces.astype("int64"), self.source, None, None)
+        return Mesh(core, self.units, float(factor) * (self.scale if self.scale is not None else 1.0))
+
     def __repr__(self) -> str:
         return f"<graspy.Mesh {self.report.vertices} vertices, {self.report.faces} faces from {self.source}>"
 
@@ -144,6 +165,7 @@ def load_mesh(
     *,
     units: Units | None = None,
     weld_tolerance: float | None = None,
+    scale: float | None = None,
 ) -> Mesh:
     """Read an OBJ, STL or PLY file.
 
@@ -154,9 +176,14 @@ def load_mesh(
         (``probably_not_metres``) when the largest extent exceeds 5.
     weld_tolerance : vertices closer than this fraction of the bounding-box diagonal are
         welded (default 1e-6).
+    scale : multiply the coordinates (after `units`) by this factor, > 0 (ACRONYM's
+        ``object/scale``); ``None``: none (and a grasps file's ``object.scale`` applies when
+        the mesh is that file's, see :func:`graspy.grasps.object_mesh`).
 
     Raises
     ------
     MeshError : missing, empty, malformed or unusable file.
+    InputError : `scale` is not a finite number above 0.
     """
-    return Mesh(_core.Mesh.load(os.fspath(path), units, weld_tolerance), units)
+    mesh = Mesh(_core.Mesh.load(os.fspath(path), units, weld_tolerance), units)
+    return mesh if scale is None else mesh.scaled(scale)

@@ -18,7 +18,7 @@ import numpy as np
 from graspy import _core
 from graspy.analysis import Analysis, analyze
 from graspy.errors import InputError
-from graspy.grasps import SCHEMA_NAME, SCHEMA_VERSION, GraspSet, grasp_opening, grasp_pose
+from graspy.grasps import SCHEMA_NAME, SCHEMA_VERSION, GraspSet, grasp_opening, grasp_pose, object_mesh
 from graspy.hands import Hand, load_hand
 from graspy.mesh import Mesh
 from graspy.quality import DEFAULT_CONE_EDGES, DEFAULT_MU, evaluate, object_wrench_space
@@ -260,8 +260,13 @@ def score_grasps(
     whether or not it also carries contacts: the pose is what a robot executes. Where given
     contacts lie more than 1 mm from where the hand closes, one warning names the count. A grasp
     with contacts only is scored from them (plan's pad-aware terms and ranking need a pose).
+    The document's ``object.scale`` is applied to `mesh` when it is the document's own mesh file
+    loaded without a scale (:func:`graspy.grasps.object_mesh`).
     Warnings go to `on_warning` (default: Python's ``warnings``)."""
     options = options or ScoreOptions()
+    if mesh is not None:
+        # The document's object.scale (ACRONYM's object/scale) on its own mesh file.
+        mesh = object_mesh(grasp_set, mesh)
     center, r, analysis = _frame(grasp_set, mesh, options)
     hand = options.hand if isinstance(options.hand, Hand) else load_hand(options.hand or grasp_set.document.get("gripper"))
     hand_named = options.hand is not None or grasp_set.document.get("gripper") is not None

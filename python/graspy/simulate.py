@@ -38,7 +38,7 @@ from typing import TYPE_CHECKING, Any
 from graspy import _core
 from graspy.defaults import DEFAULT_DENSITY
 from graspy.errors import InputError
-from graspy.grasps import GraspSet, grasp_opening, grasp_pose
+from graspy.grasps import GraspSet, grasp_opening, grasp_pose, object_mesh
 from graspy.hands import Hand, load_hand
 from graspy.quality import DEFAULT_MU
 
@@ -1019,6 +1019,7 @@ def simulate_document(
     options.validate()
     mujoco = _mujoco()
     if isinstance(grasps, GraspSet):
+        mesh = object_mesh(grasps, mesh)  # the document's object.scale on its own mesh file
         document = copy.deepcopy(grasps.document)
         source = grasps.source
         hand_spec = hand if hand is not None else document.get("gripper")
