@@ -19,6 +19,7 @@ from graspy.cli.approach_cmd import correct, path, reach
 from graspy.cli.args import CONTEXT_SETTINGS
 from graspy.cli.bench_cmd import bench
 from graspy.cli.completion_cmd import completion
+from graspy.cli.convert_cmd import convert_command
 from graspy.cli.cops_cmd import cops
 from graspy.cli.hands_cmd import hands
 from graspy.cli.plan_cmd import plan_command
@@ -68,5 +69,6 @@ for _command in (
     completion,
     bench,
     simulate,
+    convert_command,
 ):
     app.add_command(_command)

@@ -4,6 +4,7 @@ reliability model's prediction."""
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import click
@@ -50,6 +51,13 @@ def _read_pose_pairs(path: str) -> list[tuple[Any, Any]]:
 @click.argument("grasps_file", metavar="GRASPS")
 @click.option("--object", "object_path", default=None, metavar="MESH", help="The object's mesh [default: object.mesh in the grasps file].")
 @click.option("--units", type=click.Choice(["m", "cm", "mm"]), default=None, help="Units of the mesh file.")
+@click.option(
+    "--scale",
+    type=float,
+    default=None,
+    metavar="S",
+    help="Multiply the mesh's coordinates by S [default: the file's object.scale (ACRONYM's), else 1].",
+)
 @click.option(
     "--mu",
     type=float,
@@ -159,6 +167,7 @@ def score(
     grasps_file: str,
     object_path: str | None,
     units: Any,
+    scale: float | None,
     mu: float | None,
     cone_edges: int | None,
     torsion: float | None,
@@ -189,8 +198,9 @@ def score(
 ) -> int:
     """Force closure, epsilon, volume and seed 000 criteria of every grasp in GRASPS.
 
-    GRASPS is a grasps file (JSON document or JSON Lines; '-' reads standard input) or a
-    GraspNet .npy grasp array. A grasp needs 'contacts' (m, object frame) or a gripper 'pose'
+    GRASPS is a grasps file (JSON document or JSON Lines; '-' reads standard input), a
+    GraspNet or Dex-Net .npy grasp array, or an ACRONYM/GraspGen .h5 file (its frame converted,
+    its mesh and scale honoured; `pip install 'graspy[datasets]'`). A grasp needs 'contacts' (m, object frame) or a gripper 'pose'
     (4x4 T_object_gripper, closed against the mesh); normals, tangents and mu are optional.
     Other keys pass through unchanged (docs/grasps.md).
 
@@ -225,7 +235,9 @@ def score(
         mesh_source = str(grasp_set.mesh_path())
         units = units or grasp_set.document.get("object", {}).get("units")
     if mesh_source is not None:
-        mesh = load_mesh(mesh_source, units=units)
+        if scale is not None and not (math.isfinite(scale) and scale > 0):
+            raise InputError(f"--scale must be a finite number above 0, got {scale}")
+        mesh = load_mesh(mesh_source, units=units, scale=scale)
         _print_warnings(mesh_source, mesh.warnings, quiet)
     robust_options = None
     if robustness:
