@@ -1,0 +1,315 @@
+//! Seed 002: three-finger planar features and KNN reliability.
+
+use numpy::{IntoPyArray, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::prelude::*;
+
+use graspy_core::reliability::features::{self as planar, Infeasible, Outline, PlanarPose, Sampling, FEATURES};
+use graspy_core::reliability::knn::{self, ErrorTable, Experience, NCLASS};
+
+use crate::convert::{array2, rows2};
+use crate::errors::{detached, HandError, InputError};
+use crate::hands::hand_from_canonical_json;
+
+fn planar_hand(hand_json: &str) -> PyResult<graspy_core::hand::PlanarHand> {
+    let hand = hand_from_canonical_json(hand_json)?;
+    hand.planar.ok_or_else(|| HandError::new_err(format!("{}: the hand has no 'planar' section (seed 002's planar model)", hand.name)))
+}
+
+fn outline_of(points: &PyReadonlyArray2<'_, f64>) -> PyResult<Outline> {
+    let pts = rows2("points", points)?;
+    graspy_core::cops::contour::check_simple(&pts).map_err(InputError::new_err)?;
+    Ok(Outline::new(pts))
+}
+
+fn poses_of(poses: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<PlanarPose>> {
+    let v = poses.as_array();
+    if v.ncols() != 4 {
+        return Err(InputError::new_err(format!("poses must be (M, 4) rows x, y, angle, spread, got shape {:?}", v.shape())));
+    }
+    v.rows()
+        .into_iter()
+        .enumerate()
+        .map(|(i, r)| {
+            if r.iter().any(|x| !x.is_finite()) {
+                Err(InputError::new_err(format!("pose {i} holds NaN or infinite values")))
+            } else {
+                Ok(PlanarPose { x: r[0], y: r[1], angle: r[2], spread: r[3] })
+            }
+        })
+        .collect()
+}
+
+/// Seed 002: the area, centroid, principal extents (M_L, m_L) and major axis of a contour.
+#[pyfunction]
+pub fn planar_outline(points: PyReadonlyArray2<'_, f64>) -> PyResult<(f64, [f64; 2], f64, f64, [f64; 2])> {
+    let o = outline_of(&points)?;
+    Ok((o.area, o.centroid, o.major_length, o.minor_length, o.major_axis))
+}
+
+/// Seed 002 grid of candidate hand poses (M, 4: x, y, angle, spread) over a contour.
+#[pyfunction]
+pub fn planar_candidates<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+    hand_json: &str,
+    sampling: [usize; 4],
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let o = outline_of(&points)?;
+    let hand = planar_hand(hand_json)?;
+    let s = Sampling { angles: sampling[0], spreads: sampling[1], across: sampling[2], along: sampling[3] };
+    let poses = detached(py, move || Ok(planar::candidate_poses(&o, &hand, &s)))?;
+    let flat: Vec<f64> = poses.iter().flat_map(|p| [p.x, p.y, p.angle, p.spread]).collect();
+    Ok(array2(py, poses.len(), 4, flat))
+}
+
+type PlanarOut<'py> = (Bound<'py, numpy::PyArray1<i8>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);
+
+/// Seed 002 sections 2.1-2.2 for many poses on one contour: (status (M,): 0 a grasp, 1 a
+/// fingertip starts inside, 2 a finger misses, 3 collinear contacts, 4 bad spread; features
+/// (M, 9); descriptors (M, 34): contacts 6, forces 6, normals 6, extensions 3, real focus 2,
+/// ideal focus 2, deviations 3, curvatures 3, contact arc lengths 3), NaN where no grasp.
+#[pyfunction]
+pub fn planar_evaluate<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+    hand_json: &str,
+    poses: PyReadonlyArray2<'py, f64>,
+) -> PyResult<PlanarOut<'py>> {
+    let o = outline_of(&points)?;
+    let hand = planar_hand(hand_json)?;
+    let poses = poses_of(&poses)?;
+    let m = poses.len();
+    let results = detached(py, move || Ok(planar::evaluate(&o, &hand, &poses)))?;
+    const D: usize = 34;
+    let mut status = Vec::with_capacity(m);
+    let mut feats = vec![f64::NAN; m * FEATURES];
+    let mut desc = vec![f64::NAN; m * D];
+    for (i, r) in results.into_iter().enumerate() {
+        match r {
+            Ok((d, q)) => {
+                status.push(0i8);
+                feats[i * FEATURES..(i + 1) * FEATURES].copy_from_slice(&q);
+                let row: Vec<f64> = d
+                    .contacts
+                    .iter()
+                    .chain(&d.forces)
+                    .chain(&d.normals)
+                    .flatten()
+                    .copied()
+                    .chain(d.extensions)
+                    .chain(d.real_focus)
+                    .chain(d.ideal_focus)
+                    .chain(d.deviations)
+                    .chain(d.curvatures)
+                    .chain(d.contact_arc)
+                    .collect();
+                desc[i * D..(i + 1) * D].copy_from_slice(&row);
+            }
+            Err(e) => status.push(match e {
+                Infeasible::StartsInside => 1,
+                Infeasible::Misses => 2,
+                Infeasible::Degenerate => 3,
+                Infeasible::BadSpread => 4,
+            }),
+        }
+    }
+    Ok((status.into_pyarray(py), array2(py, m, FEATURES, feats), array2(py, m, D, desc)))
+}
+
+fn table_of(name: &str) -> PyResult<ErrorTable> {
+    knn::error_table(name)
+        .ok_or_else(|| InputError::new_err(format!("unknown error table '{name}' (tables: {})", knn::TABLE_NAMES.join(", "))))
+}
+
+/// Seed 002 Table 2 `name` as a 5 x 5 array [predicted, real], classes A..E.
+#[pyfunction]
+pub fn error_table<'py>(py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let t = table_of(name)?;
+    Ok(array2(py, NCLASS, NCLASS, t.iter().flatten().copied().collect()))
+}
+
+pub fn matrix(name: &str, a: &PyReadonlyArray2<'_, f64>, dim: Option<usize>) -> PyResult<(Vec<f64>, usize)> {
+    let v = a.as_array();
+    if let Some(d) = dim {
+        if v.ncols() != d {
+            return Err(InputError::new_err(format!("{name} must have {d} columns, got shape {:?}", v.shape())));
+        }
+    }
+    if v.iter().any(|x| !x.is_finite()) {
+        return Err(InputError::new_err(format!("{name} holds NaN or infinite values")));
+    }
+    Ok((v.iter().copied().collect(), v.ncols()))
+}
+
+fn labels_of(labels: &PyReadonlyArray1<'_, u8>, n: usize) -> PyResult<Vec<u8>> {
+    let l: Vec<u8> = labels.as_array().iter().copied().collect();
+    if l.len() != n || l.iter().any(|&c| c as usize >= NCLASS) {
+        return Err(InputError::new_err(format!("labels must be {n} class indices 0 (A) to 4 (E)")));
+    }
+    Ok(l)
+}
+
+fn scales_of(scales: &PyReadonlyArray1<'_, f64>, dim: usize) -> PyResult<Vec<f64>> {
+    let s: Vec<f64> = scales.as_array().iter().copied().collect();
+    if s.len() != dim || s.iter().any(|x| !(x.is_finite() && *x > 0.0)) {
+        return Err(InputError::new_err(format!("scales must be {dim} positive numbers")));
+    }
+    Ok(s)
+}
+
+fn groups_of(groups: &Option<PyReadonlyArray1<'_, i64>>, n: usize) -> PyResult<Option<Vec<i64>>> {
+    groups
+        .as_ref()
+        .map(|g| {
+            let g: Vec<i64> = g.as_array().iter().copied().collect();
+            if g.len() != n {
+                Err(InputError::new_err(format!("groups must have {n} entries, got {}", g.len())))
+            } else {
+                Ok(g)
+            }
+        })
+        .transpose()
+}
+
+/// Seed 002 section 4.1: the class posteriors (m, 5) of `queries` from the K nearest of
+/// `train` (scaled by `scales`), kernel 1 / (1 + d / T); a training sample of the query's own
+/// group is skipped when groups are given.
+#[pyfunction]
+#[pyo3(signature = (train, labels, queries, scales, k, t, train_groups=None, query_groups=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn knn_posteriors<'py>(
+    py: Python<'py>,
+    train: PyReadonlyArray2<'py, f64>,
+    labels: PyReadonlyArray1<'py, u8>,
+    queries: PyReadonlyArray2<'py, f64>,
+    scales: PyReadonlyArray1<'py, f64>,
+    k: usize,
+    t: f64,
+    train_groups: Option<PyReadonlyArray1<'py, i64>>,
+    query_groups: Option<PyReadonlyArray1<'py, i64>>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let (x, dim) = matrix("train", &train, None)?;
+    let (q, _) = matrix("queries", &queries, Some(dim))?;
+    let n = x.len() / dim.max(1);
+    let m = q.len() / dim.max(1);
+    let l = labels_of(&labels, n)?;
+    let s = scales_of(&scales, dim)?;
+    let tg = groups_of(&train_groups, n)?;
+    let qg = groups_of(&query_groups, m)?;
+    if k == 0 || !(t.is_finite() && t > 0.0) {
+        return Err(InputError::new_err(format!("K must be >= 1 and T > 0, got K = {k}, T = {t}")));
+    }
+    let p = detached(py, move || {
+        let nb = knn::neighbours(&x, tg.as_deref(), &q, qg.as_deref(), dim, &s, k);
+        Ok(knn::posteriors(&nb, &l, k, t))
+    })?;
+    Ok(array2(py, m, NCLASS, p.into_iter().flatten().collect()))
+}
+
+type Decisions<'py> = (Bound<'py, numpy::PyArray1<u8>>, Bound<'py, numpy::PyArray1<u8>>, Bound<'py, PyArray2<f64>>);
+
+/// Seed 002 sections 4.1-4.2 decisions from posteriors (m, 5): the most probable class, the
+/// class of least risk under `table`, and the risks (m, 5).
+#[pyfunction]
+pub fn knn_decide<'py>(py: Python<'py>, posteriors: PyReadonlyArray2<'py, f64>, table: &str) -> PyResult<Decisions<'py>> {
+    let (p, _) = matrix("posteriors", &posteriors, Some(NCLASS))?;
+    let table = table_of(table)?;
+    let rows: Vec<[f64; NCLASS]> = p.chunks(NCLASS).map(|c| [c[0], c[1], c[2], c[3], c[4]]).collect();
+    let most: Vec<u8> = rows.iter().map(knn::most_probable).collect();
+    let least: Vec<u8> = rows.iter().map(|r| knn::least_risk(r, &table)).collect();
+    let risks: Vec<f64> = rows.iter().flat_map(|r| knn::risks(r, &table)).collect();
+    Ok((most.into_pyarray(py), least.into_pyarray(py), array2(py, rows.len(), NCLASS, risks)))
+}
+
+/// Seed 002 section 4.3: K and T of least leave-one-out error under `table`: (K, T, error).
+#[pyfunction]
+pub fn knn_choose(
+    py: Python<'_>,
+    features: PyReadonlyArray2<'_, f64>,
+    labels: PyReadonlyArray1<'_, u8>,
+    scales: PyReadonlyArray1<'_, f64>,
+    ks: Vec<usize>,
+    ts: Vec<f64>,
+    table: &str,
+) -> PyResult<(usize, f64, f64)> {
+    let (x, dim) = matrix("features", &features, None)?;
+    let n = x.len() / dim.max(1);
+    let l = labels_of(&labels, n)?;
+    let s = scales_of(&scales, dim)?;
+    let table = table_of(table)?;
+    if ks.is_empty() || ts.is_empty() || ks.contains(&0) || ts.iter().any(|t| !(t.is_finite() && *t > 0.0)) {
+        return Err(InputError::new_err("the K grid must be integers >= 1 and the T grid positive numbers"));
+    }
+    if n < 2 {
+        return Err(InputError::new_err("leave-one-out needs at least 2 samples"));
+    }
+    detached(py, move || {
+        let groups: Vec<i64> = (0..n as i64).collect();
+        let e = Experience { features: &x, labels: &l, groups: &groups, dim, scales: &s };
+        Ok(knn::choose_k_t(&e, &ks, &ts, &table))
+    })
+}
+
+/// Seed 002 section 4.3's size sensitivity: (sizes, tables, 2) mean and standard deviation of
+/// the leave-one-grasp-out error with random training subsets of each size.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+pub fn knn_size_sensitivity<'py>(
+    py: Python<'py>,
+    features: PyReadonlyArray2<'py, f64>,
+    labels: PyReadonlyArray1<'py, u8>,
+    groups: PyReadonlyArray1<'py, i64>,
+    scales: PyReadonlyArray1<'py, f64>,
+    sizes: Vec<usize>,
+    repeats: usize,
+    seed: u64,
+    k: usize,
+    t: f64,
+    tables: Vec<String>,
+) -> PyResult<Bound<'py, numpy::PyArray3<f64>>> {
+    let (x, dim) = matrix("features", &features, None)?;
+    let n = x.len() / dim.max(1);
+    let l = labels_of(&labels, n)?;
+    let s = scales_of(&scales, dim)?;
+    let g = groups_of(&Some(groups), n)?.unwrap_or_default();
+    let tabs: Vec<ErrorTable> = tables.iter().map(|t| table_of(t)).collect::<PyResult<_>>()?;
+    if k == 0 || !(t.is_finite() && t > 0.0) || repeats == 0 {
+        return Err(InputError::new_err("K and repeats must be >= 1 and T > 0"));
+    }
+    let nt = tabs.len();
+    let ns = sizes.len();
+    let out = detached(py, move || {
+        let e = Experience { features: &x, labels: &l, groups: &g, dim, scales: &s };
+        Ok(knn::size_sensitivity(&e, &sizes, repeats, seed, k, t, &tabs))
+    })?;
+    let flat: Vec<f64> = out.into_iter().flatten().flat_map(|(m, sd)| [m, sd]).collect();
+    Ok(numpy::ndarray::Array3::from_shape_vec((ns, nt, 2), flat).expect("shape").into_pyarray(py))
+}
+
+type Summary<'py> =
+    (Bound<'py, numpy::PyArray1<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, numpy::PyArray1<f64>>, Bound<'py, numpy::PyArray1<f64>>, f64);
+
+/// Seed 002 Tables 5 and 6 for predictions against real classes: (error types (5,), confusion
+/// [predicted, real] (5, 5), the random baseline's error types from the real classes' priors
+/// (5,), the priors (5,), and the mean error under `table`).
+#[pyfunction]
+pub fn knn_summary<'py>(
+    py: Python<'py>,
+    predicted: PyReadonlyArray1<'py, u8>,
+    real: PyReadonlyArray1<'py, u8>,
+    table: &str,
+) -> PyResult<Summary<'py>> {
+    let r: Vec<u8> = real.as_array().iter().copied().collect();
+    let p = labels_of(&predicted, r.len())?;
+    let r = labels_of(&real, r.len())?;
+    let table = table_of(table)?;
+    let priors = knn::priors(&r);
+    let conf = knn::confusion(&p, &r);
+    Ok((
+        knn::error_types(&p, &r).to_vec().into_pyarray(py),
+        array2(py, NCLASS, NCLASS, conf.iter().flatten().copied().collect()),
+        knn::random_error_types(&priors).to_vec().into_pyarray(py),
+        priors.to_vec().into_pyarray(py),
+        knn::mean_error(&p, &r, &table),
+    ))
+}
