@@ -9,6 +9,7 @@ use graspy_core::hand::Hand;
 use graspy_core::mesh::{LoadOptions, Mesh, Vector};
 use graspy_core::plan::antipodal::pose_from_axes;
 use graspy_core::plan::geometry::{box_depth_below, finger_placements, hand_boxes_at, sweep_box, HandBox};
+use graspy_core::plan::record::{analyze_options_from_json, grasp_record, plan_record, PlanRequest};
 use graspy_core::plan::{plan, PlanOptions, Weights};
 
 fn mesh_from(vertices: &[[f64; 3]], triangles: &[[usize; 3]]) -> Mesh {
@@ -393,4 +394,100 @@ fn the_margin_is_zero_where_a_pad_reaches_over_an_edge_and_one_inside_a_face() {
         }
     }
     assert!(near_edges > 5 && inside > 5, "{near_edges} grasps near edges, {inside} inside faces");
+}
+
+fn request(seed: u64) -> PlanRequest {
+    PlanRequest {
+        samples: 300,
+        rotations: 4,
+        mu: 0.5,
+        cone_edges: 8,
+        torsion: 0.003,
+        seed,
+        top: 5,
+        torque_radius: None,
+        weights: Weights::default(),
+        diverse: 1e-3,
+    }
+}
+
+#[test]
+fn a_plan_record_lists_the_plans_grasps_with_their_poses_and_the_run() {
+    let mesh = block(0.05, 0.04, 0.03);
+    let hand = Hand::preset("generic").unwrap();
+    let analyze_options = analyze_options_from_json(hand.clone(), "{}").unwrap();
+    let record = plan_record(&mesh, None, &analyze_options, &request(4), None).unwrap();
+    // The same run through the parts: the record is their output, nothing recomputed.
+    let a = analyze(&mesh, None, &AnalyzeOptions::new(hand.clone())).unwrap();
+    let r = graspy_core::quality::default_torque_radius(mesh.vertices(), a.center_of_mass);
+    let plan_options = PlanOptions { top: 5, torque_radius: r, diverse: 1e-3, ..options(4) };
+    let (grasps, stats) = plan(&mesh, &a, &hand, &plan_options, None);
+    assert_eq!(record["torque_radius"].as_f64(), Some(r));
+    assert_eq!(record["stats"]["feasible"].as_u64(), Some(stats.feasible as u64));
+    assert_eq!(record["center_of_mass"], serde_json::json!(a.center_of_mass));
+    assert_eq!(record["weights"]["load"].as_f64(), Some(Weights::default().load));
+    let listed = record["grasps"].as_array().unwrap();
+    assert_eq!(listed.len(), grasps.len());
+    assert!(!grasps.is_empty());
+    for (g, j) in grasps.iter().zip(listed) {
+        assert_eq!(j, &grasp_record(g));
+        let p = g.candidate.pose;
+        assert_eq!(j["position"], serde_json::json!([p[0][3], p[1][3], p[2][3]]));
+        assert_eq!(j["closing_axis"], serde_json::json!([p[0][1], p[1][1], p[2][1]]));
+        assert_eq!(j["quat_xyzw"], serde_json::json!(graspy_core::quality::closing::quat_xyzw(&p)));
+        assert_eq!(j["contacts"].as_array().unwrap().len(), g.contacts.len());
+        assert_eq!(j["via_posture"]["distance"].as_f64(), Some(g.via_distance));
+        // The quaternion is the pose's rotation: rotating x by it gives the approach axis.
+        let q = j["quat_xyzw"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect::<Vec<_>>();
+        let rotated = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q[3], q[0], q[1], q[2])) * nalgebra::Vector3::x();
+        assert!((0..3).all(|k| (rotated[k] - p[k][0]).abs() < 1e-9), "{rotated:?} vs {p:?}");
+    }
+}
+
+#[test]
+fn a_plan_request_is_checked_before_the_analysis_and_the_torque_radius_after() {
+    let mesh = block(0.05, 0.04, 0.03);
+    let options = analyze_options_from_json(Hand::preset("generic").unwrap(), "{}").unwrap();
+    let message = |r: PlanRequest| plan_record(&mesh, None, &options, &r, None).unwrap_err().to_string();
+    assert_eq!(message(PlanRequest { mu: -1.0, ..request(1) }), "mu must be finite and >= 0, got -1");
+    assert_eq!(message(PlanRequest { torsion: f64::NAN, ..request(1) }), "torsion must be finite and >= 0, got NaN");
+    assert_eq!(message(PlanRequest { cone_edges: 2, ..request(1) }), "the friction pyramid needs at least 3 edges, got 2");
+    assert_eq!(message(PlanRequest { diverse: -0.1, ..request(1) }), "the diversity distance must be a length >= 0, got -0.1");
+    assert_eq!(message(PlanRequest { torque_radius: Some(0.0), ..request(1) }), "the torque radius must be a positive length, got 0");
+    // The given radius is used as it is.
+    let record = plan_record(&mesh, None, &options, &PlanRequest { torque_radius: Some(0.2), top: 1, ..request(1) }, None).unwrap();
+    assert_eq!(record["torque_radius"].as_f64(), Some(0.2));
+}
+
+#[test]
+fn analysis_options_from_json_keep_the_defaults_for_what_is_missing() {
+    let hand = Hand::preset("generic").unwrap();
+    let defaults = AnalyzeOptions::new(hand.clone());
+    let o = analyze_options_from_json(hand.clone(), "{}").unwrap();
+    assert_eq!(
+        (o.density, o.sos_ks, o.support_normal, o.top_reachable),
+        (defaults.density, defaults.sos_ks, defaults.support_normal, true)
+    );
+    assert_eq!((o.hand_size, o.hand_spread), (None, None));
+    let text = r#"{"density": 500, "hand_size": 0.2, "sos_ks": 2, "support_normal": [0, 1, 0], "top_reachable": false,
+                   "deformable": true, "deformation_allowed": true, "hand_spread": null}"#;
+    let o = analyze_options_from_json(hand.clone(), text).unwrap();
+    assert_eq!((o.density, o.hand_size, o.hand_spread, o.sos_ks), (500.0, Some(0.2), None, 2.0));
+    assert_eq!(o.support_normal, [0.0, 1.0, 0.0]);
+    assert!(!o.top_reachable && o.deformable && o.deformation_allowed);
+    // A support normal that is not 3 values is ignored; text that is not JSON is refused.
+    assert_eq!(analyze_options_from_json(hand.clone(), r#"{"support_normal": [1, 0]}"#).unwrap().support_normal, defaults.support_normal);
+    let e = analyze_options_from_json(hand, "{").unwrap_err();
+    assert_eq!(e.kind(), graspy_core::ErrorKind::Input);
+}
+
+#[test]
+fn a_hands_weights_are_its_files_with_the_overrides() {
+    let mut hand = Hand::preset("generic").unwrap();
+    hand.weights = Some(Weights { load: 1.0, ..Weights::default() });
+    let w = Weights::for_hand(&hand, &[("depth".into(), 0.5)]).unwrap();
+    assert_eq!((w.load, w.depth, w.balance), (1.0, 0.5, Weights::default().balance));
+    hand.weights = None;
+    assert_eq!(Weights::for_hand(&hand, &[]).unwrap(), Weights::default());
+    assert!(Weights::for_hand(&hand, &[("nope".into(), 1.0)]).is_err());
 }

@@ -6,6 +6,7 @@
 
 pub mod antipodal;
 pub mod geometry;
+pub mod record;
 pub mod rules;
 
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -97,6 +98,12 @@ impl Weights {
             *slot = *value;
         }
         Ok(self)
+    }
+
+    /// The weights `hand` ranks with: its file's (any subset, the rest default) with the named
+    /// ones replaced ([`Weights::with_overrides`]).
+    pub fn for_hand(hand: &Hand, overrides: &[(String, f64)]) -> crate::Result<Weights> {
+        hand.weights.unwrap_or_default().with_overrides(overrides)
     }
 }
 

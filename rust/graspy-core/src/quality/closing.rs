@@ -348,6 +348,19 @@ pub fn to_object(pose: &Pose, p: V3, w: f64) -> V3 {
     apply(pose, p, w)
 }
 
+/// The rotation of `pose` as a unit quaternion (x, y, z, w), the form grasp records and ROS
+/// poses carry. Of the two quaternions of a rotation, the one with w >= 0, so that a record is
+/// the same on every run; no component is -0.0.
+pub fn quat_xyzw(pose: &Pose) -> [f64; 4] {
+    let m = crate::mesh::Matrix::from_cols_array(&[
+        pose[0][0], pose[1][0], pose[2][0], pose[0][1], pose[1][1], pose[2][1], pose[0][2], pose[1][2], pose[2][2],
+    ]);
+    let q = crate::mesh::Quat::from_mat3(&m).normalize();
+    let s = if q.w < 0.0 { -1.0 } else { 1.0 };
+    // Adding 0.0 turns -0.0 into 0.0.
+    [s * q.x + 0.0, s * q.y + 0.0, s * q.z + 0.0, s * q.w + 0.0]
+}
+
 /// Checks grasps before closing them: each pose a rigid transform (finite, a rotation with
 /// determinant +1 to 1e-6, last row 0 0 0 1), each opening a finite length >= 0, each spread
 /// finite. The error names the grasp.
@@ -382,4 +395,40 @@ pub fn validate_grasps(grasps: &[GraspPose]) -> crate::Result<()> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{quat_xyzw, Pose};
+
+    fn rotation_about(axis: [f64; 3], angle: f64) -> Pose {
+        let q = crate::mesh::Quat::from_axis_angle(crate::mesh::Vector::from_array(axis), angle);
+        let m = crate::mesh::Matrix::from_quat(q);
+        let c = [m.x_axis, m.y_axis, m.z_axis];
+        let mut p = [[0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]];
+        for (j, col) in c.iter().enumerate() {
+            for (i, v) in col.to_array().into_iter().enumerate() {
+                p[i][j] = v;
+            }
+        }
+        p
+    }
+
+    #[test]
+    fn quaternions_of_known_rotations_have_w_at_least_zero() {
+        let close = |a: [f64; 4], b: [f64; 4]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12);
+        assert_eq!(quat_xyzw(&rotation_about([0.0, 0.0, 1.0], 0.0)), [0.0, 0.0, 0.0, 1.0]);
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        assert!(close(quat_xyzw(&rotation_about([0.0, 0.0, 1.0], std::f64::consts::FRAC_PI_2)), [0.0, 0.0, h, h]));
+        // 270 degrees about z is -90 degrees: the quaternion with w < 0 is flipped.
+        assert!(close(quat_xyzw(&rotation_about([0.0, 0.0, 1.0], 1.5 * std::f64::consts::PI)), [0.0, 0.0, -h, h]));
+        // A half turn about x: w = 0, and no -0.0 in the record.
+        let q = quat_xyzw(&rotation_about([1.0, 0.0, 0.0], std::f64::consts::PI));
+        assert!(close(q, [1.0, 0.0, 0.0, 0.0]), "{q:?}");
+        assert!(q[1..].iter().all(|v| v.is_sign_positive() || v.abs() > 1e-12), "{q:?}");
+        // The translation does not matter.
+        let mut p = rotation_about([0.0, 1.0, 0.0], 0.3);
+        p[0][3] = 5.0;
+        assert!(close(quat_xyzw(&p), [0.0, (0.15f64).sin(), 0.0, (0.15f64).cos()]));
+    }
 }
