@@ -398,18 +398,11 @@ fn convention_of(name: &str) -> PyResult<graspy_core::quality::convention::Conve
         .ok_or_else(|| InputError::new_err(format!("unknown convention '{name}' (graspy, graspit, dexnet or simox)")))
 }
 
-/// The torque radius a convention uses by default for `mesh` about `center`: graspy and GraspIt!
-/// the largest vertex distance; Dex-Net the median of the bounding box's maximum corner; Simox
-/// half the bounding box's largest extent.
+/// The torque radius a convention uses by default for `mesh` about `center` (the core's
+/// `Convention::default_torque_radius`).
 #[pyfunction]
 pub fn convention_torque_radius(mesh: &PyMesh, center: [f64; 3], convention: &str) -> PyResult<f64> {
-    use graspy_core::quality::convention::{dexnet_default_torque_radius, Convention};
-    let (lo, hi) = mesh.inner.bounds();
-    Ok(match convention_of(convention)? {
-        Convention::Graspy | Convention::GraspIt => graspy_core::quality::default_torque_radius(mesh.inner.vertices(), center),
-        Convention::DexNet => dexnet_default_torque_radius(hi.to_array()),
-        Convention::Simox => 0.5 * (hi - lo).max_element(),
-    })
+    Ok(convention_of(convention)?.default_torque_radius(&mesh.inner, center))
 }
 
 /// Simox's minOffset of its object wrench space (triangle centroids, at most `samples`).

@@ -144,6 +144,27 @@ pub fn dexnet_default_torque_radius(bbox_max: V3) -> f64 {
     v[1]
 }
 
+/// Simox's torque radius: half the largest extent of the bounding box from `low` to `high`
+/// (`createWrenchPoints` divides torques by half of `maxDistance`, the box's largest side).
+pub fn simox_default_torque_radius(low: V3, high: V3) -> f64 {
+    0.5 * (0..3).map(|k| high[k] - low[k]).fold(f64::NEG_INFINITY, f64::max)
+}
+
+impl Convention {
+    /// The torque radius this convention uses by default for `mesh` about `center`: graspy and
+    /// GraspIt! the largest vertex distance ([`super::default_torque_radius`]); Dex-Net the
+    /// median of the bounding box's maximum corner ([`dexnet_default_torque_radius`]); Simox
+    /// half the bounding box's largest extent ([`simox_default_torque_radius`]).
+    pub fn default_torque_radius(self, mesh: &crate::mesh::Mesh, center: V3) -> f64 {
+        let (lo, hi) = mesh.bounds();
+        match self {
+            Convention::Graspy | Convention::GraspIt => super::default_torque_radius(mesh.vertices(), center),
+            Convention::DexNet => dexnet_default_torque_radius(hi.to_array()),
+            Convention::Simox => simox_default_torque_radius(lo.to_array(), hi.to_array()),
+        }
+    }
+}
+
 /// GraspIt!'s and Dex-Net's edges are graspy's (normal component 1); only the tangent differs.
 pub fn convention_edges(contact: &Contact, k: usize, convention: Convention) -> Vec<V3> {
     let tangent = match (contact.tangent, convention) {
