@@ -1,9 +1,10 @@
 //! The stereo detector on a synthetic scene (notes/stereo-cns.md section 6.1): a labelled
 //! cylinder ("mug body") in front of a parallel pair over moderate clutter.
 
-use graspy_core::stereo::camera::{Camera, ContourMesh};
+use graspy_core::stereo::camera::{rasterize, Camera, ContourMesh};
+use graspy_core::stereo::profile::profile;
 use graspy_core::stereo::render::{render, Background};
-use graspy_core::stereo::search::{refine, Params, Scene, Symmetry};
+use graspy_core::stereo::search::{detect, refine, Detection, Params, Scene, Symmetry};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
 fn cylinder(r: f64, h: f64, segments: usize) -> ContourMesh {
@@ -145,4 +146,55 @@ fn sharp_edges_between_visible_faces_are_contours() {
     assert_eq!(far_box_seen(&cube), 9);
     cube.set_crease(91.0);
     assert_eq!(far_box_seen(&cube), 6);
+}
+
+/// The pair of `cameras()` looking at `mesh` at `truth` over clutter, as grey images.
+fn scene_images(mesh: &ContourMesh, truth: &Isometry3<f64>) -> Vec<Vec<f32>> {
+    let cams = cameras();
+    let bg = Background::new(&cams[0], 1.2, (8, 4, 3), 7);
+    cams.iter()
+        .enumerate()
+        .map(|(k, c)| render(c, Some((mesh, truth)), &bg, 3.0, 11 + k as u64).into_iter().map(f32::from).collect())
+        .collect()
+}
+
+#[test]
+fn detection_tracks_from_a_given_pose_and_otherwise_searches() {
+    let mesh = cylinder(0.04, 0.10, 32);
+    let cams = cameras();
+    let truth = Isometry3::translation(0.02, 0.0, 0.0);
+    let images = scene_images(&mesh, &truth);
+    let params = Params { symmetry: Symmetry::AboutZ, ..Params::default() };
+    // Tracking is the refinement alone, on the full-resolution scene.
+    let start = Isometry3::translation(0.025, 0.0, 0.003);
+    let tracked = detect(&cams, &images, 10.0, &mesh, &Detection::Track(start), &params);
+    let (pose, response) = refine(&Scene::new(&cams, &images, 10.0, 0), &mesh, &start, &params);
+    assert_eq!(tracked.len(), 1);
+    assert_eq!((tracked[0].pose, tracked[0].response), (pose, response));
+    // Searching finds the object from nothing but its upright orientation and a depth range.
+    let upright = [UnitQuaternion::identity()];
+    let how = Detection::Search { orientations: &upright, depth: (0.4, 0.6), top: 2, level: None };
+    let found = detect(&cams, &images, 10.0, &mesh, &how, &params);
+    assert!(!found.is_empty() && found.len() <= 2);
+    assert!(found.windows(2).all(|w| w[0].response >= w[1].response));
+    let error = (found[0].pose.translation.vector - truth.translation.vector).norm();
+    assert!(error < 0.01, "best detection {error} m from the truth, response {}", found[0].response);
+}
+
+#[test]
+fn the_profile_times_the_steps_of_the_contour_it_rasterises() {
+    let mesh = cylinder(0.04, 0.10, 32);
+    let cams = cameras();
+    let truth = Isometry3::translation(0.02, 0.0, 0.0);
+    let images = scene_images(&mesh, &truth);
+    let t = profile(&cams, &images, 10.0, &mesh, &truth, 2.0, 2);
+    for s in [t.cns, t.rasterize, t.block, t.rasterize_unoccluded] {
+        assert!(s.is_finite() && s >= 0.0, "{t:?}");
+    }
+    let contour = rasterize(&mesh, &truth, &cams[0], 2.0);
+    assert_eq!((t.points, t.clipped), (contour.points.len(), contour.clipped));
+    let mut unoccluded = mesh.clone();
+    unoccluded.hide_occluded = false;
+    assert_eq!(t.unoccluded_points, rasterize(&unoccluded, &truth, &cams[0], 2.0).points.len());
+    assert!(t.points > 0);
 }

@@ -4,13 +4,12 @@ use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
 
 use graspy_core::stereo::camera::{
-    cameras_from_json, isometry_from_rows, quaternions_xyzw, rasterize as stereo_rasterize_core, rasterize_into as stereo_rasterize_into,
-    rows_of, Camera as StereoCamera, ContourMesh,
+    cameras_from_json, isometry_from_rows, quaternions_xyzw, rasterize as stereo_rasterize_core, rows_of, Camera as StereoCamera,
+    ContourMesh,
 };
+use graspy_core::stereo::profile::profile;
 use graspy_core::stereo::render::{render as render_core, Background};
-use graspy_core::stereo::search::{
-    global_search, refine as refine_core, search_level as search_level_for, Params as StereoParams, Scene, Symmetry,
-};
+use graspy_core::stereo::search::{detect, Detection, Params as StereoParams, Scene, Symmetry};
 
 use crate::convert::array2;
 use crate::errors::{detached, InputError};
@@ -245,23 +244,13 @@ pub fn stereo_detect<'py>(
         return Err(InputError::new_err(format!("the depth range must be 0 < near <= far, got {depth:?}")));
     }
     let found = detached(py, move || {
-        let scene = Scene::new(&cams, &grey, sigma, 0);
-        Ok(match init {
-            Some(p) => {
-                let (pose, response) = refine_core(&scene, &m, &p, &params);
-                vec![(pose, response)]
-            }
-            None => {
-                let level = search_level.unwrap_or_else(|| search_level_for(cams[0].width));
-                let coarse = if level == 0 { None } else { Some(Scene::new(&cams, &grey, sigma, level)) };
-                global_search(&scene, coarse.as_ref().unwrap_or(&scene), &m, &quats, (depth[0], depth[1]), top, &params)
-                    .into_iter()
-                    .map(|h| (h.pose, h.response))
-                    .collect()
-            }
-        })
+        let how = match init {
+            Some(p) => Detection::Track(p),
+            None => Detection::Search { orientations: &quats, depth: (depth[0], depth[1]), top, level: search_level },
+        };
+        Ok(detect(&cams, &grey, sigma, &m, &how, &params))
     })?;
-    Ok(found.into_iter().map(|(p, r)| (array2(py, 4, 4, rows_of(&p).iter().flatten().copied().collect()), r)).collect())
+    Ok(found.into_iter().map(|h| (array2(py, 4, 4, rows_of(&h.pose).iter().flatten().copied().collect()), h.response)).collect())
 }
 
 /// Timings of the detector's steps for benches/bench_stereo.py, measured in the core (best of
@@ -284,35 +273,8 @@ pub fn stereo_profile<'py>(
     let grey = grey_images(&images, &cams)?;
     let m = contour_mesh(mesh, None)?;
     let p = pose_of(&pose, "the pose")?;
-    detached(py, move || {
-        let best = |f: &mut dyn FnMut()| {
-            let mut b = f64::INFINITY;
-            for _ in 0..repeats.max(1) {
-                let t = std::time::Instant::now();
-                f();
-                b = b.min(t.elapsed().as_secs_f64());
-            }
-            b
-        };
-        let (w, h) = (cams[0].width, cams[0].height);
-        let mut cns = graspy_core::stereo::cns::cns_bytes(&grey[0], w, h, sigma);
-        let t_cns = best(&mut || cns = graspy_core::stereo::cns::cns_bytes(&grey[0], w, h, sigma));
-        // Into a reused contour, as the search rasterises.
-        let mut contour = stereo_rasterize_core(&m, &p, &cams[0], spacing);
-        let t_raster = best(&mut || stereo_rasterize_into(&m, &p, &cams[0], spacing, &mut contour));
-        let mut sink = 0.0;
-        let t_block = best(&mut || {
-            sink +=
-                graspy_core::stereo::response::block(&contour, &cns, -8, -8, 16, 16, 1.0, graspy_core::stereo::response::Sampling::Nearest)
-                    [0]
-        });
-        std::hint::black_box(sink);
-        let mut unoccluded = m.clone();
-        unoccluded.hide_occluded = false;
-        let mut seed_contour = stereo_rasterize_core(&unoccluded, &p, &cams[0], spacing);
-        let t_seed = best(&mut || stereo_rasterize_into(&unoccluded, &p, &cams[0], spacing, &mut seed_contour));
-        Ok((t_cns, t_raster, t_block, contour.points.len(), contour.clipped, t_seed, seed_contour.points.len()))
-    })
+    let t = detached(py, move || Ok(profile(&cams, &grey, sigma, &m, &p, spacing, repeats)))?;
+    Ok((t.cns, t.rasterize, t.block, t.points, t.clipped, t.rasterize_unoccluded, t.unoccluded_points))
 }
 
 /// The stereo response of one pose.

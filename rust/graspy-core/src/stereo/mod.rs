@@ -3,10 +3,11 @@
 //! Sobel image of each camera (the formulas, constants and pitfalls are in
 //! `shared/notes/stereo-cns.md`, which this follows): [`cns`], the contours ([`camera`]), the
 //! response ([`response`]), the global search and the refinement ([`search`]), and synthetic
-//! scenes to test it on ([`render`]).
+//! scenes to test it on ([`render`]); [`profile`] times the steps.
 
 pub mod camera;
 pub mod cns;
+pub mod profile;
 pub mod render;
 pub mod response;
 pub mod search;

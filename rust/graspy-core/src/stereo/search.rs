@@ -413,3 +413,32 @@ fn best_distinct(mut hypotheses: Vec<Hypothesis>, mesh: &ContourMesh, same_angle
     }
     kept
 }
+
+/// Where [`detect`] looks for the object.
+#[derive(Debug, Clone)]
+pub enum Detection<'a> {
+    /// Refinement from a known pose only: tracking, seed 003's use from one frame to the next.
+    Track(Isometry3<f64>),
+    /// The [`global_search`] over `orientations` and `depth`, run on pyramid `level` (None:
+    /// [`search_level`] of the first camera's width) and refined at full resolution; the best
+    /// `top` distinct detections.
+    Search { orientations: &'a [UnitQuaternion<f64>], depth: (f64, f64), top: usize, level: Option<usize> },
+}
+
+/// Seed 003's detection of `mesh` in the grey images `greys` (one per camera, row-major, camera
+/// size), best first: one refined pose when tracking, the global search's detections otherwise.
+pub fn detect(cameras: &[Camera], greys: &[Vec<f32>], sigma: f32, mesh: &ContourMesh, how: &Detection<'_>, p: &Params) -> Vec<Hypothesis> {
+    let scene = Scene::new(cameras, greys, sigma, 0);
+    match how {
+        Detection::Track(start) => {
+            let (pose, response) = refine(&scene, mesh, start, p);
+            vec![Hypothesis { pose, response }]
+        }
+        Detection::Search { orientations, depth, top, level } => {
+            let level = level.unwrap_or_else(|| search_level(cameras[0].width));
+            // Level 0 searches the full-resolution scene itself rather than a second copy of it.
+            let coarse = if level == 0 { None } else { Some(Scene::new(cameras, greys, sigma, level)) };
+            global_search(&scene, coarse.as_ref().unwrap_or(&scene), mesh, orientations, *depth, *top, p)
+        }
+    }
+}
