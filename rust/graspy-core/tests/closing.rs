@@ -297,3 +297,25 @@ fn a_parallel_jaws_contacts_sit_over_the_overlap_of_its_patches() {
     let s = scorer(&mesh, &hand).scores(&grasp, &contacts);
     assert!(s.force_closure && s.squeeze_angle < 1e-9, "{s:?}");
 }
+
+#[test]
+fn robust_qualities_check_their_arguments_and_score_about_the_torque_origin() {
+    use graspy_core::quality::robust::{robust_many, robust_qualities, RobustNoise};
+    let mesh = cylinder(0.03, 0.1, 48);
+    let hand = panda();
+    let grasps = [jaw([0.0, 0.0, 0.0], 0.08), jaw([0.02, 0.0, 0.0], 0.08)];
+    let noise = RobustNoise { samples: 8, ..RobustNoise::default() };
+    let model = WrenchModel { center: [0.0, 0.0, 0.0], torque_radius: 0.05, edges: 8, torsion: hand.contact_torsion };
+    // The same as a scorer whose centre of mass is the torque origin, with no load to weigh.
+    let mut sc = scorer(&mesh, &hand);
+    sc.frame.mass = 0.0;
+    assert_eq!(robust_qualities(&mesh, &hand, &grasps, model, 0.5, &noise).unwrap(), robust_many(&sc, &grasps, &noise));
+    let message = |model: WrenchModel, mu: f64, noise: &RobustNoise| {
+        robust_qualities(&mesh, &hand, &grasps, model, mu, noise).unwrap_err().to_string()
+    };
+    assert_eq!(message(model, -0.5, &noise), "mu must be finite and >= 0, got -0.5");
+    assert_eq!(message(WrenchModel { edges: 2, ..model }, 0.5, &noise), "the friction pyramid needs at least 3 edges, got 2");
+    // The model is checked first, then the noise, then mu.
+    assert!(message(WrenchModel { edges: 2, ..model }, -0.5, &noise).contains("3 edges"));
+    assert!(robust_qualities(&mesh, &hand, &grasps, model, 0.5, &RobustNoise { samples: 0, ..noise }).is_err());
+}

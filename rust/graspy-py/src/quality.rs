@@ -192,36 +192,9 @@ pub fn robust_quality<'py>(
         .map(|(pose, ((&opening, &spread), &press))| GraspPose { pose: *pose, opening, spread, press })
         .collect();
     let noise = graspy_core::quality::robust::RobustNoise { samples, translation, rotation, friction, center_of_mass, seed };
+    let model = WrenchModel { center, torque_radius, edges: cone_edges, torsion };
     let inner = mesh.inner.clone();
-    let out = detached(py, move || {
-        let model = WrenchModel { center, torque_radius, edges: cone_edges, torsion };
-        graspy_core::quality::validate_model(&model)?;
-        graspy_core::quality::closing::validate_grasps(&grasps)?;
-        noise.validate()?;
-        if !(mu.is_finite() && mu >= 0.0) {
-            return Err(Error::InvalidArgument(format!("mu must be finite and >= 0, got {mu}")));
-        }
-        let diagonal = {
-            let (lo, hi) = inner.bounds();
-            (hi - lo).length()
-        };
-        let frame = graspy_core::quality::grasp::ObjectFrame {
-            center_of_mass: center,
-            principal_axes: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
-            diagonal,
-            // The robust quality does not weigh the load.
-            mass: 0.0,
-        };
-        let scorer = graspy_core::quality::grasp::Scorer {
-            mesh: &inner,
-            hand: &hand,
-            frame,
-            model,
-            mu,
-            weights: graspy_core::plan::Weights::default(),
-        };
-        Ok(graspy_core::quality::robust::robust_many(&scorer, &grasps, &noise))
-    })?;
+    let out = detached(py, move || graspy_core::quality::robust::robust_qualities(&inner, &hand, &grasps, model, mu, &noise))?;
     let dict = PyDict::new(py);
     dict.set_item("probability_force_closure", out.iter().map(|q| q.probability_force_closure).collect::<Vec<_>>().into_pyarray(py))?;
     dict.set_item("mean_epsilon", out.iter().map(|q| q.mean_epsilon).collect::<Vec<_>>().into_pyarray(py))?;

@@ -137,3 +137,36 @@ pub fn robust_quality(scorer: &Scorer<'_>, grasp: &GraspPose, index: usize, nois
 pub fn robust_many(scorer: &Scorer<'_>, grasps: &[GraspPose], noise: &RobustNoise) -> Vec<RobustQuality> {
     grasps.par_iter().enumerate().map(|(i, g)| robust_quality(scorer, g, i, noise)).collect()
 }
+
+/// [`robust_many`] from the binding's arguments: checks the wrench model, the grasps, the noise
+/// and `mu` (in that order), then scores in the object frame the robust quality needs, the
+/// torque origin `model.center` as the centre of mass and the mesh's diagonal; the principal
+/// axes and the load (mass 0) are not weighed, so the frame leaves them neutral, and the ranking
+/// weights are the defaults.
+pub fn robust_qualities(
+    mesh: &crate::mesh::Mesh,
+    hand: &crate::hand::Hand,
+    grasps: &[GraspPose],
+    model: super::WrenchModel,
+    mu: f64,
+    noise: &RobustNoise,
+) -> crate::Result<Vec<RobustQuality>> {
+    super::validate_model(&model)?;
+    closing::validate_grasps(grasps)?;
+    noise.validate()?;
+    if !(mu.is_finite() && mu >= 0.0) {
+        return Err(crate::Error::InvalidArgument(format!("mu must be finite and >= 0, got {mu}")));
+    }
+    let diagonal = {
+        let (lo, hi) = mesh.bounds();
+        (hi - lo).length()
+    };
+    let frame = super::grasp::ObjectFrame {
+        center_of_mass: model.center,
+        principal_axes: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        diagonal,
+        mass: 0.0,
+    };
+    let scorer = Scorer { mesh, hand, frame, model, mu, weights: crate::plan::Weights::default() };
+    Ok(robust_many(&scorer, grasps, noise))
+}
