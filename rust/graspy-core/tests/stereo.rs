@@ -198,3 +198,18 @@ fn the_profile_times_the_steps_of_the_contour_it_rasterises() {
     assert_eq!(t.unoccluded_points, rasterize(&unoccluded, &truth, &cams[0], 2.0).points.len());
     assert!(t.points > 0);
 }
+
+#[test]
+fn a_rendered_scene_is_each_camera_over_one_background_with_its_own_noise() {
+    use graspy_core::stereo::render::render_scene;
+    let mesh = cylinder(0.04, 0.10, 32);
+    let cams = cameras();
+    let truth = Isometry3::translation(0.02, 0.0, 0.0);
+    let images = render_scene(&cams, Some((&mesh, &truth)), (8, 4, 3), 1.2, 3.0, 7);
+    let bg = Background::new(&cams[0], 1.2, (8, 4, 3), 7);
+    assert_eq!(images.len(), 2);
+    for (k, (image, c)) in images.iter().zip(&cams).enumerate() {
+        assert_eq!(image, &render(c, Some((&mesh, &truth)), &bg, 3.0, 8 + k as u64));
+    }
+    assert_ne!(render_scene(&cams, None, (8, 4, 3), 1.2, 3.0, 7), images);
+}

@@ -8,7 +8,7 @@ use graspy_core::stereo::camera::{
     ContourMesh,
 };
 use graspy_core::stereo::profile::profile;
-use graspy_core::stereo::render::{render as render_core, Background};
+use graspy_core::stereo::render::render_scene;
 use graspy_core::stereo::search::{detect, Detection, Params as StereoParams, Scene, Symmetry};
 
 use crate::convert::array2;
@@ -191,12 +191,7 @@ pub fn stereo_render<'py>(
     }
     let c2 = cams.clone();
     let images = detached(py, move || {
-        let bg = Background::new(&c2[0], distance, (clutter[0], clutter[1], clutter[2]), seed);
-        Ok(c2
-            .iter()
-            .enumerate()
-            .map(|(k, c)| render_core(c, with_object.then_some((&m, &p)), &bg, noise, seed.wrapping_add(k as u64 + 1)))
-            .collect::<Vec<_>>())
+        Ok(render_scene(&c2, with_object.then_some((&m, &p)), (clutter[0], clutter[1], clutter[2]), distance, noise, seed))
     })?;
     Ok(images.into_iter().zip(&cams).map(|(img, c)| array2(py, c.height, c.width, img)).collect())
 }

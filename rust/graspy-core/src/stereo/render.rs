@@ -203,3 +203,19 @@ pub fn render(camera: &Camera, mesh: Option<(&ContourMesh, &Isometry3<f64>)>, ba
     let normal = Normal::new(0.0, noise.max(0.0)).expect("finite noise");
     blurred.iter().map(|&g| (g + if noise > 0.0 { normal.sample(&mut rng) } else { 0.0 }).round().clamp(0.0, 255.0) as u8).collect()
 }
+
+/// A synthetic stereo scene, one image per camera: `mesh` at its pose (None: the background
+/// alone) over the [`Background`] of `clutter` at `distance` m in front of the first camera
+/// (seeded `seed`), with Gaussian `noise` seeded `seed + k + 1` in camera k, so that the
+/// cameras' noise differs while the clutter they see is one plane.
+pub fn render_scene(
+    cameras: &[Camera],
+    mesh: Option<(&ContourMesh, &Isometry3<f64>)>,
+    clutter: (usize, usize, usize),
+    distance: f64,
+    noise: f64,
+    seed: u64,
+) -> Vec<Vec<u8>> {
+    let background = Background::new(&cameras[0], distance, clutter, seed);
+    cameras.iter().enumerate().map(|(k, c)| render(c, mesh, &background, noise, seed.wrapping_add(k as u64 + 1))).collect()
+}
