@@ -64,7 +64,7 @@ pub fn score_poses<'py>(
         .map(|(pose, ((&opening, &spread), &press))| GraspPose { pose: *pose, opening, spread, press })
         .collect();
     let overrides = weight_overrides(weights_json)?;
-    let weights = hand.weights.unwrap_or_default().with_overrides(&overrides).map_err(to_py_err)?;
+    let weights = graspy_core::plan::Weights::for_hand(&hand, &overrides).map_err(to_py_err)?;
     let inner = mesh.inner.clone();
     let fingers = graspy_core::quality::closing::fingers(hand.kind, 1.0, hand.inter_finger_distance).len();
     let hand_width = hand.finger_width;
