@@ -1,0 +1,57 @@
+//! `plan_json`: grasp planning on a mesh for a hand, with progress and Ctrl-C.
+
+use pyo3::prelude::*;
+
+use graspy_core::plan::record::{analyze_options_from_json, plan_record, PlanRequest};
+use graspy_core::plan::{Progress, Weights};
+
+use crate::convert::weight_overrides;
+use crate::errors::{detached, detached_with_progress, json_err, to_py_err};
+use crate::hands::hand_from_canonical_json;
+use crate::mesh::PyMesh;
+
+/// Plans grasps on `mesh` for a hand: returns the planned grasps and statistics as JSON text.
+#[pyfunction]
+#[pyo3(signature = (mesh, hand_json, analysis_options_json, samples=2000, rotations=4, mu=0.5, cone_edges=8, torsion=0.0, seed=0, top=20, torque_radius=None, weights_json=None, progress=None, diverse=0.001))]
+#[allow(clippy::too_many_arguments)]
+pub fn plan_json(
+    py: Python<'_>,
+    mesh: &PyMesh,
+    hand_json: &str,
+    analysis_options_json: &str,
+    samples: usize,
+    rotations: usize,
+    mu: f64,
+    cone_edges: usize,
+    torsion: f64,
+    seed: u64,
+    top: usize,
+    torque_radius: Option<f64>,
+    weights_json: Option<&str>,
+    progress: Option<Bound<'_, PyAny>>,
+    diverse: f64,
+) -> PyResult<String> {
+    let hand = hand_from_canonical_json(hand_json)?;
+    let options = analyze_options_from_json(hand, analysis_options_json).map_err(to_py_err)?;
+    let overrides = weight_overrides(weights_json)?;
+    let weights = Weights::for_hand(&options.hand, &overrides).map_err(to_py_err)?;
+    let request = PlanRequest { samples, rotations, mu, cone_edges, torsion, seed, top, torque_radius, weights, diverse };
+    let inner = mesh.inner.clone();
+    let units = mesh.units;
+    let counter = Progress::default();
+    let counter_ref = &counter;
+    let work = move || plan_record(&inner, units, &options, &request, Some(counter_ref));
+    let record = match &progress {
+        None => detached(py, work)?,
+        Some(callback) => detached_with_progress(
+            py,
+            &counter.cancel,
+            |_| {
+                use std::sync::atomic::Ordering;
+                callback.call1((counter.done.load(Ordering::Relaxed), counter.total.load(Ordering::Relaxed))).map(|_| ())
+            },
+            work,
+        )?,
+    };
+    serde_json::to_string(&record).map_err(json_err)
+}
