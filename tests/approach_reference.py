@@ -534,7 +534,14 @@ def simulate(
         corrected = needed and iteration < max_corrections
         steps.append({"hand": list(hand), "extensions": e, "alpha": alpha, "z": z, "corrected": corrected})
         if not needed:
-            return steps, "converged"
+            # The object's true error in the hand (hand^-1 object): beyond the thresholds the
+            # balanced fingers settled on another pose.
+            c, s_ = math.cos(hand[2]), math.sin(hand[2])
+            dx, dy = obj[0] - hand[0], obj[1] - hand[1]
+            left_y = -s_ * dx + c * dy
+            left_angle = math.remainder(obj[2] - hand[2], 2 * math.pi)
+            settled = abs(left_angle) <= thresholds[0] and abs(left_y) <= thresholds[1]
+            return steps, "converged" if settled else "diverged"
         if not corrected:
             break
         angle = hand[2] + alpha

@@ -720,8 +720,9 @@ def test_limit_2_non_parallel_edges_trigger_a_rotation_with_an_exact_pose() -> N
     assert abs(first["alpha"] - math.atan(2 * s / w)) < 1e-12 and first["alpha"] > A.ALPHA_THRESHOLD
     assert first["corrected"]
     assert first["object_in_hand"] == {"x": 0.0, "y": 0.0, "angle": 0.0}
-    # the hand ends turned off the object's axis by the finger-side edge's tilt
-    assert result["outcome"] == "converged"
+    # the hand ends turned off the object's axis by the finger-side edge's tilt: the fingers
+    # balance, but the loop has moved the hand 7 degrees away from an exact estimate (diverged)
+    assert result["outcome"] == "diverged"
     assert abs(result["steps"][-1]["hand"]["angle"] - math.atan(2 * s / w)) < A.ALPHA_THRESHOLD
     # the same object with parallel edges: nothing to correct
     square = A.simulate_corrections(rectangle(w, h), (0.0, 0.0, 0.0), inter_finger=0.03)
@@ -845,7 +846,8 @@ def test_cli_correct_json_exit_status(tmp_path: Path) -> None:
     contour = tmp_path / "trapezoid.json"
     contour.write_text(json.dumps({"points": trapezoid(0.08, 0.04, 0.005).tolist()}))
     trap = run_cli("correct", str(contour), "--offset", "0,0,0", "--json")
-    assert trap.code == 0, trap.stderr
+    # balanced fingers with the hand turned 7 degrees off an exact estimate: diverged, exit 1
+    assert trap.code == 1 and json.loads(trap.stdout)["outcome"] == "diverged", trap.stderr
     first = json.loads(trap.stdout)["steps"][0]
     assert first["corrected"] and first["alpha"] == pytest.approx(math.atan(0.125), abs=1e-9)
 

@@ -159,6 +159,7 @@ pub fn tactile_simulate<'py>(
     let (name, finger) = match outcome {
         tactile::Outcome::Converged => ("converged", -1),
         tactile::Outcome::NotConverged => ("not_converged", -1),
+        tactile::Outcome::Diverged => ("diverged", -1),
         tactile::Outcome::Missed(f) => ("missed", f as i64),
     };
     Ok((array2(py, steps.len(), 13, flat), name.to_string(), finger))

@@ -85,6 +85,12 @@ pub enum Outcome {
     Converged,
     /// The iteration limit was reached with a correction still above threshold.
     NotConverged,
+    /// The fingers balance (both corrections below their thresholds, the seed's stop test) but
+    /// the object's true error in the hand, which only the simulation knows, is beyond the
+    /// thresholds: the loop settled on another pose (a corner between two fingers). Its angle
+    /// is compared with the intended pose, so an object turned by one of its symmetries counts
+    /// here too.
+    Diverged,
     /// A finger closed without touching the object (finger index 0..2).
     Missed(usize),
 }
@@ -146,7 +152,9 @@ pub fn simulate(
         let corrected = needed && iteration < max_corrections;
         steps.push(Step { hand, extensions: e, alpha, z, corrected, object_in_hand: object.relative_to(&hand) });
         if !needed {
-            return (steps, Outcome::Converged);
+            let left = object.relative_to(&hand);
+            let settled = left.angle.abs() <= thresholds.0 && left.y.abs() <= thresholds.1;
+            return (steps, if settled { Outcome::Converged } else { Outcome::Diverged });
         }
         if !corrected {
             break;
@@ -186,5 +194,19 @@ mod tests {
         assert!(last.object_in_hand.y.abs() <= Z_THRESHOLD);
         // The offset along the hand's x (off the grasping axis) is never seen.
         assert!(last.object_in_hand.x.abs() > 0.008);
+    }
+
+    #[test]
+    fn fingers_balanced_on_a_corner_are_a_divergence() {
+        // A square turned 45 degrees: its corner sits between the two fingers, which stop at
+        // equal extensions (alpha 0); once the hand is centred on the thumb's corner (z 0) the
+        // fingers balance, yet the object is 45 degrees off the intended pose.
+        let poly = rectangle(0.04, 0.04);
+        let object = Pose2 { x: 0.0, y: 0.0, angle: std::f64::consts::FRAC_PI_4 };
+        let (steps, outcome) = simulate(&poly, &object, &Pose2 { x: 0.0, y: 0.0, angle: 0.0 }, 0.03, (ALPHA_THRESHOLD, Z_THRESHOLD), 10);
+        assert_eq!(outcome, Outcome::Diverged, "{steps:?}");
+        let last = steps.last().unwrap();
+        assert!(last.alpha.abs() <= ALPHA_THRESHOLD && last.z.abs() <= Z_THRESHOLD);
+        assert!((last.object_in_hand.angle.abs() - std::f64::consts::FRAC_PI_4).abs() < 1e-9, "{last:?}");
     }
 }
