@@ -30,6 +30,7 @@ import numpy as np
 import numpy.typing as npt
 
 from graspy.errors import GraspsFileError, InputError
+from graspy.formats import FORMATS
 from graspy.grasps import GraspSet, grasp_opening, grasp_pose, new_document
 from graspy.hands import Hand, load_hand
 
@@ -58,7 +59,6 @@ ACRONYM_QUALITIES = "grasps/qualities/flex"
 H5PY_MESSAGE = "ACRONYM/GraspGen HDF5 files need h5py: pip install 'graspy[datasets]' (or pip install h5py)"
 
 #: Format names, and the extension that chooses each (``.npy`` is GraspNet's unless named).
-FORMATS = ("json", "jsonl", "graspnet", "dexnet", "acronym")
 _BY_EXTENSION = {".json": "json", ".jsonl": "jsonl", ".ndjson": "jsonl", ".npy": "graspnet", ".h5": "acronym", ".hdf5": "acronym"}
 
 

@@ -5,9 +5,8 @@ from __future__ import annotations
 import click
 
 from graspy.cli.args import CONTEXT_SETTINGS, quiet_option
-from graspy.datasets import FORMATS, convert
 from graspy.exit_codes import ExitCode, describe
-from graspy.hands import load_hand
+from graspy.formats import FORMATS
 
 
 @click.command("convert", context_settings=CONTEXT_SETTINGS, epilog=describe())
@@ -45,5 +44,9 @@ def convert_command(source: str, target: str, fmt: str | None, hand: str | None,
       graspy plan objects/cup.obj --hand panda --json | graspy convert - cup.h5
       graspy convert rows.npy rows.jsonl --hand panda
     """
+    # Imported here: numpy and h5py cost every other command's start-up.
+    from graspy.datasets import convert
+    from graspy.hands import load_hand
+
     convert(source, target, to=fmt, hand=load_hand(hand) if hand is not None else None, scale=scale)
     return ExitCode.OK
