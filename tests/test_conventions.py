@@ -90,8 +90,9 @@ def centroid_min_offset(w):
 
 def test_simox_quality_ignores_mu_and_matches_its_definition(block) -> None:
     grasp = {"contacts": TRIPLE, "normals": TRIPLE_NORMALS}
-    a = score(block, [grasp], convention="simox", mu=0.2)["grasps"][0]["scores"]
-    b = score(block, [grasp], convention="simox", mu=1.0)["grasps"][0]["scores"]
+    # The volume is computed when asked for (--metrics ...,volume), in a peer's convention too.
+    a = score(block, [grasp], convention="simox", mu=0.2, metrics="default,volume")["grasps"][0]["scores"]
+    b = score(block, [grasp], convention="simox", mu=1.0, metrics="default,volume")["grasps"][0]["scores"]
     assert a == b  # Simox's cone ignores mu (its rim radius is never used)
     com = graspy.analyze(block).center_of_mass
     extent = 0.05

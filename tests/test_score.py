@@ -13,7 +13,7 @@ import pytest
 from conftest import OBJECTS, run_cli
 from graspy.grasps import parse_grasps, schema
 from graspy.quality import evaluate, torque_radius
-from graspy.score import score_grasps
+from graspy.score import ScoreOptions, score_grasps
 
 BLOCK = OBJECTS / "block.obj"  # 5 cm cube, x, y in [-0.025, 0.025], z in [0, 0.05]
 
@@ -64,7 +64,8 @@ def test_score_adds_scores_and_passes_everything_else_through(tmp_path: Path) ->
 def test_scores_equal_the_quality_api(tmp_path: Path) -> None:
     mesh = graspy.load_mesh(BLOCK)
     grasp_set = parse_grasps(json.dumps(GRASPS), "inline")
-    doc = score_grasps(grasp_set, mesh)
+    # The volume (the whole hull) is computed when asked for (docs/quality.md).
+    doc = score_grasps(grasp_set, mesh, ScoreOptions(metrics="default,volume"))
     g = doc["grasps"][1]
     com = graspy.analyze(mesh).center_of_mass
     q = evaluate(np.array([g["contacts"]]), np.array([g["normals"]]), center=com, torque_radius=torque_radius(mesh, com), mu=0.8)

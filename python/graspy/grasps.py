@@ -8,6 +8,7 @@ JSON Schema is ``python/graspy/schemas/grasps.schema.json`` (documented in ``doc
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import os
@@ -117,8 +118,8 @@ def _location(path: Any) -> str:
     return out or "(top level)"
 
 
-def _check_semantics(source: str, grasps: list[dict[str, Any]]) -> None:
-    for i, g in enumerate(grasps):
+def _check_semantics(source: str, grasps: list[dict[str, Any]], first_index: int = 0) -> None:
+    for i, g in enumerate(grasps, start=first_index):
         where = f"{source}: grasps[{i}]"
         contacts = g.get("contacts")
         for key in ("normals", "tangents"):
@@ -145,8 +146,6 @@ def _check_semantics(source: str, grasps: list[dict[str, Any]]) -> None:
 
 def parse_grasps(text: str, source: str, base_dir: Path | None = None) -> GraspSet:
     """Parses and validates a grasps document or JSON Lines text."""
-    import jsonschema
-
     base = base_dir if base_dir is not None else Path.cwd()
     if not text.strip():
         raise GraspsFileError(f"{source}: the grasps file is empty")
@@ -181,14 +180,181 @@ def parse_grasps(text: str, source: str, base_dir: Path | None = None) -> GraspS
     if "grasps" not in data and ("contacts" in data or "pose" in data or "T_object_gripper" in data):
         data = {"grasps": [data]}
         fmt = "jsonl"
+    _validate(data, source)
+    return GraspSet(document=data, source=source, base_dir=base, format=fmt)
+
+
+def _validate(data: dict[str, Any], source: str, first_index: int = 0) -> None:
+    """The schema's and the semantic checks of a grasps document; `first_index`: the index in
+    the whole file of ``data["grasps"][0]`` (a batch of JSON Lines), for the messages."""
+    import jsonschema
+
+    def where(path: Any) -> list[Any]:
+        path = list(path)
+        if first_index and len(path) > 1 and path[0] == "grasps" and isinstance(path[1], int):
+            path[1] += first_index
+        return path
+
     validator = jsonschema.Draft202012Validator(schema())
-    errors = sorted(validator.iter_errors(data), key=lambda e: (len(e.path), list(map(str, e.path))))
+    errors = sorted(validator.iter_errors(data), key=lambda e: (len(e.path), list(map(str, where(e.path)))))
     if errors:
         first = errors[0]
         message = first.message if len(first.message) < 160 else first.message[:157] + "..."
-        raise GraspsFileError(f"{source}: {_location(first.absolute_path)}: {message}")
-    _check_semantics(source, data["grasps"])
-    return GraspSet(document=data, source=source, base_dir=base, format=fmt)
+        raise GraspsFileError(f"{source}: {_location(where(first.absolute_path))}: {message}")
+    _check_semantics(source, data["grasps"], first_index)
+
+
+#: Grasps per batch of a JSON Lines file read by :func:`read_grasps_streaming`.
+BATCH_SIZE = 10_000
+
+
+@dataclass
+class GraspLines:
+    """A JSON Lines grasps file read batch by batch (:func:`read_grasps_streaming`): each batch
+    parsed and validated as :func:`parse_grasps` does the whole file (the messages name the
+    line and the grasp's index in the whole file), so that memory does not grow with the file."""
+
+    source: str
+    base_dir: Path
+    #: The first batch, already read and validated.
+    first: list[dict[str, Any]]
+    handle: Any
+    batch_size: int = BATCH_SIZE
+    #: Lines read so far (blank ones included) and grasps read so far.
+    line_number: int = 0
+    grasp_count: int = 0
+
+    def header(self) -> GraspSet:
+        """The file as a GraspSet holding only its first batch (JSON Lines carry no header: what
+        score reads from a document's top level, it reads from the first grasp)."""
+        return GraspSet(document={"grasps": self.first}, source=self.source, base_dir=self.base_dir, format="jsonl")
+
+    def batches(self) -> Any:
+        """The batches in order, the first included; closes the file at the end."""
+        try:
+            yield self.first
+            while True:
+                batch = self._read_batch()
+                if not batch:
+                    return
+                yield batch
+        finally:
+            self.close()
+
+    def close(self) -> None:
+        if self.handle is not None and self.handle is not _stdin():
+            self.handle.close()
+        self.handle = None
+
+    def _read_batch(self) -> list[dict[str, Any]]:
+        items: list[dict[str, Any]] = []
+        first_index = self.grasp_count
+        for line in self.handle:
+            self.line_number += 1
+            if not line.strip():
+                continue
+            try:
+                item = json.loads(line, parse_constant=_reject_constant)
+            except ValueError as e:
+                raise GraspsFileError(f"{self.source}: line {self.line_number}: not valid JSON: {e}") from None
+            if not isinstance(item, dict):
+                raise GraspsFileError(f"{self.source}: line {self.line_number}: each line must be one grasp object") from None
+            items.append(item)
+            if len(items) == self.batch_size:
+                break
+        if items:
+            _validate({"grasps": items}, self.source, first_index)
+            self.grasp_count += len(items)
+        return items
+
+
+def _stdin() -> Any:
+    import sys
+
+    return sys.stdin
+
+
+def read_grasps_streaming(path: str | os.PathLike[str], batch_size: int = BATCH_SIZE) -> GraspSet | GraspLines:
+    """:func:`read_grasps`, except that a JSON Lines file (or standard input) of more than
+    `batch_size` grasps whose first line is a grasp comes back as :class:`GraspLines`, to be
+    read batch by batch. Everything else (documents, smaller files, other formats) is read
+    whole, as :func:`read_grasps` reads it."""
+    name = os.fspath(path)
+    if name.lower().endswith((".h5", ".hdf5", ".npy")):
+        return read_grasps(name)
+    if name == "-":
+        handle, source, base = _stdin(), "<stdin>", Path.cwd()
+    else:
+        try:
+            handle = open(name, encoding="utf-8")  # noqa: SIM115 (GraspLines closes it)
+        except OSError:
+            return read_grasps(name)  # its messages
+        source, base = name, Path(name).resolve().parent
+    head: list[str] = []
+    try:
+        items: list[dict[str, Any]] = []
+        for line in handle:
+            head.append(line)
+            if not line.strip():
+                continue
+            try:
+                item = json.loads(line, parse_constant=_reject_constant)
+            except ValueError:
+                break
+            if not isinstance(item, dict):
+                break
+            items.append(item)
+            if len(items) > batch_size:
+                break
+    except UnicodeDecodeError:
+        if handle is not _stdin():
+            handle.close()
+        return read_grasps(name)
+    if len(items) <= batch_size:
+        # A small file, or not JSON Lines of grasps: parsed whole, with parse_grasps's messages.
+        if handle is _stdin():
+            return parse_grasps("".join(head) + handle.read(), source)
+        handle.close()
+        return read_grasps(name)
+    # One line too many was read: it starts the second batch.
+    items.pop()
+    lines = GraspLines(source=source, base_dir=base, first=items, handle=None, batch_size=batch_size)
+    lines.line_number = len(head) - 1
+    _validate({"grasps": items}, source)
+    lines.grasp_count = len(items)
+    lines.handle = _Rest(itertools.chain([head[-1]], handle), handle)
+    return lines
+
+
+class _Rest:
+    """Lines still to read: the one read ahead, then the file's."""
+
+    def __init__(self, lines: Any, handle: Any) -> None:
+        self._lines, self._handle = lines, handle
+
+    def __iter__(self) -> Any:
+        return self._lines
+
+    def close(self) -> None:
+        if self._handle is not _stdin():
+            self._handle.close()
+
+
+def has_posed_grasps(path: str | os.PathLike[str]) -> bool:
+    """Whether some line of a JSON Lines file is a grasp score closes from its pose (a ``pose``
+    or ``T_object_gripper``, unless it is one of plan --planar's grasps with contacts), read
+    line by line. Lines that are not valid JSON are skipped (reading them reports them)."""
+    with open(path, "rb") as handle:
+        for line in handle:
+            if b'"pose"' not in line and b'"T_object_gripper"' not in line:
+                continue
+            try:
+                g = json.loads(line)
+            except ValueError:
+                continue
+            if isinstance(g, dict) and grasp_pose(g) is not None and not ("planar" in g and "contacts" in g):
+                return True
+    return False
 
 
 def grasp_pose(grasp: dict[str, Any]) -> list[list[float]] | None:

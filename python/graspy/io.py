@@ -7,13 +7,14 @@ the API does not depend on the CLI.
 
 from __future__ import annotations
 
+import contextlib
 import errno
 import json
 import os
 import stat
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, BinaryIO
 
 import orjson
 
@@ -206,6 +207,15 @@ def write_atomic(path: str | os.PathLike[str], text: str | bytes, *, inputs: Seq
     InputError : `path` is one of `inputs`, its directory does not exist, or it cannot be
         written (one line naming it and the reason).
     """
+    with atomic_writer(path, inputs=inputs) as handle:
+        handle.write(text.encode("utf-8") if isinstance(text, str) else text)
+
+
+@contextlib.contextmanager
+def atomic_writer(path: str | os.PathLike[str], *, inputs: Sequence[str | os.PathLike[str]] = ()) -> Iterator[BinaryIO]:
+    """A binary file handle whose bytes replace `path` when the block ends normally (through a
+    temporary file in the same directory, synced, and a rename), and vanish when it raises
+    (Ctrl-C included): :func:`write_atomic` for output written piece by piece."""
     shown = Path(path)
     target = _write_target(path)
     for source in inputs:
@@ -216,14 +226,13 @@ def write_atomic(path: str | os.PathLike[str], text: str | bytes, *, inputs: Seq
     directory = target.parent if str(target.parent) else Path(".")
     if not directory.is_dir():
         raise InputError(f"{shown}: output directory {directory} does not exist")
-    data = text.encode("utf-8") if isinstance(text, str) else text
     try:
         fd, tmp = _create_beside(target, directory)
     except OSError as error:
         raise InputError(f"{shown}: cannot write in {directory}: {error.strerror or error}") from None
     try:
         with os.fdopen(fd, "wb") as handle:
-            handle.write(data)
+            yield handle
             handle.flush()
             os.fsync(handle.fileno())
         os.replace(tmp, target)

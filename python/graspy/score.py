@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import json
 from collections import defaultdict
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import Any
 
@@ -45,6 +45,51 @@ METRICS = (
     "score",
 )
 
+#: Other names ``--metrics`` takes: ``linf`` for ``epsilon_linf``; ``default`` and ``all`` for
+#: those sets.
+METRIC_ALIASES = {"linf": "epsilon_linf"}
+
+#: What score computes unless told otherwise: every metric but the two that cost far more than
+#: the rest, the whole 6-D hull's ``volume`` (about 6x the time of epsilon) and the L-infinity
+#: ``epsilon_linf`` (docs/quality.md, "Choosing metrics", has each one's cost per grasp).
+DEFAULT_METRICS = frozenset(METRICS) - {"volume", "epsilon_linf"}
+
+#: The metrics that need the grasp's wrenches (one call of the core's quality batch).
+WRENCH_METRICS = frozenset({"force_closure", "epsilon", "rank", "volume", "epsilon_linf"})
+
+
+def resolve_metrics(names: str | Iterable[str] | None = None, *, linf: bool = False, volume: bool | None = None) -> frozenset[str]:
+    """The set of metric keys to compute: `names` (comma-separated text or names; None: the
+    default set), ``linf=True`` adding ``epsilon_linf`` and ``volume`` True / False adding or
+    removing ``volume`` (the options ``--linf`` and ``--no-volume`` of before ``--metrics``).
+
+    Raises InputError for an unknown name or an empty set."""
+    if names is None:
+        chosen = set(DEFAULT_METRICS)
+    else:
+        items = names.split(",") if isinstance(names, str) else list(names)
+        chosen = set()
+        for item in items:
+            name = str(item).strip()
+            if name == "default":
+                chosen |= DEFAULT_METRICS
+            elif name == "all":
+                chosen |= set(METRICS)
+            elif name in METRICS or name in METRIC_ALIASES:
+                chosen.add(METRIC_ALIASES.get(name, name))
+            else:
+                shown = name if name else "(empty)"
+                raise InputError(f"unknown metric '{shown}' (metrics: {', '.join(METRICS)}, linf, default, all)")
+    if linf:
+        chosen.add("epsilon_linf")
+    if volume is True:
+        chosen.add("volume")
+    elif volume is False:
+        chosen.discard("volume")
+    if not chosen:
+        raise InputError("no metrics chosen (metrics: " + ", ".join(METRICS) + ")")
+    return frozenset(chosen)
+
 
 @dataclass
 class ScoreOptions:
@@ -60,8 +105,15 @@ class ScoreOptions:
     torque_radius: float | None = None
     #: Torque origin; default: the mesh's centre of mass.
     center: tuple[float, float, float] | None = None
+    #: The metric keys of ``scores`` to compute (:data:`METRICS`; ``linf`` for ``epsilon_linf``):
+    #: a tuple, a frozenset or comma-separated text; None: :data:`DEFAULT_METRICS` (everything
+    #: but ``volume`` and ``epsilon_linf``). Status keys (``contacts_found``, ``open_collision``)
+    #: and what ``simox_samples``, ``robustness`` and ``robust`` add are always written.
+    metrics: Iterable[str] | str | None = None
+    #: Also ``epsilon_linf`` (as if named in ``metrics``).
     linf: bool = False
-    volume: bool = True
+    #: True: also ``volume``; False: not ``volume`` even if named; None: as ``metrics`` says.
+    volume: bool | None = None
     #: Gripper for grasps given as a pose (its opening when a grasp has no ``width``).
     hand: Hand | str | None = None
     #: Seed 004's OWS-in-GWS factor with this many surface samples (0: not computed).
@@ -247,6 +299,287 @@ def grasp_weights(overrides: dict[str, float] | None) -> dict[str, float]:
     return out
 
 
+def _chosen(scores: dict[str, Any], metrics: frozenset[str]) -> dict[str, Any]:
+    """`scores` without the metrics that were not asked for (status keys and what other options
+    add, such as ``simox_quality`` and ``robust``, stay)."""
+    return {key: value for key, value in scores.items() if key in metrics or key not in METRICS_SET}
+
+
+METRICS_SET = frozenset(METRICS)
+
+
+class GraspScorer:
+    """:func:`score_grasps` in two steps: the object's frame, the hand, the metrics and the object
+    wrench space prepared once from a grasps document's header (`grasp_set`: its ``object``,
+    ``gripper``; its grasps are not read), then :meth:`score` on batch after batch of grasps
+    (``graspy score``'s JSON Lines streaming). Scoring a file in batches gives the lines scoring it
+    whole gives, except with ``robustness`` or ``robust``, whose noise is seeded by a grasp's index
+    in its batch."""
+
+    def __init__(self, grasp_set: GraspSet, mesh: Mesh | None, options: ScoreOptions | None = None) -> None:
+        options = options or ScoreOptions()
+        metrics = resolve_metrics(options.metrics, linf=options.linf, volume=options.volume)
+        if mesh is not None:
+            # The document's object.scale (ACRONYM's object/scale) on its own mesh file.
+            mesh = object_mesh(grasp_set, mesh)
+        center, r, analysis = _frame(grasp_set, mesh, options)
+        hand = options.hand if isinstance(options.hand, Hand) else load_hand(options.hand or grasp_set.document.get("gripper"))
+        hand_named = options.hand is not None or grasp_set.document.get("gripper") is not None
+        torsion = hand.contact_torsion if options.torsion is None else float(options.torsion)
+        # Contacts of fingers nobody named are hard points unless the user says otherwise.
+        contacts_torsion = torsion if (hand_named or options.torsion is not None) else 0.0
+        source = grasp_set.source
+        if options.convention not in ("graspy", "graspit", "dexnet", "simox"):
+            raise InputError(f"unknown convention '{options.convention}' (graspy, graspit, dexnet or simox)")
+        simox_ows_offset = float("nan")
+        if options.convention == "simox":
+            if mesh is None:
+                raise InputError(f"{source}: the simox convention needs the object's mesh (--object) for its object wrench space")
+            simox_ows_offset = _core.simox_ows_min_offset(
+                mesh._core, [float(x) for x in center], 2.0 * r, options.cone_edges, options.simox_samples or 300, options.seed
+            )
+        ows = None
+        if options.simox_samples > 0 and options.convention == "graspy":
+            if mesh is None:
+                raise InputError(f"{source}: simox_quality needs the object's mesh (--object)")
+            ows = object_wrench_space(
+                mesh,
+                center=center,
+                torque_radius=r,
+                mu=options.mu,
+                cone_edges=options.cone_edges,
+                samples=options.simox_samples,
+                seed=options.seed,
+            )
+
+        self.options = options
+        self.metrics = metrics
+        self.mesh = mesh
+        self.center = center
+        self.r = r
+        self.analysis = analysis
+        self.hand = hand
+        self.hand_named = hand_named
+        self.torsion = torsion
+        self.contacts_torsion = contacts_torsion
+        self.source = source
+        self.simox_ows_offset = simox_ows_offset
+        self.ows = ows
+        self.document = grasp_set.document
+        #: Some grasp scored so far was closed from its pose.
+        self.posed_any = False
+        #: Grasps whose given contacts disagree with the closing, so far.
+        self.disagree = 0
+        self.grasp_count = 0
+
+    def score(self, batch: list[dict[str, Any]]) -> list[dict[str, Any]]:
+        """Scored copies of `batch` (shallow: every key score changes is replaced, never mutated)."""
+        options, metrics, mesh, center, r, analysis, hand = (
+            self.options,
+            self.metrics,
+            self.mesh,
+            self.center,
+            self.r,
+            self.analysis,
+            self.hand,
+        )
+        torsion, contacts_torsion, source, ows = self.torsion, self.contacts_torsion, self.source, self.ows
+        simox_ows_offset = self.simox_ows_offset
+        # Shallow copies: every key score changes is replaced, never mutated in place.
+        grasps = [dict(g) for g in batch]
+        found = [True] * len(grasps)
+
+        # Seed 002's planar grasps (plan --planar) place curling fingertips, not closing boxes:
+        # their contacts are the planar model's and are kept.
+        posed = [i for i, g in enumerate(grasps) if grasp_pose(g) is not None and not ("planar" in g and "contacts" in g)]
+        pose_scores: dict[int, dict[str, Any]] = {}
+        on_edge: dict[int, list[bool]] = {}
+        if posed and mesh is not None and analysis is not None:
+            pose_scores, missed, disagree = _close_posed(grasps, posed, mesh, hand, analysis, center, r, options, torsion, source)
+            for i in missed:
+                found[i] = False
+            on_edge = {i: [bool(p["on_edge"]) for p in grasps[i]["pads"]] for i in posed if found[i]}
+            self.disagree += disagree
+        elif any("contacts" not in grasps[i] for i in posed):
+            raise InputError(f"{source}: grasps given as poses need the object's mesh (--object)")
+        # Contacts without normals: the mesh's normal at the closest surface point.
+        unnormalled = [i for i, g in enumerate(grasps) if found[i] and "normals" not in g]
+        if unnormalled:
+            if mesh is None:
+                raise InputError(f"{source}: grasps without normals need the object's mesh (--object)")
+            points = np.concatenate([np.asarray(grasps[i]["contacts"], float) for i in unnormalled])
+            _, normals, _ = mesh._core.closest_points(np.ascontiguousarray(points))
+            at = 0
+            for i in unnormalled:
+                count = len(grasps[i]["contacts"])
+                grasps[i]["normals"] = normals[at : at + count].tolist()
+                at += count
+
+        by_count: dict[int, list[int]] = defaultdict(list)
+        for i, g in enumerate(grasps):
+            if found[i]:
+                by_count[len(g["contacts"])].append(i)
+        scores: list[dict[str, Any]] = [dict() for _ in grasps]
+        for count, members in by_count.items():
+            p = np.array([grasps[i]["contacts"] for i in members], float)
+            n = np.array([grasps[i]["normals"] for i in members], float)
+            mus = [grasps[i].get("mu", options.mu) for i in members]
+            mu = np.array([[m] * count if np.isscalar(m) else m for m in mus], float)
+            tangents = None
+            if any("tangents" in grasps[i] for i in members):
+                tangents = np.array([grasps[i].get("tangents", [[np.nan] * 3] * count) for i in members], float)
+                if np.isnan(tangents).any():
+                    raise InputError(f"{source}: give tangents for all grasps with {count} contacts or for none")
+            # A finger's edge contact resists no torsion (docs/quality.md); contacts without pads, the
+            # model's.
+            contact_torsion = np.array(
+                [[0.0 if edge else torsion for edge in on_edge[i]] if i in on_edge else [contacts_torsion] * count for i in members],
+                float,
+            )
+            peer = None
+            q = None
+            q_volume = None
+            if options.convention == "graspy" and (metrics & WRENCH_METRICS or ows is not None):
+                quality_args: dict[str, Any] = dict(
+                    center=center,
+                    torque_radius=r,
+                    mu=mu,
+                    cone_edges=options.cone_edges,
+                    torsion=contacts_torsion,
+                    tangents=tangents,
+                    ows=ows,
+                    contact_torsion=contact_torsion,
+                )
+                # Epsilon, force closure and rank always come from the expanding polytope, so that
+                # asking for the volume (the whole hull, a second call) changes no other value.
+                q = evaluate(p, n, linf="epsilon_linf" in metrics, volume=False, **quality_args)
+                if "volume" in metrics:
+                    q_volume = evaluate(p, n, volume=True, **{**quality_args, "ows": None})
+            elif options.convention != "graspy":
+                peer = _core.convention_batch(
+                    np.ascontiguousarray(p.reshape(-1, 3)),
+                    np.ascontiguousarray(n.reshape(-1, 3)),
+                    np.ascontiguousarray(mu.reshape(-1)),
+                    count,
+                    [float(x) for x in center],
+                    r,
+                    options.convention,
+                    options.cone_edges,
+                    None if tangents is None else np.ascontiguousarray(tangents.reshape(-1, 3)),
+                    simox_ows_offset,
+                )
+            com_d = align = None
+            if metrics & {"com_distance", "axis_alignment"}:
+                if analysis is not None:
+                    com_d, align = _core.visual_criteria(
+                        np.ascontiguousarray(p.reshape(-1, 3)),
+                        count,
+                        [float(x) for x in analysis.center_of_mass],
+                        np.ascontiguousarray(analysis.principal_axes),
+                    )
+                else:
+                    com_d, align = _core.visual_criteria(
+                        np.ascontiguousarray(p.reshape(-1, 3)), count, [float(x) for x in center], np.eye(3)
+                    )
+            for k, i in enumerate(members):
+                s: dict[str, Any] = {}
+                if peer is not None:
+                    s = {
+                        "force_closure": bool(peer["force_closure"][k]),
+                        "epsilon": float(peer["epsilon"][k]),
+                        "rank": int(peer["rank"][k]),
+                    }
+                    if np.isfinite(peer["volume"][k]):
+                        s["volume"] = float(peer["volume"][k])
+                    if options.convention == "simox":
+                        s["simox_quality"] = float(peer["quality"][k])
+                elif q is not None:
+                    s = {
+                        "force_closure": bool(q.force_closure[k]),
+                        "epsilon": float(q.epsilon[k]),
+                        "rank": int(q.rank[k]),
+                    }
+                    if q_volume is not None:
+                        s["volume"] = float(q_volume.volume[k])
+                    if "epsilon_linf" in metrics:
+                        s["epsilon_linf"] = float(q.epsilon_linf[k])
+                    if ows is not None:
+                        s["simox_quality"] = float(q.simox_quality[k])
+                if com_d is not None:
+                    s["com_distance"] = float(com_d[k])
+                if analysis is not None and align is not None:
+                    s["axis_alignment"] = float(align[k])
+                scores[i] = _chosen(s, metrics)
+        # GraspIt! scores a grasp without force closure -1; one whose fingers met nothing must not
+        # rank above it.
+        no_grasp = -1.0 if options.convention == "graspit" else 0.0
+        for i in range(len(grasps)):
+            if not found[i]:
+                scores[i] = {**_chosen({"force_closure": False, "epsilon": no_grasp, "rank": 0}, metrics), "contacts_found": False}
+            if i in pose_scores:
+                scores[i].update(_chosen(pose_scores[i], metrics))
+        if options.robustness is not None:
+            if mesh is None or analysis is None:
+                raise InputError(f"{source}: robustness needs the object's mesh (--object)")
+            records = evaluate_robustness(
+                mesh,
+                batch,
+                hand,
+                center=center,
+                torque_radius=r,
+                extents=analysis.extents,
+                mu=options.mu,
+                cone_edges=options.cone_edges,
+                torsion=torsion,
+                options=options.robustness,
+                principal_axes=analysis.principal_axes,
+                mass=analysis.mass,
+            )
+            for i, record in enumerate(records):
+                if record is not None:
+                    scores[i]["robustness"] = record
+        for i, g in enumerate(grasps):
+            g["scores"] = {**g.get("scores", {}), **scores[i]}
+
+        self.posed_any = self.posed_any or bool(posed)
+        self.grasp_count += len(grasps)
+        return grasps
+
+    def warnings(self) -> list[str]:
+        """What scoring the batches so far found to warn about (one message per kind)."""
+        if not self.disagree:
+            return []
+        return [
+            f"{self.source}: {self.disagree} grasp(s) carry contacts more than {CONTACT_AGREEMENT * 1e3:g} mm from where the hand "
+            "closes at their pose; the pose wins (docs/grasps.md)"
+        ]
+
+    def scoring(self, posed_any: bool | None = None) -> dict[str, Any]:
+        """The document's ``scoring`` block: the friction model, hand, weights and frame the
+        grasps were scored with. `posed_any`: whether some grasp of the whole file has a pose
+        (None: of those scored so far); with no hand named, it decides the torsion reported."""
+        options, hand, center, r = self.options, self.hand, self.center, self.r
+        posed = self.posed_any if posed_any is None else posed_any
+        torsion, contacts_torsion, hand_named = self.torsion, self.contacts_torsion, self.hand_named
+        return {
+            "mu": options.mu,
+            "cone_edges": options.cone_edges,
+            "torsion": torsion if posed or hand_named else contacts_torsion,
+            "gripper": hand.name,
+            "weights": {**_core.default_weights(), **(hand.weights or {}), **grasp_weights(options.weights)},
+            "torque_radius": r,
+            "center": [float(x) for x in center],
+            "convention": options.convention,
+            "seed": options.seed,
+            "tangent": {
+                "graspy": "least-aligned coordinate axis unless the grasp gives tangents",
+                "graspit": "least-aligned coordinate axis unless the grasp gives tangents",
+                "dexnet": "Dex-Net's: the tangent-plane direction with the largest x component",
+                "simox": "Simox's minimal rotation of +z onto the outward normal",
+            }[options.convention],
+        }
+
+
 def score_grasps(
     grasp_set: GraspSet,
     mesh: Mesh | None,
@@ -263,194 +596,9 @@ def score_grasps(
     The document's ``object.scale`` is applied to `mesh` when it is the document's own mesh file
     loaded without a scale (:func:`graspy.grasps.object_mesh`).
     Warnings go to `on_warning` (default: Python's ``warnings``)."""
-    options = options or ScoreOptions()
-    if mesh is not None:
-        # The document's object.scale (ACRONYM's object/scale) on its own mesh file.
-        mesh = object_mesh(grasp_set, mesh)
-    center, r, analysis = _frame(grasp_set, mesh, options)
-    hand = options.hand if isinstance(options.hand, Hand) else load_hand(options.hand or grasp_set.document.get("gripper"))
-    hand_named = options.hand is not None or grasp_set.document.get("gripper") is not None
-    torsion = hand.contact_torsion if options.torsion is None else float(options.torsion)
-    # Contacts of fingers nobody named are hard points unless the user says otherwise.
-    contacts_torsion = torsion if (hand_named or options.torsion is not None) else 0.0
-    # Shallow copies: every key score changes is replaced, never mutated in place.
-    grasps = [dict(g) for g in grasp_set.grasps]
-    found = [True] * len(grasps)
-    source = grasp_set.source
-    warnings: list[str] = []
-
-    # Seed 002's planar grasps (plan --planar) place curling fingertips, not closing boxes:
-    # their contacts are the planar model's and are kept.
-    posed = [i for i, g in enumerate(grasps) if grasp_pose(g) is not None and not ("planar" in g and "contacts" in g)]
-    pose_scores: dict[int, dict[str, Any]] = {}
-    on_edge: dict[int, list[bool]] = {}
-    if posed and mesh is not None and analysis is not None:
-        pose_scores, missed, disagree = _close_posed(grasps, posed, mesh, hand, analysis, center, r, options, torsion, source)
-        for i in missed:
-            found[i] = False
-        on_edge = {i: [bool(p["on_edge"]) for p in grasps[i]["pads"]] for i in posed if found[i]}
-        if disagree:
-            warnings.append(
-                f"{source}: {disagree} grasp(s) carry contacts more than {CONTACT_AGREEMENT * 1e3:g} mm from where the hand "
-                "closes at their pose; the pose wins (docs/grasps.md)"
-            )
-    elif any("contacts" not in grasps[i] for i in posed):
-        raise InputError(f"{source}: grasps given as poses need the object's mesh (--object)")
-    # Contacts without normals: the mesh's normal at the closest surface point.
-    unnormalled = [i for i, g in enumerate(grasps) if found[i] and "normals" not in g]
-    if unnormalled:
-        if mesh is None:
-            raise InputError(f"{source}: grasps without normals need the object's mesh (--object)")
-        points = np.concatenate([np.asarray(grasps[i]["contacts"], float) for i in unnormalled])
-        _, normals, _ = mesh._core.closest_points(np.ascontiguousarray(points))
-        at = 0
-        for i in unnormalled:
-            count = len(grasps[i]["contacts"])
-            grasps[i]["normals"] = normals[at : at + count].tolist()
-            at += count
-
-    if options.convention not in ("graspy", "graspit", "dexnet", "simox"):
-        raise InputError(f"unknown convention '{options.convention}' (graspy, graspit, dexnet or simox)")
-    simox_ows_offset = float("nan")
-    if options.convention == "simox":
-        if mesh is None:
-            raise InputError(f"{source}: the simox convention needs the object's mesh (--object) for its object wrench space")
-        simox_ows_offset = _core.simox_ows_min_offset(
-            mesh._core, [float(x) for x in center], 2.0 * r, options.cone_edges, options.simox_samples or 300, options.seed
-        )
-    ows = None
-    if options.simox_samples > 0 and options.convention == "graspy":
-        if mesh is None:
-            raise InputError(f"{source}: simox_quality needs the object's mesh (--object)")
-        ows = object_wrench_space(
-            mesh,
-            center=center,
-            torque_radius=r,
-            mu=options.mu,
-            cone_edges=options.cone_edges,
-            samples=options.simox_samples,
-            seed=options.seed,
-        )
-
-    by_count: dict[int, list[int]] = defaultdict(list)
-    for i, g in enumerate(grasps):
-        if found[i]:
-            by_count[len(g["contacts"])].append(i)
-    scores: list[dict[str, Any]] = [dict() for _ in grasps]
-    for count, members in by_count.items():
-        p = np.array([grasps[i]["contacts"] for i in members], float)
-        n = np.array([grasps[i]["normals"] for i in members], float)
-        mus = [grasps[i].get("mu", options.mu) for i in members]
-        mu = np.array([[m] * count if np.isscalar(m) else m for m in mus], float)
-        tangents = None
-        if any("tangents" in grasps[i] for i in members):
-            tangents = np.array([grasps[i].get("tangents", [[np.nan] * 3] * count) for i in members], float)
-            if np.isnan(tangents).any():
-                raise InputError(f"{source}: give tangents for all grasps with {count} contacts or for none")
-        # A finger's edge contact resists no torsion (docs/quality.md); contacts without pads, the
-        # model's.
-        contact_torsion = np.array(
-            [[0.0 if edge else torsion for edge in on_edge[i]] if i in on_edge else [contacts_torsion] * count for i in members],
-            float,
-        )
-        peer = None
-        if options.convention == "graspy":
-            q = evaluate(
-                p,
-                n,
-                center=center,
-                torque_radius=r,
-                mu=mu,
-                cone_edges=options.cone_edges,
-                torsion=contacts_torsion,
-                tangents=tangents,
-                linf=options.linf,
-                volume=options.volume,
-                ows=ows,
-                contact_torsion=contact_torsion,
-            )
-        else:
-            peer = _core.convention_batch(
-                np.ascontiguousarray(p.reshape(-1, 3)),
-                np.ascontiguousarray(n.reshape(-1, 3)),
-                np.ascontiguousarray(mu.reshape(-1)),
-                count,
-                [float(x) for x in center],
-                r,
-                options.convention,
-                options.cone_edges,
-                None if tangents is None else np.ascontiguousarray(tangents.reshape(-1, 3)),
-                simox_ows_offset,
-            )
-        if analysis is not None:
-            com_d, align = _core.visual_criteria(
-                np.ascontiguousarray(p.reshape(-1, 3)),
-                count,
-                [float(x) for x in analysis.center_of_mass],
-                np.ascontiguousarray(analysis.principal_axes),
-            )
-        else:
-            com_d, align = _core.visual_criteria(np.ascontiguousarray(p.reshape(-1, 3)), count, [float(x) for x in center], np.eye(3))
-        for k, i in enumerate(members):
-            if peer is not None:
-                s: dict[str, Any] = {
-                    "force_closure": bool(peer["force_closure"][k]),
-                    "epsilon": float(peer["epsilon"][k]),
-                    "rank": int(peer["rank"][k]),
-                    "com_distance": float(com_d[k]),
-                }
-                if np.isfinite(peer["volume"][k]):
-                    s["volume"] = float(peer["volume"][k])
-                if options.convention == "simox":
-                    s["simox_quality"] = float(peer["quality"][k])
-            else:
-                s = {
-                    "force_closure": bool(q.force_closure[k]),
-                    "epsilon": float(q.epsilon[k]),
-                    "rank": int(q.rank[k]),
-                    "com_distance": float(com_d[k]),
-                }
-                if options.volume:
-                    s["volume"] = float(q.volume[k])
-                if options.linf:
-                    s["epsilon_linf"] = float(q.epsilon_linf[k])
-                if ows is not None:
-                    s["simox_quality"] = float(q.simox_quality[k])
-            if analysis is not None:
-                s["axis_alignment"] = float(align[k])
-            scores[i] = s
-    # GraspIt! scores a grasp without force closure -1; one whose fingers met nothing must not
-    # rank above it.
-    no_grasp = -1.0 if options.convention == "graspit" else 0.0
-    for i in range(len(grasps)):
-        if not found[i]:
-            scores[i] = {"force_closure": False, "epsilon": no_grasp, "rank": 0, "contacts_found": False}
-        if i in pose_scores:
-            scores[i].update(pose_scores[i])
-    if options.robustness is not None:
-        if mesh is None or analysis is None:
-            raise InputError(f"{source}: robustness needs the object's mesh (--object)")
-        records = evaluate_robustness(
-            mesh,
-            grasp_set.grasps,
-            hand,
-            center=center,
-            torque_radius=r,
-            extents=analysis.extents,
-            mu=options.mu,
-            cone_edges=options.cone_edges,
-            torsion=torsion,
-            options=options.robustness,
-            principal_axes=analysis.principal_axes,
-            mass=analysis.mass,
-        )
-        for i, record in enumerate(records):
-            if record is not None:
-                scores[i]["robustness"] = record
-    for i, g in enumerate(grasps):
-        g["scores"] = {**g.get("scores", {}), **scores[i]}
-
-    for message in warnings:
+    scorer = GraspScorer(grasp_set, mesh, options)
+    grasps = scorer.score(grasp_set.grasps)
+    for message in scorer.warnings():
         if on_warning is not None:
             on_warning(message)
         else:
@@ -461,21 +609,5 @@ def score_grasps(
     out["schema"] = SCHEMA_NAME
     out["schema_version"] = SCHEMA_VERSION
     out["grasps"] = grasps
-    out["scoring"] = {
-        "mu": options.mu,
-        "cone_edges": options.cone_edges,
-        "torsion": torsion if posed or hand_named else contacts_torsion,
-        "gripper": hand.name,
-        "weights": {**_core.default_weights(), **(hand.weights or {}), **grasp_weights(options.weights)},
-        "torque_radius": r,
-        "center": [float(x) for x in center],
-        "convention": options.convention,
-        "seed": options.seed,
-        "tangent": {
-            "graspy": "least-aligned coordinate axis unless the grasp gives tangents",
-            "graspit": "least-aligned coordinate axis unless the grasp gives tangents",
-            "dexnet": "Dex-Net's: the tangent-plane direction with the largest x component",
-            "simox": "Simox's minimal rotation of +z onto the outward normal",
-        }[options.convention],
-    }
+    out["scoring"] = scorer.scoring()
     return out

@@ -85,8 +85,17 @@ def _read_pose_pairs(path: str) -> list[tuple[Any, Any]]:
     metavar="M",
     help="Torque radius r [default: largest distance from the centre of mass to a vertex].",
 )
-@click.option("--linf", is_flag=True, help="Also compute the L-infinity (max-magnitude) epsilon.")
-@click.option("--no-volume", is_flag=True, help="Skip the 6-D hull volume (epsilon is then about 3x faster).")
+@click.option(
+    "--metrics",
+    "metrics",
+    default=None,
+    metavar="NAMES",
+    help="Comma-separated metrics to compute: force_closure, epsilon, rank, volume, linf (epsilon_linf), com_distance, "
+    "axis_alignment and the pose scores (margin, ..., score); 'default' and 'all' name those sets "
+    "[default: all but volume and linf, the costly ones (docs/quality.md)].",
+)
+@click.option("--linf", is_flag=True, help="Also compute the L-infinity (max-magnitude) epsilon (adds linf to --metrics).")
+@click.option("--no-volume", is_flag=True, help="No 6-D hull volume even if --metrics names it (volume is no longer computed by default).")
 @click.option(
     "--hand",
     "hand_spec",
@@ -158,6 +167,15 @@ def _read_pose_pairs(path: str) -> list[tuple[Any, Any]]:
 @click.option("--min-epsilon", type=float, default=None, metavar="X", help="Exit with status 1 unless some grasp reaches this epsilon.")
 @click.option("--json", "as_json", is_flag=True, help="Print the scored grasps document.")
 @click.option("--jsonl", "as_jsonl", is_flag=True, help="Print one scored grasp per line (streaming).")
+@click.option(
+    "--batch",
+    "batch_size",
+    type=click.IntRange(min=1),
+    default=10_000,
+    show_default=True,
+    metavar="N",
+    help="--jsonl of a JSON Lines file: grasps read, scored and written per batch (memory stays flat; docs/grasps.md).",
+)
 @click.option("--top", type=int, default=20, show_default=True, help="Rows of the table (0: all).")
 @click.option("-o", "--output", type=OUTPUT_OR_STDOUT, default=None, metavar="FILE", help="Write the JSON to FILE (atomically).")
 @quiet_option
@@ -172,6 +190,7 @@ def score(
     cone_edges: int | None,
     torsion: float | None,
     torque_radius: float | None,
+    metrics: str | None,
     linf: bool,
     no_volume: bool,
     hand_spec: str | None,
@@ -192,6 +211,7 @@ def score(
     min_epsilon: float | None,
     as_json: bool,
     as_jsonl: bool,
+    batch_size: int,
     top: int,
     output: str | None,
     quiet: int,
@@ -210,14 +230,24 @@ def score(
       graspy plan m.obj --json | graspy score - --object m.obj --jsonl
       graspy score grasps.json --object m.obj --min-epsilon 0.05 -q
     """
-    from graspy.grasps import read_grasps
+    from graspy.grasps import GraspLines, read_grasps, read_grasps_streaming
     from graspy.robustness import RobustnessOptions, RobustQualityOptions
-    from graspy.score import ScoreOptions, document_defaults, score_grasps
+    from graspy.score import ScoreOptions, document_defaults, resolve_metrics, score_grasps
 
     quiet = max(quiet, ctx.obj["quiet"] if ctx.obj else 0)
     if as_json and as_jsonl:
         raise click.UsageError("choose one of --json and --jsonl")
-    grasp_set = read_grasps(grasps_file)
+    # Before reading anything: an unknown name is a one-line error.
+    chosen = resolve_metrics(metrics, linf=linf, volume=False if no_volume else None)
+    if min_epsilon is not None and "epsilon" not in chosen:
+        raise click.UsageError("--min-epsilon needs the epsilon metric (add it to --metrics)")
+    # JSON Lines in, JSON Lines out: read, scored and written batch by batch, so that memory
+    # does not grow with the file (robustness and robust quality seed their noise by a grasp's
+    # index in its batch, and a reliability model reads the whole document: those read it whole).
+    streamable = as_jsonl and not robustness and not robust and model_path is None
+    read = read_grasps_streaming(grasps_file, batch_size) if streamable else read_grasps(grasps_file)
+    lines = read if isinstance(read, GraspLines) else None
+    grasp_set = read.header() if isinstance(read, GraspLines) else read
     planned = document_defaults(grasp_set)
     mu = planned.get("mu", DEFAULT_MU) if mu is None else mu
     if cone_edges is None:
@@ -252,8 +282,7 @@ def score(
         cone_edges=cone_edges,
         torsion=torsion,
         torque_radius=torque_radius,
-        linf=linf,
-        volume=not no_volume,
+        metrics=chosen,
         hand=hand_spec,
         simox_samples=ows_samples if simox else 0,
         seed=seed,
@@ -268,19 +297,16 @@ def score(
         if quiet < 2:
             stderr_console().print(f"graspy: warning: {message}", markup=False)
 
+    inputs = [grasps_file] + ([mesh_source] if mesh_source else []) + ([model_path] if model_path else [])
+    if lines is not None:
+        return _score_streaming(lines, grasp_set, mesh, options, output, inputs, min_epsilon, convention, quiet, warn)
     scored = score_grasps(grasp_set, mesh, options, on_warning=warn)
     if model_path is not None:
         from graspy.reliability import predict_document
 
         predict_document(scored, model_path, error_table, source=grasps_file)
     counts = {len(g.get("contacts", [])) for g in scored["grasps"] if g["scores"].get("contacts_found", True)}
-    if counts == {2} and scored["scoring"]["torsion"] == 0.0 and convention in ("graspy", "graspit") and quiet < 2:
-        stderr_console().print(
-            "graspy: note: two hard point contacts can never be in force closure (their wrenches have rank 5); "
-            "use --torsion for soft fingers or a three-finger hand",
-            markup=False,
-        )
-    inputs = [grasps_file] + ([mesh_source] if mesh_source else []) + ([model_path] if model_path else [])
+    _two_contacts_note(counts, scored["scoring"], convention, quiet)
     if as_jsonl:
         # Each line carries the scoring block (mu, torsion, weights, ...) and the gripper, so
         # that a line read back alone is scored again identically.
@@ -291,10 +317,101 @@ def score(
         emit_json(scored, output, inputs=inputs)
     else:
         _tables().print_scores(stdout_console(), scored, top)
-    if min_epsilon is not None:
-        best = max((g["scores"]["epsilon"] for g in scored["grasps"]), default=0.0)
-        if best < min_epsilon:
-            if quiet < 2:
-                stderr_console().print(f"graspy: no grasp reaches epsilon {min_epsilon:g} (best {best:.4g})", markup=False)
-            return ExitCode.CHECK_FAILED
+    best = max((g["scores"]["epsilon"] for g in scored["grasps"]), default=0.0) if min_epsilon is not None else 0.0
+    return _min_epsilon_status(min_epsilon, best, quiet)
+
+
+def _two_contacts_note(counts: set[int], scoring: dict[str, Any], convention: str, quiet: int) -> None:
+    if counts == {2} and scoring["torsion"] == 0.0 and convention in ("graspy", "graspit") and quiet < 2:
+        stderr_console().print(
+            "graspy: note: two hard point contacts can never be in force closure (their wrenches have rank 5); "
+            "use --torsion for soft fingers or a three-finger hand",
+            markup=False,
+        )
+
+
+def _min_epsilon_status(min_epsilon: float | None, best: float, quiet: int) -> int:
+    if min_epsilon is not None and best < min_epsilon:
+        if quiet < 2:
+            stderr_console().print(f"graspy: no grasp reaches epsilon {min_epsilon:g} (best {best:.4g})", markup=False)
+        return ExitCode.CHECK_FAILED
     return ExitCode.OK
+
+
+def _score_streaming(
+    lines: Any,
+    header: Any,
+    mesh: Any,
+    options: Any,
+    output: str | None,
+    inputs: list[str],
+    min_epsilon: float | None,
+    convention: str,
+    quiet: int,
+    warn: Any,
+) -> int:
+    """``--jsonl`` of a JSON Lines file: batch after batch read, scored and its lines written
+    before the next is read (graspy.grasps.GraspLines), the lines those of scoring the file
+    whole. To a file, atomically: Ctrl-C or an error in a later batch leaves no output file."""
+    import sys
+
+    from graspy.grasps import GraspSet, has_posed_grasps
+    from graspy.io import atomic_writer
+    from graspy.score import GraspScorer, score_grasps
+
+    scorer = GraspScorer(header, mesh, options)
+    posed_any: bool | None = False
+    if not scorer.hand_named and options.torsion is None and scorer.torsion != scorer.contacts_torsion:
+        # The scoring block's torsion is the hand's if any grasp of the file has a pose.
+        if lines.source == "<stdin>":
+            posed_any = None
+        else:
+            posed_any = has_posed_grasps(lines.source)
+    if posed_any is None:
+        # Standard input cannot be read twice: read the rest, score it whole.
+        grasps = [g for batch in lines.batches() for g in batch]
+        scored = score_grasps(GraspSet(document={"grasps": grasps}, source=lines.source), mesh, options, on_warning=warn)
+        batches: Any = [scored["grasps"]]
+        scoring = scored["scoring"]
+    else:
+        batches = (scorer.score(batch) for batch in lines.batches())
+        scoring = scorer.scoring(posed_any=posed_any)
+    extra = {"gripper": scoring["gripper"], "scoring": scoring}
+    counts: set[int] = set()
+    best = float("-inf")
+    done = 0
+    progress = sys.stderr.isatty() and quiet == 0
+
+    def write_all(write: Any) -> None:
+        nonlocal best, done
+        for scored in batches:
+            write("".join(dumps({**g, **extra}, indent=None) + "\n" for g in scored))
+            for g in scored:
+                s = g["scores"]
+                if s.get("contacts_found", True):
+                    counts.add(len(g.get("contacts", [])))
+                if "epsilon" in s:
+                    best = max(best, s["epsilon"])
+            done += len(scored)
+            if progress:
+                sys.stderr.write(f"\rgraspy: scored {done:,} grasps")
+                sys.stderr.flush()
+
+    try:
+        if output is None or output == "-":
+
+            def to_stdout(text: str) -> None:
+                sys.stdout.write(text)
+                sys.stdout.flush()
+
+            write_all(to_stdout)
+        else:
+            with atomic_writer(output, inputs=inputs) as handle:
+                write_all(lambda text: handle.write(text.encode("utf-8")))
+    finally:
+        if progress and done:
+            sys.stderr.write("\n")
+    for message in scorer.warnings():
+        warn(message)
+    _two_contacts_note(counts, scoring, convention, quiet)
+    return _min_epsilon_status(min_epsilon, best if done and best > float("-inf") else 0.0, quiet)

@@ -99,7 +99,9 @@ def print_scores(console: Console, scored: dict[str, Any], top: int) -> None:
     table = Table(title=title, header_style="bold")
     has_simox = any("simox_quality" in g["scores"] for g in grasps)
     has_robust = any("robustness" in g["scores"] for g in grasps)
-    columns = ["#", "contacts", "FC", "epsilon", "volume", "COM dist m", "align rad"]
+    # The volume is computed when asked for (score --metrics ...,volume).
+    has_volume = any("volume" in g["scores"] for g in grasps)
+    columns = ["#", "contacts", "FC", "epsilon", *(["volume"] if has_volume else []), "COM dist m", "align rad"]
     if has_score:
         columns[3:3] = ["score", "pad", "depth m"]
     if has_simox:
@@ -120,7 +122,7 @@ def print_scores(console: Console, scored: dict[str, Any], top: int) -> None:
             "yes" if s.get("force_closure") else ("missed" if s.get("contacts_found") is False else "no"),
             *([fmt(s.get("score")), fmt(s.get("pad_offset"), 3), fmt(s.get("depth"), 3)] if has_score else []),
             fmt(s.get("epsilon")),
-            fmt(s.get("volume")),
+            *([fmt(s.get("volume"))] if has_volume else []),
             fmt(s.get("com_distance"), 3),
             fmt(s.get("axis_alignment"), 3),
         ]
