@@ -281,7 +281,16 @@ pub fn epsilon_linf(per_contact: &[Vec<Wrench>]) -> f64 {
     points.sort_by(|a, b| a.iter().zip(b).map(|(x, y)| x.total_cmp(y)).find(|o| o.is_ne()).unwrap_or(std::cmp::Ordering::Equal));
     points.dedup();
     let s = scale(&points).max(f64::MIN_POSITIVE);
-    expanding_distance(points, support, s)
+    // The expansion starts from a greedy simplex of those 76 support points, as epsilon_l1's
+    // does: the hull of all 76 has about 2,900 facets on a 3-contact grasp and took 3.6 ms of
+    // its 3.7 ms; the simplex (7 facets) and the 13 support points the expansion then adds take
+    // about 0.2 ms (rust/graspy-core/examples/linf.rs). Both stop within the same tolerance of
+    // the exact distance.
+    let seeds = match super::hull::initial_simplex(&points, s) {
+        Some(simplex) => simplex.iter().map(|&i| points[i as usize]).collect(),
+        None => points,
+    };
+    expanding_distance(seeds, support, s)
 }
 
 /// Seed 004 section 2.1.2: the largest factor q such that q times the object wrench space fits
