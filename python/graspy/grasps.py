@@ -232,7 +232,10 @@ class GraspLines:
     def batches(self) -> Any:
         """The batches in order, the first included; closes the file at the end."""
         try:
-            yield self.first
+            first, self.first = self.first, []
+            yield first
+            # Emptied in place, the header's view of it too: memory holds one batch, not two.
+            first.clear()
             while True:
                 batch = self._read_batch()
                 if not batch:

@@ -365,7 +365,6 @@ class GraspScorer:
         self.source = source
         self.simox_ows_offset = simox_ows_offset
         self.ows = ows
-        self.document = grasp_set.document
         #: Some grasp scored so far was closed from its pose.
         self.posed_any = False
         #: Grasps whose given contacts disagree with the closing, so far.
@@ -423,8 +422,11 @@ class GraspScorer:
         for count, members in by_count.items():
             p = np.array([grasps[i]["contacts"] for i in members], float)
             n = np.array([grasps[i]["normals"] for i in members], float)
-            mus = [grasps[i].get("mu", options.mu) for i in members]
-            mu = np.array([[m] * count if np.isscalar(m) else m for m in mus], float)
+            if any("mu" in grasps[i] for i in members):
+                mus = [grasps[i].get("mu", options.mu) for i in members]
+                mu = np.array([[m] * count if np.isscalar(m) else m for m in mus], float)
+            else:
+                mu = np.full((len(members), count), float(options.mu))
             tangents = None
             if any("tangents" in grasps[i] for i in members):
                 tangents = np.array([grasps[i].get("tangents", [[np.nan] * 3] * count) for i in members], float)
@@ -432,10 +434,13 @@ class GraspScorer:
                     raise InputError(f"{source}: give tangents for all grasps with {count} contacts or for none")
             # A finger's edge contact resists no torsion (docs/quality.md); contacts without pads, the
             # model's.
-            contact_torsion = np.array(
-                [[0.0 if edge else torsion for edge in on_edge[i]] if i in on_edge else [contacts_torsion] * count for i in members],
-                float,
-            )
+            if on_edge:
+                contact_torsion = np.array(
+                    [[0.0 if edge else torsion for edge in on_edge[i]] if i in on_edge else [contacts_torsion] * count for i in members],
+                    float,
+                )
+            else:
+                contact_torsion = np.full((len(members), count), float(contacts_torsion))
             peer = None
             q = None
             q_volume = None
