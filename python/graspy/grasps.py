@@ -190,10 +190,10 @@ def _validate(data: dict[str, Any], source: str, first_index: int = 0) -> None:
     import jsonschema
 
     def where(path: Any) -> list[Any]:
-        path = list(path)
-        if first_index and len(path) > 1 and path[0] == "grasps" and isinstance(path[1], int):
-            path[1] += first_index
-        return path
+        out: list[Any] = list(path)
+        if first_index and len(out) > 1 and out[0] == "grasps" and isinstance(out[1], int):
+            out[1] += first_index
+        return out
 
     validator = jsonschema.Draft202012Validator(schema())
     errors = sorted(validator.iter_errors(data), key=lambda e: (len(e.path), list(map(str, where(e.path)))))

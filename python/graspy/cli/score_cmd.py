@@ -311,8 +311,8 @@ def score(
         # Each line carries the scoring block (mu, torsion, weights, ...) and the gripper, so
         # that a line read back alone is scored again identically.
         extra = {"gripper": scored["scoring"]["gripper"], "scoring": scored["scoring"]}
-        lines = "".join(dumps({**g, **extra}, indent=None) + "\n" for g in scored["grasps"])
-        emit_text(lines, output, inputs)
+        text = "".join(dumps({**g, **extra}, indent=None) + "\n" for g in scored["grasps"])
+        emit_text(text, output, inputs)
     elif as_json or output is not None:
         emit_json(scored, output, inputs=inputs)
     else:
