@@ -43,7 +43,10 @@ def test_the_cups_top_ten_for_the_panda_are_held_by_the_pads() -> None:
 @pytest.mark.real
 @pytest.mark.skipif(not (REAL / "ycb_025_mug.obj").exists(), reason="../shared/objects-real is not beside the repository")
 def test_the_ycb_mugs_top_ten_for_the_panda_are_held_by_the_pads() -> None:
-    _top_ten_held_by_the_pads(REAL / "ycb_025_mug.obj", "panda")
+    # The rim pinches (the mug's wall is a wedge: each pad meets it at a different height) are in
+    # force closure since a wedge settles flush between the pads (docs/quality.md); with each
+    # contact at its own patch's centroid none of the top ten was.
+    _top_ten_held_by_the_pads(REAL / "ycb_025_mug.obj", "panda", force_closure=True)
 
 
 @pytest.mark.real

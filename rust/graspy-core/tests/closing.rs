@@ -319,3 +319,43 @@ fn robust_qualities_check_their_arguments_and_score_about_the_torque_origin() {
     assert!(message(WrenchModel { edges: 2, ..model }, -0.5, &noise).contains("3 edges"));
     assert!(robust_qualities(&mesh, &hand, &grasps, model, 0.5, &RobustNoise { samples: 0, ..noise }).is_err());
 }
+
+/// A wedge between a parallel jaw's pads settles flush (closing module, step 3): a wall 4.5 cm
+/// along the approach whose faces slant by 10 degrees in opposite senses (a parallelogram, 8 mm
+/// thick), so that the +y pad meets only its far end and the -y pad only its near end. The two
+/// patches share no cell; the contacts are where the closing axis midway between them meets
+/// the faces, one opposite the other, and the squeeze is in force closure (each face's normal
+/// 10 degrees off the axis, inside mu = 0.5's 26.6-degree cone). Each patch's own centroid
+/// would leave a line 66 degrees off the axis, outside both cones.
+#[test]
+fn a_wedge_between_the_jaws_is_held_along_the_closing_axis_midway_between_its_patches() {
+    let outline = [[-0.005, -0.008], [0.04, 0.0], [0.04, 0.008], [-0.005, 0.0]];
+    let n = outline.len();
+    let mut vertices: Vec<[f64; 3]> = outline.iter().map(|p| [p[0], p[1], -0.02]).collect();
+    vertices.extend(outline.iter().map(|p| [p[0], p[1], 0.02]));
+    let mut triangles = Vec::new();
+    for i in 1..n - 1 {
+        triangles.push([n, n + i, n + i + 1]);
+        triangles.push([0, i + 1, i]);
+    }
+    for i in 0..n {
+        let j = (i + 1) % n;
+        triangles.push([i, j, n + j]);
+        triangles.push([i, n + j, n + i]);
+    }
+    let mesh = mesh_from(&vertices, &triangles);
+    let hand = panda();
+    let grasp = jaw([0.0, 0.0, 0.0], 0.08);
+    let contacts = close(&mesh, &hand, &grasp).unwrap();
+    let (upper, lower) = (contacts[0].point, contacts[1].point);
+    let slope = 0.008 / 0.045;
+    // On the faces: y = slope (x + 0.005) above, that minus 8 mm below.
+    assert!((upper[1] - slope * (upper[0] + 0.005)).abs() < 1e-9, "{upper:?}");
+    assert!((lower[1] - (slope * (lower[0] + 0.005) - 0.008)).abs() < 1e-9, "{lower:?}");
+    // One opposite the other, between the two ends the pads first touched.
+    assert!((upper[0] - lower[0]).abs() < 1e-9 && (upper[2] - lower[2]).abs() < 1e-9, "{upper:?} {lower:?}");
+    assert!(upper[0] > 0.008 && upper[0] < 0.028, "{upper:?}");
+    assert!(contacts.iter().all(|c| !c.on_edge && c.patch_area > 0.0));
+    let s = scorer(&mesh, &hand).scores(&grasp, &contacts);
+    assert!(s.force_closure && s.epsilon > 0.0, "{s:?}");
+}

@@ -24,7 +24,10 @@
 //!    of its patch's overlapping cells. A thin wall pinched by patches that reach it over
 //!    different extents (a cup's rim: the outer pad meets the wall lower down than the inner)
 //!    is then held along the closing axis, as its pressure is, and not along a slanted line
-//!    between the two patches' centroids;
+//!    between the two patches' centroids. When the patches do not overlap at all (a wedge-shaped
+//!    rim whose faces each meet one pad at a different height), the two offset pressures turn
+//!    the object until it lies flush: the contacts are where the closing axis midway between the
+//!    patches meets the surface ([`SETTLE_REACH`]);
 //! 4. the contact is an **edge contact** when the finger touches with the tip or a side edge of
 //!    its box rather than with its face: its patch lies wholly in the grid's tip row or in one
 //!    side's column (a flat pad spanning a concave wall touches with both sides and is not one);
@@ -186,7 +189,48 @@ pub fn close_fingers(
     } else {
         None
     };
+    if overlap.is_none() && hand.kind == HandKind::ParallelJaw && patches.len() == 2 {
+        if let Some(settled) = settled_pinch(mesh, hand, &patches) {
+            return Ok(patches.iter().zip(settled).map(|(p, on)| place_contact_at(mesh, hand, p, Some(on))).collect());
+        }
+    }
     Ok(patches.iter().map(|p| place_contact(mesh, hand, p, overlap.as_deref())).collect())
+}
+
+/// How far beyond a pad's give the surface may lie under the settled pinch line, as a fraction
+/// of the finger's width (5 mm for a 2 cm pad): the gap the object must turn through to lie
+/// flush. Beyond it the patches are taken to be separate holds, each at its own centroid.
+pub const SETTLE_REACH: f64 = 0.25;
+
+/// A parallel jaw whose two patches do not overlap (a wedge: a cup's or a mug's rim, whose outer
+/// face meets one pad lower down than the inner face meets the other) squeezes the object with a
+/// couple: the two pressures, offset across the pads, turn the object until its faces lie flush
+/// and the pressure line runs along the closing axis. The settled line is taken midway between
+/// the two patches' centroids (in the pads' shared grid), and each contact is where that line
+/// meets the surface from its pad, within [`SETTLE_REACH`] of the pad's give; None when either
+/// pad has no patch or the line misses.
+fn settled_pinch(mesh: &Mesh, hand: &Hand, patches: &[FingerPatch]) -> Option<Vec<crate::mesh::query::SurfacePoint>> {
+    let centroid = |p: &FingerPatch| {
+        let (mut sum, mut n) = ([0.0; 2], 0usize);
+        for (index, cell) in p.cells.iter().enumerate() {
+            if cell.is_some() {
+                sum[0] += (index / PAD_COLUMNS) as f64;
+                sum[1] += (index % PAD_COLUMNS) as f64;
+                n += 1;
+            }
+        }
+        (n > 0).then(|| sum.map(|s| s / n as f64))
+    };
+    let (a, b) = (centroid(&patches[0])?, centroid(&patches[1])?);
+    let middle = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])];
+    let reach = (PAD_GIVE + SETTLE_REACH) * hand.finger_width;
+    patches
+        .iter()
+        .map(|p| {
+            let start = p.cell_ray_start(middle[0], middle[1]);
+            mesh.cast_ray(start, p.motion, p.back + reach)
+        })
+        .collect()
 }
 
 /// How high above the top face a pressing hand's pads hover before they come down, m.
@@ -238,6 +282,22 @@ struct FingerPatch {
     half_extents: [f64; 3],
     motion: V3,
     rows: usize,
+    /// The face at the stop, along the open box's local y.
+    face_y: f64,
+    sign: f64,
+    /// How far behind the face the cells' rays start.
+    back: f64,
+    cell_x: f64,
+    cell_z: f64,
+}
+
+impl FingerPatch {
+    /// Where the ray of the grid position (`row`, `column`), fractional, starts.
+    fn cell_ray_start(&self, row: f64, column: f64) -> V3 {
+        let (open, h) = (&self.open, &self.half_extents);
+        let local = [-h[0] + (row + 0.5) * self.cell_x, self.face_y - self.sign * self.back, -h[2] + (column + 0.5) * self.cell_z];
+        [0, 1, 2].map(|k| open.center[k] + local[0] * open.axes[0][k] + local[1] * open.axes[1][k] + local[2] * open.axes[2][k])
+    }
 }
 
 fn finger_patch(mesh: &Mesh, hand: &Hand, pose: &Pose, f: &FingerPlacement, b: &HandBox, reach: f64) -> Result<FingerPatch, CloseFailure> {
@@ -255,38 +315,37 @@ fn finger_patch(mesh: &Mesh, hand: &Hand, pose: &Pose, f: &FingerPlacement, b: &
     let face_y = sign * (b.half_extents[1] + hit.distance);
     // Rays start a little behind the face, so that a surface touching the face is met.
     let back = 0.25 * give;
-    let mut cells = Vec::with_capacity(rows * PAD_COLUMNS);
+    let mut patch = FingerPatch {
+        hit,
+        cells: Vec::with_capacity(rows * PAD_COLUMNS),
+        cell_area: cell * cell_x,
+        open,
+        half_extents: b.half_extents,
+        motion,
+        rows,
+        face_y,
+        sign,
+        back,
+        cell_x,
+        cell_z: cell,
+    };
     for i in 0..rows {
-        let lx = -b.half_extents[0] + (i as f64 + 0.5) * cell_x;
         for j in 0..PAD_COLUMNS {
-            let lz = -b.half_extents[2] + (j as f64 + 0.5) * cell;
-            let local = [lx, face_y - sign * back, lz];
-            let start =
-                [0, 1, 2].map(|k| open.center[k] + local[0] * open.axes[0][k] + local[1] * open.axes[1][k] + local[2] * open.axes[2][k]);
-            cells.push(mesh.cast_ray(start, motion, back + give).map(|h| h.point));
+            let start = patch.cell_ray_start(i as f64, j as f64);
+            let point = mesh.cast_ray(start, motion, back + give).map(|h| h.point);
+            patch.cells.push(point);
         }
     }
-    Ok(FingerPatch { hit, cells, cell_area: cell * cell_x, open, half_extents: b.half_extents, motion, rows })
+    Ok(patch)
 }
 
 /// Step 3 and 4: the contact at the centroid of the patch's cells (of those in `only`, when it
 /// is given), projected onto the surface, and whether it is an edge contact.
 fn place_contact(mesh: &Mesh, hand: &Hand, p: &FingerPatch, only: Option<&[bool]>) -> FingerContact {
-    let w = hand.finger_width;
-    let (rows, open, hit) = (p.rows, &p.open, &p.hit);
     let mut sum = [0.0; 3];
     let mut used = 0usize;
-    let mut count = 0usize;
-    // Which boundary rows and columns of the grid the patch reaches: an edge contact's patch
-    // lies wholly in the tip's row or in one side's column.
-    let (mut off_tip, mut off_left, mut off_right) = (false, false, false);
     for (index, point) in p.cells.iter().enumerate() {
         let Some(point) = point else { continue };
-        let (i, j) = (index / PAD_COLUMNS, index % PAD_COLUMNS);
-        count += 1;
-        off_tip |= i + 1 < rows;
-        off_left |= j > 0;
-        off_right |= j + 1 < PAD_COLUMNS;
         if only.is_none_or(|mask| mask[index]) {
             for k in 0..3 {
                 sum[k] += point[k];
@@ -294,14 +353,37 @@ fn place_contact(mesh: &Mesh, hand: &Hand, p: &FingerPatch, only: Option<&[bool]
             used += 1;
         }
     }
-    let (point, inward_normal, triangle) = if used > 0 {
+    let on = if used > 0 {
         let centroid = sum.map(|s| s / used as f64);
-        match mesh.closest_surface_points(&[centroid]).into_iter().next().flatten() {
-            Some(on) => (on.point, on.inward_normal, on.triangle),
-            None => (hit.point, hit.inward_normal, hit.triangle),
-        }
+        mesh.closest_surface_points(&[centroid]).into_iter().next().flatten()
     } else {
-        (hit.point, hit.inward_normal, hit.triangle)
+        None
+    };
+    place_contact_at(mesh, hand, p, on)
+}
+
+/// The contact at `on` (the first touch when None), with where it lies on its pad and whether
+/// it is an edge contact (step 4).
+fn place_contact_at(mesh: &Mesh, hand: &Hand, p: &FingerPatch, on: Option<crate::mesh::query::SurfacePoint>) -> FingerContact {
+    let w = hand.finger_width;
+    let (rows, open, hit) = (p.rows, &p.open, &p.hit);
+    let mut count = 0usize;
+    // Which boundary rows and columns of the grid the patch reaches: an edge contact's patch
+    // lies wholly in the tip's row or in one side's column.
+    let (mut off_tip, mut off_left, mut off_right) = (false, false, false);
+    for (index, point) in p.cells.iter().enumerate() {
+        if point.is_none() {
+            continue;
+        }
+        let (i, j) = (index / PAD_COLUMNS, index % PAD_COLUMNS);
+        count += 1;
+        off_tip |= i + 1 < rows;
+        off_left |= j > 0;
+        off_right |= j + 1 < PAD_COLUMNS;
+    }
+    let (point, inward_normal, triangle) = match on {
+        Some(on) => (on.point, on.inward_normal, on.triangle),
+        None => (hit.point, hit.inward_normal, hit.triangle),
     };
     let half = p.half_extents;
     // The contact in the finger's frame: along the approach from the pad's centre, and across.
