@@ -90,6 +90,23 @@ pub struct Analysis {
     pub hull_vertices: Vec<[f64; 3]>,
 }
 
+/// Everything `graspy analyze` reports: mass properties at the options' density, principal axes
+/// and extents, the CIP shape code (seed 000), the grip recommendation and the support-surface
+/// properties and strategy (seed 004).
+///
+/// ```
+/// use graspy_core::analyze::{analyze, AnalyzeOptions};
+/// use graspy_core::hand::Hand;
+/// use graspy_core::{LoadOptions, Mesh};
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../objects/box_c.obj");
+/// let mesh = Mesh::load(std::path::Path::new(path), &LoadOptions::default())?;
+/// let a = analyze(&mesh, None, &AnalyzeOptions::new(Hand::preset("generic")?))?;
+/// // Water's density over 12 x 8 x 4 cm: 0.384 kg, the centre of mass at the box's centre.
+/// assert!((a.mass - 1000.0 * 0.12 * 0.08 * 0.04).abs() < 1e-12);
+/// // The principal axes run along the box's edges, the longest first.
+/// assert!(a.principal_axes[0][0].abs() > 1.0 - 1e-9);
+/// # Ok::<(), graspy_core::Error>(())
+/// ```
 pub fn analyze(mesh: &Mesh, units: Option<Units>, options: &AnalyzeOptions) -> Result<Analysis> {
     require_positive("density", options.density)?;
     let hand_size = require_positive("hand size", options.hand_size.unwrap_or(options.hand.hand_size))?;

@@ -118,6 +118,17 @@ impl std::fmt::Debug for Mesh {
 
 impl Mesh {
     /// Reads and cleans a mesh file.
+    ///
+    /// ```
+    /// use graspy_core::{LoadOptions, Mesh};
+    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../objects/box_c.obj");
+    /// let mesh = Mesh::load(std::path::Path::new(path), &LoadOptions::default())?;
+    /// // A 12 x 8 x 4 cm box: 8 corners, 12 triangles, closed.
+    /// assert_eq!((mesh.vertices().len(), mesh.triangles().len()), (8, 12));
+    /// let (lo, hi) = mesh.bounds();
+    /// assert!(((hi[0] - lo[0]) - 0.12).abs() < 1e-9);
+    /// # Ok::<(), graspy_core::Error>(())
+    /// ```
     pub fn load(path: &Path, options: &LoadOptions) -> Result<Mesh> {
         let raw = io::read_mesh_file_within(path, &options.limits)?;
         Mesh::from_raw(path, raw, options)

@@ -343,6 +343,36 @@ pub fn analyze_while_indexing(
 /// Plans grasps: candidates, contacts, feasibility, quality, criteria, rank. Returns the `top`
 /// best feasible grasps (all when `top` is 0) and counts of what was rejected and why.
 ///
+/// ```
+/// use graspy_core::analyze::AnalyzeOptions;
+/// use graspy_core::hand::Hand;
+/// use graspy_core::plan::{analyze_while_indexing, plan, PlanOptions, Weights, DEFAULT_DIVERSE};
+/// use graspy_core::{LoadOptions, Mesh};
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../objects/box_c.obj");
+/// let mesh = Mesh::load(std::path::Path::new(path), &LoadOptions::default())?;
+/// let hand = Hand::preset("panda")?;
+/// let a = analyze_while_indexing(&mesh, None, &AnalyzeOptions::new(hand.clone()))?;
+/// let options = PlanOptions {
+///     samples: 300,
+///     rotations: 4,
+///     mu: 0.5,
+///     cone_edges: 8,
+///     torsion: hand.contact_torsion,
+///     seed: 0,
+///     weights: Weights::default(),
+///     top: 5,
+///     torque_radius: 0.05,
+///     diverse: DEFAULT_DIVERSE,
+/// };
+/// let (grasps, stats) = plan(&mesh, &a, &hand, &options, None);
+/// // The box lies on its 12 x 8 cm face: the panda's 8 cm stroke takes it across its 4 cm
+/// // height or its 8 cm width; the best grasp first.
+/// assert!(!grasps.is_empty() && grasps.len() <= 5 && stats.feasible >= grasps.len());
+/// assert!(grasps.windows(2).all(|w| w[0].scores.score >= w[1].scores.score));
+/// assert!(grasps.iter().all(|g| g.contacts.len() == 2 && g.contact_span <= hand.max_opening + 1e-9));
+/// # Ok::<(), graspy_core::Error>(())
+/// ```
+///
 /// With `progress`, counts evaluated candidates there; when its `cancel` is set, the remaining
 /// candidates are skipped (counted as `cancelled`).
 pub fn plan(mesh: &Mesh, a: &Analysis, hand: &Hand, options: &PlanOptions, progress: Option<&Progress>) -> (Vec<PlannedGrasp>, PlanStats) {

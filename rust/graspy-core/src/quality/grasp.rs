@@ -201,6 +201,40 @@ impl Scorer<'_> {
 
     /// Closes the hand at every pose and scores what it holds, in parallel: what `plan`
     /// computes for its own candidates, for any grasp set.
+    ///
+    /// The panda taking a 12 x 8 x 4 cm box from above, across its 8 cm width at its centre,
+    /// and the same pose 5 cm along the box, where the fingers close on one end:
+    ///
+    /// ```
+    /// use graspy_core::hand::Hand;
+    /// use graspy_core::plan::{antipodal::pose_from_axes, Weights};
+    /// use graspy_core::quality::closing::GraspPose;
+    /// use graspy_core::quality::grasp::{ObjectFrame, Scorer};
+    /// use graspy_core::quality::WrenchModel;
+    /// use graspy_core::{LoadOptions, Mesh};
+    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../objects/box_c.obj");
+    /// let mesh = Mesh::load(std::path::Path::new(path), &LoadOptions::default())?;
+    /// let hand = Hand::preset("panda")?;
+    /// let centre = [0.0, 0.0, 0.02];
+    /// let scorer = Scorer {
+    ///     mesh: &mesh,
+    ///     hand: &hand,
+    ///     frame: ObjectFrame { center_of_mass: centre, principal_axes: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], diagonal: 0.15, mass: 0.384 },
+    ///     model: WrenchModel { center: centre, torque_radius: 0.05, edges: 8, torsion: hand.contact_torsion },
+    ///     mu: 0.5,
+    ///     weights: Weights::default(),
+    /// };
+    /// // Approach straight down (-z), close along y.
+    /// let at = |x: f64| GraspPose { pose: pose_from_axes([x, 0.0, 0.02], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]), opening: 0.08, spread: 0.0, press: false };
+    /// let outcomes = scorer.score_poses(&[at(0.0), at(0.05)]);
+    /// let (middle, end) = (outcomes[0].scores.unwrap(), outcomes[1].scores.unwrap());
+    /// // Both pinch the 8 cm faces in force closure, 8 cm apart; at the end the weight's
+    /// // torque about the grasp axis is larger, and the ranking says so.
+    /// assert!(middle.force_closure && end.force_closure);
+    /// assert!((outcomes[0].contacts[0].point[1].abs() - 0.04).abs() < 1e-9);
+    /// assert!(middle.com_distance < end.com_distance && middle.score > end.score);
+    /// # Ok::<(), graspy_core::Error>(())
+    /// ```
     pub fn score_poses(&self, grasps: &[GraspPose]) -> Vec<PoseOutcome> {
         use rayon::prelude::*;
         grasps

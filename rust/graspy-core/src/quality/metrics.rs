@@ -174,6 +174,21 @@ pub fn grasp_wrench_space(wrenches: &[Wrench]) -> Option<Hull<6>> {
 }
 
 /// Force closure, epsilon and volume of the L1 grasp wrench space conv(wrenches).
+///
+/// Two fingers pinching a box's opposite faces through its centre: hard point contacts cannot
+/// resist a torque about the line through them, soft pads can.
+///
+/// ```
+/// use graspy_core::quality::contact::primitive_wrenches;
+/// use graspy_core::quality::{wrench_space_quality, Contact, WrenchModel};
+/// let pinch = [([0.04, 0.0, 0.0], [-1.0, 0.0, 0.0]), ([-0.04, 0.0, 0.0], [1.0, 0.0, 0.0])]
+///     .map(|(point, normal)| Contact { point, normal, tangent: None, mu: 0.5, torsion: None });
+/// let model = |torsion| WrenchModel { center: [0.0; 3], torque_radius: 0.05, edges: 8, torsion };
+/// let hard = wrench_space_quality(&primitive_wrenches(&pinch, &model(0.0)));
+/// assert!(!hard.force_closure && hard.epsilon == 0.0 && hard.rank == 5);
+/// let soft = wrench_space_quality(&primitive_wrenches(&pinch, &model(0.003)));
+/// assert!(soft.force_closure && soft.epsilon > 0.0 && soft.rank == 6);
+/// ```
 pub fn wrench_space_quality(wrenches: &[Wrench]) -> WrenchSpaceQuality {
     let rank = wrench_rank(wrenches);
     let zero = WrenchSpaceQuality { rank, force_closure: false, epsilon: 0.0, volume: 0.0 };
