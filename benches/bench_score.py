@@ -142,7 +142,7 @@ def run_kernel(n: int, seed: int, threads: int | None) -> dict:
 
 
 def phases(n: int, seed: int) -> dict:
-    """Where the command's time goes, in this interpreter: json.loads, the schema validation,
+    """Where the command's time goes, in this interpreter: json.loads, the validation (the core's, on the text read),
     scoring (graspy.score.score_grasps) and writing (graspy.io.dumps), per grasp."""
     from graspy import load_mesh
     from graspy.grasps import GraspSet, _validate
@@ -157,7 +157,7 @@ def phases(n: int, seed: int) -> dict:
     data = json.loads(text)
     out["json.loads"] = time.perf_counter() - t
     t = time.perf_counter()
-    _validate(data, "bench")
+    _validate(data, "bench", text=text)
     out["schema validation"] = time.perf_counter() - t
     t = time.perf_counter()
     scored = score_grasps(GraspSet(document=data, source="bench"), mesh)

@@ -163,6 +163,35 @@ def calibration_seeds() -> dict[str, bytes]:
     }
 
 
+def grasps_seeds() -> dict[str, bytes]:
+    eye = [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]
+    planned = {
+        "schema": "graspy.grasps",
+        "schema_version": 2,
+        "units": "m",
+        "frame": "object",
+        "object": {"mesh": "cup.obj", "units": "mm", "center_of_mass": [0, 0, 0.05], "torque_radius": 0.05},
+        "gripper": "panda",
+        "grasps": [
+            {
+                "contacts": [[0.02, 0, 0.01], [-0.02, 0, 0.01]],
+                "normals": [[-1, 0, 0], [1, 0, 0]],
+                "T_object_gripper": eye,
+                "width": 0.08,
+                "mu": [0.5, 0.5],
+                "pads": [{"on_edge": False}],
+                "scores": {"epsilon": 0.01},
+            }
+        ],
+    }
+    posed = [{"pose": eye, "width": 0.05, "labels": {"object_in_gripper": 1}}, {"contacts": [[0, 0, 0]], "mu": 0.3}]
+    return {
+        "planned.json": json.dumps(planned).encode(),
+        "posed.json": json.dumps(posed).encode(),
+        "one.json": json.dumps(posed[0]).encode(),
+    }
+
+
 def main() -> None:
     for target, seeds in [
         ("obj", obj_seeds()),
@@ -171,6 +200,7 @@ def main() -> None:
         ("clean", clean_seeds()),
         ("hand", hand_seeds()),
         ("calibration", calibration_seeds()),
+        ("grasps", grasps_seeds()),
     ]:
         directory = SEEDS / target
         directory.mkdir(parents=True, exist_ok=True)

@@ -14,6 +14,8 @@ from typing import TYPE_CHECKING, Any, Literal
 
 from graspy import _core
 from graspy.defaults import DEFAULT_DENSITY as DEFAULT_DENSITY
+from graspy.defaults import DEFAULT_NON_CONVEXITY_THRESHOLD as DEFAULT_NON_CONVEXITY_THRESHOLD
+from graspy.defaults import DEFAULT_SOS_KS as DEFAULT_SOS_KS
 from graspy.hands import Hand, load_hand
 from graspy.mesh import Mesh, MeshReport, MeshWarning
 
@@ -190,12 +192,12 @@ def analyze(
     density: float = DEFAULT_DENSITY,
     hand_size: float | None = None,
     hand_spread: float | None = None,
-    sos_ks: float = 1.0,
+    sos_ks: float = DEFAULT_SOS_KS,
     support_normal: tuple[float, float, float] = (0.0, 0.0, 1.0),
     top_reachable: bool = True,
     deformable: bool = False,
     deformation_allowed: bool = False,
-    non_convexity_threshold: float = 0.1,
+    non_convexity_threshold: float = DEFAULT_NON_CONVEXITY_THRESHOLD,
 ) -> Analysis:
     """Analyse a mesh resting on a support plane.
 

@@ -31,16 +31,19 @@ from graspy.mesh import Units, load_mesh
 RULES = ("gamma", "alpha", "tau", "lambda")
 #: Seed 001's penalty functions f = weight * |x|^exponent; alpha has a clockwise (cw) and a
 #: counter-clockwise (ccw) branch.
-DEFAULT_LAWS: dict[str, tuple[float, float]] = {
-    "gamma": (1.0, 2.0),
-    "alpha_cw": (1.77, 1.76),
-    "alpha_ccw": (0.78, 1.9),
-    "tau": (5.52e3, 1.82),
-    "lambda": (4.87, 1.0),
-}
+#: The core's (`graspy_core::cops`): gamma (1, 2), alpha_cw (1.77, 1.76), alpha_ccw (0.78, 1.9),
+#: tau (5.52e3, 1.82), lambda (4.87, 1).
+_CORE_DEFAULTS = _core.core_defaults()
+
+
+def _law(name: str) -> tuple[float, float]:
+    return float(_CORE_DEFAULTS[f"cops.{name}.weight"]), float(_CORE_DEFAULTS[f"cops.{name}.exponent"])
+
+
+DEFAULT_LAWS: dict[str, tuple[float, float]] = {name: _law(name) for name in ("gamma", "alpha_cw", "alpha_ccw", "tau", "lambda")}
 #: Seed 001 Fig. 6's reduced model with one NGA penalty for both directions; the seed does not
 #: print its fit, so graspy takes the mean of the two branches' weights and exponents.
-SYMMETRIC_ALPHA = (0.5 * (1.77 + 0.78), 0.5 * (1.76 + 1.9))
+SYMMETRIC_ALPHA = _law("alpha_symmetric")
 #: Seed 001's set-up: the hand starts 36 cm to the right of the object.
 DEFAULT_START_OFFSET = (0.36, 0.0)
 #: Seed 001 Fig. 2 draws the natural grasp angle vertical (thumb below, finger above).

@@ -2,25 +2,35 @@
 
 The CLI reads them here at start-up without importing the modules that use them
 (`graspy.analysis` and its dataclasses, `graspy.stereo`), which `graspy plan --json` never
-needs; each module re-exports its own.
+needs; each module re-exports its own. The core's are read from its table
+(`graspy_core::defaults`, loaded with the package anyway); tests/test_defaults.py checks every
+copy against it.
 """
 
 from __future__ import annotations
 
+from graspy import _core
+
+_CORE = _core.core_defaults()
+
 #: kg/m^3 (water).
-DEFAULT_DENSITY = 1000.0
+DEFAULT_DENSITY = float(_CORE["density"])
+#: Seed 000 section 6.1.4: k_s = 1 in (6.5) for robotic use.
+DEFAULT_SOS_KS = float(_CORE["sos_ks"])
+#: Seed 004's non-convexity threshold (support-surface properties).
+DEFAULT_NON_CONVEXITY_THRESHOLD = float(_CORE["non_convexity_threshold"])
 
 #: Seed 003's minContrast (notes/stereo-cns.md 1.1): sigma of the cns image, grey levels.
 DEFAULT_MIN_CONTRAST = 10.0
 #: Contour samples every this many pixels along the image contour (dense, notes 6.4).
-DEFAULT_SPACING = 2.0
+DEFAULT_SPACING = float(_CORE["stereo.spacing"])
 #: Weight of a contour sample outside the image in N_eff (notes 6.4's best setting).
-DEFAULT_CLIPPED_WEIGHT = 1.0
+DEFAULT_CLIPPED_WEIGHT = float(_CORE["stereo.clipped_weight"])
 #: Refinement rounds (steps halve each round: 3, 1.5, 0.75, 0.375, 0.19 px). Five reach issue 6's
 #: 90 % within 5 mm and 5 degrees from 5 mm starts where three did not (tests/test_stereo_trials.py).
-DEFAULT_ITERATIONS = 5
+DEFAULT_ITERATIONS = int(_CORE["stereo.iterations"])
 #: Crease angle, degrees: edges between visible faces bending more than this are contours.
-DEFAULT_CREASE_DEG = 40.0
+DEFAULT_CREASE_DEG = float(_CORE["stereo.crease_deg"])
 #: `graspy detect` exits 1 unless its best pose reaches this stereo response: searched over the
 #: workspace's depths, empty scenes of `graspy render`'s moderate clutter reach 0.15-0.33 at sigma
 #: 10 (tests/test_stereo_trials.py), box_c and cyl_j found on them 0.38-0.73, the cup 0.30-0.55

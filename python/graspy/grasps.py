@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import itertools
 import json
-import math
 import os
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -111,50 +110,19 @@ def _reject_constant(name: str) -> float:
     raise ValueError(f"{name} is not valid JSON (use null)")
 
 
-def _location(path: Any) -> str:
-    out = ""
-    for part in path:
-        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
-    return out or "(top level)"
-
-
-def _check_semantics(source: str, grasps: list[dict[str, Any]], first_index: int = 0) -> None:
-    for i, g in enumerate(grasps, start=first_index):
-        where = f"{source}: grasps[{i}]"
-        contacts = g.get("contacts")
-        for key in ("normals", "tangents"):
-            if key in g and contacts is not None and len(g[key]) != len(contacts):
-                raise GraspsFileError(f"{where}.{key}: {len(g[key])} entries for {len(contacts)} contacts")
-        mu = g.get("mu")
-        if isinstance(mu, list) and contacts is not None and len(mu) != len(contacts):
-            raise GraspsFileError(f"{where}.mu: {len(mu)} values for {len(contacts)} contacts")
-        for key in ("normals",):
-            for j, n in enumerate(g.get(key) or []):
-                if math.hypot(*n) == 0.0:
-                    raise GraspsFileError(f"{where}.{key}[{j}]: a normal cannot be zero")
-        pose = g.get("pose", g.get("T_object_gripper"))
-        if pose is not None:
-            r = [row[:3] for row in pose[:3]]
-            for a in range(3):
-                for b in range(3):
-                    d = sum(r[k][a] * r[k][b] for k in range(3))
-                    if abs(d - (1.0 if a == b else 0.0)) > 1e-6:
-                        raise GraspsFileError(f"{where}.pose: the rotation part is not orthonormal")
-            if [abs(x) for x in pose[3][:3]] != [0, 0, 0] or abs(pose[3][3] - 1) > 1e-12:
-                raise GraspsFileError(f"{where}.pose: the last row must be 0 0 0 1")
-
-
 def parse_grasps(text: str, source: str, base_dir: Path | None = None) -> GraspSet:
     """Parses and validates a grasps document or JSON Lines text."""
     base = base_dir if base_dir is not None else Path.cwd()
     if not text.strip():
         raise GraspsFileError(f"{source}: the grasps file is empty")
     fmt = "json"
+    checked, shape = text, "document"
     try:
         data: Any = json.loads(text, parse_constant=_reject_constant)
     except ValueError as first_error:
         # JSON Lines: one grasp object per line.
         grasps = []
+        lines = []
         for number, line in enumerate(text.splitlines(), start=1):
             if not line.strip():
                 continue
@@ -167,41 +135,46 @@ def parse_grasps(text: str, source: str, base_dir: Path | None = None) -> GraspS
             if not isinstance(item, dict):
                 raise GraspsFileError(f"{source}: line {number}: each line must be one grasp object") from None
             grasps.append(item)
+            lines.append(line)
         data = {"grasps": grasps}
         fmt = "jsonl"
+        checked, shape = "[" + ",".join(lines) + "]", "grasps"
     if isinstance(data, list):
         data = {"grasps": data}
+        shape = "grasps"
     if isinstance(data, dict) and "grasps" not in data and data.get("format") in ("graspnet", "dexnet") and "rows" in data:
         # The JSON record `graspy plan --format graspnet|dexnet` writes to text.
         fmt = data["format"]
         data = {"grasps": _rows_as_grasps(data["rows"], fmt, source)}
+        checked = None
     if not isinstance(data, dict):
         raise GraspsFileError(f"{source}: expected a grasps document (an object with 'grasps') or a list of grasps")
     if "grasps" not in data and ("contacts" in data or "pose" in data or "T_object_gripper" in data):
         data = {"grasps": [data]}
         fmt = "jsonl"
-    _validate(data, source)
+        shape = "grasp"
+    _validate(data, source, text=checked, shape=shape)
     return GraspSet(document=data, source=source, base_dir=base, format=fmt)
 
 
-def _validate(data: dict[str, Any], source: str, first_index: int = 0) -> None:
-    """The schema's and the semantic checks of a grasps document; `first_index`: the index in
-    the whole file of ``data["grasps"][0]`` (a batch of JSON Lines), for the messages."""
-    import jsonschema
+def _validate(data: dict[str, Any], source: str, first_index: int = 0, *, text: str | None = None, shape: str = "document") -> None:
+    """Checks a grasps document against the format, in the core (``graspy_core::grasps_file``:
+    the schema's rules and the checks a schema cannot state, in parallel over the grasps).
+    `text` is the JSON the document was parsed from (`shape` "document", "grasps" for a list of
+    grasps, "grasp" for one), when it was parsed from text unchanged; else `data` is written
+    out for the check. `first_index`: the index in the whole file of the first grasp (a batch
+    of JSON Lines), for the messages."""
+    from graspy import _core
 
-    def where(path: Any) -> list[Any]:
-        out: list[Any] = list(path)
-        if first_index and len(out) > 1 and out[0] == "grasps" and isinstance(out[1], int):
-            out[1] += first_index
-        return out
-
-    validator = jsonschema.Draft202012Validator(schema())
-    errors = sorted(validator.iter_errors(data), key=lambda e: (len(e.path), list(map(str, where(e.path)))))
-    if errors:
-        first = errors[0]
-        message = first.message if len(first.message) < 160 else first.message[:157] + "..."
-        raise GraspsFileError(f"{source}: {_location(where(first.absolute_path))}: {message}")
-    _check_semantics(source, data["grasps"], first_index)
+    if text is None:
+        try:
+            text = json.dumps(data, allow_nan=False)
+        except ValueError:
+            raise GraspsFileError(f"{source}: a number is out of the float range") from None
+        shape = "document"
+    problem = _core.validate_grasps(text, shape, first_index)
+    if problem is not None:
+        raise GraspsFileError(f"{source}: {problem}")
 
 
 #: Grasps per batch of a JSON Lines file read by :func:`read_grasps_streaming`.
@@ -251,6 +224,7 @@ class GraspLines:
 
     def _read_batch(self) -> list[dict[str, Any]]:
         items: list[dict[str, Any]] = []
+        lines: list[str] = []
         first_index = self.grasp_count
         for line in self.handle:
             self.line_number += 1
@@ -263,10 +237,11 @@ class GraspLines:
             if not isinstance(item, dict):
                 raise GraspsFileError(f"{self.source}: line {self.line_number}: each line must be one grasp object") from None
             items.append(item)
+            lines.append(line)
             if len(items) == self.batch_size:
                 break
         if items:
-            _validate({"grasps": items}, self.source, first_index)
+            _validate({"grasps": items}, self.source, first_index, text="[" + ",".join(lines) + "]", shape="grasps")
             self.grasp_count += len(items)
         return items
 
@@ -294,6 +269,7 @@ def read_grasps_streaming(path: str | os.PathLike[str], batch_size: int = BATCH_
             return read_grasps(name)  # its messages
         source, base = name, Path(name).resolve().parent
     head: list[str] = []
+    item_lines: list[str] = []
     try:
         items: list[dict[str, Any]] = []
         for line in handle:
@@ -307,6 +283,7 @@ def read_grasps_streaming(path: str | os.PathLike[str], batch_size: int = BATCH_
             if not isinstance(item, dict):
                 break
             items.append(item)
+            item_lines.append(line)
             if len(items) > batch_size:
                 break
     except UnicodeDecodeError:
@@ -321,9 +298,10 @@ def read_grasps_streaming(path: str | os.PathLike[str], batch_size: int = BATCH_
         return read_grasps(name)
     # One line too many was read: it starts the second batch.
     items.pop()
+    item_lines.pop()
     lines = GraspLines(source=source, base_dir=base, first=items, handle=None, batch_size=batch_size)
     lines.line_number = len(head) - 1
-    _validate({"grasps": items}, source)
+    _validate({"grasps": items}, source, text="[" + ",".join(item_lines) + "]", shape="grasps")
     lines.grasp_count = len(items)
     lines.handle = _Rest(itertools.chain([head[-1]], handle), handle)
     return lines

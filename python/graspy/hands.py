@@ -18,8 +18,8 @@ from graspy.io import read_text
 
 HandKind = Literal["parallel_jaw", "three_finger", "tripod"]
 
-#: The hand used when none is named.
-DEFAULT_HAND = "generic"
+#: The hand used when none is named (the core's).
+DEFAULT_HAND = str(_core.core_defaults()["hand"])
 
 
 @dataclass(frozen=True)

@@ -48,7 +48,7 @@ class PlanOptions:
     torque_radius: float | None = None
     #: Grasps whose contacts all lie within this distance of a better grasp's are collapsed
     #: into it, m (0 keeps every grasp).
-    diverse: float = 0.001
+    diverse: float = float(_core.core_defaults()["diverse"])
     #: Overrides of the ranking weights, by name.
     weights: dict[str, float] = field(default_factory=dict)
     #: analyze's options that shape the rules: support_normal, top_reachable, deformable, ...

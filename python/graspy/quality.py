@@ -20,10 +20,10 @@ if TYPE_CHECKING:
     import numpy as np
     import numpy.typing as npt
 
-#: Coulomb friction coefficient used when none is given.
-DEFAULT_MU = 0.5
-#: Edges of the linearised friction cone.
-DEFAULT_CONE_EDGES = 8
+#: Coulomb friction coefficient used when none is given (the core's).
+DEFAULT_MU = float(_core.core_defaults()["mu"])
+#: Edges of the linearised friction cone (the core's).
+DEFAULT_CONE_EDGES = int(_core.core_defaults()["cone_edges"])
 
 
 @dataclass(frozen=True)

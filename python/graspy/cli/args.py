@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Any
 import click
 
 from graspy import limits
-from graspy.defaults import DEFAULT_DENSITY
+from graspy.defaults import DEFAULT_DENSITY, DEFAULT_SOS_KS
 from graspy.errors import InputError
 from graspy.hands import DEFAULT_HAND
 from graspy.io import check_output, check_output_dir
@@ -214,7 +214,7 @@ def analysis_options(f: Any) -> Any:
         click.option(
             "--sos-ks",
             type=float,
-            default=1.0,
+            default=DEFAULT_SOS_KS,
             show_default=True,
             help="Exponent k_s of the SOS symmetry term (2 for seed 000's neural fit).",
         ),

@@ -21,7 +21,7 @@ from graspy.cli.args import CONE_EDGES, CONTEXT_SETTINGS, OUTPUT_DIR, OUTPUT_OR_
 from graspy.cli.args import vector3 as _vector3
 from graspy.cli.output import dumps, emit_json, stderr_console, stdout_console
 from graspy.cli.simulate_cmd import protocol_options, protocol_values
-from graspy.defaults import DEFAULT_DENSITY
+from graspy.defaults import DEFAULT_DENSITY, DEFAULT_SOS_KS
 from graspy.exit_codes import ExitCode, describe
 from graspy.hands import DEFAULT_HAND
 from graspy.quality import DEFAULT_CONE_EDGES, DEFAULT_MU
@@ -188,7 +188,7 @@ def _merged_values(ctx: click.Context, file_values: dict[str, Any], params: dict
 @click.option("--density", type=float, default=DEFAULT_DENSITY, show_default=True, help="Density, kg/m^3.")
 @click.option("--hand-size", type=float, default=None, metavar="M", help="Seed 000's comfortable hand opening H, m.")
 @click.option("--hand-spread", type=float, default=None, metavar="M", help="Seed 004's hand spread s_hand, m.")
-@click.option("--sos-ks", type=float, default=1.0, show_default=True, help="Exponent k_s of the SOS symmetry term.")
+@click.option("--sos-ks", type=float, default=DEFAULT_SOS_KS, show_default=True, help="Exponent k_s of the SOS symmetry term.")
 @click.option("--support-normal", default="0,0,1", show_default=True, metavar="X,Y,Z", help="Normal of the support plane.")
 @click.option(
     "--top-reachable/--not-top-reachable", default=True, show_default=True, help="Whether the hand can reach the objects from above."

@@ -195,3 +195,23 @@ pub fn calibration_text(data: &[u8]) {
         Err(message) => check_line(&message),
     }
 }
+
+/// A grasps file's text as a document, a list of grasps and one grasp
+/// ([`crate::grasps_file`]): an error is one line; a document that validates validates again
+/// once written back out.
+pub fn grasps_text(data: &[u8]) {
+    use crate::grasps_file::{validate_text, Shape};
+    let Ok(text) = std::str::from_utf8(data) else { return };
+    for shape in [Shape::Document, Shape::Grasps, Shape::Grasp] {
+        match validate_text(text, shape, 0) {
+            Ok(()) => {
+                let value: serde_json::Value = serde_json::from_str(text).expect("validated text is JSON");
+                let again = serde_json::to_string(&value).expect("a JSON value serialises");
+                if let Err(e) = validate_text(&again, shape, 0) {
+                    panic!("a {shape:?} that validated does not validate once written out: {e}\n{again}");
+                }
+            }
+            Err(e) => check_line(&e.to_string()),
+        }
+    }
+}

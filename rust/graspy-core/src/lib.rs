@@ -20,9 +20,11 @@ pub mod analyze;
 pub mod approach;
 pub mod cip;
 pub mod cops;
+pub mod defaults;
 pub mod error;
 #[doc(hidden)]
 pub mod fuzzing;
+pub mod grasps_file;
 pub mod grip;
 pub mod hand;
 pub mod hull;

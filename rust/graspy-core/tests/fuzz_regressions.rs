@@ -20,6 +20,7 @@ fn target(name: &str) -> fn(&[u8]) {
         "clean" => fuzzing::clean_arrays,
         "hand" => fuzzing::hand_text,
         "calibration" => fuzzing::calibration_text,
+        "grasps" => fuzzing::grasps_text,
         other => panic!("fuzz/{other}: no such fuzz target"),
     }
 }

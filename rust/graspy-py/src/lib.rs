@@ -14,7 +14,9 @@ mod analysis;
 mod approach;
 mod convert;
 mod cops;
+mod defaults;
 mod errors;
+mod grasps;
 mod hands;
 mod mesh;
 mod plan;
@@ -34,6 +36,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InputError", py.get_type::<errors::InputError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<mesh::PyMesh>()?;
+    m.add_function(wrap_pyfunction!(defaults::core_defaults, m)?)?;
+    m.add_function(wrap_pyfunction!(grasps::validate_grasps, m)?)?;
     m.add_function(wrap_pyfunction!(hands::hand_presets, m)?)?;
     m.add_function(wrap_pyfunction!(hands::hand_json, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::mass_properties_json, m)?)?;
