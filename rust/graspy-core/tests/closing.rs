@@ -51,6 +51,25 @@ fn cylinder(r: f64, h: f64, n: usize) -> Mesh {
     mesh_from(&v, &f)
 }
 
+/// A counter-clockwise outline in the xy-plane extruded over z in [-2, 2] cm; its caps are fans
+/// from the first vertex, which must see every other.
+fn prism(outline: &[[f64; 2]]) -> Mesh {
+    let n = outline.len();
+    let mut vertices: Vec<[f64; 3]> = outline.iter().map(|p| [p[0], p[1], -0.02]).collect();
+    vertices.extend(outline.iter().map(|p| [p[0], p[1], 0.02]));
+    let mut triangles = Vec::new();
+    for i in 1..n - 1 {
+        triangles.push([n, n + i, n + i + 1]);
+        triangles.push([0, i + 1, i]);
+    }
+    for i in 0..n {
+        let j = (i + 1) % n;
+        triangles.push([i, j, n + j]);
+        triangles.push([i, n + j, n + i]);
+    }
+    mesh_from(&vertices, &triangles)
+}
+
 fn panda() -> Hand {
     Hand::preset("panda").unwrap()
 }
@@ -261,23 +280,8 @@ fn coplanar_pad_support_points_give_qhulls_epsilon() {
 fn a_parallel_jaws_contacts_sit_over_the_overlap_of_its_patches() {
     use graspy_core::plan::geometry::hand_boxes_at;
     use graspy_core::quality::closing::{close_finger, open_hand};
-    // The L in the xy-plane, counter-clockwise from its reflex corner, extruded over z in [-2, 2] cm.
-    let outline = [[0.0, 0.0], [0.0, -0.01], [0.02, -0.01], [0.02, 0.01], [-0.02, 0.01], [-0.02, 0.0]];
-    let n = outline.len();
-    let mut vertices: Vec<[f64; 3]> = outline.iter().map(|p| [p[0], p[1], -0.02]).collect();
-    vertices.extend(outline.iter().map(|p| [p[0], p[1], 0.02]));
-    let mut triangles = Vec::new();
-    for i in 1..n - 1 {
-        // The reflex corner sees every other vertex: a fan from it covers the L.
-        triangles.push([n, n + i, n + i + 1]);
-        triangles.push([0, i + 1, i]);
-    }
-    for i in 0..n {
-        let j = (i + 1) % n;
-        triangles.push([i, j, n + j]);
-        triangles.push([i, n + j, n + i]);
-    }
-    let mesh = mesh_from(&vertices, &triangles);
+    // The L, counter-clockwise from its reflex corner, which sees every other vertex.
+    let mesh = prism(&[[0.0, 0.0], [0.0, -0.01], [0.02, -0.01], [0.02, 0.01], [-0.02, 0.01], [-0.02, 0.0]]);
     let hand = panda();
     let grasp = jaw([0.0, 0.0, 0.0], 0.08);
     let contacts = close(&mesh, &hand, &grasp).unwrap();
@@ -329,21 +333,7 @@ fn robust_qualities_check_their_arguments_and_score_about_the_torque_origin() {
 /// would leave a line 66 degrees off the axis, outside both cones.
 #[test]
 fn a_wedge_between_the_jaws_is_held_along_the_closing_axis_midway_between_its_patches() {
-    let outline = [[-0.005, -0.008], [0.04, 0.0], [0.04, 0.008], [-0.005, 0.0]];
-    let n = outline.len();
-    let mut vertices: Vec<[f64; 3]> = outline.iter().map(|p| [p[0], p[1], -0.02]).collect();
-    vertices.extend(outline.iter().map(|p| [p[0], p[1], 0.02]));
-    let mut triangles = Vec::new();
-    for i in 1..n - 1 {
-        triangles.push([n, n + i, n + i + 1]);
-        triangles.push([0, i + 1, i]);
-    }
-    for i in 0..n {
-        let j = (i + 1) % n;
-        triangles.push([i, j, n + j]);
-        triangles.push([i, n + j, n + i]);
-    }
-    let mesh = mesh_from(&vertices, &triangles);
+    let mesh = prism(&[[-0.005, -0.008], [0.04, 0.0], [0.04, 0.008], [-0.005, 0.0]]);
     let hand = panda();
     let grasp = jaw([0.0, 0.0, 0.0], 0.08);
     let contacts = close(&mesh, &hand, &grasp).unwrap();
