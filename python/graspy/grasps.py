@@ -116,7 +116,8 @@ def parse_grasps(text: str, source: str, base_dir: Path | None = None) -> GraspS
     if not text.strip():
         raise GraspsFileError(f"{source}: the grasps file is empty")
     fmt = "json"
-    checked, shape = text, "document"
+    checked: str | None = text
+    shape = "document"
     try:
         data: Any = json.loads(text, parse_constant=_reject_constant)
     except ValueError as first_error:
