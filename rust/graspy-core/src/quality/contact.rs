@@ -49,10 +49,34 @@ pub fn default_tangent(n: V3) -> V3 {
     normalize3([e[0] - d * n[0], e[1] - d * n[1], e[2] - d * n[2]]).unwrap_or([1.0, 0.0, 0.0])
 }
 
+/// The friction coefficient beyond which the pyramid is built as if it were this one: its half
+/// angle atan(1e3) is 0.057 degrees short of a half-space, while its edges, of length about mu,
+/// set the wrench hull's scale, and the hull's tolerances (1e-12 of that scale) then swamp an
+/// epsilon of a few hundredths: mu 1e5 halved the cup's epsilon, 1e9 lost force closure. Up to
+/// the cap force closure is monotone in mu and epsilon moves by less than 1e-9 relative between
+/// mu 1e3 and 1e4 on the cup's planned grasps (docs/quality.md, "Numeric range").
+pub const MU_HALF_SPACE: f64 = 1e3;
+/// Soft-finger torsion is used up to this many torque radii (gamma / r, the torsional rows of
+/// the wrenches): beyond about 15 r the cup's epsilon no longer changes, and at 1.4e10 r the
+/// hull's scale swamped it (force closure lost), as [`MU_HALF_SPACE`] for friction.
+pub const TORSION_UNLIMITED: f64 = 1e3;
+/// The torque radius is used no smaller than this fraction of the grasp's longest lever arm:
+/// a smaller r makes the torque rows, arm / r, dominate the hull's scale (at arm / r = 5e9 the
+/// cup lost force closure), while epsilon already converges (1e-6 relative at 1e3).
+pub const MIN_TORQUE_RADIUS_FRACTION: f64 = 1e-3;
+
+/// The torque radius the wrenches of `contacts` are built with: the model's, but at least
+/// [`MIN_TORQUE_RADIUS_FRACTION`] of the longest lever arm from the torque origin.
+pub fn effective_torque_radius(contacts: &[Contact], model: &WrenchModel) -> f64 {
+    let arm = contacts.iter().map(|c| norm3(sub3(c.point, model.center))).fold(0.0, f64::max);
+    model.torque_radius.max(MIN_TORQUE_RADIUS_FRACTION * arm)
+}
+
 /// The pyramid edges f_j = n + mu (cos t_j u + sin t_j v), t_j = 2 pi j / k, j = 0..k-1, with
 /// v = n x u: normal component 1, so |f_j| = sqrt(1 + mu^2) (the GraspIt!/Dex-Net convention).
-/// `u` is made orthogonal to `n` first.
+/// `u` is made orthogonal to `n` first; mu is capped at [`MU_HALF_SPACE`].
 pub fn pyramid_edges(n: V3, u: V3, mu: f64, k: usize) -> Vec<V3> {
+    let mu = mu.min(MU_HALF_SPACE);
     let d = dot3(u, n);
     let u = normalize3([u[0] - d * n[0], u[1] - d * n[1], u[2] - d * n[2]]).unwrap_or_else(|| default_tangent(n));
     let v = cross3(n, u);
@@ -101,13 +125,22 @@ pub struct WrenchModel {
 /// appears twice, with torsion +gamma n and -gamma n added to its moment (2k wrenches per
 /// contact). gamma / r is dimensionless, so the quality does not change with units (Dex-Net's
 /// pi r_f^2 mu lambda n columns do).
+///
+/// The torque radius is [`effective_torque_radius`] and torsion is capped at
+/// [`TORSION_UNLIMITED`] of it, so that no row of the wrenches outgrows the others beyond what
+/// the hull's tolerances resolve.
 pub fn primitive_wrenches(contacts: &[Contact], model: &WrenchModel) -> Vec<Wrench> {
+    let r = effective_torque_radius(contacts, model);
+    wrenches_with_radius(contacts, model, r)
+}
+
+fn wrenches_with_radius(contacts: &[Contact], model: &WrenchModel, r: f64) -> Vec<Wrench> {
     let mut out = Vec::with_capacity(contacts.len() * model.edges * 2);
-    let inv_r = 1.0 / model.torque_radius;
+    let inv_r = 1.0 / r;
     for c in contacts {
         let tangent = c.tangent.unwrap_or_else(|| default_tangent(c.normal));
         let arm = sub3(c.point, model.center);
-        let torsion = c.torsion.unwrap_or(model.torsion);
+        let torsion = c.torsion.unwrap_or(model.torsion).min(TORSION_UNLIMITED * r);
         for f in pyramid_edges(c.normal, tangent, c.mu, model.edges) {
             let tau = cross3(arm, f);
             if torsion > 0.0 {
@@ -123,7 +156,7 @@ pub fn primitive_wrenches(contacts: &[Contact], model: &WrenchModel) -> Vec<Wren
                     ]);
                 }
             } else {
-                out.push(edge_wrench(arm, f, model.torque_radius));
+                out.push(edge_wrench(arm, f, r));
             }
         }
     }
@@ -136,9 +169,11 @@ pub fn edge_wrench(arm: V3, f: V3, torque_radius: f64) -> Wrench {
     [f[0], f[1], f[2], t[0] / torque_radius, t[1] / torque_radius, t[2] / torque_radius]
 }
 
-/// The wrenches of each contact separately (for the max-magnitude model).
+/// The wrenches of each contact separately (for the max-magnitude model), with the grasp's one
+/// [`effective_torque_radius`].
 pub fn wrenches_per_contact(contacts: &[Contact], model: &WrenchModel) -> Vec<Vec<Wrench>> {
-    contacts.iter().map(|c| primitive_wrenches(std::slice::from_ref(c), model)).collect()
+    let r = effective_torque_radius(contacts, model);
+    contacts.iter().map(|c| wrenches_with_radius(std::slice::from_ref(c), model, r)).collect()
 }
 
 #[cfg(test)]
