@@ -178,6 +178,17 @@ OPTION_CASES = [
     ("score-cone-edges-negative", ["score", "g.json", "--cone-edges", "-1"], ("--cone-edges", "at least 3, got -1")),
     ("bench-seed", ["bench", "run", str(OBJECTS), "-o", "run", "--seed", "-5"], ("--seed",)),
     ("validate-seed", ["validate", "exp.jsonl", "--seed", "-1"], ("--seed",)),
+    # Non-finite numbers: float() takes them, and a NaN threshold compares false with everything.
+    ("score-min-epsilon-nan", ["score", "g.json", "--min-epsilon", "nan"], ("'--min-epsilon'", "nan is not a finite number")),
+    ("score-mu-nan", ["score", "g.json", "--mu", "nan"], ("'--mu'", "not a finite number")),
+    ("score-torsion-inf", ["score", "g.json", "--torsion", "inf"], ("'--torsion'", "inf is not a finite number")),
+    ("score-torque-radius-inf", ["score", "g.json", "--torque-radius", "-inf"], ("'--torque-radius'", "not a finite number")),
+    ("score-pos-sigma-nan", ["score", "g.json", "--robustness", "--pos-sigma", "nan"], ("'--pos-sigma'", "not a finite number")),
+    ("score-rot-sigma-inf", ["score", "g.json", "--robustness", "--rot-sigma", "inf"], ("'--rot-sigma'", "not a finite number")),
+    ("plan-mu-nan", ["plan", CUP, "--mu", "nan"], ("'--mu'", "not a finite number")),
+    ("plan-support-normal-nan", ["plan", CUP, "--support-normal", "0,nan,1"], ("--support-normal", "finite numbers")),
+    ("render-noise-nan", ["render", CUP, "-o", "out", "--noise", "NaN"], ("'--noise'", "not a finite number")),
+    ("cops-mass-inf", ["cops", "c.obj", "--mass", "inf"], ("'--mass'", "not a finite number")),
 ]
 
 
@@ -406,3 +417,72 @@ def test_a_parser_quoting_a_huge_line_is_cut(tmp_path: Path) -> None:
     (tmp_path / "deep.toml").write_text("a = " + "[" * 200_000 + "]" * 200_000 + "\n")
     line = assert_one_line(run("analyze", CUP, "--hand", "deep.toml", cwd=tmp_path), "deep.toml", "invalid hand description", " ... ")
     assert len(line) < 1100, len(line)
+
+
+def _planned_cup(tmp_path: Path) -> dict:
+    planned = run("plan", CUP, "-n", "400", "--top", "3", "--json")
+    assert planned.code == 0, planned.stderr
+    return json.loads(planned.stdout)
+
+
+def test_contacts_off_the_object_are_flagged(tmp_path: Path) -> None:
+    best = _planned_cup(tmp_path)["grasps"][0]
+    grasps = [
+        {"contacts": [[x + shift, y, z] for x, y, z in best["contacts"]], "normals": best["normals"]} for shift in (0.0, 10.0, 45_000.0)
+    ]
+    (tmp_path / "g.json").write_text(json.dumps({"grasps": grasps}))
+    result = run("score", "g.json", "--object", CUP, "--torsion", "0.003", "--json", cwd=tmp_path)
+    assert result.code == 0, result.stderr
+    flags = [g["scores"]["contacts_on_surface"] for g in json.loads(result.stdout)["grasps"]]
+    assert flags == [True, False, False]
+    warnings = [line for line in result.stderr.splitlines() if "contacts_on_surface" in line]
+    assert len(warnings) == 1 and "2 grasp(s)" in warnings[0] and "1.67 mm" in warnings[0], result.stderr
+    # Streamed JSON Lines: the same flags, the warning once.
+    (tmp_path / "g.jsonl").write_text("".join(json.dumps(g) + "\n" for g in grasps))
+    result = run("score", "g.jsonl", "--object", CUP, "--jsonl", "--batch", "1", cwd=tmp_path)
+    assert [json.loads(line)["scores"]["contacts_on_surface"] for line in result.stdout.splitlines()] == [True, False, False]
+    assert sum("contacts_on_surface" in line for line in result.stderr.splitlines()) == 1, result.stderr
+    # Without a mesh there is nothing to measure against: no key, no warning.
+    document = {"object": {"center_of_mass": [0, 0, 0.03], "torque_radius": 0.07}, "grasps": grasps}
+    (tmp_path / "bare.json").write_text(json.dumps(document))
+    result = run("score", "bare.json", "--json", cwd=tmp_path)
+    assert result.code == 0 and "contacts_on_surface" not in result.stdout + result.stderr, result.stderr
+
+
+def test_force_closure_is_stable_for_any_mu_torsion_and_torque_radius(tmp_path: Path) -> None:
+    (tmp_path / "g.json").write_text(json.dumps(_planned_cup(tmp_path)))
+
+    def scores(*options: str) -> list[tuple[bool, float]]:
+        result = run("score", "g.json", "--json", *options, cwd=tmp_path)
+        assert result.code == 0, result.stderr
+        return [(g["scores"]["force_closure"], g["scores"]["epsilon"]) for g in json.loads(result.stdout)["grasps"]]
+
+    base = scores("--mu", "1")
+    assert all(fc for fc, _ in base)
+    for options in (["--mu", "10"], ["--mu", "1e3"], ["--mu", "1e10"], ["--torsion", "1e12"], ["--torque-radius", "1e-12"]):
+        for (fc, epsilon), (_, before) in zip(scores(*options), base):
+            assert fc and 0 < epsilon < 10, (options, fc, epsilon)
+            if options[0] == "--mu":
+                assert epsilon >= before * (1 - 1e-6), (options, epsilon, before)
+
+
+def test_a_cops_section_in_separate_pieces_is_refused(tmp_path: Path) -> None:
+    shifted = "".join("f " + " ".join(str(int(i) + 8) for i in line.split()[1:]) + "\n" for line in BOX_FACES.splitlines())
+    (tmp_path / "pair.obj").write_bytes(obj(box(0.04, 0.02, 0.01) + box(0.04, 0.02, 0.01, offset=0.06), BOX_FACES + shifted))
+    assert_one_line(run("cops", "pair.obj", cwd=tmp_path), "pair.obj", "no cross-section between 20 % and 80 %", "2 separate pieces")
+
+
+PLATE = REAL / "ycb_029_plate.obj"
+
+
+@pytest.mark.skipif(not PLATE.is_file(), reason="../shared/objects-real/ycb_029_plate.obj is not present")
+def test_the_plate_is_cut_again_where_its_section_is_one_loop() -> None:
+    # At mid-height the cut runs along the well wall: one zig-zag loop 1.08 m long.
+    result = run("cops", str(PLATE), "--top", "1", "--json")
+    assert result.code == 0, result.stderr
+    assert "not one simple closed loop" in result.stderr and "cut at" in result.stderr, result.stderr
+    from graspy.cops import load_contour
+
+    contour = load_contour(PLATE)
+    assert contour.perimeter < 0.9, contour.perimeter
+    assert any("cut at" in w for w in contour.warnings), contour.warnings

@@ -17,7 +17,7 @@ from graspy.score import DEFAULT_METRICS, METRICS, POSE_SCORES, ScoreOptions, re
 
 BLOCK = OBJECTS / "block.obj"
 CONTACT_METRICS = ("force_closure", "epsilon", "rank", "volume", "epsilon_linf", "com_distance", "axis_alignment")
-STATUS = {"contacts_found", "open_collision", "robust"}
+STATUS = {"contacts_found", "open_collision", "contacts_on_surface", "robust"}
 
 
 def random_document(n: int = 12, seed: int = 5) -> dict:

@@ -172,9 +172,15 @@ def load_contour(
         normal = np.asarray(support_normal, dtype=float)
         if not (np.isfinite(normal).all() and np.linalg.norm(normal) > 0):
             raise InputError("--support-normal must be a non-zero finite vector")
-        raw, loops, u, w, n, base, cut, top = _core.cops_section(mesh._core, [float(x) for x in normal / np.linalg.norm(normal)], 0.5)
+        section = _core.cops_section(mesh._core, [float(x) for x in normal / np.linalg.norm(normal)])
+        raw, loops, u, w, n, base, cut, top, fraction, recut = section
+        if recut is not None:
+            warnings.append(
+                f"the cross-section at mid-height is not one simple closed loop around the object ({recut}); "
+                f"cut at {fraction:.0%} of the height instead"
+            )
         if loops > 1:
-            warnings.append(f"the cross-section has {loops} loops; the largest is the contour")
+            warnings.append(f"the cross-section has {loops - 1} hole(s) inside its outer loop; the outer loop is the contour")
         count = points if points > 0 else len(raw)
         try:
             p, nrm, area, bary, _, perimeter = _core.cops_prepare(np.ascontiguousarray(raw), count)

@@ -107,7 +107,8 @@ class ScoreOptions:
     center: tuple[float, float, float] | None = None
     #: The metric keys of ``scores`` to compute (:data:`METRICS`; ``linf`` for ``epsilon_linf``):
     #: a tuple, a frozenset or comma-separated text; None: :data:`DEFAULT_METRICS` (everything
-    #: but ``volume`` and ``epsilon_linf``). Status keys (``contacts_found``, ``open_collision``)
+    #: but ``volume`` and ``epsilon_linf``). Status keys (``contacts_found``, ``open_collision``,
+    #: with a mesh ``contacts_on_surface``)
     #: and what ``simox_samples``, ``robustness`` and ``robust`` add are always written.
     metrics: Iterable[str] | str | None = None
     #: Also ``epsilon_linf`` (as if named in ``metrics``).
@@ -369,6 +370,11 @@ class GraspScorer:
         self.posed_any = False
         #: Grasps whose given contacts disagree with the closing, so far.
         self.disagree = 0
+        #: How far contacts may lie from the mesh and be on it (the core's rule), m; grasps with
+        #: a contact farther so far, and the farthest.
+        self.contact_tolerance = mesh._core.contact_tolerance() if mesh is not None else float("nan")
+        self.off_surface = 0
+        self.off_surface_max = 0.0
         self.grasp_count = 0
 
     def score(self, batch: list[dict[str, Any]]) -> list[dict[str, Any]]:
@@ -473,6 +479,14 @@ class GraspScorer:
                     None if tangents is None else np.ascontiguousarray(tangents.reshape(-1, 3)),
                     simox_ows_offset,
                 )
+            # Contacts off the object (a wrong frame, units or file) score as if on it; flag them.
+            off = None
+            if mesh is not None:
+                distances = mesh._core.contact_distances(np.ascontiguousarray(p.reshape(-1, 3)), count)
+                off = distances > self.contact_tolerance
+                if off.any():
+                    self.off_surface += int(off.sum())
+                    self.off_surface_max = max(self.off_surface_max, float(distances[off].max()))
             com_d = align = None
             if metrics & {"com_distance", "axis_alignment"}:
                 if analysis is not None:
@@ -510,6 +524,8 @@ class GraspScorer:
                         s["epsilon_linf"] = float(q.epsilon_linf[k])
                     if ows is not None:
                         s["simox_quality"] = float(q.simox_quality[k])
+                if off is not None:
+                    s["contacts_on_surface"] = not bool(off[k])
                 if com_d is not None:
                     s["com_distance"] = float(com_d[k])
                 if analysis is not None and align is not None:
@@ -552,12 +568,19 @@ class GraspScorer:
 
     def warnings(self) -> list[str]:
         """What scoring the batches so far found to warn about (one message per kind)."""
-        if not self.disagree:
-            return []
-        return [
-            f"{self.source}: {self.disagree} grasp(s) carry contacts more than {CONTACT_AGREEMENT * 1e3:g} mm from where the hand "
-            "closes at their pose; the pose wins (docs/grasps.md)"
-        ]
+        out = []
+        if self.disagree:
+            out.append(
+                f"{self.source}: {self.disagree} grasp(s) carry contacts more than {CONTACT_AGREEMENT * 1e3:g} mm from where the "
+                "hand closes at their pose; the pose wins (docs/grasps.md)"
+            )
+        if self.off_surface:
+            out.append(
+                f"{self.source}: {self.off_surface} grasp(s) have contacts farther than {self.contact_tolerance * 1e3:.3g} mm from "
+                f"the object's surface (up to {self.off_surface_max:.3g} m): scored as given, with contacts_on_surface false "
+                "(wrong frame or units? docs/grasps.md)"
+            )
+        return out
 
     def scoring(self, posed_any: bool | None = None) -> dict[str, Any]:
         """The document's ``scoring`` block: the friction model, hand, weights and frame the

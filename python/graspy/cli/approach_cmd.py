@@ -9,7 +9,7 @@ from typing import Any
 import click
 
 from graspy import __version__
-from graspy.cli.args import CONTEXT_SETTINGS, OUTPUT_FILE, OUTPUT_OR_STDOUT, SEED, quiet_option
+from graspy.cli.args import CONTEXT_SETTINGS, FINITE, OUTPUT_FILE, OUTPUT_OR_STDOUT, SEED, quiet_option
 from graspy.cli.args import object_pose as _object_pose
 from graspy.cli.args import vector3 as _vector3
 from graspy.cli.output import emit_json, stderr_console, stdout_console
@@ -44,7 +44,7 @@ def reach() -> None:
 @click.option("--arm", "arm_spec", required=True, metavar="NAME|FILE", help="An arm preset (nao_left, ur5) or an arm JSON file.")
 @click.option("-o", "--output", type=OUTPUT_FILE, required=True, metavar="MAP.npz", help="Write the map here (atomically).")
 @click.option("--cells", type=int, default=50, show_default=True, help="Cells along each side of the cube.")
-@click.option("--size", "half_size", type=float, default=None, metavar="M", help="Half the cube's side [default: the arm's reach].")
+@click.option("--size", "half_size", type=FINITE, default=None, metavar="M", help="Half the cube's side [default: the arm's reach].")
 @click.option("--bins", type=int, default=128, show_default=True, help="Approach directions per cell (a Fibonacci sphere).")
 @click.option("--samples", type=int, default=1_000_000, show_default=True, help="Joint configurations sampled.")
 @click.option("--seed", type=SEED, default=0, show_default=True, help="Seed of the samples.")
@@ -152,9 +152,9 @@ def reach_show(map_path: str, png_path: str | None, as_json: bool) -> int:
 @click.option("--box", "boxes", multiple=True, metavar="CX,CY,CZ,HX,HY,HZ", help="An obstacle box (repeatable).")
 @click.option("--object", "object_path", default=None, metavar="MESH", help="The object as an obstacle.")
 @click.option("--object-pose", default=None, metavar="POSE", help="The object's pose: 4x4 JSON (or a file), or x,y,z.")
-@click.option("--clearance", type=float, default=0.02, show_default=True, metavar="M", help="Grow every cell by this for obstacles.")
-@click.option("--turn-weight", type=float, default=0.05, show_default=True, metavar="M/RAD", help="Cost of turning the approach, per rad.")
-@click.option("--speed", type=float, default=0.2, show_default=True, metavar="M/S", help="Speed along the fitted curve.")
+@click.option("--clearance", type=FINITE, default=0.02, show_default=True, metavar="M", help="Grow every cell by this for obstacles.")
+@click.option("--turn-weight", type=FINITE, default=0.05, show_default=True, metavar="M/RAD", help="Cost of turning the approach, per rad.")
+@click.option("--speed", type=FINITE, default=0.2, show_default=True, metavar="M/S", help="Speed along the fitted curve.")
 @click.option("--samples", type=int, default=20, show_default=True, help="Poses sampled along the curve.")
 @click.option("--json", "as_json", is_flag=True, help="Print waypoints, control points, samples and duration as JSON.")
 @click.option("-o", "--output", type=OUTPUT_OR_STDOUT, default=None, metavar="FILE", help="Write the JSON to FILE (atomically).")
@@ -245,10 +245,10 @@ def path(
     metavar="DX,DY,DEG",
     help="How far the object really is from where vision put it: m, m, degrees.",
 )
-@click.option("--inter-finger", type=float, default=None, metavar="M", help="i of eq. (6.12) [default: the hand's inter_finger_distance].")
+@click.option("--inter-finger", type=FINITE, default=None, metavar="M", help="i of eq. (6.12) [default: the hand's inter_finger_distance].")
 @click.option("--hand", "hand_spec", default="barrett", show_default=True, metavar="NAME|FILE", help="The three-finger hand.")
-@click.option("--alpha-threshold", type=float, default=2.0, show_default=True, metavar="DEG", help="Rotate only above this.")
-@click.option("--z-threshold", type=float, default=0.005, show_default=True, metavar="M", help="Translate only above this.")
+@click.option("--alpha-threshold", type=FINITE, default=2.0, show_default=True, metavar="DEG", help="Rotate only above this.")
+@click.option("--z-threshold", type=FINITE, default=0.005, show_default=True, metavar="M", help="Translate only above this.")
 @click.option("--max-corrections", type=int, default=10, show_default=True, help="Give up after this many corrections.")
 @click.option("--units", type=click.Choice(["m", "cm", "mm"]), default=None, help="Units of the mesh or contour file.")
 @click.option("--json", "as_json", is_flag=True, help="Print the corrections as JSON.")

@@ -4,6 +4,7 @@ than one command, option types checked when the options are parsed, and parsers 
 
 from __future__ import annotations
 
+import math
 import os
 from typing import TYPE_CHECKING, Any
 
@@ -28,6 +29,8 @@ def vector3(text: str, name: str) -> tuple[float, float, float]:
         raise InputError(f"{name} must be three numbers like 0,0,1, got '{text}'") from None
     if len(values) != 3:
         raise InputError(f"{name} must be three numbers like 0,0,1, got '{text}'")
+    if not all(math.isfinite(v) for v in values):
+        raise InputError(f"{name} must be three finite numbers, got '{text}'")
     return (values[0], values[1], values[2])
 
 
@@ -40,6 +43,8 @@ def vector2(text: str, name: str) -> tuple[float, float]:
         raise InputError(f"{name} must be two numbers like 0.1,0, got '{text}'") from None
     if len(values) != 2:
         raise InputError(f"{name} must be two numbers like 0.1,0, got '{text}'")
+    if not all(math.isfinite(v) for v in values):
+        raise InputError(f"{name} must be two finite numbers, got '{text}'")
     return (values[0], values[1])
 
 
@@ -87,8 +92,30 @@ def object_pose(text: str | None) -> Any:
 if TYPE_CHECKING:
     _TextType = click.ParamType[str, Any]
     _IntType = click.ParamType[int, Any]
+    _FloatType = click.ParamType[float, Any]
 else:
-    _TextType = _IntType = click.ParamType
+    _TextType = _IntType = _FloatType = click.ParamType
+
+
+class FiniteFloat(_FloatType):
+    """A number option's value, refused when not finite: Python's float() takes 'nan' and
+    'inf', and a NaN threshold compares false with everything (``--min-epsilon nan`` passed
+    every grasp set), a NaN friction or noise level poisons every score it touches."""
+
+    name = "float"
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> float:
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            self.fail(f"{value!r} is not a valid float.", param, ctx)
+        if not math.isfinite(number):
+            self.fail(f"{value} is not a finite number.", param, ctx)
+        return number
+
+
+#: The type of every number option: a finite float.
+FINITE = FiniteFloat()
 
 
 class OutputFile(_TextType):
@@ -188,7 +215,7 @@ def analysis_options(f: Any) -> Any:
             default=None,
             help="Units of the mesh file [default: m, with a warning if it looks like mm or cm].",
         ),
-        click.option("--density", type=float, default=DEFAULT_DENSITY, show_default=True, help="Density, kg/m^3."),
+        click.option("--density", type=FINITE, default=DEFAULT_DENSITY, show_default=True, help="Density, kg/m^3."),
         click.option(
             "--hand",
             "hand_spec",
@@ -199,21 +226,21 @@ def analysis_options(f: Any) -> Any:
         ),
         click.option(
             "--hand-size",
-            type=float,
+            type=FINITE,
             default=None,
             metavar="M",
             help="Seed 000's comfortable hand opening H, m [default: the hand's, 0.15].",
         ),
         click.option(
             "--hand-spread",
-            type=float,
+            type=FINITE,
             default=None,
             metavar="M",
             help="Seed 004's hand spread s_hand, m [default: the hand's max opening].",
         ),
         click.option(
             "--sos-ks",
-            type=float,
+            type=FINITE,
             default=1.0,
             show_default=True,
             help="Exponent k_s of the SOS symmetry term (2 for seed 000's neural fit).",

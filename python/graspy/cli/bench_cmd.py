@@ -17,7 +17,7 @@ from click.core import ParameterSource
 if TYPE_CHECKING:
     from rich.console import Console
 
-from graspy.cli.args import CONE_EDGES, CONTEXT_SETTINGS, OUTPUT_DIR, OUTPUT_OR_STDOUT, SAMPLES, SEED
+from graspy.cli.args import CONE_EDGES, CONTEXT_SETTINGS, FINITE, OUTPUT_DIR, OUTPUT_OR_STDOUT, SAMPLES, SEED
 from graspy.cli.args import vector3 as _vector3
 from graspy.cli.output import dumps, emit_json, stderr_console, stdout_console
 from graspy.cli.simulate_cmd import protocol_options, protocol_values
@@ -174,21 +174,21 @@ def _merged_values(ctx: click.Context, file_values: dict[str, Any], params: dict
 @click.option("--rotations", type=int, default=4, show_default=True, help="Approach directions per antipodal pair (plan).")
 @click.option("--top", type=int, default=20, show_default=True, help="Grasps kept per object, best first (0: all feasible).")
 @click.option("--seed", type=SEED, default=0, show_default=True, help="Seed of every object's plan (and score samples).")
-@click.option("--mu", type=float, default=DEFAULT_MU, show_default=True, help="Friction coefficient.")
+@click.option("--mu", type=FINITE, default=DEFAULT_MU, show_default=True, help="Friction coefficient.")
 @click.option("--cone-edges", type=CONE_EDGES, default=DEFAULT_CONE_EDGES, show_default=True, help="Edges k of the friction pyramid.")
-@click.option("--torsion", type=float, default=None, metavar="M", help="Soft-finger torsion, m [default: the hand's].")
+@click.option("--torsion", type=FINITE, default=None, metavar="M", help="Soft-finger torsion, m [default: the hand's].")
 @click.option(
     "--torque-radius",
-    type=float,
+    type=FINITE,
     default=None,
     metavar="M",
     help="Torque radius r [default: per object, the largest distance from the centre of mass to a vertex].",
 )
 @click.option("--weights", default=None, metavar="NAME=X,...", help="Ranking weights (docs/plan.md).")
-@click.option("--density", type=float, default=DEFAULT_DENSITY, show_default=True, help="Density, kg/m^3.")
-@click.option("--hand-size", type=float, default=None, metavar="M", help="Seed 000's comfortable hand opening H, m.")
-@click.option("--hand-spread", type=float, default=None, metavar="M", help="Seed 004's hand spread s_hand, m.")
-@click.option("--sos-ks", type=float, default=1.0, show_default=True, help="Exponent k_s of the SOS symmetry term.")
+@click.option("--density", type=FINITE, default=DEFAULT_DENSITY, show_default=True, help="Density, kg/m^3.")
+@click.option("--hand-size", type=FINITE, default=None, metavar="M", help="Seed 000's comfortable hand opening H, m.")
+@click.option("--hand-spread", type=FINITE, default=None, metavar="M", help="Seed 004's hand spread s_hand, m.")
+@click.option("--sos-ks", type=FINITE, default=1.0, show_default=True, help="Exponent k_s of the SOS symmetry term.")
 @click.option("--support-normal", default="0,0,1", show_default=True, metavar="X,Y,Z", help="Normal of the support plane.")
 @click.option(
     "--top-reachable/--not-top-reachable", default=True, show_default=True, help="Whether the hand can reach the objects from above."

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from graspy.cli.args import CONTEXT_SETTINGS, quiet_option
+from graspy.cli.args import CONTEXT_SETTINGS, FINITE, quiet_option
 from graspy.exit_codes import ExitCode, describe
 from graspy.formats import FORMATS
 
@@ -26,7 +26,7 @@ from graspy.formats import FORMATS
     help="The gripper, where IN names none (GraspNet and Dex-Net rows); a preset name or a hand file.",
 )
 @click.option(
-    "--scale", type=float, default=None, metavar="S", help="Set object.scale: the factor the mesh's coordinates are multiplied by."
+    "--scale", type=FINITE, default=None, metavar="S", help="Set object.scale: the factor the mesh's coordinates are multiplied by."
 )
 @quiet_option
 def convert_command(source: str, target: str, fmt: str | None, hand: str | None, scale: float | None, quiet: int) -> int:

@@ -7,7 +7,7 @@ from typing import Any
 
 import click
 
-from graspy.cli.args import CONTEXT_SETTINGS, OUTPUT_FILE, OUTPUT_OR_STDOUT, quiet_option
+from graspy.cli.args import CONTEXT_SETTINGS, FINITE, OUTPUT_FILE, OUTPUT_OR_STDOUT, quiet_option
 from graspy.cli.args import vector2 as _vector2
 from graspy.cli.args import vector3 as _vector3
 from graspy.cli.output import emit_json, stderr_console, stdout_console, write_npy_atomic
@@ -41,7 +41,7 @@ def _name_values(text: str | None, option: str) -> dict[str, float]:
 @click.option("--units", type=click.Choice(["m", "cm", "mm"]), default=None, help="Units of the mesh or contour file [default: m].")
 @click.option(
     "--height",
-    type=float,
+    type=FINITE,
     default=None,
     metavar="M",
     help=f"A contour file's object height, m [default: the file's 'height', else {0.01}].",
@@ -55,7 +55,7 @@ def _name_values(text: str | None, option: str) -> dict[str, float]:
 )
 @click.option(
     "--nga",
-    type=float,
+    type=FINITE,
     default=90.0,
     show_default=True,
     metavar="DEG",
@@ -72,13 +72,13 @@ def _name_values(text: str | None, option: str) -> dict[str, float]:
 )
 @click.option("--exponent", "exponents", default=None, metavar="NAME=B,...", help="Override penalty exponents b, same names.")
 @click.option("--start", default=None, metavar="X,Y", help="The hand's start point, m [default: 0.36 m along +x from the barycenter].")
-@click.option("--mass", type=float, default=None, metavar="KG", help="Object mass [default: density x volume, or x area x height].")
-@click.option("--density", type=float, default=DEFAULT_DENSITY, show_default=True, help="Density, kg/m^3.")
+@click.option("--mass", type=FINITE, default=None, metavar="KG", help="Object mass [default: density x volume, or x area x height].")
+@click.option("--density", type=FINITE, default=DEFAULT_DENSITY, show_default=True, help="Density, kg/m^3.")
 @click.option("--barycenter", default=None, metavar="X,Y", help="Override the barycenter (default: the contour's area centroid).")
 @click.option("--top", type=int, default=5, show_default=True, help="The best grasp and the next local minima (0: all).")
 @click.option(
     "--separation",
-    type=float,
+    type=FINITE,
     default=None,
     metavar="M",
     help="Minima closer than this contour length at both contacts are one grasp [default: 5% of the perimeter].",

@@ -7,7 +7,17 @@ from typing import Any
 
 import click
 
-from graspy.cli.args import CONE_EDGES, CONTEXT_SETTINGS, OUTPUT_FILE, OUTPUT_OR_STDOUT, SAMPLES, SEED, analysis_options, quiet_option
+from graspy.cli.args import (
+    CONE_EDGES,
+    CONTEXT_SETTINGS,
+    FINITE,
+    OUTPUT_FILE,
+    OUTPUT_OR_STDOUT,
+    SAMPLES,
+    SEED,
+    analysis_options,
+    quiet_option,
+)
 from graspy.cli.args import object_pose as _object_pose
 from graspy.cli.args import pose_arg as _pose_arg
 from graspy.cli.args import vector3 as _vector3
@@ -41,19 +51,19 @@ from graspy.quality import DEFAULT_CONE_EDGES, DEFAULT_MU
 @click.option("--top", type=int, default=20, show_default=True, help="Grasps kept, best first (0: all feasible).")
 @click.option(
     "--diverse",
-    type=float,
+    type=FINITE,
     default=0.001,
     show_default=True,
     metavar="M",
     help="Collapse grasps whose contacts all lie within M of a better grasp's (0: keep all).",
 )
 @click.option("--seed", type=SEED, default=0, show_default=True, help="Seed of the surface samples (recorded in the output).")
-@click.option("--mu", type=float, default=DEFAULT_MU, show_default=True, help="Friction coefficient.")
+@click.option("--mu", type=FINITE, default=DEFAULT_MU, show_default=True, help="Friction coefficient.")
 @click.option("--cone-edges", type=CONE_EDGES, default=DEFAULT_CONE_EDGES, show_default=True, help="Edges k of the friction pyramid.")
-@click.option("--torsion", type=float, default=None, metavar="M", help="Soft-finger torsion, m [default: the hand's contact_torsion].")
+@click.option("--torsion", type=FINITE, default=None, metavar="M", help="Soft-finger torsion, m [default: the hand's contact_torsion].")
 @click.option(
     "--torque-radius",
-    type=float,
+    type=FINITE,
     default=None,
     metavar="M",
     help="Torque radius r [default: largest distance from the centre of mass to a vertex].",

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import click
 
-from graspy.cli.args import CONTEXT_SETTINGS, OUTPUT_FILE, OUTPUT_OR_STDOUT, SEED, quiet_option
+from graspy.cli.args import CONTEXT_SETTINGS, FINITE, OUTPUT_FILE, OUTPUT_OR_STDOUT, SEED, quiet_option
 from graspy.cli.output import dumps, emit_json, emit_text, stderr_console, stdout_console
 from graspy.cli.output import table_printers as _tables
 from graspy.errors import InputError
@@ -122,7 +122,7 @@ def learn(
     help="The table K and T minimise, and of the error types and the detailed table.",
 )
 @click.option("--k", "k_value", type=int, default=None, help="Fix K [default: chosen by leave-one-out].")
-@click.option("--t", "t_value", type=float, default=None, help="Fix T [default: chosen by leave-one-out].")
+@click.option("--t", "t_value", type=FINITE, default=None, help="Fix T [default: chosen by leave-one-out].")
 @click.option("--sizes", default=None, metavar="N,...", help="Training-set sizes of the size-sensitivity curve.")
 @click.option("--repeats", type=int, default=20, show_default=True, help="Random subsets per size.")
 @click.option("--seed", type=SEED, default=0, show_default=True, help="Seed of the random subsets.")
@@ -187,7 +187,7 @@ def validate(
 @click.option("--hand", "hand_spec", default="barrett", show_default=True, metavar="NAME|FILE", help="A hand with [planar].")
 @click.option("--configurations", type=int, default=10, show_default=True, help="Grasp configurations per object.")
 @click.option("--trials", type=int, default=12, show_default=True, help="Executions per configuration (seed 002: 12).")
-@click.option("--noise", type=float, default=0.35, show_default=True, help="Outcome noise, in units of the latent score's spread.")
+@click.option("--noise", type=FINITE, default=0.35, show_default=True, help="Outcome noise, in units of the latent score's spread.")
 @click.option("--seed", type=SEED, default=0, show_default=True, help="Seed of the choices, perturbations and noise.")
 @click.option("-o", "--output", type=OUTPUT_OR_STDOUT, default=None, metavar="FILE", help="Write the JSON Lines to FILE (atomically).")
 def synth_experience(

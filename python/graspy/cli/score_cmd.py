@@ -9,7 +9,7 @@ from typing import Any
 
 import click
 
-from graspy.cli.args import CONE_EDGES, CONTEXT_SETTINGS, OUTPUT_OR_STDOUT, SAMPLES, SEED, quiet_option
+from graspy.cli.args import CONE_EDGES, CONTEXT_SETTINGS, FINITE, OUTPUT_OR_STDOUT, SAMPLES, SEED, quiet_option
 from graspy.cli.output import dumps, emit_json, emit_text, stderr_console, stdout_console
 from graspy.cli.output import print_warnings as _print_warnings
 from graspy.cli.output import table_printers as _tables
@@ -53,14 +53,14 @@ def _read_pose_pairs(path: str) -> list[tuple[Any, Any]]:
 @click.option("--units", type=click.Choice(["m", "cm", "mm"]), default=None, help="Units of the mesh file.")
 @click.option(
     "--scale",
-    type=float,
+    type=FINITE,
     default=None,
     metavar="S",
     help="Multiply the mesh's coordinates by S [default: the file's object.scale (ACRONYM's), else 1].",
 )
 @click.option(
     "--mu",
-    type=float,
+    type=FINITE,
     default=None,
     help=f"Friction coefficient (a grasp's own 'mu' wins) [default: the file's scoring.mu, else {DEFAULT_MU}].",
 )
@@ -72,7 +72,7 @@ def _read_pose_pairs(path: str) -> list[tuple[Any, Any]]:
 )
 @click.option(
     "--torsion",
-    type=float,
+    type=FINITE,
     default=None,
     metavar="M",
     help="Soft-finger torsion: largest torsional moment per unit normal force, m (0: hard contacts) "
@@ -80,7 +80,7 @@ def _read_pose_pairs(path: str) -> list[tuple[Any, Any]]:
 )
 @click.option(
     "--torque-radius",
-    type=float,
+    type=FINITE,
     default=None,
     metavar="M",
     help="Torque radius r [default: largest distance from the centre of mass to a vertex].",
@@ -115,7 +115,7 @@ def _read_pose_pairs(path: str) -> list[tuple[Any, Any]]:
 @click.option("--robust-samples", type=SAMPLES, default=32, show_default=True, help="--robust: samples per grasp.")
 @click.option(
     "--pos-sigma",
-    type=float,
+    type=FINITE,
     default=0.005,
     show_default=True,
     metavar="M",
@@ -123,7 +123,7 @@ def _read_pose_pairs(path: str) -> list[tuple[Any, Any]]:
 )
 @click.option(
     "--rot-sigma",
-    type=float,
+    type=FINITE,
     default=0.0873,
     show_default=True,
     metavar="RAD",
@@ -164,7 +164,7 @@ def _read_pose_pairs(path: str) -> list[tuple[Any, Any]]:
     default=None,
     help="With --model: the error table of the least-risk class [default: the model's].",
 )
-@click.option("--min-epsilon", type=float, default=None, metavar="X", help="Exit with status 1 unless some grasp reaches this epsilon.")
+@click.option("--min-epsilon", type=FINITE, default=None, metavar="X", help="Exit with status 1 unless some grasp reaches this epsilon.")
 @click.option("--json", "as_json", is_flag=True, help="Print the scored grasps document.")
 @click.option("--jsonl", "as_jsonl", is_flag=True, help="Print one scored grasp per line (streaming).")
 @click.option(

@@ -14,7 +14,7 @@ from typing import Any
 
 import click
 
-from graspy.cli.args import CONTEXT_SETTINGS
+from graspy.cli.args import CONTEXT_SETTINGS, FINITE
 from graspy.cli.output import dumps, emit_json, emit_text, stderr_console, stdout_console
 from graspy.errors import InputError
 from graspy.exit_codes import ExitCode, describe
@@ -188,10 +188,10 @@ def _print_table(document: dict[str, Any], source: str, top: int) -> None:
     metavar="NAME|FILE",
     help="Hand preset or file [default: the file's 'gripper', else generic].",
 )
-@click.option("--density", type=float, default=None, metavar="KG/M3", help="Object density [default: 1000].")
-@click.option("--mass", type=float, default=None, metavar="KG", help="Object mass instead of density x volume (scales the inertia).")
-@click.option("--mu", type=float, default=None, help=f"Friction coefficient [default: the file's scoring.mu, else {DEFAULT_MU}].")
-@click.option("--torsion", type=float, default=None, metavar="M", help="Soft-finger torsion, m [default: the hand's contact_torsion].")
+@click.option("--density", type=FINITE, default=None, metavar="KG/M3", help="Object density [default: 1000].")
+@click.option("--mass", type=FINITE, default=None, metavar="KG", help="Object mass instead of density x volume (scales the inertia).")
+@click.option("--mu", type=FINITE, default=None, help=f"Friction coefficient [default: the file's scoring.mu, else {DEFAULT_MU}].")
+@click.option("--torsion", type=FINITE, default=None, metavar="M", help="Soft-finger torsion, m [default: the hand's contact_torsion].")
 @protocol_options
 @click.option("--workers", type=int, default=1, show_default=True, help="Worker processes (outcomes do not depend on it).")
 @click.option("--json", "as_json", is_flag=True, help="Print the grasps document with a 'sim' record per grasp.")

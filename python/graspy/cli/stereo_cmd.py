@@ -9,7 +9,7 @@ import click
 
 from graspy import __version__
 from graspy import defaults as _defaults
-from graspy.cli.args import CONTEXT_SETTINGS, OUTPUT_DIR, OUTPUT_FILE, OUTPUT_OR_STDOUT, SEED
+from graspy.cli.args import CONTEXT_SETTINGS, FINITE, OUTPUT_DIR, OUTPUT_FILE, OUTPUT_OR_STDOUT, SEED
 from graspy.cli.args import pose_arg as _pose_arg
 from graspy.cli.args import vector2 as _vector2
 from graspy.cli.output import emit_json, stderr_console, stdout_console
@@ -28,13 +28,13 @@ from graspy.mesh import load_mesh
 @click.option("--top", type=int, default=3, show_default=True, help="Poses reported, best first.")
 @click.option(
     "--threshold",
-    type=float,
+    type=FINITE,
     default=_defaults.DEFAULT_THRESHOLD,
     show_default=True,
     help="Exit 1 unless the best stereo response reaches this (empty synthetic scenes: 0.15-0.33).",
 )
 @click.option(
-    "--min-contrast", type=float, default=_defaults.DEFAULT_MIN_CONTRAST, show_default=True, metavar="GREY", help="sigma of the cns image."
+    "--min-contrast", type=FINITE, default=_defaults.DEFAULT_MIN_CONTRAST, show_default=True, metavar="GREY", help="sigma of the cns image."
 )
 @click.option(
     "--depth",
@@ -43,7 +43,7 @@ from graspy.mesh import load_mesh
     metavar="NEAR,FAR",
     help="Search depths along the first camera's axis, m: give the workspace's (far hypotheses can match clutter).",
 )
-@click.option("--tilt", "tilt_deg", type=float, default=0.0, show_default=True, metavar="DEG", help="Cone of tilts from upright searched.")
+@click.option("--tilt", "tilt_deg", type=FINITE, default=0.0, show_default=True, metavar="DEG", help="Cone of tilts from upright searched.")
 @click.option("--yaw-steps", type=int, default=12, show_default=True, help="Yaws searched (one when --symmetric z).")
 @click.option(
     "--symmetric",
@@ -57,7 +57,7 @@ from graspy.mesh import load_mesh
 @click.option(
     "--crease",
     "crease_deg",
-    type=float,
+    type=FINITE,
     default=_defaults.DEFAULT_CREASE_DEG,
     show_default=True,
     metavar="DEG",
@@ -181,7 +181,7 @@ def detect(
     show_default=True,
     help="Background clutter (rectangles, lines, discs: 0/0/0, 8/4/3, 25/15/8).",
 )
-@click.option("--noise", type=float, default=3.0, show_default=True, metavar="GREY", help="Image noise sigma.")
+@click.option("--noise", type=FINITE, default=3.0, show_default=True, metavar="GREY", help="Image noise sigma.")
 @click.option("--empty", is_flag=True, help="Render the background alone (for false-alarm tests).")
 @click.option("--seed", type=SEED, default=0, show_default=True, help="Seed of the clutter and the noise.")
 @click.option(

@@ -74,3 +74,64 @@ fn rules_parse_with_defaults_overrides_and_switches() {
     assert!(Rules::from_json(r#"{"tau": {"weight": 1, "exponent": 0}}"#).is_err());
     assert!(Rules::from_json(r#"{"tau": {"weight": -1, "exponent": 1}}"#).is_err());
 }
+
+/// Boxes [x0, x0 + sx] x [0, sy] x [z0, z0 + sz] in one mesh.
+fn boxes(specs: &[(f64, f64, f64, f64, f64)]) -> Mesh {
+    let mut vertices = Vec::new();
+    let mut triangles = Vec::new();
+    for &(x0, z0, sx, sy, sz) in specs {
+        let base = vertices.len();
+        vertices.extend(box_vertices(sx, sy, sz).into_iter().map(|p| [p[0] + x0, p[1], p[2] + z0]));
+        triangles.extend(box_triangles().into_iter().map(|t| [t[0] + base, t[1] + base, t[2] + base]));
+    }
+    mesh_from(&vertices, &triangles)
+}
+
+#[test]
+fn a_section_in_separate_pieces_is_refused() {
+    use graspy_core::cops::grasp_section;
+    // Two blocks side by side: every height cuts two loops, neither around the object.
+    let mesh = boxes(&[(0.0, 0.0, 0.04, 0.02, 0.01), (0.06, 0.0, 0.04, 0.02, 0.01)]);
+    let error = mesh_section(&mesh, [0.0, 0.0, 1.0], 0.5).unwrap_err().to_string();
+    assert!(error.contains("not one simple closed loop around the object") && error.contains("2 separate pieces"), "{error}");
+    let error = grasp_section(&mesh, [0.0, 0.0, 1.0]).unwrap_err().to_string();
+    assert!(error.contains("no cross-section between 20 % and 80 %") && error.contains("2 separate pieces"), "{error}");
+    assert_eq!(error.lines().count(), 1);
+}
+
+#[test]
+fn a_section_in_pieces_at_mid_height_is_cut_again_lower() {
+    use graspy_core::cops::grasp_section;
+    // A block 1 cm high and a thin slab beside it at mid-height only: mid-height cuts both,
+    // 40 % of the height the block alone.
+    let mesh = boxes(&[(0.0, 0.0, 0.04, 0.02, 0.01), (0.06, 0.0045, 0.04, 0.02, 0.001)]);
+    let s = grasp_section(&mesh, [0.0, 0.0, 1.0]).unwrap();
+    assert_eq!(s.fraction, 0.4);
+    assert!(s.recut.as_deref().is_some_and(|r| r.contains("2 separate pieces")), "{:?}", s.recut);
+    assert!((area_centroid(&s.points).0 - 0.04 * 0.02).abs() < 1e-15);
+    // A ring's hole inside its outer loop is kept out, not refused.
+    let plain = boxes(&[(0.0, 0.0, 0.04, 0.02, 0.01)]);
+    let s = grasp_section(&plain, [0.0, 0.0, 1.0]).unwrap();
+    assert!(s.recut.is_none() && s.fraction == 0.5);
+}
+
+#[test]
+fn a_zig_zag_or_self_crossing_loop_is_not_a_contour() {
+    use graspy_core::cops::section_outer_loop;
+    // A thin wall's loop going down and back up: a comb of teeth 1 mm wide and 10 cm long under
+    // a 1 mm spine, which encloses a ninth of its hull.
+    let mut comb = Vec::new();
+    for k in 0..10 {
+        let x = k as f64 * 0.01;
+        comb.extend([[x, 0.0], [x + 0.001, 0.0], [x + 0.001, 0.1], [x + 0.01, 0.1]]);
+    }
+    comb.extend([[0.1, 0.101], [0.0, 0.101]]);
+    let error = section_outer_loop(&[comb], 0.1).unwrap_err();
+    assert!(error.contains("% of its convex hull"), "{error}");
+    let bow_tie = vec![[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]];
+    let error = section_outer_loop(&[bow_tie], 1.0).unwrap_err();
+    assert!(error.contains("not a simple polygon") && error.contains("crosses itself"), "{error}");
+    let square = vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+    let hole = vec![[0.4, 0.4], [0.4, 0.6], [0.6, 0.6], [0.6, 0.4]];
+    assert_eq!(section_outer_loop(&[hole, square], 1.0), Ok(1));
+}

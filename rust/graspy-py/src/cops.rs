@@ -9,17 +9,18 @@ use crate::convert::{array2, rows2};
 use crate::errors::{detached, to_py_err, InputError};
 use crate::mesh::PyMesh;
 
-type Section<'py> = (Bound<'py, PyArray2<f64>>, usize, [f64; 3], [f64; 3], [f64; 3], f64, f64, f64);
+type Section<'py> = (Bound<'py, PyArray2<f64>>, usize, [f64; 3], [f64; 3], [f64; 3], f64, f64, f64, f64, Option<String>);
 
-/// Seed 001: the cross-section of `mesh` parallel to the support plane (unit `normal`) at
-/// `fraction` of its height: (points (k, 2) counter-clockwise, loops found, u, w, normal, base,
-/// cut and top heights).
+/// Seed 001: the model's cross-section of `mesh` parallel to the support plane (unit `normal`),
+/// at mid-height or re-cut (`graspy_core::cops::grasp_section`): (points (k, 2)
+/// counter-clockwise, loops found, u, w, normal, base, cut and top heights, the fraction of the
+/// height cut at, why mid-height was not used or None).
 #[pyfunction]
-pub fn cops_section<'py>(py: Python<'py>, mesh: &PyMesh, normal: [f64; 3], fraction: f64) -> PyResult<Section<'py>> {
+pub fn cops_section<'py>(py: Python<'py>, mesh: &PyMesh, normal: [f64; 3]) -> PyResult<Section<'py>> {
     let inner = mesh.inner.clone();
-    let s = detached(py, move || graspy_core::cops::mesh_section(&inner, normal, fraction))?;
+    let s = detached(py, move || graspy_core::cops::grasp_section(&inner, normal))?;
     let k = s.points.len();
-    Ok((array2(py, k, 2, s.points.concat()), s.loops, s.u, s.w, s.normal, s.base, s.cut, s.top))
+    Ok((array2(py, k, 2, s.points.concat()), s.loops, s.u, s.w, s.normal, s.base, s.cut, s.top, s.fraction, s.recut))
 }
 
 type PreparedContour<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, f64, [f64; 2], bool, f64);

@@ -144,6 +144,25 @@ impl PyMesh {
         ))
     }
 
+    /// The largest distance from a contact of each grasp to the surface, m: `points` (n, 3) in
+    /// grasps of `contacts_per_grasp` consecutive rows; returns (n / contacts_per_grasp,).
+    fn contact_distances<'py>(
+        &self,
+        py: Python<'py>,
+        points: PyReadonlyArray2<'py, f64>,
+        contacts_per_grasp: usize,
+    ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+        let query = rows3("points", &points)?;
+        let inner = self.inner.clone();
+        let distances = detached(py, move || inner.contact_distances(&query, contacts_per_grasp))?;
+        Ok(distances.into_pyarray(py))
+    }
+
+    /// How far contacts may lie from the surface and still be on it, m.
+    fn contact_tolerance(&self) -> f64 {
+        self.inner.contact_tolerance()
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "<graspy._core.Mesh {} vertices, {} faces from {}>",

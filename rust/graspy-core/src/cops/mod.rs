@@ -749,7 +749,7 @@ pub fn prepare(points: &[P2], count: usize, normals: Option<&[P2]>) -> std::resu
 pub struct MeshSection {
     /// The outer loop, counter-clockwise seen from above.
     pub points: Vec<P2>,
-    /// How many loops the cut found (holes and separate parts are dropped).
+    /// How many loops the cut found: the outer one and the holes inside it (dropped).
     pub loops: usize,
     /// The plane's basis and normal, and the heights (along the normal) of the support plane,
     /// the cut and the object's top.
@@ -759,12 +759,108 @@ pub struct MeshSection {
     pub base: f64,
     pub cut: f64,
     pub top: f64,
+    /// The fraction of the height the cut is at.
+    pub fraction: f64,
+    /// Why the cut at mid-height was not used, when [`grasp_section`] cut elsewhere.
+    pub recut: Option<String>,
+}
+
+/// The heights [`grasp_section`] tries, as fractions of the object's height: mid-height first,
+/// then alternately below and above it, never nearer the support or the top than a fifth.
+pub const SECTION_FRACTIONS: [f64; 7] = [0.5, 0.4, 0.6, 0.3, 0.7, 0.2, 0.8];
+
+/// The least share of its convex hull's area a section's outer loop may enclose. A plate's
+/// well wall cut along its length gives one thin zig-zag loop 1.08 m long that encloses 2 % of
+/// its hull (the YCB plate at mid-height); a star or an L-shaped slab encloses 40 to 75 %, a
+/// horseshoe's outline about a quarter.
+pub const MIN_SECTION_SOLIDITY: f64 = 0.2;
+
+/// Whether `p` lies inside the closed polygon (even-odd rule).
+fn inside_polygon(polygon: &[P2], p: P2) -> bool {
+    let n = polygon.len();
+    let mut inside = false;
+    for i in 0..n {
+        let (a, b) = (polygon[i], polygon[(i + 1) % n]);
+        if (a[1] > p[1]) != (b[1] > p[1]) {
+            let x = a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
+            if p[0] < x {
+                inside = !inside;
+            }
+        }
+    }
+    inside
+}
+
+/// Why the loops of a cut are not one simple closed loop around the object (the model's
+/// contour), or the index of the outer loop: the largest by area, simple, enclosing every other
+/// loop (holes, such as a ring's inner wall), and at least [`MIN_SECTION_SOLIDITY`] of its
+/// convex hull.
+pub fn section_outer_loop(loops: &[Vec<P2>], size: f64) -> std::result::Result<usize, String> {
+    let areas: Vec<f64> = loops.iter().map(|l| if l.len() < 3 { 0.0 } else { contour::area_centroid(l).0.abs() }).collect();
+    let Some(outer) = (0..loops.len()).max_by(|&a, &b| areas[a].total_cmp(&areas[b])) else {
+        return Err("it is empty".into());
+    };
+    let points = contour::drop_repeats(loops[outer].clone(), 1e-12 * size.max(f64::MIN_POSITIVE));
+    if let Err(problem) = contour::check_simple(&points) {
+        return Err(format!("its largest loop is not a simple polygon: {problem}"));
+    }
+    let outside = (0..loops.len()).filter(|&k| k != outer && !loops[k].first().is_some_and(|&p| inside_polygon(&points, p))).count();
+    if outside > 0 {
+        return Err(format!("it falls into {} separate pieces", outside + 1));
+    }
+    let hull = crate::hull::convex_hull_2d(&points);
+    let hull_area = if hull.len() < 3 { 0.0 } else { contour::area_centroid(&hull).0.abs() };
+    if areas[outer] < MIN_SECTION_SOLIDITY * hull_area {
+        return Err(format!(
+            "its largest loop, {:.3} m long, encloses only {:.0} % of its convex hull (a thin wall cut along its length)",
+            contour::perimeter(&points),
+            100.0 * areas[outer] / hull_area
+        ));
+    }
+    Ok(outer)
 }
 
 /// The cross-section of `mesh` by the plane with unit normal `normal` at `fraction` of the
-/// object's height above its lowest point; the largest loop by area, starting (the contour's
-/// origin O) where the ray from its barycenter along +u leaves it.
+/// object's height above its lowest point: its outer loop ([`section_outer_loop`]), starting
+/// (the contour's origin O) where the ray from its barycenter along +u leaves it. An error names
+/// a cut that is not one simple closed loop around the object.
 pub fn mesh_section(mesh: &crate::Mesh, normal: [f64; 3], fraction: f64) -> crate::Result<MeshSection> {
+    section_at(mesh, normal, fraction)?.map_err(|problem| {
+        crate::Error::InvalidArgument(format!(
+            "{}: the cross-section at {:.0} % of the height is not one simple closed loop around the object: {problem}",
+            mesh.source.display(),
+            100.0 * fraction
+        ))
+    })
+}
+
+/// The model's section of `mesh`: at mid-height, or when that cut is not one simple closed loop
+/// around the object, at the first of [`SECTION_FRACTIONS`] that is (with the reason in
+/// `recut`). An error when none is: graspy does not pick a contour it cannot stand behind.
+pub fn grasp_section(mesh: &crate::Mesh, normal: [f64; 3]) -> crate::Result<MeshSection> {
+    let mut first: Option<String> = None;
+    for fraction in SECTION_FRACTIONS {
+        match section_at(mesh, normal, fraction)? {
+            Ok(mut section) => {
+                section.recut = first;
+                return Ok(section);
+            }
+            Err(problem) => {
+                first.get_or_insert(problem);
+            }
+        }
+    }
+    Err(crate::Error::InvalidArgument(format!(
+        "{}: no cross-section between 20 % and 80 % of the height is one simple closed loop around the object \
+         (at mid-height {}); cut the contour yourself and pass it as a contour file (docs/cops.md)",
+        mesh.source.display(),
+        first.unwrap_or_default()
+    )))
+}
+
+type SectionAt = std::result::Result<MeshSection, String>;
+
+fn section_at(mesh: &crate::Mesh, normal: [f64; 3], fraction: f64) -> crate::Result<SectionAt> {
     let n = crate::mesh::Vector::from_array(normal).normalize();
     let (u, w) = crate::support::plane_basis(n);
     let heights: Vec<f64> = mesh.vertices().iter().map(|v| v.dot(n)).collect();
@@ -773,12 +869,13 @@ pub fn mesh_section(mesh: &crate::Mesh, normal: [f64; 3], fraction: f64) -> crat
     let cut = base + fraction * (top - base);
     let loops = contour::slice_mesh(mesh, n, cut, (u, w))?;
     let count = loops.len();
-    let outer = loops
-        .into_iter()
-        .max_by(|a, b| contour::area_centroid(a).0.abs().total_cmp(&contour::area_centroid(b).0.abs()))
-        .unwrap_or_default();
-    let size = (top - base).max(outer.iter().map(|p| p[0].abs().max(p[1].abs())).fold(0.0, f64::max));
-    let mut outer = contour::drop_repeats(outer, 1e-12 * size.max(f64::MIN_POSITIVE));
+    let reach = loops.iter().flatten().map(|p| p[0].abs().max(p[1].abs())).fold(0.0, f64::max);
+    let size = (top - base).max(reach);
+    let outer = match section_outer_loop(&loops, size) {
+        Ok(k) => k,
+        Err(problem) => return Ok(Err(problem)),
+    };
+    let mut outer = contour::drop_repeats(loops[outer].clone(), 1e-12 * size.max(f64::MIN_POSITIVE));
     let (area, centre) = contour::area_centroid(&outer);
     if area < 0.0 {
         outer.reverse();
@@ -789,7 +886,18 @@ pub fn mesh_section(mesh: &crate::Mesh, normal: [f64; 3], fraction: f64) -> crat
         .min_by(|&a, &b| (outer[a][1] - centre[1]).abs().total_cmp(&(outer[b][1] - centre[1]).abs()))
         .unwrap_or(0);
     outer.rotate_left(start);
-    Ok(MeshSection { points: outer, loops: count, u: u.to_array(), w: w.to_array(), normal: n.to_array(), base, cut, top })
+    Ok(Ok(MeshSection {
+        points: outer,
+        loops: count,
+        u: u.to_array(),
+        w: w.to_array(),
+        normal: n.to_array(),
+        base,
+        cut,
+        top,
+        fraction,
+        recut: None,
+    }))
 }
 
 /// Local minima of the map on the torus (each entry no larger than its 8 neighbours, indices

@@ -72,6 +72,34 @@ impl Mesh {
             .collect()
     }
 
+    /// How far a grasp's contacts may lie from the surface before they are not on it, m: 1 mm or
+    /// 1 % of the bounding box's diagonal, whichever is larger. 1 mm absorbs exporters' rounding
+    /// and a dataset's contacts computed on a simplified or watertight copy of the mesh (a few
+    /// tenths of a mm on YCB-sized objects); the diagonal's share scales it for large objects,
+    /// whose remeshed copies differ by more. A contact 10 m or 45 km off is off either way.
+    pub fn contact_tolerance(&self) -> f64 {
+        let size = self.index().map_or(0.0, |index| index.size());
+        (0.01 * size).max(1e-3)
+    }
+
+    /// For every grasp (`contacts_per_grasp` consecutive rows of `points`), the largest distance
+    /// from one of its contacts to the surface (parry's point projection), m; a grasp is on the
+    /// surface when that is at most [`Mesh::contact_tolerance`]. A point that is not finite is
+    /// infinitely far.
+    pub fn contact_distances(&self, points: &[[f64; 3]], contacts_per_grasp: usize) -> crate::Result<Vec<f64>> {
+        if contacts_per_grasp == 0 || !points.len().is_multiple_of(contacts_per_grasp) {
+            return Err(crate::Error::InvalidArgument(format!(
+                "{} contact rows do not split into grasps of {contacts_per_grasp} contacts",
+                points.len()
+            )));
+        }
+        let hits = self.closest_surface_points(points);
+        Ok(hits
+            .chunks(contacts_per_grasp)
+            .map(|grasp| grasp.iter().map(|h| h.map_or(f64::INFINITY, |h| h.distance)).fold(0.0, f64::max))
+            .collect())
+    }
+
     /// The first front-facing surface hit by each ray (origin, unit direction) within
     /// `max_distance`; None for a miss, or when the first surface met is a back face (the ray
     /// starts inside the object).
