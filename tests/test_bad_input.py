@@ -77,7 +77,7 @@ def test_directory(tmp_path: Path) -> None:
         (["--support-normal", "0,0,0"], "support normal"),
         (["--support-normal", "up"], "--support-normal"),
         (["--hand", "no-such-hand"], "no-such-hand"),
-        (["--sos-ks", "inf"], "k_s"),
+        (["--sos-ks", "inf"], "'--sos-ks': inf is not a finite number"),
     ],
 )
 def test_bad_options(args: list[str], expected: str) -> None:

@@ -202,9 +202,11 @@ def test_the_scale_applies_to_the_documents_own_mesh(tmp_path: Path) -> None:
     scored = score_grasps(grasp_set, mesh)
     # Normals from the doubled cube: the contacts lie on its faces at x = +-0.05.
     np.testing.assert_allclose(scored["grasps"][0]["normals"], [[-1, 0, 0], [1, 0, 0]], atol=1e-12)
-    assert scored["scoring"]["torque_radius"] == pytest.approx(
-        2 * score_grasps(read_grasps_unscaled(tmp_path), mesh)["scoring"]["torque_radius"]
-    )
+    # Unscaled, the contacts lie 2.5 cm off the cube's faces, and score says so.
+    with pytest.warns(UserWarning, match="contacts_on_surface false"):
+        unscaled = score_grasps(read_grasps_unscaled(tmp_path), mesh)
+    assert scored["scoring"]["torque_radius"] == pytest.approx(2 * unscaled["scoring"]["torque_radius"])
+    assert scored["grasps"][0]["scores"]["contacts_on_surface"] and not unscaled["grasps"][0]["scores"]["contacts_on_surface"]
     # A mesh loaded with its own scale is the object as it is.
     assert graspy.grasps.object_mesh(grasp_set, graspy.load_mesh(str(BLOCK), scale=1.0)).scale == 1.0
     with pytest.raises(InputError, match="a mesh scale must be a finite number above 0"):

@@ -185,7 +185,9 @@ def test_a_bad_crease_angle_is_an_input_error(tmp_path: Path, crease: str) -> No
         "--crease",
         crease,
     )
-    assert r.code == 2 and "crease angle" in r.stderr and "Traceback" not in r.stderr, r.stderr
+    # NaN is refused when the options are parsed, as every non-finite number option is.
+    expected = "'--crease': nan is not a finite number" if crease == "nan" else "crease angle"
+    assert r.code == 2 and expected in r.stderr and "Traceback" not in r.stderr, r.stderr
 
 
 def test_from_opencv_places_the_second_camera() -> None:
