@@ -21,7 +21,7 @@ import numpy as np
 import numpy.typing as npt
 
 from graspy import __version__, _core
-from graspy.errors import InputError
+from graspy.errors import InputError, InputFileNotFoundError
 from graspy.io import parse_json, read_text, write_atomic
 
 FloatArray = npt.NDArray[np.float64]
@@ -137,7 +137,7 @@ def load_map(path: str | os.PathLike[str]) -> ReachMap:
             bits = np.ascontiguousarray(data["bits"], dtype=np.uint64)
             bins = np.ascontiguousarray(data["bins"], dtype=np.float64)
     except FileNotFoundError:
-        raise InputError(f"{name}: cannot read file: no such file") from None
+        raise InputFileNotFoundError(f"{name}: cannot read file: no such file") from None
     except (OSError, ValueError, KeyError, TypeError, AttributeError, IndexError) as error:
         raise InputError(f"{not_a_map}: {error}") from None
     if not isinstance(header, dict) or header.get("schema") != MAP_SCHEMA or header.get("schema_version") != SCHEMA_VERSION:

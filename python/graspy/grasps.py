@@ -16,7 +16,7 @@ from functools import lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from graspy.errors import GraspsFileError
+from graspy.errors import GraspsFileError, GraspsFileNotFoundError, GraspsFilePermissionError
 
 if TYPE_CHECKING:
     from graspy.mesh import Mesh, Units
@@ -422,7 +422,9 @@ def read_grasps(path: str | os.PathLike[str]) -> GraspSet:
         try:
             data = read_regular_file(name)
         except FileNotFoundError:
-            raise GraspsFileError(f"{name}: cannot read file: no such file") from None
+            raise GraspsFileNotFoundError(f"{name}: cannot read file: no such file") from None
+        except PermissionError:
+            raise GraspsFilePermissionError(f"{name}: cannot read file: permission denied") from None
         except OSError as error:
             raise GraspsFileError(f"{name}: cannot read file: {error.strerror or error}") from None
         try:
@@ -442,7 +444,9 @@ def read_grasps(path: str | os.PathLike[str]) -> GraspSet:
     try:
         text = p.read_text(encoding="utf-8")
     except FileNotFoundError:
-        raise GraspsFileError(f"{name}: cannot read file: no such file") from None
+        raise GraspsFileNotFoundError(f"{name}: cannot read file: no such file") from None
+    except PermissionError:
+        raise GraspsFilePermissionError(f"{name}: cannot read file: permission denied") from None
     except IsADirectoryError:
         raise GraspsFileError(f"{name}: cannot read file: is a directory") from None
     except UnicodeDecodeError:

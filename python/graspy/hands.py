@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 from graspy import _core
-from graspy.errors import InputError
+from graspy.errors import HandFileNotFoundError, HandPermissionError, InputError, InputPermissionError
 from graspy.io import read_text
 
 HandKind = Literal["parallel_jaw", "three_finger", "tripod"]
@@ -130,12 +130,13 @@ def load_hand(spec: str | os.PathLike[str] | None = None) -> Hand:
     path = Path(name)
     if not path.exists():
         presets = ", ".join(_core.hand_presets())
-        raise _core.HandError(f"{name}: no such hand preset or file (presets: {presets})")
+        raise HandFileNotFoundError(f"{name}: no such hand preset or file (presets: {presets})")
     suffix = path.suffix.lower()
     if suffix not in (".toml", ".json"):
         raise _core.HandError(f"{name}: hand files are .toml or .json, not '{suffix or '(none)'}'")
     try:
         text = read_text(name)  # a regular file only: a FIFO would block, /dev/zero never end
     except InputError as exc:
-        raise _core.HandError(str(exc).replace("cannot read file", "cannot read hand file", 1)) from None
+        family = HandPermissionError if isinstance(exc, InputPermissionError) else _core.HandError
+        raise family(str(exc).replace("cannot read file", "cannot read hand file", 1)) from None
     return Hand._from_canonical(_core.hand_json(name, text, suffix[1:]))

@@ -18,7 +18,7 @@ from typing import Any, BinaryIO
 
 import orjson
 
-from graspy.errors import InputError
+from graspy.errors import InputError, InputFileNotFoundError, InputPermissionError
 
 
 def read_text(path: str | os.PathLike[str]) -> str:
@@ -26,14 +26,17 @@ def read_text(path: str | os.PathLike[str]) -> str:
 
     Raises
     ------
-    InputError : "PATH: cannot read file: ..." (missing, a directory, not UTF-8, ...).
+    InputError : "PATH: cannot read file: ..." (missing, a directory, not UTF-8, ...); a missing
+        file's is also a FileNotFoundError, an unreadable one's a PermissionError.
     """
     name = os.fspath(path)
     try:
         data = read_regular_file(name)
         return data.decode("utf-8")
     except FileNotFoundError:
-        raise InputError(f"{name}: cannot read file: no such file") from None
+        raise InputFileNotFoundError(f"{name}: cannot read file: no such file") from None
+    except PermissionError:
+        raise InputPermissionError(f"{name}: cannot read file: permission denied") from None
     except UnicodeDecodeError as error:
         raise InputError(f"{name}: cannot read file: not UTF-8 text ({error.reason} at byte {error.start})") from None
     except OSError as error:

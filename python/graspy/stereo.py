@@ -26,7 +26,7 @@ from graspy.defaults import DEFAULT_ITERATIONS as DEFAULT_ITERATIONS
 from graspy.defaults import DEFAULT_MIN_CONTRAST as DEFAULT_MIN_CONTRAST
 from graspy.defaults import DEFAULT_SPACING as DEFAULT_SPACING
 from graspy.defaults import DEFAULT_THRESHOLD as DEFAULT_THRESHOLD
-from graspy.errors import InputError
+from graspy.errors import InputError, InputFileNotFoundError
 from graspy.io import read_json, write_atomic
 from graspy.mesh import Mesh
 
@@ -146,7 +146,7 @@ def load_grey(path: str | os.PathLike[str], size: tuple[int, int] | None = None)
         with Image.open(name) as image:
             grey = np.asarray(image.convert("L"), dtype=np.float32)
     except FileNotFoundError:
-        raise InputError(f"{name}: cannot read file: no such file") from None
+        raise InputFileNotFoundError(f"{name}: cannot read file: no such file") from None
     except (UnidentifiedImageError, OSError, ValueError) as error:
         raise InputError(f"{name}: not a readable image: {error}") from None
     if size is not None and (grey.shape[1], grey.shape[0]) != tuple(size):

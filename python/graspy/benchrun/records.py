@@ -99,9 +99,15 @@ def _base_record(task: ObjectTask) -> dict[str, Any]:
     }
 
 
+#: The error families a record's `type` names: a missing file's `MeshFileNotFoundError` is
+#: recorded as `MeshError`, as it was before the subclasses existed, so that runs compare.
+_FAMILIES = ("GraspsFileError", "MeshError", "HandError", "InputError", "GraspyError")
+
+
 def _error(stage: str, exc: BaseException) -> dict[str, str]:
     message = " ".join(str(exc).split()) or type(exc).__name__
-    return {"stage": stage, "type": type(exc).__name__, "message": message}
+    family = next((c.__name__ for c in type(exc).__mro__ if c.__name__ in _FAMILIES), type(exc).__name__)
+    return {"stage": stage, "type": family, "message": message}
 
 
 def run_object(task: ObjectTask) -> ObjectResult:

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from graspy import __version__, _core
-from graspy.errors import InputError
+from graspy.errors import InputError, InputFileNotFoundError
 from graspy.hands import DEFAULT_HAND, load_hand
 from graspy.quality import DEFAULT_CONE_EDGES, DEFAULT_MU
 
@@ -289,7 +289,7 @@ def load_run_file(path: str | os.PathLike[str]) -> RunFile:
     try:
         text = Path(name).read_text(encoding="utf-8")
     except FileNotFoundError:
-        raise InputError(f"{name}: cannot read run file: no such file") from None
+        raise InputFileNotFoundError(f"{name}: cannot read run file: no such file") from None
     except IsADirectoryError:
         raise InputError(f"{name}: cannot read run file: is a directory") from None
     except (OSError, UnicodeDecodeError) as exc:

@@ -13,7 +13,7 @@ from graspy.cli.args import CONE_EDGES, CONTEXT_SETTINGS, FINITE, OUTPUT_OR_STDO
 from graspy.cli.output import dumps, emit_json, emit_text, stderr_console, stdout_console
 from graspy.cli.output import print_warnings as _print_warnings
 from graspy.cli.output import table_printers as _tables
-from graspy.errors import InputError
+from graspy.errors import InputError, InputFileNotFoundError
 from graspy.exit_codes import ExitCode, describe
 from graspy.mesh import load_mesh
 from graspy.quality import DEFAULT_CONE_EDGES, DEFAULT_MU
@@ -29,7 +29,7 @@ def _read_pose_pairs(path: str) -> list[tuple[Any, Any]]:
         with open(path, encoding="utf-8") as handle:
             data = json.load(handle)
     except FileNotFoundError:
-        raise InputError(f"{path}: cannot read file: no such file") from None
+        raise InputFileNotFoundError(f"{path}: cannot read file: no such file") from None
     except (OSError, ValueError) as error:
         raise InputError(f"{path}: not a valid pose pairs file: {error}") from None
     if not isinstance(data, list) or not data:

@@ -15,7 +15,7 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 pub enum Error {
     /// The file could not be opened or read (missing, a directory, no permission, ...).
     #[error("{}: cannot read file: {reason}", path.display())]
-    Io { path: PathBuf, reason: String },
+    Io { path: PathBuf, reason: String, cause: IoCause },
 
     /// The file's extension names no mesh format graspy reads.
     #[error("{}: unknown mesh format '{ext}' (graspy reads .obj, .stl and .ply)", path.display())]
@@ -63,6 +63,25 @@ impl Error {
             | Error::ZeroVolume { .. } => ErrorKind::Mesh,
             Error::Hand { .. } => ErrorKind::Hand,
             Error::InvalidArgument(_) => ErrorKind::Input,
+        }
+    }
+}
+
+/// Why a file could not be read, where the binding raises a subclass of Python's own
+/// `FileNotFoundError` or `PermissionError` for it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum IoCause {
+    NotFound,
+    PermissionDenied,
+    Other,
+}
+
+impl Error {
+    /// The cause of an [`Error::Io`]; None for every other error.
+    pub fn io_cause(&self) -> Option<IoCause> {
+        match self {
+            Error::Io { cause, .. } => Some(*cause),
+            _ => None,
         }
     }
 }

@@ -38,6 +38,6 @@ mod simd;
 pub mod stereo;
 pub mod support;
 
-pub use error::{Error, ErrorKind, Result};
+pub use error::{Error, ErrorKind, IoCause, Result};
 pub use mesh::{LoadOptions, Mesh, Units, Warning};
 pub use simd::{kernel_width, KernelWidth};

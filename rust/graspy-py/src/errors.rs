@@ -4,18 +4,51 @@
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use pyo3::create_exception;
-use pyo3::exceptions::PyException;
+use pyo3::exceptions::{PyException, PyFileNotFoundError, PyPermissionError};
 use pyo3::prelude::*;
 
-use graspy_core::{Error, ErrorKind};
+use pyo3::types::{PyDict, PyTuple, PyType};
+
+use graspy_core::{Error, ErrorKind, IoCause};
 
 create_exception!(graspy._core, GraspyError, PyException, "Base class of every graspy error.");
 create_exception!(graspy._core, MeshError, GraspyError, "A mesh file is missing, unreadable, malformed or unusable.");
 create_exception!(graspy._core, HandError, GraspyError, "A hand preset name or hand file is invalid.");
 create_exception!(graspy._core, InputError, GraspyError, "An argument is out of range or malformed.");
 
+/// `MeshFileNotFoundError(MeshError, FileNotFoundError)` and
+/// `MeshPermissionError(MeshError, PermissionError)`: made at import time, as a class with two
+/// bases (which `create_exception!` cannot make), and kept for [`to_py_err`].
+static MESH_FILE_ERRORS: pyo3::sync::PyOnceLock<(Py<PyType>, Py<PyType>)> = pyo3::sync::PyOnceLock::new();
+
+/// The two classes of [`MESH_FILE_ERRORS`], made on first use.
+pub fn mesh_file_errors(py: Python<'_>) -> PyResult<&(Py<PyType>, Py<PyType>)> {
+    MESH_FILE_ERRORS.get_or_try_init(py, || {
+        let make = |name: &str, os_error: Bound<'_, PyType>, doc: &str| -> PyResult<Py<PyType>> {
+            let namespace = PyDict::new(py);
+            namespace.set_item("__module__", "graspy._core")?;
+            namespace.set_item("__doc__", doc)?;
+            let bases = PyTuple::new(py, [py.get_type::<MeshError>(), os_error])?;
+            Ok(py.get_type::<PyType>().call1((name, bases, namespace))?.cast_into::<PyType>()?.unbind())
+        };
+        Ok((
+            make("MeshFileNotFoundError", py.get_type::<PyFileNotFoundError>(), "A mesh file does not exist.")?,
+            make("MeshPermissionError", py.get_type::<PyPermissionError>(), "A mesh file may not be read.")?,
+        ))
+    })
+}
+
 pub fn to_py_err(e: Error) -> PyErr {
     let message = e.to_string();
+    if let Some(cause @ (IoCause::NotFound | IoCause::PermissionDenied)) = e.io_cause() {
+        return Python::attach(|py| match mesh_file_errors(py) {
+            Ok((not_found, denied)) => {
+                let class = if cause == IoCause::NotFound { not_found } else { denied };
+                PyErr::from_type(class.bind(py).clone(), message)
+            }
+            Err(err) => err,
+        });
+    }
     match e.kind() {
         ErrorKind::Mesh => MeshError::new_err(message),
         ErrorKind::Hand => HandError::new_err(message),

@@ -32,6 +32,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add("GraspyError", py.get_type::<errors::GraspyError>())?;
     m.add("MeshError", py.get_type::<errors::MeshError>())?;
+    let (not_found, denied) = errors::mesh_file_errors(py)?;
+    m.add("MeshFileNotFoundError", not_found.bind(py))?;
+    m.add("MeshPermissionError", denied.bind(py))?;
     m.add("HandError", py.get_type::<errors::HandError>())?;
     m.add("InputError", py.get_type::<errors::InputError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

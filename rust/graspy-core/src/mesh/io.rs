@@ -28,7 +28,7 @@ use std::path::{Path, PathBuf};
 use parry3d_f64::math::Vector;
 
 use super::Warning;
-use crate::error::{Error, Result};
+use crate::error::{Error, IoCause, Result};
 
 /// Mesh formats graspy reads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -202,7 +202,7 @@ pub fn read_input_file(path: &Path, limits: &Limits) -> Result<Vec<u8>> {
     let mut file = options.open(path).map_err(|e| io_error(path, &e))?;
     let meta = file.metadata().map_err(|e| io_error(path, &e))?;
     if !meta.is_file() {
-        return Err(Error::Io { path: path.to_path_buf(), reason: not_regular(&meta.file_type()).into() });
+        return Err(Error::Io { path: path.to_path_buf(), reason: not_regular(&meta.file_type()).into(), cause: IoCause::Other });
     }
     if meta.len() > limits.max_file_bytes {
         return Err(Error::TooLarge {
@@ -256,7 +256,12 @@ fn io_error(path: &Path, e: &std::io::Error) -> Error {
         _ if e.raw_os_error() == Some(libc::ELOOP) => "too many levels of symbolic links (a symlink loop?)".to_string(),
         _ => e.to_string(),
     };
-    Error::Io { path: path.to_path_buf(), reason }
+    let cause = match e.kind() {
+        std::io::ErrorKind::NotFound => IoCause::NotFound,
+        std::io::ErrorKind::PermissionDenied => IoCause::PermissionDenied,
+        _ => IoCause::Other,
+    };
+    Error::Io { path: path.to_path_buf(), reason, cause }
 }
 
 fn parse_error(path: &Path, format: MeshFormat, reason: impl Into<String>) -> Error {
