@@ -44,7 +44,7 @@ fn main() {
             diverse: graspy_core::plan::DEFAULT_DIVERSE,
         };
         let t = Instant::now();
-        let (grasps, stats) = plan(&mesh, &a, &hand, &options, None);
+        let (grasps, stats) = plan(&mesh, &a, &hand, &options, None).expect("plan");
         let planning = t.elapsed();
         println!(
             "load {:.1} ms  analyze (and BVH) {:.1} ms  plan {:.1} ms  ({} feasible of {})",

@@ -48,6 +48,10 @@ pub enum Error {
     /// A numeric argument is out of range or malformed (NaN density, negative size, ...).
     #[error("{0}")]
     InvalidArgument(String),
+
+    /// The call was stopped early by [`crate::cancel::request`] (Ctrl-C); it has no result.
+    #[error("interrupted")]
+    Cancelled,
 }
 
 impl Error {
@@ -63,6 +67,7 @@ impl Error {
             | Error::ZeroVolume { .. } => ErrorKind::Mesh,
             Error::Hand { .. } => ErrorKind::Hand,
             Error::InvalidArgument(_) => ErrorKind::Input,
+            Error::Cancelled => ErrorKind::Cancelled,
         }
     }
 }
@@ -73,6 +78,8 @@ pub enum ErrorKind {
     Mesh,
     Hand,
     Input,
+    /// Not an error of the input: the binding raises `KeyboardInterrupt`.
+    Cancelled,
 }
 
 /// Text from a parser (which may quote the input) made fit for a one-line message: each run of

@@ -18,6 +18,7 @@
 
 pub mod analyze;
 pub mod approach;
+pub mod cancel;
 pub mod cip;
 pub mod cops;
 pub mod error;

@@ -213,13 +213,13 @@ fn robust_quality_is_the_nominal_without_noise_and_ranks_the_axis_above_the_chor
     // 1 cm off it at the fingertips, whose edge contacts resist no torsion (only their line's extent
     // does), and with more margin.
     let noise = RobustNoise { samples: 64, ..RobustNoise::default() };
-    let both = robust_many(&sc, &[through, off], &noise);
+    let both = robust_many(&sc, &[through, off], &noise).unwrap();
     assert!(both[0].probability_force_closure > 0.9, "{:?}", both[0]);
     assert!(both[1].probability_force_closure < both[0].probability_force_closure - 0.3, "{:?}", both);
     assert!(both[1].mean_epsilon < 0.2 * both[0].mean_epsilon, "{:?}", both);
     // Seeded per grasp: the same answer alone, in a batch, and run after run.
     assert_eq!(robust_quality(&sc, &off, 1, &noise), both[1]);
-    assert_eq!(robust_many(&sc, &[through, off], &noise), both);
+    assert_eq!(robust_many(&sc, &[through, off], &noise).unwrap(), both);
 }
 
 /// Eight contacts in two groups on a box's opposite faces, coplanar within each group with one
@@ -309,7 +309,7 @@ fn robust_qualities_check_their_arguments_and_score_about_the_torque_origin() {
     // The same as a scorer whose centre of mass is the torque origin, with no load to weigh.
     let mut sc = scorer(&mesh, &hand);
     sc.frame.mass = 0.0;
-    assert_eq!(robust_qualities(&mesh, &hand, &grasps, model, 0.5, &noise).unwrap(), robust_many(&sc, &grasps, &noise));
+    assert_eq!(robust_qualities(&mesh, &hand, &grasps, model, 0.5, &noise).unwrap(), robust_many(&sc, &grasps, &noise).unwrap());
     let message = |model: WrenchModel, mu: f64, noise: &RobustNoise| {
         robust_qualities(&mesh, &hand, &grasps, model, mu, noise).unwrap_err().to_string()
     };

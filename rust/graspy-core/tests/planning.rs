@@ -108,7 +108,7 @@ fn planned_grasps_on_a_block_touch_it_and_fit_the_hand() {
     let mesh = block(0.05, 0.05, 0.05);
     let hand = Hand::preset("generic").unwrap();
     let a = analyze(&mesh, None, &AnalyzeOptions::new(hand.clone())).unwrap();
-    let (grasps, stats) = plan(&mesh, &a, &hand, &options(3), None);
+    let (grasps, stats) = plan(&mesh, &a, &hand, &options(3), None).unwrap();
     assert!(stats.feasible > 10, "{stats:?}");
     assert_eq!(stats.feasible, grasps.len());
     let mut force_closure = 0;
@@ -144,7 +144,7 @@ fn planning_is_deterministic_for_a_seed() {
     let hand = Hand::preset("generic").unwrap();
     let a = analyze(&mesh, None, &AnalyzeOptions::new(hand.clone())).unwrap();
     let key = |seed| -> Vec<([[f64; 4]; 4], f64)> {
-        plan(&mesh, &a, &hand, &options(seed), None).0.iter().map(|g| (g.candidate.pose, g.scores.score)).collect()
+        plan(&mesh, &a, &hand, &options(seed), None).unwrap().0.iter().map(|g| (g.candidate.pose, g.scores.score)).collect()
     };
     assert_eq!(key(7), key(7));
     assert_ne!(key(7), key(8));
@@ -156,7 +156,7 @@ fn a_box_wider_than_the_stroke_is_only_taken_across_its_narrow_sides() {
     let mesh = block(0.12, 0.04, 0.04);
     let hand = Hand::preset("generic").unwrap();
     let a = analyze(&mesh, None, &AnalyzeOptions::new(hand.clone())).unwrap();
-    let (grasps, _) = plan(&mesh, &a, &hand, &options(1), None);
+    let (grasps, _) = plan(&mesh, &a, &hand, &options(1), None).unwrap();
     assert!(!grasps.is_empty());
     for g in &grasps {
         let y = [g.candidate.pose[0][1], g.candidate.pose[1][1], g.candidate.pose[2][1]];
@@ -305,7 +305,7 @@ fn planning_on_a_mesh_indexed_in_parts_touches_the_surface() {
     assert_eq!(mesh.index().unwrap().parts(), 4);
     let hand = Hand::preset("generic").unwrap();
     let a = analyze(&mesh, None, &AnalyzeOptions::new(hand.clone())).unwrap();
-    let (grasps, stats) = plan(&mesh, &a, &hand, &PlanOptions { samples: 120, ..options(5) }, None);
+    let (grasps, stats) = plan(&mesh, &a, &hand, &PlanOptions { samples: 120, ..options(5) }, None).unwrap();
     assert!(stats.feasible > 10, "{stats:?}");
     let h = side / 2.0;
     for g in &grasps {
@@ -363,7 +363,7 @@ fn the_margin_is_zero_where_a_pad_reaches_over_an_edge_and_one_inside_a_face() {
     let mesh = block(0.05, 0.05, 0.05);
     let hand = Hand::preset("generic").unwrap();
     let a = analyze(&mesh, None, &AnalyzeOptions::new(hand.clone())).unwrap();
-    let (grasps, _) = plan(&mesh, &a, &hand, &PlanOptions { samples: 600, ..options(9) }, None);
+    let (grasps, _) = plan(&mesh, &a, &hand, &PlanOptions { samples: 600, ..options(9) }, None).unwrap();
     let radius = 0.5 * hand.finger_width;
     let (mut near_edges, mut inside) = (0, 0);
     'grasps: for g in &grasps {
@@ -421,7 +421,7 @@ fn a_plan_record_lists_the_plans_grasps_with_their_poses_and_the_run() {
     let a = analyze(&mesh, None, &AnalyzeOptions::new(hand.clone())).unwrap();
     let r = graspy_core::quality::default_torque_radius(mesh.vertices(), a.center_of_mass);
     let plan_options = PlanOptions { top: 5, torque_radius: r, diverse: 1e-3, ..options(4) };
-    let (grasps, stats) = plan(&mesh, &a, &hand, &plan_options, None);
+    let (grasps, stats) = plan(&mesh, &a, &hand, &plan_options, None).unwrap();
     assert_eq!(record["torque_radius"].as_f64(), Some(r));
     assert_eq!(record["stats"]["feasible"].as_u64(), Some(stats.feasible as u64));
     assert_eq!(record["center_of_mass"], serde_json::json!(a.center_of_mass));

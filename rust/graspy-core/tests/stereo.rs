@@ -79,7 +79,7 @@ fn the_true_pose_peaks_and_refinement_converges() {
     assert!(at_truth > 0.3, "{at_truth}");
     for offset in [Vector3::new(0.005, 0.0, 0.0), Vector3::new(0.0, 0.005, -0.003), Vector3::new(-0.004, 0.0, 0.004)] {
         let start = Isometry3::from_parts(Translation3::from(truth.translation.vector + offset), truth.rotation);
-        let (pose, response) = refine(&scene, &mesh, &start, &params);
+        let (pose, response) = refine(&scene, &mesh, &start, &params).unwrap();
         let error = (pose.translation.vector - truth.translation.vector).norm();
         let tilt = (pose.rotation * Vector3::z()).angle(&Vector3::z());
         eprintln!("from {offset:?}: {error} m, tilt {tilt}, response {response} (truth {at_truth}), at {:?}", pose.translation.vector);
@@ -167,14 +167,14 @@ fn detection_tracks_from_a_given_pose_and_otherwise_searches() {
     let params = Params { symmetry: Symmetry::AboutZ, ..Params::default() };
     // Tracking is the refinement alone, on the full-resolution scene.
     let start = Isometry3::translation(0.025, 0.0, 0.003);
-    let tracked = detect(&cams, &images, 10.0, &mesh, &Detection::Track(start), &params);
-    let (pose, response) = refine(&Scene::new(&cams, &images, 10.0, 0), &mesh, &start, &params);
+    let tracked = detect(&cams, &images, 10.0, &mesh, &Detection::Track(start), &params).unwrap();
+    let (pose, response) = refine(&Scene::new(&cams, &images, 10.0, 0), &mesh, &start, &params).unwrap();
     assert_eq!(tracked.len(), 1);
     assert_eq!((tracked[0].pose, tracked[0].response), (pose, response));
     // Searching finds the object from nothing but its upright orientation and a depth range.
     let upright = [UnitQuaternion::identity()];
     let how = Detection::Search { orientations: &upright, depth: (0.4, 0.6), top: 2, level: None };
-    let found = detect(&cams, &images, 10.0, &mesh, &how, &params);
+    let found = detect(&cams, &images, 10.0, &mesh, &how, &params).unwrap();
     assert!(!found.is_empty() && found.len() <= 2);
     assert!(found.windows(2).all(|w| w[0].response >= w[1].response));
     let error = (found[0].pose.translation.vector - truth.translation.vector).norm();

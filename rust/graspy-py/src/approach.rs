@@ -9,7 +9,7 @@ use pyo3::prelude::*;
 use graspy_core::approach::{bezier, reach, tactile};
 
 use crate::convert::{array2, finite_rows3, rows2};
-use crate::errors::{detached, detached_with_progress, InputError};
+use crate::errors::{detached, interruptible, interruptible_with_progress, InputError};
 use crate::mesh::PyMesh;
 
 fn control_of(a: &PyReadonlyArray2<'_, f64>) -> PyResult<bezier::Control> {
@@ -349,21 +349,20 @@ pub fn reach_build(
     seed: u64,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<PyReachMap> {
-    use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+    use std::sync::atomic::{AtomicUsize, Ordering};
     let arm: reach::Arm = serde_json::from_str(arm_json).map_err(|e| InputError::new_err(format!("not a valid arm description: {e}")))?;
     arm.validate().map_err(InputError::new_err)?;
     if cells == 0 || cells > 400 || bins == 0 || bins > 4096 || !(half_size.is_finite() && half_size > 0.0) {
         return Err(InputError::new_err("cells must be 1..400, bins 1..4096 and the map's half size positive"));
     }
     let done = AtomicUsize::new(0);
-    let cancel = AtomicBool::new(false);
     let count = |n: usize| {
         done.fetch_add(n, Ordering::Relaxed);
     };
-    let work = || Ok(reach::build(&arm, cells, half_size, bins, samples, seed, &count));
+    let work = || reach::build(&arm, cells, half_size, bins, samples, seed, &count);
     let map = match progress {
-        Some(callback) => detached_with_progress(py, &cancel, |py| callback.call1(py, (done.load(Ordering::Relaxed),)).map(|_| ()), work)?,
-        None => detached(py, work)?,
+        Some(callback) => interruptible_with_progress(py, |py| callback.call1(py, (done.load(Ordering::Relaxed),)).map(|_| ()), work)?,
+        None => interruptible(py, work)?,
     };
     Ok(PyReachMap { inner: Arc::new(map) })
 }

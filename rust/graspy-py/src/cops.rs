@@ -6,7 +6,7 @@ use pyo3::prelude::*;
 use graspy_core::Error;
 
 use crate::convert::{array2, rows2};
-use crate::errors::{detached, to_py_err, InputError};
+use crate::errors::{detached, interruptible, to_py_err, InputError};
 use crate::mesh::PyMesh;
 
 type Section<'py> = (Bound<'py, PyArray2<f64>>, usize, [f64; 3], [f64; 3], [f64; 3], f64, f64, f64);
@@ -84,7 +84,7 @@ pub fn cops_map<'py>(
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let (c, s, rules) = cops_inputs(&points, &normals, (nga, mass, barycenter, start), rules_json)?;
     let n = c.len();
-    let map = detached(py, move || graspy_core::cops::try_penalty_map(&c, &s, &rules))?;
+    let map = interruptible(py, move || graspy_core::cops::try_penalty_map(&c, &s, &rules))?;
     Ok(array2(py, n, n, map))
 }
 

@@ -1,10 +1,12 @@
 //! The exception hierarchy and the GIL release: core errors and panics become `GraspyError` >
-//! `MeshError` | `HandError` | `InputError`.
+//! `MeshError` | `HandError` | `InputError`, `Cancelled` becomes `KeyboardInterrupt`; long calls
+//! wait for Ctrl-C ([`interruptible`]).
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::time::{Duration, Instant};
 
 use pyo3::create_exception;
-use pyo3::exceptions::PyException;
+use pyo3::exceptions::{PyException, PyKeyboardInterrupt};
 use pyo3::prelude::*;
 
 use graspy_core::{Error, ErrorKind};
@@ -20,6 +22,8 @@ pub fn to_py_err(e: Error) -> PyErr {
         ErrorKind::Mesh => MeshError::new_err(message),
         ErrorKind::Hand => HandError::new_err(message),
         ErrorKind::Input => InputError::new_err(message),
+        // A call stopped by another thread's request (see `interruptible_with_progress`).
+        ErrorKind::Cancelled => PyKeyboardInterrupt::new_err(message),
     }
 }
 
@@ -28,58 +32,100 @@ pub fn detached<T: Send>(py: Python<'_>, f: impl FnOnce() -> graspy_core::Result
     let outcome = py.detach(|| catch_unwind(AssertUnwindSafe(f)));
     match outcome {
         Ok(result) => result.map_err(to_py_err),
-        Err(panic) => {
-            let what = panic
-                .downcast_ref::<String>()
-                .cloned()
-                .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
-                .unwrap_or_else(|| "unknown".into());
-            Err(GraspyError::new_err(format!("internal error in graspy's core: {what}")))
-        }
+        Err(panic) => Err(panic_err(panic)),
     }
 }
 
-/// [`detached`] for a long core call that reports progress: the call runs on a worker thread
-/// while this one, every 100 ms and without the GIL in between, calls `report()` and checks
-/// for signals (Ctrl-C sets `cancel` so the worker stops early, then the signal's exception is
-/// raised).
-pub fn detached_with_progress<T: Send>(
+/// [`detached`] for a long core call: Ctrl-C stops it within milliseconds instead of when it
+/// returns. See [`interruptible_with_progress`].
+pub fn interruptible<T: Send>(py: Python<'_>, f: impl FnOnce() -> graspy_core::Result<T> + Send) -> PyResult<T> {
+    interruptible_with_progress(py, |_| Ok(()), f)
+}
+
+/// How often the waiting thread takes the GIL to run Python's signal handlers: small against
+/// the 0.5 s a Ctrl-C may take, large against the cost of taking the GIL.
+const SIGNAL_POLL: Duration = Duration::from_millis(20);
+/// How often `report` is called.
+const PROGRESS_EVERY: Duration = Duration::from_millis(100);
+
+/// Runs a long core call on a worker thread (without the GIL) while this thread waits for it,
+/// taking the GIL every [`SIGNAL_POLL`] to run Python's signal handlers (and every
+/// [`PROGRESS_EVERY`] to call `report`). When a handler raises (Ctrl-C's `KeyboardInterrupt`)
+/// or `report` fails, the core is asked to stop ([`graspy_core::cancel::request`]), the worker
+/// is joined (it returns `Cancelled` within one of its loops' steps) and that exception is
+/// raised.
+///
+/// Why a worker thread: Python runs signal handlers only in the main thread and only while it
+/// holds the GIL, so a thread busy inside the core never sees a Ctrl-C. The call holds a
+/// [`graspy_core::cancel::Scope`] so that a request reaches it and is cleared after it. A call
+/// cancelled by another thread's request (a `graspy bench` worker when the main thread is
+/// interrupted) raises `KeyboardInterrupt` too; a result computed while a request was pending
+/// is discarded rather than returned, as the request asked for none.
+pub fn interruptible_with_progress<T: Send>(
     py: Python<'_>,
-    cancel: &std::sync::atomic::AtomicBool,
     mut report: impl FnMut(Python<'_>) -> PyResult<()>,
     f: impl FnOnce() -> graspy_core::Result<T> + Send,
 ) -> PyResult<T> {
-    use std::sync::atomic::Ordering;
-    let (outcome, interrupted) = std::thread::scope(|scope| {
-        let worker = scope.spawn(move || catch_unwind(AssertUnwindSafe(f)));
+    use graspy_core::cancel;
+    let scope = cancel::Scope::enter();
+    let waiter = std::thread::current();
+    let (outcome, interrupted) = std::thread::scope(|s| {
+        let worker = s.spawn(move || {
+            let outcome = catch_unwind(AssertUnwindSafe(f));
+            // Wakes the waiter at once: a short call pays no polling delay.
+            waiter.unpark();
+            outcome
+        });
         let mut interrupted = None;
-        while !worker.is_finished() {
-            py.detach(|| std::thread::sleep(std::time::Duration::from_millis(100)));
+        let mut last_report = Instant::now();
+        loop {
+            py.detach(|| std::thread::park_timeout(SIGNAL_POLL));
+            if worker.is_finished() {
+                break;
+            }
             if interrupted.is_none() {
-                if let Err(e) = py.check_signals().and_then(|_| report(py)) {
-                    cancel.store(true, Ordering::Relaxed);
+                let mut polled = py.check_signals();
+                if polled.is_ok() && last_report.elapsed() >= PROGRESS_EVERY {
+                    last_report = Instant::now();
+                    polled = report(py);
+                }
+                if let Err(e) = polled {
+                    cancel::request();
                     interrupted = Some(e);
                 }
             }
         }
         (worker.join().unwrap_or_else(Err), interrupted)
     });
+    let cancelled = cancel::requested();
+    drop(scope);
     if let Some(e) = interrupted {
         return Err(e);
     }
     match outcome {
+        Ok(_) if cancelled => Err(PyKeyboardInterrupt::new_err("interrupted")),
         Ok(result) => result.map_err(to_py_err),
-        Err(panic) => {
-            let what = panic
-                .downcast_ref::<String>()
-                .cloned()
-                .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
-                .unwrap_or_else(|| "unknown".into());
-            Err(GraspyError::new_err(format!("internal error in graspy's core: {what}")))
-        }
+        Err(panic) => Err(panic_err(panic)),
     }
+}
+
+fn panic_err(panic: Box<dyn std::any::Any + Send>) -> PyErr {
+    let what = panic
+        .downcast_ref::<String>()
+        .cloned()
+        .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+        .unwrap_or_else(|| "unknown".into());
+    GraspyError::new_err(format!("internal error in graspy's core: {what}"))
 }
 
 pub fn json_err(e: serde_json::Error) -> PyErr {
     GraspyError::new_err(format!("internal error serialising a result: {e}"))
+}
+
+/// Asks every long core call in flight, on any thread, to stop: each raises `KeyboardInterrupt`
+/// within milliseconds. For a Ctrl-C received while the main thread is not itself in a core call
+/// (`graspy bench` waiting for its worker threads); a request while no call runs is dropped.
+#[pyfunction]
+pub fn interrupt() {
+    graspy_core::cancel::request();
 }

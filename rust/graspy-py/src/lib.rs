@@ -94,5 +94,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(stereo::stereo_detect, m)?)?;
     m.add_function(wrap_pyfunction!(stereo::stereo_response, m)?)?;
     m.add_function(wrap_pyfunction!(stereo::stereo_profile, m)?)?;
+    m.add_function(wrap_pyfunction!(errors::interrupt, m)?)?;
     Ok(())
 }

@@ -6,7 +6,7 @@ use graspy_core::plan::record::{analyze_options_from_json, plan_record, PlanRequ
 use graspy_core::plan::{Progress, Weights};
 
 use crate::convert::weight_overrides;
-use crate::errors::{detached, detached_with_progress, json_err, to_py_err};
+use crate::errors::{interruptible, interruptible_with_progress, json_err, to_py_err};
 use crate::hands::hand_from_canonical_json;
 use crate::mesh::PyMesh;
 
@@ -42,10 +42,9 @@ pub fn plan_json(
     let counter_ref = &counter;
     let work = move || plan_record(&inner, units, &options, &request, Some(counter_ref));
     let record = match &progress {
-        None => detached(py, work)?,
-        Some(callback) => detached_with_progress(
+        None => interruptible(py, work)?,
+        Some(callback) => interruptible_with_progress(
             py,
-            &counter.cancel,
             |_| {
                 use std::sync::atomic::Ordering;
                 callback.call1((counter.done.load(Ordering::Relaxed), counter.total.load(Ordering::Relaxed))).map(|_| ())

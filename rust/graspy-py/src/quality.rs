@@ -10,7 +10,7 @@ use graspy_core::quality::{self as quality, BatchInput, BatchOptions, WrenchMode
 use graspy_core::Error;
 
 use crate::convert::{array2, poses_from, rows3, weight_overrides};
-use crate::errors::{detached, to_py_err, InputError};
+use crate::errors::{detached, interruptible, to_py_err, InputError};
 use crate::hands::hand_from_canonical_json;
 use crate::mesh::PyMesh;
 
@@ -72,7 +72,7 @@ pub fn score_poses<'py>(
         let (lo, hi) = inner.bounds();
         (hi - lo).length()
     };
-    let outcomes = detached(py, move || {
+    let outcomes = interruptible(py, move || {
         let model = WrenchModel { center, torque_radius, edges: cone_edges, torsion };
         graspy_core::quality::validate_model(&model)?;
         graspy_core::quality::closing::validate_grasps(&grasps)?;
@@ -81,7 +81,7 @@ pub fn score_poses<'py>(
         }
         let frame = graspy_core::quality::grasp::ObjectFrame { center_of_mass: center, principal_axes, diagonal, mass };
         let scorer = graspy_core::quality::grasp::Scorer { mesh: &inner, hand: &hand, frame, model, mu, weights };
-        Ok(scorer.score_poses(&grasps))
+        scorer.score_poses(&grasps)
     })?;
     let n = outcomes.len();
     let nan = f64::NAN;
@@ -194,7 +194,7 @@ pub fn robust_quality<'py>(
     let noise = graspy_core::quality::robust::RobustNoise { samples, translation, rotation, friction, center_of_mass, seed };
     let model = WrenchModel { center, torque_radius, edges: cone_edges, torsion };
     let inner = mesh.inner.clone();
-    let out = detached(py, move || graspy_core::quality::robust::robust_qualities(&inner, &hand, &grasps, model, mu, &noise))?;
+    let out = interruptible(py, move || graspy_core::quality::robust::robust_qualities(&inner, &hand, &grasps, model, mu, &noise))?;
     let dict = PyDict::new(py);
     dict.set_item("probability_force_closure", out.iter().map(|q| q.probability_force_closure).collect::<Vec<_>>().into_pyarray(py))?;
     dict.set_item("mean_epsilon", out.iter().map(|q| q.mean_epsilon).collect::<Vec<_>>().into_pyarray(py))?;
@@ -286,7 +286,7 @@ pub fn quality_batch<'py>(
     let tangents = tangents.map(|t| rows3("tangents", &t)).transpose()?;
     let mu: Vec<f64> = mu.as_array().iter().copied().collect();
     let options = BatchOptions { model: WrenchModel { center, torque_radius, edges, torsion }, volume, linf };
-    let out = detached(py, move || {
+    let out = interruptible(py, move || {
         let input = BatchInput {
             points: &points,
             normals: &normals,
@@ -428,7 +428,7 @@ pub fn convention_batch<'py>(
     let tangents = tangents.map(|t| rows3("tangents", &t)).transpose()?;
     let mu: Vec<f64> = mu.as_array().iter().copied().collect();
     let model = WrenchModel { center, torque_radius, edges, torsion: 0.0 };
-    let out = detached(py, move || {
+    let out = interruptible(py, move || {
         let input =
             BatchInput { points: &points, normals: &normals, tangents: tangents.as_deref(), mu: &mu, torsion: None, contacts_per_grasp };
         quality::evaluate_convention_batch(&input, &model, convention, simox_ows_min_offset)

@@ -12,7 +12,7 @@ use graspy_core::stereo::render::render_scene;
 use graspy_core::stereo::search::{detect, Detection, Params as StereoParams, Scene, Symmetry};
 
 use crate::convert::array2;
-use crate::errors::{detached, InputError};
+use crate::errors::{detached, interruptible, InputError};
 use crate::mesh::PyMesh;
 
 fn cameras_of(json: &str) -> PyResult<Vec<StereoCamera>> {
@@ -238,12 +238,12 @@ pub fn stereo_detect<'py>(
     if !(depth[0] > 0.0 && depth[1] >= depth[0]) {
         return Err(InputError::new_err(format!("the depth range must be 0 < near <= far, got {depth:?}")));
     }
-    let found = detached(py, move || {
+    let found = interruptible(py, move || {
         let how = match init {
             Some(p) => Detection::Track(p),
             None => Detection::Search { orientations: &quats, depth: (depth[0], depth[1]), top, level: search_level },
         };
-        Ok(detect(&cams, &grey, sigma, &m, &how, &params))
+        detect(&cams, &grey, sigma, &m, &how, &params)
     })?;
     Ok(found.into_iter().map(|h| (array2(py, 4, 4, rows_of(&h.pose).iter().flatten().copied().collect()), h.response)).collect())
 }

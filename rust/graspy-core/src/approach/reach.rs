@@ -219,7 +219,8 @@ impl ReachMap {
 
 /// Samples `samples` joint configurations uniformly within the limits (seeded) and marks each
 /// one's cell and direction bin; in parallel, chunk by chunk, so that the result does not depend
-/// on the number of threads.
+/// on the number of threads. `Err(Cancelled)` after [`crate::cancel::request`] (checked per
+/// chunk of 16,384 samples, a few milliseconds).
 pub fn build(
     arm: &Arm,
     cells: usize,
@@ -228,13 +229,14 @@ pub fn build(
     samples: usize,
     seed: u64,
     progress: &(dyn Fn(usize) + Sync),
-) -> ReachMap {
+) -> crate::Result<ReachMap> {
     let mut map = ReachMap::empty(cells, half_size, bins, samples);
     const CHUNK: usize = 1 << 14;
     let chunks = samples.div_ceil(CHUNK);
     let hits: Vec<Vec<(usize, usize)>> = (0..chunks)
         .into_par_iter()
         .map(|c| {
+            crate::cancel::check()?;
             let mut rng = Pcg64::seed_from_u64(seed.wrapping_add((c as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)));
             let count = CHUNK.min(samples - c * CHUNK);
             let mut q = vec![0.0; arm.joints.len()];
@@ -249,13 +251,13 @@ pub fn build(
                 }
             }
             progress(count);
-            out
+            Ok(out)
         })
-        .collect();
+        .collect::<crate::Result<_>>()?;
     for (cell, bin) in hits.into_iter().flatten() {
         map.bits[cell * map.words + bin / 64] |= 1 << (bin % 64);
     }
-    map
+    Ok(map)
 }
 
 /// Seed 003 Fig. 6's region centres: `k` centres of the map's best-reachable cells (at least

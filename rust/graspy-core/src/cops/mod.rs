@@ -277,7 +277,11 @@ pub fn try_penalty_map_with(c: &Contour, s: &Setup, rules: &Rules, width: Kernel
     let kernel = Kernel::new(s, rules);
     let columns = Columns::new(c);
     let wide = width == KernelWidth::Avx512;
-    (0..n).into_par_iter().for_each(|i| {
+    // Checked per row (n pairs, microseconds); a cancelled map leaves rows unwritten, so the
+    // outcome of this very loop, not the flag (which another scope may clear meanwhile),
+    // decides whether the length may be set.
+    (0..n).into_par_iter().try_for_each(|i| {
+        crate::cancel::check()?;
         // SAFETY: task i writes only row i above the diagonal, column i below it and (i, i):
         // entries no other task writes; nothing is read from the map. The eight-lane kernel
         // runs only where the CPU has AVX-512.
@@ -288,11 +292,12 @@ pub fn try_penalty_map_with(c: &Contour, s: &Setup, rules: &Rules, width: Kernel
             #[cfg(target_arch = "x86_64")]
             if wide {
                 fill_row_avx512(&kernel, &columns, base, n, i);
-                return;
+                return Ok(());
             }
             fill_row::<f64x4>(&kernel, &columns, base, n, i);
         }
-    });
+        Ok(())
+    })?;
     // SAFETY: the capacity is n^2 and every entry has been written (see above).
     unsafe { map.set_len(entries) };
     Ok(map)

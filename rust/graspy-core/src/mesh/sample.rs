@@ -10,6 +10,16 @@ impl Mesh {
     /// inside it), with their triangles' inward normals. The same seed gives the same points on
     /// every machine (PCG64).
     pub fn sample_surface(&self, n: usize, seed: u64) -> Vec<([f64; 3], [f64; 3])> {
+        self.sample_surface_with(n, seed, || Ok(())).expect("only the check can fail")
+    }
+
+    /// [`Mesh::sample_surface`], or `Err(Cancelled)` after [`crate::cancel::request`] (checked
+    /// every few thousand points: a million take a tenth of a second, serially).
+    pub fn sample_surface_cancellable(&self, n: usize, seed: u64) -> crate::Result<Vec<([f64; 3], [f64; 3])>> {
+        self.sample_surface_with(n, seed, crate::cancel::check)
+    }
+
+    fn sample_surface_with(&self, n: usize, seed: u64, check: impl Fn() -> crate::Result<()>) -> crate::Result<Vec<([f64; 3], [f64; 3])>> {
         let v = self.vertices();
         let mut cumulative = Vec::with_capacity(self.triangles().len());
         let mut total = 0.0;
@@ -20,7 +30,10 @@ impl Mesh {
         }
         let mut rng = Pcg64::seed_from_u64(seed);
         (0..n)
-            .map(|_| {
+            .map(|k| {
+                if k % 4096 == 0 {
+                    check()?;
+                }
                 let target = rng.random::<f64>() * total;
                 let index = cumulative.partition_point(|&c| c <= target).min(cumulative.len() - 1);
                 let t = self.triangles()[index];
@@ -32,7 +45,7 @@ impl Mesh {
                     r2 = 1.0 - r2;
                 }
                 let p = a + (b - a) * r1 + (c - a) * r2;
-                (p.to_array(), self.inward_normal(index as u32))
+                Ok((p.to_array(), self.inward_normal(index as u32)))
             })
             .collect()
     }

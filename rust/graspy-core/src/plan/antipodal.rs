@@ -64,11 +64,13 @@ pub fn pose_from_axes(center: V3, x: V3, y: V3) -> crate::quality::closing::Pose
     [[x[0], y[0], z[0], center[0]], [x[1], y[1], z[1], center[1]], [x[2], y[2], z[2], center[2]], [0.0, 0.0, 0.0, 1.0]]
 }
 
-pub fn antipodal_candidates(mesh: &Mesh, params: &AntipodalParams) -> Vec<Candidate> {
+/// `Err(Cancelled)` after [`crate::cancel::request`]: the rays are cast in chunks, checked
+/// between.
+pub fn antipodal_candidates(mesh: &Mesh, params: &AntipodalParams) -> crate::Result<Vec<Candidate>> {
     let (lo, hi) = mesh.bounds();
     let diagonal = (hi - lo).length();
     let half_angle = params.mu.atan();
-    let samples = mesh.sample_surface(params.samples, params.seed);
+    let samples = mesh.sample_surface_cancellable(params.samples, params.seed)?;
     let mut rng = Pcg64::seed_from_u64(params.seed ^ 0x5eed_a7f0_0d1e_c0de);
     // The second jaw starts a stroke away along the line and closes back toward the first.
     let stroke = params.max_opening.max(1e-9);
@@ -79,7 +81,14 @@ pub fn antipodal_candidates(mesh: &Mesh, params: &AntipodalParams) -> Vec<Candid
             ([p[0] + stroke * d[0], p[1] + stroke * d[1], p[2] + stroke * d[2]], [-d[0], -d[1], -d[2]])
         })
         .collect();
-    let opposite = mesh.cast_rays(&rays, stroke);
+    // Chunks of rays keep a Ctrl-C's latency to a few milliseconds at a million samples; each
+    // ray is cast on its own, so the chunking changes no result.
+    const CHUNK: usize = 1 << 13;
+    let mut opposite = Vec::with_capacity(rays.len());
+    for chunk in rays.chunks(CHUNK) {
+        crate::cancel::check()?;
+        opposite.extend(mesh.cast_rays(chunk, stroke));
+    }
     let phase = rng.random::<f64>() * 2.0 * std::f64::consts::PI;
     let mut out = Vec::new();
     for ((p, n_p), hit) in samples.iter().zip(opposite) {
@@ -118,5 +127,5 @@ pub fn antipodal_candidates(mesh: &Mesh, params: &AntipodalParams) -> Vec<Candid
             });
         }
     }
-    out
+    Ok(out)
 }

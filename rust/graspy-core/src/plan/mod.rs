@@ -9,7 +9,7 @@ pub mod geometry;
 pub mod record;
 pub mod rules;
 
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 
@@ -32,7 +32,9 @@ pub struct Candidate {
     /// The fingers do not close: the hand comes down along the approach until its pads touch
     /// and presses (seed 004's gamma, a non-prehensile push).
     pub press: bool,
-    pub strategy: String,
+    /// Borrowed for the fixed names: a million antipodal candidates made as many allocations,
+    /// whose freeing alone took a fifth of a second of a cancelled run.
+    pub strategy: std::borrow::Cow<'static, str>,
     /// The strategy puts fingers on the support surface on purpose.
     pub uses_support: bool,
 }
@@ -197,12 +199,11 @@ fn collapse_repeats(grasps: Vec<PlannedGrasp>, d: f64) -> (Vec<PlannedGrasp>, us
 }
 
 /// Progress of a planning run, readable from another thread: candidates evaluated of the total
-/// (0 until the candidates exist), and a flag that stops the run early.
+/// (0 until the candidates exist). A run is stopped early by [`crate::cancel::request`].
 #[derive(Debug, Default)]
 pub struct Progress {
     pub done: AtomicUsize,
     pub total: AtomicUsize,
-    pub cancel: AtomicBool,
 }
 
 pub use crate::quality::grasp::GraspScores;
@@ -231,6 +232,8 @@ pub struct PlanStats {
     pub from_below: usize,
     pub collides_object: usize,
     pub collides_support: usize,
+    /// Always 0 in a returned plan (a cancelled run is `Err(Cancelled)`); kept for the record's
+    /// schema.
     pub cancelled: usize,
     pub feasible: usize,
     /// Feasible grasps collapsed into a better one with the same contacts ([`PlanOptions::diverse`]).
@@ -343,9 +346,15 @@ pub fn analyze_while_indexing(
 /// Plans grasps: candidates, contacts, feasibility, quality, criteria, rank. Returns the `top`
 /// best feasible grasps (all when `top` is 0) and counts of what was rejected and why.
 ///
-/// With `progress`, counts evaluated candidates there; when its `cancel` is set, the remaining
-/// candidates are skipped (counted as `cancelled`).
-pub fn plan(mesh: &Mesh, a: &Analysis, hand: &Hand, options: &PlanOptions, progress: Option<&Progress>) -> (Vec<PlannedGrasp>, PlanStats) {
+/// With `progress`, counts evaluated candidates there. [`crate::cancel::request`] stops the run
+/// within a candidate or a chunk of rays: the result is then `Err(Cancelled)`.
+pub fn plan(
+    mesh: &Mesh,
+    a: &Analysis,
+    hand: &Hand,
+    options: &PlanOptions,
+    progress: Option<&Progress>,
+) -> crate::Result<(Vec<PlannedGrasp>, PlanStats)> {
     let mut stats = PlanStats::default();
     let mut candidates = antipodal::antipodal_candidates(
         mesh,
@@ -359,7 +368,7 @@ pub fn plan(mesh: &Mesh, a: &Analysis, hand: &Hand, options: &PlanOptions, progr
             down: [-a.support.normal[0], -a.support.normal[1], -a.support.normal[2]],
             seed: options.seed,
         },
-    );
+    )?;
     stats.antipodal = candidates.len();
     let grip = rules::grip_candidates(a, hand);
     stats.rule = grip.len();
@@ -389,28 +398,47 @@ pub fn plan(mesh: &Mesh, a: &Analysis, hand: &Hand, options: &PlanOptions, progr
     } else {
         &a.hull_vertices
     };
-    let evaluated: Vec<Result<PlannedGrasp, Rejection>> = candidates
-        .into_par_iter()
-        .map(|c| {
-            if progress.is_some_and(|p| p.cancel.load(Ordering::Relaxed)) {
-                return Err(Rejection::Cancelled);
+    // In chunks, checked before each: a cancelled run skips the rest of a million candidates a
+    // chunk at a time, without touching each one's slot (writing an `Err` per candidate took a
+    // third of a second after the request). Boxed so that rejected candidates' slots stay small.
+    const CHUNK: usize = 64;
+    let evaluated: Vec<Vec<Result<Box<PlannedGrasp>, Rejection>>> = candidates
+        .par_chunks(CHUNK)
+        .map(|chunk| {
+            if crate::cancel::requested() {
+                return vec![Err(Rejection::Cancelled)];
             }
-            let outcome = execute(mesh, hand, &c, a, hull_points, diagonal);
-            if let Some(p) = progress {
-                p.done.fetch_add(1, Ordering::Relaxed);
-            }
-            let Closed { contacts, span, via_distance } = outcome?;
-            let grasp = GraspPose { pose: c.pose, opening: c.width, spread: c.spread, press: c.press };
-            let scores = scorer.scores(&grasp, &contacts);
-            let x = column(&c.pose, 0);
-            let via_posture = translate(&c.pose, [-via_distance * x[0], -via_distance * x[1], -via_distance * x[2]]);
-            Ok(PlannedGrasp { candidate: c, contact_span: span, contacts, scores, via_posture, via_distance })
+            chunk
+                .iter()
+                .map(|c| {
+                    let outcome = execute(mesh, hand, c, a, hull_points, diagonal);
+                    if let Some(p) = progress {
+                        p.done.fetch_add(1, Ordering::Relaxed);
+                    }
+                    let Closed { contacts, span, via_distance } = outcome?;
+                    let grasp = GraspPose { pose: c.pose, opening: c.width, spread: c.spread, press: c.press };
+                    let scores = scorer.scores(&grasp, &contacts);
+                    let x = column(&c.pose, 0);
+                    let via_posture = translate(&c.pose, [-via_distance * x[0], -via_distance * x[1], -via_distance * x[2]]);
+                    Ok(Box::new(PlannedGrasp { candidate: c.clone(), contact_span: span, contacts, scores, via_posture, via_distance }))
+                })
+                .collect()
         })
         .collect();
+    // Decided from this run's own results, not the flag, which another thread's scope may have
+    // cleared since.
+    if evaluated.iter().any(|chunk| matches!(chunk.first(), Some(Err(Rejection::Cancelled)))) {
+        // Freeing the grasps closed so far (a million allocations at `-n 1000000`) would hold
+        // the return for a fifth of a second; a thread of its own frees them instead.
+        let garbage = (evaluated, candidates);
+        // (When no thread can be started, the closure, and the garbage with it, is dropped here.)
+        let _ = std::thread::Builder::new().name("graspy-free".into()).spawn(move || drop(garbage));
+        return Err(crate::Error::Cancelled);
+    }
     let mut grasps = Vec::new();
-    for e in evaluated {
+    for e in evaluated.into_iter().flatten() {
         match e {
-            Ok(g) => grasps.push(g),
+            Ok(g) => grasps.push(*g),
             Err(Rejection::Missed) => stats.missed += 1,
             Err(Rejection::TooWide) => stats.too_wide += 1,
             Err(Rejection::FromBelow) => stats.from_below += 1,
@@ -428,5 +456,5 @@ pub fn plan(mesh: &Mesh, a: &Analysis, hand: &Hand, options: &PlanOptions, progr
     if options.top > 0 {
         grasps.truncate(options.top);
     }
-    (grasps, stats)
+    Ok((grasps, stats))
 }

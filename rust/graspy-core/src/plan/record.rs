@@ -143,7 +143,7 @@ pub fn plan_record(
         torque_radius: r,
         diverse: request.diverse,
     };
-    let (grasps, stats) = plan(mesh, &analysis, &options.hand, &plan_options, progress);
+    let (grasps, stats) = plan(mesh, &analysis, &options.hand, &plan_options, progress)?;
     Ok(json!({
         "grasps": grasps.iter().map(grasp_record).collect::<Vec<_>>(),
         "stats": stats,

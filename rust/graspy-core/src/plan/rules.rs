@@ -49,7 +49,7 @@ pub fn grip_candidates(a: &Analysis, hand: &Hand) -> Vec<Candidate> {
                 width: hand.max_opening,
                 spread,
                 press: false,
-                strategy: strategy.clone(),
+                strategy: strategy.clone().into(),
                 uses_support: false,
             });
         }

@@ -200,20 +200,22 @@ impl Scorer<'_> {
     }
 
     /// Closes the hand at every pose and scores what it holds, in parallel: what `plan`
-    /// computes for its own candidates, for any grasp set.
-    pub fn score_poses(&self, grasps: &[GraspPose]) -> Vec<PoseOutcome> {
+    /// computes for its own candidates, for any grasp set. `Err(Cancelled)` after
+    /// [`crate::cancel::request`] (checked per grasp).
+    pub fn score_poses(&self, grasps: &[GraspPose]) -> crate::Result<Vec<PoseOutcome>> {
         use rayon::prelude::*;
         grasps
             .par_iter()
             .map(|g| {
+                crate::cancel::check()?;
                 let open_collision = super::closing::open_hand_collides(self.mesh, self.hand, g);
-                match super::closing::close(self.mesh, self.hand, g) {
+                Ok(match super::closing::close(self.mesh, self.hand, g) {
                     Ok(contacts) => {
                         let scores = self.scores(g, &contacts);
                         PoseOutcome { open_collision, contacts, scores: Some(scores) }
                     }
                     Err(_) => PoseOutcome { open_collision, contacts: Vec::new(), scores: None },
-                }
+                })
             })
             .collect()
     }

@@ -155,9 +155,11 @@ pub fn validate_model(model: &WrenchModel) -> Result<()> {
 pub fn evaluate_batch(input: &BatchInput<'_>, options: &BatchOptions, ows: Option<&[contact::Wrench]>) -> Result<BatchOutput> {
     validate_model(&options.model)?;
     let contacts = batch_contacts(input)?;
+    // Checked per grasp: with many cone edges one grasp's hulls take milliseconds.
     let per_grasp: Vec<(u8, bool, f64, f64, f64, f64)> = contacts
         .par_chunks(input.contacts_per_grasp)
         .map(|grasp| {
+            crate::cancel::check()?;
             let wrenches = contact::primitive_wrenches(grasp, &options.model);
             let simox = match ows {
                 Some(ows) => match metrics::grasp_wrench_space(&wrenches) {
@@ -182,9 +184,9 @@ pub fn evaluate_batch(input: &BatchInput<'_>, options: &BatchOptions, ows: Optio
                 f64::NAN
             };
             let simox = if simox.is_nan() || q.force_closure { simox } else { 0.0 };
-            (q.rank as u8, q.force_closure, q.epsilon, q.volume, linf, simox)
+            Ok((q.rank as u8, q.force_closure, q.epsilon, q.volume, linf, simox))
         })
-        .collect();
+        .collect::<Result<_>>()?;
     let mut out = BatchOutput::default();
     for (rank, fc, eps, vol, linf, simox) in per_grasp {
         out.rank.push(rank);
@@ -206,10 +208,11 @@ pub fn evaluate_convention_batch(
 ) -> Result<Vec<convention::ConventionQuality>> {
     validate_model(model)?;
     let contacts = batch_contacts(input)?;
-    Ok(contacts
+    contacts
         .par_chunks(input.contacts_per_grasp)
         .map(|grasp| {
-            convention::convention_quality(grasp, convention, model.center, model.torque_radius, model.edges, simox_ows_min_offset)
+            crate::cancel::check()?;
+            Ok(convention::convention_quality(grasp, convention, model.center, model.torque_radius, model.edges, simox_ows_min_offset))
         })
-        .collect())
+        .collect()
 }

@@ -134,8 +134,18 @@ pub fn robust_quality(scorer: &Scorer<'_>, grasp: &GraspPose, index: usize, nois
 }
 
 /// [`robust_quality`] of every grasp, in parallel; grasp i's samples are seeded by i.
-pub fn robust_many(scorer: &Scorer<'_>, grasps: &[GraspPose], noise: &RobustNoise) -> Vec<RobustQuality> {
-    grasps.par_iter().enumerate().map(|(i, g)| robust_quality(scorer, g, i, noise)).collect()
+///
+/// `Err(Cancelled)` after [`crate::cancel::request`], checked per grasp (a grasp's Monte Carlo
+/// is `noise.samples` closings, a few milliseconds at the default 32).
+pub fn robust_many(scorer: &Scorer<'_>, grasps: &[GraspPose], noise: &RobustNoise) -> crate::Result<Vec<RobustQuality>> {
+    grasps
+        .par_iter()
+        .enumerate()
+        .map(|(i, g)| {
+            crate::cancel::check()?;
+            Ok(robust_quality(scorer, g, i, noise))
+        })
+        .collect()
 }
 
 /// [`robust_many`] from the binding's arguments: checks the wrench model, the grasps, the noise
@@ -168,5 +178,5 @@ pub fn robust_qualities(
         mass: 0.0,
     };
     let scorer = Scorer { mesh, hand, frame, model, mu, weights: crate::plan::Weights::default() };
-    Ok(robust_many(&scorer, grasps, noise))
+    robust_many(&scorer, grasps, noise)
 }

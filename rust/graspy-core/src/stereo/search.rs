@@ -226,13 +226,14 @@ fn dofs(symmetry: Symmetry) -> Vec<Dof> {
     }
 }
 
-/// Local refinement from `pose`; returns the refined pose and its re-measured response.
-pub fn refine(scene: &Scene, mesh: &ContourMesh, pose: &Isometry3<f64>, p: &Params) -> (Isometry3<f64>, f64) {
+/// Local refinement from `pose`; returns the refined pose and its re-measured response, or
+/// `Err(Cancelled)` after [`crate::cancel::request`] (checked every step).
+pub fn refine(scene: &Scene, mesh: &ContourMesh, pose: &Isometry3<f64>, p: &Params) -> crate::Result<(Isometry3<f64>, f64)> {
     refine_from(scene, mesh, pose, p, 0)
 }
 
 /// [`refine`]'s rounds `first..p.iterations` (the steps of a later round are smaller).
-fn refine_from(scene: &Scene, mesh: &ContourMesh, pose: &Isometry3<f64>, p: &Params, first: usize) -> (Isometry3<f64>, f64) {
+fn refine_from(scene: &Scene, mesh: &ContourMesh, pose: &Isometry3<f64>, p: &Params, first: usize) -> crate::Result<(Isometry3<f64>, f64)> {
     let mut pose = *pose;
     for iteration in first..p.iterations {
         // graspy halves the step every iteration (3, 1.5, 0.75, ... px by default): with a fixed
@@ -241,6 +242,7 @@ fn refine_from(scene: &Scene, mesh: &ContourMesh, pose: &Isometry3<f64>, p: &Par
         // place the depth.
         let step = p.refine_step / (1u32 << iteration.min(16)) as f64;
         for dof in dofs(p.symmetry) {
+            crate::cancel::check()?;
             let blocks: Vec<Vec<f64>> = (-1..=1)
                 .into_par_iter()
                 .map(|l| scene.block(mesh, &increment(scene, mesh, &pose, dof, l as f64, step), -8, -8, 16, 16, p))
@@ -284,7 +286,7 @@ fn refine_from(scene: &Scene, mesh: &ContourMesh, pose: &Isometry3<f64>, p: &Par
         }
     }
     let response = scene.response(mesh, &pose, p);
-    (pose, response)
+    Ok((pose, response))
 }
 
 /// One hypothesis of the global search.
@@ -299,7 +301,8 @@ pub struct Hypothesis {
 /// `depth.0` to `depth.1` (m along the optical axis, in steps that change the object's image
 /// radius by `global_step` px) and every orientation (object-to-world rotations), the best of
 /// the 64 x 48 shifts; the best `top` hypotheses (at least the object's radius apart) are
-/// refined on `scene`.
+/// refined on `scene`. `Err(Cancelled)` after [`crate::cancel::request`] (checked per
+/// block job and per refinement step).
 pub fn global_search(
     scene: &Scene,
     search: &Scene,
@@ -308,7 +311,7 @@ pub fn global_search(
     depth: (f64, f64),
     top: usize,
     p: &Params,
-) -> Vec<Hypothesis> {
+) -> crate::Result<Vec<Hypothesis>> {
     let r = search.reference();
     let f = r.focal();
     let mut depths = Vec::new();
@@ -337,6 +340,7 @@ pub fn global_search(
     let found: Vec<Hypothesis> = jobs
         .par_iter()
         .map(|&(bx, by, z, o)| {
+            crate::cancel::check()?;
             let (u, v) = ((bx + bw / 2) as f64, (by + bh / 2) as f64);
             let ray = r.ray(u, v);
             let centre_cam = Point3::from(ray * (z / ray.z));
@@ -349,9 +353,9 @@ pub fn global_search(
             let b = search.block_sampled(search_mesh, &pose, -32, -24, bw, bh, p, Sampling::Nearest);
             let (k, best) = b.iter().enumerate().fold((0, f64::NEG_INFINITY), |acc, (k, &v)| if v > acc.1 { (k, v) } else { acc });
             let (dx, dy) = ((k % bw) as f64 - 32.0, (k / bw) as f64 - 24.0);
-            Hypothesis { pose: search.shifted(mesh, &pose, dx, dy), response: best }
+            Ok(Hypothesis { pose: search.shifted(mesh, &pose, dx, dy), response: best })
         })
-        .collect();
+        .collect::<crate::Result<_>>()?;
     // Refine the best per neighbourhood and orientation: differently turned hypotheses at one
     // place are all refined, because the search's orientation grid is coarser than the
     // refinement's reach and the right turn is often not the best scored one (20 degrees apart
@@ -382,19 +386,19 @@ pub fn global_search(
     let screened: Vec<Hypothesis> = starts
         .par_iter()
         .map(|h| {
-            let (pose, response) = refine(scene, search_mesh, &h.pose, &screen);
-            Hypothesis { pose, response }
+            let (pose, response) = refine(scene, search_mesh, &h.pose, &screen)?;
+            Ok(Hypothesis { pose, response })
         })
-        .collect();
+        .collect::<crate::Result<_>>()?;
     let refined: Vec<Hypothesis> = best_distinct(screened, mesh, 0.35, top.max(1))
         .par_iter()
         .map(|h| {
-            let (pose, response) = refine_from(scene, mesh, &h.pose, p, screen.iterations);
-            Hypothesis { pose, response }
+            let (pose, response) = refine_from(scene, mesh, &h.pose, p, screen.iterations)?;
+            Ok(Hypothesis { pose, response })
         })
-        .collect();
+        .collect::<crate::Result<_>>()?;
     // Report distinct detections: refinements that met at one place are one object.
-    best_distinct(refined, mesh, f64::INFINITY, top.max(1))
+    Ok(best_distinct(refined, mesh, f64::INFINITY, top.max(1)))
 }
 
 /// The best `limit` hypotheses, best first, leaving out any whose centre is within the
@@ -426,13 +430,21 @@ pub enum Detection<'a> {
 }
 
 /// Seed 003's detection of `mesh` in the grey images `greys` (one per camera, row-major, camera
-/// size), best first: one refined pose when tracking, the global search's detections otherwise.
-pub fn detect(cameras: &[Camera], greys: &[Vec<f32>], sigma: f32, mesh: &ContourMesh, how: &Detection<'_>, p: &Params) -> Vec<Hypothesis> {
+/// size), best first: one refined pose when tracking, the global search's detections otherwise;
+/// `Err(Cancelled)` after [`crate::cancel::request`].
+pub fn detect(
+    cameras: &[Camera],
+    greys: &[Vec<f32>],
+    sigma: f32,
+    mesh: &ContourMesh,
+    how: &Detection<'_>,
+    p: &Params,
+) -> crate::Result<Vec<Hypothesis>> {
     let scene = Scene::new(cameras, greys, sigma, 0);
     match how {
         Detection::Track(start) => {
-            let (pose, response) = refine(&scene, mesh, start, p);
-            vec![Hypothesis { pose, response }]
+            let (pose, response) = refine(&scene, mesh, start, p)?;
+            Ok(vec![Hypothesis { pose, response }])
         }
         Detection::Search { orientations, depth, top, level } => {
             let level = level.unwrap_or_else(|| search_level(cameras[0].width));
