@@ -69,8 +69,13 @@ def _remote_run_object(task: ObjectTask, threads: int | None) -> ObjectResult:
 
 def _run_local(tasks: Sequence[ObjectTask], workers: int, emit: Emit, note: Note) -> None:
     """A thread pool over objects; the Rust calls release the GIL and share the core's one
-    thread pool. First Ctrl-C: objects not started are dropped and the running ones finish (and
-    are kept); a second Ctrl-C stops waiting for them."""
+    thread pool. Ctrl-C: objects not started are dropped and the running ones' core calls are
+    stopped (``_core.interrupt``: a signal reaches only the main thread, which waits here in
+    Python, so it must tell the workers' calls itself); they raise ``KeyboardInterrupt`` within
+    milliseconds and are not kept (a resumed run does them again). A second Ctrl-C stops waiting
+    for them."""
+    from graspy import _core
+
     pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="graspy-bench")
     futures: dict[Future[ObjectResult], ObjectTask] = {pool.submit(run_object, t): t for t in tasks}
     pending = set(futures)
@@ -78,12 +83,20 @@ def _run_local(tasks: Sequence[ObjectTask], workers: int, emit: Emit, note: Note
     try:
         while pending:
             try:
-                done, _ = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
+                if interrupted:
+                    # Again at every wait: a request reaches only the core calls running when
+                    # it is made, and a worker between two calls starts the next one after it.
+                    _core.interrupt()
+                done, _ = wait(pending, timeout=0.05 if interrupted else 0.2, return_when=FIRST_COMPLETED)
                 for future in sorted(done, key=lambda f: futures[f].name):
                     with _sigint_deferred():
                         pending.discard(future)
                         try:
                             result = future.result()
+                        except KeyboardInterrupt:
+                            if not interrupted:
+                                raise
+                            continue  # stopped by the request: not done, not kept
                         except Exception as exc:  # noqa: BLE001 - run_object records its own errors
                             result = _failed(futures[future], exc)
                         emit(result)
@@ -94,9 +107,10 @@ def _run_local(tasks: Sequence[ObjectTask], workers: int, emit: Emit, note: Note
                 interrupted = True
                 for future in pending:
                     future.cancel()
+                _core.interrupt()
                 pending = {f for f in pending if not f.cancelled()}
                 if pending:
-                    note(f"interrupted: letting {len(pending)} running object(s) finish (Ctrl-C again to abandon them)")
+                    note(f"interrupted: stopping {len(pending)} running object(s) (Ctrl-C again to abandon them)")
     finally:
         pool.shutdown(wait=False, cancel_futures=True)
     if interrupted:
