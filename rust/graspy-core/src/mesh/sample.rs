@@ -31,7 +31,7 @@ impl Mesh {
         let mut rng = Pcg64::seed_from_u64(seed);
         (0..n)
             .map(|k| {
-                if k % 4096 == 0 {
+                if k.is_multiple_of(4096) {
                     check()?;
                 }
                 let target = rng.random::<f64>() * total;

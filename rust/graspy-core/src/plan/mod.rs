@@ -427,7 +427,8 @@ pub fn plan(
         .collect();
     // Decided from this run's own results, not the flag, which another thread's scope may have
     // cleared since.
-    if evaluated.iter().any(|chunk| matches!(chunk.first(), Some(Err(Rejection::Cancelled)))) {
+    // The flag too: a chunk running when it was set has scores whose hulls stopped short.
+    if crate::cancel::requested() || evaluated.iter().any(|chunk| matches!(chunk.first(), Some(Err(Rejection::Cancelled)))) {
         // Freeing the grasps closed so far (a million allocations at `-n 1000000`) would hold
         // the return for a fifth of a second; a thread of its own frees them instead.
         let garbage = (evaluated, candidates);

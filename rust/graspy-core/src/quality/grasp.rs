@@ -209,13 +209,16 @@ impl Scorer<'_> {
             .map(|g| {
                 crate::cancel::check()?;
                 let open_collision = super::closing::open_hand_collides(self.mesh, self.hand, g);
-                Ok(match super::closing::close(self.mesh, self.hand, g) {
+                let outcome = match super::closing::close(self.mesh, self.hand, g) {
                     Ok(contacts) => {
                         let scores = self.scores(g, &contacts);
                         PoseOutcome { open_collision, contacts, scores: Some(scores) }
                     }
                     Err(_) => PoseOutcome { open_collision, contacts: Vec::new(), scores: None },
-                })
+                };
+                // Again after the scores, whose hulls stop short when cancelled.
+                crate::cancel::check()?;
+                Ok(outcome)
             })
             .collect()
     }

@@ -54,6 +54,10 @@ pub enum Degenerate {
     TooFewPoints,
     /// The points lie in a hyperplane (affine rank < D).
     Flat,
+    /// Stopped by [`crate::cancel::request`]: a 6-D hull of a grasp with 128 pyramid edges takes
+    /// up to a second, too long to finish after a Ctrl-C. Callers check the flag after the hull
+    /// and report `Cancelled` rather than the missing hull.
+    Cancelled,
 }
 
 pub fn dot<const D: usize>(a: &[f64; D], b: &[f64; D]) -> f64 {
@@ -180,7 +184,12 @@ impl<const D: usize> Hull<D> {
         let others: Vec<u32> = (0..points.len() as u32).filter(|i| simplex.binary_search(i).is_err()).collect();
         hull.assign(points, &others, &all_facets);
         let mut pending: Vec<u32> = all_facets;
+        let mut steps = 0u32;
         while let Some(f) = pending.pop() {
+            steps = steps.wrapping_add(1);
+            if steps.is_multiple_of(64) && crate::cancel::requested() {
+                return Err(Degenerate::Cancelled);
+            }
             let facet = &hull.facets[f as usize];
             if !facet.alive || facet.outside.is_empty() {
                 continue;

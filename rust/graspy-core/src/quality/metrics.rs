@@ -139,7 +139,18 @@ pub fn grasp_wrench_space(wrenches: &[Wrench]) -> Option<Hull<6>> {
     }
     let supports_all = |hull: &Hull<6>, points: &[Wrench]| {
         let tolerance = 1e-4 * s;
-        hull.facets().all(|f| points.iter().all(|w| dot(&f.normal, w) - f.offset <= tolerance))
+        for (k, f) in hull.facets().enumerate() {
+            // With 128 pyramid edges this check (every facet against every wrench) takes half a
+            // second: when cancelled, the hull is accepted unchecked, and callers, which check
+            // the flag after their hulls, discard it.
+            if k.is_multiple_of(256) && crate::cancel::requested() {
+                return true;
+            }
+            if !points.iter().all(|w| dot(&f.normal, w) - f.offset <= tolerance) {
+                return false;
+            }
+        }
+        true
     };
     let joggle = |amplitude: f64| -> Vec<Wrench> {
         wrenches
@@ -159,7 +170,7 @@ pub fn grasp_wrench_space(wrenches: &[Wrench]) -> Option<Hull<6>> {
     match Hull::<6>::build(wrenches, RELATIVE_TOLERANCE * s) {
         Ok(hull) if supports_all(&hull, wrenches) => return Some(hull),
         Ok(_) => {}
-        Err(Degenerate::Flat) | Err(Degenerate::TooFewPoints) => return None,
+        Err(Degenerate::Flat) | Err(Degenerate::TooFewPoints) | Err(Degenerate::Cancelled) => return None,
     }
     if let Some(hull) = Hull::<6>::build(wrenches, 1e-10 * s).ok().filter(|h| supports_all(h, wrenches)) {
         return Some(hull);

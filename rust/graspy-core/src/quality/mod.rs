@@ -184,6 +184,8 @@ pub fn evaluate_batch(input: &BatchInput<'_>, options: &BatchOptions, ows: Optio
                 f64::NAN
             };
             let simox = if simox.is_nan() || q.force_closure { simox } else { 0.0 };
+            // Again after the hulls, which stop short (as if degenerate) when cancelled.
+            crate::cancel::check()?;
             Ok((q.rank as u8, q.force_closure, q.epsilon, q.volume, linf, simox))
         })
         .collect::<Result<_>>()?;

@@ -143,7 +143,10 @@ pub fn robust_many(scorer: &Scorer<'_>, grasps: &[GraspPose], noise: &RobustNois
         .enumerate()
         .map(|(i, g)| {
             crate::cancel::check()?;
-            Ok(robust_quality(scorer, g, i, noise))
+            let q = robust_quality(scorer, g, i, noise);
+            // Again after the samples' hulls, which stop short when cancelled.
+            crate::cancel::check()?;
+            Ok(q)
         })
         .collect()
 }
