@@ -165,7 +165,7 @@ pub fn cops_local_minima<'py>(
     separation: usize,
 ) -> PyResult<Bound<'py, PyArray2<i64>>> {
     let (m, n) = square_map(&map)?;
-    let found = detached(py, || Ok(graspy_core::cops::local_minima(&m, n, count, separation)))?;
+    let found = interruptible(py, || graspy_core::cops::local_minima_cancellable(&m, n, count, separation))?;
     let flat: Vec<i64> = found.iter().flat_map(|&(i, j)| [i as i64, j as i64]).collect();
     Ok(array2(py, found.len(), 2, flat))
 }
@@ -179,6 +179,8 @@ pub fn cops_quality_index<'py>(
 ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
     let (m, n) = square_map(&map)?;
     let pairs = index_pairs(&pairs, n)?;
-    let q = detached(py, || Ok(pairs.iter().map(|&(i, j)| graspy_core::cops::quality_index(&m, n, i, j)).collect::<Vec<f64>>()))?;
+    let q = interruptible(py, || {
+        pairs.iter().map(|&(i, j)| graspy_core::cops::quality_index_cancellable(&m, n, i, j)).collect::<graspy_core::Result<Vec<f64>>>()
+    })?;
     Ok(q.into_pyarray(py))
 }

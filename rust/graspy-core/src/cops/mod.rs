@@ -280,7 +280,7 @@ pub fn try_penalty_map_with(c: &Contour, s: &Setup, rules: &Rules, width: Kernel
     // Checked per row (n pairs, microseconds); a cancelled map leaves rows unwritten, so the
     // outcome of this very loop, not the flag (which another scope may clear meanwhile),
     // decides whether the length may be set.
-    (0..n).into_par_iter().try_for_each(|i| {
+    let filled = (0..n).into_par_iter().try_for_each(|i| {
         crate::cancel::check()?;
         // SAFETY: task i writes only row i above the diagonal, column i below it and (i, i):
         // entries no other task writes; nothing is read from the map. The eight-lane kernel
@@ -297,7 +297,13 @@ pub fn try_penalty_map_with(c: &Contour, s: &Setup, rules: &Rules, width: Kernel
             fill_row::<f64x4>(&kernel, &columns, base, n, i);
         }
         Ok(())
-    })?;
+    });
+    if let Err(cancelled) = filled {
+        // Giving a cancelled map's gigabytes back to the system took a fifth of a second at
+        // 22,000 points; a thread of its own does it (or, when none can start, this one).
+        let _ = std::thread::Builder::new().name("graspy-free".into()).spawn(move || drop(map));
+        return Err(cancelled);
+    }
     // SAFETY: the capacity is n^2 and every entry has been written (see above).
     unsafe { map.set_len(entries) };
     Ok(map)
@@ -804,29 +810,49 @@ pub fn mesh_section(mesh: &crate::Mesh, normal: [f64; 3], fraction: f64) -> crat
 /// user asking for the next best grasps wants different ones. `separation` 1 keeps every
 /// minimum except repeats on a plateau.
 pub fn local_minima(map: &[f64], n: usize, count: usize, separation: usize) -> Vec<(usize, usize)> {
-    let mut found: Vec<(usize, usize)> = (0..n)
+    local_minima_with(map, n, count, separation, || Ok(())).expect("only the check can fail")
+}
+
+/// [`local_minima`], or `Err(Cancelled)` after [`crate::cancel::request`] (checked per row: the
+/// scan of a 22,000-point map takes a second and a half).
+pub fn local_minima_cancellable(map: &[f64], n: usize, count: usize, separation: usize) -> crate::Result<Vec<(usize, usize)>> {
+    local_minima_with(map, n, count, separation, crate::cancel::check)
+}
+
+fn local_minima_with(
+    map: &[f64],
+    n: usize,
+    count: usize,
+    separation: usize,
+    check: impl Fn() -> crate::Result<()> + Sync,
+) -> crate::Result<Vec<(usize, usize)>> {
+    let rows: Vec<Vec<(usize, usize)>> = (0..n)
         .into_par_iter()
-        .flat_map_iter(|i| {
-            (0..n).filter_map(move |j| {
-                let v = map[i * n + j];
-                if !v.is_finite() {
-                    return None;
-                }
-                for di in [n - 1, 0, 1] {
-                    for dj in [n - 1, 0, 1] {
-                        if di == 0 && dj == 0 {
-                            continue;
-                        }
-                        let w = map[((i + di) % n) * n + (j + dj) % n];
-                        if w < v {
-                            return None;
+        .map(|i| {
+            check()?;
+            Ok((0..n)
+                .filter_map(move |j| {
+                    let v = map[i * n + j];
+                    if !v.is_finite() {
+                        return None;
+                    }
+                    for di in [n - 1, 0, 1] {
+                        for dj in [n - 1, 0, 1] {
+                            if di == 0 && dj == 0 {
+                                continue;
+                            }
+                            let w = map[((i + di) % n) * n + (j + dj) % n];
+                            if w < v {
+                                return None;
+                            }
                         }
                     }
-                }
-                Some((i, j))
-            })
+                    Some((i, j))
+                })
+                .collect())
         })
-        .collect();
+        .collect::<crate::Result<_>>()?;
+    let mut found: Vec<(usize, usize)> = rows.into_iter().flatten().collect();
     found.sort_by(|a, b| map[a.0 * n + a.1].total_cmp(&map[b.0 * n + b.1]).then(a.cmp(b)));
     let separation = separation.max(1);
     let mut kept: Vec<(usize, usize)> = Vec::new();
@@ -843,16 +869,32 @@ pub fn local_minima(map: &[f64], n: usize, count: usize, separation: usize) -> V
             break;
         }
     }
-    kept
+    Ok(kept)
 }
 
 /// Seed 001's quality index of the grasp (i, j): the percentage of all other grasps that have a
 /// higher penalty.
 pub fn quality_index(map: &[f64], n: usize, i: usize, j: usize) -> f64 {
+    quality_index_with(map, n, i, j, || Ok(())).expect("only the check can fail")
+}
+
+/// [`quality_index`], or `Err(Cancelled)` after [`crate::cancel::request`] (checked per row of
+/// the map).
+pub fn quality_index_cancellable(map: &[f64], n: usize, i: usize, j: usize) -> crate::Result<f64> {
+    quality_index_with(map, n, i, j, crate::cancel::check)
+}
+
+fn quality_index_with(map: &[f64], n: usize, i: usize, j: usize, check: impl Fn() -> crate::Result<()> + Sync) -> crate::Result<f64> {
     let v = map[i * n + j];
-    let higher = map.par_iter().filter(|&&w| w.is_finite() && w > v).count();
+    let higher = map
+        .par_chunks(n.max(1))
+        .map(|row| {
+            check()?;
+            Ok(row.iter().filter(|&&w| w.is_finite() && w > v).count())
+        })
+        .try_reduce(|| 0, |a, b| Ok(a + b))?;
     let all = n * (n - 1) - 1;
-    100.0 * higher as f64 / all as f64
+    Ok(100.0 * higher as f64 / all as f64)
 }
 
 #[cfg(test)]
