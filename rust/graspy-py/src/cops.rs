@@ -6,7 +6,7 @@ use pyo3::prelude::*;
 use graspy_core::Error;
 
 use crate::convert::{array2, rows2};
-use crate::errors::{detached, to_py_err, InputError};
+use crate::errors::{detached, interruptible, to_py_err, InputError};
 use crate::mesh::PyMesh;
 
 type Section<'py> = (Bound<'py, PyArray2<f64>>, usize, [f64; 3], [f64; 3], [f64; 3], f64, f64, f64, f64, Option<String>);
@@ -85,7 +85,7 @@ pub fn cops_map<'py>(
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let (c, s, rules) = cops_inputs(&points, &normals, (nga, mass, barycenter, start), rules_json)?;
     let n = c.len();
-    let map = detached(py, move || graspy_core::cops::try_penalty_map(&c, &s, &rules))?;
+    let map = interruptible(py, move || graspy_core::cops::try_penalty_map(&c, &s, &rules))?;
     Ok(array2(py, n, n, map))
 }
 
@@ -166,7 +166,7 @@ pub fn cops_local_minima<'py>(
     separation: usize,
 ) -> PyResult<Bound<'py, PyArray2<i64>>> {
     let (m, n) = square_map(&map)?;
-    let found = detached(py, || Ok(graspy_core::cops::local_minima(&m, n, count, separation)))?;
+    let found = interruptible(py, || graspy_core::cops::local_minima_cancellable(&m, n, count, separation))?;
     let flat: Vec<i64> = found.iter().flat_map(|&(i, j)| [i as i64, j as i64]).collect();
     Ok(array2(py, found.len(), 2, flat))
 }
@@ -180,6 +180,8 @@ pub fn cops_quality_index<'py>(
 ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
     let (m, n) = square_map(&map)?;
     let pairs = index_pairs(&pairs, n)?;
-    let q = detached(py, || Ok(pairs.iter().map(|&(i, j)| graspy_core::cops::quality_index(&m, n, i, j)).collect::<Vec<f64>>()))?;
+    let q = interruptible(py, || {
+        pairs.iter().map(|&(i, j)| graspy_core::cops::quality_index_cancellable(&m, n, i, j)).collect::<graspy_core::Result<Vec<f64>>>()
+    })?;
     Ok(q.into_pyarray(py))
 }

@@ -200,7 +200,8 @@ impl Scorer<'_> {
     }
 
     /// Closes the hand at every pose and scores what it holds, in parallel: what `plan`
-    /// computes for its own candidates, for any grasp set.
+    /// computes for its own candidates, for any grasp set. `Err(Cancelled)` after
+    /// [`crate::cancel::request`] (checked per grasp).
     ///
     /// The panda taking a 12 x 8 x 4 cm box from above, across its 8 cm width at its centre,
     /// and the same pose 5 cm along the box, where the fingers close on one end:
@@ -226,7 +227,7 @@ impl Scorer<'_> {
     /// };
     /// // Approach straight down (-z), close along y.
     /// let at = |x: f64| GraspPose { pose: pose_from_axes([x, 0.0, 0.02], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]), opening: 0.08, spread: 0.0, press: false };
-    /// let outcomes = scorer.score_poses(&[at(0.0), at(0.05)]);
+    /// let outcomes = scorer.score_poses(&[at(0.0), at(0.05)])?;
     /// let (middle, end) = (outcomes[0].scores.unwrap(), outcomes[1].scores.unwrap());
     /// // Both pinch the 8 cm faces in force closure, 8 cm apart; at the end the weight's
     /// // torque about the grasp axis is larger, and the ranking says so.
@@ -235,19 +236,23 @@ impl Scorer<'_> {
     /// assert!(middle.com_distance < end.com_distance && middle.score > end.score);
     /// # Ok::<(), graspy_core::Error>(())
     /// ```
-    pub fn score_poses(&self, grasps: &[GraspPose]) -> Vec<PoseOutcome> {
+    pub fn score_poses(&self, grasps: &[GraspPose]) -> crate::Result<Vec<PoseOutcome>> {
         use rayon::prelude::*;
         grasps
             .par_iter()
             .map(|g| {
+                crate::cancel::check()?;
                 let open_collision = super::closing::open_hand_collides(self.mesh, self.hand, g);
-                match super::closing::close(self.mesh, self.hand, g) {
+                let outcome = match super::closing::close(self.mesh, self.hand, g) {
                     Ok(contacts) => {
                         let scores = self.scores(g, &contacts);
                         PoseOutcome { open_collision, contacts, scores: Some(scores) }
                     }
                     Err(_) => PoseOutcome { open_collision, contacts: Vec::new(), scores: None },
-                }
+                };
+                // Again after the scores, whose hulls stop short when cancelled.
+                crate::cancel::check()?;
+                Ok(outcome)
             })
             .collect()
     }
