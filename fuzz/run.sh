@@ -44,6 +44,13 @@ RUSTC_BOOTSTRAP=1 cargo fuzz run -s none -a "$target" "${dirs[@]}" -- \
     -max_total_time="$seconds" -rss_limit_mb=512 -malloc_limit_mb=512 -timeout=10 -max_len="$max_len" \
     -print_final_stats=1 "$@" >"$log" 2>&1 || status=$?
 executions=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -n 1)
+if [ "$status" != 0 ] && [ -z "$executions" ] && ! grep -q "^==[0-9]*== \|^INFO: Running with entropic" "$log"; then
+    # The target did not build or libFuzzer never started: nothing was fuzzed, so nothing is
+    # recorded (a build failure is not a finding).
+    tail -n 20 "$log" >&2
+    echo "$target: the fuzz target did not run (see fuzz/$log); nothing recorded" >&2
+    exit "$status"
+fi
 result=$([ "$status" = 0 ] && echo clean || echo "finding (exit $status, see fuzz/$log and fuzz/artifacts/$target/)")
 line="$(date -u +%Y-%m-%dT%H:%MZ)	$target	$seconds	${executions:-0}	$result"
 echo "$line"
