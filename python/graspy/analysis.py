@@ -8,7 +8,6 @@ All computation happens in the Rust core; this module is the typed Python face o
 from __future__ import annotations
 
 import copy
-import json
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -216,7 +215,7 @@ def analyze(
     """
     if not isinstance(hand, Hand):
         hand = load_hand(hand)
-    text = _core.analyze_json(
+    record = _core.analyze_record(
         mesh._core,
         hand.to_json(),
         float(density),
@@ -229,7 +228,7 @@ def analyze(
         bool(deformation_allowed),
         float(non_convexity_threshold),
     )
-    return Analysis._from_record(json.loads(text))
+    return Analysis._from_record(record)
 
 
 def cip_responses(extents: npt.ArrayLike, *, hand_size: float = 0.15, sos_ks: float = 1.0) -> npt.NDArray[np.float64]:

@@ -189,7 +189,7 @@ def load_contour(
             p, nrm, area, bary, _, perimeter = _core.cops_prepare(np.ascontiguousarray(raw), count)
         except InputError as error:
             raise InputError(f"{path}: {error}") from None
-        mass = json.loads(_core.mass_properties_json(mesh._core, 1.0))["mass_properties"]
+        mass = _core.mass_properties(mesh._core, 1.0)["mass_properties"]
         return Contour(
             p,
             nrm,

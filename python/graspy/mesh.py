@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import os
 import warnings
 from dataclasses import dataclass
@@ -65,8 +64,8 @@ class Mesh:
         #: The factor the file's coordinates were multiplied by (after `units`), or None when
         #: none was asked for (see :meth:`scaled`; a grasps file's ``object.scale`` then applies).
         self.scale: float | None = scale
-        self.report = MeshReport(**json.loads(core.report_json()))
-        self.warnings: list[MeshWarning] = [MeshWarning(**w) for w in json.loads(core.warnings_json())]
+        self.report = MeshReport(**core.report())
+        self.warnings: list[MeshWarning] = [MeshWarning(**w) for w in core.warnings()]
 
     @classmethod
     def from_arrays(

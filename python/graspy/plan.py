@@ -18,8 +18,6 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
-import orjson
-
 from graspy import __version__, _core
 from graspy.errors import InputError
 from graspy.grasps import new_document
@@ -91,7 +89,7 @@ def plan(
     if options.top < 0:
         raise InputError("--top must be >= 0")
     torsion = hand.contact_torsion if options.torsion is None else options.torsion
-    text = _core.plan_json(
+    result = _core.plan_record(
         mesh._core,
         hand.to_json(),
         json.dumps(options.analysis),
@@ -107,8 +105,6 @@ def plan(
         progress,
         float(options.diverse),
     )
-    # orjson: twice as fast as json on the core's few hundred kB (every grasp's record).
-    result = orjson.loads(text)
     obj: dict[str, Any] = {
         "mesh": os.path.abspath(mesh.source) if os.path.exists(mesh.source) else mesh.source,
         "center_of_mass": result["center_of_mass"],

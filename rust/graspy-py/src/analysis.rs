@@ -6,26 +6,32 @@ use pyo3::prelude::*;
 
 use graspy_core::analyze::{analyze as core_analyze, AnalyzeOptions};
 
-use crate::errors::{detached, json_err, InputError};
+use pyo3::types::PyDict;
+
+use crate::errors::{detached, to_python, InputError};
 use crate::hands::hand_from_canonical_json;
 use crate::mesh::PyMesh;
 
-/// Mass properties as JSON text.
+/// Mass properties: a dict `{"mass_properties": {...}, "warnings": [...]}`.
 #[pyfunction]
-pub fn mass_properties_json(py: Python<'_>, mesh: &PyMesh, density: f64) -> PyResult<String> {
+pub fn mass_properties<'py>(py: Python<'py>, mesh: &PyMesh, density: f64) -> PyResult<Bound<'py, PyAny>> {
     let inner = mesh.inner.clone();
     let (props, warnings) = detached(py, move || graspy_core::mass::mass_properties(&inner, density))?;
-    serde_json::to_string(&serde_json::json!({ "mass_properties": props, "warnings": warnings })).map_err(json_err)
+    let record = PyDict::new(py);
+    record.set_item("mass_properties", to_python(py, &props)?)?;
+    record.set_item("warnings", to_python(py, &warnings)?)?;
+    Ok(record.into_any())
 }
 
-/// The full analysis of a mesh as JSON text (schema `graspy.analysis`).
+/// The full analysis of a mesh: the record `graspy analyze --json` writes (schema
+/// `graspy.analysis`), as a dict.
 #[pyfunction]
 #[pyo3(signature = (mesh, hand_json, density, hand_size=None, hand_spread=None, sos_ks=1.0,
                     support_normal=[0.0, 0.0, 1.0], top_reachable=true, deformable=false,
                     deformation_allowed=false, non_convexity_threshold=0.1))]
 #[allow(clippy::too_many_arguments)]
-pub fn analyze_json(
-    py: Python<'_>,
+pub fn analyze_record<'py>(
+    py: Python<'py>,
     mesh: &PyMesh,
     hand_json: &str,
     density: f64,
@@ -37,7 +43,7 @@ pub fn analyze_json(
     deformable: bool,
     deformation_allowed: bool,
     non_convexity_threshold: f64,
-) -> PyResult<String> {
+) -> PyResult<Bound<'py, PyAny>> {
     let mut options = AnalyzeOptions::new(hand_from_canonical_json(hand_json)?);
     options.density = density;
     options.hand_size = hand_size;
@@ -51,7 +57,7 @@ pub fn analyze_json(
     let inner = mesh.inner.clone();
     let units = mesh.units;
     let analysis = detached(py, move || core_analyze(&inner, units, &options))?;
-    serde_json::to_string(&analysis).map_err(json_err)
+    to_python(py, &analysis)
 }
 
 /// SOS and AOS responses (seed 000 eqs. 6.5 and 6.10) for rows of descending extents in metres:

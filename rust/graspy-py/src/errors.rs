@@ -155,6 +155,15 @@ pub fn json_err(e: serde_json::Error) -> PyErr {
     GraspyError::new_err(format!("internal error serialising a result: {e}"))
 }
 
+/// A core record (any `Serialize` value) as Python objects, exactly as its JSON would read:
+/// structs and maps become dicts, sequences and fixed-size arrays lists, numbers ints and
+/// floats, `None` and non-finite numbers None. Through `serde_json::Value` (no text): pythonize
+/// alone would make a `[f64; 3]` a tuple and keep a NaN.
+pub fn to_python<'py, T: serde::Serialize + ?Sized>(py: Python<'py>, record: &T) -> PyResult<Bound<'py, PyAny>> {
+    let value = serde_json::to_value(record).map_err(json_err)?;
+    pythonize::pythonize(py, &value).map_err(|e| GraspyError::new_err(format!("internal error converting a result: {e}")))
+}
+
 /// Asks every long core call in flight, on any thread, to stop: each raises `KeyboardInterrupt`
 /// within milliseconds. For a Ctrl-C received while the main thread is not itself in a core call
 /// (`graspy bench` waiting for its worker threads); a request while no call runs is dropped.

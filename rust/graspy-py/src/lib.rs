@@ -43,8 +43,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(grasps::validate_grasps, m)?)?;
     m.add_function(wrap_pyfunction!(hands::hand_presets, m)?)?;
     m.add_function(wrap_pyfunction!(hands::hand_json, m)?)?;
-    m.add_function(wrap_pyfunction!(analysis::mass_properties_json, m)?)?;
-    m.add_function(wrap_pyfunction!(analysis::analyze_json, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::mass_properties, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::analyze_record, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::cip_responses, m)?)?;
     m.add_function(wrap_pyfunction!(quality::quality_batch, m)?)?;
     m.add_function(wrap_pyfunction!(quality::torque_radius, m)?)?;
@@ -62,7 +62,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(quality::simox_ows_min_offset, m)?)?;
     m.add_function(wrap_pyfunction!(quality::convention_batch, m)?)?;
     m.add_function(wrap_pyfunction!(quality::dexnet_tangents, m)?)?;
-    m.add_function(wrap_pyfunction!(plan::plan_json, m)?)?;
+    m.add_function(wrap_pyfunction!(plan::plan_record, m)?)?;
     m.add_function(wrap_pyfunction!(quality::visual_criteria, m)?)?;
     m.add_function(wrap_pyfunction!(quality::primitive_wrenches, m)?)?;
     m.add_function(wrap_pyfunction!(cops::cops_section, m)?)?;

@@ -10,7 +10,7 @@ use pyo3::prelude::*;
 use graspy_core::mesh::{LoadOptions, Mesh, Units};
 
 use crate::convert::rows3;
-use crate::errors::{detached, json_err, to_py_err, InputError, MeshError};
+use crate::errors::{detached, to_py_err, to_python, InputError, MeshError};
 
 fn parse_units(units: Option<&str>) -> PyResult<Option<Units>> {
     units.map(Units::parse).transpose().map_err(to_py_err)
@@ -99,14 +99,14 @@ impl PyMesh {
         self.inner.source.display().to_string()
     }
 
-    /// The cleaning report as JSON text.
-    fn report_json(&self) -> PyResult<String> {
-        serde_json::to_string(&self.inner.report).map_err(json_err)
+    /// The cleaning report, as a dict.
+    fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_python(py, &self.inner.report)
     }
 
-    /// Warnings as JSON text (a list of {code, message}).
-    fn warnings_json(&self) -> PyResult<String> {
-        serde_json::to_string(&self.inner.warnings).map_err(json_err)
+    /// Warnings: a list of {code, message} dicts.
+    fn warnings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_python(py, &self.inner.warnings)
     }
 
     /// Closest surface point to each row of `points` (n, 3): returns (points (n, 3), inward
