@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from graspy.errors import GraspsFileError, GraspsFileNotFoundError, GraspsFilePermissionError, InputError
+from graspy.errors import GraspsFileError, InputError
 from graspy.formats import FORMATS
 from graspy.grasps import GraspSet, grasp_opening, grasp_pose, new_document
 from graspy.hands import Hand, load_hand
@@ -256,18 +256,11 @@ def read_acronym(path: str | os.PathLike[str]) -> GraspSet:
     GraspsFileError : unreadable, not HDF5, a key missing, wrong shapes, NaN, not a rotation.
     InputError : h5py is not installed.
     """
-    from graspy.io import read_regular_file
+    from graspy.grasps import read_grasps_bytes
 
     name = os.fspath(path)
     _h5py()
-    try:
-        data = read_regular_file(name)
-    except FileNotFoundError:
-        raise GraspsFileNotFoundError(f"{name}: cannot read file: no such file") from None
-    except PermissionError:
-        raise GraspsFilePermissionError(f"{name}: cannot read file: permission denied") from None
-    except OSError as error:
-        raise GraspsFileError(f"{name}: cannot read file: {error.strerror or error}") from None
+    data = read_grasps_bytes(name)
     return grasps_from_acronym(data, name, base_dir=Path(name).resolve().parent)
 
 

@@ -401,6 +401,21 @@ def _rows_as_grasps(rows: Any, fmt: str, source: str) -> list[dict[str, Any]]:
         raise GraspsFileError(f"{source}: GraspNet rows must be numbers") from None
 
 
+def read_grasps_bytes(name: str) -> bytes:
+    """A binary grasps file's bytes (.npy, .h5), with the grasps file's one-line errors: a
+    missing file's is also a FileNotFoundError, an unreadable one's a PermissionError."""
+    from graspy.io import read_regular_file
+
+    try:
+        return read_regular_file(name)
+    except FileNotFoundError:
+        raise GraspsFileNotFoundError(f"{name}: cannot read file: no such file") from None
+    except PermissionError:
+        raise GraspsFilePermissionError(f"{name}: cannot read file: permission denied") from None
+    except OSError as error:
+        raise GraspsFileError(f"{name}: cannot read file: {error.strerror or error}") from None
+
+
 def read_grasps(path: str | os.PathLike[str]) -> GraspSet:
     """Reads a grasps file (``-`` for standard input): a graspy JSON document or JSON Lines; a
     ``.npy`` array of GraspNet rows (N x 17) or Dex-Net grasp vectors (N x 10), or the JSON
@@ -417,16 +432,7 @@ def read_grasps(path: str | os.PathLike[str]) -> GraspSet:
 
         import numpy as np
 
-        from graspy.io import read_regular_file
-
-        try:
-            data = read_regular_file(name)
-        except FileNotFoundError:
-            raise GraspsFileNotFoundError(f"{name}: cannot read file: no such file") from None
-        except PermissionError:
-            raise GraspsFilePermissionError(f"{name}: cannot read file: permission denied") from None
-        except OSError as error:
-            raise GraspsFileError(f"{name}: cannot read file: {error.strerror or error}") from None
+        data = read_grasps_bytes(name)
         try:
             rows = np.load(io.BytesIO(data), allow_pickle=False)
         except (OSError, ValueError, EOFError) as error:
