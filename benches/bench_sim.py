@@ -28,10 +28,13 @@ Then, over all kept grasps:
   the sign a score is meant to have (higher epsilon: better; higher pad offset: worse);
 - leave-one-object-out: a logistic regression on plan's ranking terms (the terms plan's score
   weighs) fitted on all objects but one (planned and perturbed grasps, each object weighted
-  equally), its linear predictor used as the score on the held-out object: the AUC there and
-  the share held among that object's top 10 planned grasps re-ranked by it; the weights fitted
-  on all objects, normalised, are what plan's defaults are set to (docs/plan.md);
-- the share held among plan's top 10 with the current default weights, per object.
+  equally), its log-odds (intercept included) used as the score on the held-out object: the AUC
+  there and the share held among that object's top 10 planned grasps re-ranked by it, all of
+  them and those plan proposes (held-out probability >= plan's --min-hold); the pairs for which
+  plan would propose nothing; the calibration of the held-out probability; the weights fitted
+  on all objects, normalised, are what plan's defaults are set to (docs/plan.md), and the
+  intercept fitted with the default weights is plan's p_hold intercept;
+- the share held among plan's top 10 when the grasps were planned, per object.
 
 Nothing here is tuned to one object: every figure is pooled over objects or held out by object.
 """
@@ -50,6 +53,17 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
 REAL = REPO.parent / "shared" / "objects-real"
+
+
+def _core_defaults() -> tuple[float, float, dict[str, float]]:
+    from graspy import _core
+
+    table = _core.core_defaults()
+    return float(table["min_hold"]), float(table["hold_intercept"]), dict(_core.default_weights())
+
+
+#: plan's --min-hold, the intercept of its p_hold and its default weights (the core's).
+MIN_HOLD, HOLD_INTERCEPT, DEFAULT_WEIGHTS = _core_defaults()
 
 #: Scores compared (name, sign: +1 when higher should mean held).
 FEATURES = [
@@ -306,13 +320,16 @@ def analyse(results: list[dict], out: dict) -> None:
     for o, h in groups:
         mask = np.array([(oo, hh) == (o, h) for oo, hh, _ in rows])
         weight[mask] = 1.0 / mask.sum()
+    # The held-out prediction is the whole logistic model fitted on the other objects, its
+    # intercept included: the log-odds b + w . x, whose probability plan's --min-hold thresholds.
     loo_pred = np.full(len(rows), np.nan)
     for o in objects:
         train = obj_of != o
         beta = fit_nonnegative(x_all[train], held[train].astype(float), weight[train] * train.sum() / weight[train].sum())
-        loo_pred[~train] = x_all[~train] @ beta[:-1]
+        loo_pred[~train] = x_all[~train] @ beta[:-1] + beta[-1]
+    loo_p = 1.0 / (1.0 + np.exp(-loo_pred))
     pooled_loo = auc(loo_pred, held)
-    per_loo, loo_top = [], []
+    per_loo, loo_top, loo_top_all, proposes_none = [], [], [], []
     for o, h in groups:
         mask = np.array([(oo, hh) == (o, h) for oo, hh, _ in rows])
         a = auc(loo_pred[mask], held[mask])
@@ -322,7 +339,14 @@ def analyse(results: list[dict], out: dict) -> None:
         idx.sort(key=lambda k: -loo_pred[k])
         if idx:
             best = idx[:10]
+            loo_top_all.append((o, h, int(sum(rows[k][2]["held"] for k in best)), len(best)))
+        # What plan proposes: the grasps at least MIN_HOLD likely to hold, best first.
+        likely = [k for k in idx if loo_p[k] >= MIN_HOLD]
+        if likely:
+            best = likely[:10]
             loo_top.append((o, h, int(sum(rows[k][2]["held"] for k in best)), len(best)))
+        elif idx:
+            proposes_none.append((o, h, float(np.mean(held[mask])), float(loo_p[idx[0]])))
     beta_all = fit_nonnegative(x_all, held.astype(float), weight * len(rows) / weight.sum())
     print(f"\nleave-one-object-out logistic regression (weights >= 0) on plan's ranking terms ({', '.join(names)}):")
     print(
@@ -335,7 +359,7 @@ def analyse(results: list[dict], out: dict) -> None:
     )
     print(f"\n{'object':30s} {'hand':8s} {'n':>4s} {'held':>5s}  {'plan top10':>10s}  {'LOO top10':>9s}")
     cur = {(o, h): (k, n) for o, h, k, n in top_share}
-    loo = {(o, h): (k, n) for o, h, k, n in loo_top}
+    loo = {(o, h): (k, n) for o, h, k, n in loo_top_all}
     for o, h in groups:
         n = sum(1 for oo, hh, _ in rows if (oo, hh) == (o, h))
         hh_ = np.mean([g["held"] for oo, hh, g in rows if (oo, hh) == (o, h)])
@@ -343,14 +367,43 @@ def analyse(results: list[dict], out: dict) -> None:
         lt = loo.get((o, h))
         print(f"{o:30s} {h:8s} {n:4d} {hh_:5.0%}  {(f'{c[0]}/{c[1]}' if c else '-'):>10s}  {(f'{lt[0]}/{lt[1]}' if lt else '-'):>9s}")
     cur_mean = np.mean([k / n for _, _, k, n in top_share]) if top_share else float("nan")
+    loo_all_mean = np.mean([k / n for _, _, k, n in loo_top_all]) if loo_top_all else float("nan")
     loo_mean = np.mean([k / n for _, _, k, n in loo_top]) if loo_top else float("nan")
-    print(f"\nmean share held in the top 10: plan's current score {cur_mean:.1%}; leave-one-object-out score {loo_mean:.1%}")
+    print(f"\nmean share held in the top 10: plan's score when planned {cur_mean:.1%}; leave-one-object-out score {loo_all_mean:.1%}")
+    print(
+        f"what plan proposes (held-out p_hold >= {MIN_HOLD:g}, best first): {loo_mean:.1%} held among the top 10 over the "
+        f"{len(loo_top)} pairs with a proposal; none proposed for {len(proposes_none)}:"
+    )
+    for o, h, share, best in proposes_none:
+        print(f"  {o} with {h}: {share:.0%} of all its sampled grasps held; best held-out p_hold {best:.2f}")
+    print("\ncalibration of the held-out p_hold (share held per bin):")
+    calibration = []
+    for lo in np.arange(0.0, 1.0, 0.1):
+        m = (loo_p >= lo) & (loo_p < lo + 0.1 if lo < 0.85 else loo_p <= 1.0)
+        if m.any():
+            calibration.append({"from": float(lo), "to": float(lo + 0.1), "n": int(m.sum()), "held": float(held[m].mean())})
+            print(f"  {lo:.1f}-{lo + 0.1:.1f}: {int(m.sum()):5d} grasps, {held[m].mean():.1%} held")
+    # The intercept of the default weights (plan's p_hold): the weights held fixed, the
+    # intercept alone fitted, each pair counted equally.
+    w_default = np.array([DEFAULT_WEIGHTS[n] for n in names])
+    s_default = x_all @ w_default
+    ww = weight * len(rows) / weight.sum()
+    b0 = 0.0
+    for _ in range(100):
+        p0 = 1.0 / (1.0 + np.exp(-(s_default + b0)))
+        b0 += float((ww * (held - p0)).sum() / max((ww * p0 * (1 - p0)).sum(), 1e-12))
+    print(f"\nintercept of the default weights: {b0:.3f} (plan's p_hold uses {HOLD_INTERCEPT:g})")
     out["loo"] = {
         "pooled_auc": pooled_loo,
         "per_object_median": float(np.median(per_loo)),
         "per_object_min": float(min(per_loo)),
+        "top10_mean_all_planned": loo_all_mean,
         "top10_mean": loo_mean,
+        "pairs_with_a_proposal": len(loo_top),
+        "proposes_none": [{"object": o, "hand": h, "held_share": sh, "best_p_hold": bp} for o, h, sh, bp in proposes_none],
+        "calibration": calibration,
     }
+    out["default_weights_intercept"] = b0
     out["current_top10_mean"] = cur_mean
     out["weights_all"] = dict(zip(names, beta_all[:-1].tolist())) | {"intercept": float(beta_all[-1])}
 

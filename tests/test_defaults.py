@@ -46,6 +46,7 @@ def test_the_python_constants_are_the_cores() -> None:
 def test_the_option_classes_and_functions_default_to_the_core() -> None:
     plan = PlanOptions()
     assert (plan.mu, plan.cone_edges, plan.diverse) == (CORE["mu"], CORE["cone_edges"], CORE["diverse"])
+    assert plan.min_hold == CORE["min_hold"] == 0.5
     assert DEFAULT_WEIGHTS == dict(_core.default_weights())
     robust = robustness.RobustQualityOptions()
     assert dataclasses.asdict(robust) == {**{k: v for k, v in _core.robust_defaults().items()}, "seed": 0}
@@ -66,12 +67,18 @@ OPTION_DEFAULTS = {
     "density": "density",
     "sos_ks": "sos_ks",
     "diverse": "diverse",
+    "min_hold": "min_hold",
     "hand_spec": "hand",
 }
 
 
 def _commands(group: click.Group, prefix: str = "graspy") -> Any:
-    for name, command in group.commands.items():
+    # Through list_commands/get_command: the CLI imports a command's module only when asked
+    # (graspy.cli.app's lazy group), so `group.commands` holds only those imported so far.
+    ctx = click.Context(group)
+    for name in group.list_commands(ctx):
+        command = group.get_command(ctx, name)
+        assert command is not None, name
         if isinstance(command, click.Group):
             yield from _commands(command, f"{prefix} {name}")
         else:

@@ -180,6 +180,7 @@ def plan_record(
     weights_json: str | None = None,
     progress: Callable[[int, int], object] | None = None,
     diverse: float = 0.001,
+    min_hold: float = 0.5,
 ) -> dict[str, Any]: ...
 def cops_section(
     mesh: Mesh, normal: tuple[float, float, float] | list[float]

@@ -47,6 +47,10 @@ class PlanOptions:
     #: Grasps whose contacts all lie within this distance of a better grasp's are collapsed
     #: into it, m (0 keeps every grasp).
     diverse: float = float(_core.core_defaults()["diverse"])
+    #: Feasible grasps less likely than this to hold (their ``p_hold``) are left out, counted in
+    #: ``planning.stats.unlikely`` (0 keeps them all). Grasps ranked by other weights than the
+    #: fitted defaults have no ``p_hold`` and are always kept (docs/plan.md).
+    min_hold: float = float(_core.core_defaults()["min_hold"])
     #: Overrides of the ranking weights, by name.
     weights: dict[str, float] = field(default_factory=dict)
     #: analyze's options that shape the rules: support_normal, top_reachable, deformable, ...
@@ -104,6 +108,7 @@ def plan(
         json.dumps(options.weights),
         progress,
         float(options.diverse),
+        float(options.min_hold),
     )
     obj: dict[str, Any] = {
         "mesh": os.path.abspath(mesh.source) if os.path.exists(mesh.source) else mesh.source,

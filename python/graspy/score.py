@@ -43,6 +43,7 @@ METRICS = (
     "load_ratio",
     "squeeze_angle",
     "score",
+    "p_hold",
 )
 
 #: Other names ``--metrics`` takes: ``linf`` for ``epsilon_linf``; ``default`` and ``all`` for
@@ -268,7 +269,13 @@ def _close_posed(
         record: dict[str, Any] = {"open_collision": bool(out["open_collision"][k])}
         for name in POSE_SCORES:
             value = out[name][k]
-            record[name] = int(value) if name == "edge_contacts" else float(value)
+            if name == "edge_contacts":
+                record[name] = int(value)
+            elif name == "p_hold":
+                # None where the weights are not the fitted ones (no calibration).
+                record[name] = float(value) if np.isfinite(value) else None
+            else:
+                record[name] = float(value)
         if robust is not None:
             record["robust"] = {key: float(robust[key][k]) for key in ("probability_force_closure", "mean_epsilon", "epsilon_p10")}
         pose_scores[i] = record
@@ -287,6 +294,7 @@ POSE_SCORES = (
     "load_ratio",
     "squeeze_angle",
     "score",
+    "p_hold",
 )
 
 

@@ -57,6 +57,14 @@ from graspy.quality import DEFAULT_CONE_EDGES, DEFAULT_MU
     metavar="M",
     help="Collapse grasps whose contacts all lie within M of a better grasp's (0: keep all).",
 )
+@click.option(
+    "--min-hold",
+    type=FINITE,
+    default=0.5,
+    show_default=True,
+    metavar="P",
+    help="Leave out grasps less likely than P to hold (their p_hold; 0: keep all). Only the default ranking has a p_hold.",
+)
 @click.option("--seed", type=SEED, default=0, show_default=True, help="Seed of the surface samples (recorded in the output).")
 @click.option("--mu", type=FINITE, default=DEFAULT_MU, show_default=True, help="Friction coefficient.")
 @click.option("--cone-edges", type=CONE_EDGES, default=DEFAULT_CONE_EDGES, show_default=True, help="Edges k of the friction pyramid.")
@@ -156,6 +164,7 @@ def plan_command(
     rotations: int,
     top: int,
     diverse: float,
+    min_hold: float,
     seed: int,
     mu: float,
     cone_edges: int,
@@ -220,6 +229,7 @@ def plan_command(
         top=top,
         torque_radius=torque_radius,
         diverse=diverse,
+        min_hold=min_hold,
         weights=parse_weights(weights) if weights else {},
         analysis={
             "density": density,
@@ -280,8 +290,14 @@ def plan_command(
         emit_json(document, output, inputs=inputs)
     else:
         _tables().print_plan(stdout_console(), document)
-    if not document["grasps"] and quiet < 2:
-        stats = document["planning"]["stats"]
+    stats = document["planning"]["stats"]
+    if not document["grasps"] and quiet < 2 and stats["unlikely"]:
+        stderr_console().print(
+            f"graspy: warning: {mesh}: none of the {stats['unlikely']} feasible grasps for hand '{hand.name}' is likely to hold "
+            f"(p_hold < {min_hold:g}); '--min-hold 0' lists them",
+            markup=False,
+        )
+    elif not document["grasps"] and quiet < 2:
         stderr_console().print(
             f"graspy: warning: {mesh}: no feasible grasp for hand '{hand.name}' among {stats['candidates']} candidates "
             f"({stats['collides_object']} hit the object, {stats['collides_support']} the support, "

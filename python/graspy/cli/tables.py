@@ -144,9 +144,12 @@ def print_plan(console: Console, document: dict[str, Any]) -> None:
         f"graspy plan: {obj.get('mesh', '')} with {document.get('gripper', '')}: "
         f"{stats.get('feasible', len(grasps))} feasible of {stats.get('candidates', '?')} candidates, best {len(grasps)}"
     )
+    has_hold = any(g["scores"].get("p_hold") is not None for g in grasps)
     table = Table(title=title, header_style="bold")
     has_robust = any("robustness" in g["scores"] for g in grasps)
-    columns = ["#", "strategy", "score", "FC", "epsilon", "width m", "approach", "COM dist m", "margin"]
+    columns = (
+        ["#", "strategy", "score"] + (["P hold"] if has_hold else []) + ["FC", "epsilon", "width m", "approach", "COM dist m", "margin"]
+    )
     if has_robust:
         columns += ["P(FC)"]
     for column in columns:
@@ -157,6 +160,7 @@ def print_plan(console: Console, document: dict[str, Any]) -> None:
             str(i),
             g["strategy"],
             f"{s['score']:.3f}",
+            *([("-" if s.get("p_hold") is None else f"{s['p_hold']:.2f}")] if has_hold else []),
             "yes" if s["force_closure"] else "no",
             f"{s['epsilon']:.4g}",
             f"{g['width']:.4f}",
@@ -174,6 +178,10 @@ def print_plan(console: Console, document: dict[str, Any]) -> None:
         f"rejected: {stats.get('collides_object', 0)} hit the object, {stats.get('collides_support', 0)} the support, "
         f"{stats.get('from_below', 0)} from below, {stats.get('too_wide', 0)} too wide, {stats.get('missed', 0)} closed on nothing"
     )
+    if stats.get("unlikely"):
+        notes += f"; left out: {stats['unlikely']} unlikely to hold"
+    if stats.get("repeats"):
+        notes += f"; collapsed: {stats['repeats']} repeats"
     console.print(notes, markup=False)
 
 

@@ -42,6 +42,7 @@ fn main() {
             top: 0,
             torque_radius: graspy_core::quality::default_torque_radius(mesh.vertices(), a.center_of_mass),
             diverse: graspy_core::plan::DEFAULT_DIVERSE,
+            min_hold: graspy_core::plan::DEFAULT_MIN_HOLD,
         };
         let t = Instant::now();
         let (grasps, stats) = plan(&mesh, &a, &hand, &options, None).expect("plan");

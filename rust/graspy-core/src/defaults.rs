@@ -11,6 +11,8 @@ pub fn numbers() -> Vec<(String, f64)> {
         ("cone_edges", crate::quality::contact::DEFAULT_CONE_EDGES as f64),
         ("density", crate::mass::DEFAULT_DENSITY),
         ("diverse", crate::plan::DEFAULT_DIVERSE),
+        ("min_hold", crate::plan::DEFAULT_MIN_HOLD),
+        ("hold_intercept", crate::plan::DEFAULT_HOLD_INTERCEPT),
         ("relative_weld_tolerance", crate::mesh::clean::DEFAULT_RELATIVE_WELD_TOLERANCE),
         ("non_convexity_threshold", crate::support::DEFAULT_NON_CONVEXITY_THRESHOLD),
         ("sos_ks", crate::cip::DEFAULT_SOS_KS),

@@ -91,6 +91,7 @@ fn planning_stops_in_the_ray_casting_and_in_the_candidates() {
         torque_radius: None,
         weights: Weights::default(),
         diverse: 0.001,
+        min_hold: 0.0,
     };
     // Early: in the sampling or the rays; later: in the candidates' closings.
     for after in [50, 1500] {

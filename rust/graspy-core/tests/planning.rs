@@ -10,7 +10,7 @@ use graspy_core::mesh::{LoadOptions, Mesh, Vector};
 use graspy_core::plan::antipodal::pose_from_axes;
 use graspy_core::plan::geometry::{box_depth_below, finger_placements, hand_boxes_at, sweep_box, HandBox};
 use graspy_core::plan::record::{analyze_options_from_json, grasp_record, plan_record, PlanRequest};
-use graspy_core::plan::{plan, PlanOptions, Weights};
+use graspy_core::plan::{plan, PlanOptions, Weights, DEFAULT_HOLD_INTERCEPT, DEFAULT_MIN_HOLD};
 
 fn mesh_from(vertices: &[[f64; 3]], triangles: &[[usize; 3]]) -> Mesh {
     Mesh::from_arrays(
@@ -41,6 +41,7 @@ fn options(seed: u64) -> PlanOptions {
         top: 0,
         torque_radius: 0.05,
         diverse: 0.0,
+        min_hold: 0.0,
     }
 }
 
@@ -408,6 +409,7 @@ fn request(seed: u64) -> PlanRequest {
         torque_radius: None,
         weights: Weights::default(),
         diverse: 1e-3,
+        min_hold: 0.0,
     }
 }
 
@@ -490,4 +492,52 @@ fn a_hands_weights_are_its_files_with_the_overrides() {
     hand.weights = None;
     assert_eq!(Weights::for_hand(&hand, &[]).unwrap(), Weights::default());
     assert!(Weights::for_hand(&hand, &[("nope".into(), 1.0)]).is_err());
+}
+
+#[test]
+fn only_the_fitted_weights_give_a_probability_of_holding() {
+    let w = Weights::default();
+    let b = w.hold_intercept().expect("the defaults are fitted");
+    assert_eq!(b, DEFAULT_HOLD_INTERCEPT);
+    // Log-odds b + score: even odds at score -b, and e / (1 + e) one unit above.
+    assert!((w.hold_probability(-b).unwrap() - 0.5).abs() < 1e-15);
+    let e = std::f64::consts::E;
+    assert!((w.hold_probability(1.0 - b).unwrap() - e / (1.0 + e)).abs() < 1e-12);
+    // Any other weights rank without a calibration.
+    assert_eq!(w.with_overrides(&[("load".into(), 3.0)]).unwrap().hold_probability(1.0), None);
+    let mut hand = Hand::preset("generic").unwrap();
+    hand.weights = Some(Weights { depth: 2.0, ..Weights::default() });
+    assert_eq!(Weights::for_hand(&hand, &[]).unwrap().hold_intercept(), None);
+}
+
+#[test]
+fn plan_leaves_out_the_grasps_unlikely_to_hold() {
+    let hand = Hand::preset("generic").unwrap();
+    let run = |density: f64, min_hold: f64| {
+        let mesh = block(0.05, 0.05, 0.05);
+        let mut analysis_options = AnalyzeOptions::new(hand.clone());
+        analysis_options.density = density;
+        let a = analyze(&mesh, None, &analysis_options).unwrap();
+        plan(&mesh, &a, &hand, &PlanOptions { min_hold, ..options(3) }, None).unwrap()
+    };
+    let (all, all_stats) = run(1000.0, 0.0);
+    assert_eq!(all_stats.unlikely, 0);
+    let b = DEFAULT_HOLD_INTERCEPT;
+    for g in &all {
+        let p = g.scores.p_hold.expect("the default weights");
+        assert!((p - 1.0 / (1.0 + (-(b + g.scores.score)).exp())).abs() < 1e-12);
+    }
+    // A 5 cm cube of water in a 10 cm jaw: most grasps hold; those kept are exactly the ones at
+    // least as likely as not, in the same order.
+    let (kept, stats) = run(1000.0, DEFAULT_MIN_HOLD);
+    let expected: Vec<f64> = all.iter().filter(|g| g.scores.p_hold.unwrap() >= 0.5).map(|g| g.scores.score).collect();
+    assert!(!expected.is_empty());
+    assert_eq!(kept.iter().map(|g| g.scores.score).collect::<Vec<_>>(), expected);
+    assert_eq!(stats.unlikely, all.len() - kept.len());
+    assert_eq!(stats.feasible, all_stats.feasible);
+    // The same cube a thousand times denser (125 kg): no grip of this hand holds it.
+    let (heavy, heavy_stats) = run(1.0e6, DEFAULT_MIN_HOLD);
+    assert!(heavy.is_empty(), "{:?}", heavy.iter().map(|g| g.scores.p_hold).collect::<Vec<_>>());
+    assert_eq!(heavy_stats.unlikely, heavy_stats.feasible - heavy_stats.repeats);
+    assert!(heavy_stats.unlikely > 0);
 }

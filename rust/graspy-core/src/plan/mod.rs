@@ -107,7 +107,31 @@ impl Weights {
     pub fn for_hand(hand: &Hand, overrides: &[(String, f64)]) -> crate::Result<Weights> {
         hand.weights.unwrap_or_default().with_overrides(overrides)
     }
+    /// The intercept of the logistic model whose log-odds are `intercept + score`: defined for
+    /// the fitted default weights only ([`DEFAULT_HOLD_INTERCEPT`]); None for any other weights,
+    /// whose scores are a ranking with no calibration.
+    pub fn hold_intercept(&self) -> Option<f64> {
+        (*self == Weights::default()).then_some(DEFAULT_HOLD_INTERCEPT)
+    }
+
+    /// The probability that a grasp of ranking score `score` holds ([`Weights::hold_intercept`]).
+    pub fn hold_probability(&self, score: f64) -> Option<f64> {
+        self.hold_intercept().map(|b| 1.0 / (1.0 + (-(b + score)).exp()))
+    }
 }
+
+/// The intercept fitted with [`Weights::default`]: the weighted maximum-likelihood intercept
+/// of a logistic model of `held` whose log-odds are `b + score`, the weights held at their
+/// defaults, on benches/bench_sim.py's 9,863 simulated grasps (29 meshes x panda and generic,
+/// each object-hand pair counted equally), rounded. Over those grasps, of those whose held-out
+/// probability (the model fitted on the other objects) is 0.5-0.6, 63 % held; 0.8-0.9, 87 %;
+/// 0.9-1, 95 % (benches/README.md, bench_sim).
+pub const DEFAULT_HOLD_INTERCEPT: f64 = -1.83;
+
+/// plan's default for [`PlanOptions::min_hold`]: grasps are proposed when they are more likely to
+/// hold than not. Not tuned: any threshold from 0.33 to 0.7 leaves the same grasps out of the
+/// simulated objects' top 10 (benches/README.md, bench_sim).
+pub const DEFAULT_MIN_HOLD: f64 = 0.5;
 
 impl Default for Weights {
     fn default() -> Self {
@@ -147,6 +171,10 @@ pub struct PlanOptions {
     /// Grasps whose contacts all lie within this distance of a better grasp's (each contact of
     /// one near a contact of the other) are collapsed into it, m; 0 keeps every grasp.
     pub diverse: f64,
+    /// Feasible grasps less likely than this to hold ([`GraspScores::p_hold`]) are left out
+    /// (counted in [`PlanStats::unlikely`]); 0 keeps them all. Grasps without a probability (a
+    /// ranking with other weights than the fitted ones) are always kept.
+    pub min_hold: f64,
 }
 
 /// plan's default for [`PlanOptions::diverse`] (the binding's and the CLI's too): 1 mm, so that candidates that close on the same
@@ -238,6 +266,8 @@ pub struct PlanStats {
     pub feasible: usize,
     /// Feasible grasps collapsed into a better one with the same contacts ([`PlanOptions::diverse`]).
     pub repeats: usize,
+    /// Feasible grasps left out as less likely to hold than [`PlanOptions::min_hold`].
+    pub unlikely: usize,
 }
 
 fn column(pose: &Pose, j: usize) -> V3 {
@@ -366,6 +396,7 @@ pub fn analyze_while_indexing(
 ///     top: 5,
 ///     torque_radius: 0.05,
 ///     diverse: DEFAULT_DIVERSE,
+///     min_hold: 0.0,
 /// };
 /// let (grasps, stats) = plan(&mesh, &a, &hand, &options, None)?;
 /// // The box lies on its 12 x 8 cm face: the panda's 8 cm stroke takes it across its 4 cm
@@ -484,6 +515,10 @@ pub fn plan(
     let (grasps, repeats) = collapse_repeats(grasps, options.diverse);
     stats.repeats = repeats;
     let mut grasps = grasps;
+    // After the collapse, so that a repeat of an unlikely grasp counts as a repeat.
+    let before = grasps.len();
+    grasps.retain(|g| g.scores.p_hold.is_none_or(|p| p >= options.min_hold));
+    stats.unlikely = before - grasps.len();
     if options.top > 0 {
         grasps.truncate(options.top);
     }

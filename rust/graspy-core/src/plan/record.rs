@@ -27,6 +27,8 @@ pub struct PlanRequest {
     pub torque_radius: Option<f64>,
     pub weights: Weights,
     pub diverse: f64,
+    /// [`PlanOptions::min_hold`].
+    pub min_hold: f64,
 }
 
 /// The analysis options of a run for `hand` from a JSON object of any of `density`,
@@ -77,6 +79,9 @@ pub fn validate_request(request: &PlanRequest) -> Result<()> {
     }
     if !(request.diverse.is_finite() && request.diverse >= 0.0) {
         return Err(Error::InvalidArgument(format!("the diversity distance must be a length >= 0, got {}", request.diverse)));
+    }
+    if !(0.0..=1.0).contains(&request.min_hold) {
+        return Err(Error::InvalidArgument(format!("the least probability of holding must be in [0, 1], got {}", request.min_hold)));
     }
     Ok(())
 }
@@ -142,6 +147,7 @@ pub fn plan_record(
         top: request.top,
         torque_radius: r,
         diverse: request.diverse,
+        min_hold: request.min_hold,
     };
     let (grasps, stats) = plan(mesh, &analysis, &options.hand, &plan_options, progress)?;
     Ok(json!({

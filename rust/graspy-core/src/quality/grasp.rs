@@ -77,6 +77,11 @@ pub struct GraspScores {
     pub squeeze_angle: f64,
     /// The weighted ranking score.
     pub score: f64,
+    /// The probability that the grasp holds through a lift and a shake, `1 / (1 + exp(-(b +
+    /// score)))` with the intercept `b` fitted together with the ranking's weights
+    /// ([`crate::plan::Weights::hold_intercept`]); None when the weights are not the fitted ones
+    /// (a hand's own weights, or any weight overridden), whose scores have no calibration.
+    pub p_hold: Option<f64>,
 }
 
 /// Local surface probes around a contact: (cos of the largest normal deviation, mean rise of
@@ -153,8 +158,13 @@ pub fn load_ratio(hand: &Hand, contacts: &[FingerContact], mu: f64, mass: f64, c
     let torsion: f64 =
         contacts.iter().map(|c| finger_contact_torsion(hand, c) + 2.0 / 3.0 * mu * (c.patch_area / std::f64::consts::PI).sqrt()).sum();
     let rotating = if com_distance.is_finite() { weight * com_distance / (force * torsion).max(1e-300) } else { f64::INFINITY };
-    let sliding = weight / (mu * force * contacts.len() as f64).max(1e-300);
-    rotating.max(sliding)
+    rotating.max(sliding_ratio(hand, contacts.len(), mu, mass))
+}
+
+/// The object's weight over the friction the fingers can hold it with, m g / (mu n F): above 1
+/// no grasp of this hand lifts it (pulled along the pads, the fingers slip whatever the pose).
+pub fn sliding_ratio(hand: &Hand, fingers: usize, mu: f64, mass: f64) -> f64 {
+    mass * GRAVITY / (mu * hand.grip_force * fingers as f64).max(1e-300)
 }
 
 /// [`GraspScores::squeeze_angle`]: the largest angle between a finger's pushing direction and
@@ -303,8 +313,14 @@ fn grasp_scores(scorer: &Scorer<'_>, grasp: &GraspPose, contacts: &[FingerContac
         load_ratio,
         squeeze_angle,
         score: 0.0,
+        p_hold: None,
     };
     scores.score = ranking_score(&scores, weights, frame.diagonal, w, mu);
+    // The fitted model never saw an object its grip could not carry (the heaviest simulated
+    // object is 1.1 kg against the 7 kg a panda's friction carries), and its load term is
+    // bounded: physics decides there instead, as the simulation does (it slips).
+    scores.p_hold =
+        weights.hold_probability(scores.score).map(|p| if sliding_ratio(hand, contacts.len(), mu, frame.mass) > 1.0 { 0.0 } else { p });
     scores
 }
 
@@ -353,6 +369,7 @@ pub fn ranking_terms_of(s: Option<&GraspScores>, diagonal: f64, finger_width: f6
                 load_ratio: f64::NAN,
                 squeeze_angle: f64::NAN,
                 score: 0.0,
+                p_hold: None,
             };
             ranking_terms(&placeholder, diagonal, finger_width, mu).map(|(name, _)| (name, f64::NAN))
         }
@@ -378,7 +395,7 @@ pub struct PoseOutcome {
 }
 
 /// The names of [`score_values`], in its order.
-pub const SCORE_NAMES: [&str; 15] = [
+pub const SCORE_NAMES: [&str; 16] = [
     "force_closure",
     "epsilon",
     "rank",
@@ -394,10 +411,12 @@ pub const SCORE_NAMES: [&str; 15] = [
     "load_ratio",
     "squeeze_angle",
     "score",
+    "p_hold",
 ];
 
-/// A grasp's scores as numbers in the order of [`SCORE_NAMES`] (force closure as 0 or 1).
-pub fn score_values(s: &GraspScores) -> [f64; 15] {
+/// A grasp's scores as numbers in the order of [`SCORE_NAMES`] (force closure as 0 or 1, a
+/// missing `p_hold` as NaN).
+pub fn score_values(s: &GraspScores) -> [f64; 16] {
     [
         f64::from(u8::from(s.force_closure)),
         s.epsilon,
@@ -414,5 +433,6 @@ pub fn score_values(s: &GraspScores) -> [f64; 15] {
         s.load_ratio,
         s.squeeze_angle,
         s.score,
+        s.p_hold.unwrap_or(f64::NAN),
     ]
 }
