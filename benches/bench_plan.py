@@ -12,7 +12,7 @@ What it does:
    (8 x 6 x 5 cm) sampled on a UV sphere (radial, so it is star-shaped, closed, manifold and wound
    outward), its radius modulated by 2 % with a normalised sum of six seeded sines, so it is not a
    perfect primitive. Written as an ASCII OBJ into a temporary directory.
-2. Runs `graspy plan MESH -n N --rotations R --top 0 --json -o OUT -q` as a subprocess, --repeats
+2. Runs `graspy plan MESH -n N --rotations R --top 0 --min-hold 0 --json -o OUT -q` as a subprocess, --repeats
    times, half of them before the reference and half after it (the machine's speed drifts over
    the reference's ~10 s), after compiling graspy's modules to bytecode as an installed wheel
    has them (wall time from outside, the child's peak RSS and CPU time from os.wait4), and reads the
@@ -147,6 +147,9 @@ def run_graspy(mesh: Path, samples: int, rotations: int, out: Path, retries: int
         str(rotations),
         "--top",
         "0",
+        # Every feasible grasp written, as the reference lists every candidate it scored.
+        "--min-hold",
+        "0",
         "--json",
         "-o",
         str(out),
@@ -182,7 +185,7 @@ def _phases_child(mesh: str, samples: int, rotations: int) -> None:
     t2 = time.perf_counter()
     a = graspy.analyze(m)
     t3 = time.perf_counter()
-    doc = plan(m, options=PlanOptions(samples=samples, rotations=rotations, top=0))
+    doc = plan(m, options=PlanOptions(samples=samples, rotations=rotations, top=0, min_hold=0.0))
     t4 = time.perf_counter()
     text = dumps(doc)  # what the command writes (orjson, indented)
     t5 = time.perf_counter()

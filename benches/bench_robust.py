@@ -57,7 +57,7 @@ def main() -> int:
     mesh = graspy.load_mesh(str(args.object))
     hand = graspy.load_hand(args.hand)
     analysis = graspy.analyze(mesh)
-    planned = graspy.plan(mesh, hand=args.hand, options=graspy.PlanOptions(top=0))
+    planned = graspy.plan(mesh, hand=args.hand, options=graspy.PlanOptions(top=0, min_hold=0.0))
     grasps = planned["grasps"][: args.grasps]
     scoring = planned["scoring"]
     n = len(grasps)

@@ -119,7 +119,7 @@ def collect(path: Path, hand_name: str, args: argparse.Namespace) -> dict:
 
     mesh = graspy.load_mesh(str(path))
     hand = graspy.load_hand(hand_name)
-    planned = graspy.plan(mesh, hand=hand, options=graspy.PlanOptions(samples=args.samples, top=0, seed=args.seed))
+    planned = graspy.plan(mesh, hand=hand, options=graspy.PlanOptions(samples=args.samples, top=0, seed=args.seed, min_hold=0.0))
     grasps = [g for g in planned["grasps"] if not g["press"]]
     rng = np.random.default_rng(args.seed)
     top = list(range(min(10, len(grasps))))

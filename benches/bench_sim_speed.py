@@ -48,7 +48,7 @@ def planned(path: Path, hand: str, samples: int, limit: int) -> tuple[Any, list[
     import graspy
 
     mesh = graspy.load_mesh(str(path))
-    document = graspy.plan(mesh, hand=hand, options=graspy.PlanOptions(samples=samples, top=0, seed=0))
+    document = graspy.plan(mesh, hand=hand, options=graspy.PlanOptions(samples=samples, top=0, seed=0, min_hold=0.0))
     grasps = document["grasps"]
     return mesh, grasps[:limit] if limit > 0 else grasps
 
