@@ -245,10 +245,12 @@ def test_graspnet_scores_lie_in_0_1_in_plans_order(planned: dict) -> None:
     raw = [g["scores"]["score"] for g in planned["grasps"]]
     assert max(raw) > 1.0  # plan's rank score is not in [0, 1]
     assert ((rows[:, 0] > 0) & (rows[:, 0] < 1)).all()
-    np.testing.assert_allclose(rows[:, 0], [1 / (1 + math.exp(-(s - 1.70))) for s in raw], rtol=1e-15)
+    # The column is plan's p_hold: the logistic of the rank score plus the fitted intercept.
+    np.testing.assert_allclose(rows[:, 0], [g["scores"]["p_hold"] for g in planned["grasps"]], rtol=1e-15)
+    np.testing.assert_allclose(rows[:, 0], [1 / (1 + math.exp(-(s - 1.83))) for s in raw], rtol=1e-12)
     order = np.argsort(raw, kind="stable")
     assert (np.diff(rows[order, 0]) >= 0).all()
-    assert graspnet_score(1.70) == 0.5 and graspnet_score(-1000.0) == 0.0 and graspnet_score(1000.0) == 1.0
+    assert graspnet_score(1.83) == 0.5 and graspnet_score(-1000.0) == 0.0 and graspnet_score(1000.0) == 1.0
     # The reader takes the pose and width, never the score: rows with any score read alike.
     changed = rows.copy()
     changed[:, 0] = 0.123

@@ -4,9 +4,9 @@ Both tools use graspy's gripper frame (x approach, y closing, origin between the
 a grasp's ``T_object_gripper`` maps onto them without a change of frame:
 
 - GraspNet (graspnetAPI ``GraspGroup``): ``[score, width, height, depth, R (9, row-major),
-  t (3), object_id]``. ``score`` lies in [0, 1] as graspnetAPI expects: the logistic of graspy's
-  rank score plus the intercept of the fit its weights come from (:func:`graspnet_score`: the
-  probability of holding that fit predicts), ``width`` the hand's opening at the grasp, ``height`` the finger width, ``depth`` how far the pads reach past the origin along the
+  t (3), object_id]``. ``score`` lies in [0, 1] as graspnetAPI expects: the grasp's ``p_hold``,
+  plan's probability of holding (without one, the logistic of the rank score plus the same
+  intercept, :func:`graspnet_score`), ``width`` the hand's opening at the grasp, ``height`` the finger width, ``depth`` how far the pads reach past the origin along the
   approach (half a finger width). ``graspy score`` reads these rows back (``.npy``).
 - Dex-Net (``ParallelJawPtGrasp3D.configuration``): ``[center (3), axis (3), width,
   approach_angle, jaw_width, min_width]``. ``axis`` is the closing axis; Dex-Net builds the
@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from graspy import _core
 from graspy.grasps import grasp_opening
 from graspy.hands import Hand
 
@@ -35,20 +36,19 @@ def _pose(grasp: dict[str, Any]) -> np.ndarray:
     return np.asarray(grasp.get("T_object_gripper", grasp.get("pose")), dtype=float)
 
 
-#: The intercept of the logistic regression of ``held`` on plan's ranking terms whose weights
-#: are plan's defaults (benches/README.md, bench_sim: intercept -1.70 with the weights rounded to
-#: the defaults), so that ``1 / (1 + exp(-(score + intercept)))`` is the probability of holding it
-#: predicts (graspy simulate's protocol; parallel jaws with the default weights).
-GRASPNET_SCORE_INTERCEPT = -1.70
+#: The intercept of the logistic model whose log-odds are ``intercept + score`` for plan's default
+#: weights (the core's ``plan::DEFAULT_HOLD_INTERCEPT``, docs/plan.md): the one plan's ``p_hold``
+#: uses.
+HOLD_INTERCEPT = float(_core.core_defaults()["hold_intercept"])
 
 
 def graspnet_score(score: float) -> float:
-    """GraspNet's score column, in [0, 1], for graspy's rank `score`: ``1 / (1 + exp(-(score -
-    1.70)))``, the probability of holding predicted by the logistic fit that plan's default
-    weights come from. Monotone, so GraspNet's ranking is plan's; with other weights (a hand
+    """GraspNet's score column, in [0, 1], for graspy's rank `score`: ``1 / (1 + exp(-(score +
+    b)))`` with b = :data:`HOLD_INTERCEPT`, the probability of holding plan writes as ``p_hold``
+    for its default weights. Monotone, so GraspNet's ranking is plan's; with other weights (a hand
     file's ``[weights]``, ``--weights``) still a monotone map to [0, 1], not a calibrated
     probability. graspy's readers never use the column."""
-    z = float(score) + GRASPNET_SCORE_INTERCEPT
+    z = float(score) + HOLD_INTERCEPT
     if z >= 0:
         return 1.0 / (1.0 + math.exp(-z))
     e = math.exp(z)
@@ -56,8 +56,11 @@ def graspnet_score(score: float) -> float:
 
 
 def _graspnet_score(grasp: dict[str, Any]) -> float:
-    """The score column for `grasp`: :func:`graspnet_score` of its rank score; without one, the
-    GraspNet score it was read with (already in [0, 1]); else 0."""
+    """The score column for `grasp`: its ``p_hold``; without one, :func:`graspnet_score` of its
+    rank score; without that, the GraspNet score it was read with (already in [0, 1]); else 0."""
+    p_hold = grasp.get("scores", {}).get("p_hold")
+    if isinstance(p_hold, (int, float)) and not isinstance(p_hold, bool) and 0.0 <= p_hold <= 1.0:
+        return float(p_hold)
     score = grasp.get("scores", {}).get("score")
     if isinstance(score, (int, float)) and not isinstance(score, bool) and math.isfinite(score):
         return graspnet_score(score)
