@@ -228,6 +228,8 @@ def run_object(task: ObjectTask) -> ObjectResult:
         "force_closure": sum(1 for g in grasps if g["scores"].get("force_closure")),
         "candidates": stats.get("candidates"),
         "feasible": stats.get("feasible"),
+        # Feasible grasps plan left out as less likely than --min-hold to hold.
+        "unlikely": stats.get("unlikely", 0),
         "strategies": dict(sorted(strategies.items())),
     }
     if grasps:
@@ -238,8 +240,16 @@ def run_object(task: ObjectTask) -> ObjectResult:
             "epsilon": top.get("epsilon"),
             "force_closure": top.get("force_closure"),
             "volume": top.get("volume"),
+            "p_hold": top.get("p_hold"),
         }
         record["best_epsilon"] = max(float(g["scores"].get("epsilon", 0.0)) for g in grasps)
+    elif stats.get("unlikely"):
+        record["warnings"].append(
+            {
+                "code": "no_likely_grasp",
+                "message": f"none of the {stats['unlikely']} feasible grasps for hand '{s['hand']}' is likely to hold",
+            }
+        )
     else:
         record["warnings"].append(
             {"code": "no_feasible_grasp", "message": f"no feasible grasp for hand '{s['hand']}' among {stats.get('candidates')} candidates"}
