@@ -1,7 +1,7 @@
 #!/usr/bin/env python
 """Benchmark: CPU time per grasp of `graspy simulate` (one worker, the decomposition cached).
 
-Run: python benches/bench_sim_speed.py [--objects mug,cup] [--hand panda] [--grasps 0]
+Run: python benches/bench_sim_speed.py [--objects mug,cup|real|shipped|PATH,...] [--hand panda] [--grasps 0]
      [--samples 2000] [--repeats 1] [--profile 100] [--save FILE] [--check FILE] [--json FILE]
 
 For each object (the YCB mug ../shared/objects-real/ycb_025_mug.obj, 16,384 triangles, skipped
@@ -42,6 +42,20 @@ OBJECTS = {
     "mug": REAL / "ycb_025_mug.obj",
     "cup": REPO / "objects" / "cup.obj",
 }
+
+
+def object_set(spec: str) -> list[tuple[str, Path]]:
+    """The objects of --objects: names of OBJECTS, mesh paths, `real` (every mesh of
+    ../shared/objects-real/, the YCB and OCRTOC scans) and `shipped` (every objects/*.obj)."""
+    out: list[tuple[str, Path]] = []
+    for name in [n.strip() for n in spec.split(",") if n.strip()]:
+        if name == "real":
+            out += [(p.name, p) for p in sorted(REAL.glob("*")) if p.suffix.lower() in (".obj", ".ply", ".stl")]
+        elif name == "shipped":
+            out += [(p.name, p) for p in sorted((REPO / "objects").glob("*.obj"))]
+        else:
+            out.append((name, OBJECTS.get(name, Path(name))))
+    return out
 
 
 def planned(path: Path, hand: str, samples: int, limit: int) -> tuple[Any, list[dict[str, Any]]]:
@@ -164,7 +178,7 @@ def profile(mesh: Any, grasps: list[dict[str, Any]], hand: str) -> dict[str, flo
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--objects", default="mug,cup", help="comma-separated: mug, cup, or mesh paths")
+    ap.add_argument("--objects", default="mug,cup", help="comma-separated: mug, cup, real, shipped, or mesh paths")
     ap.add_argument("--hand", default="panda")
     ap.add_argument("--grasps", type=int, default=0, help="first N of plan's feasible grasps (0: all)")
     ap.add_argument("--samples", type=int, default=2000, help="plan's surface samples (its default)")
@@ -182,8 +196,7 @@ def main() -> int:
     print(f"graspy {graspy.__version__}, mujoco {mujoco.__version__}, hand {args.hand}, one worker", flush=True)
     saved: dict[str, Any] = {}
     figures: list[dict[str, Any]] = []
-    for name in [n.strip() for n in args.objects.split(",") if n.strip()]:
-        path = OBJECTS.get(name, Path(name))
+    for name, path in object_set(args.objects):
         if not path.is_file():
             print(f"{name}: {path} is absent, skipped", flush=True)
             continue
@@ -244,6 +257,17 @@ def main() -> int:
             )
         figures.append(row)
         saved[path.name] = records
+    if len(figures) > 1:
+        medians = [statistics.median(f["cpu_ms_per_grasp"]) for f in figures if f["grasps"]]
+        print(f"\n{'object':32s} {'triangles':>9s} {'parts':>5s} {'grasps':>6s} {'CPU ms/grasp':>12s}")
+        for f in figures:
+            if f["grasps"]:
+                print(
+                    f"{f['object']:32s} {f['triangles']:9d} {f['parts']:5d} {f['grasps']:6d} {statistics.median(f['cpu_ms_per_grasp']):12.1f}"
+                )
+        print(
+            f"median over {len(medians)} objects: {statistics.median(medians):.1f} ms per grasp (range {min(medians):.1f}-{max(medians):.1f})"
+        )
     if args.json is not None:
         args.json.write_text(json.dumps(figures, indent=1) + "\n", encoding="utf-8")
     if args.save is not None:
