@@ -109,9 +109,9 @@ def child(kind: str, args: argparse.Namespace) -> None:
 
     if kind == "features":
         contour, hand, poses, _ = feature_setup(args.object, args.poses)
-        hand_json = hand.to_json()
-        _core.planar_evaluate(contour.points, hand_json, poses[:100])
-        best, median = timed(lambda: _core.planar_evaluate(contour.points, hand_json, poses), args.repeats)
+        core_hand = hand.core
+        _core.planar_evaluate(contour.points, core_hand, poses[:100])
+        best, median = timed(lambda: _core.planar_evaluate(contour.points, core_hand, poses), args.repeats)
     else:
         train, labels, query = knn_setup(args.experiences, args.queries)
         scales = np.ones(9)
@@ -148,10 +148,10 @@ def features_bench(args: argparse.Namespace, argv: list[str]) -> dict:
     from graspy.reliability import evaluate
 
     contour, hand, poses, grid = feature_setup(args.object, args.poses)
-    hand_json = hand.to_json()
+    core_hand = hand.core
     got = evaluate(contour.points, hand, poses)  # warm-up, and the values compared
     api_best, api_median = timed(lambda: evaluate(contour.points, hand, poses), args.repeats)
-    raw_best, raw_median = timed(lambda: _core.planar_evaluate(contour.points, hand_json, poses), args.repeats)
+    raw_best, raw_median = timed(lambda: _core.planar_evaluate(contour.points, core_hand, poses), args.repeats)
     one = run_child("features", argv)
     assert hand.planar is not None
     ref_times = []

@@ -76,7 +76,7 @@ def main() -> int:
         start = time.perf_counter()
         out = _core.robust_quality(
             mesh._core,
-            hand.to_json(),
+            hand.core,
             poses,
             openings,
             spreads,
@@ -114,7 +114,7 @@ def main() -> int:
             moved[1:, :3, 3] = o + shift
             out = _core.score_poses(
                 mesh._core,
-                hand.to_json(),
+                hand.core,
                 np.ascontiguousarray(moved.reshape(-1, 16)),
                 np.full(args.samples + 1, openings[i]),
                 np.full(args.samples + 1, spreads[i]),
@@ -136,7 +136,7 @@ def main() -> int:
     core_pfc = pose_only[0][1]["probability_force_closure"]
     still = _core.robust_quality(
         mesh._core,
-        hand.to_json(),
+        hand.core,
         poses,
         openings,
         spreads,

@@ -164,7 +164,7 @@ def rescore(result: dict, path: Path, args: argparse.Namespace) -> None:
     planned = {"scoring": result["scoring"]}
     scored = _core.score_poses(
         mesh._core,
-        hand.to_json(),
+        hand.core,
         np.ascontiguousarray([np.asarray(x["pose"]).reshape(16) for x in records]),
         np.array([x["width"] for x in records], float),
         np.array([x["spread"] for x in records], float),
@@ -178,7 +178,7 @@ def rescore(result: dict, path: Path, args: argparse.Namespace) -> None:
     )
     robust = _core.robust_quality(
         mesh._core,
-        hand.to_json(),
+        hand.core,
         np.ascontiguousarray([np.asarray(x["pose"]).reshape(16) for x in records]),
         np.array([x["width"] for x in records], float),
         np.array([x["spread"] for x in records], float),

@@ -71,7 +71,11 @@ OPTION_DEFAULTS = {
 
 
 def _commands(group: click.Group, prefix: str = "graspy") -> Any:
-    for name, command in group.commands.items():
+    # Through list_commands and get_command: the CLI's group imports its commands when asked.
+    context = click.Context(group)
+    for name in group.list_commands(context):
+        command = group.get_command(context, name)
+        assert command is not None, name
         if isinstance(command, click.Group):
             yield from _commands(command, f"{prefix} {name}")
         else:

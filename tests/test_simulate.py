@@ -26,7 +26,6 @@ from oracles import box_mesh, prism_mesh, write_obj
 
 mujoco = pytest.importorskip("mujoco")
 
-from graspy import _core  # noqa: E402
 from graspy.errors import InputError  # noqa: E402
 from graspy.simulate import SIM_EXTRA_MESSAGE, SimOptions, collision_shape, mesh_key, model_at, simulate, simulate_document  # noqa: E402
 
@@ -209,7 +208,7 @@ def test_the_hand_is_where_graspys_hand_model_puts_it(cube: tuple[graspy.Mesh, P
     grasp[:3, 1] /= np.linalg.norm(grasp[:3, 1])
     grasp[:3, 2] = np.cross(grasp[:3, 0], grasp[:3, 1])
     model, data = model_at(cube[0], PANDA, grasp.tolist(), opening=opening)
-    boxes = _core.hand_boxes(PANDA.to_json(), opening, 0.0)
+    boxes = PANDA.core.boxes(opening, 0.0)
     names = ["finger0", "finger1", "palm"]
     for name, box in zip(names, boxes):
         geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name)
@@ -231,7 +230,7 @@ def test_the_hand_is_where_graspys_hand_model_puts_it(cube: tuple[graspy.Mesh, P
         assert model.geom_size[pad] == pytest.approx([box[3] - 0.00125, 0.0005, box[5] - 0.0025], abs=1e-12)
         assert local[0] == pytest.approx(box[0] - 0.00125, abs=1e-9)
     # the fingers close along the core's closing directions
-    fingers = _core.hand_fingers(PANDA.to_json(), opening)
+    fingers = PANDA.core.fingers(opening)
     for i, finger in enumerate(fingers):
         joint = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"finger{i}")
         assert data.xaxis[joint] == pytest.approx(grasp[:3, :3] @ finger[3:6], abs=1e-9)

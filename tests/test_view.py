@@ -13,7 +13,6 @@ from typing import Any
 import numpy as np
 import pytest
 from conftest import OBJECTS, run_cli
-from graspy import _core
 from graspy.errors import InputError
 from graspy.hands import load_hand
 from graspy.mesh import load_mesh
@@ -68,7 +67,7 @@ def test_finger_boxes_sit_on_the_core_fingers_lines(name: str) -> None:
     hand = load_hand(name)
     opening = 0.6 * hand.max_opening
     boxes = view.hand_boxes(hand, opening)
-    fingers = _core.hand_fingers(hand.to_json(), opening)
+    fingers = hand.core.fingers(opening)
     assert len(boxes) == len(fingers) + (hand.palm is not None)
     for box, finger in zip(boxes, fingers):
         origin, direction = finger[:3], finger[3:]

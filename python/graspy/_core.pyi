@@ -1,6 +1,6 @@
 # Type stubs for the compiled extension graspy._core (rust/graspy-py). Checked against the
 # compiled module by tests/test_stubs.py (mypy.stubtest).
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any, final
 
 import numpy as np
@@ -43,24 +43,44 @@ class Mesh:
     def contact_distances(self, points: npt.NDArray[np.float64], contacts_per_grasp: int) -> npt.NDArray[np.float64]: ...
     def contact_tolerance(self) -> float: ...
 
+@final
+class Hand:
+    @staticmethod
+    def preset(name: str) -> Hand: ...
+    @staticmethod
+    def from_text(source: str, text: str, format: str = "toml") -> Hand: ...
+    @staticmethod
+    def from_dict(data: Mapping[str, Any], source: str = "hand") -> Hand: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    @property
+    def name(self) -> str: ...
+    def fingers(self, width: float) -> npt.NDArray[np.float64]: ...
+    def boxes(self, opening: float, spread: float = 0.0) -> npt.NDArray[np.float64]: ...
+    def __reduce__(self) -> tuple[Callable[[Mapping[str, Any], str], Hand], tuple[dict[str, Any], str]]: ...
+
 def core_defaults() -> dict[str, float | str]: ...
 def validate_grasps(text: str, shape: str = "document", first_index: int = 0) -> str | None: ...
 def hand_presets() -> list[str]: ...
-def hand_json(source: str, text: str | None = None, format: str = "toml") -> str: ...
 def mass_properties(mesh: Mesh, density: float) -> dict[str, Any]: ...
-def analyze_record(
-    mesh: Mesh,
-    hand_json: str,
-    density: float,
-    hand_size: float | None = None,
-    hand_spread: float | None = None,
-    sos_ks: float = 1.0,
-    support_normal: list[float] = ...,
-    top_reachable: bool = True,
-    deformable: bool = False,
-    deformation_allowed: bool = False,
-    non_convexity_threshold: float = 0.1,
-) -> dict[str, Any]: ...
+
+@final
+class AnalysisOptions:
+    def __new__(
+        cls,
+        *,
+        density: float = ...,
+        hand_size: float | None = None,
+        hand_spread: float | None = None,
+        sos_ks: float = ...,
+        support_normal: Sequence[float] = ...,
+        top_reachable: bool = True,
+        deformable: bool = False,
+        deformation_allowed: bool = False,
+        non_convexity_threshold: float = ...,
+    ) -> AnalysisOptions: ...
+    def to_dict(self) -> dict[str, Any]: ...
+
+def analyze_record(mesh: Mesh, hand: Hand, options: AnalysisOptions | None = None) -> dict[str, Any]: ...
 def cip_responses(extents: npt.NDArray[np.float64], hand_size: float = 0.15, sos_ks: float = 1.0) -> npt.NDArray[np.float64]: ...
 def quality_batch(
     points: npt.NDArray[np.float64],
@@ -90,7 +110,7 @@ def primitive_wrenches(
 def torque_radius(mesh: Mesh, center: list[float]) -> float: ...
 def score_poses(
     mesh: Mesh,
-    hand_json: str,
+    hand: Hand,
     poses: npt.NDArray[np.float64],
     openings: npt.NDArray[np.float64],
     spreads: npt.NDArray[np.float64],
@@ -102,14 +122,14 @@ def score_poses(
     cone_edges: int,
     torsion: float,
     mass: float,
-    weights_json: str | None = None,
+    weights: dict[str, float] | None = None,
     presses: npt.NDArray[np.bool_] | None = None,
 ) -> dict[str, npt.NDArray[Any]]: ...
 def default_weights() -> dict[str, float]: ...
 def robust_defaults() -> dict[str, float]: ...
 def robust_quality(
     mesh: Mesh,
-    hand_json: str,
+    hand: Hand,
     poses: npt.NDArray[np.float64],
     openings: npt.NDArray[np.float64],
     spreads: npt.NDArray[np.float64],
@@ -127,8 +147,6 @@ def robust_quality(
     seed: int = 0,
     presses: npt.NDArray[np.bool_] | None = None,
 ) -> dict[str, npt.NDArray[np.float64]]: ...
-def hand_fingers(hand_json: str, width: float) -> npt.NDArray[np.float64]: ...
-def hand_boxes(hand_json: str, opening: float, spread: float = 0.0) -> npt.NDArray[np.float64]: ...
 def visual_criteria(
     contacts: npt.NDArray[np.float64], contacts_per_grasp: int, com: list[float], axes: npt.NDArray[np.float64]
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
@@ -165,21 +183,31 @@ def convention_batch(
     simox_ows_min_offset: float = ...,
 ) -> dict[str, npt.NDArray[Any]]: ...
 def dexnet_tangents(normals: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
+
+@final
+class PlanOptions:
+    def __new__(
+        cls,
+        *,
+        samples: int = 2000,
+        rotations: int = 4,
+        mu: float = ...,
+        cone_edges: int = ...,
+        torsion: float | None = None,
+        seed: int = 0,
+        top: int = 20,
+        torque_radius: float | None = None,
+        weights: Mapping[str, float] = ...,
+        diverse: float = ...,
+    ) -> PlanOptions: ...
+    def to_dict(self) -> dict[str, Any]: ...
+
 def plan_record(
     mesh: Mesh,
-    hand_json: str,
-    analysis_options_json: str,
-    samples: int = 2000,
-    rotations: int = 4,
-    mu: float = 0.5,
-    cone_edges: int = 8,
-    torsion: float = 0.0,
-    seed: int = 0,
-    top: int = 20,
-    torque_radius: float | None = None,
-    weights_json: str | None = None,
+    hand: Hand,
+    options: PlanOptions | None = None,
+    analysis: AnalysisOptions | None = None,
     progress: Callable[[int, int], object] | None = None,
-    diverse: float = 0.001,
 ) -> dict[str, Any]: ...
 def cops_section(
     mesh: Mesh, normal: tuple[float, float, float] | list[float]
@@ -210,9 +238,9 @@ def cops_terms(
 def cops_local_minima(map: npt.NDArray[np.float64], count: int, separation: int) -> npt.NDArray[np.int64]: ...
 def cops_quality_index(map: npt.NDArray[np.float64], pairs: npt.NDArray[np.int64]) -> npt.NDArray[np.float64]: ...
 def planar_outline(points: npt.NDArray[np.float64]) -> tuple[float, list[float], float, float, list[float]]: ...
-def planar_candidates(points: npt.NDArray[np.float64], hand_json: str, sampling: list[int]) -> npt.NDArray[np.float64]: ...
+def planar_candidates(points: npt.NDArray[np.float64], hand: Hand, sampling: list[int]) -> npt.NDArray[np.float64]: ...
 def planar_evaluate(
-    points: npt.NDArray[np.float64], hand_json: str, poses: npt.NDArray[np.float64]
+    points: npt.NDArray[np.float64], hand: Hand, poses: npt.NDArray[np.float64]
 ) -> tuple[npt.NDArray[np.int8], npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
 def error_table(name: str) -> npt.NDArray[np.float64]: ...
 def knn_posteriors(

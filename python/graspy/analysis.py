@@ -215,19 +215,18 @@ def analyze(
     """
     if not isinstance(hand, Hand):
         hand = load_hand(hand)
-    record = _core.analyze_record(
-        mesh._core,
-        hand.to_json(),
-        float(density),
-        None if hand_size is None else float(hand_size),
-        None if hand_spread is None else float(hand_spread),
-        float(sos_ks),
-        [float(x) for x in support_normal],
-        bool(top_reachable),
-        bool(deformable),
-        bool(deformation_allowed),
-        float(non_convexity_threshold),
+    options = _core.AnalysisOptions(
+        density=float(density),
+        hand_size=None if hand_size is None else float(hand_size),
+        hand_spread=None if hand_spread is None else float(hand_spread),
+        sos_ks=float(sos_ks),
+        support_normal=[float(x) for x in support_normal],
+        top_reachable=bool(top_reachable),
+        deformable=bool(deformable),
+        deformation_allowed=bool(deformation_allowed),
+        non_convexity_threshold=float(non_convexity_threshold),
     )
+    record = _core.analyze_record(mesh._core, hand.core, options)
     return Analysis._from_record(record)
 
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import json
 import os
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any, Literal
 
@@ -52,7 +52,12 @@ class PlanarHand:
 
 @dataclass(frozen=True)
 class Hand:
-    """A gripper. Lengths in metres."""
+    """A gripper. Lengths in metres.
+
+    Checked by the core when made (by :func:`load_hand`, or from these fields directly): the
+    core's :class:`graspy._core.Hand` it holds (``core``) is what every call that needs a hand
+    is given.
+    """
 
     name: str
     kind: HandKind
@@ -75,28 +80,45 @@ class Hand:
     weights: dict[str, float] | None = None
     #: Seed 002's planar three-finger model (``[planar]`` in the hand file; docs/hands.md).
     planar: PlanarHand | None = None
-    _json: str = field(default="", repr=False, compare=False)
+    #: The core's hand, made from the fields above (so a ``dataclasses.replace`` is checked too).
+    core: _core.Hand = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "core", _core.Hand.from_dict(_fields_dict(self), self.name))
 
     @classmethod
-    def _from_canonical(cls, text: str) -> Hand:
-        data: dict[str, Any] = json.loads(text)
+    def _from_core(cls, core: _core.Hand) -> Hand:
+        data = core.to_dict()
         palm = data.pop("palm", None)
         planar = data.pop("planar", None)
         return cls(
             **data,
             palm=Palm((palm["size"][0], palm["size"][1], palm["size"][2])) if palm else None,
             planar=_planar_hand(planar) if planar else None,
-            _json=text,
         )
 
     def to_dict(self) -> dict[str, Any]:
         """The hand as the JSON object a hand file holds."""
-        data: dict[str, Any] = json.loads(self._json)
-        return data
+        return self.core.to_dict()
 
     def to_json(self) -> str:
-        """Canonical JSON, as the core reads it."""
-        return self._json
+        """The hand as a JSON hand file's text (compact, every key)."""
+        return json.dumps(self.to_dict(), separators=(",", ":"))
+
+
+def _fields_dict(hand: Hand) -> dict[str, Any]:
+    data: dict[str, Any] = {f.name: getattr(hand, f.name) for f in fields(hand) if f.name != "core"}
+    for key in ("weights", "planar"):
+        if data[key] is None:
+            del data[key]
+    if hand.palm is not None:
+        data["palm"] = {"size": list(hand.palm.size)}
+    if hand.planar is not None:
+        planar = asdict(hand.planar)
+        planar["thumb_base"] = list(hand.planar.thumb_base)
+        planar["finger_base"] = list(hand.planar.finger_base)
+        data["planar"] = planar
+    return data
 
 
 def _planar_hand(data: dict[str, Any]) -> PlanarHand:
@@ -123,10 +145,10 @@ def load_hand(spec: str | os.PathLike[str] | None = None) -> Hand:
     HandError : unknown preset, unreadable or invalid file.
     """
     if spec is None:
-        return Hand._from_canonical(_core.hand_json(DEFAULT_HAND))
+        return Hand._from_core(_core.Hand.preset(DEFAULT_HAND))
     name = os.fspath(spec)
     if name in _core.hand_presets():
-        return Hand._from_canonical(_core.hand_json(name))
+        return Hand._from_core(_core.Hand.preset(name))
     path = Path(name)
     if not path.exists():
         presets = ", ".join(_core.hand_presets())
@@ -139,4 +161,4 @@ def load_hand(spec: str | os.PathLike[str] | None = None) -> Hand:
     except InputError as exc:
         family = HandPermissionError if isinstance(exc, InputPermissionError) else _core.HandError
         raise family(str(exc).replace("cannot read file", "cannot read hand file", 1)) from None
-    return Hand._from_canonical(_core.hand_json(name, text, suffix[1:]))
+    return Hand._from_core(_core.Hand.from_text(name, text, suffix[1:]))

@@ -11,7 +11,6 @@ weighted score. Everything runs in the Rust core (``rust/graspy-core/src/plan``)
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from collections.abc import Callable
@@ -89,22 +88,20 @@ def plan(
     if options.top < 0:
         raise InputError("--top must be >= 0")
     torsion = hand.contact_torsion if options.torsion is None else options.torsion
-    result = _core.plan_record(
-        mesh._core,
-        hand.to_json(),
-        json.dumps(options.analysis),
-        int(options.samples),
-        int(options.rotations),
-        float(options.mu),
-        int(options.cone_edges),
-        float(torsion),
-        int(options.seed),
-        int(options.top),
-        None if options.torque_radius is None else float(options.torque_radius),
-        json.dumps(options.weights),
-        progress,
-        float(options.diverse),
+    request = _core.PlanOptions(
+        samples=int(options.samples),
+        rotations=int(options.rotations),
+        mu=float(options.mu),
+        cone_edges=int(options.cone_edges),
+        torsion=float(torsion),
+        seed=int(options.seed),
+        top=int(options.top),
+        torque_radius=None if options.torque_radius is None else float(options.torque_radius),
+        weights=dict(options.weights),
+        diverse=float(options.diverse),
     )
+    analysis = _core.AnalysisOptions(**options.analysis)
+    result = _core.plan_record(mesh._core, hand.core, request, analysis, progress=progress)
     obj: dict[str, Any] = {
         "mesh": os.path.abspath(mesh.source) if os.path.exists(mesh.source) else mesh.source,
         "center_of_mass": result["center_of_mass"],

@@ -67,10 +67,10 @@ EXPERIENCE_SCHEMA = "graspy.experience"
 SCHEMA_VERSION = 1
 
 
-def _planar_hand_json(hand: Hand) -> str:
+def _planar_hand(hand: Hand) -> _core.Hand:
     if hand.planar is None:
         raise InputError(f"hand '{hand.name}' has no [planar] section (seed 002's planar model); try --hand barrett")
-    return hand.to_json()
+    return hand.core
 
 
 @dataclass
@@ -104,7 +104,7 @@ def evaluate(points: npt.ArrayLike, hand: Hand, poses: npt.ArrayLike) -> PlanarG
     counter-clockwise contour `points` (N, 2), in parallel in the core."""
     p = np.ascontiguousarray(np.asarray(points, dtype=np.float64))
     q = np.ascontiguousarray(np.atleast_2d(np.asarray(poses, dtype=np.float64)))
-    status, features, d = _core.planar_evaluate(p, _planar_hand_json(hand), q)
+    status, features, d = _core.planar_evaluate(p, _planar_hand(hand), q)
     m = len(q)
     return PlanarGrasps(
         q,
@@ -138,7 +138,7 @@ def candidate_poses(points: npt.ArrayLike, hand: Hand, sampling: PlanarSampling 
     if min(s.angles, s.spreads, s.across, s.along) < 1:
         raise InputError("the planar sampling counts must be >= 1")
     p = np.ascontiguousarray(np.asarray(points, dtype=np.float64))
-    poses: FloatArray = _core.planar_candidates(p, _planar_hand_json(hand), [s.angles, s.spreads, s.across, s.along])
+    poses: FloatArray = _core.planar_candidates(p, _planar_hand(hand), [s.angles, s.spreads, s.across, s.along])
     return poses
 
 

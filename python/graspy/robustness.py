@@ -128,7 +128,7 @@ def evaluate_robustness(
         # The one closing model (plan's): each perturbed pose closed and scored as plan scores.
         closed = _core.score_poses(
             mesh._core,
-            hand.to_json(),
+            hand.core,
             np.ascontiguousarray(poses),
             np.full(len(poses), float(opening)),
             np.full(len(poses), float(g.get("finger_spread", 0.0) or 0.0)),

@@ -7,7 +7,6 @@ All geometry and metrics run in the Rust core.
 
 from __future__ import annotations
 
-import json
 from collections import defaultdict
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
@@ -203,7 +202,7 @@ def _close_posed(
     weights = grasp_weights(options.weights)
     out = _core.score_poses(
         mesh._core,
-        hand.to_json(),
+        hand.core,
         np.ascontiguousarray(poses),
         np.ascontiguousarray(openings),
         np.ascontiguousarray(spreads),
@@ -214,7 +213,7 @@ def _close_posed(
         cone_edges=options.cone_edges,
         torsion=torsion,
         mass=float(analysis.mass),
-        weights_json=json.dumps(weights) if weights else None,
+        weights=weights or None,
         presses=np.array([bool(grasps[i].get("press", False)) for i in posed]),
     )
     pose_scores: dict[int, dict[str, Any]] = {}
@@ -224,7 +223,7 @@ def _close_posed(
         noise = options.robust
         robust = _core.robust_quality(
             mesh._core,
-            hand.to_json(),
+            hand.core,
             np.ascontiguousarray(poses),
             np.ascontiguousarray(openings),
             np.ascontiguousarray(spreads),

@@ -35,7 +35,6 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from graspy import _core
 from graspy.defaults import DEFAULT_DENSITY
 from graspy.errors import InputError
 from graspy.grasps import GraspSet, grasp_opening, grasp_pose, object_mesh
@@ -465,8 +464,8 @@ class _HandLayout:
 def _hand_layout(hand: Hand, opening: float, spread: float) -> _HandLayout:
     import numpy as np
 
-    boxes = np.asarray(_core.hand_boxes(hand.to_json(), opening, spread), dtype=float)
-    fingers = np.asarray(_core.hand_fingers(hand.to_json(), opening), dtype=float)
+    boxes = np.asarray(hand.core.boxes(opening, spread), dtype=float)
+    fingers = np.asarray(hand.core.fingers(opening), dtype=float)
     n = len(fingers)
     travel = [max(0.0, (opening - hand.min_opening) / 2.0)] * n
     sides = [1 if f[4] > 0 else -1 for f in fingers]
@@ -480,7 +479,7 @@ def _finger_start(hand: Hand, layout: _HandLayout, opening: float, spread: float
     import numpy as np
 
     q = (layout.opening - opening) / 2.0
-    want = np.asarray(_core.hand_boxes(hand.to_json(), opening, spread), dtype=float)
+    want = np.asarray(hand.core.boxes(opening, spread), dtype=float)
     have = np.asarray(layout.boxes, dtype=float)
     if want.shape != have.shape or q < -1e-12:
         return None
@@ -512,8 +511,8 @@ def final_hand_boxes(hand: Hand, opening: float, spread: float, travel: Sequence
     palm) with each finger moved its ``finger_travel`` along its closing direction."""
     import numpy as np
 
-    boxes = np.asarray(_core.hand_boxes(hand.to_json(), float(opening), float(spread)), dtype=float)
-    fingers = np.asarray(_core.hand_fingers(hand.to_json(), float(opening)), dtype=float)
+    boxes = np.asarray(hand.core.boxes(float(opening), float(spread)), dtype=float)
+    fingers = np.asarray(hand.core.fingers(float(opening)), dtype=float)
     if len(travel) != len(fingers):
         raise InputError(f"finger_travel has {len(travel)} values; hand '{hand.name}' has {len(fingers)} fingers")
     return _moved_boxes(boxes, fingers[:, 3:6].tolist(), travel)
@@ -953,9 +952,9 @@ def model_at(
 _WORKER: _Worker | None = None
 
 
-def _init_worker(shape: CollisionShape, body: ObjectBody, hand_json: str, options: SimOptions) -> None:
+def _init_worker(shape: CollisionShape, body: ObjectBody, hand: Hand, options: SimOptions) -> None:
     global _WORKER
-    _WORKER = _Worker(shape, body, Hand._from_canonical(hand_json), options)
+    _WORKER = _Worker(shape, body, hand, options)
 
 
 def _work(job: tuple[int, tuple[list[list[float]], float, float]]) -> tuple[int, dict[str, Any]]:
@@ -1048,7 +1047,7 @@ def simulate_document(
         context = multiprocessing.get_context("spawn")
         processes = min(options.workers, total)
         chunk = max(1, min(8, total // (processes * 4)))
-        with context.Pool(processes, initializer=_init_worker, initargs=(shape, body, the_hand.to_json(), options)) as pool:
+        with context.Pool(processes, initializer=_init_worker, initargs=(shape, body, the_hand, options)) as pool:
             for n, (i, rec) in enumerate(pool.imap_unordered(_work, jobs, chunksize=chunk), start=1):
                 results[i] = rec
                 if progress is not None:

@@ -26,7 +26,6 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from graspy import _core
 from graspy.errors import InputError
 from graspy.grasps import grasp_opening
 from graspy.hands import Hand
@@ -120,7 +119,7 @@ def hand_boxes(hand: Hand, opening: float, finger_spread: float = 0.0) -> list[H
     y = +opening/2, z = +-inter_finger_distance/2, turned about x by +-finger_spread/2.
     The palm sits behind the fingers' bases.
     """
-    rows = _core.hand_boxes(hand.to_json(), float(opening), float(finger_spread))
+    rows = hand.core.boxes(float(opening), float(finger_spread))
     return [HandBox((r[0], r[1], r[2]), (r[3], r[4], r[5]), r[6]) for r in rows.tolist()]
 
 

@@ -4,7 +4,6 @@ same function runs on every executor."""
 
 from __future__ import annotations
 
-import json
 import os
 import socket
 import threading
@@ -66,8 +65,7 @@ def _summary(values: list[float]) -> dict[str, float] | None:
 
 
 def _hand_of(resolved: dict[str, Any]) -> Hand:
-    text = _core.hand_json(resolved["hand"], json.dumps(resolved["hand_definition"]), "json")
-    return Hand._from_canonical(text)
+    return Hand._from_core(_core.Hand.from_dict(resolved["hand_definition"], resolved["hand"]))
 
 
 def _base_record(task: ObjectTask) -> dict[str, Any]:

@@ -34,10 +34,52 @@ pub struct AnalyzeOptions {
 }
 
 impl AnalyzeOptions {
+    /// The default options ([`AnalysisSettings::default`]) for `hand`.
     pub fn new(hand: Hand) -> Self {
-        AnalyzeOptions {
+        AnalysisSettings::default().for_hand(hand)
+    }
+
+    /// The options a caller sets ([`AnalysisSettings`]), without the hand.
+    pub fn settings(&self) -> AnalysisSettings {
+        AnalysisSettings {
+            density: self.density,
+            hand_size: self.hand_size,
+            hand_spread: self.hand_spread,
+            sos_ks: self.sos_ks,
+            support_normal: self.support_normal,
+            top_reachable: self.top_reachable,
+            deformable: self.deformable,
+            deformation_allowed: self.deformation_allowed,
+            non_convexity_threshold: self.non_convexity_threshold,
+        }
+    }
+}
+
+/// The analysis options a caller sets (`graspy analyze`'s flags, `graspy plan`'s analysis
+/// options, the Python `AnalysisOptions`): every key optional ([`Default`] is
+/// [`AnalyzeOptions::new`]'s), unknown keys refused. [`AnalysisSettings::from_value`] reads and
+/// checks them once; [`AnalysisSettings::for_hand`] gives the options of one analysis.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AnalysisSettings {
+    /// kg/m^3.
+    pub density: f64,
+    /// Overrides the hand's H (seed 000), m.
+    pub hand_size: Option<f64>,
+    /// Overrides the hand's spread s_hand (seed 004), m.
+    pub hand_spread: Option<f64>,
+    pub sos_ks: f64,
+    pub support_normal: [f64; 3],
+    pub top_reachable: bool,
+    pub deformable: bool,
+    pub deformation_allowed: bool,
+    pub non_convexity_threshold: f64,
+}
+
+impl Default for AnalysisSettings {
+    fn default() -> Self {
+        AnalysisSettings {
             density: crate::mass::DEFAULT_DENSITY,
-            hand,
             hand_size: None,
             hand_spread: None,
             sos_ks: crate::cip::DEFAULT_SOS_KS,
@@ -46,6 +88,65 @@ impl AnalyzeOptions {
             deformable: false,
             deformation_allowed: false,
             non_convexity_threshold: crate::support::DEFAULT_NON_CONVEXITY_THRESHOLD,
+        }
+    }
+}
+
+impl AnalysisSettings {
+    /// Settings from an object of some of their keys ([`crate::error::options_from_value`]:
+    /// an unknown key or a value of the wrong type is an error naming it), checked
+    /// ([`AnalysisSettings::validate`]).
+    ///
+    /// ```
+    /// use graspy_core::analyze::AnalysisSettings;
+    /// let s = AnalysisSettings::from_value(serde_json::json!({"density": 800.0, "top_reachable": false}))?;
+    /// assert_eq!((s.density, s.top_reachable, s.deformable), (800.0, false, false));
+    /// let e = AnalysisSettings::from_value(serde_json::json!({"densty": 800.0})).unwrap_err();
+    /// assert!(e.to_string().contains("'densty'"));
+    /// # Ok::<(), graspy_core::Error>(())
+    /// ```
+    pub fn from_value(value: serde_json::Value) -> Result<AnalysisSettings> {
+        let settings: AnalysisSettings = crate::error::options_from_value("analysis options", value)?;
+        settings.validate()?;
+        Ok(settings)
+    }
+
+    /// The checks [`analyze`] makes of its options: density, hand size and spread (when set)
+    /// and k_s positive, the non-convexity threshold in [0, 1), the support normal non-zero.
+    pub fn validate(&self) -> Result<()> {
+        require_positive("density", self.density)?;
+        if let Some(h) = self.hand_size {
+            require_positive("hand size", h)?;
+        }
+        if let Some(s) = self.hand_spread {
+            require_positive("hand spread", s)?;
+        }
+        if !self.sos_ks.is_finite() || self.sos_ks <= 0.0 {
+            return Err(Error::InvalidArgument(format!("sos k_s must be positive, got {}", self.sos_ks)));
+        }
+        if !(0.0..1.0).contains(&self.non_convexity_threshold) {
+            return Err(Error::InvalidArgument(format!(
+                "the non-convexity threshold must be in [0, 1), got {}",
+                self.non_convexity_threshold
+            )));
+        }
+        unit_normal(self.support_normal)?;
+        Ok(())
+    }
+
+    /// The options of an analysis for `hand` with these settings.
+    pub fn for_hand(&self, hand: Hand) -> AnalyzeOptions {
+        AnalyzeOptions {
+            density: self.density,
+            hand_size: self.hand_size,
+            hand_spread: self.hand_spread,
+            sos_ks: self.sos_ks,
+            support_normal: self.support_normal,
+            top_reachable: self.top_reachable,
+            deformable: self.deformable,
+            deformation_allowed: self.deformation_allowed,
+            non_convexity_threshold: self.non_convexity_threshold,
+            hand,
             shape_thresholds: ShapeThresholds::default(),
         }
     }
@@ -111,15 +212,7 @@ pub fn analyze(mesh: &Mesh, units: Option<Units>, options: &AnalyzeOptions) -> R
     require_positive("density", options.density)?;
     let hand_size = require_positive("hand size", options.hand_size.unwrap_or(options.hand.hand_size))?;
     let hand_spread = require_positive("hand spread", options.hand_spread.unwrap_or(options.hand.max_opening))?;
-    if !options.sos_ks.is_finite() || options.sos_ks <= 0.0 {
-        return Err(Error::InvalidArgument(format!("sos k_s must be positive, got {}", options.sos_ks)));
-    }
-    if !(0.0..1.0).contains(&options.non_convexity_threshold) {
-        return Err(Error::InvalidArgument(format!(
-            "the non-convexity threshold must be in [0, 1), got {}",
-            options.non_convexity_threshold
-        )));
-    }
+    options.settings().validate()?;
     let up = unit_normal(options.support_normal)?;
 
     let (mass, mass_warnings) = mass_properties(mesh, options.density)?;
@@ -180,4 +273,61 @@ pub fn analyze(mesh: &Mesh, units: Option<Units>, options: &AnalyzeOptions) -> R
         warnings,
         hull_vertices: hull.map(|h| h.vertices.iter().map(|v| v.to_array()).collect()).unwrap_or_default(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    #[test]
+    fn settings_default_to_the_options_of_new() {
+        let hand = Hand::preset("generic").unwrap();
+        assert_eq!(AnalyzeOptions::new(hand.clone()).settings(), AnalysisSettings::default());
+        assert_eq!(AnalysisSettings::from_value(json!({})).unwrap(), AnalysisSettings::default());
+    }
+
+    #[test]
+    fn settings_round_trip_through_their_value() {
+        let s = AnalysisSettings {
+            density: 750.0,
+            hand_size: Some(0.12),
+            support_normal: [0.0, 1.0, 0.0],
+            top_reachable: false,
+            non_convexity_threshold: 0.2,
+            ..AnalysisSettings::default()
+        };
+        let again = AnalysisSettings::from_value(serde_json::to_value(&s).unwrap()).unwrap();
+        assert_eq!(again, s);
+        let options = again.for_hand(Hand::preset("panda").unwrap());
+        assert_eq!(options.settings(), s);
+        assert_eq!(options.hand.name, "panda");
+    }
+
+    #[test]
+    fn unknown_keys_and_wrong_types_are_errors_naming_the_key() {
+        let e = AnalysisSettings::from_value(json!({"densty": 800.0})).unwrap_err().to_string();
+        assert!(e.contains("'densty'") && e.contains("unknown field"), "{e}");
+        let e = AnalysisSettings::from_value(json!({"density": 800.0, "top_reachable": "no"})).unwrap_err().to_string();
+        assert!(e.starts_with("analysis options: 'top_reachable': invalid type"), "{e}");
+        let e = AnalysisSettings::from_value(json!({"support_normal": [0.0, 1.0]})).unwrap_err().to_string();
+        assert!(e.contains("'support_normal'"), "{e}");
+        let e = AnalysisSettings::from_value(json!([1, 2])).unwrap_err().to_string();
+        assert!(e.contains("mapping"), "{e}");
+        // null leaves an optional length unset.
+        assert_eq!(AnalysisSettings::from_value(json!({"hand_size": null})).unwrap().hand_size, None);
+    }
+
+    #[test]
+    fn settings_are_checked_as_analyze_checks_them() {
+        for bad in [
+            json!({"density": -1.0}),
+            json!({"hand_size": 0.0}),
+            json!({"sos_ks": 0.0}),
+            json!({"non_convexity_threshold": 1.0}),
+            json!({"support_normal": [0.0, 0.0, 0.0]}),
+        ] {
+            assert!(matches!(AnalysisSettings::from_value(bad.clone()), Err(Error::InvalidArgument(_))), "{bad}");
+        }
+    }
 }

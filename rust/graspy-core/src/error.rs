@@ -142,6 +142,34 @@ pub fn require_positive(name: &str, value: f64) -> Result<f64> {
     }
 }
 
+/// Options of type `T` (a struct whose every field has a default, with
+/// `#[serde(default, deny_unknown_fields)]`) from a JSON-like object of some of its keys, as a
+/// caller gives them (a Python dict, a run file's table). An unknown key, a value of the wrong
+/// type and anything but an object are errors that name `what` and the key:
+/// `"analysis options: 'top_reachable': invalid type: string \"no\", expected a boolean"`.
+pub fn options_from_value<T: serde::de::DeserializeOwned>(what: &str, value: serde_json::Value) -> Result<T> {
+    let serde_json::Value::Object(map) = value else {
+        return Err(Error::InvalidArgument(format!(
+            "{what} must be a mapping of option names to values, got {}",
+            one_line(&value.to_string())
+        )));
+    };
+    match serde_json::from_value::<T>(serde_json::Value::Object(map.clone())) {
+        Ok(options) => Ok(options),
+        Err(whole) => {
+            // serde names an unknown key but not the key of a value of the wrong type: each key
+            // alone finds it (every other field keeps its default).
+            for (key, v) in map {
+                let one = serde_json::Value::Object([(key.clone(), v)].into_iter().collect());
+                if let Err(e) = serde_json::from_value::<T>(one) {
+                    return Err(Error::InvalidArgument(one_line(&format!("{what}: '{key}': {e}"))));
+                }
+            }
+            Err(Error::InvalidArgument(one_line(&format!("{what}: {whole}"))))
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     #[test]

@@ -211,6 +211,14 @@ impl Hand {
         hand.validated(source_name)
     }
 
+    /// A hand from an already parsed description (a Python dict, a benchmark run's copy of a
+    /// hand file), checked as a file is.
+    pub fn from_value(source_name: &str, value: serde_json::Value) -> Result<Hand> {
+        let hand: Hand = serde_json::from_value(value)
+            .map_err(|e| Error::Hand { source_name: source_name.to_string(), reason: one_line(&e.to_string()) })?;
+        hand.validated(source_name)
+    }
+
     fn validated(self, source_name: &str) -> Result<Hand> {
         let bad = |reason: String| Error::Hand { source_name: source_name.to_string(), reason };
         let positive = [
@@ -287,6 +295,28 @@ mod tests {
     fn unknown_keys_are_rejected() {
         let text = include_str!("../hands/generic.toml").replace("max_opening", "max_openin");
         assert!(Hand::from_toml("x.toml", &text).is_err());
+    }
+
+    #[test]
+    fn a_hand_round_trips_through_its_value() {
+        for (name, _) in PRESETS {
+            let hand = Hand::preset(name).unwrap();
+            let value = serde_json::to_value(&hand).unwrap();
+            let again = Hand::from_value(name, value.clone()).unwrap();
+            assert_eq!(serde_json::to_value(&again).unwrap(), value);
+        }
+    }
+
+    #[test]
+    fn a_value_is_checked_as_a_file_is() {
+        let mut value = serde_json::to_value(Hand::preset("generic").unwrap()).unwrap();
+        value["max_openin"] = serde_json::json!(0.1);
+        let err = Hand::from_value("dict", value).unwrap_err().to_string();
+        assert!(err.contains("max_openin"), "{err}");
+        let mut value = serde_json::to_value(Hand::preset("generic").unwrap()).unwrap();
+        value["max_opening"] = serde_json::json!(-1.0);
+        let err = Hand::from_value("dict", value).unwrap_err().to_string();
+        assert!(err.contains("max_opening"), "{err}");
     }
 
     #[test]

@@ -8,12 +8,13 @@ use std::path::Path;
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
+use graspy_core::analyze::AnalyzeOptions;
 use graspy_core::approach::reach;
 use graspy_core::cancel::{self, Scope};
 use graspy_core::cops::{Contour, Rules, Setup};
 use graspy_core::hand::Hand;
 use graspy_core::plan::antipodal::pose_from_axes;
-use graspy_core::plan::record::{analyze_options_from_json, plan_record, PlanRequest};
+use graspy_core::plan::record::{plan_record, PlanRequest};
 use graspy_core::plan::Weights;
 use graspy_core::quality::closing::GraspPose;
 use graspy_core::quality::grasp::{ObjectFrame, Scorer};
@@ -79,7 +80,7 @@ fn a_request_outside_any_scope_is_dropped_and_the_last_scope_clears_it() {
 #[test]
 fn planning_stops_in_the_ray_casting_and_in_the_candidates() {
     let mesh = cup();
-    let options = analyze_options_from_json(panda(), "{}").unwrap();
+    let options = AnalyzeOptions::new(panda());
     let request = PlanRequest {
         samples: 2_000_000,
         rotations: 4,

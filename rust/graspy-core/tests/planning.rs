@@ -9,7 +9,7 @@ use graspy_core::hand::Hand;
 use graspy_core::mesh::{LoadOptions, Mesh, Vector};
 use graspy_core::plan::antipodal::pose_from_axes;
 use graspy_core::plan::geometry::{box_depth_below, finger_placements, hand_boxes_at, sweep_box, HandBox};
-use graspy_core::plan::record::{analyze_options_from_json, grasp_record, plan_record, PlanRequest};
+use graspy_core::plan::record::{grasp_record, plan_record, PlanRequest, PlanSettings};
 use graspy_core::plan::{plan, PlanOptions, Weights};
 
 fn mesh_from(vertices: &[[f64; 3]], triangles: &[[usize; 3]]) -> Mesh {
@@ -415,7 +415,7 @@ fn request(seed: u64) -> PlanRequest {
 fn a_plan_record_lists_the_plans_grasps_with_their_poses_and_the_run() {
     let mesh = block(0.05, 0.04, 0.03);
     let hand = Hand::preset("generic").unwrap();
-    let analyze_options = analyze_options_from_json(hand.clone(), "{}").unwrap();
+    let analyze_options = AnalyzeOptions::new(hand.clone());
     let record = plan_record(&mesh, None, &analyze_options, &request(4), None).unwrap();
     // The same run through the parts: the record is their output, nothing recomputed.
     let a = analyze(&mesh, None, &AnalyzeOptions::new(hand.clone())).unwrap();
@@ -447,7 +447,7 @@ fn a_plan_record_lists_the_plans_grasps_with_their_poses_and_the_run() {
 #[test]
 fn a_plan_request_is_checked_before_the_analysis_and_the_torque_radius_after() {
     let mesh = block(0.05, 0.04, 0.03);
-    let options = analyze_options_from_json(Hand::preset("generic").unwrap(), "{}").unwrap();
+    let options = AnalyzeOptions::new(Hand::preset("generic").unwrap());
     let message = |r: PlanRequest| plan_record(&mesh, None, &options, &r, None).unwrap_err().to_string();
     assert_eq!(message(PlanRequest { mu: -1.0, ..request(1) }), "mu must be finite and >= 0, got -1");
     assert_eq!(message(PlanRequest { torsion: f64::NAN, ..request(1) }), "torsion must be finite and >= 0, got NaN");
@@ -460,25 +460,31 @@ fn a_plan_request_is_checked_before_the_analysis_and_the_torque_radius_after() {
 }
 
 #[test]
-fn analysis_options_from_json_keep_the_defaults_for_what_is_missing() {
-    let hand = Hand::preset("generic").unwrap();
-    let defaults = AnalyzeOptions::new(hand.clone());
-    let o = analyze_options_from_json(hand.clone(), "{}").unwrap();
-    assert_eq!(
-        (o.density, o.sos_ks, o.support_normal, o.top_reachable),
-        (defaults.density, defaults.sos_ks, defaults.support_normal, true)
-    );
-    assert_eq!((o.hand_size, o.hand_spread), (None, None));
-    let text = r#"{"density": 500, "hand_size": 0.2, "sos_ks": 2, "support_normal": [0, 1, 0], "top_reachable": false,
-                   "deformable": true, "deformation_allowed": true, "hand_spread": null}"#;
-    let o = analyze_options_from_json(hand.clone(), text).unwrap();
-    assert_eq!((o.density, o.hand_size, o.hand_spread, o.sos_ks), (500.0, Some(0.2), None, 2.0));
-    assert_eq!(o.support_normal, [0.0, 1.0, 0.0]);
-    assert!(!o.top_reachable && o.deformable && o.deformation_allowed);
-    // A support normal that is not 3 values is ignored; text that is not JSON is refused.
-    assert_eq!(analyze_options_from_json(hand.clone(), r#"{"support_normal": [1, 0]}"#).unwrap().support_normal, defaults.support_normal);
-    let e = analyze_options_from_json(hand, "{").unwrap_err();
-    assert_eq!(e.kind(), graspy_core::ErrorKind::Input);
+fn plan_settings_keep_the_defaults_for_what_is_missing_and_settle_for_the_hand() {
+    let mut hand = Hand::preset("generic").unwrap();
+    hand.contact_torsion = 0.004;
+    let s = PlanSettings::from_value(serde_json::json!({})).unwrap();
+    assert_eq!(s, PlanSettings::default());
+    let r = s.request(&hand).unwrap();
+    assert_eq!((r.samples, r.rotations, r.top, r.torsion, r.torque_radius), (2000, 4, 20, 0.004, None));
+    assert_eq!(r.weights, Weights::for_hand(&hand, &[]).unwrap());
+    let s = PlanSettings::from_value(serde_json::json!({"samples": 300, "torsion": 0.0, "seed": 7, "weights": {"depth": 0.5}})).unwrap();
+    let r = s.request(&hand).unwrap();
+    assert_eq!((r.samples, r.torsion, r.seed, r.weights.depth), (300, 0.0, 7, 0.5));
+    // Round trip through its value.
+    assert_eq!(PlanSettings::from_value(serde_json::to_value(&s).unwrap()).unwrap(), s);
+}
+
+#[test]
+fn plan_settings_refuse_unknown_keys_wrong_types_and_bad_values_naming_them() {
+    let message = |v: serde_json::Value| PlanSettings::from_value(v).unwrap_err().to_string();
+    assert!(message(serde_json::json!({"sampels": 10})).starts_with("plan options: 'sampels': unknown field"));
+    assert!(message(serde_json::json!({"top": "all"})).starts_with("plan options: 'top': invalid type"));
+    assert!(message(serde_json::json!({"top": -1})).starts_with("plan options: 'top': invalid value"));
+    assert_eq!(message(serde_json::json!({"weights": {"epsilom": 1.0}})).split(" (").next(), Some("unknown weight 'epsilom'"));
+    assert_eq!(message(serde_json::json!({"samples": 0})), "the number of samples and of rotations must be at least 1");
+    assert_eq!(message(serde_json::json!({"mu": -1.0})), "mu must be finite and >= 0, got -1");
+    assert_eq!(message(serde_json::json!({"torque_radius": 0.0})), "the torque radius must be a positive length, got 0");
 }
 
 #[test]

@@ -4,12 +4,13 @@ use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
 
-use graspy_core::analyze::{analyze as core_analyze, AnalyzeOptions};
+use graspy_core::analyze::{analyze as core_analyze, AnalysisSettings};
 
 use pyo3::types::PyDict;
 
-use crate::errors::{detached, to_python, InputError};
-use crate::hands::hand_from_canonical_json;
+use crate::convert::kwargs_value;
+use crate::errors::{detached, to_py_err, to_python, to_python_ordered, InputError};
+use crate::hands::PyHand;
 use crate::mesh::PyMesh;
 
 /// Mass properties: a dict `{"mass_properties": {...}, "warnings": [...]}`.
@@ -23,37 +24,44 @@ pub fn mass_properties<'py>(py: Python<'py>, mesh: &PyMesh, density: f64) -> PyR
     Ok(record.into_any())
 }
 
-/// The full analysis of a mesh: the record `graspy analyze --json` writes (schema
+/// The analysis options (`graspy_core::analyze::AnalysisSettings`), read and checked once from
+/// keyword arguments: an unknown key or a value of the wrong type is an `InputError` naming it.
+#[pyclass(name = "AnalysisOptions", module = "graspy._core", frozen)]
+pub struct PyAnalysisOptions {
+    pub inner: AnalysisSettings,
+}
+
+#[pymethods]
+impl PyAnalysisOptions {
+    #[new]
+    #[pyo3(signature = (**options))]
+    fn new(options: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let value = kwargs_value("analysis options", options)?;
+        Ok(PyAnalysisOptions { inner: AnalysisSettings::from_value(value).map_err(to_py_err)? })
+    }
+
+    /// Every option by name, defaults filled in.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_python_ordered(py, &self.inner)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("<graspy._core.AnalysisOptions {}>", serde_json::to_string(&self.inner).unwrap_or_default())
+    }
+}
+
+/// The full analysis of a mesh for a hand: the record `graspy analyze --json` writes (schema
 /// `graspy.analysis`), as a dict.
 #[pyfunction]
-#[pyo3(signature = (mesh, hand_json, density, hand_size=None, hand_spread=None, sos_ks=1.0,
-                    support_normal=[0.0, 0.0, 1.0], top_reachable=true, deformable=false,
-                    deformation_allowed=false, non_convexity_threshold=0.1))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (mesh, hand, options=None))]
 pub fn analyze_record<'py>(
     py: Python<'py>,
     mesh: &PyMesh,
-    hand_json: &str,
-    density: f64,
-    hand_size: Option<f64>,
-    hand_spread: Option<f64>,
-    sos_ks: f64,
-    support_normal: [f64; 3],
-    top_reachable: bool,
-    deformable: bool,
-    deformation_allowed: bool,
-    non_convexity_threshold: f64,
+    hand: &PyHand,
+    options: Option<&PyAnalysisOptions>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let mut options = AnalyzeOptions::new(hand_from_canonical_json(hand_json)?);
-    options.density = density;
-    options.hand_size = hand_size;
-    options.hand_spread = hand_spread;
-    options.sos_ks = sos_ks;
-    options.support_normal = support_normal;
-    options.top_reachable = top_reachable;
-    options.deformable = deformable;
-    options.deformation_allowed = deformation_allowed;
-    options.non_convexity_threshold = non_convexity_threshold;
+    let settings = options.map(|o| o.inner.clone()).unwrap_or_default();
+    let options = settings.for_hand((*hand.inner).clone());
     let inner = mesh.inner.clone();
     let units = mesh.units;
     let analysis = detached(py, move || core_analyze(&inner, units, &options))?;

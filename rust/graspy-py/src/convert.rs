@@ -1,20 +1,31 @@
 //! Conversions the domains share: numpy rows to the core's fixed-size arrays and back, and the
-//! JSON arguments several functions take.
+//! Python data for the core's options readers and the ranking weight overrides several
+//! functions take.
 
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 use crate::errors::InputError;
 
-pub fn weight_overrides(weights_json: Option<&str>) -> PyResult<Vec<(String, f64)>> {
-    match weights_json {
-        Some(text) => Ok(serde_json::from_str::<std::collections::BTreeMap<String, f64>>(text)
-            .map_err(|e| InputError::new_err(format!("weights: {e}")))?
-            .into_iter()
-            .collect()),
-        None => Ok(Vec::new()),
+/// Python data (dicts, lists, numbers, strings) as a `serde_json::Value`; the error says why
+/// it is not such data.
+pub fn value_of(data: &Bound<'_, PyAny>) -> Result<serde_json::Value, String> {
+    pythonize::depythonize(data).map_err(|e| e.to_string())
+}
+
+/// Keyword arguments (or none) as a JSON object, for the core's options readers.
+pub fn kwargs_value(what: &str, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<serde_json::Value> {
+    match kwargs {
+        Some(d) => value_of(d.as_any()).map_err(|e| InputError::new_err(format!("{what}: {e}"))),
+        None => Ok(serde_json::Value::Object(Default::default())),
     }
+}
+
+/// Ranking weight overrides by name (the core checks the names and values).
+pub fn weight_overrides(weights: Option<std::collections::BTreeMap<String, f64>>) -> Vec<(String, f64)> {
+    weights.map(|w| w.into_iter().collect()).unwrap_or_default()
 }
 
 pub fn poses_from(poses: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<graspy_core::quality::closing::Pose>> {

@@ -9,7 +9,7 @@ use pyo3::create_exception;
 use pyo3::exceptions::{PyException, PyFileNotFoundError, PyKeyboardInterrupt, PyPermissionError};
 use pyo3::prelude::*;
 
-use pyo3::types::{PyDict, PyTuple, PyType};
+use pyo3::types::{PyDict, PyList, PyTuple, PyType};
 
 use graspy_core::{Error, ErrorKind, IoCause};
 
@@ -162,6 +162,35 @@ pub fn json_err(e: serde_json::Error) -> PyErr {
 pub fn to_python<'py, T: serde::Serialize + ?Sized>(py: Python<'py>, record: &T) -> PyResult<Bound<'py, PyAny>> {
     let value = serde_json::to_value(record).map_err(json_err)?;
     pythonize::pythonize(py, &value).map_err(|e| GraspyError::new_err(format!("internal error converting a result: {e}")))
+}
+
+/// A core value as Python objects in its fields' order ([`to_python`] sorts a struct's keys),
+/// for a value a user reads key by key (a hand as its file lists it): structs and maps become
+/// dicts, sequences and fixed-size arrays lists. For values without non-finite numbers (the
+/// checked hand and options).
+pub fn to_python_ordered<'py, T: serde::Serialize + ?Sized>(py: Python<'py>, value: &T) -> PyResult<Bound<'py, PyAny>> {
+    let object = pythonize::pythonize(py, value).map_err(|e| GraspyError::new_err(format!("internal error converting a result: {e}")))?;
+    lists_for_tuples(object)
+}
+
+/// pythonize makes a fixed-size array a tuple; JSON (and [`to_python`]) makes it a list.
+fn lists_for_tuples(object: Bound<'_, PyAny>) -> PyResult<Bound<'_, PyAny>> {
+    let py = object.py();
+    if let Ok(tuple) = object.cast::<PyTuple>() {
+        let items = tuple.iter().map(lists_for_tuples).collect::<PyResult<Vec<_>>>()?;
+        return Ok(PyList::new(py, items)?.into_any());
+    }
+    if let Ok(dict) = object.cast::<PyDict>() {
+        let items: Vec<_> = dict.iter().collect();
+        for (key, item) in items {
+            dict.set_item(key, lists_for_tuples(item)?)?;
+        }
+    } else if let Ok(list) = object.cast::<PyList>() {
+        for k in 0..list.len() {
+            list.set_item(k, lists_for_tuples(list.get_item(k)?)?)?;
+        }
+    }
+    Ok(object)
 }
 
 /// Asks every long core call in flight, on any thread, to stop: each raises `KeyboardInterrupt`

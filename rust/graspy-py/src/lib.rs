@@ -39,10 +39,12 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InputError", py.get_type::<errors::InputError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<mesh::PyMesh>()?;
+    m.add_class::<hands::PyHand>()?;
+    m.add_class::<analysis::PyAnalysisOptions>()?;
+    m.add_class::<plan::PyPlanOptions>()?;
     m.add_function(wrap_pyfunction!(defaults::core_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(grasps::validate_grasps, m)?)?;
     m.add_function(wrap_pyfunction!(hands::hand_presets, m)?)?;
-    m.add_function(wrap_pyfunction!(hands::hand_json, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::mass_properties, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::analyze_record, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::cip_responses, m)?)?;
@@ -53,8 +55,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(quality::default_weights, m)?)?;
     m.add_function(wrap_pyfunction!(quality::robust_quality, m)?)?;
     m.add_function(wrap_pyfunction!(quality::robust_defaults, m)?)?;
-    m.add_function(wrap_pyfunction!(hands::hand_fingers, m)?)?;
-    m.add_function(wrap_pyfunction!(hands::hand_boxes, m)?)?;
     m.add_function(wrap_pyfunction!(robustness::sample_perturbations, m)?)?;
     m.add_function(wrap_pyfunction!(robustness::perturbations_from_pairs, m)?)?;
     m.add_function(wrap_pyfunction!(robustness::compose_poses, m)?)?;

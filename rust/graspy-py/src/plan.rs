@@ -1,42 +1,63 @@
-//! `plan_record`: grasp planning on a mesh for a hand, with progress and Ctrl-C.
+//! `plan_record`: grasp planning on a mesh for a hand, with progress and Ctrl-C, and the
+//! `PlanOptions` class of its parameters.
 
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
-use graspy_core::plan::record::{analyze_options_from_json, PlanRequest};
-use graspy_core::plan::{Progress, Weights};
+use graspy_core::plan::record::PlanSettings;
+use graspy_core::plan::Progress;
 
-use crate::convert::weight_overrides;
-use crate::errors::{interruptible, interruptible_with_progress, to_py_err, to_python};
-use crate::hands::hand_from_canonical_json;
+use crate::analysis::PyAnalysisOptions;
+use crate::convert::kwargs_value;
+use crate::errors::{interruptible, interruptible_with_progress, to_py_err, to_python, to_python_ordered};
+use crate::hands::PyHand;
 use crate::mesh::PyMesh;
 
-/// Plans grasps on `mesh` for a hand: returns the planned grasps and statistics (the core's
-/// `plan::record` record) as a dict.
+/// A planning run's parameters (`graspy_core::plan::record::PlanSettings`), read and checked
+/// once from keyword arguments: an unknown key or a value of the wrong type is an `InputError`
+/// naming it.
+#[pyclass(name = "PlanOptions", module = "graspy._core", frozen)]
+pub struct PyPlanOptions {
+    pub inner: PlanSettings,
+}
+
+#[pymethods]
+impl PyPlanOptions {
+    #[new]
+    #[pyo3(signature = (**options))]
+    fn new(options: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let value = kwargs_value("plan options", options)?;
+        Ok(PyPlanOptions { inner: PlanSettings::from_value(value).map_err(to_py_err)? })
+    }
+
+    /// Every option by name, defaults filled in.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_python_ordered(py, &self.inner)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("<graspy._core.PlanOptions {}>", serde_json::to_string(&self.inner).unwrap_or_default())
+    }
+}
+
+/// Plans grasps on `mesh` for `hand`: returns the planned grasps and statistics (the core's
+/// `plan::record` record) as a dict. `progress(done, total)` is called while it runs.
 #[pyfunction]
-#[pyo3(signature = (mesh, hand_json, analysis_options_json, samples=2000, rotations=4, mu=0.5, cone_edges=8, torsion=0.0, seed=0, top=20, torque_radius=None, weights_json=None, progress=None, diverse=0.001))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (mesh, hand, options=None, analysis=None, progress=None))]
 pub fn plan_record<'py>(
     py: Python<'py>,
     mesh: &PyMesh,
-    hand_json: &str,
-    analysis_options_json: &str,
-    samples: usize,
-    rotations: usize,
-    mu: f64,
-    cone_edges: usize,
-    torsion: f64,
-    seed: u64,
-    top: usize,
-    torque_radius: Option<f64>,
-    weights_json: Option<&str>,
+    hand: &PyHand,
+    options: Option<&PyPlanOptions>,
+    analysis: Option<&PyAnalysisOptions>,
     progress: Option<Bound<'_, PyAny>>,
-    diverse: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let hand = hand_from_canonical_json(hand_json)?;
-    let options = analyze_options_from_json(hand, analysis_options_json).map_err(to_py_err)?;
-    let overrides = weight_overrides(weights_json)?;
-    let weights = Weights::for_hand(&options.hand, &overrides).map_err(to_py_err)?;
-    let request = PlanRequest { samples, rotations, mu, cone_edges, torsion, seed, top, torque_radius, weights, diverse };
+    let request = match options {
+        Some(o) => o.inner.request(&hand.inner),
+        None => PlanSettings::default().request(&hand.inner),
+    }
+    .map_err(to_py_err)?;
+    let options = analysis.map(|a| a.inner.clone()).unwrap_or_default().for_hand((*hand.inner).clone());
     let inner = mesh.inner.clone();
     let units = mesh.units;
     let counter = Progress::default();

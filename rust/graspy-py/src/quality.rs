@@ -11,7 +11,7 @@ use graspy_core::Error;
 
 use crate::convert::{array2, poses_from, rows3, weight_overrides};
 use crate::errors::{detached, interruptible, to_py_err, InputError};
-use crate::hands::hand_from_canonical_json;
+use crate::hands::PyHand;
 use crate::mesh::PyMesh;
 
 /// Closes the hand at each grasp (poses (n, 16) row-major T_object_gripper, openings (n,),
@@ -21,11 +21,11 @@ use crate::mesh::PyMesh;
 /// `on_edge` (n, f); `pad_position` (n, f, 2); one (n,) array per score; and `terms` (n, t),
 /// the ranking terms the score weighs, named by `term_names`.
 #[pyfunction]
-#[pyo3(signature = (mesh, hand_json, poses, openings, spreads, *, center, principal_axes, torque_radius, mu, cone_edges, torsion, mass, weights_json=None, presses=None))]
+#[pyo3(signature = (mesh, hand, poses, openings, spreads, *, center, principal_axes, torque_radius, mu, cone_edges, torsion, mass, weights=None, presses=None))]
 pub fn score_poses<'py>(
     py: Python<'py>,
     mesh: &PyMesh,
-    hand_json: &str,
+    hand: &PyHand,
     poses: PyReadonlyArray2<'py, f64>,
     openings: PyReadonlyArray1<'py, f64>,
     spreads: PyReadonlyArray1<'py, f64>,
@@ -36,7 +36,7 @@ pub fn score_poses<'py>(
     cone_edges: usize,
     torsion: f64,
     mass: f64,
-    weights_json: Option<&str>,
+    weights: Option<std::collections::BTreeMap<String, f64>>,
     presses: Option<PyReadonlyArray1<'py, bool>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use graspy_core::quality::closing::GraspPose;
@@ -47,7 +47,7 @@ pub fn score_poses<'py>(
         Some(p) => p.as_array().iter().copied().collect(),
         None => vec![false; poses.as_array().nrows()],
     };
-    let hand = hand_from_canonical_json(hand_json)?;
+    let hand = (*hand.inner).clone();
     let poses = poses_from(&poses)?;
     let (openings, spreads) = (openings.as_array(), spreads.as_array());
     if openings.len() != poses.len() || spreads.len() != poses.len() || presses.len() != poses.len() {
@@ -63,7 +63,7 @@ pub fn score_poses<'py>(
         .zip(openings.iter().zip(spreads.iter()).zip(&presses))
         .map(|(pose, ((&opening, &spread), &press))| GraspPose { pose: *pose, opening, spread, press })
         .collect();
-    let overrides = weight_overrides(weights_json)?;
+    let overrides = weight_overrides(weights);
     let weights = graspy_core::plan::Weights::for_hand(&hand, &overrides).map_err(to_py_err)?;
     let inner = mesh.inner.clone();
     let fingers = graspy_core::quality::closing::fingers(hand.kind, 1.0, hand.inter_finger_distance).len();
@@ -154,11 +154,11 @@ pub fn default_weights(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
 /// gripper pose, friction and centre of mass, every sample re-closed. Returns a dict of (n,)
 /// arrays: `probability_force_closure`, `mean_epsilon`, `epsilon_p10`.
 #[pyfunction]
-#[pyo3(signature = (mesh, hand_json, poses, openings, spreads, *, center, torque_radius, mu, cone_edges, torsion, samples=32, translation=0.003, rotation=0.05235987755982988, friction=0.1, center_of_mass=0.002, seed=0, presses=None))]
+#[pyo3(signature = (mesh, hand, poses, openings, spreads, *, center, torque_radius, mu, cone_edges, torsion, samples=32, translation=0.003, rotation=0.05235987755982988, friction=0.1, center_of_mass=0.002, seed=0, presses=None))]
 pub fn robust_quality<'py>(
     py: Python<'py>,
     mesh: &PyMesh,
-    hand_json: &str,
+    hand: &PyHand,
     poses: PyReadonlyArray2<'py, f64>,
     openings: PyReadonlyArray1<'py, f64>,
     spreads: PyReadonlyArray1<'py, f64>,
@@ -176,7 +176,7 @@ pub fn robust_quality<'py>(
     presses: Option<PyReadonlyArray1<'py, bool>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use graspy_core::quality::closing::GraspPose;
-    let hand = hand_from_canonical_json(hand_json)?;
+    let hand = (*hand.inner).clone();
     let poses = poses_from(&poses)?;
     let (openings, spreads) = (openings.as_array(), spreads.as_array());
     let presses: Vec<bool> = match presses {

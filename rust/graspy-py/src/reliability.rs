@@ -8,11 +8,13 @@ use graspy_core::reliability::knn::{self, ErrorTable, Experience, NCLASS};
 
 use crate::convert::{array2, rows2};
 use crate::errors::{detached, HandError, InputError};
-use crate::hands::hand_from_canonical_json;
+use crate::hands::PyHand;
 
-fn planar_hand(hand_json: &str) -> PyResult<graspy_core::hand::PlanarHand> {
-    let hand = hand_from_canonical_json(hand_json)?;
-    hand.planar.ok_or_else(|| HandError::new_err(format!("{}: the hand has no 'planar' section (seed 002's planar model)", hand.name)))
+fn planar_hand(hand: &PyHand) -> PyResult<graspy_core::hand::PlanarHand> {
+    hand.inner
+        .planar
+        .clone()
+        .ok_or_else(|| HandError::new_err(format!("{}: the hand has no 'planar' section (seed 002's planar model)", hand.inner.name)))
 }
 
 fn outline_of(points: &PyReadonlyArray2<'_, f64>) -> PyResult<Outline> {
@@ -51,11 +53,11 @@ pub fn planar_outline(points: PyReadonlyArray2<'_, f64>) -> PyResult<(f64, [f64;
 pub fn planar_candidates<'py>(
     py: Python<'py>,
     points: PyReadonlyArray2<'py, f64>,
-    hand_json: &str,
+    hand: &PyHand,
     sampling: [usize; 4],
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let o = outline_of(&points)?;
-    let hand = planar_hand(hand_json)?;
+    let hand = planar_hand(hand)?;
     let s = Sampling { angles: sampling[0], spreads: sampling[1], across: sampling[2], along: sampling[3] };
     let poses = detached(py, move || Ok(planar::candidate_poses(&o, &hand, &s)))?;
     let flat: Vec<f64> = poses.iter().flat_map(|p| [p.x, p.y, p.angle, p.spread]).collect();
@@ -72,11 +74,11 @@ type PlanarOut<'py> = (Bound<'py, numpy::PyArray1<i8>>, Bound<'py, PyArray2<f64>
 pub fn planar_evaluate<'py>(
     py: Python<'py>,
     points: PyReadonlyArray2<'py, f64>,
-    hand_json: &str,
+    hand: &PyHand,
     poses: PyReadonlyArray2<'py, f64>,
 ) -> PyResult<PlanarOut<'py>> {
     let o = outline_of(&points)?;
-    let hand = planar_hand(hand_json)?;
+    let hand = planar_hand(hand)?;
     let poses = poses_of(&poses)?;
     let m = poses.len();
     let results = detached(py, move || Ok(planar::evaluate(&o, &hand, &poses)))?;

@@ -59,6 +59,19 @@ pub fn finger_placements(hand: &Hand, width: f64, spread: f64) -> Vec<FingerPlac
         .collect()
 }
 
+/// The hand's boxes opened to `opening` with its spreading fingers rolled by `spread` (none
+/// moved from its open placement; [`hand_boxes_at`]): a picture's or a simulation's hand.
+/// The opening must be a length >= 0 and the spread finite.
+pub fn open_hand_boxes(hand: &Hand, opening: f64, spread: f64) -> crate::Result<Vec<HandBox>> {
+    if !(opening.is_finite() && opening >= 0.0 && spread.is_finite()) {
+        return Err(crate::Error::InvalidArgument(format!(
+            "the opening must be a length >= 0 and the spread finite, got {opening} and {spread}"
+        )));
+    }
+    let placements = finger_placements(hand, opening, spread);
+    Ok(hand_boxes_at(hand, &placements, &vec![0.0; placements.len()]))
+}
+
 /// The hand's boxes with finger k moved `travel[k]` along its closing direction from its open
 /// placement, then the palm.
 ///
@@ -363,4 +376,19 @@ pub fn box_hits_mesh(mesh: &Mesh, pose: &Pose, b: &HandBox) -> bool {
 /// How far a hand box at `pose` dips below the support plane {x : x . n = offset}, m (0 if not).
 pub fn box_depth_below(pose: &Pose, b: &HandBox, normal: [f64; 3], offset: f64) -> f64 {
     box_corners(pose, b).iter().map(|c| offset - (c[0] * normal[0] + c[1] * normal[1] + c[2] * normal[2])).fold(0.0, f64::max)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn open_boxes_are_the_fingers_then_the_palm_and_bad_openings_are_refused() {
+        let hand = Hand::preset("panda").unwrap();
+        let boxes = open_hand_boxes(&hand, 0.05, 0.0).unwrap();
+        let fingers = crate::quality::closing::fingers(hand.kind, 0.05, hand.inter_finger_distance).len();
+        assert_eq!(boxes.len(), fingers + usize::from(hand.palm.is_some()));
+        assert!(open_hand_boxes(&hand, -0.01, 0.0).is_err());
+        assert!(open_hand_boxes(&hand, 0.05, f64::NAN).is_err());
+    }
 }

@@ -1,5 +1,5 @@
 //! One planning run from its arguments to the record `graspy plan --json` prints (docs/plan.md):
-//! the analysis options from their JSON, the run's parameters checked, the analysis, the plan,
+//! the run's settings read and checked, its parameters settled for the hand, the analysis, the plan,
 //! and each planned grasp with its pose, quaternion, axes, contacts, pads and via-posture.
 
 use serde_json::{json, Value};
@@ -29,48 +29,113 @@ pub struct PlanRequest {
     pub diverse: f64,
 }
 
-/// The analysis options of a run for `hand` from a JSON object of any of `density`,
-/// `hand_size`, `hand_spread`, `sos_ks`, `support_normal` (3 numbers), `top_reachable`,
-/// `deformable` and `deformation_allowed`; keys that are missing, null or of another type keep
-/// [`AnalyzeOptions::new`]'s values, except `hand_size` and `hand_spread`, which are then
-/// unset. Text that is not JSON is an error.
-pub fn analyze_options_from_json(hand: Hand, text: &str) -> Result<AnalyzeOptions> {
-    let a: Value = serde_json::from_str(text).map_err(|e| Error::InvalidArgument(e.to_string()))?;
-    let mut options = AnalyzeOptions::new(hand);
-    let get = |k: &str| a.get(k).cloned().unwrap_or(Value::Null);
-    if let Some(d) = get("density").as_f64() {
-        options.density = d;
-    }
-    options.hand_size = get("hand_size").as_f64();
-    options.hand_spread = get("hand_spread").as_f64();
-    if let Some(k) = get("sos_ks").as_f64() {
-        options.sos_ks = k;
-    }
-    if let Some(n) = get("support_normal").as_array() {
-        if n.len() == 3 {
-            options.support_normal = [n[0].as_f64().unwrap_or(0.0), n[1].as_f64().unwrap_or(0.0), n[2].as_f64().unwrap_or(1.0)];
+/// The parameters of a run as a caller sets them (the Python `PlanOptions`): every key
+/// optional ([`Default`]: 2,000 samples, 4 rotations, the default friction and pyramid, the
+/// hand's torsion, seed 0, the best 20, the default torque radius and diversity distance, the
+/// hand's weights), unknown keys refused. [`PlanSettings::from_value`] reads and checks them
+/// once; [`PlanSettings::request`] settles them for a hand.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlanSettings {
+    pub samples: usize,
+    pub rotations: usize,
+    pub mu: f64,
+    pub cone_edges: usize,
+    /// Soft-finger torsion, m; None: the hand's `contact_torsion`.
+    pub torsion: Option<f64>,
+    pub seed: u64,
+    /// Grasps kept, best first (0: all feasible).
+    pub top: usize,
+    /// None: GraspIt!'s default about the analysed centre of mass.
+    pub torque_radius: Option<f64>,
+    /// Overrides of the hand's ranking weights, by name.
+    pub weights: std::collections::BTreeMap<String, f64>,
+    pub diverse: f64,
+}
+
+impl Default for PlanSettings {
+    fn default() -> Self {
+        PlanSettings {
+            samples: 2000,
+            rotations: 4,
+            mu: crate::quality::contact::DEFAULT_MU,
+            cone_edges: crate::quality::contact::DEFAULT_CONE_EDGES,
+            torsion: None,
+            seed: 0,
+            top: 20,
+            torque_radius: None,
+            weights: Default::default(),
+            diverse: super::DEFAULT_DIVERSE,
         }
     }
-    if let Some(b) = get("top_reachable").as_bool() {
-        options.top_reachable = b;
+}
+
+impl PlanSettings {
+    /// Settings from an object of some of their keys ([`crate::error::options_from_value`]:
+    /// an unknown key or a value of the wrong type is an error naming it), checked as
+    /// [`plan_record`] checks them (the weights' names too).
+    ///
+    /// ```
+    /// use graspy_core::plan::record::PlanSettings;
+    /// let s = PlanSettings::from_value(serde_json::json!({"samples": 500, "weights": {"epsilon": 2.0}}))?;
+    /// assert_eq!((s.samples, s.rotations, s.weights["epsilon"]), (500, 4, 2.0));
+    /// assert!(PlanSettings::from_value(serde_json::json!({"sampels": 500})).is_err());
+    /// # Ok::<(), graspy_core::Error>(())
+    /// ```
+    pub fn from_value(value: serde_json::Value) -> Result<PlanSettings> {
+        let settings: PlanSettings = crate::error::options_from_value("plan options", value)?;
+        validate_request(&settings.request_with(Weights::default().with_overrides(&settings.weight_overrides())?, 0.0))?;
+        if let Some(r) = settings.torque_radius {
+            check_torque_radius(r)?;
+        }
+        Ok(settings)
     }
-    if let Some(b) = get("deformable").as_bool() {
-        options.deformable = b;
+
+    fn weight_overrides(&self) -> Vec<(String, f64)> {
+        self.weights.iter().map(|(k, v)| (k.clone(), *v)).collect()
     }
-    if let Some(b) = get("deformation_allowed").as_bool() {
-        options.deformation_allowed = b;
+
+    fn request_with(&self, weights: Weights, hand_torsion: f64) -> PlanRequest {
+        PlanRequest {
+            samples: self.samples,
+            rotations: self.rotations,
+            mu: self.mu,
+            cone_edges: self.cone_edges,
+            torsion: self.torsion.unwrap_or(hand_torsion),
+            seed: self.seed,
+            top: self.top,
+            torque_radius: self.torque_radius,
+            weights,
+            diverse: self.diverse,
+        }
     }
-    Ok(options)
+
+    /// The request of a run for `hand`: its torsion unless one is set, its weights
+    /// ([`Weights::for_hand`]) with these overrides.
+    pub fn request(&self, hand: &Hand) -> Result<PlanRequest> {
+        Ok(self.request_with(Weights::for_hand(hand, &self.weight_overrides())?, hand.contact_torsion))
+    }
+}
+
+fn check_torque_radius(r: f64) -> Result<f64> {
+    if r.is_finite() && r > 0.0 {
+        Ok(r)
+    } else {
+        Err(Error::InvalidArgument(format!("the torque radius must be a positive length, got {r}")))
+    }
 }
 
 /// Checks the parameters [`plan`] takes as given: friction and torsion finite and >= 0, at
-/// least 3 pyramid edges, a diversity distance >= 0 (the torque radius is checked once the
+/// least one sample and one rotation, at least 3 pyramid edges, a diversity distance >= 0 (the torque radius is checked once the
 /// analysis has given the centre of mass, in [`plan_record`]).
 pub fn validate_request(request: &PlanRequest) -> Result<()> {
     for (name, v) in [("mu", request.mu), ("torsion", request.torsion)] {
         if !(v.is_finite() && v >= 0.0) {
             return Err(Error::InvalidArgument(format!("{name} must be finite and >= 0, got {v}")));
         }
+    }
+    if request.samples < 1 || request.rotations < 1 {
+        return Err(Error::InvalidArgument("the number of samples and of rotations must be at least 1".into()));
     }
     if request.cone_edges < 3 {
         return Err(Error::InvalidArgument(format!("the friction pyramid needs at least 3 edges, got {}", request.cone_edges)));
@@ -127,8 +192,7 @@ pub fn plan_record(
     validate_request(request)?;
     let analysis = analyze_while_indexing(mesh, units, options)?;
     let r = match request.torque_radius {
-        Some(r) if r.is_finite() && r > 0.0 => r,
-        Some(r) => return Err(Error::InvalidArgument(format!("the torque radius must be a positive length, got {r}"))),
+        Some(r) => check_torque_radius(r)?,
         None => crate::quality::default_torque_radius(mesh.vertices(), analysis.center_of_mass),
     };
     let plan_options = PlanOptions {
