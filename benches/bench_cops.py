@@ -83,18 +83,18 @@ def setup(path: Path, n: int):
     return contour, CopsOptions(nga_deg=NGA_DEG, mass=MASS, barycenter=BARYCENTER)
 
 
-def raw_args(result) -> tuple:
-    """The arguments of `_core.cops_map` for the set-up of a PenaltyMap."""
+def raw_args(result) -> dict:
+    """The keyword arguments of `_core.cops_map` for the set-up of a PenaltyMap."""
     c = result.contour
-    return (
-        c.points,
-        c.normals,
-        result.nga,
-        result.mass,
-        [float(x) for x in result.barycenter],
-        [float(x) for x in result.start],
-        result.options.rules_json(),
-    )
+    return {
+        "points": c.points,
+        "normals": c.normals,
+        "nga": result.nga,
+        "mass": result.mass,
+        "barycenter": [float(x) for x in result.barycenter],
+        "start": [float(x) for x in result.start],
+        "rules": result.options.core_rules(),
+    }
 
 
 def reference_map(result, block: int) -> np.ndarray:
@@ -184,8 +184,8 @@ def child(kind: str, path: str, n: int, repeats: int, block: int) -> None:
     if kind == "one-core":
         result = penalty_map(contour, options)
         args = raw_args(result)
-        _core.cops_map(*args)
-        best, median = timed(lambda: _core.cops_map(*args), repeats)
+        _core.cops_map(**args)
+        best, median = timed(lambda: _core.cops_map(**args), repeats)
         out.update(best_s=best, median_s=median, threads=os.environ.get("RAYON_NUM_THREADS"))
         print(json.dumps(out))
         return
@@ -200,7 +200,7 @@ def child(kind: str, path: str, n: int, repeats: int, block: int) -> None:
     if kind == "api":
         keep = penalty_map(contour, options)
     elif kind == "raw":
-        keep = _core.cops_map(*args)
+        keep = _core.cops_map(**args)
     elif kind == "reference":
         keep = reference_map(before, block)
     elif kind == "document":
@@ -298,7 +298,7 @@ def main() -> None:
         result = penalty_map(contour, options)  # warm-up
         args_raw = raw_args(result)
         api_best, api_median = timed(lambda c=contour, o=options: penalty_map(c, o), args.repeats)
-        raw_best, raw_median = timed(lambda a=args_raw: _core.cops_map(*a), args.repeats)
+        raw_best, raw_median = timed(lambda a=args_raw: _core.cops_map(**a), args.repeats)
         one = run_child("one-core", path, n, max(3, args.repeats // 2), 64, threads=1)
         if block is None:
             sweep = {b: timed(lambda r=result, b=b: reference_map(r, b), args.reference_repeats)[0] for b in (32, 64, 128)}

@@ -20,7 +20,7 @@ from graspy import approach as A
 from graspy.errors import InputError
 
 RNG_SEED = 20030580
-PRESETS = {name: json.loads(text) for name, text in _core.arm_presets()}
+PRESETS = {name: _core.Arm.preset(name).to_dict() for name in _core.arm_presets()}
 #: A planar two-link arm (links 0.3 and 0.2 m, both joints all the way round): its hand reaches
 #: exactly the annulus 0.1 <= r <= 0.5 of the plane z = 0, always with direction +z.
 PLANAR = {
@@ -378,7 +378,8 @@ def core_point(joints, tail: float = 0.0) -> np.ndarray:
             {"a": 0.0, "alpha": 0.0, "d": float(s[2]), "lower": 0.0, "upper": 0.0},
         ]
         suffix = [{"a": 0.0, "alpha": 0.0, "d": tail, "lower": 0.0, "upper": 0.0}] if tail else []
-        m = _core.reach_build(json.dumps({"name": "probe", "joints": prefix + list(joints) + suffix}), 2, 8.0, 1, 1, 0)
+        probe = _core.Arm.from_dict({"name": "probe", "joints": prefix + list(joints) + suffix})
+        m = _core.reach_build(probe, cells=2, half_size=8.0, bins=1, samples=1, seed=0)
         cell = int(np.flatnonzero(m.bits()[:, 0])[0])
         positive = np.array([cell // 4, (cell // 2) % 2, cell % 2]) == 1
         hi, lo = np.where(positive, s, hi), np.where(positive, lo, s)
@@ -433,7 +434,7 @@ def test_map_bit_for_bit_against_reference(arm: str, cells: int, bins: int, samp
     The planar arm through the plain-Python builder, the others through its numpy twin."""
     spec = PLANAR if arm == "planar2" else PRESETS[arm]
     half = 1.02 * sum(math.hypot(j["a"], j["d"]) for j in spec["joints"])
-    m = _core.reach_build(json.dumps(spec), cells, half, bins, samples, seed)
+    m = _core.reach_build(_core.Arm.from_dict(spec), cells=cells, half_size=half, bins=bins, samples=samples, seed=seed)
     assert np.array_equal(m.bins(), ref.sphere_bins(bins))
     assert np.allclose(m.centres(), [ref.cell_centre(c, cells, half) for c in range(cells**3)], rtol=0, atol=1e-15)
     if arm == "planar2":
@@ -446,10 +447,10 @@ def test_map_bit_for_bit_against_reference(arm: str, cells: int, bins: int, samp
 
 
 def test_map_is_deterministic_and_seeded() -> None:
-    spec = json.dumps(PRESETS["ur5"])
-    a = _core.reach_build(spec, 10, 1.2, 32, 50_000, 4).bits()
-    assert np.array_equal(a, _core.reach_build(spec, 10, 1.2, 32, 50_000, 4).bits())
-    assert not np.array_equal(a, _core.reach_build(spec, 10, 1.2, 32, 50_000, 5).bits())
+    arm = _core.Arm.preset("ur5")
+    a = _core.reach_build(arm, cells=10, half_size=1.2, bins=32, samples=50_000, seed=4).bits()
+    assert np.array_equal(a, _core.reach_build(arm, cells=10, half_size=1.2, bins=32, samples=50_000, seed=4).bits())
+    assert not np.array_equal(a, _core.reach_build(arm, cells=10, half_size=1.2, bins=32, samples=50_000, seed=5).bits())
 
 
 def test_planar_arm_map_fills_exactly_its_annulus() -> None:

@@ -170,7 +170,15 @@ def test_the_raw_core_call_and_the_terms_agree_with_the_reference(tmp_path: Path
     rng = np.random.default_rng(RNG_SEED + 7)
     c = load_contour(write_contour(tmp_path / "star.json", star(rng, 90)), points=0)
     result = penalty_map(c, CopsOptions(nga_deg=-20.0, mass=0.04, start=(0.1, -0.2)))
-    raw = _core.cops_map(c.points, c.normals, math.radians(-20.0), 0.04, list(c.barycenter), [0.1, -0.2], CopsOptions().rules_json())
+    raw = _core.cops_map(
+        c.points,
+        c.normals,
+        nga=math.radians(-20.0),
+        mass=0.04,
+        barycenter=list(c.barycenter),
+        start=[0.1, -0.2],
+        rules=CopsOptions().core_rules(),
+    )
     assert np.array_equal(raw, result.map)
     pairs = rng.integers(0, 90, size=(40, 2))
     pairs = pairs[pairs[:, 0] != pairs[:, 1]]
@@ -189,8 +197,8 @@ def test_the_seed_laws_and_the_alpha_branches() -> None:
     p = np.array([[0.0, -1.0], [1.0, 0.0], [0.0, 1.0], [-1.0, 0.0]])
     from graspy import _core
 
-    rules = json.dumps({"gamma": None, "tau": None, "lambda": None})
-    m = _core.cops_map(p, -p, math.pi / 2, 1.0, [0.0, 0.0], [0.0, 0.0], rules)
+    rules = _core.CopsRules(gamma=None, tau=None, **{"lambda": None})
+    m = _core.cops_map(p, -p, nga=math.pi / 2, mass=1.0, barycenter=[0.0, 0.0], start=[0.0, 0.0], rules=rules)
     assert m[0, 2] == 0.0  # along the NGA
     assert m[1, 3] == pytest.approx(0.78 * (math.pi / 2) ** 1.9, rel=1e-14)  # +90: counter-clockwise
     assert m[3, 1] == pytest.approx(1.77 * (math.pi / 2) ** 1.76, rel=1e-14)  # -90: clockwise

@@ -10,6 +10,8 @@ from dataclasses import replace
 import pytest
 from conftest import OBJECTS, REPO
 from graspy import _core
+from graspy.approach import Arm, load_arm
+from graspy.cops import CopsOptions
 from graspy.errors import GraspyError, HandError, InputError
 from graspy.hands import Hand, hand_presets, load_hand
 from graspy.mesh import load_mesh
@@ -17,8 +19,6 @@ from graspy.plan import PlanOptions, plan
 
 # Stereo's cameras still cross as JSON text until the stereo rework lands (issue 21 item 1).
 STEREO_JSON_PARAMETERS = {"cameras_json"}
-# Still JSON text, to be typed next: the arm and the CoPS rules.
-NOT_YET_TYPED = {"arm_reach": {"arm_json"}, "reach_build": {"arm_json"}, "cops_map": {"rules_json"}, "cops_terms": {"rules_json"}}
 
 
 def test_graspy_core_has_no_json_functions_or_parameters_but_the_stereo_ones() -> None:
@@ -38,9 +38,10 @@ def test_graspy_core_has_no_json_functions_or_parameters_but_the_stereo_ones() -
         if name.startswith("stereo_"):
             assert json_parameters <= STEREO_JSON_PARAMETERS, name
         else:
-            assert json_parameters == NOT_YET_TYPED.get(name, set()), (name, json_parameters)
+            assert not json_parameters, (name, json_parameters)
     assert not hasattr(_core, "hand_json")
     assert not hasattr(_core, "hand_boxes") and not hasattr(_core, "hand_fingers")
+    assert not hasattr(_core, "arm_reach")
 
 
 # ---- hands ----
@@ -194,3 +195,72 @@ def test_analyze_record_takes_a_hand_and_options() -> None:
     record = _core.analyze_record(mesh._core, hand.core, _core.AnalysisOptions(density=500.0))
     assert record["density"] == 500.0 and record["hand"] == "generic"
     assert _core.analyze_record(mesh._core, hand.core)["density"] == _core.core_defaults()["density"]
+
+
+# ---- arms ----
+
+
+@pytest.mark.parametrize("name", _core.arm_presets())
+def test_an_arm_preset_is_a_core_arm_and_round_trips(name: str) -> None:
+    core = _core.Arm.preset(name)
+    assert core.name == name and core.reach > 0
+    data = core.to_dict()
+    assert list(data) == ["name", "description", "joints"]
+    assert _core.Arm.from_dict(data).to_dict() == data
+    assert pickle.loads(pickle.dumps(core)).to_dict() == data
+    arm = load_arm(name)
+    assert isinstance(arm.core, _core.Arm) and arm.reach == core.reach
+    assert pickle.loads(pickle.dumps(arm)) == arm
+
+
+def test_unknown_or_mistyped_arm_keys_are_errors() -> None:
+    joint = {"a": 0.1, "alpha": 0.0, "d": 0.0, "lower": -1.0, "upper": 1.0}
+    with pytest.raises(InputError, match="unknown field `offst`"):
+        _core.Arm.from_dict({"name": "x", "joints": [{**joint, "offst": 0.0}]})
+    with pytest.raises(InputError, match="not a valid arm description: invalid type"):
+        _core.Arm.from_dict({"name": "x", "joints": [{**joint, "a": "long"}]})
+    with pytest.raises(InputError, match="an arm needs at least one joint"):
+        Arm("x", ())
+    with pytest.raises(InputError, match="no such arm preset"):
+        _core.Arm.preset("r2d2")
+
+
+def test_reach_build_takes_an_arm_by_keyword() -> None:
+    arm = _core.Arm.preset("ur5")
+    m = _core.reach_build(arm, cells=4, half_size=1.0, bins=8, samples=1000, seed=0)
+    assert m.cells == 4
+    with pytest.raises(InputError, match="cells must be 1..400"):
+        _core.reach_build(arm, cells=0, half_size=1.0, bins=8, samples=10, seed=0)
+    with pytest.raises(TypeError):
+        _core.reach_build(arm, 4, 1.0, 8, 1000, 0)  # type: ignore[misc]
+
+
+# ---- CoPS rules ----
+
+
+def test_cops_rules_are_built_from_keywords_and_round_trip() -> None:
+    default = _core.CopsRules().to_dict()
+    assert set(default) == {"gamma", "alpha", "tau", "lambda"}
+    assert default["gamma"] == {"weight": 1.0, "exponent": 2.0}
+    assert set(default["alpha"]) == {"clockwise", "counter_clockwise"}
+    off = _core.CopsRules(tau=None, gamma={"weight": 2.0, "exponent": 2.0}).to_dict()
+    assert off["tau"] is None and off["gamma"]["weight"] == 2.0
+    assert _core.CopsRules(**off).to_dict() == off
+    options = CopsOptions(rules=("gamma", "tau"), weights={"tau": 3e3})
+    rules = options.core_rules().to_dict()
+    assert rules["alpha"] is None and rules["lambda"] is None and rules["tau"]["weight"] == 3e3
+
+
+@pytest.mark.parametrize(
+    ("rules", "message"),
+    [
+        ({"gama": None}, "rules: 'gama': unknown field"),
+        ({"tau": {"weight": 1.0, "exponent": 2.0, "wieght": 1.0}}, "rules: 'tau': unknown field `wieght`"),
+        ({"tau": {"weight": "heavy", "exponent": 2.0}}, "rules: 'tau': invalid type"),
+        ({"tau": {"weight": 1.0, "exponent": 0.0}}, "the tau rule's exponent must be finite and > 0"),
+    ],
+)
+def test_unknown_mistyped_or_bad_cops_rules_are_input_errors(rules: dict[str, object], message: str) -> None:
+    with pytest.raises(InputError) as info:
+        _core.CopsRules(**rules)
+    assert str(info.value).startswith(message)

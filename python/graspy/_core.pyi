@@ -215,25 +215,33 @@ def cops_section(
 def cops_prepare(
     points: npt.NDArray[np.float64], count: int, normals: npt.NDArray[np.float64] | None = None
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], float, list[float], bool, float]: ...
+
+@final
+class CopsRules:
+    def __new__(cls, **rules: Mapping[str, Any] | None) -> CopsRules: ...
+    def to_dict(self) -> dict[str, Any]: ...
+
 def cops_map(
     points: npt.NDArray[np.float64],
     normals: npt.NDArray[np.float64],
+    *,
     nga: float,
     mass: float,
     barycenter: tuple[float, float] | list[float],
     start: tuple[float, float] | list[float],
-    rules_json: str,
+    rules: CopsRules,
 ) -> npt.NDArray[np.float64]: ...
 def cops_kernel_width() -> str: ...
 def cops_terms(
     points: npt.NDArray[np.float64],
     normals: npt.NDArray[np.float64],
+    pairs: npt.NDArray[np.int64],
+    *,
     nga: float,
     mass: float,
     barycenter: tuple[float, float] | list[float],
     start: tuple[float, float] | list[float],
-    rules_json: str,
-    pairs: npt.NDArray[np.int64],
+    rules: CopsRules,
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
 def cops_local_minima(map: npt.NDArray[np.float64], count: int, separation: int) -> npt.NDArray[np.int64]: ...
 def cops_quality_index(map: npt.NDArray[np.float64], pairs: npt.NDArray[np.int64]) -> npt.NDArray[np.float64]: ...
@@ -340,8 +348,22 @@ class ReachMap:
         pose: npt.NDArray[np.float64] | None = None,
     ) -> npt.NDArray[np.bool_]: ...
 
+@final
+class Arm:
+    @staticmethod
+    def preset(name: str) -> Arm: ...
+    @staticmethod
+    def from_dict(data: Mapping[str, Any]) -> Arm: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def reach(self) -> float: ...
+    def __reduce__(self) -> tuple[Callable[[Mapping[str, Any]], Arm], tuple[dict[str, Any]]]: ...
+
 def reach_build(
-    arm_json: str,
+    arm: Arm,
+    *,
     cells: int,
     half_size: float,
     bins: int,
@@ -349,8 +371,7 @@ def reach_build(
     seed: int,
     progress: Callable[[int], object] | None = None,
 ) -> ReachMap: ...
-def arm_reach(arm_json: str) -> float: ...
-def arm_presets() -> list[tuple[str, str]]: ...
+def arm_presets() -> list[str]: ...
 def stereo_check_cameras(cameras_json: str) -> int: ...
 def stereo_cns(grey: npt.NDArray[np.float32], sigma: float, fixed: bool = False) -> npt.NDArray[np.float32]: ...
 def stereo_contours(

@@ -37,22 +37,32 @@ Z_THRESHOLD = 0.005
 
 @dataclass(frozen=True)
 class Arm:
-    """A serial arm: name and DH joints (a, alpha, d, offset, lower, upper; m and rad)."""
+    """A serial arm: name and DH joints (a, alpha, d, offset, lower, upper; m and rad).
+
+    Checked by the core when made: ``core`` is the core's :class:`graspy._core.Arm`, which
+    :func:`build_map` is given."""
 
     name: str
     joints: tuple[dict[str, float], ...]
     description: str = ""
+    #: The core's arm, made from the fields above.
+    core: _core.Arm = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        data = {"name": self.name, "description": self.description, "joints": list(self.joints)}
+        object.__setattr__(self, "core", _core.Arm.from_dict(data))
 
     def to_json(self) -> str:
+        """The arm as an arm file's JSON text."""
         return json.dumps({"name": self.name, "description": self.description, "joints": list(self.joints)})
 
     @property
     def reach(self) -> float:
-        return float(_core.arm_reach(self.to_json()))
+        return self.core.reach
 
 
 def arm_presets() -> list[str]:
-    return [name for name, _ in _core.arm_presets()]
+    return list(_core.arm_presets())
 
 
 def load_arm(path: str | os.PathLike[str]) -> Arm:
@@ -60,16 +70,16 @@ def load_arm(path: str | os.PathLike[str]) -> Arm:
     "alpha": rad, "d": m, "offset": rad, "lower": rad, "upper": rad}, ...]}`` from the shoulder
     outwards (standard DH)."""
     name = os.fspath(path)
-    presets = dict(_core.arm_presets())
-    data = parse_json(presets[name] if name in presets and not os.path.exists(name) else read_text(name), name)
+    if name in _core.arm_presets() and not os.path.exists(name):
+        data = _core.Arm.preset(name).to_dict()
+    else:
+        data = parse_json(read_text(name), name)
     if not isinstance(data, dict) or not isinstance(data.get("joints"), list):
         raise InputError(f'{name}: an arm file is {{"name": ..., "joints": [...]}}')
-    arm = Arm(str(data.get("name", Path(name).stem)), tuple(data["joints"]), str(data.get("description", "")))
     try:
-        _core.arm_reach(arm.to_json())
+        return Arm(str(data.get("name", Path(name).stem)), tuple(data["joints"]), str(data.get("description", "")))
     except InputError as error:
         raise InputError(f"{name}: {error}") from None
-    return arm
 
 
 @dataclass
@@ -183,7 +193,7 @@ def build_map(
     half = arm.reach * 1.02 if half_size is None else float(half_size)
     if samples < 1:
         raise InputError("--samples must be >= 1")
-    core = _core.reach_build(arm.to_json(), cells, half, bins, samples, seed, progress)
+    core = _core.reach_build(arm.core, cells=cells, half_size=half, bins=bins, samples=samples, seed=seed, progress=progress)
     return ReachMap(core, arm.name, seed)
 
 

@@ -12,7 +12,6 @@ the map is computed in the Rust core (``rust/graspy-core/src/cops``).
 from __future__ import annotations
 
 import csv
-import json
 import math
 import os
 from dataclasses import dataclass, field
@@ -269,7 +268,9 @@ class CopsOptions:
                 laws[name] = (float(value), b) if kind == "weight" else (a, float(value))
         return laws
 
-    def rules_json(self) -> str:
+    def core_rules(self) -> _core.CopsRules:
+        """The rules switched on with their penalty functions, as the core's
+        :class:`graspy._core.CopsRules` (checked: weights finite and >= 0, exponents > 0)."""
         unknown = [r for r in self.rules if r not in RULES]
         if unknown:
             raise InputError(f"--rules: unknown rule '{unknown[0]}' (rules: {', '.join(RULES)})")
@@ -284,7 +285,7 @@ class CopsOptions:
             "tau": law("tau") if "tau" in self.rules else None,
             "lambda": law("lambda") if "lambda" in self.rules else None,
         }
-        return json.dumps(spec)
+        return _core.CopsRules(**spec)
 
 
 @dataclass
@@ -299,13 +300,19 @@ class PenaltyMap:
     barycenter: npt.NDArray[np.float64]
     start: npt.NDArray[np.float64]
 
-    def _setup(self) -> tuple[float, float, list[float], list[float], str]:
-        return (self.nga, self.mass, [float(x) for x in self.barycenter], [float(x) for x in self.start], self.options.rules_json())
-
     def terms(self, pairs: npt.ArrayLike) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         """(gamma, alpha, tau, lambda) and the penalties (the four and their sum) of `pairs`."""
         p = np.ascontiguousarray(np.atleast_2d(np.asarray(pairs, dtype=np.int64)))
-        return _core.cops_terms(self.contour.points, self.contour.normals, *self._setup(), p)
+        return _core.cops_terms(
+            self.contour.points,
+            self.contour.normals,
+            p,
+            nga=self.nga,
+            mass=self.mass,
+            barycenter=[float(x) for x in self.barycenter],
+            start=[float(x) for x in self.start],
+            rules=self.options.core_rules(),
+        )
 
     def best(self, count: int = 5, separation: float | None = None) -> npt.NDArray[np.int64]:
         """The best grasp and the next local minima (on the torus), best first: (k, 2) pairs.
@@ -352,8 +359,16 @@ def penalty_map(contour: Contour, options: CopsOptions | None = None) -> Penalty
         raise InputError(f"--mass must be >= 0 kg and --density > 0 kg/m^3, got {mass} kg, {options.density} kg/m^3")
     start = np.asarray(options.start if options.start is not None else barycenter + np.asarray(DEFAULT_START_OFFSET), dtype=float)
     nga = math.radians(options.nga_deg)
-    rules = options.rules_json()
-    m = _core.cops_map(contour.points, contour.normals, nga, mass, [float(x) for x in barycenter], [float(x) for x in start], rules)
+    rules = options.core_rules()
+    m = _core.cops_map(
+        contour.points,
+        contour.normals,
+        nga=nga,
+        mass=mass,
+        barycenter=[float(x) for x in barycenter],
+        start=[float(x) for x in start],
+        rules=rules,
+    )
     return PenaltyMap(m, contour, options, nga, mass, barycenter, start)
 
 

@@ -64,15 +64,31 @@ fn a_contour_given_clockwise_is_reversed_and_keeps_its_first_point() {
 
 #[test]
 fn rules_parse_with_defaults_overrides_and_switches() {
-    assert_eq!(Rules::from_json("{}").unwrap(), Rules::default());
-    let r = Rules::from_json(r#"{"tau": null, "gamma": {"weight": 2, "exponent": 2}}"#).unwrap();
+    use serde_json::json;
+    assert_eq!(Rules::from_value(json!({})).unwrap(), Rules::default());
+    let r = Rules::from_value(json!({"tau": null, "gamma": {"weight": 2, "exponent": 2}})).unwrap();
     assert!(r.tau.is_none());
     assert_eq!(r.gamma.unwrap().weight, 2.0);
     assert_eq!(r.alpha.unwrap().0, ALPHA_CLOCKWISE);
     assert_eq!(Rules::default().gamma, Some(GAMMA));
-    assert!(Rules::from_json(r#"{"gama": null}"#).is_err());
-    assert!(Rules::from_json(r#"{"tau": {"weight": 1, "exponent": 0}}"#).is_err());
-    assert!(Rules::from_json(r#"{"tau": {"weight": -1, "exponent": 1}}"#).is_err());
+    assert!(Rules::from_value(json!({"gama": null})).unwrap_err().to_string().starts_with("rules: 'gama': unknown field"));
+    let e = Rules::from_value(json!({"tau": {"weight": 1, "exponent": 2, "wieght": 3}})).unwrap_err().to_string();
+    assert!(e.starts_with("rules: 'tau': unknown field `wieght`"), "{e}");
+    assert!(Rules::from_value(json!({"tau": {"weight": "1", "exponent": 2}}))
+        .unwrap_err()
+        .to_string()
+        .starts_with("rules: 'tau': invalid type"));
+    assert!(Rules::from_value(json!({"tau": {"weight": 1, "exponent": 0}})).is_err());
+    assert!(Rules::from_value(json!({"tau": {"weight": -1, "exponent": 1}})).is_err());
+    assert!(Rules::from_value(json!("all")).is_err());
+}
+
+#[test]
+fn rules_round_trip_through_their_value() {
+    let d = Rules::default();
+    for rules in [d, Rules { alpha: None, ..d }, Rules { gamma: None, tau: None, lambda: None, ..d }] {
+        assert_eq!(Rules::from_value(rules.to_value()).unwrap(), rules);
+    }
 }
 
 /// Boxes [x0, x0 + sx] x [0, sy] x [z0, z0 + sz] in one mesh.

@@ -5,11 +5,12 @@ use std::sync::Arc;
 
 use numpy::{IntoPyArray, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 
 use graspy_core::approach::{bezier, reach, tactile};
 
-use crate::convert::{array2, finite_rows3, rows2};
-use crate::errors::{detached, interruptible, interruptible_with_progress, InputError};
+use crate::convert::{array2, finite_rows3, rows2, value_of};
+use crate::errors::{detached, interruptible, interruptible_with_progress, to_py_err, to_python_ordered, InputError};
 use crate::mesh::PyMesh;
 
 fn control_of(a: &PyReadonlyArray2<'_, f64>) -> PyResult<bezier::Control> {
@@ -333,15 +334,67 @@ impl PyReachMap {
     }
 }
 
-/// Seed 003: samples an arm (JSON: {"name", "joints": [{"a", "alpha", "d", "offset", "lower",
-/// "upper"}]}) into a reachability map of cells^3 cubes of half size `half_size` around the
-/// shoulder, with `bins` approach directions; `progress(done)` is called while it runs.
+/// A serial arm (`graspy_core::approach::reach::Arm`), read and checked once: its DH joints
+/// from the shoulder outwards.
+#[pyclass(name = "Arm", module = "graspy._core", frozen)]
+pub struct PyArm {
+    pub inner: Arc<reach::Arm>,
+}
+
+#[pymethods]
+impl PyArm {
+    /// A built-in arm by name.
+    #[staticmethod]
+    fn preset(name: &str) -> PyResult<Self> {
+        Ok(PyArm { inner: Arc::new(reach::Arm::preset(name).map_err(to_py_err)?) })
+    }
+
+    /// An arm from a dict of an arm file's keys: `{"name", "description", "joints": [{"a",
+    /// "alpha", "d", "offset", "lower", "upper"}, ...]}`.
+    #[staticmethod]
+    fn from_dict(data: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let value = value_of(data).map_err(|e| InputError::new_err(format!("not a valid arm description: {e}")))?;
+        Ok(PyArm { inner: Arc::new(reach::Arm::from_value(value).map_err(to_py_err)?) })
+    }
+
+    /// The arm as the dict an arm file holds (every key, defaults filled in).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_python_ordered(py, &*self.inner)
+    }
+
+    #[getter]
+    fn name(&self) -> &str {
+        &self.inner.name
+    }
+
+    /// The largest distance the end frame can be from the shoulder (the sum of the links), m.
+    #[getter]
+    fn reach(&self) -> f64 {
+        self.inner.reach()
+    }
+
+    /// Pickled as its dict.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let rebuild = py.get_type::<PyArm>().getattr("from_dict")?;
+        let args = PyTuple::new(py, [slf.get().to_dict(py)?])?;
+        PyTuple::new(py, [rebuild, args.into_any()])
+    }
+
+    fn __repr__(&self) -> String {
+        format!("<graspy._core.Arm '{}', {} joints>", self.inner.name, self.inner.joints.len())
+    }
+}
+
+/// Seed 003: samples `arm` into a reachability map of cells^3 cubes of half size `half_size`
+/// around the shoulder, with `bins` approach directions; `progress(done)` is called while it
+/// runs.
 #[pyfunction]
-#[pyo3(signature = (arm_json, cells, half_size, bins, samples, seed, progress=None))]
+#[pyo3(signature = (arm, *, cells, half_size, bins, samples, seed, progress=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn reach_build(
     py: Python<'_>,
-    arm_json: &str,
+    arm: &PyArm,
     cells: usize,
     half_size: f64,
     bins: usize,
@@ -350,11 +403,7 @@ pub fn reach_build(
     progress: Option<Py<PyAny>>,
 ) -> PyResult<PyReachMap> {
     use std::sync::atomic::{AtomicUsize, Ordering};
-    let arm: reach::Arm = serde_json::from_str(arm_json).map_err(|e| InputError::new_err(format!("not a valid arm description: {e}")))?;
-    arm.validate().map_err(InputError::new_err)?;
-    if cells == 0 || cells > 400 || bins == 0 || bins > 4096 || !(half_size.is_finite() && half_size > 0.0) {
-        return Err(InputError::new_err("cells must be 1..400, bins 1..4096 and the map's half size positive"));
-    }
+    let arm = arm.inner.clone();
     let done = AtomicUsize::new(0);
     let count = |n: usize| {
         done.fetch_add(n, Ordering::Relaxed);
@@ -367,16 +416,8 @@ pub fn reach_build(
     Ok(PyReachMap { inner: Arc::new(map) })
 }
 
-/// The built-in arms: (name, JSON text).
+/// Names of the built-in arms.
 #[pyfunction]
-pub fn arm_presets() -> Vec<(&'static str, &'static str)> {
-    reach::PRESETS.to_vec()
-}
-
-/// The arm's reach (the sum of its links), m, after validating its JSON.
-#[pyfunction]
-pub fn arm_reach(arm_json: &str) -> PyResult<f64> {
-    let arm: reach::Arm = serde_json::from_str(arm_json).map_err(|e| InputError::new_err(format!("not a valid arm description: {e}")))?;
-    arm.validate().map_err(InputError::new_err)?;
-    Ok(arm.reach())
+pub fn arm_presets() -> Vec<&'static str> {
+    reach::PRESETS.iter().map(|(n, _)| *n).collect()
 }

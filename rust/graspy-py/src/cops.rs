@@ -2,11 +2,13 @@
 
 use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 use graspy_core::Error;
 
+use crate::convert::kwargs_value;
 use crate::convert::{array2, rows2};
-use crate::errors::{detached, interruptible, to_py_err, InputError};
+use crate::errors::{detached, interruptible, to_py_err, to_python_ordered, InputError};
 use crate::mesh::PyMesh;
 
 type Section<'py> = (Bound<'py, PyArray2<f64>>, usize, [f64; 3], [f64; 3], [f64; 3], f64, f64, f64, f64, Option<String>);
@@ -49,12 +51,40 @@ pub fn cops_prepare<'py>(
     ))
 }
 
+/// Seed 001's rules and their penalty functions (`graspy_core::cops::Rules`), read and checked
+/// once from keyword arguments `gamma`, `alpha`, `tau`, `lambda` (each `{"weight", "exponent"}`,
+/// alpha `{"clockwise": ..., "counter_clockwise": ...}`, None to switch the rule off; a rule
+/// left out keeps seed 001's): an unknown key or a value of the wrong type is an `InputError`
+/// naming it.
+#[pyclass(name = "CopsRules", module = "graspy._core", frozen)]
+pub struct PyCopsRules {
+    pub inner: graspy_core::cops::Rules,
+}
+
+#[pymethods]
+impl PyCopsRules {
+    #[new]
+    #[pyo3(signature = (**rules))]
+    fn new(rules: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let value = kwargs_value("rules", rules)?;
+        Ok(PyCopsRules { inner: graspy_core::cops::Rules::from_value(value).map_err(to_py_err)? })
+    }
+
+    /// The rules as the constructor reads them (every rule, None when switched off).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_python_ordered(py, &self.inner.to_value())
+    }
+
+    fn __repr__(&self) -> String {
+        format!("<graspy._core.CopsRules {}>", self.inner.to_value())
+    }
+}
+
 fn cops_inputs(
     points: &PyReadonlyArray2<'_, f64>,
     normals: &PyReadonlyArray2<'_, f64>,
     setup: (f64, f64, [f64; 2], [f64; 2]),
-    rules_json: &str,
-) -> PyResult<(graspy_core::cops::Contour, graspy_core::cops::Setup, graspy_core::cops::Rules)> {
+) -> PyResult<(graspy_core::cops::Contour, graspy_core::cops::Setup)> {
     let p = rows2("points", points)?;
     let n = rows2("normals", normals)?;
     if p.len() != n.len() || p.len() < 3 {
@@ -65,13 +95,13 @@ fn cops_inputs(
     if !finite || mass < 0.0 {
         return Err(InputError::new_err("the NGA, mass (>= 0), barycenter and start must be finite"));
     }
-    let rules = graspy_core::cops::Rules::from_json(rules_json).map_err(to_py_err)?;
-    Ok((graspy_core::cops::Contour::new(p, n), graspy_core::cops::Setup { nga, mass, barycenter, start }, rules))
+    Ok((graspy_core::cops::Contour::new(p, n), graspy_core::cops::Setup { nga, mass, barycenter, start }))
 }
 
 /// Seed 001 eqs. (1), (11), (12): the N x N penalty map (thumb at row i, index finger at column
 /// j; +inf on the diagonal) for the contour's points and inward normals.
 #[pyfunction]
+#[pyo3(signature = (points, normals, *, nga, mass, barycenter, start, rules))]
 #[allow(clippy::too_many_arguments)]
 pub fn cops_map<'py>(
     py: Python<'py>,
@@ -81,9 +111,10 @@ pub fn cops_map<'py>(
     mass: f64,
     barycenter: [f64; 2],
     start: [f64; 2],
-    rules_json: &str,
+    rules: &PyCopsRules,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let (c, s, rules) = cops_inputs(&points, &normals, (nga, mass, barycenter, start), rules_json)?;
+    let (c, s) = cops_inputs(&points, &normals, (nga, mass, barycenter, start))?;
+    let rules = rules.inner;
     let n = c.len();
     let map = interruptible(py, move || graspy_core::cops::try_penalty_map(&c, &s, &rules))?;
     Ok(array2(py, n, n, map))
@@ -100,19 +131,21 @@ type TermsOut<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);
 /// The four deviations (gamma, alpha, tau, lambda) and the penalties (the four and their sum)
 /// of the grasps `pairs` (k, 2: thumb index, finger index).
 #[pyfunction]
+#[pyo3(signature = (points, normals, pairs, *, nga, mass, barycenter, start, rules))]
 #[allow(clippy::too_many_arguments)]
 pub fn cops_terms<'py>(
     py: Python<'py>,
     points: PyReadonlyArray2<'py, f64>,
     normals: PyReadonlyArray2<'py, f64>,
+    pairs: PyReadonlyArray2<'py, i64>,
     nga: f64,
     mass: f64,
     barycenter: [f64; 2],
     start: [f64; 2],
-    rules_json: &str,
-    pairs: PyReadonlyArray2<'py, i64>,
+    rules: &PyCopsRules,
 ) -> PyResult<TermsOut<'py>> {
-    let (c, s, rules) = cops_inputs(&points, &normals, (nga, mass, barycenter, start), rules_json)?;
+    let (c, s) = cops_inputs(&points, &normals, (nga, mass, barycenter, start))?;
+    let rules = rules.inner;
     let pairs = index_pairs(&pairs, c.len())?;
     let mut terms = Vec::with_capacity(4 * pairs.len());
     let mut penalties = Vec::with_capacity(5 * pairs.len());

@@ -1,13 +1,18 @@
 //! `graspy._core`: the Python face of `graspy-core`.
 //!
-//! This crate holds no logic. Each function converts its arguments (numpy arrays in, numpy
-//! arrays or JSON text out), releases the GIL around the core call, and maps core errors and
-//! panics to the exception hierarchy `GraspyError` > `MeshError` | `HandError` | `InputError`.
+//! This crate holds no logic. Each function converts its arguments (numpy arrays and the typed
+//! values below in, numpy arrays and dicts out), releases the GIL around the core call, and maps
+//! core errors and panics to the exception hierarchy `GraspyError` > `MeshError` | `HandError` |
+//! `InputError`. Hands, arms, CoPS rules and the analysis and plan options are classes backed by
+//! the core's structs (`Hand`, `Arm`, `CopsRules`, `AnalysisOptions`, `PlanOptions`), read and
+//! checked once from a preset, a file's text, a dict or keyword arguments (an unknown or
+//! mistyped key is an error naming it) and passed as they are; only the stereo cameras still
+//! cross as JSON text.
 //! One file per core domain holds its functions, `convert` the array conversions they share and
 //! `errors` the exceptions and the GIL release; this file only registers them.
 
-// The pyo3 signatures mirror the Python calls (tuples out, positional lists in) until the typed
-// boundary of issue 21 replaces them.
+// Some results are still tuples (cops_section, cops_prepare, planar_evaluate, the knn and
+// Bezier functions, stereo) and some calls take many arguments: issue 21 item 1 is not done.
 #![allow(clippy::type_complexity, clippy::too_many_arguments)]
 
 mod analysis;
@@ -65,6 +70,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plan::plan_record, m)?)?;
     m.add_function(wrap_pyfunction!(quality::visual_criteria, m)?)?;
     m.add_function(wrap_pyfunction!(quality::primitive_wrenches, m)?)?;
+    m.add_class::<cops::PyCopsRules>()?;
     m.add_function(wrap_pyfunction!(cops::cops_section, m)?)?;
     m.add_function(wrap_pyfunction!(cops::cops_prepare, m)?)?;
     m.add_function(wrap_pyfunction!(cops::cops_map, m)?)?;
@@ -82,6 +88,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(reliability::knn_size_sensitivity, m)?)?;
     m.add_function(wrap_pyfunction!(reliability::knn_summary, m)?)?;
     m.add_class::<approach::PyReachMap>()?;
+    m.add_class::<approach::PyArm>()?;
     m.add_function(wrap_pyfunction!(approach::bezier_fit, m)?)?;
     m.add_function(wrap_pyfunction!(approach::bezier_fit_fixed, m)?)?;
     m.add_function(wrap_pyfunction!(approach::bezier_eval, m)?)?;
@@ -92,7 +99,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(approach::tactile_correction, m)?)?;
     m.add_function(wrap_pyfunction!(approach::tactile_simulate, m)?)?;
     m.add_function(wrap_pyfunction!(approach::reach_build, m)?)?;
-    m.add_function(wrap_pyfunction!(approach::arm_reach, m)?)?;
     m.add_function(wrap_pyfunction!(approach::arm_presets, m)?)?;
     m.add_function(wrap_pyfunction!(stereo::stereo_cns, m)?)?;
     m.add_function(wrap_pyfunction!(stereo::stereo_check_cameras, m)?)?;

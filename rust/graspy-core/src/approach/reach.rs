@@ -55,6 +55,24 @@ pub struct Arm {
 }
 
 impl Arm {
+    /// A built-in arm by name ([`PRESETS`]).
+    pub fn preset(name: &str) -> crate::Result<Arm> {
+        let text = PRESETS.iter().find(|(n, _)| *n == name).map(|(_, t)| *t).ok_or_else(|| {
+            let names: Vec<&str> = PRESETS.iter().map(|(n, _)| *n).collect();
+            crate::Error::InvalidArgument(format!("no such arm preset '{name}' (presets: {})", names.join(", ")))
+        })?;
+        Arm::from_value(serde_json::from_str(text).expect("a preset arm is JSON"))
+    }
+
+    /// An arm from its description (an arm file's object: `{"name", "description", "joints":
+    /// [{"a", "alpha", "d", "offset", "lower", "upper"}, ...]}`), checked ([`Arm::validate`]).
+    pub fn from_value(value: serde_json::Value) -> crate::Result<Arm> {
+        let arm: Arm = serde_json::from_value(value)
+            .map_err(|e| crate::Error::InvalidArgument(crate::error::one_line(&format!("not a valid arm description: {e}"))))?;
+        arm.validate().map_err(crate::Error::InvalidArgument)?;
+        Ok(arm)
+    }
+
     pub fn validate(&self) -> Result<(), String> {
         if self.joints.is_empty() {
             return Err("an arm needs at least one joint".into());
@@ -220,7 +238,8 @@ impl ReachMap {
 /// Samples `samples` joint configurations uniformly within the limits (seeded) and marks each
 /// one's cell and direction bin; in parallel, chunk by chunk, so that the result does not depend
 /// on the number of threads. `Err(Cancelled)` after [`crate::cancel::request`] (checked per
-/// chunk of 16,384 samples, a few milliseconds).
+/// chunk of 16,384 samples, a few milliseconds). The map must have 1..400 cells a side, 1..4096
+/// bins and a positive half size.
 pub fn build(
     arm: &Arm,
     cells: usize,
@@ -230,6 +249,9 @@ pub fn build(
     seed: u64,
     progress: &(dyn Fn(usize) + Sync),
 ) -> crate::Result<ReachMap> {
+    if cells == 0 || cells > 400 || bins == 0 || bins > 4096 || !(half_size.is_finite() && half_size > 0.0) {
+        return Err(crate::Error::InvalidArgument("cells must be 1..400, bins 1..4096 and the map's half size positive".into()));
+    }
     let mut map = ReachMap::empty(cells, half_size, bins, samples);
     const CHUNK: usize = 1 << 14;
     let chunks = samples.div_ceil(CHUNK);
@@ -503,6 +525,28 @@ mod tests {
             let arm: Arm = serde_json::from_str(text).unwrap();
             assert_eq!(arm.name, name);
             arm.validate().unwrap();
+            assert_eq!(Arm::preset(name).unwrap(), arm);
+        }
+        assert!(Arm::preset("r2d2").unwrap_err().to_string().contains("presets: nao_left, ur5"));
+    }
+
+    #[test]
+    fn an_arm_value_round_trips_and_is_checked() {
+        let arm = Arm::preset("ur5").unwrap();
+        assert_eq!(Arm::from_value(serde_json::to_value(&arm).unwrap()).unwrap(), arm);
+        let bad =
+            serde_json::json!({"name": "x", "joints": [{"a": 0.1, "alpha": 0.0, "d": 0.0, "lower": 0.0, "upper": 1.0, "offst": 0.0}]});
+        let e = Arm::from_value(bad).unwrap_err().to_string();
+        assert!(e.starts_with("not a valid arm description: unknown field `offst`"), "{e}");
+        let e = Arm::from_value(serde_json::json!({"name": "x", "joints": []})).unwrap_err().to_string();
+        assert_eq!(e, "an arm needs at least one joint");
+    }
+
+    #[test]
+    fn a_map_of_no_cells_or_bins_is_refused() {
+        let arm = Arm::preset("ur5").unwrap();
+        for (cells, bins, half) in [(0, 8, 1.0), (401, 8, 1.0), (4, 0, 1.0), (4, 8, 0.0), (4, 8, f64::NAN)] {
+            assert!(build(&arm, cells, half, bins, 10, 0, &|_| {}).is_err());
         }
     }
 

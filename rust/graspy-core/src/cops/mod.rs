@@ -33,6 +33,7 @@ use contour::P2;
 
 /// One rule's penalty f(x) = weight * |x|^exponent.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct PowerLaw {
     pub weight: f64,
     pub exponent: f64,
@@ -94,10 +95,11 @@ fn some_or_null<'de, D: serde::Deserializer<'de>, T: serde::Deserialize<'de>>(d:
 }
 
 impl Rules {
-    /// Rules from their JSON description (see `RulesSpec`), checked: weights finite and
-    /// >= 0, exponents finite and > 0.
-    pub fn from_json(text: &str) -> crate::Result<Rules> {
-        let spec: RulesSpec = serde_json::from_str(text).map_err(|e| crate::Error::InvalidArgument(format!("rules: {e}")))?;
+    /// Rules from their description as an object (see `RulesSpec`: a Python dict, parsed
+    /// JSON), checked: weights finite and >= 0, exponents finite and > 0. An unknown key or a
+    /// value of the wrong type is an error naming the key.
+    pub fn from_value(value: serde_json::Value) -> crate::Result<Rules> {
+        let spec: RulesSpec = crate::error::options_from_value("rules", value)?;
         let d = Rules::default();
         let rules = Rules {
             gamma: spec.gamma.unwrap_or(d.gamma),
@@ -123,6 +125,18 @@ impl Rules {
             }
         }
         Ok(rules)
+    }
+}
+
+impl Rules {
+    /// The rules as [`Rules::from_value`] reads them (every key, null for a rule switched off).
+    pub fn to_value(&self) -> serde_json::Value {
+        serde_json::json!({
+            "gamma": self.gamma,
+            "alpha": self.alpha.map(|(cw, ccw)| serde_json::json!({"clockwise": cw, "counter_clockwise": ccw})),
+            "tau": self.tau,
+            "lambda": self.lambda,
+        })
     }
 }
 
