@@ -493,7 +493,8 @@ def test_error_tables_are_seed_table_2_as_printed() -> None:
 def summary(predicted, real, table: str = "2a"):
     from graspy import _core
 
-    return _core.knn_summary(np.asarray(predicted, dtype=np.uint8), np.asarray(real, dtype=np.uint8), table)
+    s = _core.knn_summary(np.asarray(predicted, dtype=np.uint8), np.asarray(real, dtype=np.uint8), table)
+    return s["error_types"], s["confusion"], s["random_error_types"], s["priors"], s["mean_error"]
 
 
 @pytest.mark.parametrize("data", sorted(TABLE_1))

@@ -264,3 +264,37 @@ def test_unknown_mistyped_or_bad_cops_rules_are_input_errors(rules: dict[str, ob
     with pytest.raises(InputError) as info:
         _core.CopsRules(**rules)
     assert str(info.value).startswith(message)
+
+
+# ---- results by name ----
+
+
+def test_results_come_back_by_name_not_as_tuples_or_column_slices() -> None:
+    import numpy as np
+
+    mesh = load_mesh(OBJECTS / "box_c.obj")
+    section = _core.cops_section(mesh._core, [0.0, 0.0, 1.0])
+    assert {"points", "loops", "u", "w", "normal", "base", "cut", "top", "fraction", "recut"} == set(section)
+    contour = _core.cops_prepare(np.ascontiguousarray(section["points"]), 40)
+    assert {"points", "normals", "area", "barycenter", "reversed", "perimeter"} == set(contour)
+    assert contour["points"].shape == (40, 2)
+    outline = _core.planar_outline(contour["points"])
+    assert {"area", "centroid", "major_length", "minor_length", "major_axis"} == set(outline)
+    hand = load_hand("barrett").core
+    poses = np.ascontiguousarray(_core.planar_candidates(contour["points"], hand, [4, 2, 2, 2])[:20])
+    planar = _core.planar_evaluate(contour["points"], hand, poses)
+    assert planar["contacts"].shape == planar["forces"].shape == (20, 3, 2)
+    assert planar["status"].shape == (20,) and planar["features"].shape[0] == 20
+    labels = np.array([0, 1, 2, 3, 4, 0, 1], dtype=np.uint8)
+    summary = _core.knn_summary(labels, labels, "2a")
+    assert set(summary) == {"error_types", "confusion", "random_error_types", "priors", "mean_error"}
+    assert summary["mean_error"] == 0.0
+    decided = _core.knn_decide(np.full((3, 5), 0.2), "2a")
+    assert set(decided) == {"most_probable", "least_risk", "risks"}
+    errors = _core.sample_perturbations(5, 0.01, 0.05, "both", [0.0, 0.0, 0.0], 0.1, 0)
+    assert set(errors) == {"deltas", "position_errors", "orientation_errors"} and errors["deltas"].shape == (5, 16)
+    square = np.ascontiguousarray([[0.0, 0.0], [0.05, 0.0], [0.05, 0.05], [0.0, 0.05]])
+    run = _core.tactile_simulate(square, [0.0, 0.0, 0.0], [0.025, 0.025, 0.0], 0.05, 0.035, 0.005, 10)
+    assert set(run) == {"steps", "outcome", "missed_finger"}
+    if run["steps"]:
+        assert list(run["steps"][0]) == ["hand", "extensions", "alpha", "z", "corrected", "object_in_hand"]

@@ -398,7 +398,7 @@ def simulate_corrections(
     """Closes a three-finger hand at `start` (x, y, angle) on `polygon` (object frame) lying at
     `object_pose`, corrects by eqs. (6.12)-(6.13) and closes again until both are below their
     thresholds (seed 000 section 6.2.4.2)."""
-    steps, outcome, finger = _core.tactile_simulate(
+    run = _core.tactile_simulate(
         np.ascontiguousarray(np.asarray(polygon, dtype=np.float64)),
         [float(v) for v in object_pose],
         [float(v) for v in start],
@@ -407,21 +407,10 @@ def simulate_corrections(
         float(z_threshold),
         int(max_corrections),
     )
-    rows = [
-        {
-            "hand": {"x": s[0], "y": s[1], "angle": s[2]},
-            "extensions": [s[3], s[4], s[5]],
-            "alpha": s[6],
-            "z": s[7],
-            "corrected": bool(s[8]),
-            "object_in_hand": {"x": s[9], "y": s[10], "angle": s[11]},
-        }
-        for s in steps.tolist()
-    ]
     return {
-        "outcome": outcome,
-        "missed_finger": None if finger < 0 else int(finger),
-        "steps": rows,
+        "outcome": run["outcome"],
+        "missed_finger": run["missed_finger"],
+        "steps": run["steps"],
         "thresholds": {"alpha": alpha_threshold, "z": z_threshold},
         "inter_finger": inter_finger,
     }

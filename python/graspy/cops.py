@@ -175,32 +175,33 @@ def load_contour(
         if not (np.isfinite(normal).all() and np.linalg.norm(normal) > 0):
             raise InputError("--support-normal must be a non-zero finite vector")
         section = _core.cops_section(mesh._core, [float(x) for x in normal / np.linalg.norm(normal)])
-        raw, loops, u, w, n, base, cut, top, fraction, recut = section
-        if recut is not None:
+        raw = section["points"]
+        if section["recut"] is not None:
             warnings.append(
-                f"the cross-section at mid-height is not one simple closed loop around the object ({recut}); "
-                f"cut at {fraction:.0%} of the height instead"
+                f"the cross-section at mid-height is not one simple closed loop around the object ({section['recut']}); "
+                f"cut at {section['fraction']:.0%} of the height instead"
             )
+        loops = section["loops"]
         if loops > 1:
             warnings.append(f"the cross-section has {loops - 1} hole(s) inside its outer loop; the outer loop is the contour")
         count = points if points > 0 else len(raw)
         try:
-            p, nrm, area, bary, _, perimeter = _core.cops_prepare(np.ascontiguousarray(raw), count)
+            c = _core.cops_prepare(np.ascontiguousarray(raw), count)
         except InputError as error:
             raise InputError(f"{path}: {error}") from None
         mass = _core.mass_properties(mesh._core, 1.0)["mass_properties"]
         return Contour(
-            p,
-            nrm,
-            area,
-            np.asarray(bary),
-            perimeter,
+            c["points"],
+            c["normals"],
+            c["area"],
+            np.asarray(c["barycenter"]),
+            c["perimeter"],
             str(path),
-            top - base,
-            cut,
-            np.asarray(u),
-            np.asarray(w),
-            np.asarray(n),
+            section["top"] - section["base"],
+            section["cut"],
+            np.asarray(section["u"]),
+            np.asarray(section["w"]),
+            np.asarray(section["normal"]),
             volume=float(mass["volume"]),
             warnings=tuple(warnings),
         )
@@ -212,26 +213,35 @@ def load_contour(
         if raw_normals is not None and len(raw_normals) == len(raw_points) + 1:
             raw_normals = raw_normals[:-1]
     try:
-        p, nrm, area, bary, reversed_, perimeter = _core.cops_prepare(
-            np.ascontiguousarray(raw_points), points, None if raw_normals is None else np.ascontiguousarray(raw_normals)
-        )
+        c = _core.cops_prepare(np.ascontiguousarray(raw_points), points, None if raw_normals is None else np.ascontiguousarray(raw_normals))
     except InputError as error:
         raise InputError(f"{path}: {error}") from None
-    if reversed_:
+    if c["reversed"]:
         warnings.append("the contour is clockwise seen from above; it was reversed")
     if height is None:
         # A file's height is in the file's units; the default and --height are metres.
         height = float(extra["height"]) * scale if "height" in extra else DEFAULT_HEIGHT
     if not (math.isfinite(height) and height > 0):
         raise InputError(f"{path}: the height must be a positive length, got {height}")
-    barycenter = _xy([extra["barycenter"]], path, "barycenter")[0] * scale if "barycenter" in extra else np.asarray(bary)
+    barycenter = _xy([extra["barycenter"]], path, "barycenter")[0] * scale if "barycenter" in extra else np.asarray(c["barycenter"])
     mass = None
     if "mass" in extra:
         try:
             mass = float(extra["mass"])
         except (TypeError, ValueError):
             raise InputError(f"{path}: 'mass' must be a number (kg)") from None
-    return Contour(p, nrm, area, barycenter, perimeter, str(path), height, 0.5 * height, mass=mass, warnings=tuple(warnings))
+    return Contour(
+        c["points"],
+        c["normals"],
+        c["area"],
+        barycenter,
+        c["perimeter"],
+        str(path),
+        height,
+        0.5 * height,
+        mass=mass,
+        warnings=tuple(warnings),
+    )
 
 
 @dataclass

@@ -104,22 +104,7 @@ def evaluate(points: npt.ArrayLike, hand: Hand, poses: npt.ArrayLike) -> PlanarG
     counter-clockwise contour `points` (N, 2), in parallel in the core."""
     p = np.ascontiguousarray(np.asarray(points, dtype=np.float64))
     q = np.ascontiguousarray(np.atleast_2d(np.asarray(poses, dtype=np.float64)))
-    status, features, d = _core.planar_evaluate(p, _planar_hand(hand), q)
-    m = len(q)
-    return PlanarGrasps(
-        q,
-        status,
-        features,
-        d[:, 0:6].reshape(m, 3, 2),
-        d[:, 6:12].reshape(m, 3, 2),
-        d[:, 12:18].reshape(m, 3, 2),
-        d[:, 18:21],
-        d[:, 21:23],
-        d[:, 23:25],
-        d[:, 25:28],
-        d[:, 28:31],
-        d[:, 31:34],
-    )
+    return PlanarGrasps(q, **_core.planar_evaluate(p, _planar_hand(hand), q))
 
 
 @dataclass
@@ -408,8 +393,8 @@ class Model:
         p = _core.knn_posteriors(
             distance_features(self.features, self.cap), self.labels, distance_features(q, self.cap), self.scales, self.k, self.t
         )
-        most, least, risks = _core.knn_decide(p, table)
-        return Prediction(p, most, least, risks, table)
+        d = _core.knn_decide(p, table)
+        return Prediction(p, d["most_probable"], d["least_risk"], d["risks"], table)
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -501,8 +486,10 @@ def learn(
         raise InputError(f"unknown error table '{table}' (tables: {', '.join(ERROR_TABLES)})")
     kk = [k] if k is not None else [int(v) for v in ks]
     tt = [t] if t is not None else [float(v) for v in ts]
-    best_k, best_t, error = _core.knn_choose(distance_features(experience.features, cap), experience.labels, s, kk, tt, table)
-    return Model(experience.features, experience.labels, int(best_k), float(best_t), s, table, float(error), experience.source, cap)
+    best = _core.knn_choose(distance_features(experience.features, cap), experience.labels, s, kk, tt, table)
+    return Model(
+        experience.features, experience.labels, int(best["k"]), float(best["t"]), s, table, float(best["error"]), experience.source, cap
+    )
 
 
 def leave_one_grasp_out(
@@ -538,10 +525,11 @@ def validate(
     rates = {}
     predictions = {}
     for name in ERROR_TABLES:
-        _, least, _ = _core.knn_decide(p, name)
+        least = _core.knn_decide(p, name)["least_risk"]
         predictions[name] = least
-        rates[name] = float(_core.knn_summary(least, experience.labels, name)[4])
-    types, confusion, random_types, priors, _ = _core.knn_summary(predictions[table], experience.labels, table)
+        rates[name] = float(_core.knn_summary(least, experience.labels, name)["mean_error"])
+    summary = _core.knn_summary(predictions[table], experience.labels, table)
+    types, confusion, random_types, priors = summary["error_types"], summary["confusion"], summary["random_error_types"], summary["priors"]
     n = len(experience)
     largest = n - int(np.bincount(g).min())
     if sizes is None:

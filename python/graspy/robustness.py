@@ -103,13 +103,14 @@ def evaluate_robustness(
     if options.pairs is not None:
         truth = np.array([np.asarray(t, float).reshape(16) for t, _ in options.pairs])
         estimate = np.array([np.asarray(e, float).reshape(16) for _, e in options.pairs])
-        deltas, e_p, e_o = _core.perturbations_from_pairs(truth, estimate, options.kind, l)
+        errors = _core.perturbations_from_pairs(truth, estimate, options.kind, l)
     else:
         if options.samples < 1:
             raise InputError("--samples must be at least 1")
-        deltas, e_p, e_o = _core.sample_perturbations(
+        errors = _core.sample_perturbations(
             int(options.samples), float(options.position_sigma), float(options.rotation_sigma), options.kind, c, l, int(options.seed)
         )
+    deltas, e_p, e_o = errors["deltas"], errors["position_errors"], errors["orientation_errors"]
     out: list[dict[str, Any] | None] = []
     axes = np.eye(3) if principal_axes is None else np.asarray(principal_axes, dtype=float)
     for g in grasps:

@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use numpy::{IntoPyArray, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
-use pyo3::types::PyTuple;
+use pyo3::types::{PyDict, PyTuple};
 
 use graspy_core::approach::{bezier, reach, tactile};
 
@@ -112,11 +112,10 @@ pub fn tactile_correction(extensions: [f64; 3], inter_finger: f64) -> PyResult<(
     Ok(tactile::correction(extensions, inter_finger))
 }
 
-type Simulation<'py> = (Bound<'py, PyArray2<f64>>, String, i64);
-
-/// Seed 000 section 6.2.4.2's correction loop on a planar object: (steps (k, 13): hand x, y,
-/// angle, e1, e2, e3, alpha, z, corrected, object in hand x, y, angle, 0; outcome
-/// "converged" | "not_converged" | "missed"; the finger that missed or -1).
+/// Seed 000 section 6.2.4.2's correction loop on a planar object, as a dict: `steps` (one dict
+/// per closing: `hand` {x, y, angle}, `extensions` [e1, e2, e3], `alpha`, `z`, `corrected`,
+/// `object_in_hand` {x, y, angle}), `outcome` "converged" | "not_converged" | "diverged" |
+/// "missed", and `missed_finger` (the finger that missed, or None).
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
 pub fn tactile_simulate<'py>(
@@ -128,7 +127,7 @@ pub fn tactile_simulate<'py>(
     alpha_threshold: f64,
     z_threshold: f64,
     max_corrections: usize,
-) -> PyResult<Simulation<'py>> {
+) -> PyResult<Bound<'py, PyDict>> {
     let poly = rows2("polygon", &polygon)?;
     graspy_core::cops::contour::check_simple(&poly).map_err(InputError::new_err)?;
     if !(inter_finger.is_finite() && inter_finger > 0.0) {
@@ -137,33 +136,17 @@ pub fn tactile_simulate<'py>(
     let o = tactile::Pose2 { x: object[0], y: object[1], angle: object[2] };
     let h = tactile::Pose2 { x: start[0], y: start[1], angle: start[2] };
     let (steps, outcome) = tactile::simulate(&poly, &o, &h, inter_finger, (alpha_threshold, z_threshold), max_corrections);
-    let flat: Vec<f64> = steps
-        .iter()
-        .flat_map(|s| {
-            [
-                s.hand.x,
-                s.hand.y,
-                s.hand.angle,
-                s.extensions[0],
-                s.extensions[1],
-                s.extensions[2],
-                s.alpha,
-                s.z,
-                if s.corrected { 1.0 } else { 0.0 },
-                s.object_in_hand.x,
-                s.object_in_hand.y,
-                s.object_in_hand.angle,
-                0.0,
-            ]
-        })
-        .collect();
     let (name, finger) = match outcome {
-        tactile::Outcome::Converged => ("converged", -1),
-        tactile::Outcome::NotConverged => ("not_converged", -1),
-        tactile::Outcome::Diverged => ("diverged", -1),
-        tactile::Outcome::Missed(f) => ("missed", f as i64),
+        tactile::Outcome::Converged => ("converged", None),
+        tactile::Outcome::NotConverged => ("not_converged", None),
+        tactile::Outcome::Diverged => ("diverged", None),
+        tactile::Outcome::Missed(f) => ("missed", Some(f)),
     };
-    Ok((array2(py, steps.len(), 13, flat), name.to_string(), finger))
+    let out = PyDict::new(py);
+    out.set_item("steps", to_python_ordered(py, &steps)?)?;
+    out.set_item("outcome", name)?;
+    out.set_item("missed_finger", finger)?;
+    Ok(out)
 }
 
 /// Seed 003's reachability map.

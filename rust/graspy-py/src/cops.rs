@@ -11,24 +11,32 @@ use crate::convert::{array2, rows2};
 use crate::errors::{detached, interruptible, to_py_err, to_python_ordered, InputError};
 use crate::mesh::PyMesh;
 
-type Section<'py> = (Bound<'py, PyArray2<f64>>, usize, [f64; 3], [f64; 3], [f64; 3], f64, f64, f64, f64, Option<String>);
-
 /// Seed 001: the model's cross-section of `mesh` parallel to the support plane (unit `normal`),
-/// at mid-height or re-cut (`graspy_core::cops::grasp_section`): (points (k, 2)
-/// counter-clockwise, loops found, u, w, normal, base, cut and top heights, the fraction of the
-/// height cut at, why mid-height was not used or None).
+/// at mid-height or re-cut (`graspy_core::cops::grasp_section`), as a dict: `points` (k, 2)
+/// counter-clockwise, `loops` found, the plane's axes `u`, `w` and `normal`, the `base`, `cut`
+/// and `top` heights, the `fraction` of the height cut at, and `recut`, why mid-height was not
+/// used (or None).
 #[pyfunction]
-pub fn cops_section<'py>(py: Python<'py>, mesh: &PyMesh, normal: [f64; 3]) -> PyResult<Section<'py>> {
+pub fn cops_section<'py>(py: Python<'py>, mesh: &PyMesh, normal: [f64; 3]) -> PyResult<Bound<'py, PyDict>> {
     let inner = mesh.inner.clone();
     let s = detached(py, move || graspy_core::cops::grasp_section(&inner, normal))?;
-    let k = s.points.len();
-    Ok((array2(py, k, 2, s.points.concat()), s.loops, s.u, s.w, s.normal, s.base, s.cut, s.top, s.fraction, s.recut))
+    let out = PyDict::new(py);
+    out.set_item("points", array2(py, s.points.len(), 2, s.points.concat()))?;
+    out.set_item("loops", s.loops)?;
+    out.set_item("u", s.u.to_vec())?;
+    out.set_item("w", s.w.to_vec())?;
+    out.set_item("normal", s.normal.to_vec())?;
+    out.set_item("base", s.base)?;
+    out.set_item("cut", s.cut)?;
+    out.set_item("top", s.top)?;
+    out.set_item("fraction", s.fraction)?;
+    out.set_item("recut", s.recut)?;
+    Ok(out)
 }
 
-type PreparedContour<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, f64, [f64; 2], bool, f64);
-
 /// Seed 001: a closed contour checked, oriented counter-clockwise, resampled to `count` points
-/// (0: kept) with inward normals: (points, normals, area, barycenter, reversed, perimeter).
+/// (0: kept) with inward normals, as a dict: `points`, `normals`, `area`, `barycenter`,
+/// `reversed` (it was clockwise), `perimeter`.
 #[pyfunction]
 #[pyo3(signature = (points, count, normals=None))]
 pub fn cops_prepare<'py>(
@@ -36,19 +44,19 @@ pub fn cops_prepare<'py>(
     points: PyReadonlyArray2<'py, f64>,
     count: usize,
     normals: Option<PyReadonlyArray2<'py, f64>>,
-) -> PyResult<PreparedContour<'py>> {
+) -> PyResult<Bound<'py, PyDict>> {
     let p = rows2("points", &points)?;
     let n = normals.as_ref().map(|n| rows2("normals", n)).transpose()?;
     let prepared = detached(py, move || graspy_core::cops::prepare(&p, count, n.as_deref()).map_err(Error::InvalidArgument))?;
     let k = prepared.contour.len();
-    Ok((
-        array2(py, k, 2, prepared.contour.points.concat()),
-        array2(py, k, 2, prepared.contour.normals.concat()),
-        prepared.area,
-        prepared.barycenter,
-        prepared.reversed,
-        prepared.perimeter,
-    ))
+    let out = PyDict::new(py);
+    out.set_item("points", array2(py, k, 2, prepared.contour.points.concat()))?;
+    out.set_item("normals", array2(py, k, 2, prepared.contour.normals.concat()))?;
+    out.set_item("area", prepared.area)?;
+    out.set_item("barycenter", prepared.barycenter.to_vec())?;
+    out.set_item("reversed", prepared.reversed)?;
+    out.set_item("perimeter", prepared.perimeter)?;
+    Ok(out)
 }
 
 /// Seed 001's rules and their penalty functions (`graspy_core::cops::Rules`), read and checked

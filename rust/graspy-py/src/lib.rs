@@ -11,8 +11,9 @@
 //! One file per core domain holds its functions, `convert` the array conversions they share and
 //! `errors` the exceptions and the GIL release; this file only registers them.
 
-// Some results are still tuples (cops_section, cops_prepare, planar_evaluate, the knn and
-// Bezier functions, stereo) and some calls take many arguments: issue 21 item 1 is not done.
+// Some calls still take many arguments (stereo's, the knn functions', tactile_simulate) and a few
+// results are still pairs or triples (Mesh.closest_points, the Bezier fits and splits,
+// tactile_correction, visual_criteria, cops_terms) or stereo's tuples.
 #![allow(clippy::type_complexity, clippy::too_many_arguments)]
 
 mod analysis;

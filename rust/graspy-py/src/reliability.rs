@@ -2,6 +2,7 @@
 
 use numpy::{IntoPyArray, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 use graspy_core::reliability::features::{self as planar, Infeasible, Outline, PlanarPose, Sampling, FEATURES};
 use graspy_core::reliability::knn::{self, ErrorTable, Experience, NCLASS};
@@ -41,11 +42,18 @@ fn poses_of(poses: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<PlanarPose>> {
         .collect()
 }
 
-/// Seed 002: the area, centroid, principal extents (M_L, m_L) and major axis of a contour.
+/// Seed 002: a contour's `area`, `centroid`, principal extents (`major_length` M_L,
+/// `minor_length` m_L) and `major_axis`, as a dict.
 #[pyfunction]
-pub fn planar_outline(points: PyReadonlyArray2<'_, f64>) -> PyResult<(f64, [f64; 2], f64, f64, [f64; 2])> {
+pub fn planar_outline<'py>(py: Python<'py>, points: PyReadonlyArray2<'_, f64>) -> PyResult<Bound<'py, PyDict>> {
     let o = outline_of(&points)?;
-    Ok((o.area, o.centroid, o.major_length, o.minor_length, o.major_axis))
+    let out = PyDict::new(py);
+    out.set_item("area", o.area)?;
+    out.set_item("centroid", o.centroid.to_vec())?;
+    out.set_item("major_length", o.major_length)?;
+    out.set_item("minor_length", o.minor_length)?;
+    out.set_item("major_axis", o.major_axis.to_vec())?;
+    Ok(out)
 }
 
 /// Seed 002 grid of candidate hand poses (M, 4: x, y, angle, spread) over a contour.
@@ -64,48 +72,46 @@ pub fn planar_candidates<'py>(
     Ok(array2(py, poses.len(), 4, flat))
 }
 
-type PlanarOut<'py> = (Bound<'py, numpy::PyArray1<i8>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);
-
-/// Seed 002 sections 2.1-2.2 for many poses on one contour: (status (M,): 0 a grasp, 1 a
-/// fingertip starts inside, 2 a finger misses, 3 collinear contacts, 4 bad spread; features
-/// (M, 9); descriptors (M, 34): contacts 6, forces 6, normals 6, extensions 3, real focus 2,
-/// ideal focus 2, deviations 3, curvatures 3, contact arc lengths 3), NaN where no grasp.
+/// Seed 002 sections 2.1-2.2 for many poses on one contour, as a dict of arrays of M rows:
+/// `status` (0 a grasp, 1 a fingertip starts inside, 2 a finger misses, 3 collinear contacts,
+/// 4 bad spread), `features` (M, 9), and the descriptors `contacts`, `forces`, `normals` (M, 3,
+/// 2; fingers in Barrett order), `extensions` (M, 3), `real_focus`, `ideal_focus` (M, 2),
+/// `deviations`, `curvatures`, `contact_arc` (M, 3); NaN where no grasp.
 #[pyfunction]
 pub fn planar_evaluate<'py>(
     py: Python<'py>,
     points: PyReadonlyArray2<'py, f64>,
     hand: &PyHand,
     poses: PyReadonlyArray2<'py, f64>,
-) -> PyResult<PlanarOut<'py>> {
+) -> PyResult<Bound<'py, PyDict>> {
     let o = outline_of(&points)?;
     let hand = planar_hand(hand)?;
     let poses = poses_of(&poses)?;
     let m = poses.len();
     let results = detached(py, move || Ok(planar::evaluate(&o, &hand, &poses)))?;
-    const D: usize = 34;
     let mut status = Vec::with_capacity(m);
     let mut feats = vec![f64::NAN; m * FEATURES];
-    let mut desc = vec![f64::NAN; m * D];
+    let [mut contacts, mut forces, mut normals] = [0; 3].map(|_| vec![f64::NAN; m * 6]);
+    let [mut extensions, mut deviations, mut curvatures, mut arcs] = [0; 4].map(|_| vec![f64::NAN; m * 3]);
+    let [mut real_focus, mut ideal_focus] = [0; 2].map(|_| vec![f64::NAN; m * 2]);
     for (i, r) in results.into_iter().enumerate() {
         match r {
             Ok((d, q)) => {
                 status.push(0i8);
                 feats[i * FEATURES..(i + 1) * FEATURES].copy_from_slice(&q);
-                let row: Vec<f64> = d
-                    .contacts
-                    .iter()
-                    .chain(&d.forces)
-                    .chain(&d.normals)
-                    .flatten()
-                    .copied()
-                    .chain(d.extensions)
-                    .chain(d.real_focus)
-                    .chain(d.ideal_focus)
-                    .chain(d.deviations)
-                    .chain(d.curvatures)
-                    .chain(d.contact_arc)
-                    .collect();
-                desc[i * D..(i + 1) * D].copy_from_slice(&row);
+                for (out, rows) in [(&mut contacts, &d.contacts), (&mut forces, &d.forces), (&mut normals, &d.normals)] {
+                    out[i * 6..(i + 1) * 6].copy_from_slice(rows.as_flattened());
+                }
+                for (out, row) in [
+                    (&mut extensions, d.extensions),
+                    (&mut deviations, d.deviations),
+                    (&mut curvatures, d.curvatures),
+                    (&mut arcs, d.contact_arc),
+                ] {
+                    out[i * 3..(i + 1) * 3].copy_from_slice(&row);
+                }
+                real_focus[i * 2..(i + 1) * 2].copy_from_slice(&d.real_focus);
+                ideal_focus[i * 2..(i + 1) * 2].copy_from_slice(&d.ideal_focus);
             }
             Err(e) => status.push(match e {
                 Infeasible::StartsInside => 1,
@@ -115,7 +121,20 @@ pub fn planar_evaluate<'py>(
             }),
         }
     }
-    Ok((status.into_pyarray(py), array2(py, m, FEATURES, feats), array2(py, m, D, desc)))
+    let pairs = |flat: Vec<f64>| numpy::ndarray::Array3::from_shape_vec((m, 3, 2), flat).expect("shape").into_pyarray(py);
+    let out = PyDict::new(py);
+    out.set_item("status", status.into_pyarray(py))?;
+    out.set_item("features", array2(py, m, FEATURES, feats))?;
+    out.set_item("contacts", pairs(contacts))?;
+    out.set_item("forces", pairs(forces))?;
+    out.set_item("normals", pairs(normals))?;
+    out.set_item("extensions", array2(py, m, 3, extensions))?;
+    out.set_item("real_focus", array2(py, m, 2, real_focus))?;
+    out.set_item("ideal_focus", array2(py, m, 2, ideal_focus))?;
+    out.set_item("deviations", array2(py, m, 3, deviations))?;
+    out.set_item("curvatures", array2(py, m, 3, curvatures))?;
+    out.set_item("contact_arc", array2(py, m, 3, arcs))?;
+    Ok(out)
 }
 
 fn table_of(name: &str) -> PyResult<ErrorTable> {
@@ -208,32 +227,36 @@ pub fn knn_posteriors<'py>(
     Ok(array2(py, m, NCLASS, p.into_iter().flatten().collect()))
 }
 
-type Decisions<'py> = (Bound<'py, numpy::PyArray1<u8>>, Bound<'py, numpy::PyArray1<u8>>, Bound<'py, PyArray2<f64>>);
-
-/// Seed 002 sections 4.1-4.2 decisions from posteriors (m, 5): the most probable class, the
-/// class of least risk under `table`, and the risks (m, 5).
+/// Seed 002 sections 4.1-4.2 decisions from posteriors (m, 5), as a dict: `most_probable`
+/// (the most probable class), `least_risk` (the class of least risk under `table`) and `risks`
+/// (m, 5).
 #[pyfunction]
-pub fn knn_decide<'py>(py: Python<'py>, posteriors: PyReadonlyArray2<'py, f64>, table: &str) -> PyResult<Decisions<'py>> {
+pub fn knn_decide<'py>(py: Python<'py>, posteriors: PyReadonlyArray2<'py, f64>, table: &str) -> PyResult<Bound<'py, PyDict>> {
     let (p, _) = matrix("posteriors", &posteriors, Some(NCLASS))?;
     let table = table_of(table)?;
     let rows: Vec<[f64; NCLASS]> = p.chunks(NCLASS).map(|c| [c[0], c[1], c[2], c[3], c[4]]).collect();
     let most: Vec<u8> = rows.iter().map(knn::most_probable).collect();
     let least: Vec<u8> = rows.iter().map(|r| knn::least_risk(r, &table)).collect();
     let risks: Vec<f64> = rows.iter().flat_map(|r| knn::risks(r, &table)).collect();
-    Ok((most.into_pyarray(py), least.into_pyarray(py), array2(py, rows.len(), NCLASS, risks)))
+    let out = PyDict::new(py);
+    out.set_item("most_probable", most.into_pyarray(py))?;
+    out.set_item("least_risk", least.into_pyarray(py))?;
+    out.set_item("risks", array2(py, rows.len(), NCLASS, risks))?;
+    Ok(out)
 }
 
-/// Seed 002 section 4.3: K and T of least leave-one-out error under `table`: (K, T, error).
+/// Seed 002 section 4.3: K and T of least leave-one-out error under `table`, as a dict `k`,
+/// `t`, `error`.
 #[pyfunction]
-pub fn knn_choose(
-    py: Python<'_>,
+pub fn knn_choose<'py>(
+    py: Python<'py>,
     features: PyReadonlyArray2<'_, f64>,
     labels: PyReadonlyArray1<'_, u8>,
     scales: PyReadonlyArray1<'_, f64>,
     ks: Vec<usize>,
     ts: Vec<f64>,
     table: &str,
-) -> PyResult<(usize, f64, f64)> {
+) -> PyResult<Bound<'py, PyDict>> {
     let (x, dim) = matrix("features", &features, None)?;
     let n = x.len() / dim.max(1);
     let l = labels_of(&labels, n)?;
@@ -245,11 +268,16 @@ pub fn knn_choose(
     if n < 2 {
         return Err(InputError::new_err("leave-one-out needs at least 2 samples"));
     }
-    detached(py, move || {
+    let (k, t, error) = detached(py, move || {
         let groups: Vec<i64> = (0..n as i64).collect();
         let e = Experience { features: &x, labels: &l, groups: &groups, dim, scales: &s };
         Ok(knn::choose_k_t(&e, &ks, &ts, &table))
-    })
+    })?;
+    let out = PyDict::new(py);
+    out.set_item("k", k)?;
+    out.set_item("t", t)?;
+    out.set_item("error", error)?;
+    Ok(out)
 }
 
 /// Seed 002 section 4.3's size sensitivity: (sizes, tables, 2) mean and standard deviation of
@@ -288,30 +316,27 @@ pub fn knn_size_sensitivity<'py>(
     Ok(numpy::ndarray::Array3::from_shape_vec((ns, nt, 2), flat).expect("shape").into_pyarray(py))
 }
 
-type Summary<'py> =
-    (Bound<'py, numpy::PyArray1<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, numpy::PyArray1<f64>>, Bound<'py, numpy::PyArray1<f64>>, f64);
-
-/// Seed 002 Tables 5 and 6 for predictions against real classes: (error types (5,), confusion
-/// [predicted, real] (5, 5), the random baseline's error types from the real classes' priors
-/// (5,), the priors (5,), and the mean error under `table`).
+/// Seed 002 Tables 5 and 6 for predictions against real classes, as a dict: `error_types`
+/// (5,), `confusion` [predicted, real] (5, 5), `random_error_types` (the random baseline's,
+/// from the real classes' priors, (5,)), `priors` (5,) and `mean_error` under `table`.
 #[pyfunction]
 pub fn knn_summary<'py>(
     py: Python<'py>,
     predicted: PyReadonlyArray1<'py, u8>,
     real: PyReadonlyArray1<'py, u8>,
     table: &str,
-) -> PyResult<Summary<'py>> {
+) -> PyResult<Bound<'py, PyDict>> {
     let r: Vec<u8> = real.as_array().iter().copied().collect();
     let p = labels_of(&predicted, r.len())?;
     let r = labels_of(&real, r.len())?;
     let table = table_of(table)?;
     let priors = knn::priors(&r);
     let conf = knn::confusion(&p, &r);
-    Ok((
-        knn::error_types(&p, &r).to_vec().into_pyarray(py),
-        array2(py, NCLASS, NCLASS, conf.iter().flatten().copied().collect()),
-        knn::random_error_types(&priors).to_vec().into_pyarray(py),
-        priors.to_vec().into_pyarray(py),
-        knn::mean_error(&p, &r, &table),
-    ))
+    let out = PyDict::new(py);
+    out.set_item("error_types", knn::error_types(&p, &r).to_vec().into_pyarray(py))?;
+    out.set_item("confusion", array2(py, NCLASS, NCLASS, conf.iter().flatten().copied().collect()))?;
+    out.set_item("random_error_types", knn::random_error_types(&priors).to_vec().into_pyarray(py))?;
+    out.set_item("priors", priors.to_vec().into_pyarray(py))?;
+    out.set_item("mean_error", knn::mean_error(&p, &r, &table))?;
+    Ok(out)
 }

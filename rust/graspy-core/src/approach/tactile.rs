@@ -26,7 +26,7 @@ pub fn correction(e: [f64; 3], inter_finger: f64) -> (f64, f64) {
 }
 
 /// A planar pose: position and heading (rad, counter-clockwise).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Pose2 {
     pub x: f64,
     pub y: f64,
@@ -63,7 +63,7 @@ fn wrap(a: f64) -> f64 {
 }
 
 /// One closing of the fingers in the simulator.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Step {
     /// The hand's pose when the fingers closed.
     pub hand: Pose2,
