@@ -115,8 +115,8 @@ def child(kind: str, args: argparse.Namespace) -> None:
     else:
         train, labels, query = knn_setup(args.experiences, args.queries)
         scales = np.ones(9)
-        _core.knn_posteriors(train, labels, query[:10], scales, args.k, args.t)
-        best, median = timed(lambda: _core.knn_posteriors(train, labels, query, scales, args.k, args.t), max(1, args.repeats // 2))
+        _core.knn_posteriors(train, labels, query[:10], scales, k=args.k, t=args.t)
+        best, median = timed(lambda: _core.knn_posteriors(train, labels, query, scales, k=args.k, t=args.t), max(1, args.repeats // 2))
     print(json.dumps({"best_s": best, "median_s": median, "threads": os.environ.get("RAYON_NUM_THREADS")}))
 
 
@@ -217,7 +217,7 @@ def knn_bench(args: argparse.Namespace, argv: list[str]) -> dict:
     got = model.predict(query, table="2a")  # warm-up, and the values compared
     reps = max(1, args.repeats // 2)
     api_best, api_median = timed(lambda: model.predict(query, table="2a"), reps)
-    raw_best, raw_median = timed(lambda: _core.knn_posteriors(train, labels, query, scales, args.k, args.t), reps)
+    raw_best, raw_median = timed(lambda: _core.knn_posteriors(train, labels, query, scales, k=args.k, t=args.t), reps)
     one = run_child("knn", argv)
 
     def reference(expand: bool):

@@ -291,10 +291,20 @@ def test_results_come_back_by_name_not_as_tuples_or_column_slices() -> None:
     assert summary["mean_error"] == 0.0
     decided = _core.knn_decide(np.full((3, 5), 0.2), "2a")
     assert set(decided) == {"most_probable", "least_risk", "risks"}
-    errors = _core.sample_perturbations(5, 0.01, 0.05, "both", [0.0, 0.0, 0.0], 0.1, 0)
+    errors = _core.sample_perturbations(
+        5, position_sigma=0.01, rotation_sigma=0.05, kind="both", center=[0.0, 0.0, 0.0], diagonal=0.1, seed=0
+    )
     assert set(errors) == {"deltas", "position_errors", "orientation_errors"} and errors["deltas"].shape == (5, 16)
     square = np.ascontiguousarray([[0.0, 0.0], [0.05, 0.0], [0.05, 0.05], [0.0, 0.05]])
-    run = _core.tactile_simulate(square, [0.0, 0.0, 0.0], [0.025, 0.025, 0.0], 0.05, 0.035, 0.005, 10)
+    run = _core.tactile_simulate(
+        square,
+        object=[0.0, 0.0, 0.0],
+        start=[0.025, 0.025, 0.0],
+        inter_finger=0.05,
+        alpha_threshold=0.035,
+        z_threshold=0.005,
+        max_corrections=10,
+    )
     assert set(run) == {"steps", "outcome", "missed_finger"}
     if run["steps"]:
         assert list(run["steps"][0]) == ["hand", "extensions", "alpha", "z", "corrected", "object_in_hand"]

@@ -160,7 +160,7 @@ def object_wrench_space(
     seed: int = 0,
 ) -> npt.NDArray[np.float64]: ...
 def sample_perturbations(
-    n: int, position_sigma: float, rotation_sigma: float, kind: str, center: list[float], diagonal: float, seed: int
+    n: int, *, position_sigma: float, rotation_sigma: float, kind: str, center: list[float], diagonal: float, seed: int
 ) -> dict[str, npt.NDArray[np.float64]]: ...
 def perturbations_from_pairs(
     truth: npt.NDArray[np.float64], estimate: npt.NDArray[np.float64], kind: str, diagonal: float
@@ -250,6 +250,7 @@ def knn_posteriors(
     labels: npt.NDArray[np.uint8],
     queries: npt.NDArray[np.float64],
     scales: npt.NDArray[np.float64],
+    *,
     k: int,
     t: float,
     train_groups: npt.NDArray[np.int64] | None = None,
@@ -260,6 +261,7 @@ def knn_choose(
     features: npt.NDArray[np.float64],
     labels: npt.NDArray[np.uint8],
     scales: npt.NDArray[np.float64],
+    *,
     ks: list[int],
     ts: list[float],
     table: str,
@@ -269,6 +271,7 @@ def knn_size_sensitivity(
     labels: npt.NDArray[np.uint8],
     groups: npt.NDArray[np.int64],
     scales: npt.NDArray[np.float64],
+    *,
     sizes: list[int],
     repeats: int,
     seed: int,
@@ -287,6 +290,7 @@ def bezier_parameters_at(control: npt.NDArray[np.float64], fractions: npt.NDArra
 def tactile_correction(extensions: list[float], inter_finger: float) -> tuple[float, float]: ...
 def tactile_simulate(
     polygon: npt.NDArray[np.float64],
+    *,
     object: list[float],
     start: list[float],
     inter_finger: float,

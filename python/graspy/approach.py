@@ -400,12 +400,12 @@ def simulate_corrections(
     thresholds (seed 000 section 6.2.4.2)."""
     run = _core.tactile_simulate(
         np.ascontiguousarray(np.asarray(polygon, dtype=np.float64)),
-        [float(v) for v in object_pose],
-        [float(v) for v in start],
-        float(inter_finger),
-        float(alpha_threshold),
-        float(z_threshold),
-        int(max_corrections),
+        object=[float(v) for v in object_pose],
+        start=[float(v) for v in start],
+        inter_finger=float(inter_finger),
+        alpha_threshold=float(alpha_threshold),
+        z_threshold=float(z_threshold),
+        max_corrections=int(max_corrections),
     )
     return {
         "outcome": run["outcome"],

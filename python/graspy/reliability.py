@@ -391,7 +391,7 @@ class Model:
         q = np.ascontiguousarray(np.atleast_2d(np.asarray(features, dtype=np.float64)))
         table = table or self.table
         p = _core.knn_posteriors(
-            distance_features(self.features, self.cap), self.labels, distance_features(q, self.cap), self.scales, self.k, self.t
+            distance_features(self.features, self.cap), self.labels, distance_features(q, self.cap), self.scales, k=self.k, t=self.t
         )
         d = _core.knn_decide(p, table)
         return Prediction(p, d["most_probable"], d["least_risk"], d["risks"], table)
@@ -486,7 +486,7 @@ def learn(
         raise InputError(f"unknown error table '{table}' (tables: {', '.join(ERROR_TABLES)})")
     kk = [k] if k is not None else [int(v) for v in ks]
     tt = [t] if t is not None else [float(v) for v in ts]
-    best = _core.knn_choose(distance_features(experience.features, cap), experience.labels, s, kk, tt, table)
+    best = _core.knn_choose(distance_features(experience.features, cap), experience.labels, s, ks=kk, ts=tt, table=table)
     return Model(
         experience.features, experience.labels, int(best["k"]), float(best["t"]), s, table, float(best["error"]), experience.source, cap
     )
@@ -498,7 +498,7 @@ def leave_one_grasp_out(
     """Posteriors of every sample from the samples of all other configurations."""
     g = experience.groups
     q = distance_features(experience.features, cap)
-    p: FloatArray = _core.knn_posteriors(q, experience.labels, q, _scales(scales), k, t, g, g)
+    p: FloatArray = _core.knn_posteriors(q, experience.labels, q, _scales(scales), k=k, t=t, train_groups=g, query_groups=g)
     return p
 
 
@@ -542,12 +542,12 @@ def validate(
         experience.labels,
         g,
         model.scales,
-        sizes,
-        repeats,
-        seed,
-        model.k,
-        model.t,
-        list(ERROR_TABLES),
+        sizes=sizes,
+        repeats=repeats,
+        seed=seed,
+        k=model.k,
+        t=model.t,
+        tables=list(ERROR_TABLES),
     )
     return {
         "schema": "graspy.validation",

@@ -108,7 +108,13 @@ def evaluate_robustness(
         if options.samples < 1:
             raise InputError("--samples must be at least 1")
         errors = _core.sample_perturbations(
-            int(options.samples), float(options.position_sigma), float(options.rotation_sigma), options.kind, c, l, int(options.seed)
+            int(options.samples),
+            position_sigma=float(options.position_sigma),
+            rotation_sigma=float(options.rotation_sigma),
+            kind=options.kind,
+            center=c,
+            diagonal=l,
+            seed=int(options.seed),
         )
     deltas, e_p, e_o = errors["deltas"], errors["position_errors"], errors["orientation_errors"]
     out: list[dict[str, Any] | None] = []

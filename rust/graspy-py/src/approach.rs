@@ -117,6 +117,7 @@ pub fn tactile_correction(extensions: [f64; 3], inter_finger: f64) -> PyResult<(
 /// `object_in_hand` {x, y, angle}), `outcome` "converged" | "not_converged" | "diverged" |
 /// "missed", and `missed_finger` (the finger that missed, or None).
 #[pyfunction]
+#[pyo3(signature = (polygon, *, object, start, inter_finger, alpha_threshold, z_threshold, max_corrections))]
 #[allow(clippy::too_many_arguments)]
 pub fn tactile_simulate<'py>(
     py: Python<'py>,

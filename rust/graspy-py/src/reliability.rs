@@ -196,7 +196,7 @@ fn groups_of(groups: &Option<PyReadonlyArray1<'_, i64>>, n: usize) -> PyResult<O
 /// `train` (scaled by `scales`), kernel 1 / (1 + d / T); a training sample of the query's own
 /// group is skipped when groups are given.
 #[pyfunction]
-#[pyo3(signature = (train, labels, queries, scales, k, t, train_groups=None, query_groups=None))]
+#[pyo3(signature = (train, labels, queries, scales, *, k, t, train_groups=None, query_groups=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn knn_posteriors<'py>(
     py: Python<'py>,
@@ -248,6 +248,7 @@ pub fn knn_decide<'py>(py: Python<'py>, posteriors: PyReadonlyArray2<'py, f64>, 
 /// Seed 002 section 4.3: K and T of least leave-one-out error under `table`, as a dict `k`,
 /// `t`, `error`.
 #[pyfunction]
+#[pyo3(signature = (features, labels, scales, *, ks, ts, table))]
 pub fn knn_choose<'py>(
     py: Python<'py>,
     features: PyReadonlyArray2<'_, f64>,
@@ -283,6 +284,7 @@ pub fn knn_choose<'py>(
 /// Seed 002 section 4.3's size sensitivity: (sizes, tables, 2) mean and standard deviation of
 /// the leave-one-grasp-out error with random training subsets of each size.
 #[pyfunction]
+#[pyo3(signature = (features, labels, groups, scales, *, sizes, repeats, seed, k, t, tables))]
 #[allow(clippy::too_many_arguments)]
 pub fn knn_size_sensitivity<'py>(
     py: Python<'py>,

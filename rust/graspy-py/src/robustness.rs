@@ -31,6 +31,8 @@ fn perturb_kind(kind: &str) -> PyResult<graspy_core::quality::robustness::Pertur
 /// Seeded pose errors of the noise model (seed 004 section 3.2): a dict `deltas` (n, 16),
 /// `position_errors` e_p (n,), `orientation_errors` e_o (n,).
 #[pyfunction]
+#[pyo3(signature = (n, *, position_sigma, rotation_sigma, kind, center, diagonal, seed))]
+#[allow(clippy::too_many_arguments)]
 pub fn sample_perturbations<'py>(
     py: Python<'py>,
     n: usize,
