@@ -223,9 +223,9 @@ def main() -> None:
 
         def raw(blocked=blocked):
             found = core.plan(list(START), list(GOAL), list(DIRECTION), blocked, TURN_WEIGHT)
-            return found, _core.bezier_fit(found[0])
+            return found, _core.bezier_fit(found[0])["control"]
 
-        r_best, r_median, (found, (control, _)) = timed(raw, args.plan_repeats)
+        r_best, r_median, (found, control) = timed(raw, args.plan_repeats)
         s_best, _, _ = timed(lambda b=blocked: core.plan(list(START), list(NEAR_GOAL), list(DIRECTION), b, TURN_WEIGHT), args.plan_repeats)
         f_best, _, _ = timed(lambda w=found[0]: _core.bezier_fit(w), args.plan_repeats)
         ref_best, ref_median, out = timed(

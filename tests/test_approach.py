@@ -70,7 +70,8 @@ def test_fit_matches_least_squares_solved_independently() -> None:
     for n in (4, 5, 7, 12, 40, 200):
         for _ in range(5):
             pts = np.cumsum(rng.normal(0.0, 0.05, (n, 3)), axis=0)
-            control, ts = _core.bezier_fit(pts)
+            fit = _core.bezier_fit(pts)
+            control, ts = fit["control"], fit["parameters"]
             assert np.allclose(ts, ref.chord_parameters(pts), rtol=0, atol=1e-15)
             want = ref.fit_cubic(pts)
             assert np.abs(control - want).max() < 1e-9, (n, control, want)
@@ -84,14 +85,14 @@ def test_chord_parameters_are_cumulative_and_run_from_0_to_1() -> None:
     3/6: it does not run from 0 to 1 and its values need not increase); the parameter of the
     fit is the cumulative t_i = d_i / d_n (seeds/README.md's misprint note)."""
     pts = np.array([[0, 0, 0], [1, 0, 0], [3, 0, 0], [6, 0, 0]], dtype=float)
-    _, ts = _core.bezier_fit(pts)
+    ts = _core.bezier_fit(pts)["parameters"]
     assert np.allclose(ts, [0.0, 1 / 6, 3 / 6, 1.0], rtol=0, atol=1e-15)
     printed = np.diff(np.linalg.norm(pts - pts[0], axis=1)) / 6.0
     assert np.allclose(printed, [1 / 6, 2 / 6, 3 / 6])
     rng = np.random.default_rng(RNG_SEED + 1)
     pts = rng.normal(size=(30, 3))
     pts[7] = pts[6]  # a repeated waypoint gets the same parameter
-    _, ts = _core.bezier_fit(pts)
+    ts = _core.bezier_fit(pts)["parameters"]
     assert ts[0] == 0.0 and ts[-1] == 1.0 and np.all(np.diff(ts) >= 0) and ts[7] == ts[6]
     assert np.allclose(ts, ref.chord_parameters(pts), rtol=0, atol=1e-15)
 
@@ -102,7 +103,7 @@ def test_straight_waypoints_give_collinear_control_points() -> None:
         a, u = rng.normal(size=3), rng.normal(size=3)
         u /= np.linalg.norm(u)
         s = np.sort(rng.uniform(0.0, 0.8, 15))  # uneven spacing along the line
-        control, _ = _core.bezier_fit(a + s[:, None] * u)
+        control = _core.bezier_fit(a + s[:, None] * u)["control"]
         off = (control - a) - np.outer((control - a) @ u, u)
         assert np.abs(off).max() < 1e-12
         # and the fitted curve stays on the line
@@ -113,10 +114,10 @@ def test_straight_waypoints_give_collinear_control_points() -> None:
 def test_fit_of_short_plans_is_the_polylines_best_cubic() -> None:
     # Three distinct waypoints (a repeated one) are resampled along the polyline: a straight one
     # gives collinear control points at a third and two thirds.
-    control, _ = _core.bezier_fit(np.array([[0, 0, 0], [1, 0, 0], [1, 0, 0], [2, 0, 0]], dtype=float))
+    control = _core.bezier_fit(np.array([[0, 0, 0], [1, 0, 0], [1, 0, 0], [2, 0, 0]], dtype=float))["control"]
     np.testing.assert_allclose(control, [[0, 0, 0], [2 / 3, 0, 0], [4 / 3, 0, 0], [2, 0, 0]], atol=1e-9)
     # A plan that does not move is the constant curve.
-    still, _ = _core.bezier_fit(np.array([[1, 0, 0], [1, 0, 0]], dtype=float))
+    still = _core.bezier_fit(np.array([[1, 0, 0], [1, 0, 0]], dtype=float))["control"]
     np.testing.assert_allclose(still, [[1, 0, 0]] * 4, atol=1e-12)
     with pytest.raises(InputError, match="NaN"):
         _core.bezier_fit(np.array([[0, 0, 0], [1, 0, 0], [np.nan, 0, 0], [2, 0, 0]], dtype=float))

@@ -308,3 +308,20 @@ def test_results_come_back_by_name_not_as_tuples_or_column_slices() -> None:
     assert set(run) == {"steps", "outcome", "missed_finger"}
     if run["steps"]:
         assert list(run["steps"][0]) == ["hand", "extensions", "alpha", "z", "corrected", "object_in_hand"]
+
+
+def test_pairs_and_triples_come_back_by_name_too() -> None:
+    import numpy as np
+
+    mesh = load_mesh(OBJECTS / "box_c.obj")
+    hit = mesh._core.closest_points(np.ascontiguousarray([[0.0, 0.0, 1.0]]))
+    assert set(hit) == {"points", "normals", "distances"} and hit["normals"].shape == (1, 3)
+    contacts = np.ascontiguousarray([[0.01, 0.0, 0.0], [-0.01, 0.0, 0.0]])
+    criteria = _core.visual_criteria(contacts, 2, [0.0, 0.0, 0.0], np.eye(3))
+    assert set(criteria) == {"com_distance", "axis_alignment"} and criteria["com_distance"].shape == (1,)
+    fit = _core.bezier_fit(np.ascontiguousarray([[0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.2, 0.1, 0.0], [0.3, 0.1, 0.1]]))
+    assert fit["control"].shape == (4, 3) and fit["parameters"].shape == (4,)
+    disc = np.ascontiguousarray([[np.cos(a), np.sin(a)] for a in np.linspace(0, 2 * np.pi, 24, endpoint=False)]) * 0.03
+    setup = {"nga": 0.0, "mass": 0.1, "barycenter": [0.0, 0.0], "start": [0.3, 0.0], "rules": _core.CopsRules()}
+    terms = _core.cops_terms(disc, -disc / 0.03, np.ascontiguousarray([[0, 12]], dtype=np.int64), **setup)
+    assert terms["terms"].shape == (1, 4) and terms["penalties"].shape == (1, 5)

@@ -313,7 +313,8 @@ def fit_trajectory(waypoints: npt.ArrayLike, *, speed: float = 0.2) -> Trajector
     """Seed 003 eqs. (1)-(4): the least-squares cubic through all `waypoints` (n, 3) at their
     cumulative chord-length parameters, timed at `speed` m/s along the curve."""
     p = np.ascontiguousarray(np.asarray(waypoints, dtype=np.float64))
-    control, ts = _core.bezier_fit(p)
+    fit = _core.bezier_fit(p)
+    control, ts = fit["control"], fit["parameters"]
     length = float(_core.bezier_length(control))
     if not speed > 0:
         raise InputError("--speed must be positive")

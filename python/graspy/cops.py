@@ -313,7 +313,7 @@ class PenaltyMap:
     def terms(self, pairs: npt.ArrayLike) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         """(gamma, alpha, tau, lambda) and the penalties (the four and their sum) of `pairs`."""
         p = np.ascontiguousarray(np.atleast_2d(np.asarray(pairs, dtype=np.int64)))
-        return _core.cops_terms(
+        out = _core.cops_terms(
             self.contour.points,
             self.contour.normals,
             p,
@@ -323,6 +323,7 @@ class PenaltyMap:
             start=[float(x) for x in self.start],
             rules=self.options.core_rules(),
         )
+        return out["terms"], out["penalties"]
 
     def best(self, count: int = 5, separation: float | None = None) -> npt.NDArray[np.int64]:
         """The best grasp and the next local minima (on the torus), best first: (k, 2) pairs.

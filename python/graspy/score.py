@@ -412,7 +412,7 @@ class GraspScorer:
             if mesh is None:
                 raise InputError(f"{source}: grasps without normals need the object's mesh (--object)")
             points = np.concatenate([np.asarray(grasps[i]["contacts"], float) for i in unnormalled])
-            _, normals, _ = mesh._core.closest_points(np.ascontiguousarray(points))
+            normals = mesh._core.closest_points(np.ascontiguousarray(points))["normals"]
             at = 0
             for i in unnormalled:
                 count = len(grasps[i]["contacts"])
@@ -489,16 +489,15 @@ class GraspScorer:
             com_d = align = None
             if metrics & {"com_distance", "axis_alignment"}:
                 if analysis is not None:
-                    com_d, align = _core.visual_criteria(
+                    criteria = _core.visual_criteria(
                         np.ascontiguousarray(p.reshape(-1, 3)),
                         count,
                         [float(x) for x in analysis.center_of_mass],
                         np.ascontiguousarray(analysis.principal_axes),
                     )
                 else:
-                    com_d, align = _core.visual_criteria(
-                        np.ascontiguousarray(p.reshape(-1, 3)), count, [float(x) for x in center], np.eye(3)
-                    )
+                    criteria = _core.visual_criteria(np.ascontiguousarray(p.reshape(-1, 3)), count, [float(x) for x in center], np.eye(3))
+                com_d, align = criteria["com_distance"], criteria["axis_alignment"]
             for k, i in enumerate(members):
                 s: dict[str, Any] = {}
                 if peer is not None:

@@ -26,15 +26,15 @@ fn control_array<'py>(py: Python<'py>, c: &bezier::Control) -> Bound<'py, PyArra
 }
 
 /// Seed 003 eqs. (1)-(4): the least-squares cubic Bezier through `points` (n, 3) at their
-/// cumulative chord-length parameters: (control points (4, 3), parameters (n,)).
+/// cumulative chord-length parameters, as a dict: `control` points (4, 3), `parameters` (n,).
 #[pyfunction]
-pub fn bezier_fit<'py>(
-    py: Python<'py>,
-    points: PyReadonlyArray2<'py, f64>,
-) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, numpy::PyArray1<f64>>)> {
+pub fn bezier_fit<'py>(py: Python<'py>, points: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyDict>> {
     let pts = finite_rows3("waypoints", &points)?;
     let c = bezier::fit(&pts).map_err(|e| InputError::new_err(e.to_string()))?;
-    Ok((control_array(py, &c), bezier::chord_parameters(&pts).into_pyarray(py)))
+    let out = PyDict::new(py);
+    out.set_item("control", control_array(py, &c))?;
+    out.set_item("parameters", bezier::chord_parameters(&pts).into_pyarray(py))?;
+    Ok(out)
 }
 
 /// The least-squares cubic with its first two control points fixed (re-planning, seed 003).

@@ -134,10 +134,8 @@ pub fn cops_kernel_width() -> &'static str {
     graspy_core::kernel_width().name()
 }
 
-type TermsOut<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);
-
-/// The four deviations (gamma, alpha, tau, lambda) and the penalties (the four and their sum)
-/// of the grasps `pairs` (k, 2: thumb index, finger index).
+/// The grasps `pairs` (k, 2: thumb index, finger index) as a dict: `terms`, the four
+/// deviations (gamma, alpha, tau, lambda) (k, 4), and `penalties`, the four and their sum (k, 5).
 #[pyfunction]
 #[pyo3(signature = (points, normals, pairs, *, nga, mass, barycenter, start, rules))]
 #[allow(clippy::too_many_arguments)]
@@ -151,7 +149,7 @@ pub fn cops_terms<'py>(
     barycenter: [f64; 2],
     start: [f64; 2],
     rules: &PyCopsRules,
-) -> PyResult<TermsOut<'py>> {
+) -> PyResult<Bound<'py, PyDict>> {
     let (c, s) = cops_inputs(&points, &normals, (nga, mass, barycenter, start))?;
     let rules = rules.inner;
     let pairs = index_pairs(&pairs, c.len())?;
@@ -163,7 +161,10 @@ pub fn cops_terms<'py>(
         terms.extend([t.gamma, t.alpha, t.tau, t.lambda]);
         penalties.extend([p.gamma, p.alpha, p.tau, p.lambda, p.total]);
     }
-    Ok((array2(py, pairs.len(), 4, terms), array2(py, pairs.len(), 5, penalties)))
+    let out = PyDict::new(py);
+    out.set_item("terms", array2(py, pairs.len(), 4, terms))?;
+    out.set_item("penalties", array2(py, pairs.len(), 5, penalties))?;
+    Ok(out)
 }
 
 fn index_pairs(pairs: &PyReadonlyArray2<'_, i64>, n: usize) -> PyResult<Vec<(usize, usize)>> {

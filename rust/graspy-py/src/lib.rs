@@ -11,9 +11,9 @@
 //! One file per core domain holds its functions, `convert` the array conversions they share and
 //! `errors` the exceptions and the GIL release; this file only registers them.
 
-// Some calls still take many arguments (stereo's, the knn functions', tactile_simulate) and a few
-// results are still pairs or triples (Mesh.closest_points, the Bezier fits and splits,
-// tactile_correction, visual_criteria, cops_terms) or stereo's tuples.
+// Stereo's calls still take many positional arguments and return tuples (the stereo rework of
+// issue 21 item 1 comes later); the few pairs left elsewhere are a curve's two halves
+// (bezier_split), a correction's (alpha, z) and a path's (points, directions).
 #![allow(clippy::type_complexity, clippy::too_many_arguments)]
 
 mod analysis;

@@ -109,13 +109,9 @@ impl PyMesh {
         to_python(py, &self.inner.warnings)
     }
 
-    /// Closest surface point to each row of `points` (n, 3): returns (points (n, 3), inward
-    /// normals (n, 3), distances (n,)).
-    fn closest_points<'py>(
-        &self,
-        py: Python<'py>,
-        points: PyReadonlyArray2<'py, f64>,
-    ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, numpy::PyArray1<f64>>)> {
+    /// Closest surface point to each row of `points` (n, 3), as a dict: `points` (n, 3),
+    /// `normals` (inward, (n, 3)), `distances` (n,).
+    fn closest_points<'py>(&self, py: Python<'py>, points: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
         let query = rows3("points", &points)?;
         let inner = self.inner.clone();
         let hits = detached(py, move || Ok(inner.closest_surface_points(&query)))?;
@@ -137,11 +133,11 @@ impl PyMesh {
             }
         }
         let rows = hits.len();
-        Ok((
-            Array2::from_shape_vec((rows, 3), p).expect("shape").into_pyarray(py),
-            Array2::from_shape_vec((rows, 3), n).expect("shape").into_pyarray(py),
-            d.into_pyarray(py),
-        ))
+        let out = pyo3::types::PyDict::new(py);
+        out.set_item("points", Array2::from_shape_vec((rows, 3), p).expect("shape").into_pyarray(py))?;
+        out.set_item("normals", Array2::from_shape_vec((rows, 3), n).expect("shape").into_pyarray(py))?;
+        out.set_item("distances", d.into_pyarray(py))?;
+        Ok(out)
     }
 
     /// The largest distance from a contact of each grasp to the surface, m: `points` (n, 3) in

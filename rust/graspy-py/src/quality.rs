@@ -343,7 +343,7 @@ pub fn primitive_wrenches<'py>(
     Ok(Array2::from_shape_vec((flat.len() / 6, 6), flat).expect("shape").into_pyarray(py))
 }
 
-/// Seed 000 visual criteria per grasp: (com_distance (n,), axis_alignment (n,)) for `contacts`
+/// Seed 000 visual criteria per grasp, a dict `com_distance` (n,), `axis_alignment` (n,), for `contacts`
 /// (n * c, 3) rows with `contacts_per_grasp` c, a centre of mass and principal axes (3, 3 rows).
 #[pyfunction]
 pub fn visual_criteria<'py>(
@@ -352,7 +352,7 @@ pub fn visual_criteria<'py>(
     contacts_per_grasp: usize,
     com: [f64; 3],
     axes: PyReadonlyArray2<'py, f64>,
-) -> PyResult<(Bound<'py, numpy::PyArray1<f64>>, Bound<'py, numpy::PyArray1<f64>>)> {
+) -> PyResult<Bound<'py, PyDict>> {
     let points = rows3("contacts", &contacts)?;
     let axes = rows3("axes", &axes)?;
     if axes.len() != 3 || contacts_per_grasp == 0 || points.len() % contacts_per_grasp != 0 {
@@ -363,7 +363,10 @@ pub fn visual_criteria<'py>(
         .chunks(contacts_per_grasp)
         .map(|g| (graspy_core::quality::criteria::com_distance(g, com), graspy_core::quality::criteria::axis_alignment(g, &axes)))
         .unzip();
-    Ok((d.into_pyarray(py), a.into_pyarray(py)))
+    let out = PyDict::new(py);
+    out.set_item("com_distance", d.into_pyarray(py))?;
+    out.set_item("axis_alignment", a.into_pyarray(py))?;
+    Ok(out)
 }
 
 fn convention_of(name: &str) -> PyResult<graspy_core::quality::convention::Convention> {
