@@ -109,14 +109,14 @@ def child(kind: str, args: argparse.Namespace) -> None:
 
     if kind == "features":
         contour, hand, poses, _ = feature_setup(args.object, args.poses)
-        hand_json = hand.to_json()
-        _core.planar_evaluate(contour.points, hand_json, poses[:100])
-        best, median = timed(lambda: _core.planar_evaluate(contour.points, hand_json, poses), args.repeats)
+        core_hand = hand.core
+        _core.planar_evaluate(contour.points, core_hand, poses[:100])
+        best, median = timed(lambda: _core.planar_evaluate(contour.points, core_hand, poses), args.repeats)
     else:
         train, labels, query = knn_setup(args.experiences, args.queries)
         scales = np.ones(9)
-        _core.knn_posteriors(train, labels, query[:10], scales, args.k, args.t)
-        best, median = timed(lambda: _core.knn_posteriors(train, labels, query, scales, args.k, args.t), max(1, args.repeats // 2))
+        _core.knn_posteriors(train, labels, query[:10], scales, k=args.k, t=args.t)
+        best, median = timed(lambda: _core.knn_posteriors(train, labels, query, scales, k=args.k, t=args.t), max(1, args.repeats // 2))
     print(json.dumps({"best_s": best, "median_s": median, "threads": os.environ.get("RAYON_NUM_THREADS")}))
 
 
@@ -148,10 +148,10 @@ def features_bench(args: argparse.Namespace, argv: list[str]) -> dict:
     from graspy.reliability import evaluate
 
     contour, hand, poses, grid = feature_setup(args.object, args.poses)
-    hand_json = hand.to_json()
+    core_hand = hand.core
     got = evaluate(contour.points, hand, poses)  # warm-up, and the values compared
     api_best, api_median = timed(lambda: evaluate(contour.points, hand, poses), args.repeats)
-    raw_best, raw_median = timed(lambda: _core.planar_evaluate(contour.points, hand_json, poses), args.repeats)
+    raw_best, raw_median = timed(lambda: _core.planar_evaluate(contour.points, core_hand, poses), args.repeats)
     one = run_child("features", argv)
     assert hand.planar is not None
     ref_times = []
@@ -217,7 +217,7 @@ def knn_bench(args: argparse.Namespace, argv: list[str]) -> dict:
     got = model.predict(query, table="2a")  # warm-up, and the values compared
     reps = max(1, args.repeats // 2)
     api_best, api_median = timed(lambda: model.predict(query, table="2a"), reps)
-    raw_best, raw_median = timed(lambda: _core.knn_posteriors(train, labels, query, scales, args.k, args.t), reps)
+    raw_best, raw_median = timed(lambda: _core.knn_posteriors(train, labels, query, scales, k=args.k, t=args.t), reps)
     one = run_child("knn", argv)
 
     def reference(expand: bool):

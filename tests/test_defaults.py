@@ -73,11 +73,10 @@ OPTION_DEFAULTS = {
 
 
 def _commands(group: click.Group, prefix: str = "graspy") -> Any:
-    # Through list_commands/get_command: the CLI imports a command's module only when asked
-    # (graspy.cli.app's lazy group), so `group.commands` holds only those imported so far.
-    ctx = click.Context(group)
-    for name in group.list_commands(ctx):
-        command = group.get_command(ctx, name)
+    # Through list_commands and get_command: the CLI's group imports its commands when asked.
+    context = click.Context(group)
+    for name in group.list_commands(context):
+        command = group.get_command(context, name)
         assert command is not None, name
         if isinstance(command, click.Group):
             yield from _commands(command, f"{prefix} {name}")

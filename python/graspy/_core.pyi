@@ -1,6 +1,6 @@
 # Type stubs for the compiled extension graspy._core (rust/graspy-py). Checked against the
 # compiled module by tests/test_stubs.py (mypy.stubtest).
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any, final
 
 import numpy as np
@@ -37,30 +37,48 @@ class Mesh:
     def source(self) -> str: ...
     def report(self) -> dict[str, Any]: ...
     def warnings(self) -> list[dict[str, str]]: ...
-    def closest_points(
-        self, points: npt.NDArray[np.float64]
-    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+    def closest_points(self, points: npt.NDArray[np.float64]) -> dict[str, npt.NDArray[np.float64]]: ...
     def contact_distances(self, points: npt.NDArray[np.float64], contacts_per_grasp: int) -> npt.NDArray[np.float64]: ...
     def contact_tolerance(self) -> float: ...
+
+@final
+class Hand:
+    @staticmethod
+    def preset(name: str) -> Hand: ...
+    @staticmethod
+    def from_text(source: str, text: str, format: str = "toml") -> Hand: ...
+    @staticmethod
+    def from_dict(data: Mapping[str, Any], source: str = "hand") -> Hand: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    @property
+    def name(self) -> str: ...
+    def fingers(self, width: float) -> npt.NDArray[np.float64]: ...
+    def boxes(self, opening: float, spread: float = 0.0) -> npt.NDArray[np.float64]: ...
+    def __reduce__(self) -> tuple[Callable[[Mapping[str, Any], str], Hand], tuple[dict[str, Any], str]]: ...
 
 def core_defaults() -> dict[str, float | str]: ...
 def validate_grasps(text: str, shape: str = "document", first_index: int = 0) -> str | None: ...
 def hand_presets() -> list[str]: ...
-def hand_json(source: str, text: str | None = None, format: str = "toml") -> str: ...
 def mass_properties(mesh: Mesh, density: float) -> dict[str, Any]: ...
-def analyze_record(
-    mesh: Mesh,
-    hand_json: str,
-    density: float,
-    hand_size: float | None = None,
-    hand_spread: float | None = None,
-    sos_ks: float = 1.0,
-    support_normal: list[float] = ...,
-    top_reachable: bool = True,
-    deformable: bool = False,
-    deformation_allowed: bool = False,
-    non_convexity_threshold: float = 0.1,
-) -> dict[str, Any]: ...
+
+@final
+class AnalysisOptions:
+    def __new__(
+        cls,
+        *,
+        density: float = ...,
+        hand_size: float | None = None,
+        hand_spread: float | None = None,
+        sos_ks: float = ...,
+        support_normal: Sequence[float] = ...,
+        top_reachable: bool = True,
+        deformable: bool = False,
+        deformation_allowed: bool = False,
+        non_convexity_threshold: float = ...,
+    ) -> AnalysisOptions: ...
+    def to_dict(self) -> dict[str, Any]: ...
+
+def analyze_record(mesh: Mesh, hand: Hand, options: AnalysisOptions | None = None) -> dict[str, Any]: ...
 def cip_responses(extents: npt.NDArray[np.float64], hand_size: float = 0.15, sos_ks: float = 1.0) -> npt.NDArray[np.float64]: ...
 def quality_batch(
     points: npt.NDArray[np.float64],
@@ -90,7 +108,7 @@ def primitive_wrenches(
 def torque_radius(mesh: Mesh, center: list[float]) -> float: ...
 def score_poses(
     mesh: Mesh,
-    hand_json: str,
+    hand: Hand,
     poses: npt.NDArray[np.float64],
     openings: npt.NDArray[np.float64],
     spreads: npt.NDArray[np.float64],
@@ -102,14 +120,14 @@ def score_poses(
     cone_edges: int,
     torsion: float,
     mass: float,
-    weights_json: str | None = None,
+    weights: dict[str, float] | None = None,
     presses: npt.NDArray[np.bool_] | None = None,
 ) -> dict[str, npt.NDArray[Any]]: ...
 def default_weights() -> dict[str, float]: ...
 def robust_defaults() -> dict[str, float]: ...
 def robust_quality(
     mesh: Mesh,
-    hand_json: str,
+    hand: Hand,
     poses: npt.NDArray[np.float64],
     openings: npt.NDArray[np.float64],
     spreads: npt.NDArray[np.float64],
@@ -127,11 +145,9 @@ def robust_quality(
     seed: int = 0,
     presses: npt.NDArray[np.bool_] | None = None,
 ) -> dict[str, npt.NDArray[np.float64]]: ...
-def hand_fingers(hand_json: str, width: float) -> npt.NDArray[np.float64]: ...
-def hand_boxes(hand_json: str, opening: float, spread: float = 0.0) -> npt.NDArray[np.float64]: ...
 def visual_criteria(
     contacts: npt.NDArray[np.float64], contacts_per_grasp: int, com: list[float], axes: npt.NDArray[np.float64]
-) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+) -> dict[str, npt.NDArray[np.float64]]: ...
 def object_wrench_space(
     mesh: Mesh,
     center: list[float],
@@ -142,11 +158,11 @@ def object_wrench_space(
     seed: int = 0,
 ) -> npt.NDArray[np.float64]: ...
 def sample_perturbations(
-    n: int, position_sigma: float, rotation_sigma: float, kind: str, center: list[float], diagonal: float, seed: int
-) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+    n: int, *, position_sigma: float, rotation_sigma: float, kind: str, center: list[float], diagonal: float, seed: int
+) -> dict[str, npt.NDArray[np.float64]]: ...
 def perturbations_from_pairs(
     truth: npt.NDArray[np.float64], estimate: npt.NDArray[np.float64], kind: str, diagonal: float
-) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+) -> dict[str, npt.NDArray[np.float64]]: ...
 def compose_poses(deltas: npt.NDArray[np.float64], pose: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
 def convention_torque_radius(mesh: Mesh, center: list[float], convention: str) -> float: ...
 def simox_ows_min_offset(
@@ -165,83 +181,96 @@ def convention_batch(
     simox_ows_min_offset: float = ...,
 ) -> dict[str, npt.NDArray[Any]]: ...
 def dexnet_tangents(normals: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
+
+@final
+class PlanOptions:
+    def __new__(
+        cls,
+        *,
+        samples: int = 2000,
+        rotations: int = 4,
+        mu: float = ...,
+        cone_edges: int = ...,
+        torsion: float | None = None,
+        seed: int = 0,
+        top: int = 20,
+        torque_radius: float | None = None,
+        weights: Mapping[str, float] = ...,
+        diverse: float = ...,
+        min_hold: float = ...,
+    ) -> PlanOptions: ...
+    def to_dict(self) -> dict[str, Any]: ...
+
 def plan_record(
     mesh: Mesh,
-    hand_json: str,
-    analysis_options_json: str,
-    samples: int = 2000,
-    rotations: int = 4,
-    mu: float = 0.5,
-    cone_edges: int = 8,
-    torsion: float = 0.0,
-    seed: int = 0,
-    top: int = 20,
-    torque_radius: float | None = None,
-    weights_json: str | None = None,
+    hand: Hand,
+    options: PlanOptions | None = None,
+    analysis: AnalysisOptions | None = None,
     progress: Callable[[int, int], object] | None = None,
-    diverse: float = 0.001,
-    min_hold: float = 0.5,
 ) -> dict[str, Any]: ...
-def cops_section(
-    mesh: Mesh, normal: tuple[float, float, float] | list[float]
-) -> tuple[npt.NDArray[np.float64], int, list[float], list[float], list[float], float, float, float, float, str | None]: ...
-def cops_prepare(
-    points: npt.NDArray[np.float64], count: int, normals: npt.NDArray[np.float64] | None = None
-) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], float, list[float], bool, float]: ...
+def cops_section(mesh: Mesh, normal: tuple[float, float, float] | list[float]) -> dict[str, Any]: ...
+def cops_prepare(points: npt.NDArray[np.float64], count: int, normals: npt.NDArray[np.float64] | None = None) -> dict[str, Any]: ...
+
+@final
+class CopsRules:
+    def __new__(cls, **rules: Mapping[str, Any] | None) -> CopsRules: ...
+    def to_dict(self) -> dict[str, Any]: ...
+
 def cops_map(
     points: npt.NDArray[np.float64],
     normals: npt.NDArray[np.float64],
+    *,
     nga: float,
     mass: float,
     barycenter: tuple[float, float] | list[float],
     start: tuple[float, float] | list[float],
-    rules_json: str,
+    rules: CopsRules,
 ) -> npt.NDArray[np.float64]: ...
 def cops_kernel_width() -> str: ...
 def cops_terms(
     points: npt.NDArray[np.float64],
     normals: npt.NDArray[np.float64],
+    pairs: npt.NDArray[np.int64],
+    *,
     nga: float,
     mass: float,
     barycenter: tuple[float, float] | list[float],
     start: tuple[float, float] | list[float],
-    rules_json: str,
-    pairs: npt.NDArray[np.int64],
-) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+    rules: CopsRules,
+) -> dict[str, npt.NDArray[np.float64]]: ...
 def cops_local_minima(map: npt.NDArray[np.float64], count: int, separation: int) -> npt.NDArray[np.int64]: ...
 def cops_quality_index(map: npt.NDArray[np.float64], pairs: npt.NDArray[np.int64]) -> npt.NDArray[np.float64]: ...
-def planar_outline(points: npt.NDArray[np.float64]) -> tuple[float, list[float], float, float, list[float]]: ...
-def planar_candidates(points: npt.NDArray[np.float64], hand_json: str, sampling: list[int]) -> npt.NDArray[np.float64]: ...
-def planar_evaluate(
-    points: npt.NDArray[np.float64], hand_json: str, poses: npt.NDArray[np.float64]
-) -> tuple[npt.NDArray[np.int8], npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+def planar_outline(points: npt.NDArray[np.float64]) -> dict[str, Any]: ...
+def planar_candidates(points: npt.NDArray[np.float64], hand: Hand, sampling: list[int]) -> npt.NDArray[np.float64]: ...
+def planar_evaluate(points: npt.NDArray[np.float64], hand: Hand, poses: npt.NDArray[np.float64]) -> dict[str, npt.NDArray[Any]]: ...
 def error_table(name: str) -> npt.NDArray[np.float64]: ...
 def knn_posteriors(
     train: npt.NDArray[np.float64],
     labels: npt.NDArray[np.uint8],
     queries: npt.NDArray[np.float64],
     scales: npt.NDArray[np.float64],
+    *,
     k: int,
     t: float,
     train_groups: npt.NDArray[np.int64] | None = None,
     query_groups: npt.NDArray[np.int64] | None = None,
 ) -> npt.NDArray[np.float64]: ...
-def knn_decide(
-    posteriors: npt.NDArray[np.float64], table: str
-) -> tuple[npt.NDArray[np.uint8], npt.NDArray[np.uint8], npt.NDArray[np.float64]]: ...
+def knn_decide(posteriors: npt.NDArray[np.float64], table: str) -> dict[str, npt.NDArray[Any]]: ...
 def knn_choose(
     features: npt.NDArray[np.float64],
     labels: npt.NDArray[np.uint8],
     scales: npt.NDArray[np.float64],
+    *,
     ks: list[int],
     ts: list[float],
     table: str,
-) -> tuple[int, float, float]: ...
+) -> dict[str, float]: ...
 def knn_size_sensitivity(
     features: npt.NDArray[np.float64],
     labels: npt.NDArray[np.uint8],
     groups: npt.NDArray[np.int64],
     scales: npt.NDArray[np.float64],
+    *,
     sizes: list[int],
     repeats: int,
     seed: int,
@@ -249,10 +278,8 @@ def knn_size_sensitivity(
     t: float,
     tables: list[str],
 ) -> npt.NDArray[np.float64]: ...
-def knn_summary(
-    predicted: npt.NDArray[np.uint8], real: npt.NDArray[np.uint8], table: str
-) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64], float]: ...
-def bezier_fit(points: npt.NDArray[np.float64]) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+def knn_summary(predicted: npt.NDArray[np.uint8], real: npt.NDArray[np.uint8], table: str) -> dict[str, Any]: ...
+def bezier_fit(points: npt.NDArray[np.float64]) -> dict[str, npt.NDArray[np.float64]]: ...
 def bezier_fit_fixed(points: npt.NDArray[np.float64], c0: list[float], c1: list[float]) -> npt.NDArray[np.float64]: ...
 def bezier_eval(control: npt.NDArray[np.float64], ts: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
 def bezier_split(control: npt.NDArray[np.float64], t: float) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
@@ -262,13 +289,14 @@ def bezier_parameters_at(control: npt.NDArray[np.float64], fractions: npt.NDArra
 def tactile_correction(extensions: list[float], inter_finger: float) -> tuple[float, float]: ...
 def tactile_simulate(
     polygon: npt.NDArray[np.float64],
+    *,
     object: list[float],
     start: list[float],
     inter_finger: float,
     alpha_threshold: float,
     z_threshold: float,
     max_corrections: int,
-) -> tuple[npt.NDArray[np.float64], str, int]: ...
+) -> dict[str, Any]: ...
 
 @final
 class ReachMap:
@@ -313,8 +341,22 @@ class ReachMap:
         pose: npt.NDArray[np.float64] | None = None,
     ) -> npt.NDArray[np.bool_]: ...
 
+@final
+class Arm:
+    @staticmethod
+    def preset(name: str) -> Arm: ...
+    @staticmethod
+    def from_dict(data: Mapping[str, Any]) -> Arm: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def reach(self) -> float: ...
+    def __reduce__(self) -> tuple[Callable[[Mapping[str, Any]], Arm], tuple[dict[str, Any]]]: ...
+
 def reach_build(
-    arm_json: str,
+    arm: Arm,
+    *,
     cells: int,
     half_size: float,
     bins: int,
@@ -322,8 +364,7 @@ def reach_build(
     seed: int,
     progress: Callable[[int], object] | None = None,
 ) -> ReachMap: ...
-def arm_reach(arm_json: str) -> float: ...
-def arm_presets() -> list[tuple[str, str]]: ...
+def arm_presets() -> list[str]: ...
 def stereo_check_cameras(cameras_json: str) -> int: ...
 def stereo_cns(grey: npt.NDArray[np.float32], sigma: float, fixed: bool = False) -> npt.NDArray[np.float32]: ...
 def stereo_contours(

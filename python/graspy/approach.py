@@ -37,22 +37,32 @@ Z_THRESHOLD = 0.005
 
 @dataclass(frozen=True)
 class Arm:
-    """A serial arm: name and DH joints (a, alpha, d, offset, lower, upper; m and rad)."""
+    """A serial arm: name and DH joints (a, alpha, d, offset, lower, upper; m and rad).
+
+    Checked by the core when made: ``core`` is the core's :class:`graspy._core.Arm`, which
+    :func:`build_map` is given."""
 
     name: str
     joints: tuple[dict[str, float], ...]
     description: str = ""
+    #: The core's arm, made from the fields above.
+    core: _core.Arm = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        data = {"name": self.name, "description": self.description, "joints": list(self.joints)}
+        object.__setattr__(self, "core", _core.Arm.from_dict(data))
 
     def to_json(self) -> str:
+        """The arm as an arm file's JSON text."""
         return json.dumps({"name": self.name, "description": self.description, "joints": list(self.joints)})
 
     @property
     def reach(self) -> float:
-        return float(_core.arm_reach(self.to_json()))
+        return self.core.reach
 
 
 def arm_presets() -> list[str]:
-    return [name for name, _ in _core.arm_presets()]
+    return list(_core.arm_presets())
 
 
 def load_arm(path: str | os.PathLike[str]) -> Arm:
@@ -60,16 +70,16 @@ def load_arm(path: str | os.PathLike[str]) -> Arm:
     "alpha": rad, "d": m, "offset": rad, "lower": rad, "upper": rad}, ...]}`` from the shoulder
     outwards (standard DH)."""
     name = os.fspath(path)
-    presets = dict(_core.arm_presets())
-    data = parse_json(presets[name] if name in presets and not os.path.exists(name) else read_text(name), name)
+    if name in _core.arm_presets() and not os.path.exists(name):
+        data = _core.Arm.preset(name).to_dict()
+    else:
+        data = parse_json(read_text(name), name)
     if not isinstance(data, dict) or not isinstance(data.get("joints"), list):
         raise InputError(f'{name}: an arm file is {{"name": ..., "joints": [...]}}')
-    arm = Arm(str(data.get("name", Path(name).stem)), tuple(data["joints"]), str(data.get("description", "")))
     try:
-        _core.arm_reach(arm.to_json())
+        return Arm(str(data.get("name", Path(name).stem)), tuple(data["joints"]), str(data.get("description", "")))
     except InputError as error:
         raise InputError(f"{name}: {error}") from None
-    return arm
 
 
 @dataclass
@@ -183,7 +193,7 @@ def build_map(
     half = arm.reach * 1.02 if half_size is None else float(half_size)
     if samples < 1:
         raise InputError("--samples must be >= 1")
-    core = _core.reach_build(arm.to_json(), cells, half, bins, samples, seed, progress)
+    core = _core.reach_build(arm.core, cells=cells, half_size=half, bins=bins, samples=samples, seed=seed, progress=progress)
     return ReachMap(core, arm.name, seed)
 
 
@@ -303,7 +313,8 @@ def fit_trajectory(waypoints: npt.ArrayLike, *, speed: float = 0.2) -> Trajector
     """Seed 003 eqs. (1)-(4): the least-squares cubic through all `waypoints` (n, 3) at their
     cumulative chord-length parameters, timed at `speed` m/s along the curve."""
     p = np.ascontiguousarray(np.asarray(waypoints, dtype=np.float64))
-    control, ts = _core.bezier_fit(p)
+    fit = _core.bezier_fit(p)
+    control, ts = fit["control"], fit["parameters"]
     length = float(_core.bezier_length(control))
     if not speed > 0:
         raise InputError("--speed must be positive")
@@ -388,30 +399,19 @@ def simulate_corrections(
     """Closes a three-finger hand at `start` (x, y, angle) on `polygon` (object frame) lying at
     `object_pose`, corrects by eqs. (6.12)-(6.13) and closes again until both are below their
     thresholds (seed 000 section 6.2.4.2)."""
-    steps, outcome, finger = _core.tactile_simulate(
+    run = _core.tactile_simulate(
         np.ascontiguousarray(np.asarray(polygon, dtype=np.float64)),
-        [float(v) for v in object_pose],
-        [float(v) for v in start],
-        float(inter_finger),
-        float(alpha_threshold),
-        float(z_threshold),
-        int(max_corrections),
+        object=[float(v) for v in object_pose],
+        start=[float(v) for v in start],
+        inter_finger=float(inter_finger),
+        alpha_threshold=float(alpha_threshold),
+        z_threshold=float(z_threshold),
+        max_corrections=int(max_corrections),
     )
-    rows = [
-        {
-            "hand": {"x": s[0], "y": s[1], "angle": s[2]},
-            "extensions": [s[3], s[4], s[5]],
-            "alpha": s[6],
-            "z": s[7],
-            "corrected": bool(s[8]),
-            "object_in_hand": {"x": s[9], "y": s[10], "angle": s[11]},
-        }
-        for s in steps.tolist()
-    ]
     return {
-        "outcome": outcome,
-        "missed_finger": None if finger < 0 else int(finger),
-        "steps": rows,
+        "outcome": run["outcome"],
+        "missed_finger": run["missed_finger"],
+        "steps": run["steps"],
         "thresholds": {"alpha": alpha_threshold, "z": z_threshold},
         "inter_finger": inter_finger,
     }

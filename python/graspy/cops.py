@@ -12,7 +12,6 @@ the map is computed in the Rust core (``rust/graspy-core/src/cops``).
 from __future__ import annotations
 
 import csv
-import json
 import math
 import os
 from dataclasses import dataclass, field
@@ -176,32 +175,33 @@ def load_contour(
         if not (np.isfinite(normal).all() and np.linalg.norm(normal) > 0):
             raise InputError("--support-normal must be a non-zero finite vector")
         section = _core.cops_section(mesh._core, [float(x) for x in normal / np.linalg.norm(normal)])
-        raw, loops, u, w, n, base, cut, top, fraction, recut = section
-        if recut is not None:
+        raw = section["points"]
+        if section["recut"] is not None:
             warnings.append(
-                f"the cross-section at mid-height is not one simple closed loop around the object ({recut}); "
-                f"cut at {fraction:.0%} of the height instead"
+                f"the cross-section at mid-height is not one simple closed loop around the object ({section['recut']}); "
+                f"cut at {section['fraction']:.0%} of the height instead"
             )
+        loops = section["loops"]
         if loops > 1:
             warnings.append(f"the cross-section has {loops - 1} hole(s) inside its outer loop; the outer loop is the contour")
         count = points if points > 0 else len(raw)
         try:
-            p, nrm, area, bary, _, perimeter = _core.cops_prepare(np.ascontiguousarray(raw), count)
+            c = _core.cops_prepare(np.ascontiguousarray(raw), count)
         except InputError as error:
             raise InputError(f"{path}: {error}") from None
         mass = _core.mass_properties(mesh._core, 1.0)["mass_properties"]
         return Contour(
-            p,
-            nrm,
-            area,
-            np.asarray(bary),
-            perimeter,
+            c["points"],
+            c["normals"],
+            c["area"],
+            np.asarray(c["barycenter"]),
+            c["perimeter"],
             str(path),
-            top - base,
-            cut,
-            np.asarray(u),
-            np.asarray(w),
-            np.asarray(n),
+            section["top"] - section["base"],
+            section["cut"],
+            np.asarray(section["u"]),
+            np.asarray(section["w"]),
+            np.asarray(section["normal"]),
             volume=float(mass["volume"]),
             warnings=tuple(warnings),
         )
@@ -213,26 +213,35 @@ def load_contour(
         if raw_normals is not None and len(raw_normals) == len(raw_points) + 1:
             raw_normals = raw_normals[:-1]
     try:
-        p, nrm, area, bary, reversed_, perimeter = _core.cops_prepare(
-            np.ascontiguousarray(raw_points), points, None if raw_normals is None else np.ascontiguousarray(raw_normals)
-        )
+        c = _core.cops_prepare(np.ascontiguousarray(raw_points), points, None if raw_normals is None else np.ascontiguousarray(raw_normals))
     except InputError as error:
         raise InputError(f"{path}: {error}") from None
-    if reversed_:
+    if c["reversed"]:
         warnings.append("the contour is clockwise seen from above; it was reversed")
     if height is None:
         # A file's height is in the file's units; the default and --height are metres.
         height = float(extra["height"]) * scale if "height" in extra else DEFAULT_HEIGHT
     if not (math.isfinite(height) and height > 0):
         raise InputError(f"{path}: the height must be a positive length, got {height}")
-    barycenter = _xy([extra["barycenter"]], path, "barycenter")[0] * scale if "barycenter" in extra else np.asarray(bary)
+    barycenter = _xy([extra["barycenter"]], path, "barycenter")[0] * scale if "barycenter" in extra else np.asarray(c["barycenter"])
     mass = None
     if "mass" in extra:
         try:
             mass = float(extra["mass"])
         except (TypeError, ValueError):
             raise InputError(f"{path}: 'mass' must be a number (kg)") from None
-    return Contour(p, nrm, area, barycenter, perimeter, str(path), height, 0.5 * height, mass=mass, warnings=tuple(warnings))
+    return Contour(
+        c["points"],
+        c["normals"],
+        c["area"],
+        barycenter,
+        c["perimeter"],
+        str(path),
+        height,
+        0.5 * height,
+        mass=mass,
+        warnings=tuple(warnings),
+    )
 
 
 @dataclass
@@ -269,7 +278,9 @@ class CopsOptions:
                 laws[name] = (float(value), b) if kind == "weight" else (a, float(value))
         return laws
 
-    def rules_json(self) -> str:
+    def core_rules(self) -> _core.CopsRules:
+        """The rules switched on with their penalty functions, as the core's
+        :class:`graspy._core.CopsRules` (checked: weights finite and >= 0, exponents > 0)."""
         unknown = [r for r in self.rules if r not in RULES]
         if unknown:
             raise InputError(f"--rules: unknown rule '{unknown[0]}' (rules: {', '.join(RULES)})")
@@ -284,7 +295,7 @@ class CopsOptions:
             "tau": law("tau") if "tau" in self.rules else None,
             "lambda": law("lambda") if "lambda" in self.rules else None,
         }
-        return json.dumps(spec)
+        return _core.CopsRules(**spec)
 
 
 @dataclass
@@ -299,13 +310,20 @@ class PenaltyMap:
     barycenter: npt.NDArray[np.float64]
     start: npt.NDArray[np.float64]
 
-    def _setup(self) -> tuple[float, float, list[float], list[float], str]:
-        return (self.nga, self.mass, [float(x) for x in self.barycenter], [float(x) for x in self.start], self.options.rules_json())
-
     def terms(self, pairs: npt.ArrayLike) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         """(gamma, alpha, tau, lambda) and the penalties (the four and their sum) of `pairs`."""
         p = np.ascontiguousarray(np.atleast_2d(np.asarray(pairs, dtype=np.int64)))
-        return _core.cops_terms(self.contour.points, self.contour.normals, *self._setup(), p)
+        out = _core.cops_terms(
+            self.contour.points,
+            self.contour.normals,
+            p,
+            nga=self.nga,
+            mass=self.mass,
+            barycenter=[float(x) for x in self.barycenter],
+            start=[float(x) for x in self.start],
+            rules=self.options.core_rules(),
+        )
+        return out["terms"], out["penalties"]
 
     def best(self, count: int = 5, separation: float | None = None) -> npt.NDArray[np.int64]:
         """The best grasp and the next local minima (on the torus), best first: (k, 2) pairs.
@@ -352,8 +370,16 @@ def penalty_map(contour: Contour, options: CopsOptions | None = None) -> Penalty
         raise InputError(f"--mass must be >= 0 kg and --density > 0 kg/m^3, got {mass} kg, {options.density} kg/m^3")
     start = np.asarray(options.start if options.start is not None else barycenter + np.asarray(DEFAULT_START_OFFSET), dtype=float)
     nga = math.radians(options.nga_deg)
-    rules = options.rules_json()
-    m = _core.cops_map(contour.points, contour.normals, nga, mass, [float(x) for x in barycenter], [float(x) for x in start], rules)
+    rules = options.core_rules()
+    m = _core.cops_map(
+        contour.points,
+        contour.normals,
+        nga=nga,
+        mass=mass,
+        barycenter=[float(x) for x in barycenter],
+        start=[float(x) for x in start],
+        rules=rules,
+    )
     return PenaltyMap(m, contour, options, nga, mass, barycenter, start)
 
 

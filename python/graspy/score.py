@@ -7,7 +7,6 @@ All geometry and metrics run in the Rust core.
 
 from __future__ import annotations
 
-import json
 from collections import defaultdict
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
@@ -204,7 +203,7 @@ def _close_posed(
     weights = grasp_weights(options.weights)
     out = _core.score_poses(
         mesh._core,
-        hand.to_json(),
+        hand.core,
         np.ascontiguousarray(poses),
         np.ascontiguousarray(openings),
         np.ascontiguousarray(spreads),
@@ -215,7 +214,7 @@ def _close_posed(
         cone_edges=options.cone_edges,
         torsion=torsion,
         mass=float(analysis.mass),
-        weights_json=json.dumps(weights) if weights else None,
+        weights=weights or None,
         presses=np.array([bool(grasps[i].get("press", False)) for i in posed]),
     )
     pose_scores: dict[int, dict[str, Any]] = {}
@@ -225,7 +224,7 @@ def _close_posed(
         noise = options.robust
         robust = _core.robust_quality(
             mesh._core,
-            hand.to_json(),
+            hand.core,
             np.ascontiguousarray(poses),
             np.ascontiguousarray(openings),
             np.ascontiguousarray(spreads),
@@ -421,7 +420,7 @@ class GraspScorer:
             if mesh is None:
                 raise InputError(f"{source}: grasps without normals need the object's mesh (--object)")
             points = np.concatenate([np.asarray(grasps[i]["contacts"], float) for i in unnormalled])
-            _, normals, _ = mesh._core.closest_points(np.ascontiguousarray(points))
+            normals = mesh._core.closest_points(np.ascontiguousarray(points))["normals"]
             at = 0
             for i in unnormalled:
                 count = len(grasps[i]["contacts"])
@@ -498,16 +497,15 @@ class GraspScorer:
             com_d = align = None
             if metrics & {"com_distance", "axis_alignment"}:
                 if analysis is not None:
-                    com_d, align = _core.visual_criteria(
+                    criteria = _core.visual_criteria(
                         np.ascontiguousarray(p.reshape(-1, 3)),
                         count,
                         [float(x) for x in analysis.center_of_mass],
                         np.ascontiguousarray(analysis.principal_axes),
                     )
                 else:
-                    com_d, align = _core.visual_criteria(
-                        np.ascontiguousarray(p.reshape(-1, 3)), count, [float(x) for x in center], np.eye(3)
-                    )
+                    criteria = _core.visual_criteria(np.ascontiguousarray(p.reshape(-1, 3)), count, [float(x) for x in center], np.eye(3))
+                com_d, align = criteria["com_distance"], criteria["axis_alignment"]
             for k, i in enumerate(members):
                 s: dict[str, Any] = {}
                 if peer is not None:

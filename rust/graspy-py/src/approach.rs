@@ -5,11 +5,12 @@ use std::sync::Arc;
 
 use numpy::{IntoPyArray, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
 
 use graspy_core::approach::{bezier, reach, tactile};
 
-use crate::convert::{array2, finite_rows3, rows2};
-use crate::errors::{detached, interruptible, interruptible_with_progress, InputError};
+use crate::convert::{array2, finite_rows3, rows2, value_of};
+use crate::errors::{detached, interruptible, interruptible_with_progress, to_py_err, to_python_ordered, InputError};
 use crate::mesh::PyMesh;
 
 fn control_of(a: &PyReadonlyArray2<'_, f64>) -> PyResult<bezier::Control> {
@@ -25,15 +26,15 @@ fn control_array<'py>(py: Python<'py>, c: &bezier::Control) -> Bound<'py, PyArra
 }
 
 /// Seed 003 eqs. (1)-(4): the least-squares cubic Bezier through `points` (n, 3) at their
-/// cumulative chord-length parameters: (control points (4, 3), parameters (n,)).
+/// cumulative chord-length parameters, as a dict: `control` points (4, 3), `parameters` (n,).
 #[pyfunction]
-pub fn bezier_fit<'py>(
-    py: Python<'py>,
-    points: PyReadonlyArray2<'py, f64>,
-) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, numpy::PyArray1<f64>>)> {
+pub fn bezier_fit<'py>(py: Python<'py>, points: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyDict>> {
     let pts = finite_rows3("waypoints", &points)?;
     let c = bezier::fit(&pts).map_err(|e| InputError::new_err(e.to_string()))?;
-    Ok((control_array(py, &c), bezier::chord_parameters(&pts).into_pyarray(py)))
+    let out = PyDict::new(py);
+    out.set_item("control", control_array(py, &c))?;
+    out.set_item("parameters", bezier::chord_parameters(&pts).into_pyarray(py))?;
+    Ok(out)
 }
 
 /// The least-squares cubic with its first two control points fixed (re-planning, seed 003).
@@ -111,12 +112,12 @@ pub fn tactile_correction(extensions: [f64; 3], inter_finger: f64) -> PyResult<(
     Ok(tactile::correction(extensions, inter_finger))
 }
 
-type Simulation<'py> = (Bound<'py, PyArray2<f64>>, String, i64);
-
-/// Seed 000 section 6.2.4.2's correction loop on a planar object: (steps (k, 13): hand x, y,
-/// angle, e1, e2, e3, alpha, z, corrected, object in hand x, y, angle, 0; outcome
-/// "converged" | "not_converged" | "missed"; the finger that missed or -1).
+/// Seed 000 section 6.2.4.2's correction loop on a planar object, as a dict: `steps` (one dict
+/// per closing: `hand` {x, y, angle}, `extensions` [e1, e2, e3], `alpha`, `z`, `corrected`,
+/// `object_in_hand` {x, y, angle}), `outcome` "converged" | "not_converged" | "diverged" |
+/// "missed", and `missed_finger` (the finger that missed, or None).
 #[pyfunction]
+#[pyo3(signature = (polygon, *, object, start, inter_finger, alpha_threshold, z_threshold, max_corrections))]
 #[allow(clippy::too_many_arguments)]
 pub fn tactile_simulate<'py>(
     py: Python<'py>,
@@ -127,7 +128,7 @@ pub fn tactile_simulate<'py>(
     alpha_threshold: f64,
     z_threshold: f64,
     max_corrections: usize,
-) -> PyResult<Simulation<'py>> {
+) -> PyResult<Bound<'py, PyDict>> {
     let poly = rows2("polygon", &polygon)?;
     graspy_core::cops::contour::check_simple(&poly).map_err(InputError::new_err)?;
     if !(inter_finger.is_finite() && inter_finger > 0.0) {
@@ -136,33 +137,17 @@ pub fn tactile_simulate<'py>(
     let o = tactile::Pose2 { x: object[0], y: object[1], angle: object[2] };
     let h = tactile::Pose2 { x: start[0], y: start[1], angle: start[2] };
     let (steps, outcome) = tactile::simulate(&poly, &o, &h, inter_finger, (alpha_threshold, z_threshold), max_corrections);
-    let flat: Vec<f64> = steps
-        .iter()
-        .flat_map(|s| {
-            [
-                s.hand.x,
-                s.hand.y,
-                s.hand.angle,
-                s.extensions[0],
-                s.extensions[1],
-                s.extensions[2],
-                s.alpha,
-                s.z,
-                if s.corrected { 1.0 } else { 0.0 },
-                s.object_in_hand.x,
-                s.object_in_hand.y,
-                s.object_in_hand.angle,
-                0.0,
-            ]
-        })
-        .collect();
     let (name, finger) = match outcome {
-        tactile::Outcome::Converged => ("converged", -1),
-        tactile::Outcome::NotConverged => ("not_converged", -1),
-        tactile::Outcome::Diverged => ("diverged", -1),
-        tactile::Outcome::Missed(f) => ("missed", f as i64),
+        tactile::Outcome::Converged => ("converged", None),
+        tactile::Outcome::NotConverged => ("not_converged", None),
+        tactile::Outcome::Diverged => ("diverged", None),
+        tactile::Outcome::Missed(f) => ("missed", Some(f)),
     };
-    Ok((array2(py, steps.len(), 13, flat), name.to_string(), finger))
+    let out = PyDict::new(py);
+    out.set_item("steps", to_python_ordered(py, &steps)?)?;
+    out.set_item("outcome", name)?;
+    out.set_item("missed_finger", finger)?;
+    Ok(out)
 }
 
 /// Seed 003's reachability map.
@@ -333,15 +318,67 @@ impl PyReachMap {
     }
 }
 
-/// Seed 003: samples an arm (JSON: {"name", "joints": [{"a", "alpha", "d", "offset", "lower",
-/// "upper"}]}) into a reachability map of cells^3 cubes of half size `half_size` around the
-/// shoulder, with `bins` approach directions; `progress(done)` is called while it runs.
+/// A serial arm (`graspy_core::approach::reach::Arm`), read and checked once: its DH joints
+/// from the shoulder outwards.
+#[pyclass(name = "Arm", module = "graspy._core", frozen)]
+pub struct PyArm {
+    pub inner: Arc<reach::Arm>,
+}
+
+#[pymethods]
+impl PyArm {
+    /// A built-in arm by name.
+    #[staticmethod]
+    fn preset(name: &str) -> PyResult<Self> {
+        Ok(PyArm { inner: Arc::new(reach::Arm::preset(name).map_err(to_py_err)?) })
+    }
+
+    /// An arm from a dict of an arm file's keys: `{"name", "description", "joints": [{"a",
+    /// "alpha", "d", "offset", "lower", "upper"}, ...]}`.
+    #[staticmethod]
+    fn from_dict(data: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let value = value_of(data).map_err(|e| InputError::new_err(format!("not a valid arm description: {e}")))?;
+        Ok(PyArm { inner: Arc::new(reach::Arm::from_value(value).map_err(to_py_err)?) })
+    }
+
+    /// The arm as the dict an arm file holds (every key, defaults filled in).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_python_ordered(py, &*self.inner)
+    }
+
+    #[getter]
+    fn name(&self) -> &str {
+        &self.inner.name
+    }
+
+    /// The largest distance the end frame can be from the shoulder (the sum of the links), m.
+    #[getter]
+    fn reach(&self) -> f64 {
+        self.inner.reach()
+    }
+
+    /// Pickled as its dict.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let rebuild = py.get_type::<PyArm>().getattr("from_dict")?;
+        let args = PyTuple::new(py, [slf.get().to_dict(py)?])?;
+        PyTuple::new(py, [rebuild, args.into_any()])
+    }
+
+    fn __repr__(&self) -> String {
+        format!("<graspy._core.Arm '{}', {} joints>", self.inner.name, self.inner.joints.len())
+    }
+}
+
+/// Seed 003: samples `arm` into a reachability map of cells^3 cubes of half size `half_size`
+/// around the shoulder, with `bins` approach directions; `progress(done)` is called while it
+/// runs.
 #[pyfunction]
-#[pyo3(signature = (arm_json, cells, half_size, bins, samples, seed, progress=None))]
+#[pyo3(signature = (arm, *, cells, half_size, bins, samples, seed, progress=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn reach_build(
     py: Python<'_>,
-    arm_json: &str,
+    arm: &PyArm,
     cells: usize,
     half_size: f64,
     bins: usize,
@@ -350,11 +387,7 @@ pub fn reach_build(
     progress: Option<Py<PyAny>>,
 ) -> PyResult<PyReachMap> {
     use std::sync::atomic::{AtomicUsize, Ordering};
-    let arm: reach::Arm = serde_json::from_str(arm_json).map_err(|e| InputError::new_err(format!("not a valid arm description: {e}")))?;
-    arm.validate().map_err(InputError::new_err)?;
-    if cells == 0 || cells > 400 || bins == 0 || bins > 4096 || !(half_size.is_finite() && half_size > 0.0) {
-        return Err(InputError::new_err("cells must be 1..400, bins 1..4096 and the map's half size positive"));
-    }
+    let arm = arm.inner.clone();
     let done = AtomicUsize::new(0);
     let count = |n: usize| {
         done.fetch_add(n, Ordering::Relaxed);
@@ -367,16 +400,8 @@ pub fn reach_build(
     Ok(PyReachMap { inner: Arc::new(map) })
 }
 
-/// The built-in arms: (name, JSON text).
+/// Names of the built-in arms.
 #[pyfunction]
-pub fn arm_presets() -> Vec<(&'static str, &'static str)> {
-    reach::PRESETS.to_vec()
-}
-
-/// The arm's reach (the sum of its links), m, after validating its JSON.
-#[pyfunction]
-pub fn arm_reach(arm_json: &str) -> PyResult<f64> {
-    let arm: reach::Arm = serde_json::from_str(arm_json).map_err(|e| InputError::new_err(format!("not a valid arm description: {e}")))?;
-    arm.validate().map_err(InputError::new_err)?;
-    Ok(arm.reach())
+pub fn arm_presets() -> Vec<&'static str> {
+    reach::PRESETS.iter().map(|(n, _)| *n).collect()
 }

@@ -2,31 +2,41 @@
 
 use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 use graspy_core::Error;
 
+use crate::convert::kwargs_value;
 use crate::convert::{array2, rows2};
-use crate::errors::{detached, interruptible, to_py_err, InputError};
+use crate::errors::{detached, interruptible, to_py_err, to_python_ordered, InputError};
 use crate::mesh::PyMesh;
 
-type Section<'py> = (Bound<'py, PyArray2<f64>>, usize, [f64; 3], [f64; 3], [f64; 3], f64, f64, f64, f64, Option<String>);
-
 /// Seed 001: the model's cross-section of `mesh` parallel to the support plane (unit `normal`),
-/// at mid-height or re-cut (`graspy_core::cops::grasp_section`): (points (k, 2)
-/// counter-clockwise, loops found, u, w, normal, base, cut and top heights, the fraction of the
-/// height cut at, why mid-height was not used or None).
+/// at mid-height or re-cut (`graspy_core::cops::grasp_section`), as a dict: `points` (k, 2)
+/// counter-clockwise, `loops` found, the plane's axes `u`, `w` and `normal`, the `base`, `cut`
+/// and `top` heights, the `fraction` of the height cut at, and `recut`, why mid-height was not
+/// used (or None).
 #[pyfunction]
-pub fn cops_section<'py>(py: Python<'py>, mesh: &PyMesh, normal: [f64; 3]) -> PyResult<Section<'py>> {
+pub fn cops_section<'py>(py: Python<'py>, mesh: &PyMesh, normal: [f64; 3]) -> PyResult<Bound<'py, PyDict>> {
     let inner = mesh.inner.clone();
     let s = detached(py, move || graspy_core::cops::grasp_section(&inner, normal))?;
-    let k = s.points.len();
-    Ok((array2(py, k, 2, s.points.concat()), s.loops, s.u, s.w, s.normal, s.base, s.cut, s.top, s.fraction, s.recut))
+    let out = PyDict::new(py);
+    out.set_item("points", array2(py, s.points.len(), 2, s.points.concat()))?;
+    out.set_item("loops", s.loops)?;
+    out.set_item("u", s.u.to_vec())?;
+    out.set_item("w", s.w.to_vec())?;
+    out.set_item("normal", s.normal.to_vec())?;
+    out.set_item("base", s.base)?;
+    out.set_item("cut", s.cut)?;
+    out.set_item("top", s.top)?;
+    out.set_item("fraction", s.fraction)?;
+    out.set_item("recut", s.recut)?;
+    Ok(out)
 }
 
-type PreparedContour<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, f64, [f64; 2], bool, f64);
-
 /// Seed 001: a closed contour checked, oriented counter-clockwise, resampled to `count` points
-/// (0: kept) with inward normals: (points, normals, area, barycenter, reversed, perimeter).
+/// (0: kept) with inward normals, as a dict: `points`, `normals`, `area`, `barycenter`,
+/// `reversed` (it was clockwise), `perimeter`.
 #[pyfunction]
 #[pyo3(signature = (points, count, normals=None))]
 pub fn cops_prepare<'py>(
@@ -34,27 +44,55 @@ pub fn cops_prepare<'py>(
     points: PyReadonlyArray2<'py, f64>,
     count: usize,
     normals: Option<PyReadonlyArray2<'py, f64>>,
-) -> PyResult<PreparedContour<'py>> {
+) -> PyResult<Bound<'py, PyDict>> {
     let p = rows2("points", &points)?;
     let n = normals.as_ref().map(|n| rows2("normals", n)).transpose()?;
     let prepared = detached(py, move || graspy_core::cops::prepare(&p, count, n.as_deref()).map_err(Error::InvalidArgument))?;
     let k = prepared.contour.len();
-    Ok((
-        array2(py, k, 2, prepared.contour.points.concat()),
-        array2(py, k, 2, prepared.contour.normals.concat()),
-        prepared.area,
-        prepared.barycenter,
-        prepared.reversed,
-        prepared.perimeter,
-    ))
+    let out = PyDict::new(py);
+    out.set_item("points", array2(py, k, 2, prepared.contour.points.concat()))?;
+    out.set_item("normals", array2(py, k, 2, prepared.contour.normals.concat()))?;
+    out.set_item("area", prepared.area)?;
+    out.set_item("barycenter", prepared.barycenter.to_vec())?;
+    out.set_item("reversed", prepared.reversed)?;
+    out.set_item("perimeter", prepared.perimeter)?;
+    Ok(out)
+}
+
+/// Seed 001's rules and their penalty functions (`graspy_core::cops::Rules`), read and checked
+/// once from keyword arguments `gamma`, `alpha`, `tau`, `lambda` (each `{"weight", "exponent"}`,
+/// alpha `{"clockwise": ..., "counter_clockwise": ...}`, None to switch the rule off; a rule
+/// left out keeps seed 001's): an unknown key or a value of the wrong type is an `InputError`
+/// naming it.
+#[pyclass(name = "CopsRules", module = "graspy._core", frozen)]
+pub struct PyCopsRules {
+    pub inner: graspy_core::cops::Rules,
+}
+
+#[pymethods]
+impl PyCopsRules {
+    #[new]
+    #[pyo3(signature = (**rules))]
+    fn new(rules: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let value = kwargs_value("rules", rules)?;
+        Ok(PyCopsRules { inner: graspy_core::cops::Rules::from_value(value).map_err(to_py_err)? })
+    }
+
+    /// The rules as the constructor reads them (every rule, None when switched off).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_python_ordered(py, &self.inner.to_value())
+    }
+
+    fn __repr__(&self) -> String {
+        format!("<graspy._core.CopsRules {}>", self.inner.to_value())
+    }
 }
 
 fn cops_inputs(
     points: &PyReadonlyArray2<'_, f64>,
     normals: &PyReadonlyArray2<'_, f64>,
     setup: (f64, f64, [f64; 2], [f64; 2]),
-    rules_json: &str,
-) -> PyResult<(graspy_core::cops::Contour, graspy_core::cops::Setup, graspy_core::cops::Rules)> {
+) -> PyResult<(graspy_core::cops::Contour, graspy_core::cops::Setup)> {
     let p = rows2("points", points)?;
     let n = rows2("normals", normals)?;
     if p.len() != n.len() || p.len() < 3 {
@@ -65,13 +103,13 @@ fn cops_inputs(
     if !finite || mass < 0.0 {
         return Err(InputError::new_err("the NGA, mass (>= 0), barycenter and start must be finite"));
     }
-    let rules = graspy_core::cops::Rules::from_json(rules_json).map_err(to_py_err)?;
-    Ok((graspy_core::cops::Contour::new(p, n), graspy_core::cops::Setup { nga, mass, barycenter, start }, rules))
+    Ok((graspy_core::cops::Contour::new(p, n), graspy_core::cops::Setup { nga, mass, barycenter, start }))
 }
 
 /// Seed 001 eqs. (1), (11), (12): the N x N penalty map (thumb at row i, index finger at column
 /// j; +inf on the diagonal) for the contour's points and inward normals.
 #[pyfunction]
+#[pyo3(signature = (points, normals, *, nga, mass, barycenter, start, rules))]
 #[allow(clippy::too_many_arguments)]
 pub fn cops_map<'py>(
     py: Python<'py>,
@@ -81,9 +119,10 @@ pub fn cops_map<'py>(
     mass: f64,
     barycenter: [f64; 2],
     start: [f64; 2],
-    rules_json: &str,
+    rules: &PyCopsRules,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let (c, s, rules) = cops_inputs(&points, &normals, (nga, mass, barycenter, start), rules_json)?;
+    let (c, s) = cops_inputs(&points, &normals, (nga, mass, barycenter, start))?;
+    let rules = rules.inner;
     let n = c.len();
     let map = interruptible(py, move || graspy_core::cops::try_penalty_map(&c, &s, &rules))?;
     Ok(array2(py, n, n, map))
@@ -95,24 +134,24 @@ pub fn cops_kernel_width() -> &'static str {
     graspy_core::kernel_width().name()
 }
 
-type TermsOut<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);
-
-/// The four deviations (gamma, alpha, tau, lambda) and the penalties (the four and their sum)
-/// of the grasps `pairs` (k, 2: thumb index, finger index).
+/// The grasps `pairs` (k, 2: thumb index, finger index) as a dict: `terms`, the four
+/// deviations (gamma, alpha, tau, lambda) (k, 4), and `penalties`, the four and their sum (k, 5).
 #[pyfunction]
+#[pyo3(signature = (points, normals, pairs, *, nga, mass, barycenter, start, rules))]
 #[allow(clippy::too_many_arguments)]
 pub fn cops_terms<'py>(
     py: Python<'py>,
     points: PyReadonlyArray2<'py, f64>,
     normals: PyReadonlyArray2<'py, f64>,
+    pairs: PyReadonlyArray2<'py, i64>,
     nga: f64,
     mass: f64,
     barycenter: [f64; 2],
     start: [f64; 2],
-    rules_json: &str,
-    pairs: PyReadonlyArray2<'py, i64>,
-) -> PyResult<TermsOut<'py>> {
-    let (c, s, rules) = cops_inputs(&points, &normals, (nga, mass, barycenter, start), rules_json)?;
+    rules: &PyCopsRules,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (c, s) = cops_inputs(&points, &normals, (nga, mass, barycenter, start))?;
+    let rules = rules.inner;
     let pairs = index_pairs(&pairs, c.len())?;
     let mut terms = Vec::with_capacity(4 * pairs.len());
     let mut penalties = Vec::with_capacity(5 * pairs.len());
@@ -122,7 +161,10 @@ pub fn cops_terms<'py>(
         terms.extend([t.gamma, t.alpha, t.tau, t.lambda]);
         penalties.extend([p.gamma, p.alpha, p.tau, p.lambda, p.total]);
     }
-    Ok((array2(py, pairs.len(), 4, terms), array2(py, pairs.len(), 5, penalties)))
+    let out = PyDict::new(py);
+    out.set_item("terms", array2(py, pairs.len(), 4, terms))?;
+    out.set_item("penalties", array2(py, pairs.len(), 5, penalties))?;
+    Ok(out)
 }
 
 fn index_pairs(pairs: &PyReadonlyArray2<'_, i64>, n: usize) -> PyResult<Vec<(usize, usize)>> {
