@@ -18,6 +18,12 @@ On a 640 x 480 synthetic pair of the shipped cup (graspy render's clutter, seed 
   is SCALED from its per-block cost times the number of blocks the search evaluates (it is too
   slow to run whole), and said so.
 
+With ``--testset`` it runs ``graspy detect``'s default settings on issue 22's varied synthetic
+test set instead (``tests/stereo_testset.py``, shared with ``tests/test_stereo_testset.py``):
+the detection rate (within 1 cm and 5 degrees, symmetric twins counted the same), the rate of
+wrong poses reported as found (exit 0) and the time per detection, for the shipped objects and
+for the real scans of ``../shared/objects-real`` when present.
+
 Seed 003's figures on a 1.6 GHz Atom: 1.2 ms per cns image, 28 us per rasterisation, 1 us per
 contour evaluated in 8 x 8 blocks, 320 ms per global search; issue 6's goals are 10x better than
 each. graspy's timings are measured inside the core (stereo_profile), numpy's in Python.
@@ -128,7 +134,12 @@ def block_numpy(points: np.ndarray, normals: np.ndarray, clipped: int, cns: np.n
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--repeats", type=int, default=20)
+    parser.add_argument("--testset", action="store_true", help="issue 22's test set at default settings instead")
+    parser.add_argument("--per-object", type=int, default=3, help="scenes per object in --testset")
     args = parser.parse_args()
+    if args.testset:
+        testset(args.per_object)
+        return
     print(f"machine : {os.cpu_count()} CPUs, Python {platform.python_version()}; load average at start {os.getloadavg()[0]:.2f}")
     calibration = stereo.default_calibration(width=640, height=480, f=544.0)
     mesh = load_mesh(REPO / "objects" / "cup.obj")
@@ -199,6 +210,29 @@ def main() -> None:
         f" image radius about {r_img:.0f} px)"
     )
     print(f"load average at the end {os.getloadavg()[0]:.2f} (a busy machine inflates every figure)")
+
+
+def testset(per_object: int) -> None:
+    import stereo_testset as T
+
+    print(f"machine : {os.cpu_count()} CPUs; load average at start {os.getloadavg()[0]:.2f}")
+    groups: dict[str, list] = {"shipped": [], "real": []}
+    for path in T.object_paths():
+        for k in range(per_object):
+            o = T.run(T.make_scene(path, k))
+            groups["shipped" if path.parent == T.OBJECTS else "real"].append(o)
+            flag = "ok   " if o.correct else ("WRONG, exit 0" if o.accepted else "wrong, exit 1")
+            print(f"  {o.scene:28s} {flag:14s} {o.position_error * 1000:8.1f} mm {o.angle_error:6.1f} deg {o.seconds * 1000:8.0f} ms")
+    print(f"{'objects':10s} {'scenes':>6s} {'found':>7s} {'wrong, exit 0':>14s} {'median ms':>10s} {'mean ms':>8s}")
+    for name, outs in [*groups.items(), ("all", groups["shipped"] + groups["real"])]:
+        if outs:
+            s = T.summary(outs)
+            mean = sum(o.seconds for o in outs) / len(outs)
+            print(
+                f"{name:10s} {len(outs):6d} {s['detection_rate'] * 100:6.1f}% {s['wrong_accepted_rate'] * 100:13.1f}% "
+                f"{s['median_seconds'] * 1000:10.0f} {mean * 1000:8.0f}"
+            )
+    print(f"load average at the end {os.getloadavg()[0]:.2f}")
 
 
 if __name__ == "__main__":

@@ -344,6 +344,24 @@ def stereo_render(
     seed: int,
     with_object: bool = True,
 ) -> list[npt.NDArray[np.uint8]]: ...
+def stereo_render_styled(
+    mesh: Mesh,
+    cameras_json: str,
+    pose: npt.NDArray[np.float64],
+    extras: list[tuple[Mesh, npt.NDArray[np.float64], float]],
+    clutter: list[int],
+    distance: float,
+    seed: int,
+    light: list[float],
+    ambient: float,
+    gain: float,
+    object_texture: float,
+    texture_cell: float,
+    background_texture: float,
+    background_cell: float,
+    blur: float | None,
+    noise: float,
+) -> list[npt.NDArray[np.uint8]]: ...
 def stereo_detect(
     mesh: Mesh,
     cameras_json: str,

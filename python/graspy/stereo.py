@@ -274,6 +274,12 @@ def detect(
     return out
 
 
+def accepted(detections: Sequence[dict[str, Any]], threshold: float = DEFAULT_THRESHOLD) -> bool:
+    """Whether ``graspy detect`` reports the best of `detections` as found (exit 0): its stereo
+    response reaches `threshold`."""
+    return bool(detections) and max(d["response"] for d in detections) >= threshold
+
+
 def render(
     mesh: Mesh,
     calibration: Calibration,
@@ -399,6 +405,7 @@ def default_calibration(width: int = 320, height: int = 240, f: float = 272.0, b
 __all__ = [
     "Calibration",
     "DetectOptions",
+    "accepted",
     "cns_image",
     "contours",
     "default_calibration",

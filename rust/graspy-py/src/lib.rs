@@ -98,6 +98,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(stereo::stereo_check_cameras, m)?)?;
     m.add_function(wrap_pyfunction!(stereo::stereo_contours, m)?)?;
     m.add_function(wrap_pyfunction!(stereo::stereo_render, m)?)?;
+    m.add_function(wrap_pyfunction!(stereo::stereo_render_styled, m)?)?;
     m.add_function(wrap_pyfunction!(stereo::stereo_detect, m)?)?;
     m.add_function(wrap_pyfunction!(stereo::stereo_response, m)?)?;
     m.add_function(wrap_pyfunction!(stereo::stereo_profile, m)?)?;

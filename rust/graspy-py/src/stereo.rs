@@ -8,7 +8,7 @@ use graspy_core::stereo::camera::{
     ContourMesh,
 };
 use graspy_core::stereo::profile::profile;
-use graspy_core::stereo::render::render_scene;
+use graspy_core::stereo::render::{render_scene, render_scene_styled, Solid, Style};
 use graspy_core::stereo::search::{detect, Detection, Params as StereoParams, Scene, Symmetry};
 
 use crate::convert::array2;
@@ -192,6 +192,50 @@ pub fn stereo_render<'py>(
     let c2 = cams.clone();
     let images = detached(py, move || {
         Ok(render_scene(&c2, with_object.then_some((&m, &p)), (clutter[0], clutter[1], clutter[2]), distance, noise, seed))
+    })?;
+    Ok(images.into_iter().zip(&cams).map(|(img, c)| array2(py, c.height, c.width, img)).collect())
+}
+
+/// [`stereo_render`] with solids (the mesh at `pose` first, then `extras`: (mesh, pose, albedo
+/// factor) clutter objects and occluders) and a style: light direction (camera frame), ambient
+/// share, gain, object and background texture amplitudes and cells, blur sigma (px, None: the
+/// notes' [1 2 1]/4) and noise.
+#[pyfunction]
+#[pyo3(signature = (mesh, cameras_json, pose, extras, clutter, distance, seed, light, ambient, gain, object_texture, texture_cell, background_texture, background_cell, blur, noise))]
+#[allow(clippy::too_many_arguments)]
+pub fn stereo_render_styled<'py>(
+    py: Python<'py>,
+    mesh: &PyMesh,
+    cameras_json: &str,
+    pose: PyReadonlyArray2<'py, f64>,
+    extras: Vec<(PyRef<'py, PyMesh>, PyReadonlyArray2<'py, f64>, f64)>,
+    clutter: [usize; 3],
+    distance: f64,
+    seed: u64,
+    light: [f64; 3],
+    ambient: f64,
+    gain: f64,
+    object_texture: f64,
+    texture_cell: f64,
+    background_texture: f64,
+    background_cell: f64,
+    blur: Option<f64>,
+    noise: f64,
+) -> PyResult<Vec<Bound<'py, PyArray2<u8>>>> {
+    let cams = cameras_of(cameras_json)?;
+    let finite = [distance, ambient, gain, object_texture, texture_cell, background_texture, background_cell, noise, blur.unwrap_or(1.0)];
+    if !(finite.iter().all(|v| v.is_finite() && *v >= 0.0) && distance > 0.0 && light.iter().all(|v| v.is_finite())) {
+        return Err(InputError::new_err("the render style's numbers must be finite and >= 0"));
+    }
+    let mut meshes = vec![(contour_mesh(mesh, None)?, pose_of(&pose, "the pose")?, 1.0)];
+    for (m, p, a) in &extras {
+        meshes.push((contour_mesh(m, None)?, pose_of(p, "an extra solid's pose")?, *a));
+    }
+    let style = Style { light, ambient, gain, object_texture, texture_cell, background_texture, background_cell, blur, noise };
+    let c2 = cams.clone();
+    let images = detached(py, move || {
+        let solids: Vec<Solid<'_>> = meshes.iter().map(|(mesh, pose, albedo)| Solid { mesh, pose, albedo: *albedo }).collect();
+        Ok(render_scene_styled(&c2, &solids, (clutter[0], clutter[1], clutter[2]), distance, &style, seed))
     })?;
     Ok(images.into_iter().zip(&cams).map(|(img, c)| array2(py, c.height, c.width, img)).collect())
 }
