@@ -15,7 +15,7 @@ design (notes/stereo-cns.md 6.1), all drawn by graspy's own renderer
   with moderate to dense clutter;
 * the light's direction (anywhere in front of the camera) and strength (gain 0.6-1.2, ambient
   0.2-0.5), sensor noise (sigma 1-6 grey levels) and Gaussian blur (sigma 0.4-1.2 px);
-* two or three clutter solids (shipped meshes) elsewhere in the image at depths around the
+* two or three clutter solids (shipped meshes other than the object) elsewhere in the image at depths around the
   object's, and in half of the scenes an occluder (a 4 cm bar standing upright) in front of the
   object covering a strip of it.
 
@@ -127,9 +127,10 @@ class Scene:
         return f"{self.path.stem}#{self.index}"
 
 
-def make_scene(path: Path, index: int, calibration: stereo.Calibration | None = None) -> Scene:
+def make_scene(path: Path, index: int, calibration: stereo.Calibration | None = None, *, empty: bool = False) -> Scene:
     """Scene `index` of the object at `path`: every random choice from
-    ``numpy.random.default_rng([SEED, hash of the name, index])``."""
+    ``numpy.random.default_rng([SEED, hash of the name, index])``; with `empty`, the same scene
+    without the object (for false alarms)."""
     calibration = calibration or stereo.default_calibration()
     rng = np.random.default_rng([SEED, sum(path.stem.encode()) * 131 + len(path.stem), index])
     mesh = mesh_of(path)
@@ -158,7 +159,9 @@ def make_scene(path: Path, index: int, calibration: stereo.Calibration | None = 
     extras: list[tuple[Any, np.ndarray, float]] = []
     # Clutter solids away from the object, at depths around its own.
     for _ in range(int(rng.integers(2, 4))):
-        cpath = OBJECTS / CLUTTER_MESHES[int(rng.integers(len(CLUTTER_MESHES)))]
+        # Other objects than the one sought (a second copy of it would be a second answer).
+        others = [c for c in CLUTTER_MESHES if c != path.name]
+        cpath = OBJECTS / others[int(rng.integers(len(others)))]
         cmesh = mesh_of(cpath)
         cv = np.asarray(cmesh.vertices, dtype=float)
         crad = float(np.linalg.norm(cv - cv.mean(axis=0), axis=1).max())
@@ -202,10 +205,14 @@ def make_scene(path: Path, index: int, calibration: stereo.Calibration | None = 
         "occluded": occluded,
         "solids": len(extras),
     }
+    drawn = pose.copy()
+    if empty:
+        # Behind the cameras, where the renderer draws nothing.
+        drawn[:3, 3] = np.asarray(cam["T_world_camera"])[:3, :3] @ [0.0, 0.0, -10.0] + np.asarray(cam["T_world_camera"])[:3, 3]
     images = _core.stereo_render_styled(
         mesh._core,
         calibration.to_json(),
-        np.ascontiguousarray(pose),
+        np.ascontiguousarray(drawn),
         [(m._core, np.ascontiguousarray(p), a) for m, p, a in extras],
         params["clutter"],
         params["background"],
@@ -331,7 +338,12 @@ def run(scene: Scene, options: stereo.DetectOptions | None = None) -> Outcome:
     position, angle = pose_error(scene.path, scene.pose, best) if result else (math.inf, math.inf)
     ok = position <= POSITION_TOLERANCE and angle <= ANGLE_TOLERANCE_DEG
     accepted = stereo.accepted(result, stereo.DEFAULT_THRESHOLD)
-    return Outcome(scene.name, ok, accepted, seconds, position, angle, {"response": result[0]["response"] if result else None})
+    detail = {
+        "response": result[0]["response"] if result else None,
+        "confidence": result.confidence,
+        "scores": [c["score"] for c in result.candidates],
+    }
+    return Outcome(scene.name, ok, accepted, seconds, position, angle, detail)
 
 
 def summary(outcomes: list[Outcome]) -> dict[str, float]:

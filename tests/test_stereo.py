@@ -166,7 +166,11 @@ def test_an_empty_scene_stays_below_the_threshold(tmp_path: Path) -> None:
         "--json",
     )
     assert r.code == 1, (r.stdout, r.stderr)
-    assert json.loads(r.stdout)["detections"][0]["response"] < stereo.DEFAULT_THRESHOLD
+    doc = json.loads(r.stdout)
+    assert doc["confidence"] < stereo.DEFAULT_THRESHOLD and not doc["found"] and doc["candidates"]
+    # One line says so.
+    lines = [x for x in r.stderr.splitlines() if x.strip()]
+    assert len(lines) == 1 and "unsure" in lines[0], r.stderr
 
 
 @pytest.mark.parametrize("crease", ["-1", "nan"])

@@ -62,6 +62,26 @@ def test_the_set_is_large_enough(outcomes: list[T.Outcome]) -> None:
     assert len(outcomes) >= 40
 
 
+#: The levels this branch measured (docs/stereo.md, Status: 22 % and 5.6 % of the 54 shipped
+#: scenes), with a scene's margin, so that a change that loses ground fails here.
+FLOOR_RATE = 0.2
+CEILING_WRONG_ACCEPTED = 0.075
+
+
+def test_default_settings_keep_the_measured_levels(outcomes: list[T.Outcome]) -> None:
+    s = T.summary(outcomes)
+    assert s["detection_rate"] >= FLOOR_RATE, s
+    assert s["wrong_accepted_rate"] <= CEILING_WRONG_ACCEPTED, (s, [o.scene for o in outcomes if o.accepted and not o.correct])
+
+
+def test_empty_scenes_are_not_reported_as_found() -> None:
+    # The same scenes without the object: the confidence stays below the default threshold in
+    # all but a few (clutter solids and rectangles can look like the object).
+    paths = [p for p in T.object_paths() if p.parent == OBJECTS][::3]
+    accepted = [p.stem for p in paths if T.run(T.make_scene(p, 0, empty=True)).accepted]
+    assert len(accepted) <= 1, accepted
+
+
 @pytest.mark.xfail(strict=True, reason="issue 22 item 4's goal is not met yet (docs/stereo.md, Status)")
 def test_default_settings_meet_the_goals(outcomes: list[T.Outcome]) -> None:
     s = T.summary(outcomes)

@@ -21,11 +21,10 @@ random axis through the centre, ``detect(..., DetectOptions(init_pose=start))`` 
 and 5 degrees in at least 90 % of 20 trials per kind and object.
 
 (b) Global search (upright, 12 yaws unless symmetric): the best detection is within 1 cm and 10
-degrees in at least 10 of 12 scenes; and on empty scenes (``with_object=False``) no detection
-reaches the CLI's default ``--threshold``. The search covers the workspace's depths (0.28-0.60 m:
-the scenes' with 5 cm to spare, as a user gives ``--depth``); the default 0.25-1.0 m reaches
-close to the clutter plane at 1.2 m, whose discs and rectangles a small far contour matches in
-both images (docs/stereo.md).
+degrees in at least 10 of 12 scenes; and on empty scenes (``with_object=False``) no best pose's
+confidence reaches the CLI's default ``--threshold``. The search covers the workspace's depths
+(0.28-0.60 m: the scenes' with 5 cm to spare, as a user gives ``--depth``); issue 22's
+``tests/test_stereo_testset.py`` tests the default depths.
 
 Runtime: about 40 s for the whole file on 2 CPUs (rendering about 0.15 s a scene,
 refinement about 20 ms, a search 0.1-0.4 s).
@@ -241,7 +240,8 @@ def test_global_search_finds_the_object_in_cluttered_scenes(name: str, depth: st
 
 
 def empty_scene_responses(name: str, depth: str = "workspace") -> dict[int, float]:
-    """The best response of the search on each empty scene, by render seed."""
+    """The confidence of the search's best pose on each empty scene, by render seed (what
+    ``graspy detect``'s ``--threshold`` applies to)."""
     mesh, calibration, _ = setup(name)
     best = {}
     for seed in EMPTY_SEEDS:
@@ -249,7 +249,7 @@ def empty_scene_responses(name: str, depth: str = "workspace") -> dict[int, floa
         found = stereo.detect(
             mesh, calibration, images, stereo.DetectOptions(symmetric=OBJECTS_UNDER_TEST[name], depth=SEARCH_DEPTHS[depth])
         )
-        best[seed] = round(max(d["response"] for d in found), 3)
+        best[seed] = round(found.confidence, 3)
     return best
 
 

@@ -368,7 +368,7 @@ def stereo_detect(
     images: list[npt.NDArray[np.float32]],
     sigma: float,
     orientations: npt.NDArray[np.float64],
-    depth: list[float],
+    depth: list[float] | None,
     top: int,
     spacing: float,
     clipped_weight: float,
@@ -380,7 +380,8 @@ def stereo_detect(
     search_level: int | None = None,
     occlusion: bool = True,
     crease_deg: float = 40.0,
-) -> list[tuple[npt.NDArray[np.float64], float]]: ...
+    support_plane: list[float] | None = None,
+) -> tuple[list[tuple[npt.NDArray[np.float64], float, float, list[float]]], float]: ...
 def stereo_response(
     mesh: Mesh,
     cameras_json: str,

@@ -31,9 +31,9 @@ DEFAULT_CLIPPED_WEIGHT = float(_CORE["stereo.clipped_weight"])
 DEFAULT_ITERATIONS = int(_CORE["stereo.iterations"])
 #: Crease angle, degrees: edges between visible faces bending more than this are contours.
 DEFAULT_CREASE_DEG = float(_CORE["stereo.crease_deg"])
-#: `graspy detect` exits 1 unless its best pose reaches this stereo response: searched over the
-#: workspace's depths, empty scenes of `graspy render`'s moderate clutter reach 0.15-0.33 at sigma
-#: 10 (tests/test_stereo_trials.py), box_c and cyl_j found on them 0.38-0.73, the cup 0.30-0.55
-#: (its open top shows low-contrast rims); the notes' design (section 6.4) separated at about
-#: 0.45; seed 003 tracks above 0.65, which needs higher contrast.
-DEFAULT_THRESHOLD = 0.4
+#: `graspy detect` exits 1 unless its best pose's confidence reaches this (issue 22: how clearly
+#: its normalised score beats the next distinct pose's, 1 - s2 / s1, docs/stereo.md): on issue
+#: 22's test set (tests/stereo_testset.py, shipped objects) the correct detections reached
+#: 0.17-0.72 and the wrong ones 0-0.68: at 0.55, 3 of 54 scenes gave a wrong pose with exit 0
+#: (two of them near misses: 6 mm and 9 degrees, 12 mm), at 0.5 7 of 54.
+DEFAULT_THRESHOLD = 0.55

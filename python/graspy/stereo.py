@@ -220,7 +220,12 @@ def quat_xyzw(pose: FloatArray) -> list[float]:
 @dataclass
 class DetectOptions:
     min_contrast: float = DEFAULT_MIN_CONTRAST
-    depth: tuple[float, float] = (0.25, 1.0)
+    #: search depths, m along the reference camera's axis; None: from `support_plane`, or else
+    #: from the calibration and the object's size (docs/stereo.md)
+    depth: tuple[float, float] | None = None
+    #: a table the object rests on: (a, b, c, d) of the plane a x + b y + c z = d (world, normal
+    #: towards the cameras); narrows the default depths
+    support_plane: tuple[float, float, float, float] | None = None
     tilt_deg: float = 0.0
     yaw_steps: int = 12
     symmetric: str = "none"
@@ -239,22 +244,33 @@ class DetectOptions:
     crease_deg: float = DEFAULT_CREASE_DEG
 
 
-def detect(
-    mesh: Mesh, calibration: Calibration, images: Sequence[npt.ArrayLike], options: DetectOptions | None = None
-) -> list[dict[str, Any]]:
+class Detections(list[dict[str, Any]]):
+    """The best poses, best first (at most ``top``), with the ``candidates`` verified (every
+    hypothesis refined at full resolution and ranked again, best first) and the best's
+    ``confidence`` (docs/stereo.md)."""
+
+    def __init__(self, detections: list[dict[str, Any]], candidates: list[dict[str, Any]], confidence: float) -> None:
+        super().__init__(detections)
+        self.candidates = candidates
+        self.confidence = confidence
+
+
+def detect(mesh: Mesh, calibration: Calibration, images: Sequence[npt.ArrayLike], options: DetectOptions | None = None) -> Detections:
     """The best poses of `mesh` in the images (one per camera), best first: each with
-    ``T_world_object``, ``position``, ``quat_xyzw`` and the re-measured stereo ``response``."""
+    ``T_world_object``, ``position``, ``quat_xyzw``, the re-measured stereo ``response`` and its
+    ``score`` (the response normalised against chance, docs/stereo.md); the result also carries
+    the verified ``candidates`` and the best's ``confidence``."""
     import numpy as np
 
     o = options or DetectOptions()
     grey = [np.ascontiguousarray(np.asarray(g, dtype=np.float32)) for g in images]
-    found = _core.stereo_detect(
+    found, confidence = _core.stereo_detect(
         mesh._core,
         calibration.to_json(),
         grey,
         float(o.min_contrast),
         orientations(tilt_deg=o.tilt_deg, yaw_steps=o.yaw_steps, symmetric=o.symmetric),
-        [float(o.depth[0]), float(o.depth[1])],
+        None if o.depth is None else [float(o.depth[0]), float(o.depth[1])],
         int(o.top),
         float(o.spacing),
         float(o.clipped_weight),
@@ -265,19 +281,28 @@ def detect(
         search_level=o.search_level,
         occlusion=o.occlusion,
         crease_deg=float(o.crease_deg),
+        support_plane=None if o.support_plane is None else [float(v) for v in o.support_plane],
     )
     out = []
-    for pose, response in found:
+    for pose, response, score, chance in found:
         out.append(
-            {"T_world_object": pose.tolist(), "position": pose[:3, 3].tolist(), "quat_xyzw": quat_xyzw(pose), "response": float(response)}
+            {
+                "T_world_object": pose.tolist(),
+                "position": pose[:3, 3].tolist(),
+                "quat_xyzw": quat_xyzw(pose),
+                "response": float(response),
+                "score": float(score),
+                "chance_mean": float(chance[0]),
+                "chance_sd": float(chance[1]),
+            }
         )
-    return out
+    return Detections(out[: max(1, int(o.top))], out, float(confidence))
 
 
-def accepted(detections: Sequence[dict[str, Any]], threshold: float = DEFAULT_THRESHOLD) -> bool:
-    """Whether ``graspy detect`` reports the best of `detections` as found (exit 0): its stereo
-    response reaches `threshold`."""
-    return bool(detections) and max(d["response"] for d in detections) >= threshold
+def accepted(detections: Detections, threshold: float = DEFAULT_THRESHOLD) -> bool:
+    """Whether ``graspy detect`` reports the best of `detections` as found (exit 0): its
+    confidence reaches `threshold`."""
+    return bool(detections) and detections.confidence >= threshold
 
 
 def render(
@@ -405,6 +430,7 @@ def default_calibration(width: int = 320, height: int = 240, f: float = 272.0, b
 __all__ = [
     "Calibration",
     "DetectOptions",
+    "Detections",
     "accepted",
     "cns_image",
     "contours",

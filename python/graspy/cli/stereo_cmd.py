@@ -31,17 +31,23 @@ from graspy.mesh import load_mesh
     type=FINITE,
     default=_defaults.DEFAULT_THRESHOLD,
     show_default=True,
-    help="Exit 1 unless the best stereo response reaches this (empty synthetic scenes: 0.15-0.33).",
+    help="Exit 1 unless the best pose's confidence (how clearly it beats the next distinct pose, 0-1) reaches this.",
 )
 @click.option(
     "--min-contrast", type=FINITE, default=_defaults.DEFAULT_MIN_CONTRAST, show_default=True, metavar="GREY", help="sigma of the cns image."
 )
 @click.option(
     "--depth",
-    default="0.25,1.0",
-    show_default=True,
+    default=None,
     metavar="NEAR,FAR",
-    help="Search depths along the first camera's axis, m: give the workspace's (far hypotheses can match clutter).",
+    help="Search depths along the cameras' axis, m [default: from --support-plane, else where every camera sees the whole object].",
+)
+@click.option(
+    "--support-plane",
+    "support_plane",
+    default=None,
+    metavar="A,B,C,D",
+    help="The table the object rests on: the plane A x + B y + C z = D (world, normal towards the cameras); narrows the depths.",
 )
 @click.option("--tilt", "tilt_deg", type=FINITE, default=0.0, show_default=True, metavar="DEG", help="Cone of tilts from upright searched.")
 @click.option("--yaw-steps", type=int, default=12, show_default=True, help="Yaws searched (one when --symmetric z).")
@@ -83,7 +89,8 @@ def detect(
     top: int,
     threshold: float,
     min_contrast: float,
-    depth: str,
+    depth: str | None,
+    support_plane: str | None,
     tilt_deg: float,
     yaw_steps: int,
     symmetric: str,
@@ -114,12 +121,14 @@ def detect(
         raise InputError(f"{calib_path}: {len(calibration.cameras)} cameras but {len(paths)} images given")
     images = [load_grey(p, (c["width"], c["height"])) for p, c in zip(paths, calibration.cameras)]
     mesh = load_mesh(mesh_path, units=units)
-    near, far = _vector2(depth, "--depth")
+    depths = _vector2(depth, "--depth") if depth is not None else None
+    plane = _plane(support_plane) if support_plane is not None else None
     if top < 1 or iterations < 0 or yaw_steps < 1:
         raise InputError("--top and --yaw-steps must be >= 1 and --iterations >= 0")
     options = DetectOptions(
         min_contrast=min_contrast,
-        depth=(near, far),
+        depth=depths,
+        support_plane=plane,
         tilt_deg=tilt_deg,
         yaw_steps=yaw_steps,
         symmetric=symmetric,
@@ -141,7 +150,10 @@ def detect(
         "threshold": threshold,
         "min_contrast": min_contrast,
         "mode": "refine" if init_pose else "search",
-        "detections": found,
+        "confidence": found.confidence,
+        "found": found.confidence >= threshold,
+        "detections": list(found),
+        "candidates": found.candidates,
     }
     if overlay_path is not None and found:
         import numpy as np
@@ -154,11 +166,28 @@ def detect(
         emit_json(record, output, inputs=inputs)
     else:
         _tables().print_detections(stdout_console(), record)
-    best = max((d["response"] for d in found), default=0.0)
-    if best < threshold:
-        stderr_console().print(f"graspy: no pose reaches the response threshold {threshold:g} (best {best:.3f})", markup=False)
+    if not record["found"]:
+        scores = [c["score"] for c in found.candidates]
+        best = f"best score {scores[0]:.1f}" if scores else "no pose"
+        stderr_console().print(
+            f"graspy: unsure: confidence {found.confidence:.2f} < threshold {threshold:g} ({best}; the candidates are in the JSON)",
+            markup=False,
+        )
         return ExitCode.CHECK_FAILED
     return ExitCode.OK
+
+
+def _plane(text: str) -> tuple[float, float, float, float]:
+    import math
+
+    parts = [p for p in text.replace(" ", ",").split(",") if p]
+    try:
+        values = [float(p) for p in parts]
+    except ValueError:
+        values = []
+    if len(values) != 4 or not all(math.isfinite(v) for v in values) or not any(values[:3]):
+        raise InputError(f"--support-plane must be four finite numbers A,B,C,D with (A, B, C) not zero, got '{text}'")
+    return (values[0], values[1], values[2], values[3])
 
 
 @click.command(context_settings=CONTEXT_SETTINGS, epilog=describe())

@@ -331,15 +331,17 @@ def print_corrections(console: Console, result: dict[str, Any]) -> None:
 
 def print_detections(console: Console, record: dict[str, Any]) -> None:
     table = Table(
-        title=f"graspy detect: {record['mesh']} ({record['mode']}), threshold {record['threshold']:g}",
+        title=f"graspy detect: {record['mesh']} ({record['mode']}), confidence {record['confidence']:.2f}, threshold {record['threshold']:g}",
         header_style="bold",
         box=box.SIMPLE_HEAD,
         padding=(0, 1, 0, 0),
         pad_edge=False,
         caption="position m, quaternion x y z w: T_world_object",
     )
-    for column in ["#", "response", "x", "y", "z", "qx", "qy", "qz", "qw"]:
+    for column in ["#", "score", "response", "x", "y", "z", "qx", "qy", "qz", "qw"]:
         table.add_column(column, justify="right", no_wrap=True, min_width=len(column))
     for k, d in enumerate(record["detections"]):
-        table.add_row(str(k), f"{d['response']:.3f}", *[f"{v:.4f}" for v in d["position"]], *[f"{v:.3f}" for v in d["quat_xyzw"]])
+        table.add_row(
+            str(k), f"{d['score']:.1f}", f"{d['response']:.3f}", *[f"{v:.4f}" for v in d["position"]], *[f"{v:.3f}" for v in d["quat_xyzw"]]
+        )
     console.print(table)

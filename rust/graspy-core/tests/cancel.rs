@@ -19,7 +19,7 @@ use graspy_core::quality::closing::GraspPose;
 use graspy_core::quality::grasp::{ObjectFrame, Scorer};
 use graspy_core::quality::{BatchInput, BatchOptions, WrenchModel};
 use graspy_core::stereo::camera::{Camera, ContourMesh};
-use graspy_core::stereo::search::{detect, Detection, Params};
+use graspy_core::stereo::search::{detect, Depths, Detection, Params};
 use graspy_core::{Error, LoadOptions, Mesh, Result};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
@@ -201,7 +201,7 @@ fn the_stereo_search_stops() {
     // Many orientations: a search far longer than the request's delay.
     let orientations: Vec<UnitQuaternion<f64>> =
         (0..512).map(|k| UnitQuaternion::from_axis_angle(&Vector3::z_axis(), k as f64 * 0.0123)).collect();
-    let how = Detection::Search { orientations: &orientations, depth: (0.25, 1.0), top: 3, level: Some(0) };
+    let how = Detection::Search { orientations: &orientations, depth: Depths::Given(0.25, 1.0), top: 3, level: Some(0) };
     let cameras = [camera];
     let greys = [grey];
     cancelled_promptly(Duration::from_millis(300), || detect(&cameras, &greys, 10.0, &mesh, &how, &Params::default()));

@@ -4,7 +4,7 @@
 use graspy_core::stereo::camera::{rasterize, Camera, ContourMesh};
 use graspy_core::stereo::profile::profile;
 use graspy_core::stereo::render::{render, Background};
-use graspy_core::stereo::search::{detect, refine, Detection, Params, Scene, Symmetry};
+use graspy_core::stereo::search::{detect, refine, Depths, Detection, Params, Scene, Symmetry, VERIFIED};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
 fn cylinder(r: f64, h: f64, segments: usize) -> ContourMesh {
@@ -167,16 +167,18 @@ fn detection_tracks_from_a_given_pose_and_otherwise_searches() {
     let params = Params { symmetry: Symmetry::AboutZ, ..Params::default() };
     // Tracking is the refinement alone, on the full-resolution scene.
     let start = Isometry3::translation(0.025, 0.0, 0.003);
-    let tracked = detect(&cams, &images, 10.0, &mesh, &Detection::Track(start), &params).unwrap();
+    let (tracked, _) = detect(&cams, &images, 10.0, &mesh, &Detection::Track(start), &params).unwrap();
     let (pose, response) = refine(&Scene::new(&cams, &images, 10.0, 0), &mesh, &start, &params).unwrap();
     assert_eq!(tracked.len(), 1);
     assert_eq!((tracked[0].pose, tracked[0].response), (pose, response));
     // Searching finds the object from nothing but its upright orientation and a depth range.
     let upright = [UnitQuaternion::identity()];
-    let how = Detection::Search { orientations: &upright, depth: (0.4, 0.6), top: 2, level: None };
-    let found = detect(&cams, &images, 10.0, &mesh, &how, &params).unwrap();
-    assert!(!found.is_empty() && found.len() <= 2);
-    assert!(found.windows(2).all(|w| w[0].response >= w[1].response));
+    let how = Detection::Search { orientations: &upright, depth: Depths::Given(0.4, 0.6), top: 2, level: None };
+    let (found, confidence) = detect(&cams, &images, 10.0, &mesh, &how, &params).unwrap();
+    // The verified hypotheses, ranked by their normalised score.
+    assert!(!found.is_empty() && found.len() <= VERIFIED);
+    assert!(found.windows(2).all(|w| w[0].score >= w[1].score));
+    assert!(confidence > 0.0 && confidence < 1.0, "{confidence}");
     let error = (found[0].pose.translation.vector - truth.translation.vector).norm();
     assert!(error < 0.01, "best detection {error} m from the truth, response {}", found[0].response);
 }

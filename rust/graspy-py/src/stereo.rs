@@ -9,7 +9,7 @@ use graspy_core::stereo::camera::{
 };
 use graspy_core::stereo::profile::profile;
 use graspy_core::stereo::render::{render_scene, render_scene_styled, Solid, Style};
-use graspy_core::stereo::search::{detect, Detection, Params as StereoParams, Scene, Symmetry};
+use graspy_core::stereo::search::{detect, Depths, Detection, Params as StereoParams, Scene, Symmetry};
 
 use crate::convert::array2;
 use crate::errors::{detached, interruptible, InputError};
@@ -240,14 +240,16 @@ pub fn stereo_render_styled<'py>(
     Ok(images.into_iter().zip(&cams).map(|(img, c)| array2(py, c.height, c.width, img)).collect())
 }
 
-type Detections<'py> = Vec<(Bound<'py, PyArray2<f64>>, f64)>;
+type Detections<'py> = (Vec<(Bound<'py, PyArray2<f64>>, f64, f64, [f64; 2])>, f64);
 
 /// Seed 003's detection: with `init_pose`, refinement from it only (tracking); otherwise the
 /// global search over `orientations` (k, 4 quaternions x, y, z, w, object to world) and depths
-/// `depth` (m along the first camera's axis), refined. Returns (T_world_object, response) best
-/// first.
+/// `depth` (m along the reference camera's axis; None: from `support_plane` (a, b, c, d: the
+/// plane a x + b y + c z = d, normal towards the cameras) or else from the calibration),
+/// verified. Returns ([(T_world_object, response, score, [chance mean, chance sd])] best first,
+/// confidence).
 #[pyfunction]
-#[pyo3(signature = (mesh, cameras_json, images, sigma, orientations, depth, top, spacing, clipped_weight, steps, iterations, symmetry, init_pose=None, labels=None, search_level=None, occlusion=true, crease_deg=40.0))]
+#[pyo3(signature = (mesh, cameras_json, images, sigma, orientations, depth, top, spacing, clipped_weight, steps, iterations, symmetry, init_pose=None, labels=None, search_level=None, occlusion=true, crease_deg=40.0, support_plane=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn stereo_detect<'py>(
     py: Python<'py>,
@@ -256,7 +258,7 @@ pub fn stereo_detect<'py>(
     images: Vec<PyReadonlyArray2<'py, f32>>,
     sigma: f32,
     orientations: PyReadonlyArray2<'py, f64>,
-    depth: [f64; 2],
+    depth: Option<[f64; 2]>,
     top: usize,
     spacing: f64,
     clipped_weight: f64,
@@ -268,6 +270,7 @@ pub fn stereo_detect<'py>(
     search_level: Option<usize>,
     occlusion: bool,
     crease_deg: f64,
+    support_plane: Option<[f64; 4]>,
 ) -> PyResult<Detections<'py>> {
     let cams = cameras_of(cameras_json)?;
     let grey = grey_images(&images, &cams)?;
@@ -279,17 +282,36 @@ pub fn stereo_detect<'py>(
         return Err(InputError::new_err("orientations must be (k, 4) finite quaternions x, y, z, w"));
     }
     let quats = quaternions_xyzw(&o.rows().into_iter().map(|r| [r[0], r[1], r[2], r[3]]).collect::<Vec<_>>());
-    if !(depth[0] > 0.0 && depth[1] >= depth[0]) {
-        return Err(InputError::new_err(format!("the depth range must be 0 < near <= far, got {depth:?}")));
-    }
-    let found = interruptible(py, move || {
+    let depths = match (depth, support_plane) {
+        (Some(d), _) => {
+            if !(d[0] > 0.0 && d[1] >= d[0]) {
+                return Err(InputError::new_err(format!("the depth range must be 0 < near <= far, got {d:?}")));
+            }
+            Depths::Given(d[0], d[1])
+        }
+        (None, Some(plane)) => {
+            let normal = [plane[0], plane[1], plane[2]];
+            if !(plane.iter().all(|v| v.is_finite()) && normal.iter().any(|v| *v != 0.0)) {
+                return Err(InputError::new_err(format!(
+                    "the support plane a,b,c,d needs finite numbers and (a, b, c) != 0, got {plane:?}"
+                )));
+            }
+            Depths::Support { normal, offset: plane[3] }
+        }
+        (None, None) => Depths::Calibrated,
+    };
+    let (found, confidence) = interruptible(py, move || {
         let how = match init {
             Some(p) => Detection::Track(p),
-            None => Detection::Search { orientations: &quats, depth: (depth[0], depth[1]), top, level: search_level },
+            None => Detection::Search { orientations: &quats, depth: depths, top, level: search_level },
         };
         detect(&cams, &grey, sigma, &m, &how, &params)
     })?;
-    Ok(found.into_iter().map(|h| (array2(py, 4, 4, rows_of(&h.pose).iter().flatten().copied().collect()), h.response)).collect())
+    let found = found
+        .into_iter()
+        .map(|h| (array2(py, 4, 4, rows_of(&h.pose).iter().flatten().copied().collect()), h.response, h.score, [h.chance.0, h.chance.1]))
+        .collect();
+    Ok((found, confidence))
 }
 
 /// Timings of the detector's steps for benches/bench_stereo.py, measured in the core (best of

@@ -8,6 +8,7 @@
 pub mod camera;
 pub mod cns;
 pub mod profile;
+pub mod range;
 pub mod render;
 pub mod response;
 pub mod search;

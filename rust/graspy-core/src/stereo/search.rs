@@ -12,8 +12,9 @@
 use nalgebra::{Isometry3, Point3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
 use rayon::prelude::*;
 
-use super::camera::{rasterize_into, Camera, Contour, ContourMesh};
+use super::camera::{rasterize, rasterize_into, Camera, Contour, ContourMesh};
 use super::cns::{cns_bytes, half, CnsBytes};
+use super::range::{calibrated_depths, support_plane_depths};
 use super::response::{block, quadric_maximum, Sampling};
 
 /// The images a search runs on: the cameras and their cns images.
@@ -112,7 +113,9 @@ impl Default for Params {
 }
 
 impl Scene {
-    fn reference(&self) -> Camera {
+    /// The reference camera: the first camera's intrinsics and orientation at the cameras' mean
+    /// centre.
+    pub fn reference(&self) -> Camera {
         let first = &self.cameras[0];
         let n = self.cameras.len() as f64;
         let centre = self.cameras.iter().fold(Vector3::zeros(), |s, c| s + c.world_camera.translation.vector) / n;
@@ -294,6 +297,100 @@ fn refine_from(scene: &Scene, mesh: &ContourMesh, pose: &Isometry3<f64>, p: &Par
 pub struct Hypothesis {
     pub pose: Isometry3<f64>,
     pub response: f64,
+    /// The response normalised against its contour's chance level ([`normalised`]): what the
+    /// search and the verification rank by.
+    pub score: f64,
+    /// The mean and standard deviation of the chance responses it is normalised against.
+    pub chance: (f64, f64),
+}
+
+/// Issue 22 item 1: a response as a z-score against chance, `(value - mean) / sqrt(sd^2 +
+/// SD_FLOOR^2)` with the mean and sd of `null`, the best responses of random poses of the same
+/// projected size in the same images.
+///
+/// Why: R is a mean of N per-point terms, and the best of many shifted contours of a small N is
+/// high by chance (the spread of R over placements falls as 1 / sqrt N), so a small far contour
+/// on clutter scored as well as the object (issue 22: 0.44-0.66 against 0.44-0.61, and the
+/// command exited 0; notes/stereo-cns.md 6.4 saw the same false alarms from contours mostly
+/// outside the image). What a contour of that size scores at random places in these images is
+/// its chance level; the z-score puts poses of every depth and size, and images of any clutter
+/// and contrast, on one scale. The floor keeps a large contour, whose chance responses hardly
+/// vary, from scoring high on a weak match: on issue 22's test set (tests/stereo_testset.py)
+/// the true pose outscored every wrong candidate in 19 of 24 scenes with the floor, 18 without
+/// it, 15 by the raw response.
+pub fn normalised(value: f64, null: &[f64]) -> (f64, (f64, f64)) {
+    let n = null.len() as f64;
+    if n < 2.0 {
+        return (0.0, (0.0, 0.0));
+    }
+    let mean = null.iter().sum::<f64>() / n;
+    let sd = (null.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / (n - 1.0)).sqrt();
+    ((value - mean) / sd.hypot(SD_FLOOR), (mean, sd))
+}
+
+/// The floor of the chance spread in [`normalised`].
+pub const SD_FLOOR: f64 = 0.02;
+
+/// The grid of random placements [`chance`] tries: columns x rows over the reference image.
+const CHANCE_GRID: (usize, usize) = (6, 4);
+
+/// `contour` moved by (dx, dy) px, samples that leave the image counted as clipped.
+fn translated(contour: &Contour, dx: i32, dy: i32, width: usize, height: usize) -> Contour {
+    let mut out = Contour { clipped: contour.clipped, ..Contour::default() };
+    for ((q, x), n) in contour.points.iter().zip(&contour.positions).zip(&contour.normals) {
+        let (u, v) = (q[0] + dx, q[1] + dy);
+        if u >= 0 && v >= 0 && (u as usize) < width && (v as usize) < height {
+            out.points.push([u, v]);
+            out.positions.push([x[0] + dx as f32, x[1] + dy as f32]);
+            out.normals.push(*n);
+        } else {
+            out.clipped += 1;
+        }
+    }
+    out
+}
+
+/// The chance responses of `pose`'s contour in `scene`: the contour of each camera moved in the
+/// image to the cells of a 6 x 4 grid over the reference image (cells within 1.5 image radii of
+/// the pose's own place left out), each the best of its 16 x 16 shifts (whole pixels), the
+/// stereo mean, as the search takes the best of its shifts: random poses of the same projected
+/// size, orientation and clipping in the same images.
+pub fn chance(scene: &Scene, mesh: &ContourMesh, pose: &Isometry3<f64>, p: &Params) -> Vec<f64> {
+    let r = scene.reference();
+    let Some(at) = scene.reference_pixel(mesh, pose) else { return Vec::new() };
+    let z = (r.world_camera.inverse() * (pose * mesh.centre)).z.max(1e-6);
+    let image_radius = mesh.radius * r.focal() / z;
+    let (gx, gy) = CHANCE_GRID;
+    let mut offsets = Vec::new();
+    for j in 0..gy {
+        for i in 0..gx {
+            let (u, v) = ((i as f64 + 0.5) / gx as f64 * r.width as f64, (j as f64 + 0.5) / gy as f64 * r.height as f64);
+            if (u - at[0]).hypot(v - at[1]) > 1.5 * image_radius {
+                offsets.push(((u - at[0]).round() as i32, (v - at[1]).round() as i32));
+            }
+        }
+    }
+    let mut totals = vec![vec![0.0; 256]; offsets.len()];
+    let mut contour = Contour::default();
+    for (camera, cns) in scene.cameras.iter().zip(&scene.cns) {
+        rasterize_into(mesh, pose, camera, p.spacing, &mut contour);
+        for (total, &(dx, dy)) in totals.iter_mut().zip(&offsets) {
+            let moved = translated(&contour, dx, dy, camera.width, camera.height);
+            for (t, v) in total.iter_mut().zip(block(&moved, cns, -8, -8, 16, 16, p.clipped_weight, Sampling::Nearest)) {
+                *t += v;
+            }
+        }
+    }
+    let n = scene.cameras.len() as f64;
+    totals.iter().map(|t| t.iter().fold(0.0f64, |m, &v| m.max(v)) / n).collect()
+}
+
+/// The re-measured response of `pose` (as `p` samples it) and its [`normalised`] score against
+/// its [`chance`] responses.
+pub fn score(scene: &Scene, mesh: &ContourMesh, pose: &Isometry3<f64>, p: &Params) -> Hypothesis {
+    let response = scene.response(mesh, pose, p);
+    let (score, chance) = normalised(response, &chance(scene, mesh, pose, p));
+    Hypothesis { pose: *pose, response, score, chance }
 }
 
 /// The global search on `search` (usually a coarser pyramid level of `scene`, see
@@ -330,16 +427,16 @@ pub fn global_search(
     let mut jobs = Vec::new();
     for by in (0..r.height).step_by(bh) {
         for bx in (0..r.width).step_by(bw) {
-            for &z in &depths {
+            for (d, &z) in depths.iter().enumerate() {
                 for (o, _) in orientations.iter().enumerate() {
-                    jobs.push((bx, by, z, o));
+                    jobs.push((bx, by, d, z, o));
                 }
             }
         }
     }
-    let found: Vec<Hypothesis> = jobs
+    let mut found: Vec<Hypothesis> = jobs
         .par_iter()
-        .map(|&(bx, by, z, o)| {
+        .map(|&(bx, by, _, z, o)| {
             crate::cancel::check()?;
             let (u, v) = ((bx + bw / 2) as f64, (by + bh / 2) as f64);
             let ray = r.ray(u, v);
@@ -353,9 +450,19 @@ pub fn global_search(
             let b = search.block_sampled(search_mesh, &pose, -32, -24, bw, bh, p, Sampling::Nearest);
             let (k, best) = b.iter().enumerate().fold((0, f64::NEG_INFINITY), |acc, (k, &v)| if v > acc.1 { (k, v) } else { acc });
             let (dx, dy) = ((k % bw) as f64 - 32.0, (k / bw) as f64 - 24.0);
-            Ok(Hypothesis { pose: search.shifted(mesh, &pose, dx, dy), response: best })
+            Ok(Hypothesis { pose: search.shifted(mesh, &pose, dx, dy), response: best, score: 0.0, chance: (0.0, 0.0) })
         })
         .collect::<crate::Result<_>>()?;
+    // Each hypothesis scored against the other blocks and orientations at its depth: random
+    // poses of the same projected size in the same images (most blocks do not hold the object).
+    for d in 0..depths.len() {
+        let null: Vec<f64> = jobs.iter().zip(&found).filter(|(j, _)| j.2 == d).map(|(_, h)| h.response).collect();
+        for (j, h) in jobs.iter().zip(found.iter_mut()) {
+            if j.2 == d {
+                (h.score, h.chance) = normalised(h.response, &null);
+            }
+        }
+    }
     // Refine the best per neighbourhood and orientation: differently turned hypotheses at one
     // place are all refined, because the search's orientation grid is coarser than the
     // refinement's reach and the right turn is often not the best scored one (20 degrees apart
@@ -376,7 +483,7 @@ pub fn global_search(
         .flat_map(|h| {
             let turns = turns.iter().map(|&a| turned(mesh, &h.pose, 2, a));
             let deeper = [-0.5, 0.5].map(|t| increment(scene, mesh, &h.pose, Dof::Viewing, t, p.global_step * ratio));
-            turns.chain(deeper).map(|pose| Hypothesis { pose, response: h.response }).collect::<Vec<_>>()
+            turns.chain(deeper).map(|pose| Hypothesis { pose, ..*h }).collect::<Vec<_>>()
         })
         .collect();
     // Screen every start with one refinement round (whole-pixel samples, no occlusion test, as
@@ -386,25 +493,77 @@ pub fn global_search(
     let screened: Vec<Hypothesis> = starts
         .par_iter()
         .map(|h| {
-            let (pose, response) = refine(scene, search_mesh, &h.pose, &screen)?;
-            Ok(Hypothesis { pose, response })
+            let (pose, _) = refine(scene, search_mesh, &h.pose, &screen)?;
+            // Ranked by the score on the search's level, as the search ranks.
+            Ok(score(search, search_mesh, &pose, &screen))
         })
         .collect::<crate::Result<_>>()?;
-    let refined: Vec<Hypothesis> = best_distinct(screened, mesh, 0.35, top.max(1))
+    // Issue 22 item 2, verification: the best few distinct hypotheses are finished at full
+    // resolution in every camera with the occlusion-aware contour and ranked again by their
+    // score there.
+    let finish = top.max(VERIFIED);
+    let refined: Vec<Hypothesis> = best_distinct(screened, mesh, 0.35, finish)
         .par_iter()
         .map(|h| {
-            let (pose, response) = refine_from(scene, mesh, &h.pose, p, screen.iterations)?;
-            Ok(Hypothesis { pose, response })
+            let (pose, _) = refine_from(scene, mesh, &h.pose, p, screen.iterations)?;
+            Ok(score(scene, mesh, &pose, p))
         })
         .collect::<crate::Result<_>>()?;
     // Report distinct detections: refinements that met at one place are one object.
-    Ok(best_distinct(refined, mesh, f64::INFINITY, top.max(1)))
+    Ok(best_distinct(refined, mesh, f64::INFINITY, finish))
 }
 
-/// The best `limit` hypotheses, best first, leaving out any whose centre is within the
+/// Hypotheses finished and ranked again at full resolution (at least; `top` if more).
+pub const VERIFIED: usize = 4;
+
+/// Whether poses `a` and `b` of `mesh` look the same in every camera of `scene` (symmetric
+/// twins, or one pose found twice): at least `TWIN_SHARE` of each contour's samples lie within
+/// 2 px of the other's.
+pub fn twins(scene: &Scene, mesh: &ContourMesh, a: &Isometry3<f64>, b: &Isometry3<f64>, p: &Params) -> bool {
+    const TWIN_SHARE: f64 = 0.75;
+    let covered = |from: &Contour, to: &Contour, w: usize, h: usize| {
+        let mut near = vec![false; w * h];
+        for q in &to.points {
+            for dy in -2i32..=2 {
+                for dx in -2i32..=2 {
+                    let (u, v) = (q[0] + dx, q[1] + dy);
+                    if u >= 0 && v >= 0 && (u as usize) < w && (v as usize) < h {
+                        near[v as usize * w + u as usize] = true;
+                    }
+                }
+            }
+        }
+        let hit = from.points.iter().filter(|q| near[q[1] as usize * w + q[0] as usize]).count();
+        hit as f64 >= TWIN_SHARE * from.points.len().max(1) as f64
+    };
+    scene.cameras.iter().all(|camera| {
+        let (ca, cb) = (rasterize(mesh, a, camera, p.spacing), rasterize(mesh, b, camera, p.spacing));
+        covered(&ca, &cb, camera.width, camera.height) && covered(&cb, &ca, camera.width, camera.height)
+    })
+}
+
+/// The score below which a pose is not told from chance: about the best score of clutter over a
+/// whole search (measured on empty scenes, docs/stereo.md).
+pub const CHANCE_SCORE: f64 = 4.0;
+
+/// Issue 22 item 2's confidence of the best of `found` (best first): 1 - s2 / s1, s1 its score
+/// and s2 the best score of a later hypothesis that is not its twin ([`twins`]), at least
+/// [`CHANCE_SCORE`]; 0 when s1 is not above it. In [0, 1): near 0 when another pose explains
+/// the images as well, near 1 when the best stands out.
+pub fn confidence(scene: &Scene, mesh: &ContourMesh, found: &[Hypothesis], p: &Params) -> f64 {
+    let Some(best) = found.first() else { return 0.0 };
+    let next = found[1..].iter().filter(|h| !twins(scene, mesh, &best.pose, &h.pose, p)).map(|h| h.score).fold(CHANCE_SCORE, f64::max);
+    if best.score <= next {
+        0.0
+    } else {
+        1.0 - next / best.score
+    }
+}
+
+/// The best `limit` hypotheses by score, best first, leaving out any whose centre is within the
 /// object's radius of a better one and whose rotation is within `same_angle` (radians) of it.
 fn best_distinct(mut hypotheses: Vec<Hypothesis>, mesh: &ContourMesh, same_angle: f64, limit: usize) -> Vec<Hypothesis> {
-    hypotheses.sort_by(|a, b| b.response.total_cmp(&a.response));
+    hypotheses.sort_by(|a, b| b.score.total_cmp(&a.score));
     let mut kept: Vec<Hypothesis> = Vec::new();
     for h in hypotheses {
         let c = h.pose * mesh.centre;
@@ -426,12 +585,12 @@ pub enum Detection<'a> {
     /// The [`global_search`] over `orientations` and `depth`, run on pyramid `level` (None:
     /// [`search_level`] of the first camera's width) and refined at full resolution; the best
     /// `top` distinct detections.
-    Search { orientations: &'a [UnitQuaternion<f64>], depth: (f64, f64), top: usize, level: Option<usize> },
+    Search { orientations: &'a [UnitQuaternion<f64>], depth: Depths, top: usize, level: Option<usize> },
 }
 
 /// Seed 003's detection of `mesh` in the grey images `greys` (one per camera, row-major, camera
-/// size), best first: one refined pose when tracking, the global search's detections otherwise;
-/// `Err(Cancelled)` after [`crate::cancel::request`].
+/// size), best first: one refined pose when tracking, the global search's verified detections
+/// otherwise; and the best's [`confidence`]. `Err(Cancelled)` after [`crate::cancel::request`].
 pub fn detect(
     cameras: &[Camera],
     greys: &[Vec<f32>],
@@ -439,18 +598,51 @@ pub fn detect(
     mesh: &ContourMesh,
     how: &Detection<'_>,
     p: &Params,
-) -> crate::Result<Vec<Hypothesis>> {
+) -> crate::Result<(Vec<Hypothesis>, f64)> {
     let scene = Scene::new(cameras, greys, sigma, 0);
-    match how {
+    let found = match how {
         Detection::Track(start) => {
-            let (pose, response) = refine(&scene, mesh, start, p)?;
-            Ok(vec![Hypothesis { pose, response }])
+            let (pose, _) = refine(&scene, mesh, start, p)?;
+            vec![score(&scene, mesh, &pose, p)]
         }
         Detection::Search { orientations, depth, top, level } => {
             let level = level.unwrap_or_else(|| search_level(cameras[0].width));
             // Level 0 searches the full-resolution scene itself rather than a second copy of it.
             let coarse = if level == 0 { None } else { Some(Scene::new(cameras, greys, sigma, level)) };
-            global_search(&scene, coarse.as_ref().unwrap_or(&scene), mesh, orientations, *depth, *top, p)
+            let search = coarse.as_ref().unwrap_or(&scene);
+            let depth = match depth {
+                Depths::Given(near, far) => (*near, *far),
+                Depths::Calibrated => {
+                    calibrated_depths(&search.cameras, &search.reference(), mesh.radius, search.reference().focal()).unwrap_or((0.25, 1.0))
+                }
+                Depths::Support { normal, offset } => support_plane_depths(
+                    &search.cameras,
+                    &search.reference(),
+                    &Vector3::from(*normal),
+                    *offset,
+                    mesh.radius,
+                    search.reference().focal(),
+                )
+                .ok_or_else(|| {
+                    crate::Error::InvalidArgument("the support plane is not in view of the first camera within the searched depths".into())
+                })?,
+            };
+            global_search(&scene, search, mesh, orientations, depth, *top, p)?
         }
-    }
+    };
+    let confidence = confidence(&scene, mesh, &found, p);
+    Ok((found, confidence))
+}
+
+/// The depths a [`Detection::Search`] covers (m along the reference camera's axis).
+#[derive(Debug, Clone)]
+pub enum Depths {
+    Given(f64, f64),
+    /// From the calibration and the object's size ([`calibrated_depths`]).
+    Calibrated,
+    /// An object resting on the plane `normal . x = offset` ([`support_plane_depths`]).
+    Support {
+        normal: [f64; 3],
+        offset: f64,
+    },
 }
