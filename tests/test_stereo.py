@@ -261,3 +261,19 @@ def test_bad_inputs_are_one_line_errors(tmp_path: Path) -> None:
     one_line(run_cli("detect", str(CUP), "--calib", str(tmp_path / "broken.json"), *args))
     one_line(run_cli("detect", str(CUP), "--calib", str(out / "calib.json"), "--left", str(out / "left.png")))
     one_line(run_cli("render", str(CUP), "--pose", "[[1,2],[3,4]]", "-o", str(tmp_path / "x")))
+
+
+def test_a_support_plane_narrows_the_depths_and_bad_planes_are_one_line_errors(tmp_path: Path) -> None:
+    out = tmp_path / "scene"
+    assert run_cli("render", str(CUP), "--pose", "0.02,0,0", "-o", str(out)).code == 0
+    truth = np.asarray(json.loads((out / "truth.json").read_text())["T_world_object"])
+    args = ["detect", str(CUP), "--calib", str(out / "calib.json"), "--left", str(out / "left.png"), "--right", str(out / "right.png")]
+    # The cup stands on the world's z = 0 plane (graspy render's rig looks down at it).
+    r = run_cli(*args, "--symmetric", "z", "--support-plane", "0,0,1,0", "--json")
+    assert r.code in (0, 1), r.stderr
+    best = json.loads(r.stdout)["detections"][0]
+    assert np.linalg.norm(np.asarray(best["position"]) - truth[:3, 3]) < 0.01
+    # A table 5 m up is seen by no camera; a plane needs four numbers.
+    one_line(run_cli(*args, "--support-plane", "0,0,1,5"))
+    for bad in ("1,2", "0,0,0,1", "0,0,1,nan"):
+        one_line(run_cli(*args, "--support-plane", bad))

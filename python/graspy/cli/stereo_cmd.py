@@ -170,7 +170,7 @@ def detect(
         scores = [c["score"] for c in found.candidates]
         best = f"best score {scores[0]:.1f}" if scores else "no pose"
         stderr_console().print(
-            f"graspy: unsure: confidence {found.confidence:.2f} < threshold {threshold:g} ({best}; the candidates are in the JSON)",
+            f"graspy: unsure: confidence {found.confidence:.3f} < threshold {threshold:g} ({best}; the candidates are in the JSON)",
             markup=False,
         )
         return ExitCode.CHECK_FAILED
