@@ -386,13 +386,31 @@ def stereo_render(
     seed: int,
     with_object: bool = True,
 ) -> list[npt.NDArray[np.uint8]]: ...
+def stereo_render_styled(
+    mesh: Mesh,
+    cameras_json: str,
+    pose: npt.NDArray[np.float64],
+    extras: list[tuple[Mesh, npt.NDArray[np.float64], float]],
+    clutter: list[int],
+    distance: float,
+    seed: int,
+    light: list[float],
+    ambient: float,
+    gain: float,
+    object_texture: float,
+    texture_cell: float,
+    background_texture: float,
+    background_cell: float,
+    blur: float | None,
+    noise: float,
+) -> list[npt.NDArray[np.uint8]]: ...
 def stereo_detect(
     mesh: Mesh,
     cameras_json: str,
     images: list[npt.NDArray[np.float32]],
     sigma: float,
     orientations: npt.NDArray[np.float64],
-    depth: list[float],
+    depth: list[float] | None,
     top: int,
     spacing: float,
     clipped_weight: float,
@@ -404,7 +422,8 @@ def stereo_detect(
     search_level: int | None = None,
     occlusion: bool = True,
     crease_deg: float = 40.0,
-) -> list[tuple[npt.NDArray[np.float64], float]]: ...
+    support_plane: list[float] | None = None,
+) -> tuple[list[tuple[npt.NDArray[np.float64], float, float, list[float]]], float]: ...
 def stereo_response(
     mesh: Mesh,
     cameras_json: str,

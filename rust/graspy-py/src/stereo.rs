@@ -8,8 +8,8 @@ use graspy_core::stereo::camera::{
     ContourMesh,
 };
 use graspy_core::stereo::profile::profile;
-use graspy_core::stereo::render::render_scene;
-use graspy_core::stereo::search::{detect, Detection, Params as StereoParams, Scene, Symmetry};
+use graspy_core::stereo::render::{render_scene, render_scene_styled, Solid, Style};
+use graspy_core::stereo::search::{detect, Depths, Detection, Params as StereoParams, Scene, Symmetry};
 
 use crate::convert::array2;
 use crate::errors::{detached, interruptible, InputError};
@@ -196,14 +196,60 @@ pub fn stereo_render<'py>(
     Ok(images.into_iter().zip(&cams).map(|(img, c)| array2(py, c.height, c.width, img)).collect())
 }
 
-type Detections<'py> = Vec<(Bound<'py, PyArray2<f64>>, f64)>;
+/// [`stereo_render`] with solids (the mesh at `pose` first, then `extras`: (mesh, pose, albedo
+/// factor) clutter objects and occluders) and a style: light direction (camera frame), ambient
+/// share, gain, object and background texture amplitudes and cells, blur sigma (px, None: the
+/// notes' [1 2 1]/4) and noise.
+#[pyfunction]
+#[pyo3(signature = (mesh, cameras_json, pose, extras, clutter, distance, seed, light, ambient, gain, object_texture, texture_cell, background_texture, background_cell, blur, noise))]
+#[allow(clippy::too_many_arguments)]
+pub fn stereo_render_styled<'py>(
+    py: Python<'py>,
+    mesh: &PyMesh,
+    cameras_json: &str,
+    pose: PyReadonlyArray2<'py, f64>,
+    extras: Vec<(PyRef<'py, PyMesh>, PyReadonlyArray2<'py, f64>, f64)>,
+    clutter: [usize; 3],
+    distance: f64,
+    seed: u64,
+    light: [f64; 3],
+    ambient: f64,
+    gain: f64,
+    object_texture: f64,
+    texture_cell: f64,
+    background_texture: f64,
+    background_cell: f64,
+    blur: Option<f64>,
+    noise: f64,
+) -> PyResult<Vec<Bound<'py, PyArray2<u8>>>> {
+    let cams = cameras_of(cameras_json)?;
+    let finite = [distance, ambient, gain, object_texture, texture_cell, background_texture, background_cell, noise, blur.unwrap_or(1.0)];
+    if !(finite.iter().all(|v| v.is_finite() && *v >= 0.0) && distance > 0.0 && light.iter().all(|v| v.is_finite())) {
+        return Err(InputError::new_err("the render style's numbers must be finite and >= 0"));
+    }
+    let mut meshes = vec![(contour_mesh(mesh, None)?, pose_of(&pose, "the pose")?, 1.0)];
+    for (m, p, a) in &extras {
+        meshes.push((contour_mesh(m, None)?, pose_of(p, "an extra solid's pose")?, *a));
+    }
+    let style = Style { light, ambient, gain, object_texture, texture_cell, background_texture, background_cell, blur, noise };
+    let c2 = cams.clone();
+    let images = detached(py, move || {
+        let solids: Vec<Solid<'_>> = meshes.iter().map(|(mesh, pose, albedo)| Solid { mesh, pose, albedo: *albedo }).collect();
+        Ok(render_scene_styled(&c2, &solids, (clutter[0], clutter[1], clutter[2]), distance, &style, seed))
+    })?;
+    Ok(images.into_iter().zip(&cams).map(|(img, c)| array2(py, c.height, c.width, img)).collect())
+}
+
+type Detections<'py> = (Vec<(Bound<'py, PyArray2<f64>>, f64, f64, [f64; 2])>, f64);
 
 /// Seed 003's detection: with `init_pose`, refinement from it only (tracking); otherwise the
 /// global search over `orientations` (k, 4 quaternions x, y, z, w, object to world) and depths
-/// `depth` (m along the first camera's axis), refined. Returns (T_world_object, response) best
-/// first.
+/// `depth` (m along the reference camera's axis; None: from `support_plane` (a, b, c, d: the
+/// plane a x + b y + c z = d, normal towards the cameras) or else from the calibration),
+/// verified. Returns ([(T_world_object, response, score, [chance mean, chance sd])] best first,
+/// confidence).
 #[pyfunction]
-#[pyo3(signature = (mesh, cameras_json, images, sigma, orientations, depth, top, spacing, clipped_weight, steps, iterations, symmetry, init_pose=None, labels=None, search_level=None, occlusion=true, crease_deg=40.0))]
+#[pyo3(signature = (mesh, cameras_json, images, sigma, orientations, depth, top, spacing, clipped_weight, steps, iterations, symmetry, init_pose=None, labels=None, search_level=None, occlusion=true, crease_deg=40.0, support_plane=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn stereo_detect<'py>(
     py: Python<'py>,
@@ -212,7 +258,7 @@ pub fn stereo_detect<'py>(
     images: Vec<PyReadonlyArray2<'py, f32>>,
     sigma: f32,
     orientations: PyReadonlyArray2<'py, f64>,
-    depth: [f64; 2],
+    depth: Option<[f64; 2]>,
     top: usize,
     spacing: f64,
     clipped_weight: f64,
@@ -224,6 +270,7 @@ pub fn stereo_detect<'py>(
     search_level: Option<usize>,
     occlusion: bool,
     crease_deg: f64,
+    support_plane: Option<[f64; 4]>,
 ) -> PyResult<Detections<'py>> {
     let cams = cameras_of(cameras_json)?;
     let grey = grey_images(&images, &cams)?;
@@ -235,17 +282,36 @@ pub fn stereo_detect<'py>(
         return Err(InputError::new_err("orientations must be (k, 4) finite quaternions x, y, z, w"));
     }
     let quats = quaternions_xyzw(&o.rows().into_iter().map(|r| [r[0], r[1], r[2], r[3]]).collect::<Vec<_>>());
-    if !(depth[0] > 0.0 && depth[1] >= depth[0]) {
-        return Err(InputError::new_err(format!("the depth range must be 0 < near <= far, got {depth:?}")));
-    }
-    let found = interruptible(py, move || {
+    let depths = match (depth, support_plane) {
+        (Some(d), _) => {
+            if !(d[0] > 0.0 && d[1] >= d[0]) {
+                return Err(InputError::new_err(format!("the depth range must be 0 < near <= far, got {d:?}")));
+            }
+            Depths::Given(d[0], d[1])
+        }
+        (None, Some(plane)) => {
+            let normal = [plane[0], plane[1], plane[2]];
+            if !(plane.iter().all(|v| v.is_finite()) && normal.iter().any(|v| *v != 0.0)) {
+                return Err(InputError::new_err(format!(
+                    "the support plane a,b,c,d needs finite numbers and (a, b, c) != 0, got {plane:?}"
+                )));
+            }
+            Depths::Support { normal, offset: plane[3] }
+        }
+        (None, None) => Depths::Calibrated,
+    };
+    let (found, confidence) = interruptible(py, move || {
         let how = match init {
             Some(p) => Detection::Track(p),
-            None => Detection::Search { orientations: &quats, depth: (depth[0], depth[1]), top, level: search_level },
+            None => Detection::Search { orientations: &quats, depth: depths, top, level: search_level },
         };
         detect(&cams, &grey, sigma, &m, &how, &params)
     })?;
-    Ok(found.into_iter().map(|h| (array2(py, 4, 4, rows_of(&h.pose).iter().flatten().copied().collect()), h.response)).collect())
+    let found = found
+        .into_iter()
+        .map(|h| (array2(py, 4, 4, rows_of(&h.pose).iter().flatten().copied().collect()), h.response, h.score, [h.chance.0, h.chance.1]))
+        .collect();
+    Ok((found, confidence))
 }
 
 /// Timings of the detector's steps for benches/bench_stereo.py, measured in the core (best of
