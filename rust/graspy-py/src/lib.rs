@@ -33,6 +33,11 @@ mod stereo;
 
 use pyo3::prelude::*;
 
+// mimalloc instead of glibc's malloc: the core's parallel loops allocate per candidate and per
+// grasp from several threads at once (benches/README.md, bench_plan: the allocator's share).
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
