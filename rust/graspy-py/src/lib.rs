@@ -6,8 +6,13 @@
 //! `InputError`. Hands, arms, CoPS rules and the analysis and plan options are classes backed by
 //! the core's structs (`Hand`, `Arm`, `CopsRules`, `AnalysisOptions`, `PlanOptions`), read and
 //! checked once from a preset, a file's text, a dict or keyword arguments (an unknown or
-//! mistyped key is an error naming it) and passed as they are; only the stereo cameras still
-//! cross as JSON text.
+//! mistyped key is an error naming it) and passed as they are.
+//!
+//! Not typed yet (issue 21 item 1): the stereo cameras still cross as JSON text
+//! (`cameras_json` of the `stereo_*` functions, left until the stereo rework lands), and
+//! `validate_grasps` checks a grasps file's text, which Python also writes out with
+//! `json.dumps` for a document it built itself (`grasps._validate`, the `.npy` reader).
+//!
 //! One file per core domain holds its functions, `convert` the array conversions they share and
 //! `errors` the exceptions and the GIL release; this file only registers them.
 
