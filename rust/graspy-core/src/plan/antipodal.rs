@@ -91,7 +91,12 @@ pub fn antipodal_candidates(mesh: &Mesh, params: &AntipodalParams) -> crate::Res
     }
     let phase = rng.random::<f64>() * 2.0 * std::f64::consts::PI;
     let mut out = Vec::new();
-    for ((p, n_p), hit) in samples.iter().zip(opposite) {
+    for (k, ((p, n_p), hit)) in samples.iter().zip(opposite).enumerate() {
+        // A million samples make a few million candidates here, about a second on a busy
+        // machine: checked every chunk of samples too, so that a Ctrl-C is not held up.
+        if k % CHUNK == 0 {
+            crate::cancel::check()?;
+        }
         let Some(q) = hit else { continue };
         let width = crate::quality::contact::norm3(sub3(q.point, *p));
         // The jaw closing from the far side met the first contact itself: no opposite surface.
