@@ -16,20 +16,12 @@ use crate::support::{support_properties, unit_normal, SupportInput, SupportPrope
 pub const ANALYSIS_SCHEMA: &str = "graspy.analysis";
 pub const ANALYSIS_SCHEMA_VERSION: u32 = 1;
 
+/// The options of one analysis: what a caller sets ([`AnalysisSettings`]), the hand, and the
+/// shape-class thresholds.
 #[derive(Debug, Clone)]
 pub struct AnalyzeOptions {
-    pub density: f64,
+    pub settings: AnalysisSettings,
     pub hand: Hand,
-    /// Overrides the hand's H (seed 000).
-    pub hand_size: Option<f64>,
-    /// Overrides the hand's spread s_hand (seed 004).
-    pub hand_spread: Option<f64>,
-    pub sos_ks: f64,
-    pub support_normal: [f64; 3],
-    pub top_reachable: bool,
-    pub deformable: bool,
-    pub deformation_allowed: bool,
-    pub non_convexity_threshold: f64,
     pub shape_thresholds: ShapeThresholds,
 }
 
@@ -41,17 +33,7 @@ impl AnalyzeOptions {
 
     /// The options a caller sets ([`AnalysisSettings`]), without the hand.
     pub fn settings(&self) -> AnalysisSettings {
-        AnalysisSettings {
-            density: self.density,
-            hand_size: self.hand_size,
-            hand_spread: self.hand_spread,
-            sos_ks: self.sos_ks,
-            support_normal: self.support_normal,
-            top_reachable: self.top_reachable,
-            deformable: self.deformable,
-            deformation_allowed: self.deformation_allowed,
-            non_convexity_threshold: self.non_convexity_threshold,
-        }
+        self.settings.clone()
     }
 }
 
@@ -136,19 +118,7 @@ impl AnalysisSettings {
 
     /// The options of an analysis for `hand` with these settings.
     pub fn for_hand(&self, hand: Hand) -> AnalyzeOptions {
-        AnalyzeOptions {
-            density: self.density,
-            hand_size: self.hand_size,
-            hand_spread: self.hand_spread,
-            sos_ks: self.sos_ks,
-            support_normal: self.support_normal,
-            top_reachable: self.top_reachable,
-            deformable: self.deformable,
-            deformation_allowed: self.deformation_allowed,
-            non_convexity_threshold: self.non_convexity_threshold,
-            hand,
-            shape_thresholds: ShapeThresholds::default(),
-        }
+        AnalyzeOptions { settings: self.clone(), hand, shape_thresholds: ShapeThresholds::default() }
     }
 }
 
@@ -209,19 +179,19 @@ pub struct Analysis {
 /// # Ok::<(), graspy_core::Error>(())
 /// ```
 pub fn analyze(mesh: &Mesh, units: Option<Units>, options: &AnalyzeOptions) -> Result<Analysis> {
-    require_positive("density", options.density)?;
-    let hand_size = require_positive("hand size", options.hand_size.unwrap_or(options.hand.hand_size))?;
-    let hand_spread = require_positive("hand spread", options.hand_spread.unwrap_or(options.hand.max_opening))?;
-    options.settings().validate()?;
-    let up = unit_normal(options.support_normal)?;
+    require_positive("density", options.settings.density)?;
+    let hand_size = require_positive("hand size", options.settings.hand_size.unwrap_or(options.hand.hand_size))?;
+    let hand_spread = require_positive("hand spread", options.settings.hand_spread.unwrap_or(options.hand.max_opening))?;
+    options.settings.validate()?;
+    let up = unit_normal(options.settings.support_normal)?;
 
-    let (mass, mass_warnings) = mass_properties(mesh, options.density)?;
+    let (mass, mass_warnings) = mass_properties(mesh, options.settings.density)?;
     let mut warnings = mesh.warnings.clone();
     warnings.extend(mass_warnings);
 
     let points = mesh.vertices();
     let frame = principal_frame(points, &mass.inertia);
-    let cip = cip_responses(frame.extents, hand_size, options.sos_ks);
+    let cip = cip_responses(frame.extents, hand_size, options.settings.sos_ks);
     // One hull serves the shape class (curvature proxy) and the support test.
     let hull = convex_hull_sampled(points, HULL_SAMPLE_POINTS).ok();
     let hull_volume = hull.as_ref().map(|h| enclosed_volume(&h.vertices, &h.triangles).abs()).unwrap_or(mass.volume);
@@ -239,10 +209,10 @@ pub fn analyze(mesh: &Mesh, units: Option<Units>, options: &AnalyzeOptions) -> R
             eps1: options.hand.flat_height_min,
             eps2: options.hand.flat_height_max,
             hand_spread,
-            top_reachable: options.top_reachable,
-            deformable: options.deformable,
-            deformation_allowed: options.deformation_allowed,
-            non_convexity_threshold: options.non_convexity_threshold,
+            top_reachable: options.settings.top_reachable,
+            deformable: options.settings.deformable,
+            deformation_allowed: options.settings.deformation_allowed,
+            non_convexity_threshold: options.settings.non_convexity_threshold,
         },
     );
     Ok(Analysis {

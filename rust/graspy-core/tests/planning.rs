@@ -522,7 +522,7 @@ fn plan_leaves_out_the_grasps_unlikely_to_hold() {
     let run = |density: f64, min_hold: f64| {
         let mesh = block(0.05, 0.05, 0.05);
         let mut analysis_options = AnalyzeOptions::new(hand.clone());
-        analysis_options.density = density;
+        analysis_options.settings.density = density;
         let a = analyze(&mesh, None, &analysis_options).unwrap();
         plan(&mesh, &a, &hand, &PlanOptions { min_hold, ..options(3) }, None).unwrap()
     };
